@@ -1,0 +1,76 @@
+#pragma once
+// Synthetic recordings with exact ground truth, behind `motionkit generate`. Every kind
+// samples a closed-form trajectory (models/), adds Gaussian noise of SD `noise_sd` to each
+// coordinate, and keeps the noise-free position and derivatives 1–5 as truth.
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/trial.hpp"
+
+namespace motionkit {
+
+struct GenerateOptions {
+  // reach: rest-to-rest minimum jerk; macc: MACC profile; via: minimum jerk through via
+  // points; sines: sums of sinusoids; recording: rests and several reaches in one trial;
+  // fitts: blocks of reaches whose movement times follow `law`.
+  std::string kind = "reach";
+  uint64_t seed = 1;
+  double rate_hz = 200.0;      // sample rate, Hz, > 0
+  double noise_sd = 0.0;       // position noise SD, m, ≥ 0
+  int subjects = 1;            // ≥ 1
+  int trials = 1;              // per subject (fitts: repetitions per condition), ≥ 1
+  int dims = 2;                // 1, 2 or 3
+  double amplitude = 0.1;      // movement extent, m, > 0 (fitts: see amplitudes)
+  double duration = 0.0;       // movement duration, s; 0 = the kind's default (reach, macc,
+                               // recording 0.8; via 2.0; sines 4.0)
+  double rest = 0.3;           // rest before and after each movement, s, ≥ 0
+  double jerk_limit = 40.0;    // macc: u_m2 in units of L/T³, ≥ 24
+  int via_points = 2;          // via: interior via points, ≥ 0
+  int movements = 4;           // recording: reaches per trial, ≥ 1
+  std::vector<double> frequencies = {0.3, 0.7, 1.1, 1.4};     // sines: Hz, > 0
+  std::vector<double> widths = {0.01, 0.02, 0.04};            // fitts: target widths, m
+  std::vector<double> amplitudes = {0.1, 0.2};                // fitts: target distances, m
+  std::string law = "shannon";  // fitts: shannon (log2(A/W+1)), fitts (log2(2A/W)) or sqrt (sqrt(A/W))
+  double fitts_a = 0.2;         // fitts: MT = a + b · ID, s
+  double fitts_b = 0.15;        // s per unit of ID
+
+  // Throws OptionError naming the field, the value and the rule.
+  void validate() const;
+  double movement_duration() const;
+};
+
+struct GeneratedMovement {
+  double onset_t = 0.0;   // s
+  double offset_t = 0.0;  // s
+  double amplitude = 0.0; // m, start-to-end distance
+};
+
+struct GeneratedTrial {
+  Trial trial;                            // noisy samples, unit m
+  std::array<Eigen::MatrixXd, 6> truth;   // noise-free position and derivatives 1–5, N × d
+  std::vector<GeneratedMovement> movements;
+  std::map<std::string, MetaValue> parameters;  // what produced the trial
+  std::map<std::string, MetaValue> sheet;       // trial-sheet columns (fitts), else empty
+};
+
+std::vector<GeneratedTrial> generate(const GenerateOptions& options);
+
+// The paths of the files `motionkit generate -o FILE.csv` writes beside FILE.csv.
+std::filesystem::path truth_path_for(const std::filesystem::path& csv);   // FILE.truth.h5
+std::filesystem::path sheet_path_for(const std::filesystem::path& csv);   // FILE.trials.csv
+
+// Writes FILE.truth.h5: each trial's raw samples as in a results file, plus a `truth` group
+// (position … crackle, N × d; movements, K × 3 with onset_t, offset_t, amplitude; the
+// parameters as attributes). `config` is the JSON stored as the root attribute.
+void write_truth(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials,
+                 const std::string& command_line, const std::string& config);
+
+// Writes the trial sheet (subject, trial, then the sheet columns); nothing when no trial has
+// sheet values. Returns whether a file was written.
+bool write_trial_sheet(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials);
+
+}  // namespace motionkit

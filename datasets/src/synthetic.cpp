@@ -1,0 +1,338 @@
+#include "motionkit/datasets/synthetic.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/core/kinematics.hpp"
+#include "motionkit/datasets/random.hpp"
+#include "motionkit/io/results.hpp"
+#include "motionkit/models/macc.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
+
+namespace motionkit {
+namespace {
+
+const std::vector<std::string> kKinds = {"reach", "macc", "via", "sines", "recording", "fitts"};
+
+std::string numbered(const char* prefix, int i, int width = 3) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%s%0*d", prefix, width, i);
+  return buf;
+}
+
+Eigen::VectorXd sample_times(double duration, double rate_hz) {
+  const auto n = static_cast<Eigen::Index>(std::floor(duration * rate_hz + 1e-9)) + 1;
+  return Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) / rate_hz);
+}
+
+Eigen::VectorXd random_direction(Random& rng, int dims) {
+  Eigen::VectorXd v(dims);
+  do {
+    for (int k = 0; k < dims; ++k) v(k) = rng.normal();
+  } while (v.norm() < 1e-6);
+  return v / v.norm();
+}
+
+// Fills trial.positions with truth[0] plus noise.
+void add_noise(GeneratedTrial& g, Random& rng, double sd) {
+  g.trial.positions = g.truth[0];
+  if (sd <= 0) return;
+  for (Eigen::Index i = 0; i < g.trial.positions.size(); ++i) g.trial.positions.data()[i] += sd * rng.normal();
+}
+
+GeneratedTrial reach_trial(const GenerateOptions& o, Random& rng, const Eigen::VectorXd& start,
+                           const Eigen::VectorXd& end, double T) {
+  GeneratedTrial g;
+  MinimumJerkReach reach{start, end, o.rest, T};
+  g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
+  for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] = evaluate(reach, g.trial.t, k);
+  g.movements.push_back({reach.t0, reach.t0 + T, (end - start).norm()});
+  g.parameters["T"] = T;
+  g.parameters["t0"] = reach.t0;
+  g.parameters["L"] = (end - start).norm();
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
+GeneratedTrial make_reach(const GenerateOptions& o, Random& rng) {
+  const Eigen::VectorXd start = Eigen::VectorXd::NullaryExpr(o.dims, [&] { return rng.uniform(-0.05, 0.05); });
+  const double L = o.amplitude * rng.uniform(0.8, 1.2);
+  const double T = o.movement_duration() * rng.uniform(0.8, 1.2);
+  return reach_trial(o, rng, start, start + L * random_direction(rng, o.dims), T);
+}
+
+GeneratedTrial make_macc(const GenerateOptions& o, Random& rng) {
+  const Eigen::VectorXd start = Eigen::VectorXd::NullaryExpr(o.dims, [&] { return rng.uniform(-0.05, 0.05); });
+  const Eigen::VectorXd dir = random_direction(rng, o.dims);
+  const double L = o.amplitude * rng.uniform(0.8, 1.2);
+  const double T = o.movement_duration() * rng.uniform(0.8, 1.2);
+  const MaccProfile profile = macc_profile(L, T, o.jerk_limit * L / (T * T * T));
+  GeneratedTrial g;
+  g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
+  const Eigen::VectorXd local = g.trial.t.array() - o.rest;
+  for (int k = 0; k < 6; ++k) {
+    Eigen::VectorXd x = evaluate(profile, local, k);
+    g.truth[static_cast<size_t>(k)] = x * dir.transpose();
+    if (k == 0) g.truth[0].rowwise() += start.transpose();
+  }
+  g.movements.push_back({o.rest, o.rest + T, L});
+  g.parameters["T"] = T;
+  g.parameters["t0"] = o.rest;
+  g.parameters["L"] = L;
+  g.parameters["u_max"] = profile.u;
+  g.parameters["u_norm"] = o.jerk_limit;
+  g.parameters["t1"] = profile.t1 + o.rest;
+  g.parameters["t2"] = profile.t2 + o.rest;
+  g.parameters["c0"] = profile.c0;
+  g.parameters["vmax"] = macc_peak_speed(profile);
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
+GeneratedTrial make_via(const GenerateOptions& o, Random& rng) {
+  const int m = o.via_points + 1;
+  const double T = o.movement_duration();
+  std::vector<double> times(static_cast<size_t>(m + 1));
+  Eigen::MatrixXd points(m + 1, o.dims);
+  for (int i = 0; i <= m; ++i) {
+    const double jitter = (i == 0 || i == m) ? 0.0 : rng.uniform(-0.15, 0.15);
+    times[static_cast<size_t>(i)] = o.rest + T * (i + jitter) / m;
+    for (int k = 0; k < o.dims; ++k) points(i, k) = rng.uniform(-0.5, 0.5) * o.amplitude;
+  }
+  const PiecewiseQuintic path = minimum_jerk_through(times, points);
+  GeneratedTrial g;
+  g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
+  for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] = evaluate(path, g.trial.t, k);
+  g.movements.push_back({o.rest, o.rest + T, (points.row(m) - points.row(0)).norm()});
+  g.parameters["T"] = T;
+  g.parameters["t0"] = o.rest;
+  g.parameters["via_points"] = static_cast<double>(o.via_points);
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
+GeneratedTrial make_sines(const GenerateOptions& o, Random& rng) {
+  GeneratedTrial g;
+  const double T = o.movement_duration();
+  g.trial.t = sample_times(T, o.rate_hz);
+  for (auto& m : g.truth) m = Eigen::MatrixXd::Zero(g.trial.t.size(), o.dims);
+  const double a = o.amplitude / (2.0 * static_cast<double>(o.frequencies.size()));
+  for (int c = 0; c < o.dims; ++c) {
+    for (double f : o.frequencies) {
+      const double w = 2 * M_PI * f, phase = rng.uniform(0, 2 * M_PI), amp = a * rng.uniform(0.5, 1.5);
+      for (int k = 0; k < 6; ++k) {
+        // d^k/dt^k sin(wt + φ) = w^k sin(wt + φ + kπ/2)
+        g.truth[static_cast<size_t>(k)].col(c).array() +=
+            amp * std::pow(w, k) * (w * g.trial.t.array() + phase + k * M_PI / 2).sin();
+      }
+    }
+  }
+  g.parameters["frequencies_hz"] = [&] {
+    std::string s;
+    for (size_t i = 0; i < o.frequencies.size(); ++i) s += (i ? "," : "") + format_number(o.frequencies[i]);
+    return s;
+  }();
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
+GeneratedTrial make_recording(const GenerateOptions& o, Random& rng) {
+  std::vector<MinimumJerkReach> reaches;
+  Eigen::VectorXd here = Eigen::VectorXd::Zero(o.dims);
+  double t = o.rest;
+  for (int i = 0; i < o.movements; ++i) {
+    const double T = o.movement_duration() * rng.uniform(0.8, 1.2);
+    const double L = o.amplitude * rng.uniform(0.7, 1.3);
+    Eigen::VectorXd target = here + L * random_direction(rng, o.dims);
+    if (target.norm() > 2 * o.amplitude) target = here - L * (here / here.norm());  // stay near the origin
+    reaches.push_back({here, target, t, T});
+    here = target;
+    t += T + o.rest * rng.uniform(1.0, 2.0);
+  }
+  GeneratedTrial g;
+  g.trial.t = sample_times(t, o.rate_hz);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(g.trial.t.size(), o.dims);
+    for (const auto& r : reaches) {
+      Eigen::MatrixXd part = evaluate(r, g.trial.t, k);
+      if (k == 0) part.rowwise() -= r.start.transpose();  // displacements add up
+      sum += part;
+    }
+    g.truth[static_cast<size_t>(k)] = sum;
+  }
+  for (const auto& r : reaches) g.movements.push_back({r.t0, r.t0 + r.T, (r.end - r.start).norm()});
+  g.parameters["movements"] = static_cast<double>(o.movements);
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
+double index_of_difficulty(const std::string& law, double A, double W) {
+  if (law == "shannon") return std::log2(A / W + 1);
+  if (law == "fitts") return std::log2(2 * A / W);
+  return std::sqrt(A / W);
+}
+
+void make_fitts(const GenerateOptions& o, Random& rng, const std::string& subject, std::vector<GeneratedTrial>& out) {
+  int index = 0;
+  for (double A : o.amplitudes) {
+    for (double W : o.widths) {
+      const double MT = o.fitts_a + o.fitts_b * index_of_difficulty(o.law, A, W);
+      const std::string condition = "A" + format_number(A * 1000) + "_W" + format_number(W * 1000);
+      Eigen::VectorXd from = Eigen::VectorXd::Zero(o.dims);
+      for (int r = 0; r < o.trials; ++r) {
+        const double target_x = (r % 2 == 0) ? A : 0.0;
+        Eigen::VectorXd to = Eigen::VectorXd::Zero(o.dims);
+        to(0) = target_x + rng.normal() * W / 4.133;  // endpoint spread: We = 4.133 SD = W
+        for (int k = 1; k < o.dims; ++k) to(k) = rng.normal() * W / 8.0;
+        GeneratedTrial g = reach_trial(o, rng, from, to, MT);
+        g.trial.subject = subject;
+        g.trial.id = numbered("t", ++index);
+        g.parameters["MT"] = MT;
+        g.parameters["ID"] = index_of_difficulty(o.law, A, W);
+        g.sheet["target_width"] = W;
+        g.sheet["target_x"] = target_x;
+        g.sheet["amplitude"] = A;
+        g.sheet["condition"] = condition;
+        from = to;
+        out.push_back(std::move(g));
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void GenerateOptions::validate() const {
+  if (std::find(kKinds.begin(), kKinds.end(), kind) == kKinds.end()) {
+    throw OptionError("kind = '" + kind + "': must be one of reach, macc, via, sines, recording, fitts");
+  }
+  auto positive = [](const char* field, double v) {
+    if (!(v > 0) || !std::isfinite(v)) throw OptionError(std::string(field) + " = " + format_number(v) + ": must be > 0");
+  };
+  positive("rate", rate_hz);
+  positive("amplitude", amplitude);
+  if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) throw OptionError("noise-sd = " + format_number(noise_sd) + ": must be ≥ 0");
+  if (!(duration >= 0) || !std::isfinite(duration)) throw OptionError("duration = " + format_number(duration) + ": must be ≥ 0 (0 = default)");
+  if (!(rest >= 0) || !std::isfinite(rest)) throw OptionError("rest = " + format_number(rest) + ": must be ≥ 0");
+  if (subjects < 1) throw OptionError("subjects = " + std::to_string(subjects) + ": must be ≥ 1");
+  if (trials < 1) throw OptionError("trials = " + std::to_string(trials) + ": must be ≥ 1");
+  if (dims < 1 || dims > 3) throw OptionError("dims = " + std::to_string(dims) + ": must be 1, 2 or 3");
+  if (!(jerk_limit >= 24)) throw OptionError("jerk-limit = " + format_number(jerk_limit) + ": must be ≥ 24 (L/T³ units); below, no MACC trajectory exists");
+  if (via_points < 0) throw OptionError("via-points = " + std::to_string(via_points) + ": must be ≥ 0");
+  if (movements < 1) throw OptionError("movements = " + std::to_string(movements) + ": must be ≥ 1");
+  if (frequencies.empty()) throw OptionError("frequencies: needs at least one frequency");
+  for (double f : frequencies) positive("frequencies", f);
+  if (widths.empty() || amplitudes.empty()) throw OptionError("widths and amplitudes: need at least one value each");
+  for (double w : widths) positive("widths", w);
+  for (double a : amplitudes) positive("amplitudes", a);
+  if (law != "shannon" && law != "fitts" && law != "sqrt") throw OptionError("law = '" + law + "': must be shannon, fitts or sqrt");
+  if (!(fitts_b > 0)) throw OptionError("fitts-b = " + format_number(fitts_b) + ": must be > 0");
+  if (!(fitts_a >= 0)) throw OptionError("fitts-a = " + format_number(fitts_a) + ": must be ≥ 0");
+  if (kind == "fitts" && dims < 1) throw OptionError("dims: fitts needs ≥ 1");
+  if (movement_duration() * rate_hz < 10) {
+    throw OptionError("duration × rate = " + format_number(movement_duration() * rate_hz) + " samples per movement: must be ≥ 10");
+  }
+}
+
+double GenerateOptions::movement_duration() const {
+  if (duration > 0) return duration;
+  if (kind == "via") return 2.0;
+  if (kind == "sines") return 4.0;
+  return 0.8;
+}
+
+std::vector<GeneratedTrial> generate(const GenerateOptions& options) {
+  options.validate();
+  Random rng(options.seed);
+  std::vector<GeneratedTrial> out;
+  for (int s = 1; s <= options.subjects; ++s) {
+    const std::string subject = numbered("S", s, 2);
+    if (options.kind == "fitts") {
+      make_fitts(options, rng, subject, out);
+      continue;
+    }
+    for (int i = 1; i <= options.trials; ++i) {
+      GeneratedTrial g;
+      if (options.kind == "reach") g = make_reach(options, rng);
+      else if (options.kind == "macc") g = make_macc(options, rng);
+      else if (options.kind == "via") g = make_via(options, rng);
+      else if (options.kind == "sines") g = make_sines(options, rng);
+      else g = make_recording(options, rng);
+      g.trial.subject = subject;
+      g.trial.id = numbered(options.kind.c_str(), i);
+      out.push_back(std::move(g));
+    }
+  }
+  for (auto& g : out) {
+    g.trial.unit = "m";
+    g.parameters["kind"] = options.kind;
+    g.parameters["seed"] = static_cast<double>(options.seed);
+    g.parameters["noise_sd"] = options.noise_sd;
+    g.parameters["rate_hz"] = options.rate_hz;
+  }
+  return out;
+}
+
+std::filesystem::path truth_path_for(const std::filesystem::path& csv) {
+  std::filesystem::path p = csv;
+  return p.replace_extension(".truth.h5");
+}
+
+std::filesystem::path sheet_path_for(const std::filesystem::path& csv) {
+  std::filesystem::path p = csv;
+  return p.replace_extension(".trials.csv");
+}
+
+void write_truth(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials,
+                 const std::string& command_line, const std::string& config) {
+  ResultsWriter writer(path, {"motionkit-truth", command_line, config});
+  for (const auto& g : trials) {
+    writer.write_trial(g.trial);
+    for (size_t k = 0; k < 6; ++k) writer.write_trial_dataset(g.trial, std::string("truth/") + kDerivativeNames[k], g.truth[k]);
+    Eigen::MatrixXd events(static_cast<Eigen::Index>(g.movements.size()), 3);
+    for (size_t i = 0; i < g.movements.size(); ++i) {
+      events.row(static_cast<Eigen::Index>(i)) << g.movements[i].onset_t, g.movements[i].offset_t, g.movements[i].amplitude;
+    }
+    if (events.rows() == 0) events.resize(0, 3);
+    writer.write_trial_dataset(g.trial, "truth/movements", events);
+    for (const auto& [key, value] : g.parameters) writer.write_trial_attribute(g.trial, "truth", key, value);
+    for (const auto& [key, value] : g.sheet) writer.write_trial_attribute(g.trial, "truth", key, value);
+  }
+  writer.commit();
+}
+
+bool write_trial_sheet(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials) {
+  std::vector<std::string> columns;
+  for (const auto& g : trials) {
+    for (const auto& [key, value] : g.sheet) {
+      if (std::find(columns.begin(), columns.end(), key) == columns.end()) columns.push_back(key);
+    }
+  }
+  if (columns.empty()) return false;
+  std::filesystem::path temp = path;
+  temp += ".tmp";
+  {
+    std::ofstream out(temp, std::ios::trunc);
+    if (!out) throw IoError(path.string() + ": cannot open for writing");
+    out << "subject,trial";
+    for (const auto& c : columns) out << ',' << c;
+    out << '\n';
+    for (const auto& g : trials) {
+      out << g.trial.subject << ',' << g.trial.id;
+      for (const auto& c : columns) {
+        out << ',';
+        auto it = g.sheet.find(c);
+        if (it != g.sheet.end()) out << to_string(it->second);
+      }
+      out << '\n';
+    }
+    if (!out) throw IoError(path.string() + ": write failed");
+  }
+  std::filesystem::rename(temp, path);
+  return true;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,28 @@
+add_library(motionkit_analysis
+  src/core/error.cpp
+  src/core/trial.cpp
+  src/core/units.cpp
+  src/core/json.cpp
+  src/io/text.cpp
+  src/io/csv.cpp
+  src/io/metadata.cpp
+  src/io/mat.cpp
+  src/io/trc.cpp
+  src/io/c3d.cpp
+  src/io/names.cpp
+  src/io/results.cpp
+  src/io/reader.cpp
+  src/models/minimum_jerk.cpp
+  src/models/macc.cpp
+)
+add_library(motionkit::analysis ALIAS motionkit_analysis)
+target_include_directories(motionkit_analysis
+  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_compile_definitions(motionkit_analysis PUBLIC MOTIONKIT_VERSION="${PROJECT_VERSION}")
+target_compile_options(motionkit_analysis PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(motionkit_analysis
+  PUBLIC Eigen3::Eigen
+  PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO)
+target_include_directories(motionkit_analysis SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+target_compile_definitions(motionkit_analysis PRIVATE ${HDF5_C_DEFINITIONS})

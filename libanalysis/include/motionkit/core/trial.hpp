@@ -1,0 +1,58 @@
+#pragma once
+// The data model every reader produces and every stage consumes: one recorded trial.
+
+#include <Eigen/Core>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+namespace motionkit {
+
+// A metadata value: a number or a string.
+using MetaValue = std::variant<double, std::string>;
+
+// One trial of one subject.
+//
+// Rules (checked by validate()):
+//  - subject and id are non-empty;
+//  - t has N ≥ 1 entries, all finite and strictly increasing, in seconds;
+//  - positions is N × d with d ∈ {1, 2, 3};
+//  - a position entry is finite or NaN; NaN marks a gap (missing sample) and is kept as is,
+//    never dropped or interpolated; ±inf is refused.
+struct Trial {
+  std::string subject = "subject";
+  std::string id;
+  Eigen::VectorXd t;          // seconds, strictly increasing
+  Eigen::MatrixXd positions;  // N × d, in `unit`; NaN = gap
+  std::string unit = "m";     // position unit: m, cm, mm, px or a device unit name
+  std::map<std::string, MetaValue> metadata;
+  std::string source_file;     // where the samples came from
+  std::string source_columns;  // which columns / markers / variables, e.g. "t=globalTime,x=indexXraw"
+
+  Eigen::Index samples() const { return t.size(); }
+  Eigen::Index dims() const { return positions.cols(); }
+  // Number of samples with at least one NaN coordinate.
+  Eigen::Index gap_samples() const;
+  // t(N−1) − t(0), seconds.
+  double duration() const;
+  // Throws InputError "<source_file>: trial '<id>' of subject '<subject>': <rule>" when a rule
+  // above is broken.
+  void validate() const;
+  // "<subject>/<id>", how messages name the trial.
+  std::string label() const;
+};
+
+// Summary of the sampling of a trial: the median, smallest and largest sample rate (Hz)
+// from the time steps. All zero for a trial of one sample.
+struct SamplingSummary {
+  double median_hz = 0.0;
+  double min_hz = 0.0;
+  double max_hz = 0.0;
+};
+SamplingSummary sampling_summary(const Eigen::VectorXd& t);
+
+// Renders a metadata value for messages and CSV ("3.5", "left").
+std::string to_string(const MetaValue& value);
+
+}  // namespace motionkit

@@ -1,0 +1,22 @@
+#pragma once
+// Tidy CSV/TSV: a header line, then one sample per line. Columns t, x [, y [, z]] and
+// optionally subject and trial (other names mapped with ReadOptions::columns); one file may
+// hold many trials. The delimiter (tab, comma, semicolon or blanks) is detected from the
+// header. Empty or "nan"/"NA" position cells are gaps (NaN).
+
+#include <filesystem>
+
+#include "motionkit/io/read_options.hpp"
+
+namespace motionkit {
+
+// Throws InputError for a file-level problem (unreadable, empty, binary, no time column);
+// a problem on one trial's line moves that trial to ReadResult::failures.
+ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& options);
+
+// Writes trials as tidy CSV with columns subject, trial, t, x[, y[, z]] (full precision).
+// All trials must have the same number of coordinates. Written to "<path>.tmp" and renamed
+// into place. Throws IoError on write failure.
+void write_csv(const std::filesystem::path& path, const std::vector<Trial>& trials);
+
+}  // namespace motionkit

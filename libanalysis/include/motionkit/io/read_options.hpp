@@ -1,0 +1,57 @@
+#pragma once
+// Options shared by every reader, and what a reader returns.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/trial.hpp"
+
+namespace motionkit {
+
+struct ReadOptions {
+  // Subject id for trials whose file names none (no subject column). Non-empty.
+  std::string subject = "subject";
+  // Position unit of CSV/TSV and .mat inputs (they do not state one). For TRC and C3D, which
+  // state their own, a non-empty value overrides the file. Empty: "m" for CSV/.mat.
+  std::string unit;
+  // Convert lengths to this unit (m, cm or mm). Empty: keep the input's unit.
+  std::string to_unit;
+  // Unit of time columns in CSV/TSV and .mat: "s" or "ms".
+  std::string time_unit = "s";
+  // CSV/TSV: role → column name, roles t, x, y, z, trial, subject. A role not given maps to
+  // the column of the same name.
+  std::map<std::string, std::string> columns;
+  // TRC/C3D: markers to import; empty = every marker, one trial each.
+  std::vector<std::string> markers;
+  // .mat: variable to read; empty = `demos` when present (LASA layout), else the only
+  // numeric matrix in the file.
+  std::string mat_variable;
+  // .mat numeric matrices: "auto", "rows" (one sample per row) or "columns".
+  std::string mat_orientation = "auto";
+  // .mat numeric matrices: sample rate in Hz when the matrix holds no time row/column;
+  // 0 = the first row/column is time.
+  double rate_hz = 0.0;
+
+  // Throws OptionError naming the field, its value and the rule.
+  void validate() const;
+};
+
+// Parses "t=globalTime,x=indexXraw" into a role → column map. Throws OptionError for an
+// unknown role or a malformed entry.
+std::map<std::string, std::string> parse_column_map(const std::string& text);
+
+// A trial that could not be read; the file's other trials still are.
+struct TrialFailure {
+  std::string source_file;
+  std::string subject;  // may be empty when unknown
+  std::string trial;    // may be empty when unknown
+  std::string message;  // one line naming the file, line or trial, and the rule
+};
+
+struct ReadResult {
+  std::vector<Trial> trials;
+  std::vector<TrialFailure> failures;
+};
+
+}  // namespace motionkit

@@ -1,0 +1,29 @@
+#pragma once
+// Choosing a reader for a path, and expanding directory arguments.
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "motionkit/io/read_options.hpp"
+
+namespace motionkit {
+
+enum class InputFormat { csv, mat, trc, c3d, results };
+
+// Format from the file's first bytes (HDF5 signature → results, MATLAB header → mat, C3D key
+// → c3d, "PathFileType" → trc) and else its extension (.csv .tsv .txt .dat → csv). Throws
+// InputError when neither tells.
+InputFormat detect_format(const std::filesystem::path& path);
+const char* format_name(InputFormat format);
+
+// Reads any supported input. File-level problems throw InputError; per-trial problems are
+// in ReadResult::failures.
+ReadResult read_input(const std::filesystem::path& path, const ReadOptions& options);
+
+// Files named by the arguments: a file as is; a directory expands to the regular files in it
+// (not recursive, sorted by name) whose format detect_format recognises. Throws InputError for
+// a path that does not exist.
+std::vector<std::filesystem::path> expand_inputs(const std::vector<std::string>& arguments);
+
+}  // namespace motionkit

@@ -1,0 +1,85 @@
+#pragma once
+// The motionkit HDF5 results file, format version 1 (docs/hdf5-schema.md). HDF5 stays behind
+// this header: callers see trials, paths and Eigen matrices.
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/trial.hpp"
+#include "motionkit/io/read_options.hpp"
+
+namespace motionkit {
+
+inline constexpr int kResultsFormatVersion = 1;
+
+// Root attributes of a results file.
+struct ResultsHeader {
+  std::string format = "motionkit";  // "motionkit"; ground-truth companions use "motionkit-truth"
+  std::string command_line;
+  std::string config = "{}";         // JSON of every effective option
+};
+
+// Writes a results file atomically: everything goes to "<path>.tmp-<pid>" beside `path`,
+// renamed to `path` by commit(). A writer destroyed without commit() removes its temporary
+// file, so a partial output never stands under the final name.
+class ResultsWriter {
+ public:
+  // Throws IoError when the temporary file cannot be created.
+  ResultsWriter(const std::filesystem::path& path, const ResultsHeader& header);
+  ~ResultsWriter();
+  ResultsWriter(const ResultsWriter&) = delete;
+  ResultsWriter& operator=(const ResultsWriter&) = delete;
+
+  // Writes /subjects/<s>/trials/<t>/{t, raw} and the trial's attributes. Throws InputError for
+  // a trial already written (same subject and id).
+  void write_trial(const Trial& trial);
+  // Writes a float64 dataset at `relative` (e.g. "truth/velocity") under a written trial's
+  // group, creating intermediate groups; a matrix is stored rows × cols, a vector as [N].
+  void write_trial_dataset(const Trial& trial, const std::string& relative, const Eigen::MatrixXd& values);
+  // Sets an attribute on the group `relative` ("" = the trial group) of a written trial.
+  void write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
+                             const MetaValue& value);
+  // Closes the file and renames it into place. Throws IoError on failure.
+  void commit();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// True when the file starts with the HDF5 signature (at offset 0, 512, 1024, ...).
+bool is_hdf5_file(const std::filesystem::path& path);
+
+// Trials (t, raw, unit, metadata) of a motionkit results file. Throws InputError when the file
+// is not a motionkit file or its layout breaks the schema.
+ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options);
+
+// What a results file holds, for `motionkit info`.
+struct TrialContents {
+  std::string subject;
+  std::string trial;
+  std::vector<std::string> stages;  // child links of the trial group other than t and raw
+};
+struct ResultsContents {
+  std::string format;
+  long format_version = 0;
+  std::string software_version;
+  std::string created;
+  std::string command_line;
+  std::vector<TrialContents> trials;
+  bool has_summary = false;
+};
+ResultsContents inspect_results(const std::filesystem::path& path);
+
+// Refuses an output that equals an input (InputError) or that exists without `force`
+// (InputError naming --force).
+void check_output_path(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs,
+                       bool force);
+
+// The current UTC time as ISO 8601, e.g. "2026-12-13T08:30:00Z".
+std::string utc_timestamp();
+
+}  // namespace motionkit

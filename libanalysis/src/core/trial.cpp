@@ -1,0 +1,82 @@
+#include "motionkit/core/trial.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "motionkit/core/error.hpp"
+
+namespace motionkit {
+
+Eigen::Index Trial::gap_samples() const {
+  Eigen::Index gaps = 0;
+  for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+    if (positions.row(i).array().isNaN().any()) ++gaps;
+  }
+  return gaps;
+}
+
+double Trial::duration() const { return t.size() < 2 ? 0.0 : t(t.size() - 1) - t(0); }
+
+std::string Trial::label() const { return subject + "/" + id; }
+
+void Trial::validate() const {
+  auto fail = [&](const std::string& rule) {
+    std::string where = source_file.empty() ? std::string() : source_file + ": ";
+    throw InputError(where + "trial '" + id + "' of subject '" + subject + "': " + rule);
+  };
+  if (subject.empty()) fail("subject id is empty");
+  if (id.empty()) fail("trial id is empty");
+  if (t.size() == 0) fail("no samples");
+  if (positions.rows() != t.size()) {
+    fail("has " + std::to_string(t.size()) + " times but " + std::to_string(positions.rows()) +
+         " position rows");
+  }
+  if (positions.cols() < 1 || positions.cols() > 3) {
+    fail("positions have " + std::to_string(positions.cols()) + " coordinates; must be 1, 2 or 3");
+  }
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    if (!std::isfinite(t(i))) {
+      fail("time at sample " + std::to_string(i) + " is " + format_number(t(i)) +
+           "; times must be finite");
+    }
+    if (i > 0 && !(t(i) > t(i - 1))) {
+      fail("time " + format_number(t(i)) + " s at sample " + std::to_string(i) +
+           " does not increase (previous " + format_number(t(i - 1)) +
+           " s); times must be strictly increasing");
+    }
+  }
+  for (Eigen::Index i = 0; i < positions.rows(); ++i) {
+    for (Eigen::Index j = 0; j < positions.cols(); ++j) {
+      if (std::isinf(positions(i, j))) {
+        fail("position at sample " + std::to_string(i) + " is infinite; positions must be "
+             "finite or NaN (gap)");
+      }
+    }
+  }
+}
+
+SamplingSummary sampling_summary(const Eigen::VectorXd& t) {
+  SamplingSummary s;
+  if (t.size() < 2) return s;
+  std::vector<double> steps(static_cast<size_t>(t.size() - 1));
+  for (Eigen::Index i = 1; i < t.size(); ++i) steps[static_cast<size_t>(i - 1)] = t(i) - t(i - 1);
+  auto [lo, hi] = std::minmax_element(steps.begin(), steps.end());
+  s.max_hz = 1.0 / *lo;
+  s.min_hz = 1.0 / *hi;
+  size_t n = steps.size();
+  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(n / 2), steps.end());
+  double median_step = steps[n / 2];
+  if (n % 2 == 0) {
+    double below = *std::max_element(steps.begin(), steps.begin() + static_cast<long>(n / 2));
+    median_step = 0.5 * (median_step + below);
+  }
+  s.median_hz = 1.0 / median_step;
+  return s;
+}
+
+std::string to_string(const MetaValue& value) {
+  if (const double* d = std::get_if<double>(&value)) return format_number(*d);
+  return std::get<std::string>(value);
+}
+
+}  // namespace motionkit

@@ -1,0 +1,290 @@
+#include "motionkit/io/c3d.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <map>
+
+#include "motionkit/core/error.hpp"
+#include "text.hpp"
+
+namespace motionkit {
+namespace {
+
+constexpr size_t kBlock = 512;
+
+// Decodes integers and floats in the byte order and float format of a processor type.
+struct Decoder {
+  C3dProcessor processor = C3dProcessor::intel;
+
+  int16_t i16(const unsigned char* p) const {
+    uint16_t v = processor == C3dProcessor::mips ? static_cast<uint16_t>((p[0] << 8) | p[1])
+                                                 : static_cast<uint16_t>((p[1] << 8) | p[0]);
+    return static_cast<int16_t>(v);
+  }
+  uint16_t u16(const unsigned char* p) const { return static_cast<uint16_t>(i16(p)); }
+
+  float f32(const unsigned char* p) const {
+    uint32_t bits;
+    switch (processor) {
+      case C3dProcessor::intel:
+        bits = uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24;
+        return std::bit_cast<float>(bits);
+      case C3dProcessor::mips:
+        bits = uint32_t(p[3]) | uint32_t(p[2]) << 8 | uint32_t(p[1]) << 16 | uint32_t(p[0]) << 24;
+        return std::bit_cast<float>(bits);
+      case C3dProcessor::dec: {
+        // VAX F-float: two little-endian 16-bit words, the high word (sign, exponent) first;
+        // the same bit layout as IEEE with exponent bias 129 instead of 127, hence / 4.
+        bits = uint32_t(p[2]) | uint32_t(p[3]) << 8 | uint32_t(p[0]) << 16 | uint32_t(p[1]) << 24;
+        if ((bits & 0x7F800000u) == 0) return 0.0f;
+        return std::bit_cast<float>(bits) / 4.0f;
+      }
+    }
+    return 0.0f;
+  }
+};
+
+struct Parameter {
+  int type = 0;  // -1 char, 1 byte, 2 int16, 4 float
+  std::vector<int> dims;
+  const unsigned char* data = nullptr;
+  size_t count() const {
+    size_t n = 1;
+    for (int d : dims) n *= static_cast<size_t>(d);
+    return n;
+  }
+};
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+class C3dParser {
+ public:
+  C3dParser(const std::filesystem::path& path) : label_(path.string()), bytes_(detail::read_file(path)) {}
+
+  C3dPoints parse() {
+    if (bytes_.size() < kBlock) fail("shorter than the 512-byte header; not a C3D file");
+    const auto* h = data(0);
+    if (h[1] != 0x50) fail("byte 2 is " + std::to_string(h[1]) + ", not the C3D key 80; not a C3D file");
+    const size_t param_block = h[0];
+    if (param_block < 2) fail("parameter section pointer " + std::to_string(param_block) + " is before block 2");
+    const size_t pstart = (param_block - 1) * kBlock;
+    need(pstart + 4, "parameter section header");
+    const auto* ph = data(pstart);
+    const int proc = ph[3] - 83;
+    C3dPoints out;
+    switch (proc) {
+      case 1: out.processor = C3dProcessor::intel; break;
+      case 2: out.processor = C3dProcessor::dec; break;
+      case 3: out.processor = C3dProcessor::mips; break;
+      default: fail("processor type " + std::to_string(ph[3]) + " is not 84 (Intel), 85 (DEC) or 86 (MIPS)");
+    }
+    dec_.processor = out.processor;
+    parse_parameters(pstart, ph[2]);
+
+    const int points = dec_.u16(h + 2);
+    const int analog_per_frame = dec_.u16(h + 4);
+    const int first_frame = dec_.u16(h + 6);
+    const int last_frame = dec_.u16(h + 8);
+    const float header_scale = dec_.f32(h + 12);
+    size_t data_block = dec_.u16(h + 16);
+    const float header_rate = dec_.f32(h + 20);
+
+    out.first_frame = first_frame;
+    out.float_storage = header_scale < 0;
+    out.scale = std::abs(static_cast<double>(header_scale));
+    if (const Parameter* p = find("POINT", "SCALE"); p && p->type == 4) {
+      out.float_storage = scalar(*p) < 0;
+      out.scale = std::abs(scalar(*p));
+    }
+    out.rate_hz = header_rate;
+    if (const Parameter* p = find("POINT", "RATE")) out.rate_hz = scalar(*p);
+    if (!(out.rate_hz > 0) || !std::isfinite(out.rate_hz)) fail("POINT:RATE " + format_number(out.rate_hz) + " is not positive");
+    if (const Parameter* p = find("POINT", "DATA_START"); p && p->type == 2) {
+      data_block = static_cast<uint16_t>(scalar(*p));
+    }
+    if (const Parameter* p = find("POINT", "UNITS"); p && p->type == -1) out.units = text(*p, 0);
+    if (out.units.empty()) out.units = "mm";
+
+    int used = points;
+    if (const Parameter* p = find("POINT", "USED"); p && p->type == 2) used = static_cast<uint16_t>(scalar(*p));
+    if (used != points) fail("POINT:USED = " + std::to_string(used) + " but the header says " + std::to_string(points) + " points");
+    for (const char* name : {"LABELS", "LABELS2", "LABELS3", "LABELS4"}) {
+      const Parameter* p = find("POINT", name);
+      if (!p || p->type != -1 || p->dims.size() != 2) continue;
+      for (int i = 0; i < p->dims[1]; ++i) out.labels.push_back(text(*p, i));
+    }
+    out.labels.resize(static_cast<size_t>(points));
+    for (size_t i = 0; i < out.labels.size(); ++i) {
+      if (out.labels[i].empty()) out.labels[i] = "POINT" + std::to_string(i + 1);
+    }
+
+    long frames = static_cast<long>(last_frame) - first_frame + 1;
+    if (const Parameter* p = find("POINT", "FRAMES")) {
+      double f = scalar(*p);
+      if (p->type == 2 && f < 0) f += 65536;  // stored unsigned
+      if (last_frame == 65535 || frames <= 0) frames = static_cast<long>(f);
+    }
+    if (frames <= 0) fail("no frames (first " + std::to_string(first_frame) + ", last " + std::to_string(last_frame) + ")");
+    if (data_block < 2) fail("data section pointer " + std::to_string(data_block) + " is before block 2");
+
+    const size_t word = out.float_storage ? 4 : 2;
+    const size_t frame_bytes = (4 * static_cast<size_t>(points) + static_cast<size_t>(analog_per_frame)) * word;
+    const size_t dstart = (data_block - 1) * kBlock;
+    const size_t available = bytes_.size() > dstart ? (bytes_.size() - dstart) / std::max<size_t>(frame_bytes, 1) : 0;
+    if (available < static_cast<size_t>(frames)) {
+      fail("truncated: " + std::to_string(frames) + " frames declared, data for " + std::to_string(available));
+    }
+
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    out.coordinates.assign(static_cast<size_t>(points), Eigen::MatrixXd(frames, 3));
+    for (long f = 0; f < frames; ++f) {
+      const unsigned char* frame = data(dstart + static_cast<size_t>(f) * frame_bytes);
+      for (int p = 0; p < points; ++p) {
+        const unsigned char* q = frame + static_cast<size_t>(p) * 4 * word;
+        double xyz[3];
+        double residual;
+        if (out.float_storage) {
+          for (int k = 0; k < 3; ++k) xyz[k] = dec_.f32(q + 4 * k);
+          // The 4th word holds the residual as an integer value stored as float.
+          residual = static_cast<int16_t>(static_cast<int>(dec_.f32(q + 12)));
+        } else {
+          for (int k = 0; k < 3; ++k) xyz[k] = dec_.i16(q + 2 * k) * out.scale;
+          residual = dec_.i16(q + 6);
+        }
+        auto row = out.coordinates[static_cast<size_t>(p)].row(f);
+        if (residual < 0) row.setConstant(nan);
+        else row << xyz[0], xyz[1], xyz[2];
+      }
+    }
+    return out;
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& rule) const { throw InputError(label_ + ": " + rule); }
+  void need(size_t end, const char* what) const {
+    if (end > bytes_.size()) fail(std::string("truncated in the ") + what);
+  }
+  const unsigned char* data(size_t offset) const {
+    return reinterpret_cast<const unsigned char*>(bytes_.data()) + offset;
+  }
+
+  void parse_parameters(size_t start, int blocks) {
+    const size_t end = std::min(bytes_.size(), start + static_cast<size_t>(std::max(blocks, 1)) * kBlock);
+    size_t pos = start + 4;
+    std::map<int, std::string> group_names;
+    struct Pending { int group; std::string name; Parameter p; };
+    std::vector<Pending> pending;
+    while (pos + 2 <= end) {
+      const int name_len = std::abs(static_cast<int8_t>(*data(pos)));
+      const int id = static_cast<int8_t>(*data(pos + 1));
+      if (name_len == 0 || id == 0) break;
+      need(pos + 2 + static_cast<size_t>(name_len) + 2, "parameter section");
+      std::string name(reinterpret_cast<const char*>(data(pos + 2)), static_cast<size_t>(name_len));
+      const size_t offset_pos = pos + 2 + static_cast<size_t>(name_len);
+      const int next = dec_.u16(data(offset_pos));
+      size_t body = offset_pos + 2;
+      if (id < 0) {
+        group_names[-id] = upper(name);
+      } else {
+        need(body + 2, "parameter section");
+        Parameter p;
+        p.type = static_cast<int8_t>(*data(body));
+        const int ndims = *data(body + 1);
+        need(body + 2 + static_cast<size_t>(ndims), "parameter section");
+        for (int k = 0; k < ndims; ++k) p.dims.push_back(*data(body + 2 + static_cast<size_t>(k)));
+        p.data = data(body + 2 + static_cast<size_t>(ndims));
+        const size_t size = p.count() * static_cast<size_t>(std::abs(p.type));
+        need(body + 2 + static_cast<size_t>(ndims) + size, "parameter section");
+        if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
+          fail("parameter " + name + " has data type " + std::to_string(p.type) + "; must be -1, 1, 2 or 4");
+        }
+        pending.push_back({id, upper(name), p});
+      }
+      if (next == 0) break;
+      pos = offset_pos + static_cast<size_t>(next);
+    }
+    for (auto& item : pending) {
+      auto g = group_names.find(item.group);
+      if (g != group_names.end()) params_[g->second + ":" + item.name] = item.p;
+    }
+  }
+
+  const Parameter* find(const std::string& group, const std::string& name) const {
+    auto it = params_.find(group + ":" + name);
+    return it == params_.end() ? nullptr : &it->second;
+  }
+
+  double scalar(const Parameter& p) const {
+    if (p.count() == 0) fail("parameter has no value");
+    switch (p.type) {
+      case 1: return static_cast<int8_t>(p.data[0]);
+      case 2: return dec_.i16(p.data);
+      case 4: return dec_.f32(p.data);
+      default: fail("parameter is not numeric");
+    }
+  }
+
+  // Element `index` of a character parameter (dims[0] characters each), trimmed.
+  std::string text(const Parameter& p, int index) const {
+    const size_t width = p.dims.empty() ? 1 : static_cast<size_t>(p.dims[0]);
+    std::string s(reinterpret_cast<const char*>(p.data) + width * static_cast<size_t>(index), width);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+    size_t b = 0;
+    while (b < s.size() && s[b] == ' ') ++b;
+    return s.substr(b);
+  }
+
+  std::string label_;
+  std::string bytes_;
+  Decoder dec_;
+  std::map<std::string, Parameter> params_;
+};
+
+}  // namespace
+
+C3dPoints read_c3d_points(const std::filesystem::path& path) { return C3dParser(path).parse(); }
+
+ReadResult read_c3d(const std::filesystem::path& path, const ReadOptions& options) {
+  const C3dPoints points = read_c3d_points(path);
+  std::vector<size_t> chosen;
+  if (options.markers.empty()) {
+    for (size_t m = 0; m < points.labels.size(); ++m) chosen.push_back(m);
+  } else {
+    for (const auto& want : options.markers) {
+      auto it = std::find(points.labels.begin(), points.labels.end(), want);
+      if (it == points.labels.end()) {
+        throw InputError(path.string() + ": no marker '" + want + "'; markers are: " + detail::join(points.labels));
+      }
+      chosen.push_back(static_cast<size_t>(it - points.labels.begin()));
+    }
+  }
+  const Eigen::Index n = points.frames();
+  Eigen::VectorXd t(n);
+  for (Eigen::Index i = 0; i < n; ++i) t(i) = (points.first_frame - 1 + static_cast<double>(i)) / points.rate_hz;
+  std::vector<Trial> trials;
+  for (size_t m : chosen) {
+    Trial trial;
+    trial.subject = options.subject;
+    trial.id = path.stem().string() + "_" + points.labels[m];
+    trial.unit = options.unit.empty() ? points.units : options.unit;
+    trial.source_file = path.string();
+    trial.source_columns = "marker=" + points.labels[m];
+    trial.metadata["marker"] = points.labels[m];
+    trial.metadata["rate_hz"] = points.rate_hz;
+    trial.t = t;
+    trial.positions = points.coordinates[m];
+    trials.push_back(std::move(trial));
+  }
+  ReadResult result;
+  detail::finish_trials(std::move(trials), options, result);
+  return result;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,217 @@
+#include "motionkit/io/csv.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <limits>
+#include <unordered_map>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/core/units.hpp"
+#include "text.hpp"
+
+namespace motionkit {
+namespace {
+
+struct TrialRows {
+  std::string subject;
+  std::string id;
+  std::vector<double> t;
+  std::vector<double> xyz;  // row-major, d per sample
+  std::string error;        // first problem met on one of this trial's lines
+};
+
+// Index of `name` in `header`, or -1.
+int find_column(const std::vector<std::string>& header, const std::string& name) {
+  for (size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == name) return static_cast<int>(i);
+  }
+  return -1;
+}
+
+}  // namespace
+
+ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& options) {
+  const std::string label = path.string();
+  const std::string bytes = detail::read_file(path);
+  detail::require_text(bytes, label);
+  const auto lines = detail::split_lines(bytes);
+
+  size_t header_line = 0;
+  while (header_line < lines.size() && detail::trim(lines[header_line]).empty()) ++header_line;
+  if (header_line == lines.size()) throw InputError(label + ": file is empty; expected a header line");
+  const char delimiter = detail::detect_delimiter(lines[header_line]);
+  std::vector<std::string> header;
+  for (auto field : detail::split_fields(lines[header_line], delimiter)) header.emplace_back(field);
+
+  auto column_for = [&](const std::string& role) {
+    auto it = options.columns.find(role);
+    const std::string name = it == options.columns.end() ? role : it->second;
+    int index = find_column(header, name);
+    if (index < 0 && it != options.columns.end()) {
+      throw InputError(label + ": column '" + name + "' mapped to " + role +
+                       " by --columns is not in the header; columns are: " + detail::join(header));
+    }
+    return index;
+  };
+  const int t_col = column_for("t");
+  if (t_col < 0) {
+    throw InputError(label + ": no time column; columns are: " + detail::join(header) +
+                     "; map one with --columns t=NAME");
+  }
+  std::vector<int> pos_cols;
+  for (const char* role : {"x", "y", "z"}) {
+    int c = column_for(role);
+    if (c < 0) break;
+    pos_cols.push_back(c);
+  }
+  if (pos_cols.empty()) {
+    throw InputError(label + ": no x column; columns are: " + detail::join(header) +
+                     "; map one with --columns x=NAME");
+  }
+  const int trial_col = column_for("trial");
+  const int subject_col = column_for("subject");
+  const double time_scale = seconds_per_time_unit(options.time_unit);
+  const size_t d = pos_cols.size();
+
+  std::string source_columns = "t=" + header[static_cast<size_t>(t_col)];
+  const char* axis_names[] = {"x", "y", "z"};
+  for (size_t k = 0; k < d; ++k) {
+    source_columns += std::string(",") + axis_names[k] + "=" + header[static_cast<size_t>(pos_cols[k])];
+  }
+  if (trial_col >= 0) source_columns += ",trial=" + header[static_cast<size_t>(trial_col)];
+  if (subject_col >= 0) source_columns += ",subject=" + header[static_cast<size_t>(subject_col)];
+
+  std::vector<TrialRows> groups;
+  std::unordered_map<std::string, size_t> group_of;  // subject + '\x1f' + trial → index
+  const std::string stem = path.stem().string();
+  size_t last_group = std::numeric_limits<size_t>::max();
+  std::string last_key;
+
+  for (size_t li = header_line + 1; li < lines.size(); ++li) {
+    if (detail::trim(lines[li]).empty()) continue;
+    const auto fields = detail::split_fields(lines[li], delimiter);
+    const std::string where = label + ":" + std::to_string(li + 1) + ": ";
+    std::string subject = options.subject;
+    std::string trial = stem;
+    bool identity_known = true;
+    if (subject_col >= 0) {
+      if (static_cast<size_t>(subject_col) < fields.size()) subject = std::string(fields[static_cast<size_t>(subject_col)]);
+      else identity_known = false;
+    }
+    if (trial_col >= 0) {
+      if (static_cast<size_t>(trial_col) < fields.size()) trial = std::string(fields[static_cast<size_t>(trial_col)]);
+      else identity_known = false;
+    }
+    if (fields.size() != header.size() && (!identity_known || groups.empty())) {
+      throw InputError(where + "has " + std::to_string(fields.size()) + " fields but the header has " +
+                       std::to_string(header.size()) + " (delimiter '" +
+                       (delimiter == '\t' ? std::string("\\t") : std::string(1, delimiter)) + "')");
+    }
+    std::string key = subject + '\x1f' + trial;
+    size_t gi;
+    if (key == last_key && last_group < groups.size()) {
+      gi = last_group;
+    } else {
+      auto [it, inserted] = group_of.try_emplace(key, groups.size());
+      if (inserted) groups.push_back({subject, trial, {}, {}, {}});
+      gi = it->second;
+      last_group = gi;
+      last_key = key;
+    }
+    TrialRows& g = groups[gi];
+    if (!g.error.empty()) continue;
+    if (fields.size() != header.size()) {
+      g.error = where + "has " + std::to_string(fields.size()) + " fields but the header has " +
+                std::to_string(header.size());
+      continue;
+    }
+    double value;
+    auto status = detail::parse_double(fields[static_cast<size_t>(t_col)], value);
+    if (status != detail::ParseStatus::ok || std::isnan(value)) {
+      g.error = where + "time " + (status == detail::ParseStatus::ok ? std::string("is NaN")
+                                                                     : detail::parse_error(status, fields[static_cast<size_t>(t_col)]));
+      continue;
+    }
+    g.t.push_back(value * time_scale);
+    for (size_t k = 0; k < d; ++k) {
+      std::string_view cell = fields[static_cast<size_t>(pos_cols[k])];
+      status = detail::parse_double(cell, value);
+      if (status == detail::ParseStatus::empty) {
+        value = std::numeric_limits<double>::quiet_NaN();
+      } else if (status != detail::ParseStatus::ok) {
+        g.error = where + "column " + header[static_cast<size_t>(pos_cols[k])] + ": " + detail::parse_error(status, cell);
+        break;
+      }
+      g.xyz.push_back(value);
+    }
+  }
+  if (groups.empty()) throw InputError(label + ": header only; no data lines");
+
+  ReadResult result;
+  std::vector<Trial> trials;
+  for (TrialRows& g : groups) {
+    if (!g.error.empty()) {
+      result.failures.push_back({label, g.subject, g.id, g.error + " (trial '" + g.id + "' skipped)"});
+      continue;
+    }
+    Trial trial;
+    trial.subject = g.subject;
+    trial.id = g.id;
+    trial.unit = options.unit.empty() ? "m" : options.unit;
+    trial.source_file = label;
+    trial.source_columns = source_columns;
+    const Eigen::Index n = static_cast<Eigen::Index>(g.t.size());
+    trial.t = Eigen::Map<const Eigen::VectorXd>(g.t.data(), n);
+    trial.positions = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+        g.xyz.data(), n, static_cast<Eigen::Index>(d));
+    trials.push_back(std::move(trial));
+  }
+  detail::finish_trials(std::move(trials), options, result);
+  return result;
+}
+
+void write_csv(const std::filesystem::path& path, const std::vector<Trial>& trials) {
+  std::filesystem::path temp = path;
+  temp += ".tmp";
+  std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+  if (!out) throw IoError(path.string() + ": cannot open for writing");
+  const Eigen::Index d = trials.empty() ? 2 : trials.front().dims();
+  out << "subject,trial,t";
+  const char* axis_names[] = {"x", "y", "z"};
+  for (Eigen::Index k = 0; k < d; ++k) out << ',' << axis_names[k];
+  out << '\n';
+  char buf[32];
+  auto put = [&](double v) {
+    if (std::isnan(v)) return;  // empty cell = gap
+    auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.write(buf, r.ptr - buf);
+  };
+  for (const Trial& trial : trials) {
+    if (trial.dims() != d) {
+      out.close();
+      std::error_code ec;
+      std::filesystem::remove(temp, ec);
+      throw IoError(path.string() + ": trial '" + trial.id + "' has " + std::to_string(trial.dims()) +
+                    " coordinates, the others " + std::to_string(d));
+    }
+    for (Eigen::Index i = 0; i < trial.samples(); ++i) {
+      out << trial.subject << ',' << trial.id << ',';
+      put(trial.t(i));
+      for (Eigen::Index k = 0; k < d; ++k) {
+        out << ',';
+        put(trial.positions(i, k));
+      }
+      out << '\n';
+    }
+  }
+  out.close();
+  std::error_code ec;
+  if (!out) {
+    std::filesystem::remove(temp, ec);
+    throw IoError(path.string() + ": write failed");
+  }
+  std::filesystem::rename(temp, path, ec);
+  if (ec) throw IoError(path.string() + ": cannot rename the temporary file into place: " + ec.message());
+}
+
+}  // namespace motionkit

@@ -1,0 +1,133 @@
+#include "motionkit/io/reader.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/core/units.hpp"
+#include "motionkit/io/c3d.hpp"
+#include "motionkit/io/csv.hpp"
+#include "motionkit/io/mat.hpp"
+#include "motionkit/io/results.hpp"
+#include "motionkit/io/trc.hpp"
+#include "text.hpp"
+
+namespace motionkit {
+
+void ReadOptions::validate() const {
+  if (subject.empty()) throw OptionError("subject = '': must be a non-empty subject id");
+  seconds_per_time_unit(time_unit);
+  if (!to_unit.empty() && !metres_per_unit(to_unit)) {
+    throw OptionError("to-unit = '" + to_unit + "': must be m, cm or mm");
+  }
+  if (mat_orientation != "auto" && mat_orientation != "rows" && mat_orientation != "columns") {
+    throw OptionError("mat-orientation = '" + mat_orientation + "': must be auto, rows or columns");
+  }
+  if (!(rate_hz >= 0) || !std::isfinite(rate_hz)) {
+    throw OptionError("rate = " + format_number(rate_hz) + ": must be a finite number ≥ 0 (0 = time column)");
+  }
+  static const std::vector<std::string> roles = {"t", "x", "y", "z", "trial", "subject"};
+  for (const auto& [role, name] : columns) {
+    if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
+      throw OptionError("columns: unknown role '" + role + "'; roles are t, x, y, z, trial, subject");
+    }
+    if (name.empty()) throw OptionError("columns: role '" + role + "' maps to an empty column name");
+  }
+  if (columns.count("z") && !columns.count("y")) throw OptionError("columns: z is mapped but y is not");
+}
+
+std::map<std::string, std::string> parse_column_map(const std::string& text) {
+  std::map<std::string, std::string> map;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    std::string entry(detail::trim(std::string_view(text).substr(start, end - start)));
+    if (!entry.empty()) {
+      size_t eq = entry.find('=');
+      if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size()) {
+        throw OptionError("columns: '" + entry + "' is not ROLE=NAME (e.g. t=globalTime)");
+      }
+      std::string role(detail::trim(std::string_view(entry).substr(0, eq)));
+      std::string name(detail::trim(std::string_view(entry).substr(eq + 1)));
+      if (!map.emplace(role, name).second) throw OptionError("columns: role '" + role + "' given twice");
+    }
+    start = end + 1;
+  }
+  return map;
+}
+
+const char* format_name(InputFormat format) {
+  switch (format) {
+    case InputFormat::csv: return "csv";
+    case InputFormat::mat: return "mat";
+    case InputFormat::trc: return "trc";
+    case InputFormat::c3d: return "c3d";
+    case InputFormat::results: return "motionkit-hdf5";
+  }
+  return "unknown";
+}
+
+InputFormat detect_format(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path.string() + ": cannot open for reading");
+  char head[128] = {};
+  in.read(head, sizeof head);
+  const auto got = static_cast<size_t>(in.gcount());
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  if (got >= 6 && std::memcmp(head, "MATLAB", 6) == 0) return InputFormat::mat;
+  if (is_hdf5_file(path)) return InputFormat::results;
+  if (got >= 12 && std::memcmp(head, "PathFileType", 12) == 0) return InputFormat::trc;
+  if (ext == ".c3d") return InputFormat::c3d;
+  if (ext == ".mat") return InputFormat::mat;
+  if (ext == ".trc") return InputFormat::trc;
+  if (ext == ".csv" || ext == ".tsv" || ext == ".txt" || ext == ".dat") return InputFormat::csv;
+  if (got >= 2 && static_cast<unsigned char>(head[1]) == 0x50 && ext.empty()) return InputFormat::c3d;
+  throw InputError(path.string() + ": unknown format (extension '" + ext +
+                   "'); expected .csv, .tsv, .txt, .mat, .trc, .c3d or a motionkit .h5 file");
+}
+
+ReadResult read_input(const std::filesystem::path& path, const ReadOptions& options) {
+  switch (detect_format(path)) {
+    case InputFormat::csv: return read_csv(path, options);
+    case InputFormat::mat: return read_mat(path, options);
+    case InputFormat::trc: return read_trc(path, options);
+    case InputFormat::c3d: return read_c3d(path, options);
+    case InputFormat::results: return read_results(path, options);
+  }
+  throw Error("internal: unhandled input format");
+}
+
+std::vector<std::filesystem::path> expand_inputs(const std::vector<std::string>& arguments) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files;
+  for (const auto& argument : arguments) {
+    fs::path path(argument);
+    std::error_code ec;
+    if (!fs::exists(path, ec)) throw InputError(argument + ": no such file or directory");
+    if (!fs::is_directory(path, ec)) {
+      files.push_back(path);
+      continue;
+    }
+    std::vector<fs::path> found;
+    for (const auto& entry : fs::directory_iterator(path, ec)) {
+      if (!entry.is_regular_file(ec)) continue;
+      try {
+        detect_format(entry.path());
+        found.push_back(entry.path());
+      } catch (const InputError&) {
+        // Files of no known format in a directory (README, licences) are not inputs.
+      }
+    }
+    if (ec) throw InputError(argument + ": cannot list the directory: " + ec.message());
+    std::sort(found.begin(), found.end());
+    if (found.empty()) throw InputError(argument + ": directory holds no readable input files");
+    files.insert(files.end(), found.begin(), found.end());
+  }
+  return files;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,457 @@
+#include "motionkit/io/results.hpp"
+
+#include <hdf5.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <set>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/metadata.hpp"
+#include "motionkit/io/names.hpp"
+#include "text.hpp"
+
+namespace motionkit {
+namespace {
+
+// Owns one HDF5 identifier and closes it with the matching H5?close.
+class Handle {
+ public:
+  using Closer = herr_t (*)(hid_t);
+  Handle() = default;
+  Handle(hid_t id, Closer closer) : id_(id), closer_(closer) {}
+  Handle(Handle&& other) noexcept : id_(other.id_), closer_(other.closer_) { other.id_ = -1; }
+  Handle& operator=(Handle&& other) noexcept {
+    if (this != &other) {
+      reset();
+      id_ = other.id_;
+      closer_ = other.closer_;
+      other.id_ = -1;
+    }
+    return *this;
+  }
+  ~Handle() { reset(); }
+  void reset() {
+    if (id_ >= 0 && closer_) closer_(id_);
+    id_ = -1;
+  }
+  hid_t get() const { return id_; }
+  bool valid() const { return id_ >= 0; }
+
+ private:
+  hid_t id_ = -1;
+  Closer closer_ = nullptr;
+};
+
+void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+
+hid_t check(hid_t id, const std::string& what) {
+  if (id < 0) throw IoError("HDF5: " + what + " failed");
+  return id;
+}
+void check(herr_t status, const std::string& what, int) {
+  if (status < 0) throw IoError("HDF5: " + what + " failed");
+}
+
+Handle string_type() {
+  Handle type(check(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
+  H5Tset_size(type.get(), H5T_VARIABLE);
+  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  return type;
+}
+
+void write_attribute(hid_t object, const std::string& key, const std::string& value) {
+  Handle type = string_type();
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"), H5Sclose);
+  if (H5Aexists(object, key.c_str()) > 0) H5Adelete(object, key.c_str());
+  Handle attr(check(H5Acreate2(object, key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + key),
+              H5Aclose);
+  const char* data = value.c_str();
+  check(H5Awrite(attr.get(), type.get(), &data), "write attribute " + key, 0);
+}
+
+void write_attribute(hid_t object, const std::string& key, double value) {
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"), H5Sclose);
+  if (H5Aexists(object, key.c_str()) > 0) H5Adelete(object, key.c_str());
+  Handle attr(check(H5Acreate2(object, key.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + key),
+              H5Aclose);
+  check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, &value), "write attribute " + key, 0);
+}
+
+void write_attribute(hid_t object, const std::string& key, long value) {
+  Handle space(check(H5Screate(H5S_SCALAR), "dataspace"), H5Sclose);
+  Handle attr(check(H5Acreate2(object, key.c_str(), H5T_STD_I64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + key),
+              H5Aclose);
+  check(H5Awrite(attr.get(), H5T_NATIVE_LONG, &value), "write attribute " + key, 0);
+}
+
+void write_attribute(hid_t object, const std::string& key, const std::vector<std::string>& values) {
+  Handle type = string_type();
+  hsize_t n = values.size();
+  Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"), H5Sclose);
+  Handle attr(check(H5Acreate2(object, key.c_str(), type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + key),
+              H5Aclose);
+  std::vector<const char*> data;
+  for (const auto& v : values) data.push_back(v.c_str());
+  if (n) check(H5Awrite(attr.get(), type.get(), data.data()), "write attribute " + key, 0);
+}
+
+void write_attribute(hid_t object, const std::string& key, const MetaValue& value) {
+  if (const double* d = std::get_if<double>(&value)) write_attribute(object, key, *d);
+  else write_attribute(object, key, std::get<std::string>(value));
+}
+
+// Opens the group at `path` under `parent`, creating it (and its name attribute) if missing.
+Handle open_or_create_group(hid_t parent, const std::string& link, const std::string& original_name = "") {
+  if (H5Lexists(parent, link.c_str(), H5P_DEFAULT) > 0) {
+    return Handle(check(H5Gopen2(parent, link.c_str(), H5P_DEFAULT), "open group " + link), H5Gclose);
+  }
+  Handle group(check(H5Gcreate2(parent, link.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT), "create group " + link),
+               H5Gclose);
+  if (!original_name.empty()) write_attribute(group.get(), "name", original_name);
+  return group;
+}
+
+void write_dataset(hid_t parent, const std::string& link, const Eigen::MatrixXd& values, bool as_vector) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  RowMajor data = values;
+  hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
+  Handle space(check(H5Screate_simple(as_vector ? 1 : 2, dims, nullptr), "dataspace"), H5Sclose);
+  Handle set(check(H5Dcreate2(parent, link.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   "create dataset " + link),
+             H5Dclose);
+  if (data.size()) check(H5Dwrite(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()),
+                         "write dataset " + link, 0);
+}
+
+std::string read_string_attribute(hid_t object, const std::string& key) {
+  if (H5Aexists(object, key.c_str()) <= 0) return {};
+  Handle attr(check(H5Aopen(object, key.c_str(), H5P_DEFAULT), "open attribute " + key), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING) return {};
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return {};
+  if (H5Tis_variable_str(type.get()) > 0) {
+    Handle mem = string_type();
+    char* data = nullptr;
+    check(H5Aread(attr.get(), mem.get(), &data), "read attribute " + key, 0);
+    std::string out = data ? data : "";
+    H5free_memory(data);
+    return out;
+  }
+  size_t size = H5Tget_size(type.get());
+  std::string out(size, '\0');
+  Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+  H5Tset_size(mem.get(), size);
+  check(H5Aread(attr.get(), mem.get(), out.data()), "read attribute " + key, 0);
+  while (!out.empty() && out.back() == '\0') out.pop_back();
+  return out;
+}
+
+std::vector<std::string> read_string_list_attribute(hid_t object, const std::string& key) {
+  std::vector<std::string> out;
+  if (H5Aexists(object, key.c_str()) <= 0) return out;
+  Handle attr(check(H5Aopen(object, key.c_str(), H5P_DEFAULT), "open attribute " + key), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0) return out;
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  hssize_t n = H5Sget_simple_extent_npoints(space.get());
+  if (n <= 0) return out;
+  std::vector<char*> data(static_cast<size_t>(n), nullptr);
+  Handle mem = string_type();
+  check(H5Aread(attr.get(), mem.get(), data.data()), "read attribute " + key, 0);
+  for (char* s : data) {
+    out.emplace_back(s ? s : "");
+    H5free_memory(s);
+  }
+  return out;
+}
+
+bool read_number_attribute(hid_t object, const std::string& key, double& value) {
+  if (H5Aexists(object, key.c_str()) <= 0) return false;
+  Handle attr(check(H5Aopen(object, key.c_str(), H5P_DEFAULT), "open attribute " + key), H5Aclose);
+  Handle type(H5Aget_type(attr.get()), H5Tclose);
+  auto cls = H5Tget_class(type.get());
+  if (cls != H5T_FLOAT && cls != H5T_INTEGER) return false;
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  if (H5Sget_simple_extent_npoints(space.get()) != 1) return false;
+  return H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &value) >= 0;
+}
+
+// Reads a float64 dataset of rank 1 or 2 as rows × cols.
+Eigen::MatrixXd read_matrix(hid_t parent, const std::string& link, const std::string& where) {
+  if (H5Lexists(parent, link.c_str(), H5P_DEFAULT) <= 0) throw InputError(where + ": no dataset '" + link + "'");
+  Handle set(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) throw InputError(where + ": '" + link + "' is not a dataset");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  int rank = H5Sget_simple_extent_ndims(space.get());
+  if (rank < 1 || rank > 2) throw InputError(where + "/" + link + ": rank " + std::to_string(rank) + "; expected 1 or 2");
+  hsize_t dims[2] = {1, 1};
+  H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> data(dims[0], rank == 2 ? dims[1] : 1);
+  if (data.size() && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) {
+    throw InputError(where + "/" + link + ": cannot be read as float64");
+  }
+  return data;
+}
+
+std::vector<std::string> child_links(hid_t group) {
+  std::vector<std::string> names;
+  H5Literate(group, H5_INDEX_NAME, H5_ITER_INC, nullptr,
+              [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
+                static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+                return 0;
+              },
+              &names);
+  return names;
+}
+
+Handle open_file_for_reading(const std::filesystem::path& path) {
+  silence_hdf5();
+  hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
+  Handle handle(file, H5Fclose);
+  if (read_string_attribute(file, "format").rfind("motionkit", 0) != 0) {
+    throw InputError(path.string() + ": HDF5 file without format = \"motionkit\"; not a motionkit results file");
+  }
+  return handle;
+}
+
+}  // namespace
+
+struct ResultsWriter::Impl {
+  std::filesystem::path final_path;
+  std::filesystem::path temp_path;
+  Handle file;
+  Handle subjects;
+  std::set<std::pair<std::string, std::string>> written;
+  bool committed = false;
+
+  Handle trial_group(const Trial& trial) {
+    if (!written.count({trial.subject, trial.id})) {
+      throw Error("internal: trial " + trial.label() + " written to before write_trial");
+    }
+    Handle s(check(H5Gopen2(subjects.get(), escape_link_name(trial.subject).c_str(), H5P_DEFAULT), "open subject"), H5Gclose);
+    Handle ts(check(H5Gopen2(s.get(), "trials", H5P_DEFAULT), "open trials"), H5Gclose);
+    return Handle(check(H5Gopen2(ts.get(), escape_link_name(trial.id).c_str(), H5P_DEFAULT), "open trial"), H5Gclose);
+  }
+
+  // Opens (creating) the group chain `relative` ("a/b") under `base`; "" returns base.
+  Handle group_chain(Handle base, const std::string& relative) {
+    size_t start = 0;
+    while (start < relative.size()) {
+      size_t end = relative.find('/', start);
+      if (end == std::string::npos) end = relative.size();
+      base = open_or_create_group(base.get(), relative.substr(start, end - start));
+      start = end + 1;
+    }
+    return base;
+  }
+};
+
+ResultsWriter::ResultsWriter(const std::filesystem::path& path, const ResultsHeader& header)
+    : impl_(std::make_unique<Impl>()) {
+  silence_hdf5();
+  impl_->final_path = path;
+  impl_->temp_path = path;
+  impl_->temp_path += ".tmp-" + std::to_string(::getpid());
+  hid_t file = H5Fcreate(impl_->temp_path.string().c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+  if (file < 0) throw IoError(path.string() + ": cannot create " + impl_->temp_path.string());
+  impl_->file = Handle(file, H5Fclose);
+  write_attribute(file, "format", header.format);
+  write_attribute(file, "format_version", static_cast<long>(kResultsFormatVersion));
+  write_attribute(file, "software_version", std::string(MOTIONKIT_VERSION));
+  write_attribute(file, "command_line", header.command_line);
+  write_attribute(file, "created", utc_timestamp());
+  write_attribute(file, "config", header.config);
+  impl_->subjects = open_or_create_group(file, "subjects");
+}
+
+ResultsWriter::~ResultsWriter() {
+  if (!impl_ || impl_->committed) return;
+  impl_->subjects.reset();
+  impl_->file.reset();
+  std::error_code ec;
+  std::filesystem::remove(impl_->temp_path, ec);
+}
+
+void ResultsWriter::write_trial(const Trial& trial) {
+  trial.validate();
+  if (!impl_->written.insert({trial.subject, trial.id}).second) {
+    throw InputError((trial.source_file.empty() ? std::string() : trial.source_file + ": ") + "trial '" + trial.id +
+                     "' of subject '" + trial.subject + "' was already read from another input; trial ids must be "
+                     "unique per subject (see --subject)");
+  }
+  Handle subject = open_or_create_group(impl_->subjects.get(), escape_link_name(trial.subject), trial.subject);
+  Handle trials = open_or_create_group(subject.get(), "trials");
+  Handle group = open_or_create_group(trials.get(), escape_link_name(trial.id), trial.id);
+  write_dataset(group.get(), "t", trial.t, true);
+  write_dataset(group.get(), "raw", trial.positions, false);
+  write_attribute(group.get(), "unit", trial.unit);
+  write_attribute(group.get(), "source_file", trial.source_file);
+  write_attribute(group.get(), "source_columns", trial.source_columns);
+  const auto& reserved = reserved_metadata_keys();
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : trial.metadata) {
+    if (std::find(reserved.begin(), reserved.end(), key) != reserved.end()) {
+      throw InputError(trial.label() + ": metadata key '" + key + "' is reserved");
+    }
+    write_attribute(group.get(), key, value);
+    keys.push_back(key);
+  }
+  write_attribute(group.get(), "metadata_keys", keys);
+}
+
+void ResultsWriter::write_trial_dataset(const Trial& trial, const std::string& relative, const Eigen::MatrixXd& values) {
+  size_t slash = relative.rfind('/');
+  std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
+  std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
+  Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
+  write_dataset(group.get(), leaf, values, values.cols() == 1);
+}
+
+void ResultsWriter::write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
+                                          const MetaValue& value) {
+  Handle group = impl_->group_chain(impl_->trial_group(trial), relative);
+  write_attribute(group.get(), key, value);
+}
+
+void ResultsWriter::commit() {
+  impl_->subjects.reset();
+  if (H5Fclose(impl_->file.get()) < 0) throw IoError(impl_->final_path.string() + ": closing the HDF5 file failed");
+  impl_->file = Handle();
+  std::error_code ec;
+  std::filesystem::rename(impl_->temp_path, impl_->final_path, ec);
+  if (ec) throw IoError(impl_->final_path.string() + ": cannot rename the temporary file into place: " + ec.message());
+  impl_->committed = true;
+}
+
+bool is_hdf5_file(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return false;
+  static const char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  for (std::streamoff offset = 0; offset <= 8192; offset = offset ? offset * 2 : 512) {
+    char buf[8];
+    in.seekg(offset);
+    if (!in.read(buf, 8)) return false;
+    if (std::memcmp(buf, signature, 8) == 0) return true;
+  }
+  return false;
+}
+
+ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options) {
+  Handle file = open_file_for_reading(path);
+  const std::string label = path.string();
+  ReadResult result;
+  std::vector<Trial> trials;
+  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return result;
+  Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  for (const auto& subject_link : child_links(subjects.get())) {
+    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    std::string subject_name = read_string_attribute(subject.get(), "name");
+    if (subject_name.empty()) subject_name = unescape_link_name(subject_link);
+    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    for (const auto& trial_link : child_links(trial_groups.get())) {
+      const std::string where = label + ": /subjects/" + subject_link + "/trials/" + trial_link;
+      try {
+        Handle group(H5Gopen2(trial_groups.get(), trial_link.c_str(), H5P_DEFAULT), H5Gclose);
+        if (!group.valid()) throw InputError(where + ": not a group");
+        Trial trial;
+        trial.subject = subject_name;
+        trial.id = read_string_attribute(group.get(), "name");
+        if (trial.id.empty()) trial.id = unescape_link_name(trial_link);
+        Eigen::MatrixXd t = read_matrix(group.get(), "t", where);
+        trial.t = Eigen::Map<Eigen::VectorXd>(t.data(), t.size());
+        trial.positions = read_matrix(group.get(), "raw", where);
+        trial.unit = read_string_attribute(group.get(), "unit");
+        if (trial.unit.empty()) trial.unit = "m";
+        if (!options.unit.empty()) trial.unit = options.unit;
+        trial.source_file = read_string_attribute(group.get(), "source_file");
+        trial.source_columns = read_string_attribute(group.get(), "source_columns");
+        for (const auto& key : read_string_list_attribute(group.get(), "metadata_keys")) {
+          double number;
+          if (read_number_attribute(group.get(), key, number)) trial.metadata[key] = number;
+          else trial.metadata[key] = read_string_attribute(group.get(), key);
+        }
+        trials.push_back(std::move(trial));
+      } catch (const Error& e) {
+        result.failures.push_back({label, subject_name, unescape_link_name(trial_link), e.what()});
+      }
+    }
+  }
+  // Trials keep the source_file they were imported from (provenance); failures name this file.
+  ReadResult finished;
+  detail::finish_trials(std::move(trials), options, finished);
+  for (auto& failure : finished.failures) failure.message = label + ": " + failure.message;
+  result.trials = std::move(finished.trials);
+  result.failures.insert(result.failures.end(), finished.failures.begin(), finished.failures.end());
+  return result;
+}
+
+ResultsContents inspect_results(const std::filesystem::path& path) {
+  Handle file = open_file_for_reading(path);
+  ResultsContents contents;
+  contents.format = read_string_attribute(file.get(), "format");
+  double version = 0;
+  if (read_number_attribute(file.get(), "format_version", version)) contents.format_version = static_cast<long>(version);
+  contents.software_version = read_string_attribute(file.get(), "software_version");
+  contents.created = read_string_attribute(file.get(), "created");
+  contents.command_line = read_string_attribute(file.get(), "command_line");
+  contents.has_summary = H5Lexists(file.get(), "summary", H5P_DEFAULT) > 0;
+  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return contents;
+  Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  for (const auto& subject_link : child_links(subjects.get())) {
+    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    for (const auto& trial_link : child_links(trial_groups.get())) {
+      Handle group(H5Gopen2(trial_groups.get(), trial_link.c_str(), H5P_DEFAULT), H5Gclose);
+      if (!group.valid()) continue;
+      TrialContents entry{unescape_link_name(subject_link), unescape_link_name(trial_link), {}};
+      for (const auto& child : child_links(group.get())) {
+        if (child != "t" && child != "raw") entry.stages.push_back(child);
+      }
+      contents.trials.push_back(std::move(entry));
+    }
+  }
+  return contents;
+}
+
+void check_output_path(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs,
+                       bool force) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (const auto& input : inputs) {
+    if (fs::exists(output, ec) && fs::equivalent(output, input, ec)) {
+      throw InputError(output.string() + ": the output is also an input; choose another -o");
+    }
+    if (fs::weakly_canonical(output, ec) == fs::weakly_canonical(input, ec)) {
+      throw InputError(output.string() + ": the output is also an input; choose another -o");
+    }
+  }
+  if (fs::is_directory(output, ec)) throw InputError(output.string() + ": is a directory; -o takes a file name");
+  if (fs::exists(output, ec) && !force) {
+    throw InputError(output.string() + ": exists; pass --force to overwrite it");
+  }
+  const fs::path parent = output.has_parent_path() ? output.parent_path() : fs::path(".");
+  if (!fs::is_directory(parent, ec)) throw InputError(output.string() + ": folder " + parent.string() + " does not exist");
+}
+
+std::string utc_timestamp() {
+  std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[32];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return buf;
+}
+
+}  // namespace motionkit

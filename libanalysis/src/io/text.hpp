@@ -1,0 +1,50 @@
+#pragma once
+// Internal helpers for the text readers (CSV/TSV, trial sheets, TRC) and the shared end of
+// every reader: unit conversion and validation.
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "motionkit/io/read_options.hpp"
+
+namespace motionkit::detail {
+
+// Reads a whole file. Throws InputError "<path>: cannot open ..." when it is unreadable.
+std::string read_file(const std::filesystem::path& path);
+
+// Throws InputError "<label>: ..." when `bytes` is empty or looks binary (NUL bytes or
+// invalid control characters in the first 64 KiB).
+void require_text(const std::string& bytes, const std::string& label);
+
+// Splits text into lines (LF or CRLF), dropping a UTF-8 byte-order mark.
+std::vector<std::string_view> split_lines(std::string_view text);
+
+// Splits one line by `delimiter`; ' ' means runs of spaces or tabs. Fields are trimmed of
+// surrounding blanks and a pair of double quotes.
+std::vector<std::string_view> split_fields(std::string_view line, char delimiter);
+
+std::string_view trim(std::string_view text);
+
+// The delimiter of a header line: the most frequent of tab, comma, semicolon; ' ' when none
+// occurs but blanks separate several names; ',' for a single name.
+char detect_delimiter(std::string_view header);
+
+enum class ParseStatus { ok, empty, not_a_number, out_of_range, not_finite };
+
+// Parses a whole field as a double. "nan"/"NaN"/"NA" give NaN with status ok; "" gives
+// status empty; "inf" gives not_finite.
+ParseStatus parse_double(std::string_view field, double& value);
+
+// The message for a failed parse of `field`: "'abc' is not a number" etc.
+std::string parse_error(ParseStatus status, std::string_view field);
+
+// Joins names as "a, b, c".
+std::string join(const std::vector<std::string>& names, const std::string& separator = ", ");
+
+// Converts units and validates every trial; a trial that breaks a rule moves to
+// result.failures with the rule as its message.
+void finish_trials(std::vector<Trial> trials, const ReadOptions& options, ReadResult& result);
+
+}  // namespace motionkit::detail

@@ -1,0 +1,131 @@
+#include "motionkit/io/trc.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "motionkit/core/error.hpp"
+#include "text.hpp"
+
+namespace motionkit {
+
+ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& options) {
+  const std::string label = path.string();
+  const std::string bytes = detail::read_file(path);
+  detail::require_text(bytes, label);
+  const auto lines = detail::split_lines(bytes);
+  if (lines.size() < 5 || detail::trim(lines[0]).substr(0, 12) != "PathFileType") {
+    throw InputError(label + ":1: not a TRC file; expected 'PathFileType' and a 5-line header");
+  }
+  auto names = detail::split_fields(lines[1], '\t');
+  auto values = detail::split_fields(lines[2], '\t');
+  auto header_value = [&](std::string_view key) -> std::string_view {
+    for (size_t i = 0; i < names.size() && i < values.size(); ++i) {
+      if (names[i] == key) return values[i];
+    }
+    return {};
+  };
+  double rate = 0;
+  if (detail::parse_double(header_value("DataRate"), rate) != detail::ParseStatus::ok || !(rate > 0)) {
+    throw InputError(label + ":3: DataRate '" + std::string(header_value("DataRate")) +
+                     "' is not a positive number");
+  }
+  std::string unit = std::string(header_value("Units"));
+  if (unit.empty()) throw InputError(label + ":3: no Units value");
+  if (!options.unit.empty()) unit = options.unit;
+
+  // Line 4: Frame# Time name _ _ name _ _ ... (a name every three fields).
+  const auto marker_fields = detail::split_fields(lines[3], '\t');
+  if (marker_fields.size() < 3 || marker_fields[0] != "Frame#") {
+    throw InputError(label + ":4: expected 'Frame#<TAB>Time<TAB>marker names'");
+  }
+  // Marker k's name stands in field 2 + 3k. A file may declare more markers (NumMarkers) than
+  // it names: those are called "marker<k>" (1-based). Data fields past the declared markers
+  // are not read.
+  std::vector<std::string> markers;
+  for (size_t i = 2; i < marker_fields.size(); i += 3) markers.emplace_back(marker_fields[i]);
+  while (!markers.empty() && markers.back().empty()) markers.pop_back();
+  double declared = 0;
+  if (detail::parse_double(header_value("NumMarkers"), declared) == detail::ParseStatus::ok && declared > 0 &&
+      declared < 1e5) {
+    markers.resize(std::max(markers.size(), static_cast<size_t>(declared)));
+  }
+  for (size_t k = 0; k < markers.size(); ++k) {
+    if (markers[k].empty()) markers[k] = "marker" + std::to_string(k + 1);
+  }
+  if (markers.empty()) throw InputError(label + ":4: no marker names");
+
+  std::vector<size_t> chosen;
+  if (options.markers.empty()) {
+    for (size_t m = 0; m < markers.size(); ++m) chosen.push_back(m);
+  } else {
+    for (const auto& want : options.markers) {
+      auto it = std::find(markers.begin(), markers.end(), want);
+      if (it == markers.end()) {
+        throw InputError(label + ": no marker '" + want + "'; markers are: " + detail::join(markers));
+      }
+      chosen.push_back(static_cast<size_t>(it - markers.begin()));
+    }
+  }
+
+  std::vector<double> times;
+  double first_frame = 0, first_time = 0;
+  std::vector<std::vector<double>> coords(chosen.size());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (size_t li = 5; li < lines.size(); ++li) {
+    if (detail::trim(lines[li]).empty()) continue;
+    const auto fields = detail::split_fields(lines[li], '\t');
+    const std::string where = label + ":" + std::to_string(li + 1) + ": ";
+    // TRC frames are evenly spaced at DataRate: time = first Time + (Frame# − first Frame#) / DataRate,
+    // which avoids the rounding of the printed Time column (often 3 decimals).
+    double frame;
+    auto status = detail::parse_double(fields[0], frame);
+    if (status != detail::ParseStatus::ok || std::isnan(frame)) {
+      throw InputError(where + "Frame# " + (status == detail::ParseStatus::ok ? "is NaN" : detail::parse_error(status, fields[0])));
+    }
+    if (times.empty()) {
+      first_frame = frame;
+      double t0 = 0;
+      if (fields.size() > 1 && detail::parse_double(fields[1], t0) == detail::ParseStatus::ok && !std::isnan(t0)) first_time = t0;
+      else first_time = (frame - 1.0) / rate;
+    }
+    const double frame_time = first_time + (frame - first_frame) / rate;
+    times.push_back(frame_time);
+    for (size_t c = 0; c < chosen.size(); ++c) {
+      for (size_t k = 0; k < 3; ++k) {
+        size_t fi = 2 + 3 * chosen[c] + k;
+        double v = nan;
+        if (fi < fields.size()) {
+          auto status = detail::parse_double(fields[fi], v);
+          if (status == detail::ParseStatus::empty) v = nan;
+          else if (status != detail::ParseStatus::ok) {
+            throw InputError(where + "marker " + markers[chosen[c]] + ": " + detail::parse_error(status, fields[fi]));
+          }
+        }
+        coords[c].push_back(v);
+      }
+    }
+  }
+  if (times.empty()) throw InputError(label + ": header only; no frames");
+
+  std::vector<Trial> trials;
+  const Eigen::Index n = static_cast<Eigen::Index>(times.size());
+  for (size_t c = 0; c < chosen.size(); ++c) {
+    Trial trial;
+    trial.subject = options.subject;
+    trial.id = path.stem().string() + "_" + markers[chosen[c]];
+    trial.unit = unit;
+    trial.source_file = label;
+    trial.source_columns = "marker=" + markers[chosen[c]];
+    trial.metadata["marker"] = markers[chosen[c]];
+    trial.metadata["rate_hz"] = rate;
+    trial.t = Eigen::Map<const Eigen::VectorXd>(times.data(), n);
+    trial.positions = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords[c].data(), n, 3);
+    trials.push_back(std::move(trial));
+  }
+  ReadResult result;
+  detail::finish_trials(std::move(trials), options, result);
+  return result;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,198 @@
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <iostream>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/reader.hpp"
+
+namespace motionkit::cli {
+
+const Command& command_named(const std::string& name) {
+  for (const auto& c : commands()) {
+    if (name == c.name) return c;
+  }
+  throw Error("internal: no command " + name);
+}
+
+Parsed parse(const Command& command, const std::vector<std::string>& args, po::options_description& options,
+             const char* positional) {
+  po::options_description all;
+  po::options_description common("Common options");
+  common.add_options()("help,h", "show this help and exit")(
+      "config", po::value<std::string>()->value_name("FILE"),
+      "INI file of options: keys are the long flag names, top level or in a [command] section; flags win");
+  all.add(options).add(common);
+  po::positional_options_description pos;
+  if (positional) pos.add(positional, -1);
+
+  Parsed parsed;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), parsed.vm);
+  if (parsed.vm.count("help")) {
+    parsed.help = true;
+    return parsed;
+  }
+  if (parsed.vm.count("config")) {
+    const std::string file = parsed.vm["config"].as<std::string>();
+    std::ifstream in(file);
+    if (!in) throw InputError(file + ": cannot open the config file");
+    po::parsed_options from_file = po::parse_config_file(in, all, true);
+    std::vector<po::option> kept;
+    for (po::option& o : from_file.options) {
+      std::string key = o.string_key;
+      const size_t dot = key.find('.');
+      if (dot != std::string::npos) {
+        const std::string section = key.substr(0, dot);
+        bool known_section = false;
+        for (const auto& c : commands()) known_section |= section == c.name;
+        if (!known_section) throw OptionError(file + ": unknown section [" + section + "]");
+        if (section != command.name) continue;  // another command's settings
+        key = key.substr(dot + 1);
+        if (!all.find_nothrow(key, false)) {
+          throw OptionError(file + ": [" + section + "] " + key + ": not an option of 'motionkit " + command.name + "'");
+        }
+        o.string_key = key;
+        o.unregistered = false;
+      } else if (o.unregistered) {
+        throw OptionError(file + ": " + key + ": not an option of 'motionkit " + command.name + "'");
+      }
+      if (key == "config" || key == "help") throw OptionError(file + ": " + key + " cannot be set in a config file");
+      kept.push_back(o);
+    }
+    from_file.options = kept;
+    po::store(from_file, parsed.vm);
+  }
+  po::notify(parsed.vm);
+  return parsed;
+}
+
+void print_help(const Command& command, const po::options_description& options) {
+  std::cout << "usage: " << command.usage << "\n\n" << command.summary << "\n\n" << options << "\n"
+            << "Common options:\n"
+            << "  -h [ --help ]         show this help and exit\n"
+            << "  --config FILE         INI file of options (long flag names as keys, top level or in a\n"
+            << "                        [" << command.name << "] section); flags on the command line win\n";
+}
+
+po::options_description reader_options() {
+  po::options_description o("Reader options");
+  o.add_options()
+    ("columns", po::value<std::string>()->value_name("MAP"),
+     "CSV/TSV column roles, e.g. t=globalTime,x=indexXraw,y=indexYraw,z=indexZraw,trial=trialN,subject=subjName "
+     "(roles t, x, y, z, trial, subject; default: columns named so)")
+    ("time-unit", po::value<std::string>()->default_value("s")->value_name("s|ms"), "unit of CSV/TSV and .mat time values")
+    ("unit", po::value<std::string>()->value_name("m|cm|mm|px"),
+     "position unit of CSV/TSV and .mat inputs (default m); overrides the unit stated by TRC/C3D files")
+    ("to-unit", po::value<std::string>()->value_name("m|cm|mm"), "convert lengths to this unit")
+    ("subject", po::value<std::string>()->default_value("subject")->value_name("ID"),
+     "subject id for inputs without a subject column")
+    ("marker", po::value<std::vector<std::string>>()->value_name("NAME"),
+     "TRC/C3D marker to import (repeatable; default: every marker, one trial each)")
+    ("mat-variable", po::value<std::string>()->value_name("NAME"),
+     ".mat variable (default: demos when present, else the only numeric matrix)")
+    ("mat-orientation", po::value<std::string>()->default_value("auto")->value_name("auto|rows|columns"),
+     ".mat matrix: one sample per row or per column")
+    ("rate", po::value<double>()->default_value(0.0)->value_name("HZ"),
+     ".mat matrix without a time row/column: sample rate in Hz (0 = the first row/column is time)");
+  return o;
+}
+
+ReadOptions read_options_from(const po::variables_map& vm) {
+  ReadOptions r;
+  if (vm.count("columns")) r.columns = parse_column_map(vm["columns"].as<std::string>());
+  r.time_unit = vm["time-unit"].as<std::string>();
+  if (vm.count("unit")) r.unit = vm["unit"].as<std::string>();
+  if (vm.count("to-unit")) r.to_unit = vm["to-unit"].as<std::string>();
+  r.subject = vm["subject"].as<std::string>();
+  if (vm.count("marker")) r.markers = vm["marker"].as<std::vector<std::string>>();
+  if (vm.count("mat-variable")) r.mat_variable = vm["mat-variable"].as<std::string>();
+  r.mat_orientation = vm["mat-orientation"].as<std::string>();
+  r.rate_hz = vm["rate"].as<double>();
+  r.validate();
+  return r;
+}
+
+JsonObject config_json(const po::variables_map& vm) {
+  JsonObject json;
+  for (const auto& [key, entry] : vm) {
+    if (key == "help" || key == "config") continue;
+    const boost::any& v = entry.value();
+    if (const auto* s = boost::any_cast<std::string>(&v)) json.set(key, *s);
+    else if (const auto* d = boost::any_cast<double>(&v)) json.set(key, *d);
+    else if (const auto* i = boost::any_cast<int>(&v)) json.set(key, static_cast<double>(*i));
+    else if (const auto* u = boost::any_cast<uint64_t>(&v)) json.set(key, static_cast<double>(*u));
+    else if (const auto* b = boost::any_cast<bool>(&v)) json.set(key, *b);
+    else if (const auto* list = boost::any_cast<std::vector<std::string>>(&v)) json.set(key, *list);
+  }
+  return json;
+}
+
+std::string command_line(const std::string& command, const std::vector<std::string>& args) {
+  std::string line = "motionkit " + command;
+  for (const auto& a : args) {
+    bool plain = !a.empty() && a.find_first_of(" \t\"'\\$") == std::string::npos;
+    line += " " + (plain ? a : json_quote(a));
+  }
+  return line;
+}
+
+void Tally::fail(const std::string& message) {
+  std::cerr << "error: " << message << "\n";
+  ++failed;
+  ++total;
+}
+
+int Tally::finish() const {
+  std::cerr << "processed " << (total - failed) << " of " << total << " trials; " << failed << " failed\n";
+  return failed ? 2 : 0;
+}
+
+void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
+                    const std::function<void(std::vector<Trial>&)>& consume) {
+  const auto start = std::chrono::steady_clock::now();
+  const bool terminal = ::isatty(STDERR_FILENO);
+  bool shown = false;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    try {
+      ReadResult result = read_input(inputs[i], options);
+      for (const auto& failure : result.failures) tally.fail(failure.message);
+      consume(result.trials);
+    } catch (const InputError& e) {
+      tally.fail(e.what());
+    }
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (terminal && elapsed > 1.0 && inputs.size() > 1) {
+      std::cerr << "\rread " << (i + 1) << "/" << inputs.size() << " files (" << static_cast<int>(elapsed) << " s)"
+                << std::flush;
+      shown = true;
+    }
+  }
+  if (shown) std::cerr << "\n";
+}
+
+std::vector<double> parse_number_list(const std::string& field, const std::string& text) {
+  std::vector<double> values;
+  size_t start = 0;
+  while (start <= text.size()) {
+    size_t end = text.find(',', start);
+    if (end == std::string::npos) end = text.size();
+    const std::string item = text.substr(start, end - start);
+    try {
+      size_t used = 0;
+      double v = std::stod(item, &used);
+      if (used != item.size() || !std::isfinite(v)) throw std::invalid_argument(item);
+      values.push_back(v);
+    } catch (const std::exception&) {
+      throw OptionError(field + " = '" + text + "': '" + item + "' is not a number");
+    }
+    start = end + 1;
+  }
+  return values;
+}
+
+}  // namespace motionkit::cli

@@ -1,0 +1,72 @@
+#pragma once
+// What every motionkit command shares: option parsing with --help and --config, the reader
+// flags, loading inputs with per-file error reports, and the closing count line.
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/json.hpp"
+#include "motionkit/io/read_options.hpp"
+
+namespace motionkit::cli {
+
+namespace po = boost::program_options;
+
+struct Command {
+  const char* name;
+  const char* usage;    // e.g. "motionkit import INPUT... -o OUT.h5 [options]"
+  const char* summary;  // one line for `motionkit --help`
+  int (*run)(const std::vector<std::string>& args);
+};
+const std::vector<Command>& commands();
+const Command& command_named(const std::string& name);
+
+// Parsed arguments of one command.
+struct Parsed {
+  po::variables_map vm;
+  bool help = false;
+};
+
+// Parses `args` (without the command name) against `options` (+ --help, --config) with
+// `positional` naming the option that takes positional arguments (or nullptr). Values from
+// --config FILE (INI: top-level keys, or keys in a [<command>] section) apply where the
+// command line gave none. Throws OptionError for an unknown key in the config file.
+Parsed parse(const Command& command, const std::vector<std::string>& args, po::options_description& options,
+             const char* positional);
+
+// Prints "usage" and the options to stdout.
+void print_help(const Command& command, const po::options_description& options);
+
+// The reader flags (--columns, --time-unit, --unit, --to-unit, --subject, --marker,
+// --mat-variable, --mat-orientation, --rate), and the ReadOptions they give.
+po::options_description reader_options();
+ReadOptions read_options_from(const po::variables_map& vm);
+
+// Every option with a value, as JSON (the `config` root attribute).
+JsonObject config_json(const po::variables_map& vm);
+
+// The command line as one string, for the `command_line` root attribute.
+std::string command_line(const std::string& command, const std::vector<std::string>& args);
+
+// Counts trials through a command and prints the closing line.
+struct Tally {
+  size_t total = 0;
+  size_t failed = 0;
+  void fail(const std::string& message);  // prints "error: <message>" to stderr, counts one
+  // Prints "processed K of M trials; F failed" and returns the exit code (0, or 2 with failures).
+  int finish() const;
+};
+
+// Reads each input (directories expanded) and hands its trials to `consume`; a file or trial
+// that cannot be read is reported through `tally` and skipped. Shows progress on a terminal
+// when it takes more than a second.
+void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
+                    const std::function<void(std::vector<Trial>&)>& consume);
+
+// Parses "0.01,0.02" into numbers. Throws OptionError naming `field`.
+std::vector<double> parse_number_list(const std::string& field, const std::string& text);
+
+}  // namespace motionkit::cli

@@ -1,0 +1,91 @@
+// motionkit generate: synthetic recordings with exact ground truth.
+
+#include <iostream>
+
+#include "cli.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/datasets/synthetic.hpp"
+#include "motionkit/io/csv.hpp"
+#include "motionkit/io/results.hpp"
+
+namespace motionkit::cli {
+
+int run_generate(const std::vector<std::string>& args) {
+  const Command& command = command_named("generate");
+  const GenerateOptions defaults;
+  po::options_description options("Generate options");
+  options.add_options()
+    ("kind", po::value<std::string>()->value_name("KIND"), "reach, macc, via, sines, recording or fitts")
+    ("output,o", po::value<std::string>()->value_name("FILE.csv"),
+     "tidy CSV to write; ground truth goes to FILE.truth.h5 (and the trial sheet of fitts to FILE.trials.csv)")
+    ("seed", po::value<uint64_t>()->default_value(defaults.seed), "random seed")
+    ("rate", po::value<double>()->default_value(defaults.rate_hz)->value_name("HZ"), "sample rate, Hz")
+    ("noise-sd", po::value<double>()->default_value(defaults.noise_sd)->value_name("M"), "position noise SD, m")
+    ("subjects", po::value<int>()->default_value(defaults.subjects), "number of subjects")
+    ("trials", po::value<int>()->default_value(defaults.trials)->value_name("N"),
+     "trials per subject (fitts: repetitions per amplitude × width condition)")
+    ("dims", po::value<int>()->default_value(defaults.dims), "coordinates: 1, 2 or 3")
+    ("amplitude", po::value<double>()->default_value(defaults.amplitude)->value_name("M"), "movement extent, m")
+    ("duration", po::value<double>()->default_value(defaults.duration)->value_name("S"),
+     "movement duration, s (0 = the kind's default: 0.8; via 2.0; sines 4.0)")
+    ("rest", po::value<double>()->default_value(defaults.rest)->value_name("S"), "rest before and after movements, s")
+    ("jerk-limit", po::value<double>()->default_value(defaults.jerk_limit)->value_name("U"),
+     "macc: jerk limit u_m2 in units of L/T^3 (≥ 24)")
+    ("via-points", po::value<int>()->default_value(defaults.via_points), "via: interior via points")
+    ("movements", po::value<int>()->default_value(defaults.movements), "recording: reaches per trial")
+    ("frequencies", po::value<std::string>()->default_value("0.3,0.7,1.1,1.4")->value_name("LIST"), "sines: frequencies, Hz")
+    ("widths", po::value<std::string>()->default_value("0.01,0.02,0.04")->value_name("LIST"), "fitts: target widths, m")
+    ("amplitudes", po::value<std::string>()->default_value("0.1,0.2")->value_name("LIST"), "fitts: target distances, m")
+    ("law", po::value<std::string>()->default_value(defaults.law), "fitts: shannon, fitts or sqrt")
+    ("fitts-a", po::value<double>()->default_value(defaults.fitts_a)->value_name("S"), "fitts: intercept a of MT = a + b ID, s")
+    ("fitts-b", po::value<double>()->default_value(defaults.fitts_b)->value_name("S"), "fitts: slope b, s")
+    ("force", po::bool_switch(), "overwrite existing outputs");
+  Parsed parsed = parse(command, args, options, "kind");
+  if (parsed.help) {
+    print_help(command, options);
+    return 0;
+  }
+  const auto& vm = parsed.vm;
+  if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts");
+  if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
+  GenerateOptions o;
+  o.kind = vm["kind"].as<std::string>();
+  o.seed = vm["seed"].as<uint64_t>();
+  o.rate_hz = vm["rate"].as<double>();
+  o.noise_sd = vm["noise-sd"].as<double>();
+  o.subjects = vm["subjects"].as<int>();
+  o.trials = vm["trials"].as<int>();
+  o.dims = vm["dims"].as<int>();
+  o.amplitude = vm["amplitude"].as<double>();
+  o.duration = vm["duration"].as<double>();
+  o.rest = vm["rest"].as<double>();
+  o.jerk_limit = vm["jerk-limit"].as<double>();
+  o.via_points = vm["via-points"].as<int>();
+  o.movements = vm["movements"].as<int>();
+  o.frequencies = parse_number_list("frequencies", vm["frequencies"].as<std::string>());
+  o.widths = parse_number_list("widths", vm["widths"].as<std::string>());
+  o.amplitudes = parse_number_list("amplitudes", vm["amplitudes"].as<std::string>());
+  o.law = vm["law"].as<std::string>();
+  o.fitts_a = vm["fitts-a"].as<double>();
+  o.fitts_b = vm["fitts-b"].as<double>();
+  o.validate();
+
+  const std::filesystem::path csv = vm["output"].as<std::string>();
+  const std::filesystem::path truth = truth_path_for(csv);
+  const std::filesystem::path sheet = sheet_path_for(csv);
+  const bool force = vm["force"].as<bool>();
+  for (const auto& p : {csv, truth, sheet}) check_output_path(p, {}, force);
+
+  const std::vector<GeneratedTrial> generated = generate(o);
+  std::vector<Trial> trials;
+  for (const auto& g : generated) trials.push_back(g.trial);
+  write_csv(csv, trials);
+  write_truth(truth, generated, command_line(command.name, args), config_json(vm).dump());
+  std::cout << "wrote " << csv.string() << ": " << trials.size() << " trials (" << o.kind << ", "
+            << o.subjects << " subject" << (o.subjects == 1 ? "" : "s") << ")\n"
+            << "wrote " << truth.string() << ": ground truth (position … crackle, movements, parameters)\n";
+  if (write_trial_sheet(sheet, generated)) std::cout << "wrote " << sheet.string() << ": trial sheet\n";
+  return 0;
+}
+
+}  // namespace motionkit::cli

@@ -1,0 +1,133 @@
+// motionkit info: what a recording or results file holds.
+
+#include <algorithm>
+#include <cstdio>
+#include <iostream>
+#include <map>
+#include <set>
+
+#include "cli.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/reader.hpp"
+#include "motionkit/io/results.hpp"
+
+namespace motionkit::cli {
+namespace {
+
+std::string fixed(double v, int digits) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+void describe(const std::vector<Trial>& trials, bool per_trial) {
+  std::set<std::string> subjects, units;
+  size_t samples = 0, gap_samples = 0, gap_trials = 0;
+  std::vector<double> durations, rates, min_rates, max_rates;
+  std::set<Eigen::Index> dims;
+  for (const Trial& t : trials) {
+    subjects.insert(t.subject);
+    units.insert(t.unit);
+    dims.insert(t.dims());
+    samples += static_cast<size_t>(t.samples());
+    const auto gaps = static_cast<size_t>(t.gap_samples());
+    gap_samples += gaps;
+    gap_trials += gaps > 0;
+    durations.push_back(t.duration());
+    const SamplingSummary s = sampling_summary(t.t);
+    if (t.samples() > 1) {
+      rates.push_back(s.median_hz);
+      min_rates.push_back(s.min_hz);
+      max_rates.push_back(s.max_hz);
+    }
+  }
+  auto joined = [](const auto& set) {
+    std::string out;
+    for (const auto& v : set) {
+      if (!out.empty()) out += ",";
+      if constexpr (std::is_same_v<std::decay_t<decltype(v)>, std::string>) out += v;
+      else out += std::to_string(v);
+    }
+    return out;
+  };
+  std::cout << "  trials: " << trials.size() << "\n"
+            << "  subjects: " << subjects.size() << " (" << joined(subjects) << ")\n"
+            << "  samples: " << samples << "\n"
+            << "  dimensions: " << joined(dims) << "\n"
+            << "  unit: " << joined(units) << "\n";
+  if (!durations.empty()) {
+    std::cout << "  duration per trial (s): median " << fixed(median(durations), 3) << ", min "
+              << fixed(*std::min_element(durations.begin(), durations.end()), 3) << ", max "
+              << fixed(*std::max_element(durations.begin(), durations.end()), 3) << "\n";
+  }
+  if (!rates.empty()) {
+    std::cout << "  sample rate (Hz): median " << fixed(median(rates), 2) << ", min "
+              << fixed(*std::min_element(min_rates.begin(), min_rates.end()), 2) << ", max "
+              << fixed(*std::max_element(max_rates.begin(), max_rates.end()), 2) << "\n";
+  }
+  std::cout << "  gaps: " << gap_samples << " samples with NaN in " << gap_trials << " trials\n";
+  if (per_trial) {
+    std::cout << "  subject\ttrial\tsamples\tduration_s\trate_hz\tgaps\tunit\n";
+    for (const Trial& t : trials) {
+      std::cout << "  " << t.subject << "\t" << t.id << "\t" << t.samples() << "\t" << fixed(t.duration(), 4) << "\t"
+                << fixed(sampling_summary(t.t).median_hz, 3) << "\t" << t.gap_samples() << "\t" << t.unit << "\n";
+    }
+  }
+}
+
+}  // namespace
+
+int run_info(const std::vector<std::string>& args) {
+  const Command& command = command_named("info");
+  po::options_description options("Info options");
+  options.add_options()
+    ("input", po::value<std::vector<std::string>>()->value_name("FILE"), "files or directories to describe")
+    ("per-trial", po::bool_switch(), "also list every trial: samples, duration, rate, gaps, unit");
+  options.add(reader_options());
+  Parsed parsed = parse(command, args, options, "input");
+  if (parsed.help) {
+    print_help(command, options);
+    return 0;
+  }
+  const auto& vm = parsed.vm;
+  if (!vm.count("input")) throw OptionError("no FILE given; see motionkit info --help");
+  const ReadOptions read_options = read_options_from(vm);
+  const bool per_trial = vm["per-trial"].as<bool>();
+  Tally tally;
+  for (const auto& path : expand_inputs(vm["input"].as<std::vector<std::string>>())) {
+    try {
+      const InputFormat format = detect_format(path);
+      ReadResult result = read_input(path, read_options);
+      std::cout << path.string() << " (" << format_name(format) << ")\n";
+      if (format == InputFormat::results) {
+        const ResultsContents contents = inspect_results(path);
+        std::cout << "  format: " << contents.format << " version " << contents.format_version << ", written by motionkit "
+                  << contents.software_version << " at " << contents.created << "\n";
+        std::map<std::string, size_t> stages;
+        for (const auto& t : contents.trials) {
+          for (const auto& s : t.stages) ++stages[s];
+        }
+        std::cout << "  stages:";
+        if (stages.empty()) std::cout << " raw only";
+        for (const auto& [stage, count] : stages) std::cout << " " << stage << " (" << count << " trials)";
+        if (contents.has_summary) std::cout << " summary";
+        std::cout << "\n";
+      }
+      describe(result.trials, per_trial);
+      tally.total += result.trials.size();
+      for (const auto& f : result.failures) tally.fail(f.message);
+    } catch (const InputError& e) {
+      tally.fail(e.what());
+    }
+  }
+  return tally.failed ? tally.finish() : 0;
+}
+
+}  // namespace motionkit::cli

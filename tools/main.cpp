@@ -1,0 +1,83 @@
+// motionkit: the command line. Dispatches to one command; maps errors to exit codes:
+// 0 success, 2 bad input or options (one line on stderr), 1 any other failure.
+
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "cli.hpp"
+#include "motionkit/core/error.hpp"
+
+namespace motionkit::cli {
+int run_import(const std::vector<std::string>& args);
+int run_info(const std::vector<std::string>& args);
+int run_generate(const std::vector<std::string>& args);
+
+const std::vector<Command>& commands() {
+  static const std::vector<Command> list = {
+      {"import", "motionkit import INPUT... -o OUT.h5 [reader options] [--trials META.csv] [--force]",
+       "Read recordings (CSV/TSV, .mat, TRC, C3D, motionkit HDF5) into a motionkit HDF5 results file.", run_import},
+      {"info", "motionkit info FILE... [reader options] [--per-trial]",
+       "Describe recordings or results files: trials, subjects, samples, duration, sample rate, gaps, unit, stages.",
+       run_info},
+      {"generate", "motionkit generate KIND -o FILE.csv [--seed N] [--rate HZ] [--noise-sd S] [--trials N] ...",
+       "Write synthetic recordings with exact ground truth (FILE.truth.h5). KIND: reach, macc, via, sines, "
+       "recording, fitts.",
+       run_generate},
+  };
+  return list;
+}
+}  // namespace motionkit::cli
+
+namespace {
+
+void print_overview() {
+  std::cout << "motionkit " << MOTIONKIT_VERSION
+            << ": movement recordings to trustworthy numbers.\n\n"
+               "usage: motionkit <command> [options]\n"
+               "       motionkit <command> --help\n"
+               "       motionkit --version\n\n"
+               "commands:\n";
+  for (const auto& c : motionkit::cli::commands()) {
+    std::string name = c.name;
+    name.resize(10, ' ');
+    std::cout << "  " << name << c.summary << "\n";
+  }
+  std::cout << "\nExit codes: 0 success, 2 bad input or options, 1 other failures.\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    print_overview();
+    return args.empty() ? 2 : 0;
+  }
+  if (args[0] == "--version") {
+    std::cout << "motionkit " << MOTIONKIT_VERSION << "\n";
+    return 0;
+  }
+  const std::string name = args[0];
+  args.erase(args.begin());
+  for (const auto& command : motionkit::cli::commands()) {
+    if (name != command.name) continue;
+    try {
+      return command.run(args);
+    } catch (const motionkit::InputError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    } catch (const motionkit::OptionError& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 2;
+    } catch (const boost::program_options::error& e) {
+      std::cerr << "error: " << e.what() << " (see motionkit " << name << " --help)\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "error: " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "error: unknown command '" << name << "'; see motionkit --help\n";
+  return 2;
+}
