@@ -50,6 +50,7 @@ GeneratedTrial reach_trial(const GenerateOptions& o, Random& rng, const Eigen::V
   g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
   for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] = evaluate(reach, g.trial.t, k);
   g.movements.push_back({reach.t0, reach.t0 + T, (end - start).norm()});
+  g.breakpoints = {reach.t0, reach.t0 + T};
   g.parameters["T"] = T;
   g.parameters["t0"] = reach.t0;
   g.parameters["L"] = (end - start).norm();
@@ -79,6 +80,7 @@ GeneratedTrial make_macc(const GenerateOptions& o, Random& rng) {
     if (k == 0) g.truth[0].rowwise() += start.transpose();
   }
   g.movements.push_back({o.rest, o.rest + T, L});
+  g.breakpoints = {o.rest, o.rest + profile.t1, o.rest + profile.t2, o.rest + T};
   g.parameters["T"] = T;
   g.parameters["t0"] = o.rest;
   g.parameters["L"] = L;
@@ -107,6 +109,7 @@ GeneratedTrial make_via(const GenerateOptions& o, Random& rng) {
   g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
   for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] = evaluate(path, g.trial.t, k);
   g.movements.push_back({o.rest, o.rest + T, (points.row(m) - points.row(0)).norm()});
+  g.breakpoints = times;
   g.parameters["T"] = T;
   g.parameters["t0"] = o.rest;
   g.parameters["via_points"] = static_cast<double>(o.via_points);
@@ -163,7 +166,11 @@ GeneratedTrial make_recording(const GenerateOptions& o, Random& rng) {
     }
     g.truth[static_cast<size_t>(k)] = sum;
   }
-  for (const auto& r : reaches) g.movements.push_back({r.t0, r.t0 + r.T, (r.end - r.start).norm()});
+  for (const auto& r : reaches) {
+    g.movements.push_back({r.t0, r.t0 + r.T, (r.end - r.start).norm()});
+    g.breakpoints.push_back(r.t0);
+    g.breakpoints.push_back(r.t0 + r.T);
+  }
   g.parameters["movements"] = static_cast<double>(o.movements);
   add_noise(g, rng, o.noise_sd);
   return g;

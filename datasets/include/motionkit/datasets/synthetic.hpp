@@ -53,6 +53,9 @@ struct GeneratedTrial {
   Trial trial;                            // noisy samples, unit m
   std::array<Eigen::MatrixXd, 6> truth;   // noise-free position and derivatives 1–5, N × d
   std::vector<GeneratedMovement> movements;
+  // Times (s) where a derivative of order ≤ 5 of the truth jumps: movement onsets and
+  // offsets, MACC switching times, via points. Finite differences are not valid across them.
+  std::vector<double> breakpoints;
   std::map<std::string, MetaValue> parameters;  // what produced the trial
   std::map<std::string, MetaValue> sheet;       // trial-sheet columns (fitts), else empty
 };
