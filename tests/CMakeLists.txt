@@ -17,7 +17,7 @@ function(motionkit_test source)
   set(target motionkit_${area}_${name})
   add_executable(${target} ${source})
   target_link_libraries(${target} PRIVATE motionkit_test_support motionkit::datasets GTest::gtest_main ${ARGN})
-  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  gtest_discover_tests(${target} DISCOVERY_TIMEOUT 60)
 endfunction()
 
 motionkit_test(core/trial_test.cpp)

@@ -67,12 +67,21 @@ int run_import(const std::vector<std::string>& args) {
     }
   });
   if (has_sheet) {
-    for (const auto& label : without_row) std::cerr << "warning: " << sheet.source_file << ": no row for trial " << label << "\n";
+    if (!without_row.empty()) {
+      std::cerr << "warning: " << sheet.source_file << ": no row for " << without_row.size() << " trial"
+                << (without_row.size() == 1 ? "" : "s") << " (";
+      for (size_t i = 0; i < without_row.size() && i < 3; ++i) std::cerr << (i ? ", " : "") << without_row[i];
+      std::cerr << (without_row.size() > 3 ? ", ...)" : ")") << "; they have no sheet metadata\n";
+    }
+    std::vector<size_t> unused;
     for (const auto& row : sheet.rows) {
-      if (!used_rows.count(row.line)) {
-        std::cerr << "warning: " << sheet.source_file << ":" << row.line << ": trial '" << row.trial
-                  << "' matches no imported trial\n";
-      }
+      if (!used_rows.count(row.line)) unused.push_back(row.line);
+    }
+    if (!unused.empty()) {
+      std::cerr << "warning: " << sheet.source_file << ": " << unused.size() << " row" << (unused.size() == 1 ? "" : "s")
+                << " match no imported trial (line";
+      for (size_t i = 0; i < unused.size() && i < 5; ++i) std::cerr << (i ? ", " : " ") << unused[i];
+      std::cerr << (unused.size() > 5 ? ", ...)" : ")") << "\n";
     }
   }
   const size_t written = tally.total - tally.failed;

@@ -305,6 +305,9 @@ void write_truth(const std::filesystem::path& path, const std::vector<GeneratedT
     }
     if (events.rows() == 0) events.resize(0, 3);
     writer.write_trial_dataset(g.trial, "truth/movements", events);
+    const Eigen::VectorXd breakpoints =
+        Eigen::Map<const Eigen::VectorXd>(g.breakpoints.data(), static_cast<Eigen::Index>(g.breakpoints.size()));
+    writer.write_trial_dataset(g.trial, "truth/breakpoints", breakpoints);
     for (const auto& [key, value] : g.parameters) writer.write_trial_attribute(g.trial, "truth", key, value);
     for (const auto& [key, value] : g.sheet) writer.write_trial_attribute(g.trial, "truth", key, value);
   }

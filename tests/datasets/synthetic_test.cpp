@@ -62,7 +62,9 @@ TEST(Synthetic, SameSeedSameData) {
   ASSERT_EQ(a.size(), b.size());
   for (size_t i = 0; i < a.size(); ++i) EXPECT_EQ(a[i].trial.positions, b[i].trial.positions);
   o.seed = 18;
-  EXPECT_NE(generate(o)[0].trial.positions, a[0].trial.positions);
+  const Eigen::MatrixXd other = generate(o)[0].trial.positions;
+  const bool same = other.rows() == a[0].trial.positions.rows() && other == a[0].trial.positions;
+  EXPECT_FALSE(same);
 }
 
 TEST(Synthetic, NoiseHasTheRequestedSd) {

@@ -182,7 +182,7 @@ TEST(Csv, BrokenFilesGiveOneLineErrorsNamingTheFile) {
       {"empty.csv", "", "file is empty"},
       {"blank.csv", "\n\n  \n", "file is empty"},
       {"header.csv", "t,x,y\n", "header only"},
-      {"binary.csv", std::string("t,x\n\x00\x01\x02garbage", 16), "binary data"},
+      {"binary.csv", std::string("t,x\n\x00\x01\x02garbage", 14), "binary data"},
       {"pipes.csv", "t|x|y\n0|1|2\n", "no time column"},
       {"huge.csv", "t,x\n0,1e999\n", "out of the range"},
       {"inf.csv", "t,x\n0,inf\n", "not finite"},

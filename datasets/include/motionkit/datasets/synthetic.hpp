@@ -67,7 +67,8 @@ std::filesystem::path truth_path_for(const std::filesystem::path& csv);   // FIL
 std::filesystem::path sheet_path_for(const std::filesystem::path& csv);   // FILE.trials.csv
 
 // Writes FILE.truth.h5: each trial's raw samples as in a results file, plus a `truth` group
-// (position … crackle, N × d; movements, K × 3 with onset_t, offset_t, amplitude; the
+// (position … crackle, N × d; movements, K × 3 with onset_t, offset_t, amplitude;
+// breakpoints [B]; the
 // parameters as attributes). `config` is the JSON stored as the root attribute.
 void write_truth(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials,
                  const std::string& command_line, const std::string& config);

@@ -1,0 +1,30 @@
+# Shared by scripts/demo and scripts/test: install the Debian packages motionkit needs (when
+# missing) and configure + build a CMake tree. Source it; do not run it.
+
+MOTIONKIT_PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev libceres-dev libboost-program-options-dev libhdf5-dev libmatio-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  python3-h5py python3-numpy
+)
+
+ensure_packages() {
+  local missing=()
+  for p in "${MOTIONKIT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  ((${#missing[@]} == 0)) && return 0
+  echo "installing Debian packages: ${missing[*]}" >&2
+  local sudo=()
+  [[ $(id -u) -ne 0 ]] && sudo=(sudo)
+  "${sudo[@]}" apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
+}
+
+# build_tree DIR BUILD_TYPE [cmake -D options...]
+build_tree() {
+  local dir=$1 type=$2
+  shift 2
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="$type" "$@" >/dev/null
+  cmake --build "$dir" --parallel "$(nproc)"
+}
