@@ -85,50 +85,50 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
   std::unordered_map<std::string, size_t> group_of;  // subject + '\x1f' + trial → index
   const std::string stem = path.stem().string();
   size_t last_group = std::numeric_limits<size_t>::max();
-  std::string last_key;
+  std::string_view last_subject, last_trial;  // views into `bytes` of the previous row's ids
+  std::vector<std::string_view> fields;
 
   for (size_t li = header_line + 1; li < lines.size(); ++li) {
     if (detail::trim(lines[li]).empty()) continue;
-    const auto fields = detail::split_fields(lines[li], delimiter);
-    const std::string where = label + ":" + std::to_string(li + 1) + ": ";
-    std::string subject = options.subject;
-    std::string trial = stem;
+    detail::split_fields(lines[li], delimiter, fields);
+    auto where = [&] { return label + ":" + std::to_string(li + 1) + ": "; };
+    std::string_view subject = options.subject;
+    std::string_view trial = stem;
     bool identity_known = true;
     if (subject_col >= 0) {
-      if (static_cast<size_t>(subject_col) < fields.size()) subject = std::string(fields[static_cast<size_t>(subject_col)]);
+      if (static_cast<size_t>(subject_col) < fields.size()) subject = fields[static_cast<size_t>(subject_col)];
       else identity_known = false;
     }
     if (trial_col >= 0) {
-      if (static_cast<size_t>(trial_col) < fields.size()) trial = std::string(fields[static_cast<size_t>(trial_col)]);
+      if (static_cast<size_t>(trial_col) < fields.size()) trial = fields[static_cast<size_t>(trial_col)];
       else identity_known = false;
     }
     if (fields.size() != header.size() && (!identity_known || groups.empty())) {
-      throw InputError(where + "has " + std::to_string(fields.size()) + " fields but the header has " +
+      throw InputError(where() + "has " + std::to_string(fields.size()) + " fields but the header has " +
                        std::to_string(header.size()) + " (delimiter '" +
                        (delimiter == '\t' ? std::string("\\t") : std::string(1, delimiter)) + "')");
     }
-    std::string key = subject + '\x1f' + trial;
-    size_t gi;
-    if (key == last_key && last_group < groups.size()) {
-      gi = last_group;
-    } else {
-      auto [it, inserted] = group_of.try_emplace(key, groups.size());
-      if (inserted) groups.push_back({subject, trial, {}, {}, {}});
+    size_t gi = last_group;
+    if (gi >= groups.size() || subject != last_subject || trial != last_trial) {
+      std::string key = std::string(subject) + '\x1f' + std::string(trial);
+      auto [it, inserted] = group_of.try_emplace(std::move(key), groups.size());
+      if (inserted) groups.push_back({std::string(subject), std::string(trial), {}, {}, {}});
       gi = it->second;
       last_group = gi;
-      last_key = key;
+      last_subject = subject;
+      last_trial = trial;
     }
     TrialRows& g = groups[gi];
     if (!g.error.empty()) continue;
     if (fields.size() != header.size()) {
-      g.error = where + "has " + std::to_string(fields.size()) + " fields but the header has " +
+      g.error = where() + "has " + std::to_string(fields.size()) + " fields but the header has " +
                 std::to_string(header.size());
       continue;
     }
     double value;
     auto status = detail::parse_double(fields[static_cast<size_t>(t_col)], value);
     if (status != detail::ParseStatus::ok || std::isnan(value)) {
-      g.error = where + "time " + (status == detail::ParseStatus::ok ? std::string("is NaN")
+      g.error = where() + "time " + (status == detail::ParseStatus::ok ? std::string("is NaN")
                                                                      : detail::parse_error(status, fields[static_cast<size_t>(t_col)]));
       continue;
     }
@@ -139,7 +139,7 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
       if (status == detail::ParseStatus::empty) {
         value = std::numeric_limits<double>::quiet_NaN();
       } else if (status != detail::ParseStatus::ok) {
-        g.error = where + "column " + header[static_cast<size_t>(pos_cols[k])] + ": " + detail::parse_error(status, cell);
+        g.error = where() + "column " + header[static_cast<size_t>(pos_cols[k])] + ": " + detail::parse_error(status, cell);
         break;
       }
       g.xyz.push_back(value);

@@ -5,7 +5,6 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
-#include <sstream>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
@@ -17,12 +16,14 @@ std::string read_file(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     throw InputError(path.string() + ": is a directory; expected a file");
   }
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) throw InputError(path.string() + ": cannot open for reading");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  if (in.bad()) throw InputError(path.string() + ": read failed");
-  return std::move(buffer).str();
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw InputError(path.string() + ": cannot tell the file size");
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (size > 0 && !in.read(bytes.data(), size)) throw InputError(path.string() + ": read failed");
+  return bytes;
 }
 
 void require_text(const std::string& bytes, const std::string& label) {
@@ -69,8 +70,8 @@ static std::string_view unquote(std::string_view field) {
   return field;
 }
 
-std::vector<std::string_view> split_fields(std::string_view line, char delimiter) {
-  std::vector<std::string_view> fields;
+void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& fields) {
+  fields.clear();
   if (delimiter == ' ') {
     size_t i = 0;
     while (i < line.size()) {
@@ -81,18 +82,23 @@ std::vector<std::string_view> split_fields(std::string_view line, char delimiter
       fields.push_back(unquote(line.substr(i, j - i)));
       i = j;
     }
-    return fields;
+    return;
   }
   size_t start = 0;
   while (true) {
     size_t end = line.find(delimiter, start);
     if (end == std::string_view::npos) {
       fields.push_back(unquote(line.substr(start)));
-      break;
+      return;
     }
     fields.push_back(unquote(line.substr(start, end - start)));
     start = end + 1;
   }
+}
+
+std::vector<std::string_view> split_fields(std::string_view line, char delimiter) {
+  std::vector<std::string_view> fields;
+  split_fields(line, delimiter, fields);
   return fields;
 }
 

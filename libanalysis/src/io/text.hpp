@@ -24,6 +24,8 @@ std::vector<std::string_view> split_lines(std::string_view text);
 // Splits one line by `delimiter`; ' ' means runs of spaces or tabs. Fields are trimmed of
 // surrounding blanks and a pair of double quotes.
 std::vector<std::string_view> split_fields(std::string_view line, char delimiter);
+// The same into `fields` (cleared first), reusing its storage on hot paths.
+void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& fields);
 
 std::string_view trim(std::string_view text);
 
