@@ -20,8 +20,20 @@ const Command& command_named(const std::string& name) {
   throw Error("internal: no command " + name);
 }
 
-Parsed parse(const Command& command, const std::vector<std::string>& args, po::options_description& options,
-             const char* positional) {
+namespace {
+
+void print_help(const Command& command, const po::options_description& options) {
+  std::cout << "usage: " << command.usage << "\n\n" << command.summary << "\n\n" << options << "\n"
+            << "Common options:\n"
+            << "  -h [ --help ]         show this help and exit\n"
+            << "  --config FILE         INI file of options (long flag names as keys, top level or in a\n"
+            << "                        [" << command.name << "] section); flags on the command line win\n";
+}
+
+}  // namespace
+
+std::optional<po::variables_map> parse(const Command& command, const std::vector<std::string>& args,
+                                       const po::options_description& options, const char* positional) {
   po::options_description all;
   po::options_description common("Common options");
   common.add_options()("help,h", "show this help and exit")(
@@ -31,14 +43,14 @@ Parsed parse(const Command& command, const std::vector<std::string>& args, po::o
   po::positional_options_description pos;
   if (positional) pos.add(positional, -1);
 
-  Parsed parsed;
-  po::store(po::command_line_parser(args).options(all).positional(pos).run(), parsed.vm);
-  if (parsed.vm.count("help")) {
-    parsed.help = true;
-    return parsed;
+  po::variables_map vm;
+  po::store(po::command_line_parser(args).options(all).positional(pos).run(), vm);
+  if (vm.count("help")) {
+    print_help(command, options);
+    return std::nullopt;
   }
-  if (parsed.vm.count("config")) {
-    const std::string file = parsed.vm["config"].as<std::string>();
+  if (vm.count("config")) {
+    const std::string file = vm["config"].as<std::string>();
     std::ifstream in(file);
     if (!in) throw InputError(file + ": cannot open the config file");
     po::parsed_options from_file = po::parse_config_file(in, all, true);
@@ -65,18 +77,10 @@ Parsed parse(const Command& command, const std::vector<std::string>& args, po::o
       kept.push_back(o);
     }
     from_file.options = kept;
-    po::store(from_file, parsed.vm);
+    po::store(from_file, vm);
   }
-  po::notify(parsed.vm);
-  return parsed;
-}
-
-void print_help(const Command& command, const po::options_description& options) {
-  std::cout << "usage: " << command.usage << "\n\n" << command.summary << "\n\n" << options << "\n"
-            << "Common options:\n"
-            << "  -h [ --help ]         show this help and exit\n"
-            << "  --config FILE         INI file of options (long flag names as keys, top level or in a\n"
-            << "                        [" << command.name << "] section); flags on the command line win\n";
+  po::notify(vm);
+  return vm;
 }
 
 po::options_description reader_options() {

@@ -5,6 +5,7 @@
 #include <boost/program_options.hpp>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,21 +25,13 @@ struct Command {
 const std::vector<Command>& commands();
 const Command& command_named(const std::string& name);
 
-// Parsed arguments of one command.
-struct Parsed {
-  po::variables_map vm;
-  bool help = false;
-};
-
 // Parses `args` (without the command name) against `options` (+ --help, --config) with
 // `positional` naming the option that takes positional arguments (or nullptr). Values from
 // --config FILE (INI: top-level keys, or keys in a [<command>] section) apply where the
-// command line gave none. Throws OptionError for an unknown key in the config file.
-Parsed parse(const Command& command, const std::vector<std::string>& args, po::options_description& options,
-             const char* positional);
-
-// Prints "usage" and the options to stdout.
-void print_help(const Command& command, const po::options_description& options);
+// command line gave none. With --help, prints the usage and options and returns nullopt.
+// Throws OptionError for an unknown key in the config file.
+std::optional<po::variables_map> parse(const Command& command, const std::vector<std::string>& args,
+                                       const po::options_description& options, const char* positional);
 
 // The reader flags (--columns, --time-unit, --unit, --to-unit, --subject, --marker,
 // --mat-variable, --mat-orientation, --rate), and the ReadOptions they give.

@@ -40,12 +40,9 @@ int run_generate(const std::vector<std::string>& args) {
     ("fitts-a", po::value<double>()->default_value(defaults.fitts_a)->value_name("S"), "fitts: intercept a of MT = a + b ID, s")
     ("fitts-b", po::value<double>()->default_value(defaults.fitts_b)->value_name("S"), "fitts: slope b, s")
     ("force", po::bool_switch(), "overwrite existing outputs");
-  Parsed parsed = parse(command, args, options, "kind");
-  if (parsed.help) {
-    print_help(command, options);
-    return 0;
-  }
-  const auto& vm = parsed.vm;
+  const auto parsed = parse(command, args, options, "kind");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts");
   if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
   GenerateOptions o;

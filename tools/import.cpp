@@ -21,12 +21,9 @@ int run_import(const std::vector<std::string>& args) {
      "trial sheet: columns subject, trial and any of target_width, target_x/y/z, condition, ...")
     ("force", po::bool_switch(), "overwrite an existing output");
   options.add(reader_options());
-  Parsed parsed = parse(command, args, options, "input");
-  if (parsed.help) {
-    print_help(command, options);
-    return 0;
-  }
-  const auto& vm = parsed.vm;
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (!vm.count("input")) throw OptionError("no INPUT given; see motionkit import --help");
   if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
   const ReadOptions read_options = read_options_from(vm);

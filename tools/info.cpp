@@ -91,12 +91,9 @@ int run_info(const std::vector<std::string>& args) {
     ("input", po::value<std::vector<std::string>>()->value_name("FILE"), "files or directories to describe")
     ("per-trial", po::bool_switch(), "also list every trial: samples, duration, rate, gaps, unit");
   options.add(reader_options());
-  Parsed parsed = parse(command, args, options, "input");
-  if (parsed.help) {
-    print_help(command, options);
-    return 0;
-  }
-  const auto& vm = parsed.vm;
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
   if (!vm.count("input")) throw OptionError("no FILE given; see motionkit info --help");
   const ReadOptions read_options = read_options_from(vm);
   const bool per_trial = vm["per-trial"].as<bool>();

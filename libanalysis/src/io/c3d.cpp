@@ -253,18 +253,7 @@ C3dPoints read_c3d_points(const std::filesystem::path& path) { return C3dParser(
 
 ReadResult read_c3d(const std::filesystem::path& path, const ReadOptions& options) {
   const C3dPoints points = read_c3d_points(path);
-  std::vector<size_t> chosen;
-  if (options.markers.empty()) {
-    for (size_t m = 0; m < points.labels.size(); ++m) chosen.push_back(m);
-  } else {
-    for (const auto& want : options.markers) {
-      auto it = std::find(points.labels.begin(), points.labels.end(), want);
-      if (it == points.labels.end()) {
-        throw InputError(path.string() + ": no marker '" + want + "'; markers are: " + detail::join(points.labels));
-      }
-      chosen.push_back(static_cast<size_t>(it - points.labels.begin()));
-    }
-  }
+  const std::vector<size_t> chosen = detail::choose_markers(points.labels, options.markers, path.string());
   const Eigen::Index n = points.frames();
   Eigen::VectorXd t(n);
   for (Eigen::Index i = 0; i < n; ++i) t(i) = (points.first_frame - 1 + static_cast<double>(i)) / points.rate_hz;

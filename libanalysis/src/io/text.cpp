@@ -151,6 +151,21 @@ std::string join(const std::vector<std::string>& names, const std::string& separ
   return out;
 }
 
+std::vector<size_t> choose_markers(const std::vector<std::string>& available, const std::vector<std::string>& wanted,
+                                   const std::string& label) {
+  std::vector<size_t> chosen;
+  if (wanted.empty()) {
+    for (size_t m = 0; m < available.size(); ++m) chosen.push_back(m);
+    return chosen;
+  }
+  for (const auto& name : wanted) {
+    auto it = std::find(available.begin(), available.end(), name);
+    if (it == available.end()) throw InputError(label + ": no marker '" + name + "'; markers are: " + join(available));
+    chosen.push_back(static_cast<size_t>(it - available.begin()));
+  }
+  return chosen;
+}
+
 void finish_trials(std::vector<Trial> trials, const ReadOptions& options, ReadResult& result) {
   for (Trial& trial : trials) {
     try {

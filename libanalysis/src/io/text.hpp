@@ -45,6 +45,11 @@ std::string parse_error(ParseStatus status, std::string_view field);
 // Joins names as "a, b, c".
 std::string join(const std::vector<std::string>& names, const std::string& separator = ", ");
 
+// Indices into `available` of the `wanted` names (all of them when `wanted` is empty). Throws
+// InputError "<label>: no marker 'X'; markers are: ..." for a name not available.
+std::vector<size_t> choose_markers(const std::vector<std::string>& available, const std::vector<std::string>& wanted,
+                                   const std::string& label);
+
 // Converts units and validates every trial; a trial that breaks a rule moves to
 // result.failures with the rule as its message.
 void finish_trials(std::vector<Trial> trials, const ReadOptions& options, ReadResult& result);

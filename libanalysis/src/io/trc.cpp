@@ -55,18 +55,7 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
   }
   if (markers.empty()) throw InputError(label + ":4: no marker names");
 
-  std::vector<size_t> chosen;
-  if (options.markers.empty()) {
-    for (size_t m = 0; m < markers.size(); ++m) chosen.push_back(m);
-  } else {
-    for (const auto& want : options.markers) {
-      auto it = std::find(markers.begin(), markers.end(), want);
-      if (it == markers.end()) {
-        throw InputError(label + ": no marker '" + want + "'; markers are: " + detail::join(markers));
-      }
-      chosen.push_back(static_cast<size_t>(it - markers.begin()));
-    }
-  }
+  const std::vector<size_t> chosen = detail::choose_markers(markers, options.markers, label);
 
   std::vector<double> times;
   double first_frame = 0, first_time = 0;
