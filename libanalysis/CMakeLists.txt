@@ -14,6 +14,8 @@ add_library(motionkit_analysis
   src/io/reader.cpp
   src/models/minimum_jerk.cpp
   src/models/macc.cpp
+  src/smoothing/ja_system.cpp
+  src/smoothing/ja.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 target_include_directories(motionkit_analysis

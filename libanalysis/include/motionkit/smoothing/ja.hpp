@@ -1,0 +1,79 @@
+#pragma once
+// The jerk-accuracy (JA) smoother (paper 000 §III-C; formulas.md §1): the exact minimiser of
+//   ∫ |r'''|² dt + λ⁶ Σ_i w_i |r(t_i) − y_i|²
+// over the whole trial, w_i the trapezoid quadrature weights of the sample times (so the sum
+// approximates ∫ |r − y|² dt). The minimiser is a quintic smoothing spline with knots at the
+// samples, C⁴ at the knots. It is computed exactly in O(N) time and memory as a block-
+// tridiagonal system in the knot states (r, r', r'') — see docs/smoothing.md.
+//
+// Interior frequency response λ⁶ / (λ⁶ + ω⁶): a zero-phase low-pass with corner ω = λ, i.e.
+// cutoff λ / 2π Hz. Samples with a NaN coordinate are gaps: weight 0, bridged by the spline.
+
+#include <Eigen/Core>
+#include <string>
+
+#include "motionkit/core/kinematics.hpp"
+
+namespace motionkit {
+
+enum class JaBoundary {
+  free,   // natural ends
+  rest,   // velocity and acceleration zero at both ends
+  given,  // the entries of JaOptions::start / end that are set (non-empty vectors) are imposed
+};
+
+// Prescribed state at one end; an empty vector leaves that derivative free.
+struct EndState {
+  Eigen::VectorXd position;      // d entries, unit of the data
+  Eigen::VectorXd velocity;      // unit/s
+  Eigen::VectorXd acceleration;  // unit/s²
+};
+
+struct JaOptions {
+  double lambda = 25.0;               // s⁻¹, > 0; cutoff λ/2π Hz
+  JaBoundary boundary = JaBoundary::free;
+  EndState start;                     // with boundary = given
+  EndState end;
+  bool bands = false;                 // posterior standard deviations for every order
+  double noise_sd = 0.0;              // for bands: per-sample noise SD; 0 = estimate from residuals
+  // Throws OptionError naming the field, the value and the rule.
+  void validate(Eigen::Index dims) const;
+};
+
+// What a JA fit reports besides the kinematics.
+struct JaSummary {
+  double lambda = 0.0;     // s⁻¹
+  double cutoff_hz = 0.0;  // λ / 2π
+  double dof = 0.0;        // effective degrees of freedom: trace of the hat matrix, per coordinate
+  double noise_sd = 0.0;   // per-sample noise SD: given, or sqrt(weighted RSS / (n − dof)) per coordinate
+  double rss = 0.0;        // Σ_i w_i |r(t_i) − y_i|² / mean(w), all coordinates
+  double log_det = 0.0;    // log det of the (scaled) system matrix, for marginal likelihood
+  double penalty = 0.0;    // ∫ |r'''|² dt of the fit
+  Eigen::Index samples = 0;  // observed (non-gap) samples
+  Eigen::Index gaps = 0;     // gap samples bridged
+  int nullity = 3;           // dimension of the unpenalised polynomials left free by the boundary
+};
+
+// The fitted spline as Taylor data: at each knot the derivatives of order 0–4, and the
+// (constant) 5th derivative of the piece to its right (the last row repeats the last piece).
+// On [knots(i), knots(i+1)] the spline is Σ_k taylor[k](i) (t − knots(i))^k / k!.
+struct JaSpline {
+  Eigen::VectorXd knots;                  // s, strictly increasing, ≥ 2
+  std::array<Eigen::MatrixXd, 6> taylor;  // order k: N × d, unit/s^k
+};
+
+struct JaResult {
+  JaSpline spline;
+  Kinematics kinematics;  // at the sample times
+  JaSummary summary;
+};
+
+// Smooths samples y (N × d, NaN rows = gaps) at times t (s, strictly increasing, N ≥ 3) with
+// a fixed λ. Throws InputError for fewer than 3 observed samples, OptionError for bad options.
+JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options);
+
+// Position and derivatives 1–5 of the spline at times `at`. Outside [knots.front(),
+// knots.back()] the end piece's polynomial is continued.
+Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at);
+
+}  // namespace motionkit

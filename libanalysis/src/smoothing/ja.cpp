@@ -1,0 +1,165 @@
+#include "motionkit/smoothing/ja.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "ja_system.hpp"
+#include "motionkit/core/error.hpp"
+
+namespace motionkit {
+
+namespace detail {
+
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t) {
+  const Eigen::Index n = system.knots(), d = system.dims();
+  const double s = system.scale();
+  const auto& x = system.states();
+  const Eigen::VectorXd& tau = system.tau();
+  Kinematics out;
+  out.t = t;
+  for (auto& m : out.value) m.resize(n, d);
+  Block left, right, previous_right;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k) / std::pow(s, k);
+    Block high;
+    if (i + 1 < n) {
+      hermite_high_orders(x[static_cast<size_t>(i)], x[static_cast<size_t>(i + 1)], tau(i + 1) - tau(i), left, right);
+      high = i > 0 ? Block(0.5 * (left + previous_right)) : left;
+      previous_right = right;
+    } else {
+      high = previous_right;
+    }
+    for (int k = 3; k < 6; ++k) out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3) / std::pow(s, k);
+  }
+  return out;
+}
+
+JaSpline spline_of(const JaSystem& system, const Eigen::VectorXd& t) {
+  const Eigen::Index n = system.knots(), d = system.dims();
+  const double s = system.scale();
+  const auto& x = system.states();
+  const Eigen::VectorXd& tau = system.tau();
+  JaSpline spline;
+  spline.knots = t;
+  for (auto& m : spline.taylor) m.resize(n, d);
+  Block left, right;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    for (int k = 0; k < 3; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k) / std::pow(s, k);
+    // Orders 3–5 of the piece to the right of the knot (the last knot repeats its left piece's end).
+    const Eigen::Index a = std::min(i, n - 2);
+    hermite_high_orders(x[static_cast<size_t>(a)], x[static_cast<size_t>(a + 1)], tau(a + 1) - tau(a), left, right);
+    const Block& high = i < n - 1 ? left : right;
+    for (int k = 3; k < 6; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = high.row(k - 3) / std::pow(s, k);
+  }
+  return spline;
+}
+
+void add_bands(const JaSystem& system, double noise_var, Kinematics& k) {
+  const Eigen::Index n = system.knots(), d = system.dims();
+  const double s = system.scale();
+  const double c = noise_var * system.lambda_scaled6() * system.mean_weight();
+  for (auto& m : k.sd) m.resize(n, d);
+  const auto& sigma = system.marginals();
+  const auto& cross = system.cross_marginals();
+  const Eigen::VectorXd& tau = system.tau();
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Mat3& si = sigma[static_cast<size_t>(i)];
+    for (int order = 0; order < 3; ++order) {
+      k.sd[static_cast<size_t>(order)].row(i).setConstant(std::sqrt(std::max(0.0, c * si(order, order))) / std::pow(s, order));
+    }
+    // Orders 3–5 are linear in the states of the two knots of one piece: K [x_a; x_b].
+    const bool right_piece = i + 1 < n;
+    const Eigen::Index a = right_piece ? i : i - 1;
+    const double h = tau(a + 1) - tau(a);
+    Eigen::Matrix<double, 3, 6> map;
+    for (int j = 0; j < 6; ++j) {
+      Block ea = Block::Zero(3, 1), eb = Block::Zero(3, 1), left, right;
+      (j < 3 ? ea : eb)(j % 3, 0) = 1.0;
+      hermite_high_orders(ea, eb, h, left, right);
+      map.col(j) = right_piece ? left.col(0) : right.col(0);
+    }
+    Eigen::Matrix<double, 6, 6> joint;
+    joint << sigma[static_cast<size_t>(a)], cross[static_cast<size_t>(a)], cross[static_cast<size_t>(a)].transpose(),
+        sigma[static_cast<size_t>(a + 1)];
+    const Eigen::Vector3d var = (map * joint * map.transpose()).diagonal();
+    for (int order = 3; order < 6; ++order) {
+      k.sd[static_cast<size_t>(order)].row(i).setConstant(std::sqrt(std::max(0.0, c * var(order - 3))) / std::pow(s, order));
+    }
+  }
+}
+
+}  // namespace detail
+
+void JaOptions::validate(Eigen::Index dims) const {
+  if (!(lambda > 0) || !std::isfinite(lambda)) {
+    throw OptionError("lambda = " + format_number(lambda) + ": must be a finite number > 0 (s⁻¹)");
+  }
+  if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) {
+    throw OptionError("noise-sd = " + format_number(noise_sd) + ": must be ≥ 0 (0 = estimate)");
+  }
+  auto check = [&](const Eigen::VectorXd& v, const char* name) {
+    if (v.size() != 0 && v.size() != dims) {
+      throw OptionError(std::string(name) + " has " + std::to_string(v.size()) + " entries; the data has " +
+                        std::to_string(dims) + " coordinates");
+    }
+    if (v.size() && !v.allFinite()) throw OptionError(std::string(name) + " must be finite");
+  };
+  check(start.position, "start position");
+  check(start.velocity, "start velocity");
+  check(start.acceleration, "start acceleration");
+  check(end.position, "end position");
+  check(end.velocity, "end velocity");
+  check(end.acceleration, "end acceleration");
+}
+
+JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
+  options.validate(y.cols());
+  detail::JaSystem system(t, y, options.boundary, options.start, options.end);
+  system.solve(options.lambda);
+  system.compute_marginals();
+  JaResult result;
+  result.kinematics = detail::kinematics_at_knots(system, t);
+  result.spline = detail::spline_of(system, t);
+  JaSummary& s = result.summary;
+  s.lambda = options.lambda;
+  s.cutoff_hz = options.lambda / (2 * M_PI);
+  s.dof = system.trace_hat();
+  s.samples = system.observed();
+  s.gaps = system.gaps();
+  s.nullity = system.nullity();
+  s.log_det = system.log_det();
+  s.rss = system.weighted_rss() / system.mean_weight();
+  s.penalty = system.penalty_scaled() / std::pow(system.scale(), 5);
+  const double dof_left = std::max(1.0, static_cast<double>(s.samples) - s.dof);
+  const double estimated_var = s.rss / (static_cast<double>(y.cols()) * dof_left);
+  s.noise_sd = options.noise_sd > 0 ? options.noise_sd : std::sqrt(estimated_var);
+  if (options.bands) detail::add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
+  return result;
+}
+
+Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {
+  const Eigen::VectorXd& knots = spline.knots;
+  const Eigen::Index n = knots.size(), d = spline.taylor[0].cols();
+  Kinematics out;
+  out.t = at;
+  for (auto& m : out.value) m.resize(at.size(), d);
+  for (Eigen::Index j = 0; j < at.size(); ++j) {
+    const double tj = at(j);
+    const Eigen::Index seg =
+        std::clamp<Eigen::Index>(std::upper_bound(knots.data(), knots.data() + n, tj) - knots.data() - 1, 0, n - 2);
+    const double u = tj - knots(seg);
+    // Taylor expansion of the quintic piece from its left knot.
+    for (int k = 0; k < 6; ++k) {
+      Eigen::RowVectorXd v = Eigen::RowVectorXd::Zero(d);
+      double term = 1.0;
+      for (int m = k; m < 6; ++m) {
+        v += spline.taylor[static_cast<size_t>(m)].row(seg) * term;
+        term *= u / (m - k + 1);
+      }
+      out.value[static_cast<size_t>(k)].row(j) = v;
+    }
+  }
+  return out;
+}
+
+}  // namespace motionkit

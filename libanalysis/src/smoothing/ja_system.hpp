@@ -1,0 +1,115 @@
+#pragma once
+// Internal: the JA fit as a least-squares problem in the scaled knot states
+// x_i = (r, dr/dτ, d²r/dτ²), τ = (t − t0)/s with s the median time step:
+//
+//   min  Σ_i |M_i (x_{i+1} − Φ(h_i) x_i)|² + λ̃⁶ Σ_i w̃_i (x_i,0 − y_i)²,
+//
+// where |M (x_{i+1} − Φ x_i)|² = min ∫ (d³r/dτ³)² over the interval given its end states
+// (Mᵀ M = Q(h)⁻¹, Q the covariance of thrice-integrated unit white noise over h), λ̃ = λ s and
+// w̃ = w / s. It is solved by a square-root information smoother: one small Householder QR
+// per knot gives the block upper-bidiagonal factor R of H = RᵀR. Working with R instead of
+// the normal equations H squares root the condition number (≈ (π/λ̃)³ instead of (π/λ̃)⁶),
+// makes free ends exact (no diffuse prior), and gives log det H and the blocks of H⁻¹.
+// Boundary conditions fix state entries at the first or last knot; they are eliminated.
+
+#include <Eigen/Core>
+#include <array>
+#include <vector>
+
+#include "motionkit/smoothing/ja.hpp"
+
+namespace motionkit::detail {
+
+using Mat3 = Eigen::Matrix3d;
+using Block = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>;  // one knot's state, 3 × d
+
+// Φ(h) and M(h) with Mᵀ M = Q(h)⁻¹ (scaled time).
+Mat3 transition(double h);
+Mat3 interval_precision(double h);  // Q(h)⁻¹
+Mat3 interval_root(double h);       // M(h), upper triangular
+
+class JaSystem {
+ public:
+  JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundary boundary, const EndState& start,
+           const EndState& end);
+
+  // Factors and solves for λ (s⁻¹). Throws InputError when the data cannot determine the fit.
+  void solve(double lambda);
+  // After solve(): the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed
+  // entries), for bands and effective degrees of freedom.
+  void compute_marginals();
+
+  Eigen::Index knots() const { return tau_.size(); }
+  Eigen::Index dims() const { return y_.cols(); }
+  double scale() const { return scale_; }
+  const Eigen::VectorXd& tau() const { return tau_; }
+  const Eigen::VectorXd& weights() const { return w_; }
+  const Eigen::MatrixXd& data() const { return y_; }
+
+  double weighted_rss() const;    // Σ w̃_i |x_i,0 − y_i|², all coordinates
+  double penalty_scaled() const;  // ∫ |d³r/dτ³|² dτ, all coordinates
+  double log_det() const { return log_det_; }
+  double trace_hat() const;       // needs compute_marginals()
+  double mean_weight() const { return mean_weight_; }
+  Eigen::Index observed() const { return observed_; }
+  Eigen::Index gaps() const { return knots() - observed_; }
+  int nullity() const { return nullity_; }
+  double lambda_scaled6() const { return lambda6_; }
+  bool start_fixed() const { return fixed_[0][0] || fixed_[0][1] || fixed_[0][2]; }
+
+  const std::vector<Block>& states() const { return x_; }
+  const std::vector<Mat3>& marginals() const { return sigma_; }
+  const std::vector<Mat3>& cross_marginals() const { return cross_; }
+
+ private:
+  using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
+  struct Factor {      // one step of R: R_ii (m_i × m_i), R_i,i+1 (m_i × m_next)
+    Small r_inv;       // R_ii⁻¹
+    Small r_next;      // R_i,i+1
+  };
+
+  int width(Eigen::Index knot) const;                 // free entries at a knot
+  Small free_columns(const Mat3& a, Eigen::Index knot) const;  // a · E_knot
+  Block fixed_part(Eigen::Index knot) const;           // v_knot: fixed values, 0 elsewhere
+  Block expand(const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>& u, Eigen::Index knot) const;
+  Small restrict_free(const Block& g, Eigen::Index knot) const;  // E_knotᵀ g
+  // One step of iterative refinement: the gradient of the least-squares objective at x_ in
+  // long double, then x_ −= H⁻¹ (gradient / 2) through R.
+  void refine();
+
+  double scale_ = 1.0;
+  Eigen::VectorXd tau_, h_, w_;
+  Eigen::MatrixXd y_;
+  std::array<std::array<bool, 3>, 2> fixed_{};                 // [start/end][order]
+  std::array<std::array<Eigen::RowVectorXd, 3>, 2> fixed_value_;  // scaled values
+  double mean_weight_ = 1.0;
+  Eigen::Index observed_ = 0;
+  int nullity_ = 3;
+
+  double lambda6_ = 0.0;
+  double log_det_ = 0.0;
+  std::vector<Factor> factors_;       // pool; steady steps share one entry
+  std::vector<int> factor_of_;        // knot → index into factors_
+  std::vector<Block> x_;
+  std::vector<Mat3> sigma_, cross_;
+};
+
+// Position and derivatives 1–5 at the knots (sample times) of the current solution, in
+// seconds and data units. Orders 0–2 are the states; orders 3–5 come from the quintic pieces
+// on either side of a knot, averaged (3 and 4 are continuous; 5 jumps by λ⁶ w_i (r_i − y_i)).
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t);
+
+// The spline of the current solution as Taylor data at the knots (orders 3–5 of the piece to
+// the right of each knot).
+JaSpline spline_of(const JaSystem& system, const Eigen::VectorXd& t);
+
+// Adds posterior standard deviations (needs compute_marginals()): the covariance of the
+// scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.
+// Orders 3–5 use the quintic piece to the right of each knot (left at the last).
+void add_bands(const JaSystem& system, double noise_var, Kinematics& k);
+
+// Derivatives 3–5 (rows) at the left (s = 0) and right (s = h) ends of the quintic Hermite
+// interpolant between states a and b over length h.
+void hermite_high_orders(const Block& a, const Block& b, double h, Block& left, Block& right);
+
+}  // namespace motionkit::detail

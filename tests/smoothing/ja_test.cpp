@@ -1,0 +1,274 @@
+#include "motionkit/smoothing/ja.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../../libanalysis/src/smoothing/ja_system.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
+
+namespace motionkit {
+namespace {
+
+Eigen::VectorXd grid(double t0, double t1, Eigen::Index n) { return Eigen::VectorXd::LinSpaced(n, t0, t1); }
+
+TEST(JaSystem, IntervalPrecisionInvertsTheIntegratedNoiseCovariance) {
+  for (double h : {0.3, 1.0, 2.5}) {
+    Eigen::Matrix3d q;
+    q << std::pow(h, 5) / 20, std::pow(h, 4) / 8, std::pow(h, 3) / 6, std::pow(h, 4) / 8, std::pow(h, 3) / 3, h * h / 2,
+        std::pow(h, 3) / 6, h * h / 2, h;
+    EXPECT_LT((q * detail::interval_precision(h) - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-12);
+  }
+}
+
+// Fixed-target reaching (formulas.md §1): template ≡ 1, rest-to-rest from 0 to 1 in T = 1.
+JaResult reach_to_target(double lambda) {
+  const Eigen::Index n = 4001;
+  const Eigen::VectorXd t = grid(0, 1, n);
+  JaOptions o;
+  o.lambda = lambda;
+  o.boundary = JaBoundary::given;
+  o.start = {Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)};
+  o.end = {Eigen::VectorXd::Ones(1), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(1)};
+  return ja_smooth(t, Eigen::MatrixXd::Ones(n, 1), o);
+}
+
+TEST(Ja, PaperReachingVectorReversalThreshold) {
+  // Speed first turns negative at λ·T = 5.5496; at λ = 6.5 from t ≈ 0.737, max position ≈ 1.0198.
+  EXPECT_GE(reach_to_target(5.50).kinematics.value[1].minCoeff(), -1e-9);
+  EXPECT_LT(reach_to_target(5.60).kinematics.value[1].minCoeff(), 0.0);
+  const JaResult r = reach_to_target(6.5);
+  const Eigen::VectorXd& v = r.kinematics.value[1].col(0);
+  Eigen::Index first_negative = -1;
+  for (Eigen::Index i = 1; i < v.size() - 1; ++i) {
+    if (v(i) < 0) {
+      first_negative = i;
+      break;
+    }
+  }
+  ASSERT_GE(first_negative, 0);
+  EXPECT_NEAR(r.kinematics.t(first_negative), 0.737, 0.002);
+  EXPECT_NEAR(r.kinematics.value[0].maxCoeff(), 1.0198, 5e-4);
+}
+
+TEST(Ja, SmallLambdaReachIsCloseToMinimumJerk) {
+  const JaResult r = reach_to_target(1.0);
+  MinimumJerkReach mj{Eigen::VectorXd::Zero(1), Eigen::VectorXd::Ones(1), 0.0, 1.0};
+  EXPECT_LT((r.kinematics.value[0] - evaluate(mj, r.kinematics.t, 0)).cwiseAbs().maxCoeff(), 2e-3);
+  Eigen::Index peak;
+  r.kinematics.value[1].col(0).maxCoeff(&peak);
+  EXPECT_NEAR(r.kinematics.t(peak), 0.5, 1e-3);
+}
+
+TEST(Ja, InteriorFrequencyResponse) {
+  // Gain λ⁶/(λ⁶ + ω⁶) on a long sinusoid, measured away from the ends.
+  const double lambda = 20.0, rate = 1000.0;
+  const Eigen::VectorXd t = grid(0, 20, 20001);
+  for (double ratio : {0.5, 1.0, 1.3}) {
+    const double omega = ratio * lambda;
+    const Eigen::MatrixXd y = (omega * t.array()).sin().matrix();
+    JaOptions o;
+    o.lambda = lambda;
+    const JaResult r = ja_smooth(t, y, o);
+    const Eigen::Index a = 5000, b = 15000;
+    const Eigen::VectorXd s = (omega * t.segment(a, b - a).array()).sin().matrix();
+    const double gain = r.kinematics.value[0].col(0).segment(a, b - a).dot(s) / s.squaredNorm();
+    EXPECT_NEAR(gain, std::pow(lambda, 6) / (std::pow(lambda, 6) + std::pow(omega, 6)), 2e-3) << "ω/λ = " << ratio;
+    (void)rate;
+  }
+}
+
+TEST(Ja, AffineInvariance) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.01);
+  const Eigen::VectorXd t = grid(0, 2, 400);
+  Eigen::MatrixXd y(400, 2);
+  for (Eigen::Index i = 0; i < 400; ++i) y.row(i) << std::sin(3 * t(i)) + noise(rng), std::cos(2 * t(i)) + noise(rng);
+  Eigen::Matrix2d m;
+  m << 1.5, -0.4, 0.7, 2.0;
+  const Eigen::RowVector2d shift(3.0, -1.0);
+  JaOptions o;
+  o.lambda = 30;
+  const JaResult a = ja_smooth(t, y, o);
+  const JaResult b = ja_smooth(t, (y * m.transpose()).rowwise() + shift, o);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::MatrixXd mapped = a.kinematics.value[static_cast<size_t>(k)] * m.transpose();
+    if (k == 0) mapped.rowwise() += shift;
+    // Exact up to rounding; order k is a k-th difference of positions at the sampling scale,
+    // so it keeps about one digit less per order.
+    const double scale = mapped.cwiseAbs().maxCoeff();
+    EXPECT_LT((mapped - b.kinematics.value[static_cast<size_t>(k)]).cwiseAbs().maxCoeff(), 1e-11 * std::pow(10.0, k) * scale)
+        << "order " << k;
+  }
+}
+
+TEST(Ja, DerivativesAgreeWithFiniteDifferencesOfTheSpline) {
+  std::mt19937 rng(8);
+  std::normal_distribution<double> noise(0, 0.002);
+  const Eigen::VectorXd t = grid(0, 1.5, 301);
+  Eigen::MatrixXd y(301, 1);
+  for (Eigen::Index i = 0; i < 301; ++i) y(i, 0) = std::sin(4 * t(i)) + noise(rng);
+  JaOptions o;
+  o.lambda = 40;
+  const JaResult r = ja_smooth(t, y, o);
+  const double h = 1e-6;
+  // Mid-points of pieces: the 5th derivative jumps at the knots.
+  const Eigen::VectorXd probe = grid(0.0025, 1.4975, 300).segment(10, 280);
+  const Kinematics at = evaluate(r.spline, probe);
+  const Kinematics plus = evaluate(r.spline, (probe.array() + h).matrix());
+  const Kinematics minus = evaluate(r.spline, (probe.array() - h).matrix());
+  for (int k = 0; k < 5; ++k) {
+    const Eigen::MatrixXd fd = (plus.value[static_cast<size_t>(k)] - minus.value[static_cast<size_t>(k)]) / (2 * h);
+    const Eigen::MatrixXd& exact = at.value[static_cast<size_t>(k + 1)];
+    EXPECT_LT((fd - exact).cwiseAbs().maxCoeff(), 1e-4 * (1 + exact.cwiseAbs().maxCoeff())) << "order " << k + 1;
+  }
+  // Evaluating at the knots reproduces the sample-time kinematics (orders 0–2 exactly).
+  const Kinematics knots = evaluate(r.spline, t);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_LT((knots.value[static_cast<size_t>(k)] - r.kinematics.value[static_cast<size_t>(k)]).cwiseAbs().maxCoeff(),
+              1e-9 * (1 + r.kinematics.value[static_cast<size_t>(k)].cwiseAbs().maxCoeff()));
+  }
+}
+
+TEST(Ja, TheFitIsC4AtTheKnots) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.01);
+  const Eigen::VectorXd t = grid(0, 1, 101);
+  Eigen::MatrixXd y = Eigen::MatrixXd::NullaryExpr(101, 2, [&] { return noise(rng); });
+  JaOptions o;
+  o.lambda = 50;
+  const JaResult r = ja_smooth(t, y, o);
+  for (Eigen::Index i = 10; i < 90; i += 7) {
+    Eigen::VectorXd around(2);
+    around << t(i) - 1e-9, t(i) + 1e-9;
+    const Kinematics k = evaluate(r.spline, around);
+    for (int order = 3; order <= 4; ++order) {
+      const auto& v = k.value[static_cast<size_t>(order)];
+      EXPECT_LT((v.row(0) - v.row(1)).cwiseAbs().maxCoeff(), 1e-5 * (1 + v.cwiseAbs().maxCoeff()))
+          << "order " << order << " at knot " << i;
+    }
+  }
+}
+
+TEST(Ja, BoundaryModesImposeTheirEndStates) {
+  const Eigen::VectorXd t = grid(0, 1, 201);
+  Eigen::MatrixXd y(201, 2);
+  for (Eigen::Index i = 0; i < 201; ++i) y.row(i) << t(i) * t(i), std::sin(5 * t(i));
+  JaOptions o;
+  o.lambda = 20;
+  o.boundary = JaBoundary::rest;
+  JaResult r = ja_smooth(t, y, o);
+  for (Eigen::Index e : {Eigen::Index{0}, Eigen::Index{200}}) {
+    EXPECT_LT(r.kinematics.value[1].row(e).cwiseAbs().maxCoeff(), 1e-9);
+    EXPECT_LT(r.kinematics.value[2].row(e).cwiseAbs().maxCoeff(), 1e-7);
+  }
+  EXPECT_EQ(r.summary.nullity, 1);
+  o.boundary = JaBoundary::given;
+  o.start.position = Eigen::Vector2d(0.5, -0.5);
+  o.end.velocity = Eigen::Vector2d(2.0, 1.0);
+  r = ja_smooth(t, y, o);
+  EXPECT_LT((r.kinematics.value[0].row(0) - Eigen::RowVector2d(0.5, -0.5)).norm(), 1e-12);
+  EXPECT_LT((r.kinematics.value[1].row(200) - Eigen::RowVector2d(2.0, 1.0)).norm(), 1e-9);
+  EXPECT_EQ(r.summary.nullity, 1);
+}
+
+TEST(Ja, GapInsideAReachIsBridged) {
+  // 100 ms of NaN in the middle of a 0.1 m, 0.8 s minimum-jerk reach sampled at 200 Hz with
+  // 0.5 mm noise: the bridged positions stay within 1 mm of the truth.
+  std::mt19937 rng(21);
+  std::normal_distribution<double> noise(0, 0.0005);
+  const Eigen::VectorXd t = grid(0, 1.4, 281);
+  MinimumJerkReach reach{Eigen::Vector2d(0, 0), Eigen::Vector2d(0.08, 0.06), 0.3, 0.8};
+  const Eigen::MatrixXd truth = evaluate(reach, t, 0);
+  Eigen::MatrixXd y = truth + Eigen::MatrixXd::NullaryExpr(281, 2, [&] { return noise(rng); });
+  for (Eigen::Index i = 130; i < 150; ++i) y.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+  JaOptions o;
+  o.lambda = 30;
+  const JaResult r = ja_smooth(t, y, o);
+  EXPECT_EQ(r.summary.gaps, 20);
+  const double worst = (r.kinematics.value[0].middleRows(130, 20) - truth.middleRows(130, 20)).rowwise().norm().maxCoeff();
+  EXPECT_LT(worst, 0.001) << "largest error inside the gap: " << worst << " m";
+  EXPECT_TRUE(r.kinematics.value[5].allFinite());
+}
+
+TEST(Ja, UnevenSamplingAgreesWithEvenSampling) {
+  std::mt19937 rng(4);
+  std::uniform_real_distribution<double> jitter(-0.4, 0.4);
+  const Eigen::Index n = 401;
+  const Eigen::VectorXd even = grid(0, 2, n);
+  Eigen::VectorXd uneven = even;
+  for (Eigen::Index i = 1; i < n - 1; ++i) uneven(i) += jitter(rng) * 0.005;
+  auto curve = [](const Eigen::VectorXd& t) {
+    Eigen::MatrixXd y(t.size(), 2);
+    for (Eigen::Index i = 0; i < t.size(); ++i) y.row(i) << std::sin(2 * t(i)) + 0.3 * std::sin(5 * t(i)), std::cos(3 * t(i));
+    return y;
+  };
+  JaOptions o;
+  o.lambda = 25;
+  const JaResult a = ja_smooth(even, curve(even), o);
+  const JaResult b = ja_smooth(uneven, curve(uneven), o);
+  const Eigen::VectorXd probe = grid(0.2, 1.8, 161);
+  const Kinematics ka = evaluate(a.spline, probe), kb = evaluate(b.spline, probe);
+  for (int k = 0; k < 4; ++k) {
+    const double scale = ka.value[static_cast<size_t>(k)].cwiseAbs().maxCoeff();
+    EXPECT_LT((ka.value[static_cast<size_t>(k)] - kb.value[static_cast<size_t>(k)]).cwiseAbs().maxCoeff(), 1e-3 * scale)
+        << "order " << k;
+  }
+}
+
+TEST(Ja, NoiseEstimateAndBandCoverage) {
+  std::mt19937 rng(13);
+  const double sd = 0.003;
+  std::normal_distribution<double> noise(0, sd);
+  const Eigen::VectorXd t = grid(0, 4, 801);
+  Eigen::MatrixXd truth(801, 2);
+  for (Eigen::Index i = 0; i < 801; ++i) truth.row(i) << 0.1 * std::sin(2 * t(i)), 0.05 * std::cos(3.5 * t(i));
+  const Eigen::MatrixXd y = truth + Eigen::MatrixXd::NullaryExpr(801, 2, [&] { return noise(rng); });
+  JaOptions o;
+  o.lambda = 25;
+  o.bands = true;
+  const JaResult r = ja_smooth(t, y, o);
+  EXPECT_NEAR(r.summary.noise_sd, sd, 0.15 * sd);
+  EXPECT_GT(r.summary.dof, 3.0);
+  EXPECT_LT(r.summary.dof, 801.0);
+  ASSERT_TRUE(r.kinematics.has_bands());
+  int inside = 0, total = 0;
+  for (Eigen::Index i = 0; i < 801; ++i) {
+    for (int c = 0; c < 2; ++c, ++total) {
+      inside += std::abs(r.kinematics.value[0](i, c) - truth(i, c)) < 2 * r.kinematics.sd[0](i, c);
+    }
+  }
+  const double coverage = static_cast<double>(inside) / total;
+  EXPECT_GT(coverage, 0.85) << coverage;
+  for (const auto& m : r.kinematics.sd) EXPECT_TRUE((m.array() > 0).all());
+}
+
+TEST(Ja, BadInputIsRefusedClearly) {
+  const Eigen::VectorXd t = grid(0, 1, 10);
+  const Eigen::MatrixXd y = Eigen::MatrixXd::Zero(10, 2);
+  JaOptions o;
+  o.lambda = 0;
+  try {
+    ja_smooth(t, y, o);
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("lambda = 0: must be a finite number > 0"), std::string::npos);
+  }
+  o.lambda = 25;
+  EXPECT_THROW(ja_smooth(grid(0, 1, 2), Eigen::MatrixXd::Zero(2, 1), o), InputError);
+  const Eigen::MatrixXd all_nan = Eigen::MatrixXd::Constant(10, 2, std::numeric_limits<double>::quiet_NaN());
+  try {
+    ja_smooth(t, all_nan, o);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at least 3 observed samples"), std::string::npos);
+  }
+  o.start.position = Eigen::Vector3d::Zero();
+  o.boundary = JaBoundary::given;
+  EXPECT_THROW(ja_smooth(t, y, o), OptionError);
+}
+
+}  // namespace
+}  // namespace motionkit
