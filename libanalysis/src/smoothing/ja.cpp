@@ -18,9 +18,11 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t)
   Kinematics out;
   out.t = t;
   for (auto& m : out.value) m.resize(n, d);
+  std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
+  for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
   Block left, right, previous_right;
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k) / std::pow(s, k);
+    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k).head(d) * unscale[static_cast<size_t>(k)];
     Block high;
     if (i + 1 < n) {
       hermite_high_orders(x[static_cast<size_t>(i)], x[static_cast<size_t>(i + 1)], tau(i + 1) - tau(i), left, right);
@@ -29,7 +31,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t)
     } else {
       high = previous_right;
     }
-    for (int k = 3; k < 6; ++k) out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3) / std::pow(s, k);
+    for (int k = 3; k < 6; ++k) out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
   }
   return out;
 }
@@ -42,14 +44,16 @@ JaSpline spline_of(const JaSystem& system, const Eigen::VectorXd& t) {
   JaSpline spline;
   spline.knots = t;
   for (auto& m : spline.taylor) m.resize(n, d);
+  std::array<double, 6> unscale;
+  for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
   Block left, right;
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k) / std::pow(s, k);
+    for (int k = 0; k < 3; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k).head(d) * unscale[static_cast<size_t>(k)];
     // Orders 3–5 of the piece to the right of the knot (the last knot repeats its left piece's end).
     const Eigen::Index a = std::min(i, n - 2);
     hermite_high_orders(x[static_cast<size_t>(a)], x[static_cast<size_t>(a + 1)], tau(a + 1) - tau(a), left, right);
     const Block& high = i < n - 1 ? left : right;
-    for (int k = 3; k < 6; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = high.row(k - 3) / std::pow(s, k);
+    for (int k = 3; k < 6; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
   }
   return spline;
 }
@@ -73,7 +77,7 @@ void add_bands(const JaSystem& system, double noise_var, Kinematics& k) {
     const double h = tau(a + 1) - tau(a);
     Eigen::Matrix<double, 3, 6> map;
     for (int j = 0; j < 6; ++j) {
-      Block ea = Block::Zero(3, 1), eb = Block::Zero(3, 1), left, right;
+      Block ea = Block::Zero(), eb = Block::Zero(), left, right;
       (j < 3 ? ea : eb)(j % 3, 0) = 1.0;
       hermite_high_orders(ea, eb, h, left, right);
       map.col(j) = right_piece ? left.col(0) : right.col(0);

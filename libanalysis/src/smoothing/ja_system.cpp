@@ -53,8 +53,6 @@ void hermite_high_orders(const Block& a, const Block& b, double h, Block& left, 
   const auto c3 = ((20 * d0 - 8 * h * d1 + h2 * d2) / (2 * h2 * h)).eval();
   const auto c4 = ((-30 * d0 + 14 * h * d1 - 2 * h2 * d2) / (2 * h2 * h2)).eval();
   const auto c5 = ((12 * d0 - 6 * h * d1 + h2 * d2) / (2 * h2 * h2 * h)).eval();
-  left.resize(3, a.cols());
-  right.resize(3, a.cols());
   left.row(0) = 6 * c3;
   left.row(1) = 24 * c4;
   left.row(2) = 120 * c5;
@@ -142,26 +140,51 @@ JaSystem::Small JaSystem::free_columns(const Mat3& a, Eigen::Index knot) const {
 }
 
 Block JaSystem::fixed_part(Eigen::Index knot) const {
-  Block v = Block::Zero(3, dims());
+  Block v = Block::Zero();
   const Eigen::Index n = knots();
   if (knot != 0 && knot != n - 1) return v;
   const int e = knot == 0 ? 0 : 1;
   for (int k = 0; k < 3; ++k) {
-    if (fixed_[static_cast<size_t>(e)][static_cast<size_t>(k)]) v.row(k) = fixed_value_[static_cast<size_t>(e)][static_cast<size_t>(k)];
+    if (fixed_[static_cast<size_t>(e)][static_cast<size_t>(k)]) v.row(k).head(dims()) = fixed_value_[static_cast<size_t>(e)][static_cast<size_t>(k)];
   }
   return v;
 }
 
-Block JaSystem::expand(const Small& u, Eigen::Index knot) const {
-  Block x = fixed_part(knot);
+Mat3 JaSystem::embed(const Small& compact, Eigen::Index row_knot, Eigen::Index col_knot, bool identity_on_fixed) const {
   const Eigen::Index n = knots();
-  if (knot != 0 && knot != n - 1) return u;
-  const auto& f = fixed_[knot == 0 ? 0 : 1];
-  int c = 0;
-  for (int k = 0; k < 3; ++k) {
-    if (!f[static_cast<size_t>(k)]) x.row(k) = u.row(c++);
+  auto slots = [&](Eigen::Index knot) {
+    std::array<int, 3> idx{0, 1, 2};
+    if (knot == 0 || knot == n - 1) {
+      const auto& f = fixed_[knot == 0 ? 0 : 1];
+      int c = 0;
+      for (int k = 0; k < 3; ++k) {
+        if (!f[static_cast<size_t>(k)]) idx[static_cast<size_t>(c++)] = k;
+      }
+    }
+    return idx;
+  };
+  const auto ri = slots(row_knot);
+  const std::array<int, 3> ci = col_knot < 0 ? std::array<int, 3>{0, 1, 2} : slots(col_knot);
+  Mat3 out = Mat3::Zero();
+  for (Eigen::Index a = 0; a < compact.rows(); ++a) {
+    for (Eigen::Index b = 0; b < compact.cols(); ++b) out(ri[static_cast<size_t>(a)], ci[static_cast<size_t>(b)]) = compact(a, b);
   }
-  return x;
+  if (identity_on_fixed) {
+    for (int k = 0; k < 3; ++k) {
+      if (out.row(k).isZero() && out.col(k).isZero()) out(k, k) = 1.0;
+    }
+  }
+  return out;
+}
+
+Block JaSystem::clear_fixed(Block g, Eigen::Index knot) const {
+  const Eigen::Index n = knots();
+  if (knot != 0 && knot != n - 1) return g;
+  const auto& f = fixed_[knot == 0 ? 0 : 1];
+  for (int k = 0; k < 3; ++k) {
+    if (f[static_cast<size_t>(k)]) g.row(k).setZero();
+  }
+  return g;
 }
 
 void JaSystem::solve(double lambda) {
@@ -170,39 +193,45 @@ void JaSystem::solve(double lambda) {
   log_det_ = 0.0;
   factors_.clear();
   factor_of_.assign(static_cast<size_t>(n), -1);
-  std::vector<Small> z(static_cast<size_t>(n));
+  std::vector<Block> z(static_cast<size_t>(n));  // R x = z, full coordinates
   const Eigen::Vector3d e1(1, 0, 0);
+  auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
 
-  Small prior_r(0, 0), prior_z(0, d);
+  Small prior_r(0, 0), prior_z(0, d);  // information carried to the next knot (compact)
   // Steady state (even steps, no gaps): the same orthogonal transform every step.
   bool steady = false;
   int steady_factor = -1;
   double steady_log_det = 0.0, steady_h = 0.0, steady_w = 0.0;
   Eigen::Matrix<double, 6, 4> steady_map;
-  double root_h = -1.0;           // step of the cached m_root, m_phi
-  double prev_h = -1.0, prev_w = -1.0;  // step and weight of the previous knot
+  Block carried = Block::Zero();  // prior_z padded, in the steady loop
+  double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
   Mat3 m_phi, m_root;
 
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
     const bool last = i == n - 1;
-    const int m = width(i), mn = last ? 0 : width(i + 1);
     const bool position_fixed = (i == 0 && fixed_[0][0]) || (last && fixed_[1][0]);
     const double a = (w_(i) > 0 && !position_fixed) ? std::sqrt(lambda6_ * w_(i)) : 0.0;
 
-    if (steady && !last && i + 1 < n - 1 && h_(i) == steady_h && w_(i) == steady_w && a > 0) {
-      Eigen::Matrix<double, 4, Eigen::Dynamic, 0, 4, 3> in(4, d);
-      in.topRows(3) = prior_z;
-      in.row(3) = a * y_.row(i);
-      const Eigen::Matrix<double, 6, Eigen::Dynamic, 0, 6, 3> out = steady_map * in;
+    // Steps of an evenly sampled trial differ in the last bits only (t0 + i·Δt rounded); 1e-10
+    // relative counts as equal, far below any timing precision.
+    if (steady && i + 1 < n - 1 && same(h_(i), steady_h) && same(w_(i), steady_w) && a > 0) {
+      Eigen::Matrix<double, 4, 3> in;
+      in.topRows(3) = carried;
+      in.row(3).setZero();
+      in.row(3).head(d) = a * y_.row(i);
+      const Eigen::Matrix<double, 6, 3> out = steady_map * in;
       z[k] = out.topRows(3);
-      prior_z = out.bottomRows(3);
+      carried = out.bottomRows(3);
       factor_of_[k] = steady_factor;
       log_det_ += steady_log_det;
       continue;
     }
-    steady = false;
-
+    if (steady) {
+      prior_z = carried.leftCols(d);
+      steady = false;
+    }
+    const int m = width(i), mn = last ? 0 : width(i + 1);
     const Eigen::Index prior_rows = prior_r.rows();
     const Eigen::Index rows = prior_rows + (a > 0 ? 1 : 0) + (last ? 0 : 3);
     const Eigen::Index cols = m + mn;
@@ -216,19 +245,18 @@ void JaSystem::solve(double lambda) {
     const Block v = fixed_part(i);
     if (a > 0) {
       aug.block(r, 0, 1, m) = a * free_columns(Mat3(e1 * e1.transpose()), i).row(0);
-      aug.block(r, cols, 1, d) = a * (y_.row(i) - v.row(0));
+      aug.block(r, cols, 1, d) = a * (y_.row(i) - v.row(0).head(d));
       ++r;
     }
     if (!last) {
-      if (h_(i) != root_h) {
-        m_root = interval_root(h_(i));
-        m_phi = m_root * transition(h_(i));
+      if (!same(h_(i), root_h)) {
         root_h = h_(i);
+        m_root = interval_root(root_h);
+        m_phi = m_root * transition(root_h);
       }
       aug.block(r, 0, 3, m) = -free_columns(m_phi, i);
       aug.block(r, m, 3, mn) = free_columns(m_root, i + 1);
-      const Block vn = fixed_part(i + 1);
-      aug.block(r, cols, 3, d) = -(m_root * vn - m_phi * v);
+      aug.block(r, cols, 3, d) = -(m_root * fixed_part(i + 1) - m_phi * v).leftCols(d);
     }
     Eigen::HouseholderQR<Augmented> qr(aug);
     const Augmented rmat = qr.matrixQR().triangularView<Eigen::Upper>();
@@ -244,17 +272,23 @@ void JaSystem::solve(double lambda) {
     }
     log_det_ += step_log_det;
     Factor f;
-    f.r_inv = rii.triangularView<Eigen::Upper>().solve(Small::Identity(m, m));
-    f.r_next = rmat.block(0, m, m, mn);
+    f.r_inv = embed(Small(rii.triangularView<Eigen::Upper>().solve(Small::Identity(m, m))), i, i, true);
+    f.r_next = last ? Mat3::Zero() : embed(Small(rmat.block(0, m, m, mn)), i, i + 1, false);
     factors_.push_back(f);
     factor_of_[k] = static_cast<int>(factors_.size() - 1);
-    z[k] = rmat.block(0, cols, m, d);
+    Small padded = Small::Zero(m, 3);
+    padded.leftCols(d) = rmat.block(0, cols, m, d);
+    const Block zk = embed(padded, i, -1, false);
+    z[k] = zk;
     if (last) break;
     Small next_r = rmat.block(m, m, mn, mn);
     Small next_z = rmat.block(m, cols, mn, d);
-    // Steady state reached when the carried information stops changing on even, gap-free steps.
-    if (m == 3 && mn == 3 && prior_rows == 3 && a > 0 && rows == 7 && h_(i) == prev_h && w_(i) == prev_w &&
-        (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-14 * prior_r.cwiseAbs().maxCoeff()) {
+    // Steady state: on even, gap-free steps the carried information converges to a fixed point;
+    // once its change is at the rounding floor (observed ≈ 3e-13 relative) the transform is
+    // frozen. The long-double refinement in refine() uses the exact system and removes what
+    // freezing leaves.
+    if (m == 3 && mn == 3 && prior_rows == 3 && a > 0 && rows == 7 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
+        (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
       const Eigen::Matrix<double, 7, 7> qt = qr.householderQ().transpose() * Eigen::Matrix<double, 7, 7>::Identity();
       steady_map = qt.block(0, 0, 6, 4);
       steady = true;
@@ -262,6 +296,8 @@ void JaSystem::solve(double lambda) {
       steady_log_det = step_log_det;
       steady_h = h_(i);
       steady_w = w_(i);
+      carried = Block::Zero();
+      carried.leftCols(d) = next_z;
     }
     prev_h = h_(i);
     prev_w = w_(i);
@@ -270,130 +306,117 @@ void JaSystem::solve(double lambda) {
   }
 
   x_.resize(static_cast<size_t>(n));
-  Small u;
+  Block u = Block::Zero();
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     const auto k = static_cast<size_t>(i);
     const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
-    u = i == n - 1 ? Small(f.r_inv * z[k]) : Small(f.r_inv * (z[k] - f.r_next * u));
-    x_[k] = expand(u, i);
+    u = i == n - 1 ? Block(f.r_inv * z[k]) : Block(f.r_inv * (z[k] - f.r_next * u));
+    x_[k] = u + fixed_part(i);
   }
   // Derivatives 3–5 are differences of the states far below their magnitude (crackle · s⁵
   // against position): bring the states to working precision.
-  refine();
-  refine();
-}
-
-JaSystem::Small JaSystem::restrict_free(const Block& g, Eigen::Index knot) const {
-  const Eigen::Index n = knots();
-  if (knot != 0 && knot != n - 1) return g;
-  const auto& f = fixed_[knot == 0 ? 0 : 1];
-  Small out(width(knot), g.cols());
-  int c = 0;
-  for (int k = 0; k < 3; ++k) {
-    if (!f[static_cast<size_t>(k)]) out.row(c++) = g.row(k);
+  for (int pass = 0; pass < 3 && refine() > 1e-16; ++pass) {
   }
-  return out;
 }
 
-void JaSystem::refine() {
-  using LongBlock = Eigen::Matrix<long double, 3, Eigen::Dynamic, 0, 3, 3>;
+double JaSystem::refine() {
   using LongMat = Eigen::Matrix<long double, 3, 3>;
   const Eigen::Index n = knots(), d = dims();
+  auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
   // Gradient / 2 of Σ |M (x_{i+1} − Φ x_i)|² + λ̃⁶ Σ w̃_i (x_i,0 − y_i)², in long double.
-  std::vector<LongBlock> grad(static_cast<size_t>(n), LongBlock::Zero(3, d));
+  std::vector<Block> grad(static_cast<size_t>(n));
+  LongMat carry = LongMat::Zero();  // contribution of interval i−1 to knot i
   double cached_h = -1.0;
   LongMat p, phi, phi_t_p;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
-    const LongBlock xi = x_[k].cast<long double>();
+    const LongMat xi = x_[k].cast<long double>();
+    LongMat g = carry;
     const bool position_fixed = (i == 0 && fixed_[0][0]) || (i == n - 1 && fixed_[1][0]);
     if (w_(i) > 0 && !position_fixed) {
-      grad[k].row(0) += static_cast<long double>(lambda6_ * w_(i)) * (xi.row(0) - y_.row(i).cast<long double>());
+      for (Eigen::Index c = 0; c < d; ++c) {
+        g(0, c) += static_cast<long double>(lambda6_ * w_(i)) * (xi(0, c) - static_cast<long double>(y_(i, c)));
+      }
     }
     if (i + 1 < n) {
-      if (h_(i) != cached_h) {
+      if (!same(h_(i), cached_h)) {
         cached_h = h_(i);
         const LongMat root = interval_root(cached_h).cast<long double>();
         p = root.transpose() * root;
         phi = transition(cached_h).cast<long double>();
         phi_t_p = phi.transpose() * p;
       }
-      const LongBlock delta = x_[k + 1].cast<long double>() - phi * xi;
-      grad[k] -= phi_t_p * delta;
-      grad[k + 1] += p * delta;
+      const LongMat delta = x_[k + 1].cast<long double>() - phi * xi;
+      g -= phi_t_p * delta;
+      carry = p * delta;
     }
+    grad[k] = clear_fixed(g.cast<double>(), i);
   }
-  // Solve Rᵀ v = g forward, then R Δ = v backward (R_ii⁻ᵀ = r_invᵀ); fixed entries do not move.
-  std::vector<Small> v(static_cast<size_t>(n));
+  // Solve Rᵀ v = g forward, then R Δ = v backward (R_ii⁻ᵀ = r_invᵀ); fixed slots stay 0.
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
-    Small g = restrict_free(Block(grad[k].cast<double>()), i);
-    if (i > 0) g -= factors_[static_cast<size_t>(factor_of_[k - 1])].r_next.transpose() * v[k - 1];
-    v[k] = factors_[static_cast<size_t>(factor_of_[k])].r_inv.transpose() * g;
+    if (i > 0) grad[k] -= factors_[static_cast<size_t>(factor_of_[k - 1])].r_next.transpose() * grad[k - 1];
+    grad[k] = clear_fixed(factors_[static_cast<size_t>(factor_of_[k])].r_inv.transpose() * grad[k], i);
   }
-  Small delta;
+  Block delta = Block::Zero();
+  double largest_step = 0.0, largest_state = 0.0;
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     const auto k = static_cast<size_t>(i);
     const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
-    delta = i == n - 1 ? Small(f.r_inv * v[k]) : Small(f.r_inv * (v[k] - f.r_next * delta));
-    x_[k] -= expand(delta, i) - fixed_part(i);
+    delta = clear_fixed(i == n - 1 ? Block(f.r_inv * grad[k]) : Block(f.r_inv * (grad[k] - f.r_next * delta)), i);
+    x_[k] -= delta;
+    largest_step = std::max(largest_step, delta.row(0).cwiseAbs().maxCoeff());
+    largest_state = std::max(largest_state, x_[k].row(0).cwiseAbs().maxCoeff());
   }
+  return largest_state > 0 ? largest_step / largest_state : 0.0;
 }
 
 void JaSystem::compute_marginals() {
   const Eigen::Index n = knots();
-  sigma_.assign(static_cast<size_t>(n), Mat3::Zero());
-  cross_.assign(static_cast<size_t>(n - 1), Mat3::Zero());
-  auto embed = [&](const Small& c, Eigen::Index row_knot, Eigen::Index col_knot) {
-    Mat3 out = Mat3::Zero();
-    // Position in the full state of each free entry of a knot.
-    auto index = [&](Eigen::Index knot) {
-      std::array<int, 3> idx{0, 1, 2};
-      if (knot == 0 || knot == n - 1) {
-        const auto& f = fixed_[knot == 0 ? 0 : 1];
-        int c = 0;
-        for (int k = 0; k < 3; ++k) {
-          if (!f[static_cast<size_t>(k)]) idx[static_cast<size_t>(c++)] = k;
-        }
-      }
-      return idx;
-    };
-    const auto ri = index(row_knot), ci = index(col_knot);
-    for (Eigen::Index a = 0; a < c.rows(); ++a) {
-      for (Eigen::Index b = 0; b < c.cols(); ++b) out(ri[static_cast<size_t>(a)], ci[static_cast<size_t>(b)]) = c(a, b);
-    }
-    return out;
-  };
-  Small cov;
+  sigma_.resize(static_cast<size_t>(n));
+  cross_.resize(static_cast<size_t>(n - 1));
+  Mat3 cov = Mat3::Zero();
+  int previous_factor = -1;
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     const auto k = static_cast<size_t>(i);
-    const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
-    const Small own = f.r_inv * f.r_inv.transpose();
+    const int index = factor_of_[k];
+    const Factor& f = factors_[static_cast<size_t>(index)];
     if (i == n - 1) {
-      cov = own;
+      cov = clear_fixed(f.r_inv * f.r_inv.transpose(), i);
+    } else if (index == previous_factor && i + 1 < n - 1 &&
+               (cov - sigma_[k + 2]).cwiseAbs().maxCoeff() <= 1e-13 * cov.cwiseAbs().maxCoeff()) {
+      // Steady stretch and converged covariance: the recursion is at its fixed point.
+      cross_[k] = cross_[k + 1];
     } else {
-      const Small g = -f.r_inv * f.r_next;
-      const Small cross = g * cov;
-      cross_[k] = embed(cross, i, i + 1);
-      cov = own + cross * g.transpose();
+      const Mat3 g = -f.r_inv * f.r_next;
+      cross_[k] = g * cov;
+      cov = f.r_inv * f.r_inv.transpose() + cross_[k] * g.transpose();
+      cov = clear_fixed(Mat3(clear_fixed(cov, i).transpose()), i);
     }
-    sigma_[k] = embed(cov, i, i);
+    sigma_[k] = cov;
+    previous_factor = index;
   }
 }
 
 double JaSystem::weighted_rss() const {
   double rss = 0.0;
   for (Eigen::Index i = 0; i < knots(); ++i) {
-    if (w_(i) > 0) rss += w_(i) * (x_[static_cast<size_t>(i)].row(0) - y_.row(i)).squaredNorm();
+    if (w_(i) > 0) rss += w_(i) * (x_[static_cast<size_t>(i)].row(0).head(dims()) - y_.row(i)).squaredNorm();
   }
   return rss;
 }
 
 double JaSystem::penalty_scaled() const {
-  double total = 0.0;
+  double total = 0.0, cached_h = -1.0;
+  Mat3 root, phi;
   for (Eigen::Index i = 0; i + 1 < knots(); ++i) {
     const auto k = static_cast<size_t>(i);
-    total += (interval_root(h_(i)) * (x_[k + 1] - transition(h_(i)) * x_[k])).squaredNorm();
+    if (h_(i) != cached_h) {
+      cached_h = h_(i);
+      root = interval_root(cached_h);
+      phi = transition(cached_h);
+    }
+    total += (root * (x_[k + 1] - phi * x_[k])).squaredNorm();
   }
   return total;
 }

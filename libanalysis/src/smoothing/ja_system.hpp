@@ -21,7 +21,9 @@
 namespace motionkit::detail {
 
 using Mat3 = Eigen::Matrix3d;
-using Block = Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>;  // one knot's state, 3 × d
+// One knot's state: rows = order 0–2, columns = coordinates, padded with zero columns to 3
+// so that every block operation is a fixed-size 3 × 3 one.
+using Block = Eigen::Matrix3d;
 
 // Φ(h) and M(h) with Mᵀ M = Q(h)⁻¹ (scaled time).
 Mat3 transition(double h);
@@ -63,19 +65,25 @@ class JaSystem {
 
  private:
   using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;
-  struct Factor {      // one step of R: R_ii (m_i × m_i), R_i,i+1 (m_i × m_next)
-    Small r_inv;       // R_ii⁻¹
-    Small r_next;      // R_i,i+1
+  // One step of R in full state coordinates: fixed entries of a knot carry an identity row
+  // in R_ii and zero rows in R_i,i+1, so their slot of the solution is 0 (value in fixed_part).
+  struct Factor {
+    Mat3 r_inv;   // R_ii⁻¹
+    Mat3 r_next;  // R_i,i+1
   };
 
   int width(Eigen::Index knot) const;                 // free entries at a knot
   Small free_columns(const Mat3& a, Eigen::Index knot) const;  // a · E_knot
   Block fixed_part(Eigen::Index knot) const;           // v_knot: fixed values, 0 elsewhere
-  Block expand(const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>& u, Eigen::Index knot) const;
-  Small restrict_free(const Block& g, Eigen::Index knot) const;  // E_knotᵀ g
+  // A compact block (rows: free entries of row_knot; columns: free entries of col_knot, or
+  // coordinates when col_knot < 0) in full state coordinates; identity_on_fixed puts 1 on the
+  // diagonal of fixed entries.
+  Mat3 embed(const Small& compact, Eigen::Index row_knot, Eigen::Index col_knot, bool identity_on_fixed) const;
+  Block clear_fixed(Block g, Eigen::Index knot) const;  // zero the fixed entries' rows
   // One step of iterative refinement: the gradient of the least-squares objective at x_ in
-  // long double, then x_ −= H⁻¹ (gradient / 2) through R.
-  void refine();
+  // long double, then x_ −= H⁻¹ (gradient / 2) through R. Returns the largest position
+  // correction relative to the largest position.
+  double refine();
 
   double scale_ = 1.0;
   Eigen::VectorXd tau_, h_, w_;
