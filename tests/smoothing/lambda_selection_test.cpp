@@ -1,0 +1,115 @@
+#include "motionkit/smoothing/lambda_selection.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/datasets/synthetic.hpp"
+
+namespace motionkit {
+namespace {
+
+// The paper's Fig. 5 setting: via-point minimum jerk, 2 s, 100 Hz (N ≈ 200), noise 0.5 mm.
+GeneratedTrial fig5_trial(uint64_t seed, double noise_sd = 0.0005) {
+  GenerateOptions o;
+  o.kind = "via";
+  o.seed = seed;
+  o.rate_hz = 100;
+  o.noise_sd = noise_sd;
+  o.rest = 0;
+  o.duration = 2.0;
+  return generate(o).front();
+}
+
+// Relative RMSE of order k over the middle 90%.
+double relative_error(const GeneratedTrial& g, const Kinematics& k, int order) {
+  const Eigen::Index n = g.trial.t.size(), a = n / 20, b = n - n / 20;
+  const Eigen::MatrixXd e = (k.value[static_cast<size_t>(order)] - g.truth[static_cast<size_t>(order)]).middleRows(a, b - a);
+  return std::sqrt(e.squaredNorm() / g.truth[static_cast<size_t>(order)].middleRows(a, b - a).squaredNorm());
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+TEST(LambdaSelection, GcvIsNearTheBestPositionLambda) {
+  for (uint64_t seed : {1, 2, 3}) {
+    const GeneratedTrial g = fig5_trial(seed);
+    const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::gcv, {});
+    double best = 1e300, best_lambda = 0;
+    for (double lambda = 4; lambda < 120; lambda *= 1.05) {
+      JaOptions o;
+      o.lambda = lambda;
+      const double e = relative_error(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics, 0);
+      if (e < best) best = e, best_lambda = lambda;
+    }
+    EXPECT_GT(c.lambda[0], best_lambda / 1.6) << "seed " << seed;
+    EXPECT_LT(c.lambda[0], best_lambda * 1.6) << "seed " << seed;
+    EXPECT_FALSE(c.at_bound);
+    EXPECT_NEAR(c.noise_sd, 0.0005, 0.0001);
+  }
+}
+
+TEST(LambdaSelection, PerOrderLambdaFallsWithOrderAndBeatsOneLambdaAtHighOrders) {
+  std::array<std::vector<double>, 6> automatic, single;
+  for (uint64_t seed = 1; seed <= 9; ++seed) {
+    const GeneratedTrial g = fig5_trial(seed);
+    const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::per_order, {});
+    for (int k = 1; k < 6; ++k) EXPECT_LE(c.lambda[static_cast<size_t>(k)], c.lambda[static_cast<size_t>(k - 1)]);
+    const LambdaChoice gcv = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::gcv, {});
+    JaOptions one;
+    one.lambda = gcv.lambda[0];
+    const Kinematics single_fit = ja_smooth(g.trial.t, g.trial.positions, one).kinematics;
+    for (int k = 0; k < 6; ++k) {
+      JaOptions o;
+      o.lambda = c.lambda[static_cast<size_t>(k)];
+      automatic[static_cast<size_t>(k)].push_back(relative_error(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics, k));
+      single[static_cast<size_t>(k)].push_back(relative_error(g, single_fit, k));
+    }
+  }
+  EXPECT_LT(median(automatic[4]), 0.9 * median(single[4]));
+  EXPECT_LT(median(automatic[5]), 0.7 * median(single[5]));
+  EXPECT_LT(median(automatic[1]), 1.05 * median(single[1]));
+}
+
+TEST(LambdaSelection, DiscrepancyMatchesTheKnownNoise) {
+  const GeneratedTrial g = fig5_trial(4, 0.001);
+  LambdaSearch search;
+  search.noise_sd = 0.001;
+  const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::discrepancy, search);
+  JaOptions o;
+  o.lambda = c.lambda[0];
+  const JaResult r = ja_smooth(g.trial.t, g.trial.positions, o);
+  const double mean_square = r.summary.rss / (static_cast<double>(r.summary.samples) * 2);
+  EXPECT_NEAR(mean_square, 1e-6, 1e-8);
+}
+
+TEST(LambdaSelection, MarginalLikelihoodIsInRange) {
+  const GeneratedTrial g = fig5_trial(5);
+  const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::ml, {});
+  EXPECT_FALSE(c.at_bound);
+  EXPECT_GT(c.lambda[0], 5.0);
+  EXPECT_LT(c.lambda[0], 80.0);
+  EXPECT_TRUE(std::isfinite(c.criterion));
+}
+
+TEST(LambdaSelection, OptionErrorsNameTheField) {
+  const GeneratedTrial g = fig5_trial(1);
+  try {
+    select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::discrepancy, {});
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_NE(std::string(e.what()).find("needs the noise SD"), std::string::npos);
+  }
+  LambdaSearch bad;
+  bad.grid_points = 2;
+  EXPECT_THROW(select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::gcv, bad), OptionError);
+  EXPECT_THROW(parse_lambda_mode("magic"), OptionError);
+  EXPECT_EQ(parse_lambda_mode("auto"), LambdaMode::per_order);
+}
+
+}  // namespace
+}  // namespace motionkit
