@@ -17,6 +17,7 @@ add_library(motionkit_analysis
   src/smoothing/ja_system.cpp
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp
+  src/smoothing/smoother.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 target_include_directories(motionkit_analysis

@@ -179,6 +179,42 @@ void for_each_input(const std::vector<std::filesystem::path>& inputs, const Read
   if (shown) std::cerr << "\n";
 }
 
+TrialSheetLoader::TrialSheetLoader(const po::variables_map& vm) {
+  if (!vm.count("trials")) return;
+  sheet_ = read_trial_sheet(vm["trials"].as<std::string>());
+  active_ = true;
+}
+
+void TrialSheetLoader::apply(std::vector<Trial>& trials) {
+  if (!active_) return;
+  const SheetMatch match = apply_trial_sheet(sheet_, trials);
+  const std::set<size_t> unused(match.unused_rows.begin(), match.unused_rows.end());
+  for (const auto& row : sheet_.rows) {
+    if (!unused.count(row.line)) used_rows_.insert(row.line);
+  }
+  without_row_.insert(without_row_.end(), match.trials_without_row.begin(), match.trials_without_row.end());
+}
+
+void TrialSheetLoader::report() const {
+  if (!active_) return;
+  if (!without_row_.empty()) {
+    std::cerr << "warning: " << sheet_.source_file << ": no row for " << without_row_.size() << " trial"
+              << (without_row_.size() == 1 ? "" : "s") << " (";
+    for (size_t i = 0; i < without_row_.size() && i < 3; ++i) std::cerr << (i ? ", " : "") << without_row_[i];
+    std::cerr << (without_row_.size() > 3 ? ", ...)" : ")") << "; they have no sheet metadata\n";
+  }
+  std::vector<size_t> unused;
+  for (const auto& row : sheet_.rows) {
+    if (!used_rows_.count(row.line)) unused.push_back(row.line);
+  }
+  if (!unused.empty()) {
+    std::cerr << "warning: " << sheet_.source_file << ": " << unused.size() << " row" << (unused.size() == 1 ? "" : "s")
+              << " match no imported trial (line";
+    for (size_t i = 0; i < unused.size() && i < 5; ++i) std::cerr << (i ? ", " : " ") << unused[i];
+    std::cerr << (unused.size() > 5 ? ", ...)" : ")") << "\n";
+  }
+}
+
 std::vector<double> parse_number_list(const std::string& field, const std::string& text) {
   std::vector<double> values;
   size_t start = 0;

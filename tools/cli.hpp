@@ -6,10 +6,12 @@
 #include <filesystem>
 #include <functional>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
 #include "motionkit/core/json.hpp"
+#include "motionkit/io/metadata.hpp"
 #include "motionkit/io/read_options.hpp"
 
 namespace motionkit::cli {
@@ -58,6 +60,21 @@ struct Tally {
 // when it takes more than a second.
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
                     const std::function<void(std::vector<Trial>&)>& consume);
+
+// The --trials sheet of a command: loaded once, applied to each input's trials, and at the
+// end a warning for trials without a row and for rows that matched no trial.
+class TrialSheetLoader {
+ public:
+  explicit TrialSheetLoader(const po::variables_map& vm);  // throws InputError for a bad sheet
+  void apply(std::vector<Trial>& trials);
+  void report() const;
+
+ private:
+  bool active_ = false;
+  TrialSheet sheet_;
+  std::set<size_t> used_rows_;
+  std::vector<std::string> without_row_;
+};
 
 // Parses "0.01,0.02" into numbers. Throws OptionError naming `field`.
 std::vector<double> parse_number_list(const std::string& field, const std::string& text);

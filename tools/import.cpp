@@ -5,7 +5,6 @@
 
 #include "cli.hpp"
 #include "motionkit/core/error.hpp"
-#include "motionkit/io/metadata.hpp"
 #include "motionkit/io/reader.hpp"
 #include "motionkit/io/results.hpp"
 
@@ -31,28 +30,15 @@ int run_import(const std::vector<std::string>& args) {
   const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
   std::vector<std::filesystem::path> all_inputs = inputs;
 
-  TrialSheet sheet;
-  const bool has_sheet = vm.count("trials") > 0;
-  if (has_sheet) {
-    sheet = read_trial_sheet(vm["trials"].as<std::string>());
-    all_inputs.emplace_back(vm["trials"].as<std::string>());
-  }
+  if (vm.count("trials")) all_inputs.emplace_back(vm["trials"].as<std::string>());
   check_output_path(output, all_inputs, vm["force"].as<bool>());
+  TrialSheetLoader sheet(vm);
 
   ResultsWriter writer(output, {"motionkit", command_line(command.name, args), config_json(vm).dump()});
   Tally tally;
   std::set<std::string> subjects;
-  std::set<size_t> used_rows;
-  std::vector<std::string> without_row;
   for_each_input(inputs, read_options, tally, [&](std::vector<Trial>& trials) {
-    if (has_sheet) {
-      SheetMatch match = apply_trial_sheet(sheet, trials);
-      std::set<size_t> unused(match.unused_rows.begin(), match.unused_rows.end());
-      for (const auto& row : sheet.rows) {
-        if (!unused.count(row.line)) used_rows.insert(row.line);
-      }
-      without_row.insert(without_row.end(), match.trials_without_row.begin(), match.trials_without_row.end());
-    }
+    sheet.apply(trials);
     for (const Trial& trial : trials) {
       try {
         writer.write_trial(trial);
@@ -63,24 +49,7 @@ int run_import(const std::vector<std::string>& args) {
       }
     }
   });
-  if (has_sheet) {
-    if (!without_row.empty()) {
-      std::cerr << "warning: " << sheet.source_file << ": no row for " << without_row.size() << " trial"
-                << (without_row.size() == 1 ? "" : "s") << " (";
-      for (size_t i = 0; i < without_row.size() && i < 3; ++i) std::cerr << (i ? ", " : "") << without_row[i];
-      std::cerr << (without_row.size() > 3 ? ", ...)" : ")") << "; they have no sheet metadata\n";
-    }
-    std::vector<size_t> unused;
-    for (const auto& row : sheet.rows) {
-      if (!used_rows.count(row.line)) unused.push_back(row.line);
-    }
-    if (!unused.empty()) {
-      std::cerr << "warning: " << sheet.source_file << ": " << unused.size() << " row" << (unused.size() == 1 ? "" : "s")
-                << " match no imported trial (line";
-      for (size_t i = 0; i < unused.size() && i < 5; ++i) std::cerr << (i ? ", " : " ") << unused[i];
-      std::cerr << (unused.size() > 5 ? ", ...)" : ")") << "\n";
-    }
-  }
+  sheet.report();
   const size_t written = tally.total - tally.failed;
   if (written == 0) {
     std::cout << output.string() << " not written: no trial could be read\n";

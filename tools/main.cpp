@@ -12,6 +12,7 @@ namespace motionkit::cli {
 int run_import(const std::vector<std::string>& args);
 int run_info(const std::vector<std::string>& args);
 int run_generate(const std::vector<std::string>& args);
+int run_denoise(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -24,6 +25,8 @@ const std::vector<Command>& commands() {
        "Write synthetic recordings with exact ground truth (FILE.truth.h5). KIND: reach, macc, via, sines, "
        "recording, fitts.",
        run_generate},
+      {"denoise", "motionkit denoise INPUT... -o OUT.h5 [--lambda auto|gcv|ml|discrepancy|L] [--bands] [...]",
+       "Smooth every trial with the jerk-accuracy model: position and derivatives 1-5 in smooth/.", run_denoise},
   };
   return list;
 }

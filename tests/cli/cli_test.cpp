@@ -222,3 +222,60 @@ TEST(Cli, H5pyReadsTheResultsFile) {
 
 }  // namespace
 }  // namespace motionkit
+
+namespace motionkit {
+namespace {
+
+TEST(CliDenoise, WritesSmoothGroupWithParameters) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate via -o via.csv --trials 2 --rate 100 --noise-sd 0.0005", dir.path()).exit_code, 0);
+  auto r = run_motionkit("denoise via.csv -o fixed.h5 --lambda 25 --bands", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(last_line(r.err), "processed 2 of 2 trials; 0 failed");
+  const ResultsContents contents = inspect_results(dir / "fixed.h5");
+  ASSERT_EQ(contents.trials.size(), 2u);
+  EXPECT_EQ(contents.trials[0].stages, std::vector<std::string>{"smooth"});
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "python3-h5py not installed";
+  dir.write("check.py",
+            "import h5py, math\n"
+            "g = h5py.File('fixed.h5')['subjects/S01/trials/via001']\n"
+            "s = g['smooth']\n"
+            "n, d = g['raw'].shape\n"
+            "for name in ['position','velocity','acceleration','jerk','snap','crackle']:\n"
+            "    assert s[name].shape == (n, d), name\n"
+            "    assert s[name + '_sd'].shape == (n, d), name\n"
+            "assert s.attrs['method'] == 'ja' and s.attrs['lambda'] == 25.0\n"
+            "assert abs(s.attrs['cutoff_hz'] - 25 / (2 * math.pi)) < 1e-12\n"
+            "assert 3 < s.attrs['dof'] < n and 0 < s.attrs['noise_sd'] < 0.001\n"
+            "print('ok')\n");
+  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str()), 0);
+  r = run_motionkit("denoise via.csv -o resampled.h5 --lambda gcv --resample 250", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  dir.write("check2.py",
+            "import h5py\n"
+            "s = h5py.File('resampled.h5')['subjects/S01/trials/via001/smooth']\n"
+            "t = s['t'][()]\n"
+            "assert abs((t[1] - t[0]) - 0.004) < 1e-12 and s['jerk'].shape[0] == t.size\n"
+            "assert s.attrs['lambda_mode'] == 'gcv'\n");
+  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check2.py").c_str()), 0);
+}
+
+TEST(CliDenoise, BadTrialsAreReportedAndTheOthersWritten) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate reach -o good.csv --trials 2", dir.path()).exit_code, 0);
+  dir.write("bad.csv", "trial,t,x\ntwo,0,1\ntwo,1,2\nnan,0,\nnan,1,\nnan,2,\nnan,3,\n");
+  auto r = run_motionkit("denoise good.csv bad.csv -o out.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("trial 'two'"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at least 3 samples"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("at least 3 observed samples"), std::string::npos) << r.err;
+  EXPECT_EQ(last_line(r.err), "processed 2 of 4 trials; 2 failed");
+  EXPECT_EQ(read_results(dir / "out.h5", {}).trials.size(), 2u);
+  r = run_motionkit("denoise good.csv -o l0.h5 --lambda 0", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("lambda = 0: must be a finite number > 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "l0.h5"));
+}
+
+}  // namespace
+}  // namespace motionkit

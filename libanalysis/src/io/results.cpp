@@ -103,6 +103,16 @@ void write_attribute(hid_t object, const std::string& key, const std::vector<std
   if (n) check(H5Awrite(attr.get(), type.get(), data.data()), "write attribute " + key, 0);
 }
 
+void write_attribute(hid_t object, const std::string& key, const std::vector<double>& values) {
+  hsize_t n = values.size();
+  Handle space(check(H5Screate_simple(1, &n, nullptr), "dataspace"), H5Sclose);
+  if (H5Aexists(object, key.c_str()) > 0) H5Adelete(object, key.c_str());
+  Handle attr(check(H5Acreate2(object, key.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT),
+                    "attribute " + key),
+              H5Aclose);
+  if (n) check(H5Awrite(attr.get(), H5T_NATIVE_DOUBLE, values.data()), "write attribute " + key, 0);
+}
+
 void write_attribute(hid_t object, const std::string& key, const MetaValue& value) {
   if (const double* d = std::get_if<double>(&value)) write_attribute(object, key, *d);
   else write_attribute(object, key, std::get<std::string>(value));
@@ -321,6 +331,12 @@ void ResultsWriter::write_trial_attribute(const Trial& trial, const std::string&
                                           const MetaValue& value) {
   Handle group = impl_->group_chain(impl_->trial_group(trial), relative);
   write_attribute(group.get(), key, value);
+}
+
+void ResultsWriter::write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
+                                          const std::vector<double>& values) {
+  Handle group = impl_->group_chain(impl_->trial_group(trial), relative);
+  write_attribute(group.get(), key, values);
 }
 
 void ResultsWriter::commit() {

@@ -42,6 +42,9 @@ class ResultsWriter {
   // Sets an attribute on the group `relative` ("" = the trial group) of a written trial.
   void write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
                              const MetaValue& value);
+  // A float64 [K] attribute (e.g. one λ per derivative order).
+  void write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
+                             const std::vector<double>& values);
   // Closes the file and renames it into place. Throws IoError on failure.
   void commit();
 

@@ -1,0 +1,101 @@
+#include "motionkit/smoothing/smoother.hpp"
+
+#include <charconv>
+#include <cmath>
+#include <optional>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/smoothing/ja.hpp"
+#include "motionkit/smoothing/lambda_selection.hpp"
+
+namespace motionkit {
+namespace {
+
+// A fixed λ when `text` is a number, else nullopt.
+std::optional<double> fixed_lambda(const std::string& text) {
+  double value = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
+  return value;
+}
+
+Eigen::VectorXd resampling_grid(const Eigen::VectorXd& t, double rate_hz) {
+  const double span = t(t.size() - 1) - t(0);
+  const auto m = static_cast<Eigen::Index>(std::floor(span * rate_hz + 1e-9)) + 1;
+  return Eigen::VectorXd::LinSpaced(m, t(0), t(0) + static_cast<double>(m - 1) / rate_hz);
+}
+
+}  // namespace
+
+void SmoothingOptions::validate() const {
+  if (method != "ja") throw OptionError("method = '" + method + "': must be ja");
+  if (auto value = fixed_lambda(lambda)) {
+    if (!(*value > 0) || !std::isfinite(*value)) {
+      throw OptionError("lambda = " + lambda + ": must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
+    }
+  } else {
+    parse_lambda_mode(lambda);
+  }
+  if (lambda == "discrepancy" && !(noise_sd > 0)) throw OptionError("lambda = discrepancy needs --noise-sd > 0");
+  if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) throw OptionError("noise-sd = " + format_number(noise_sd) + ": must be ≥ 0");
+  if (boundary != "free" && boundary != "rest") throw OptionError("boundary = '" + boundary + "': must be free or rest");
+  if (!(resample_hz >= 0) || !std::isfinite(resample_hz)) {
+    throw OptionError("resample = " + format_number(resample_hz) + ": must be ≥ 0 Hz (0 = the sample times)");
+  }
+}
+
+SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
+  options.validate();
+  JaOptions ja;
+  ja.boundary = options.boundary == "rest" ? JaBoundary::rest : JaBoundary::free;
+  ja.bands = options.bands;
+  ja.noise_sd = options.noise_sd;
+  SmoothingResult result;
+  SmoothingSummary& s = result.summary;
+  s.method = "ja";
+  try {
+    if (auto value = fixed_lambda(options.lambda)) {
+      s.lambda.fill(*value);
+      s.lambda_mode = "fixed";
+    } else {
+      LambdaSearch search;
+      search.noise_sd = options.noise_sd;
+      const LambdaChoice choice = select_lambda(trial.t, trial.positions, ja, parse_lambda_mode(options.lambda), search);
+      s.lambda = choice.lambda;
+      s.lambda_mode = lambda_mode_name(choice.mode);
+    }
+    const bool resample = options.resample_hz > 0;
+    const Eigen::VectorXd grid = resample ? resampling_grid(trial.t, options.resample_hz) : trial.t;
+    Kinematics& out = result.kinematics;
+    out.t = grid;
+    // One fit per distinct λ; order k comes from the fit with λ_k.
+    for (int k = 0; k < 6; ++k) {
+      const auto order = static_cast<size_t>(k);
+      if (k > 0 && s.lambda[order] == s.lambda[order - 1]) continue;
+      ja.lambda = s.lambda[order];
+      const JaResult fit = ja_smooth(trial.t, trial.positions, ja);
+      const Kinematics at = resample ? evaluate(fit.spline, grid) : fit.kinematics;
+      for (int j = k; j < 6 && s.lambda[static_cast<size_t>(j)] == s.lambda[order]; ++j) {
+        out.value[static_cast<size_t>(j)] = at.value[static_cast<size_t>(j)];
+        if (options.bands && !resample) out.sd[static_cast<size_t>(j)] = fit.kinematics.sd[static_cast<size_t>(j)];
+      }
+      if (k == 0) {
+        s.dof = fit.summary.dof;
+        s.noise_sd = fit.summary.noise_sd;
+        s.gaps = fit.summary.gaps;
+      }
+    }
+  } catch (const InputError& e) {
+    throw InputError(trial.source_file + ": trial '" + trial.id + "' of subject '" + trial.subject + "': " + e.what());
+  }
+  for (int k = 0; k < 6; ++k) s.cutoff_hz[static_cast<size_t>(k)] = s.lambda[static_cast<size_t>(k)] / (2 * M_PI);
+  s.parameters["method"] = std::string("ja");
+  s.parameters["lambda_mode"] = s.lambda_mode;
+  s.parameters["boundary"] = options.boundary;
+  s.parameters["bands"] = options.bands ? 1.0 : 0.0;
+  s.parameters["resample_hz"] = options.resample_hz;
+  if (options.noise_sd > 0) s.parameters["noise_sd_given"] = options.noise_sd;
+  return result;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,104 @@
+// motionkit denoise: smoothed position and derivatives 1–5 for every trial.
+
+#include <iostream>
+#include <set>
+
+#include "cli.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/reader.hpp"
+#include "motionkit/io/results.hpp"
+#include "motionkit/smoothing/smoother.hpp"
+
+namespace motionkit::cli {
+
+// Writes the smooth/ group of one trial (datasets position … crackle, _sd with bands, t when
+// resampled; attributes method, parameters, lambda, cutoff_hz, dof, noise_sd).
+void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group) {
+  const Kinematics& k = result.kinematics;
+  const SmoothingSummary& s = result.summary;
+  if (k.t.size() != trial.t.size() || k.t != trial.t) writer.write_trial_dataset(trial, group + "/t", k.t);
+  for (size_t order = 0; order < 6; ++order) {
+    writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order], k.value[order]);
+    if (k.sd[order].size()) writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order] + "_sd", k.sd[order]);
+  }
+  for (const auto& [key, value] : s.parameters) writer.write_trial_attribute(trial, group, key, value);
+  if (s.per_order()) {
+    writer.write_trial_attribute(trial, group, "lambda", std::vector<double>(s.lambda.begin(), s.lambda.end()));
+    writer.write_trial_attribute(trial, group, "cutoff_hz", std::vector<double>(s.cutoff_hz.begin(), s.cutoff_hz.end()));
+  } else {
+    writer.write_trial_attribute(trial, group, "lambda", MetaValue(s.lambda[0]));
+    writer.write_trial_attribute(trial, group, "cutoff_hz", MetaValue(s.cutoff_hz[0]));
+  }
+  writer.write_trial_attribute(trial, group, "dof", MetaValue(s.dof));
+  writer.write_trial_attribute(trial, group, "noise_sd", MetaValue(s.noise_sd));
+  writer.write_trial_attribute(trial, group, "gaps", MetaValue(static_cast<double>(s.gaps)));
+}
+
+int run_denoise(const std::vector<std::string>& args) {
+  const Command& command = command_named("denoise");
+  po::options_description options("Denoise options");
+  options.add_options()
+    ("input", po::value<std::vector<std::string>>()->value_name("INPUT"), "input files or directories")
+    ("output,o", po::value<std::string>()->value_name("OUT.h5"), "results file to write")
+    ("method", po::value<std::string>()->default_value("ja")->value_name("ja"), "smoothing method")
+    ("lambda", po::value<std::string>()->default_value("auto")->value_name("auto|gcv|ml|discrepancy|L"),
+     "JA smoothing parameter λ in s⁻¹ (cutoff λ/2π Hz), or how to choose it: auto = one λ per derivative order")
+    ("noise-sd", po::value<double>()->default_value(0.0)->value_name("S"),
+     "known per-sample noise SD in the data's unit (needed by --lambda discrepancy); 0 = estimate")
+    ("boundary", po::value<std::string>()->default_value("free")->value_name("free|rest"),
+     "free (natural) ends, or velocity and acceleration zero at both ends")
+    ("bands", po::bool_switch(), "also write posterior SDs <order>_sd (at the sample times)")
+    ("resample", po::value<double>()->default_value(0.0)->value_name("HZ"),
+     "evaluate the fit on an even grid at HZ (writes smooth/t); 0 = at the sample times")
+    ("trials", po::value<std::string>()->value_name("META.csv"), "trial sheet, as for import")
+    ("force", po::bool_switch(), "overwrite an existing output");
+  options.add(reader_options());
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  if (!vm.count("input")) throw OptionError("no INPUT given; see motionkit denoise --help");
+  if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
+  SmoothingOptions smoothing;
+  smoothing.method = vm["method"].as<std::string>();
+  smoothing.lambda = vm["lambda"].as<std::string>();
+  smoothing.noise_sd = vm["noise-sd"].as<double>();
+  smoothing.boundary = vm["boundary"].as<std::string>();
+  smoothing.bands = vm["bands"].as<bool>();
+  smoothing.resample_hz = vm["resample"].as<double>();
+  smoothing.validate();
+  const ReadOptions read_options = read_options_from(vm);
+  const std::filesystem::path output = vm["output"].as<std::string>();
+  const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
+  std::vector<std::filesystem::path> all_inputs = inputs;
+  if (vm.count("trials")) all_inputs.emplace_back(vm["trials"].as<std::string>());
+  check_output_path(output, all_inputs, vm["force"].as<bool>());
+  TrialSheetLoader sheet(vm);
+
+  ResultsWriter writer(output, {"motionkit", command_line(command.name, args), config_json(vm).dump()});
+  Tally tally;
+  size_t written = 0;
+  for_each_input(inputs, read_options, tally, [&](std::vector<Trial>& trials) {
+    sheet.apply(trials);
+    for (const Trial& trial : trials) {
+      try {
+        const SmoothingResult result = smooth(trial, smoothing);
+        writer.write_trial(trial);
+        write_smoothing(writer, trial, result, "smooth");
+        ++tally.total;
+        ++written;
+      } catch (const InputError& e) {
+        tally.fail(e.what());
+      }
+    }
+  });
+  sheet.report();
+  if (written == 0) {
+    std::cout << output.string() << " not written: no trial could be smoothed\n";
+    return tally.finish();
+  }
+  writer.commit();
+  std::cout << "wrote " << output.string() << ": " << written << " smoothed trials\n";
+  return tally.finish();
+}
+
+}  // namespace motionkit::cli
