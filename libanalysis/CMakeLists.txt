@@ -18,6 +18,8 @@ add_library(motionkit_analysis
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp
   src/smoothing/smoother.cpp
+  src/smoothing/filtering.cpp
+  src/smoothing/baselines.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 target_include_directories(motionkit_analysis

@@ -7,7 +7,8 @@ target_link_libraries(motionkit_test_support PUBLIC motionkit::analysis GTest::g
 get_filename_component(MOTIONKIT_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../shared/datasets" ABSOLUTE)
 target_compile_definitions(motionkit_test_support PUBLIC
   MOTIONKIT_SHARED_DATASETS="${MOTIONKIT_SHARED_DATASETS}"
-  MOTIONKIT_BINARY="$<TARGET_FILE:motionkit>")
+  MOTIONKIT_BINARY="$<TARGET_FILE:motionkit>"
+  MOTIONKIT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # One executable per test file; tests/<area>/<name>_test.cpp → motionkit_<area>_<name>_test.
 function(motionkit_test source)
@@ -36,6 +37,7 @@ motionkit_test(models/macc_test.cpp)
 motionkit_test(smoothing/ja_test.cpp)
 motionkit_test(smoothing/lambda_selection_test.cpp)
 motionkit_test(smoothing/smoother_test.cpp)
+motionkit_test(smoothing/baselines_test.cpp)
 motionkit_test(datasets/synthetic_test.cpp)
 motionkit_test(cli/cli_test.cpp)
 add_dependencies(motionkit_cli_cli_test motionkit)

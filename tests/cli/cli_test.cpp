@@ -279,3 +279,27 @@ TEST(CliDenoise, BadTrialsAreReportedAndTheOthersWritten) {
 
 }  // namespace
 }  // namespace motionkit
+
+namespace motionkit {
+namespace {
+
+TEST(CliDenoise, BaselineMethodsAndCompare) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate sines -o s.csv --rate 100 --noise-sd 0.001", dir.path()).exit_code, 0);
+  auto r = run_motionkit("denoise s.csv -o c.h5 --lambda 25 --compare fir,butterworth,savgol --cutoff 3", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const ResultsContents contents = inspect_results(dir / "c.h5");
+  ASSERT_EQ(contents.trials.size(), 1u);
+  EXPECT_EQ(contents.trials[0].stages,
+            (std::vector<std::string>{"smooth", "smooth_butterworth", "smooth_fir", "smooth_savgol"}));
+  r = run_motionkit("denoise s.csv -o f.h5 --method fir --taps 24", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("taps = 24: must be odd"), std::string::npos) << r.err;
+  dir.write("uneven.csv", "t,x\n0,0\n0.01,1\n0.025,2\n0.03,3\n0.04,4\n0.05,5\n");
+  r = run_motionkit("denoise uneven.csv -o u.h5 --method savgol --window-samples 3 --poly 1", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("savgol needs even sampling"), std::string::npos) << r.err;
+}
+
+}  // namespace
+}  // namespace motionkit

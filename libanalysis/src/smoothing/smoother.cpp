@@ -28,7 +28,9 @@ Eigen::VectorXd resampling_grid(const Eigen::VectorXd& t, double rate_hz) {
 }  // namespace
 
 void SmoothingOptions::validate() const {
-  if (method != "ja") throw OptionError("method = '" + method + "': must be ja");
+  if (method != "ja" && method != "fir" && method != "butterworth" && method != "savgol") {
+    throw OptionError("method = '" + method + "': must be ja, fir, butterworth or savgol");
+  }
   if (auto value = fixed_lambda(lambda)) {
     if (!(*value > 0) || !std::isfinite(*value)) {
       throw OptionError("lambda = " + lambda + ": must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
@@ -44,8 +46,53 @@ void SmoothingOptions::validate() const {
   }
 }
 
+namespace {
+
+SmoothingResult smooth_baseline(const Trial& trial, const SmoothingOptions& options) {
+  SmoothingResult result;
+  SmoothingSummary& s = result.summary;
+  s.method = options.method;
+  auto& p = s.parameters;
+  p["method"] = options.method;
+  if (options.method == "fir") {
+    result.kinematics = fir_smooth(trial.t, trial.positions, options.fir);
+    s.cutoff_hz.fill(options.fir.cutoff_hz);
+    p["taps"] = static_cast<double>(options.fir.taps);
+    p["cutoff_hz"] = options.fir.cutoff_hz;
+    p["window"] = options.fir.window;
+    p["derivatives"] = std::string("central differences");
+  } else if (options.method == "butterworth") {
+    result.kinematics = butterworth_smooth(trial.t, trial.positions, options.butterworth);
+    s.cutoff_hz.fill(options.butterworth.cutoff_hz);
+    p["order"] = static_cast<double>(options.butterworth.order);
+    p["cutoff_hz"] = options.butterworth.cutoff_hz;
+    p["dual_pass_correction"] = options.butterworth.dual_pass_correction ? 1.0 : 0.0;
+    p["derivatives"] = std::string("central differences");
+  } else {
+    result.kinematics = savitzky_golay(trial.t, trial.positions, options.savgol);
+    const double rate = 1.0 / ((trial.t(trial.samples() - 1) - trial.t(0)) / static_cast<double>(trial.samples() - 1));
+    p["window_samples"] = static_cast<double>(options.savgol.samples(rate));
+    p["window_s"] = static_cast<double>(options.savgol.samples(rate)) / rate;
+    p["poly"] = static_cast<double>(options.savgol.poly);
+    p["derivatives"] = std::string("analytic");
+  }
+  const Eigen::MatrixXd residual = result.kinematics.value[0] - trial.positions;
+  s.noise_sd = std::sqrt(residual.squaredNorm() / static_cast<double>(residual.size()));
+  s.parameters["noise_sd_is"] = std::string("rms residual");
+  return result;
+}
+
+}  // namespace
+
 SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
   options.validate();
+  if (options.method != "ja") {
+    try {
+      return smooth_baseline(trial, options);
+    } catch (const InputError& e) {
+      throw InputError(trial.source_file + ": trial '" + trial.id + "' of subject '" + trial.subject + "': " + e.what());
+    }
+  }
   JaOptions ja;
   ja.boundary = options.boundary == "rest" ? JaBoundary::rest : JaBoundary::free;
   ja.bands = options.bands;

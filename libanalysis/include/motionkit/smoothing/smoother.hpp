@@ -8,32 +8,37 @@
 
 #include "motionkit/core/kinematics.hpp"
 #include "motionkit/core/trial.hpp"
+#include "motionkit/smoothing/baselines.hpp"
 
 namespace motionkit {
 
 struct SmoothingOptions {
-  std::string method = "ja";      // ja
+  std::string method = "ja";      // ja, fir, butterworth or savgol
   // JA (smoothing/ja.hpp, lambda_selection.hpp)
   std::string lambda = "auto";    // auto | gcv | ml | discrepancy | a number in s⁻¹ (> 0)
   double noise_sd = 0.0;          // known per-sample noise SD in the trial's unit; 0 = estimate
   std::string boundary = "free";  // free | rest
   bool bands = false;             // posterior SDs for every order
-  double resample_hz = 0.0;       // > 0: evaluate on an even grid at this rate instead of the samples
+  double resample_hz = 0.0;       // JA only: > 0 evaluates on an even grid at this rate
+  // Baselines (smoothing/baselines.hpp); they need even sampling and no gaps.
+  FirOptions fir;
+  ButterworthOptions butterworth;
+  SavitzkyGolayOptions savgol;
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
 };
 
 struct SmoothingSummary {
-  std::string method;
+  std::string method;                  // ja, fir, butterworth, savgol
   std::string lambda_mode;             // JA: auto, gcv, ml, discrepancy or fixed
   std::array<double, 6> lambda{};      // s⁻¹ per derivative order (JA)
-  std::array<double, 6> cutoff_hz{};   // equivalent cutoff per order, Hz (JA: λ/2π)
+  std::array<double, 6> cutoff_hz{};   // cutoff per order, Hz (JA: λ/2π; filters: their cutoff; savgol: 0)
   double dof = 0.0;                    // effective degrees of freedom per coordinate (of the order-0 fit)
   double noise_sd = 0.0;               // per-sample noise SD, trial unit
   Eigen::Index gaps = 0;               // samples bridged
   std::map<std::string, MetaValue> parameters;  // every option that shaped the result
-  bool per_order() const { return lambda[5] != lambda[0]; }
+  bool per_order() const { return lambda[5] != lambda[0] || cutoff_hz[5] != cutoff_hz[0]; }
 };
 
 struct SmoothingResult {
