@@ -1,2 +1,8 @@
 add_executable(motionkit_io_bench io_bench.cpp)
 target_link_libraries(motionkit_io_bench PRIVATE motionkit::analysis motionkit::datasets benchmark::benchmark)
+
+add_executable(motionkit_ja_bench ja_bench.cpp)
+target_link_libraries(motionkit_ja_bench PRIVATE motionkit::analysis benchmark::benchmark)
+
+add_executable(motionkit_accuracy_bench accuracy_bench.cpp)
+target_link_libraries(motionkit_accuracy_bench PRIVATE motionkit::analysis motionkit::datasets)

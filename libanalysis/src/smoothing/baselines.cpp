@@ -146,12 +146,14 @@ Kinematics savitzky_golay(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, co
   const Eigen::Index n = y.rows(), d = y.cols();
   if (w > n) throw InputError("savgol window of " + std::to_string(w) + " samples is longer than the trial (" + std::to_string(n) + ")");
   const double delta = 1.0 / rate;
-  // Least-squares polynomial on positions u = j − half: β = pinv(A) · window.
+  // Least-squares polynomial in the scaled position v = (j − half) / half ∈ [−1, 1] (a
+  // well-conditioned basis for long windows): β = (AᵀA)⁻¹ Aᵀ · window, (p+1) × w.
+  const double scale = std::max(1, half);
   Eigen::MatrixXd a(w, p + 1);
   for (int j = 0; j < w; ++j) {
-    for (int m = 0; m <= p; ++m) a(j, m) = std::pow(static_cast<double>(j - half), m);
+    for (int m = 0; m <= p; ++m) a(j, m) = std::pow((j - half) / scale, m);
   }
-  const Eigen::MatrixXd pinv = a.colPivHouseholderQr().solve(Eigen::MatrixXd::Identity(w, w));
+  const Eigen::MatrixXd pinv = (a.transpose() * a).ldlt().solve(a.transpose());
   Kinematics out;
   out.t = t;
   for (auto& m : out.value) m.setConstant(n, d, std::numeric_limits<double>::quiet_NaN());
@@ -159,7 +161,7 @@ Kinematics savitzky_golay(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, co
     // Interior points use the window centred on them (u = 0); the first and last half windows
     // use the end windows' polynomials (mode "interp").
     const Eigen::Index start = std::clamp<Eigen::Index>(i - half, 0, n - w);
-    const double u = static_cast<double>(i - start - half);
+    const double u = static_cast<double>(i - start - half) / scale;
     const Eigen::MatrixXd beta = pinv * y.middleRows(start, w);  // (p+1) × d
     for (int order = 0; order <= std::min(p, 5); ++order) {
       Eigen::RowVectorXd v = Eigen::RowVectorXd::Zero(d);
@@ -168,7 +170,7 @@ Kinematics savitzky_golay(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, co
         for (int j = 0; j < order; ++j) factor *= m - j;
         v += factor * std::pow(u, m - order) * beta.row(m);
       }
-      out.value[static_cast<size_t>(order)].row(i) = v / std::pow(delta, order);
+      out.value[static_cast<size_t>(order)].row(i) = v / std::pow(delta * scale, order);
     }
   }
   return out;

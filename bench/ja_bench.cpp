@@ -1,0 +1,44 @@
+// JA smoother speed (bench/run_ja_bench.sh runs it beside the SciPy peers; bench/RESULTS.md).
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "motionkit/smoothing/lambda_selection.hpp"
+
+namespace {
+
+struct Data {
+  Eigen::VectorXd t;
+  Eigen::MatrixXd y;
+};
+
+// n samples × 2 at 1 kHz: slow sinusoids plus 1 mm noise.
+Data data(long n) {
+  std::mt19937 rng(1);
+  std::normal_distribution<double> noise(0, 0.001);
+  Data d{Eigen::VectorXd::LinSpaced(n, 0, static_cast<double>(n - 1) / 1000.0), Eigen::MatrixXd(n, 2)};
+  for (long i = 0; i < n; ++i) d.y.row(i) << 0.1 * std::sin(2 * d.t(i)) + noise(rng), 0.05 * std::cos(3 * d.t(i)) + noise(rng);
+  return d;
+}
+
+void BM_JaFixedLambda(benchmark::State& state) {
+  const Data d = data(state.range(0));
+  motionkit::JaOptions o;
+  o.lambda = 25;
+  for (auto _ : state) benchmark::DoNotOptimize(motionkit::ja_smooth(d.t, d.y, o).kinematics.value[5].data());
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_JaFixedLambda)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+
+void BM_JaAutoLambda(benchmark::State& state) {
+  const Data d = data(state.range(0));
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(motionkit::select_lambda(d.t, d.y, {}, motionkit::LambdaMode::per_order, {}).lambda[0]);
+  }
+}
+BENCHMARK(BM_JaAutoLambda)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();
