@@ -102,7 +102,7 @@ void run_case(Table& table, const GeneratedTrial& g, double rate, bool with_fig5
     bw.push_back(errors_of(g, butterworth_smooth(g.trial.t, g.trial.positions, {4, cutoff, false})));
   }
   for (int poly : {3, 5}) {
-    for (int w = poly + 2 + (poly % 2 == 0); w < g.trial.t.size() / 2; w = static_cast<int>(w * 1.15) | 1) {
+    for (int w = poly + 2 + (poly % 2 == 0); w < g.trial.t.size() / 2; w = std::max(w + 2, static_cast<int>(w * 1.15) | 1)) {
       SavitzkyGolayOptions o;
       o.window_samples = w;
       o.poly = poly;

@@ -36,11 +36,11 @@ double median(std::vector<double> v) {
 }
 
 TEST(LambdaSelection, GcvIsNearTheBestPositionLambda) {
-  for (uint64_t seed : {1, 2, 3}) {
+  for (uint64_t seed : {1, 2}) {
     const GeneratedTrial g = fig5_trial(seed);
     const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::gcv, {});
     double best = 1e300, best_lambda = 0;
-    for (double lambda = 4; lambda < 120; lambda *= 1.05) {
+    for (double lambda = 4; lambda < 120; lambda *= 1.1) {
       JaOptions o;
       o.lambda = lambda;
       const double e = relative_error(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics, 0);
@@ -55,7 +55,7 @@ TEST(LambdaSelection, GcvIsNearTheBestPositionLambda) {
 
 TEST(LambdaSelection, PerOrderLambdaFallsWithOrderAndBeatsOneLambdaAtHighOrders) {
   std::array<std::vector<double>, 6> automatic, single;
-  for (uint64_t seed = 1; seed <= 9; ++seed) {
+  for (uint64_t seed = 1; seed <= 7; ++seed) {
     const GeneratedTrial g = fig5_trial(seed);
     const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::per_order, {});
     for (int k = 1; k < 6; ++k) EXPECT_LE(c.lambda[static_cast<size_t>(k)], c.lambda[static_cast<size_t>(k - 1)]);

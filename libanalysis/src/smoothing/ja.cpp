@@ -11,6 +11,10 @@ namespace motionkit {
 namespace detail {
 
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t) {
+  return kinematics_at_knots(system, t, nullptr);
+}
+
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline) {
   const Eigen::Index n = system.knots(), d = system.dims();
   const double s = system.scale();
   const auto& x = system.states();
@@ -18,44 +22,32 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t)
   Kinematics out;
   out.t = t;
   for (auto& m : out.value) m.resize(n, d);
+  if (spline) {
+    spline->knots = t;
+    for (auto& m : spline->taylor) m.resize(n, d);
+  }
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
   Block left, right, previous_right;
   for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k).head(d) * unscale[static_cast<size_t>(k)];
+    const Block& xi = x[static_cast<size_t>(i)];
+    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = xi.row(k).head(d) * unscale[static_cast<size_t>(k)];
     Block high;
     if (i + 1 < n) {
-      hermite_high_orders(x[static_cast<size_t>(i)], x[static_cast<size_t>(i + 1)], tau(i + 1) - tau(i), left, right);
+      hermite_high_orders(xi, x[static_cast<size_t>(i + 1)], tau(i + 1) - tau(i), left, right);
       high = i > 0 ? Block(0.5 * (left + previous_right)) : left;
       previous_right = right;
     } else {
       high = previous_right;
     }
     for (int k = 3; k < 6; ++k) out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
+    if (spline) {
+      const Block& piece = i + 1 < n ? left : right;  // the last knot repeats its left piece's end
+      for (int k = 0; k < 3; ++k) spline->taylor[static_cast<size_t>(k)].row(i) = out.value[static_cast<size_t>(k)].row(i);
+      for (int k = 3; k < 6; ++k) spline->taylor[static_cast<size_t>(k)].row(i) = piece.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
+    }
   }
   return out;
-}
-
-JaSpline spline_of(const JaSystem& system, const Eigen::VectorXd& t) {
-  const Eigen::Index n = system.knots(), d = system.dims();
-  const double s = system.scale();
-  const auto& x = system.states();
-  const Eigen::VectorXd& tau = system.tau();
-  JaSpline spline;
-  spline.knots = t;
-  for (auto& m : spline.taylor) m.resize(n, d);
-  std::array<double, 6> unscale;
-  for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
-  Block left, right;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    for (int k = 0; k < 3; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = x[static_cast<size_t>(i)].row(k).head(d) * unscale[static_cast<size_t>(k)];
-    // Orders 3–5 of the piece to the right of the knot (the last knot repeats its left piece's end).
-    const Eigen::Index a = std::min(i, n - 2);
-    hermite_high_orders(x[static_cast<size_t>(a)], x[static_cast<size_t>(a + 1)], tau(a + 1) - tau(a), left, right);
-    const Block& high = i < n - 1 ? left : right;
-    for (int k = 3; k < 6; ++k) spline.taylor[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
-  }
-  return spline;
 }
 
 void add_bands(const JaSystem& system, double noise_var, Kinematics& k) {
@@ -122,8 +114,7 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
   system.solve(options.lambda);
   system.compute_marginals();
   JaResult result;
-  result.kinematics = detail::kinematics_at_knots(system, t);
-  result.spline = detail::spline_of(system, t);
+  result.kinematics = detail::kinematics_at_knots(system, t, &result.spline);
   JaSummary& s = result.summary;
   s.lambda = options.lambda;
   s.cutoff_hz = options.lambda / (2 * M_PI);

@@ -193,7 +193,8 @@ void JaSystem::solve(double lambda) {
   log_det_ = 0.0;
   factors_.clear();
   factor_of_.assign(static_cast<size_t>(n), -1);
-  std::vector<Block> z(static_cast<size_t>(n));  // R x = z, full coordinates
+  std::vector<Block>& z = buffer_;  // R x = z, full coordinates
+  z.resize(static_cast<size_t>(n));
   const Eigen::Vector3d e1(1, 0, 0);
   auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
 
@@ -232,6 +233,15 @@ void JaSystem::solve(double lambda) {
       steady = false;
     }
     const int m = width(i), mn = last ? 0 : width(i + 1);
+    if (last && m == 0) {
+      // Every entry of the last knot is fixed (given position, velocity and acceleration): its
+      // state is known; an identity factor keeps the back substitution uniform. (A fully fixed
+      // first knot still goes through the QR: its interval rows inform the next knot.)
+      factors_.push_back({Mat3::Identity(), Mat3::Zero()});
+      factor_of_[k] = static_cast<int>(factors_.size() - 1);
+      z[k] = Block::Zero();
+      break;
+    }
     const Eigen::Index prior_rows = prior_r.rows();
     const Eigen::Index rows = prior_rows + (a > 0 ? 1 : 0) + (last ? 0 : 3);
     const Eigen::Index cols = m + mn;
@@ -315,7 +325,8 @@ void JaSystem::solve(double lambda) {
   }
   // Derivatives 3–5 are differences of the states far below their magnitude (crackle · s⁵
   // against position): bring the states to working precision.
-  for (int pass = 0; pass < 3 && refine() > 1e-16; ++pass) {
+  // A second pass only when the first one moved the solution by more than rounding.
+  for (int pass = 0; pass < 3 && refine() > 1e-14; ++pass) {
   }
 }
 
@@ -324,7 +335,8 @@ double JaSystem::refine() {
   const Eigen::Index n = knots(), d = dims();
   auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
   // Gradient / 2 of Σ |M (x_{i+1} − Φ x_i)|² + λ̃⁶ Σ w̃_i (x_i,0 − y_i)², in long double.
-  std::vector<Block> grad(static_cast<size_t>(n));
+  std::vector<Block>& grad = buffer_;
+  grad.resize(static_cast<size_t>(n));
   LongMat carry = LongMat::Zero();  // contribution of interval i−1 to knot i
   double cached_h = -1.0;
   LongMat p, phi, phi_t_p;
@@ -384,7 +396,7 @@ void JaSystem::compute_marginals() {
     if (i == n - 1) {
       cov = clear_fixed(f.r_inv * f.r_inv.transpose(), i);
     } else if (index == previous_factor && i + 1 < n - 1 &&
-               (cov - sigma_[k + 2]).cwiseAbs().maxCoeff() <= 1e-13 * cov.cwiseAbs().maxCoeff()) {
+               (cov - sigma_[k + 2]).cwiseAbs().maxCoeff() <= 1e-11 * cov.cwiseAbs().maxCoeff()) {
       // Steady stretch and converged covariance: the recursion is at its fixed point.
       cross_[k] = cross_[k + 1];
     } else {

@@ -99,6 +99,7 @@ class JaSystem {
   std::vector<Factor> factors_;       // pool; steady steps share one entry
   std::vector<int> factor_of_;        // knot → index into factors_
   std::vector<Block> x_;
+  std::vector<Block> buffer_;  // right-hand sides of solve(), gradients of refine()
   std::vector<Mat3> sigma_, cross_;
 };
 
@@ -107,9 +108,9 @@ class JaSystem {
 // on either side of a knot, averaged (3 and 4 are continuous; 5 jumps by λ⁶ w_i (r_i − y_i)).
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t);
 
-// The spline of the current solution as Taylor data at the knots (orders 3–5 of the piece to
-// the right of each knot).
-JaSpline spline_of(const JaSystem& system, const Eigen::VectorXd& t);
+// The same pass can fill the spline as Taylor data at the knots (orders 3–5 of the piece to
+// the right of each knot) when `spline` is given.
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline);
 
 // Adds posterior standard deviations (needs compute_marginals()): the covariance of the
 // scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.

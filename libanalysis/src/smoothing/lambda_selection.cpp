@@ -168,8 +168,8 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
       ++choice.evaluations;
       const double noise_var = search.noise_sd > 0 ? search.noise_sd * search.noise_sd : noise_variance(f, n, d);
       // Data on an even grid of the median step; gaps and uneven samples from the pilot spline.
-      const Kinematics at_knots = detail::kinematics_at_knots(system, t);
-      const JaSpline spline = detail::spline_of(system, t);
+      JaSpline spline;
+      const Kinematics at_knots = detail::kinematics_at_knots(system, t, &spline);
       const double step = system.scale();
       const auto m = static_cast<Eigen::Index>(std::floor((t(t.size() - 1) - t(0)) / step + 1e-6)) + 1;
       const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(m, t(0), t(0) + step * static_cast<double>(m - 1));
