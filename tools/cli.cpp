@@ -215,6 +215,45 @@ void TrialSheetLoader::report() const {
   }
 }
 
+namespace {
+
+std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, const std::string& command) {
+  if (!vm.count("input")) throw OptionError("no INPUT given; see motionkit " + command + " --help");
+  if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
+  const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
+  std::vector<std::filesystem::path> all = inputs;
+  if (vm.count("trials")) all.emplace_back(vm["trials"].as<std::string>());
+  check_output_path(vm["output"].as<std::string>(), all, vm["force"].as<bool>());
+  return inputs;
+}
+
+}  // namespace
+
+Batch::Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm)
+    : read_options_(read_options_from(vm)),
+      output_(vm.count("output") ? vm["output"].as<std::string>() : std::string()),
+      inputs_(checked_inputs(vm, command.name)),
+      sheet_(vm),
+      writer_(output_, {"motionkit", command_line(command.name, args), config_json(vm).dump()}) {}
+
+void Batch::for_each(const std::function<void(std::vector<Trial>&)>& consume) {
+  for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials) {
+    sheet_.apply(trials);
+    consume(trials);
+  });
+  sheet_.report();
+}
+
+int Batch::finish(size_t written, const std::string& what) {
+  if (written == 0) {
+    std::cout << output_.string() << " not written: no trial could be " << what << "\n";
+    return tally_.finish();
+  }
+  writer_.commit();
+  std::cout << "wrote " << output_.string() << ": " << written << " " << what << " trials\n";
+  return tally_.finish();
+}
+
 std::vector<double> parse_number_list(const std::string& field, const std::string& text) {
   std::vector<double> values;
   size_t start = 0;

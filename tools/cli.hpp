@@ -13,6 +13,7 @@
 #include "motionkit/core/json.hpp"
 #include "motionkit/io/metadata.hpp"
 #include "motionkit/io/read_options.hpp"
+#include "motionkit/io/results.hpp"
 
 namespace motionkit::cli {
 
@@ -74,6 +75,29 @@ class TrialSheetLoader {
   TrialSheet sheet_;
   std::set<size_t> used_rows_;
   std::vector<std::string> without_row_;
+};
+
+// A command that reads INPUT... (reader options, --trials) and writes one results file (-o,
+// --force): inputs expanded, the output checked against them, the sheet loaded and the writer
+// opened, in that order, so that bad options fail before anything is written.
+class Batch {
+ public:
+  Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm);
+  // Every input's trials, the sheet applied; failures are counted in tally().
+  void for_each(const std::function<void(std::vector<Trial>&)>& consume);
+  ResultsWriter& writer() { return writer_; }
+  Tally& tally() { return tally_; }
+  // Commits the file when `written` > 0 (else says it was not written), prints the closing
+  // line and returns the exit code.
+  int finish(size_t written, const std::string& what);
+
+ private:
+  ReadOptions read_options_;
+  std::filesystem::path output_;
+  std::vector<std::filesystem::path> inputs_;
+  TrialSheetLoader sheet_;
+  ResultsWriter writer_;
+  Tally tally_;
 };
 
 // Parses "0.01,0.02" into numbers. Throws OptionError naming `field`.

@@ -1,13 +1,10 @@
 // motionkit denoise: smoothed position and derivatives 1–5 for every trial.
 
 #include <iostream>
-#include <set>
 #include <sstream>
 
 #include "cli.hpp"
 #include "motionkit/core/error.hpp"
-#include "motionkit/io/reader.hpp"
-#include "motionkit/io/results.hpp"
 #include "motionkit/smoothing/smoother.hpp"
 
 namespace motionkit::cli {
@@ -68,8 +65,6 @@ int run_denoise(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  if (!vm.count("input")) throw OptionError("no INPUT given; see motionkit denoise --help");
-  if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
   SmoothingOptions smoothing;
   smoothing.method = vm["method"].as<std::string>();
   smoothing.lambda = vm["lambda"].as<std::string>();
@@ -96,42 +91,25 @@ int run_denoise(const std::vector<std::string>& args) {
       compared.push_back(other);
     }
   }
-  const ReadOptions read_options = read_options_from(vm);
-  const std::filesystem::path output = vm["output"].as<std::string>();
-  const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
-  std::vector<std::filesystem::path> all_inputs = inputs;
-  if (vm.count("trials")) all_inputs.emplace_back(vm["trials"].as<std::string>());
-  check_output_path(output, all_inputs, vm["force"].as<bool>());
-  TrialSheetLoader sheet(vm);
-
-  ResultsWriter writer(output, {"motionkit", command_line(command.name, args), config_json(vm).dump()});
-  Tally tally;
+  Batch batch(command, args, vm);
   size_t written = 0;
-  for_each_input(inputs, read_options, tally, [&](std::vector<Trial>& trials) {
-    sheet.apply(trials);
+  batch.for_each([&](std::vector<Trial>& trials) {
     for (const Trial& trial : trials) {
       try {
         const SmoothingResult result = smooth(trial, smoothing);
         std::vector<SmoothingResult> extra;
         for (const auto& other : compared) extra.push_back(smooth(trial, other));
-        writer.write_trial(trial);
-        write_smoothing(writer, trial, result, "smooth");
-        for (const auto& r : extra) write_smoothing(writer, trial, r, "smooth_" + r.summary.method);
-        ++tally.total;
+        batch.writer().write_trial(trial);
+        write_smoothing(batch.writer(), trial, result, "smooth");
+        for (const auto& r : extra) write_smoothing(batch.writer(), trial, r, "smooth_" + r.summary.method);
+        ++batch.tally().total;
         ++written;
       } catch (const InputError& e) {
-        tally.fail(e.what());
+        batch.tally().fail(e.what());
       }
     }
   });
-  sheet.report();
-  if (written == 0) {
-    std::cout << output.string() << " not written: no trial could be smoothed\n";
-    return tally.finish();
-  }
-  writer.commit();
-  std::cout << "wrote " << output.string() << ": " << written << " smoothed trials\n";
-  return tally.finish();
+  return batch.finish(written, "smoothed");
 }
 
 }  // namespace motionkit::cli
