@@ -22,10 +22,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   Kinematics out;
   out.t = t;
   for (auto& m : out.value) m.resize(n, d);
-  if (spline) {
-    spline->knots = t;
-    for (auto& m : spline->taylor) m.resize(n, d);
-  }
+
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
   Block left, right, previous_right;
@@ -41,11 +38,10 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
       high = previous_right;
     }
     for (int k = 3; k < 6; ++k) out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
-    if (spline) {
-      const Block& piece = i + 1 < n ? left : right;  // the last knot repeats its left piece's end
-      for (int k = 0; k < 3; ++k) spline->taylor[static_cast<size_t>(k)].row(i) = out.value[static_cast<size_t>(k)].row(i);
-      for (int k = 3; k < 6; ++k) spline->taylor[static_cast<size_t>(k)].row(i) = piece.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
-    }
+  }
+  if (spline) {
+    spline->knots = t;
+    for (size_t k = 0; k < 3; ++k) spline->state[k] = out.value[k];
   }
   return out;
 }
@@ -112,7 +108,7 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
   options.validate(y.cols());
   detail::JaSystem system(t, y, options.boundary, options.start, options.end);
   system.solve(options.lambda);
-  system.compute_marginals();
+  system.compute_marginals(options.bands);
   JaResult result;
   result.kinematics = detail::kinematics_at_knots(system, t, &result.spline);
   JaSummary& s = result.summary;
@@ -134,21 +130,35 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
 
 Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {
   const Eigen::VectorXd& knots = spline.knots;
-  const Eigen::Index n = knots.size(), d = spline.taylor[0].cols();
+  const Eigen::Index n = knots.size(), d = spline.state[0].cols();
   Kinematics out;
   out.t = at;
   for (auto& m : out.value) m.resize(at.size(), d);
+  Eigen::Index cached = -1;
+  detail::Block a = detail::Block::Zero(), b = detail::Block::Zero(), left, right;
   for (Eigen::Index j = 0; j < at.size(); ++j) {
     const double tj = at(j);
     const Eigen::Index seg =
         std::clamp<Eigen::Index>(std::upper_bound(knots.data(), knots.data() + n, tj) - knots.data() - 1, 0, n - 2);
+    const double h = knots(seg + 1) - knots(seg);
+    if (seg != cached) {
+      for (int k = 0; k < 3; ++k) {
+        a.row(k).head(d) = spline.state[static_cast<size_t>(k)].row(seg);
+        b.row(k).head(d) = spline.state[static_cast<size_t>(k)].row(seg + 1);
+      }
+      detail::hermite_high_orders(a, b, h, left, right);  // left: orders 3–5 at the piece's start
+      cached = seg;
+    }
+    // Taylor expansion of the quintic piece from its left knot (extrapolated outside).
     const double u = tj - knots(seg);
-    // Taylor expansion of the quintic piece from its left knot.
+    std::array<Eigen::RowVectorXd, 6> taylor;
+    for (int k = 0; k < 3; ++k) taylor[static_cast<size_t>(k)] = a.row(k).head(d);
+    for (int k = 3; k < 6; ++k) taylor[static_cast<size_t>(k)] = left.row(k - 3).head(d);
     for (int k = 0; k < 6; ++k) {
       Eigen::RowVectorXd v = Eigen::RowVectorXd::Zero(d);
       double term = 1.0;
       for (int m = k; m < 6; ++m) {
-        v += spline.taylor[static_cast<size_t>(m)].row(seg) * term;
+        v += taylor[static_cast<size_t>(m)] * term;
         term *= u / (m - k + 1);
       }
       out.value[static_cast<size_t>(k)].row(j) = v;

@@ -325,8 +325,10 @@ void JaSystem::solve(double lambda) {
   }
   // Derivatives 3–5 are differences of the states far below their magnitude (crackle · s⁵
   // against position): bring the states to working precision.
-  // A second pass only when the first one moved the solution by more than rounding.
-  for (int pass = 0; pass < 3 && refine() > 1e-14; ++pass) {
+  // Each pass shrinks the error by about cond(H)·ε (measured: a first correction of 3e-9
+  // relative is followed by 8e-17, at λΔt = 0.025 and 0.125), so a further pass is needed only
+  // when a correction was large.
+  for (int pass = 0; pass < 3 && refine() > 1e-7; ++pass) {
   }
 }
 
@@ -339,7 +341,7 @@ double JaSystem::refine() {
   grad.resize(static_cast<size_t>(n));
   LongMat carry = LongMat::Zero();  // contribution of interval i−1 to knot i
   double cached_h = -1.0;
-  LongMat p, phi, phi_t_p;
+  LongMat p, phi;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
     const LongMat xi = x_[k].cast<long double>();
@@ -356,11 +358,18 @@ double JaSystem::refine() {
         const LongMat root = interval_root(cached_h).cast<long double>();
         p = root.transpose() * root;
         phi = transition(cached_h).cast<long double>();
-        phi_t_p = phi.transpose() * p;
       }
-      const LongMat delta = x_[k + 1].cast<long double>() - phi * xi;
-      g -= phi_t_p * delta;
-      carry = p * delta;
+      // δ = x_{i+1} − Φ x_i and Φᵀ P δ, with Φ = [[1, h, h²/2], [0, 1, h], [0, 0, 1]].
+      const long double h = phi(0, 1), half_h2 = phi(0, 2);
+      LongMat delta = x_[k + 1].cast<long double>();
+      delta.row(0) -= xi.row(0) + h * xi.row(1) + half_h2 * xi.row(2);
+      delta.row(1) -= xi.row(1) + h * xi.row(2);
+      delta.row(2) -= xi.row(2);
+      const LongMat pd = p * delta;
+      g.row(0) -= pd.row(0);
+      g.row(1) -= h * pd.row(0) + pd.row(1);
+      g.row(2) -= half_h2 * pd.row(0) + h * pd.row(1) + pd.row(2);
+      carry = pd;
     }
     grad[k] = clear_fixed(g.cast<double>(), i);
   }
@@ -383,29 +392,39 @@ double JaSystem::refine() {
   return largest_state > 0 ? largest_step / largest_state : 0.0;
 }
 
-void JaSystem::compute_marginals() {
+void JaSystem::compute_marginals(bool keep) {
   const Eigen::Index n = knots();
-  sigma_.resize(static_cast<size_t>(n));
-  cross_.resize(static_cast<size_t>(n - 1));
-  Mat3 cov = Mat3::Zero();
+  // The steady-state test needs Σ two knots back; without `keep` only a window of three is held.
+  std::vector<Mat3> window(3, Mat3::Zero());
+  sigma_.resize(keep ? static_cast<size_t>(n) : 0);
+  cross_.resize(keep ? static_cast<size_t>(n - 1) : 0);
+  Mat3 cov = Mat3::Zero(), cross_k = Mat3::Zero(), previous_cross = Mat3::Zero();
   int previous_factor = -1;
+  trace_ = 0.0;
   for (Eigen::Index i = n - 1; i >= 0; --i) {
     const auto k = static_cast<size_t>(i);
     const int index = factor_of_[k];
     const Factor& f = factors_[static_cast<size_t>(index)];
+    const Mat3& two_back = window[static_cast<size_t>((i + 2) % 3)];
     if (i == n - 1) {
       cov = clear_fixed(f.r_inv * f.r_inv.transpose(), i);
     } else if (index == previous_factor && i + 1 < n - 1 &&
-               (cov - sigma_[k + 2]).cwiseAbs().maxCoeff() <= 1e-11 * cov.cwiseAbs().maxCoeff()) {
+               (cov - two_back).cwiseAbs().maxCoeff() <= 1e-11 * cov.cwiseAbs().maxCoeff()) {
       // Steady stretch and converged covariance: the recursion is at its fixed point.
-      cross_[k] = cross_[k + 1];
+      cross_k = previous_cross;
     } else {
       const Mat3 g = -f.r_inv * f.r_next;
-      cross_[k] = g * cov;
-      cov = f.r_inv * f.r_inv.transpose() + cross_[k] * g.transpose();
+      cross_k = g * cov;
+      cov = f.r_inv * f.r_inv.transpose() + cross_k * g.transpose();
       cov = clear_fixed(Mat3(clear_fixed(cov, i).transpose()), i);
     }
-    sigma_[k] = cov;
+    window[static_cast<size_t>(i % 3)] = cov;
+    previous_cross = cross_k;
+    if (keep) {
+      sigma_[k] = cov;
+      if (i + 1 < n) cross_[k] = cross_k;
+    }
+    trace_ += lambda6_ * w_(i) * cov(0, 0);
     previous_factor = index;
   }
 }
@@ -423,7 +442,7 @@ double JaSystem::penalty_scaled() const {
   Mat3 root, phi;
   for (Eigen::Index i = 0; i + 1 < knots(); ++i) {
     const auto k = static_cast<size_t>(i);
-    if (h_(i) != cached_h) {
+    if (std::abs(h_(i) - cached_h) > 1e-10 * cached_h) {
       cached_h = h_(i);
       root = interval_root(cached_h);
       phi = transition(cached_h);
@@ -433,10 +452,6 @@ double JaSystem::penalty_scaled() const {
   return total;
 }
 
-double JaSystem::trace_hat() const {
-  double trace = 0.0;
-  for (Eigen::Index i = 0; i < knots(); ++i) trace += lambda6_ * w_(i) * sigma_[static_cast<size_t>(i)](0, 0);
-  return trace;
-}
+double JaSystem::trace_hat() const { return trace_; }
 
 }  // namespace motionkit::detail

@@ -37,9 +37,9 @@ class JaSystem {
 
   // Factors and solves for λ (s⁻¹). Throws InputError when the data cannot determine the fit.
   void solve(double lambda);
-  // After solve(): the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed
-  // entries), for bands and effective degrees of freedom.
-  void compute_marginals();
+  // After solve(): the trace of the hat matrix (effective degrees of freedom), and with `keep`
+  // the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed entries) for bands.
+  void compute_marginals(bool keep);
 
   Eigen::Index knots() const { return tau_.size(); }
   Eigen::Index dims() const { return y_.cols(); }
@@ -101,6 +101,7 @@ class JaSystem {
   std::vector<Block> x_;
   std::vector<Block> buffer_;  // right-hand sides of solve(), gradients of refine()
   std::vector<Mat3> sigma_, cross_;
+  double trace_ = 0.0;
 };
 
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in

@@ -57,7 +57,7 @@ Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof) {
   system.solve(lambda);
   Fit f{system.weighted_rss() / system.mean_weight(), 0.0, system.penalty_scaled(), system.log_det()};
   if (need_dof) {
-    system.compute_marginals();
+    system.compute_marginals(false);
     f.dof = system.trace_hat();
   }
   return f;

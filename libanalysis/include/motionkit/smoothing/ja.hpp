@@ -54,12 +54,11 @@ struct JaSummary {
   int nullity = 3;           // dimension of the unpenalised polynomials left free by the boundary
 };
 
-// The fitted spline as Taylor data: at each knot the derivatives of order 0–4, and the
-// (constant) 5th derivative of the piece to its right (the last row repeats the last piece).
-// On [knots(i), knots(i+1)] the spline is Σ_k taylor[k](i) (t − knots(i))^k / k!.
+// The fitted spline: the state (position, velocity, acceleration) at each knot; on each
+// interval it is the quintic Hermite interpolant of the two end states.
 struct JaSpline {
-  Eigen::VectorXd knots;                  // s, strictly increasing, ≥ 2
-  std::array<Eigen::MatrixXd, 6> taylor;  // order k: N × d, unit/s^k
+  Eigen::VectorXd knots;                 // s, strictly increasing, ≥ 2
+  std::array<Eigen::MatrixXd, 3> state;  // order k = 0, 1, 2: N × d, unit/s^k
 };
 
 struct JaResult {
