@@ -187,7 +187,7 @@ Block JaSystem::clear_fixed(Block g, Eigen::Index knot) const {
   return g;
 }
 
-void JaSystem::solve(double lambda) {
+void JaSystem::solve(double lambda, bool refined) {
   const Eigen::Index n = knots(), d = dims();
   lambda6_ = std::pow(lambda * scale_, 6);
   log_det_ = 0.0;
@@ -328,7 +328,7 @@ void JaSystem::solve(double lambda) {
   // Each pass shrinks the error by about cond(H)·ε (measured: a first correction of 3e-9
   // relative is followed by 8e-17, at λΔt = 0.025 and 0.125), so a further pass is needed only
   // when a correction was large.
-  for (int pass = 0; pass < 3 && refine() > 1e-7; ++pass) {
+  for (int pass = 0; refined && pass < 3 && refine() > 1e-7; ++pass) {
   }
 }
 

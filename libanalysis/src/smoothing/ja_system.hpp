@@ -35,8 +35,10 @@ class JaSystem {
   JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundary boundary, const EndState& start,
            const EndState& end);
 
-  // Factors and solves for λ (s⁻¹). Throws InputError when the data cannot determine the fit.
-  void solve(double lambda);
+  // Factors and solves for λ (s⁻¹). `refined`: bring the states to working precision (needed
+  // for derivatives 3–5; residuals and degrees of freedom do not need it). Throws InputError
+  // when the data cannot determine the fit.
+  void solve(double lambda, bool refined = true);
   // After solve(): the trace of the hat matrix (effective degrees of freedom), and with `keep`
   // the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed entries) for bands.
   void compute_marginals(bool keep);

@@ -32,7 +32,7 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
   double c = b - g * (b - a), d = a + g * (b - a);
   double fc = f(c), fd = f(d);
   evaluations += 2;
-  while (b - a > 1e-3) {
+  while (b - a > 3e-3) {  // λ to 0.3%
     if (fc < fd) {
       b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
     } else {
@@ -53,8 +53,9 @@ struct Fit {
   double log_det;
 };
 
-Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof) {
-  system.solve(lambda);
+// The search needs residuals, dof and log det, not derivatives 3–5: no refinement.
+Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof, bool refined = false) {
+  system.solve(lambda, refined);
   Fit f{system.weighted_rss() / system.mean_weight(), 0.0, system.penalty_scaled(), system.log_det()};
   if (need_dof) {
     system.compute_marginals(false);
@@ -164,7 +165,7 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
       // Pilot: GCV, for the noise level and the gap filling.
       auto [x, fx] = minimise_log(gcv, range, search.grid_points, choice.evaluations, choice.at_bound);
       const double pilot = std::exp(x);
-      const Fit f = fit_at(system, pilot, true);
+      const Fit f = fit_at(system, pilot, true, true);  // its spline fills the periodogram's grid
       ++choice.evaluations;
       const double noise_var = search.noise_sd > 0 ? search.noise_sd * search.noise_sd : noise_variance(f, n, d);
       // Data on an even grid of the median step; gaps and uneven samples from the pilot spline.
