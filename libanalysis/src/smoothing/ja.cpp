@@ -10,10 +10,6 @@ namespace motionkit {
 
 namespace detail {
 
-Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t) {
-  return kinematics_at_knots(system, t, nullptr);
-}
-
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline) {
   const Eigen::Index n = system.knots(), d = system.dims();
   const double s = system.scale();

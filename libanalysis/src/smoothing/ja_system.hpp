@@ -53,7 +53,7 @@ class JaSystem {
   double weighted_rss() const;    // Σ w̃_i |x_i,0 − y_i|², all coordinates
   double penalty_scaled() const;  // ∫ |d³r/dτ³|² dτ, all coordinates
   double log_det() const { return log_det_; }
-  double trace_hat() const;       // needs compute_marginals()
+  double trace_hat() const;       // needs compute_marginals(…)
   double mean_weight() const { return mean_weight_; }
   Eigen::Index observed() const { return observed_; }
   Eigen::Index gaps() const { return knots() - observed_; }
@@ -109,13 +109,10 @@ class JaSystem {
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in
 // seconds and data units. Orders 0–2 are the states; orders 3–5 come from the quintic pieces
 // on either side of a knot, averaged (3 and 4 are continuous; 5 jumps by λ⁶ w_i (r_i − y_i)).
-Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t);
+// With `spline`, also the fitted spline (the knot states).
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr);
 
-// The same pass can fill the spline as Taylor data at the knots (orders 3–5 of the piece to
-// the right of each knot) when `spline` is given.
-Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline);
-
-// Adds posterior standard deviations (needs compute_marginals()): the covariance of the
+// Adds posterior standard deviations (needs compute_marginals(true)): the covariance of the
 // scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.
 // Orders 3–5 use the quintic piece to the right of each knot (left at the last).
 void add_bands(const JaSystem& system, double noise_var, Kinematics& k);
