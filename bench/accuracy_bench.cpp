@@ -84,13 +84,12 @@ struct Table {
   }
 };
 
-void run_case(Table& table, const GeneratedTrial& g, double rate, bool with_fig5_fir) {
+void run_case(Table& table, const GeneratedTrial& g, double rate) {
   table.add("JA auto (per-order λ)", ja_with(g, LambdaMode::per_order));
   table.add("JA gcv (one λ)", ja_with(g, LambdaMode::gcv));
   table.add("JA ml (one λ)", ja_with(g, LambdaMode::ml));
   table.add("JA λ = 25", ja_fixed(g, 25.0));
   table.add("FIR 25 taps, 2 Hz (paper Fig. 5)", errors_of(g, fir_smooth(g.trial.t, g.trial.positions, {25, 2.0, "hamming"})));
-  (void)with_fig5_fir;
   table.add("Butterworth 4th order, 6 Hz (lab)", errors_of(g, butterworth_smooth(g.trial.t, g.trial.positions, {4, 6.0, false})));
   SavitzkyGolayOptions lab_sg;
   lab_sg.window_s = 0.1;
@@ -128,7 +127,7 @@ int main(int argc, char** argv) {
     o.duration = 1.99;
     o.rest = 0;
     o.noise_sd = 0.0005;
-    run_case(fig5, generate(o).front(), 100, true);
+    run_case(fig5, generate(o).front(), 100);
   }
   fig5.print("Paper Fig. 5 setting: via-point minimum jerk, N = 200 over 2 s, 2-D, noise SD 0.5 mm");
   for (const char* kind : {"via", "sines"}) {
@@ -145,7 +144,7 @@ int main(int argc, char** argv) {
             o.rest = 0;
             o.duration = std::string(kind) == "via" ? 2.0 : 4.0;
             o.frequencies = {0.3, 0.6, 0.9, 1.4};
-            run_case(suite, generate(o).front(), rate, false);
+            run_case(suite, generate(o).front(), rate);
           }
         }
       }

@@ -64,7 +64,7 @@ TEST(Ja, SmallLambdaReachIsCloseToMinimumJerk) {
 
 TEST(Ja, InteriorFrequencyResponse) {
   // Gain λ⁶/(λ⁶ + ω⁶) on a long sinusoid, measured away from the ends.
-  const double lambda = 20.0, rate = 1000.0;
+  const double lambda = 20.0;  // sampled at 1 kHz
   const Eigen::VectorXd t = grid(0, 20, 20001);
   for (double ratio : {0.5, 1.0, 1.3}) {
     const double omega = ratio * lambda;
@@ -76,7 +76,6 @@ TEST(Ja, InteriorFrequencyResponse) {
     const Eigen::VectorXd s = (omega * t.segment(a, b - a).array()).sin().matrix();
     const double gain = r.kinematics.value[0].col(0).segment(a, b - a).dot(s) / s.squaredNorm();
     EXPECT_NEAR(gain, std::pow(lambda, 6) / (std::pow(lambda, 6) + std::pow(omega, 6)), 2e-3) << "ω/λ = " << ratio;
-    (void)rate;
   }
 }
 

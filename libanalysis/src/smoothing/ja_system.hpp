@@ -47,8 +47,6 @@ class JaSystem {
   Eigen::Index dims() const { return y_.cols(); }
   double scale() const { return scale_; }
   const Eigen::VectorXd& tau() const { return tau_; }
-  const Eigen::VectorXd& weights() const { return w_; }
-  const Eigen::MatrixXd& data() const { return y_; }
 
   double weighted_rss() const;    // Σ w̃_i |x_i,0 − y_i|², all coordinates
   double penalty_scaled() const;  // ∫ |d³r/dτ³|² dτ, all coordinates
@@ -59,7 +57,6 @@ class JaSystem {
   Eigen::Index gaps() const { return knots() - observed_; }
   int nullity() const { return nullity_; }
   double lambda_scaled6() const { return lambda6_; }
-  bool start_fixed() const { return fixed_[0][0] || fixed_[0][1] || fixed_[0][2]; }
 
   const std::vector<Block>& states() const { return x_; }
   const std::vector<Mat3>& marginals() const { return sigma_; }
