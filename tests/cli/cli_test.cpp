@@ -263,13 +263,15 @@ TEST(CliDenoise, WritesSmoothGroupWithParameters) {
 TEST(CliDenoise, BadTrialsAreReportedAndTheOthersWritten) {
   TempDir dir;
   ASSERT_EQ(run_motionkit("generate reach -o good.csv --trials 2", dir.path()).exit_code, 0);
-  dir.write("bad.csv", "trial,t,x\ntwo,0,1\ntwo,1,2\nnan,0,\nnan,1,\nnan,2,\nnan,3,\n");
+  dir.write("bad.csv", "trial,t,x\ntwo,0,1\ntwo,1,2\nnan,0,\nnan,1,\nnan,2,\nnan,3,\nuns,0,1\nuns,2,2\nuns,1,3\n");
   auto r = run_motionkit("denoise good.csv bad.csv -o out.h5", dir.path());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.err.find("trial 'two'"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("at least 3 samples"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("at least 3 observed samples"), std::string::npos) << r.err;
-  EXPECT_EQ(last_line(r.err), "processed 2 of 4 trials; 2 failed");
+  EXPECT_NE(r.err.find("trial 'uns' of subject 'subject': time 1 s at sample 2 does not increase"), std::string::npos)
+      << r.err;
+  EXPECT_EQ(last_line(r.err), "processed 2 of 5 trials; 3 failed");
   EXPECT_EQ(read_results(dir / "out.h5", {}).trials.size(), 2u);
   r = run_motionkit("denoise good.csv -o l0.h5 --lambda 0", dir.path());
   EXPECT_EQ(r.exit_code, 2);
