@@ -236,15 +236,24 @@ Batch::Batch(const Command& command, const std::vector<std::string>& args, const
       sheet_(vm),
       writer_(output_, {"motionkit", command_line(command.name, args), config_json(vm).dump()}) {}
 
-void Batch::for_each(const std::function<void(std::vector<Trial>&)>& consume) {
+void Batch::for_each_trial(const std::function<void(const Trial&)>& process) {
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials) {
     sheet_.apply(trials);
-    consume(trials);
+    for (const Trial& trial : trials) {
+      try {
+        process(trial);
+        ++tally_.total;
+        ++done_;
+      } catch (const InputError& e) {
+        tally_.fail(e.what());
+      }
+    }
   });
   sheet_.report();
 }
 
-int Batch::finish(size_t written, const std::string& what) {
+int Batch::finish(const std::string& what) {
+  const size_t written = done_;
   if (written == 0) {
     std::cout << output_.string() << " not written: no trial could be " << what << "\n";
     return tally_.finish();

@@ -83,13 +83,13 @@ class TrialSheetLoader {
 class Batch {
  public:
   Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm);
-  // Every input's trials, the sheet applied; failures are counted in tally().
-  void for_each(const std::function<void(std::vector<Trial>&)>& consume);
+  // Calls `process` on every trial of every input (the sheet applied). A trial whose
+  // processing throws InputError is reported and counted as failed; the others as done.
+  void for_each_trial(const std::function<void(const Trial&)>& process);
   ResultsWriter& writer() { return writer_; }
-  Tally& tally() { return tally_; }
-  // Commits the file when `written` > 0 (else says it was not written), prints the closing
-  // line and returns the exit code.
-  int finish(size_t written, const std::string& what);
+  // Commits the file when a trial was done (else says it was not written), prints the
+  // closing line and returns the exit code. `what`: "imported", "smoothed", ...
+  int finish(const std::string& what);
 
  private:
   ReadOptions read_options_;
@@ -98,6 +98,7 @@ class Batch {
   TrialSheetLoader sheet_;
   ResultsWriter writer_;
   Tally tally_;
+  size_t done_ = 0;
 };
 
 // Parses "0.01,0.02" into numbers. Throws OptionError naming `field`.

@@ -1,10 +1,8 @@
 // motionkit denoise: smoothed position and derivatives 1–5 for every trial.
 
-#include <iostream>
 #include <sstream>
 
 #include "cli.hpp"
-#include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/smoother.hpp"
 
 namespace motionkit::cli {
@@ -92,24 +90,15 @@ int run_denoise(const std::vector<std::string>& args) {
     }
   }
   Batch batch(command, args, vm);
-  size_t written = 0;
-  batch.for_each([&](std::vector<Trial>& trials) {
-    for (const Trial& trial : trials) {
-      try {
-        const SmoothingResult result = smooth(trial, smoothing);
-        std::vector<SmoothingResult> extra;
-        for (const auto& other : compared) extra.push_back(smooth(trial, other));
-        batch.writer().write_trial(trial);
-        write_smoothing(batch.writer(), trial, result, "smooth");
-        for (const auto& r : extra) write_smoothing(batch.writer(), trial, r, "smooth_" + r.summary.method);
-        ++batch.tally().total;
-        ++written;
-      } catch (const InputError& e) {
-        batch.tally().fail(e.what());
-      }
-    }
+  batch.for_each_trial([&](const Trial& trial) {
+    const SmoothingResult result = smooth(trial, smoothing);
+    std::vector<SmoothingResult> extra;
+    for (const auto& other : compared) extra.push_back(smooth(trial, other));
+    batch.writer().write_trial(trial);
+    write_smoothing(batch.writer(), trial, result, "smooth");
+    for (const auto& r : extra) write_smoothing(batch.writer(), trial, r, "smooth_" + r.summary.method);
   });
-  return batch.finish(written, "smoothed");
+  return batch.finish("smoothed");
 }
 
 }  // namespace motionkit::cli

@@ -1,9 +1,6 @@
 // motionkit import: recordings → HDF5 results file (format v1).
 
-#include <iostream>
-
 #include "cli.hpp"
-#include "motionkit/core/error.hpp"
 
 namespace motionkit::cli {
 
@@ -21,19 +18,8 @@ int run_import(const std::vector<std::string>& args) {
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
   Batch batch(command, args, vm);
-  size_t written = 0;
-  batch.for_each([&](std::vector<Trial>& trials) {
-    for (const Trial& trial : trials) {
-      try {
-        batch.writer().write_trial(trial);
-        ++batch.tally().total;
-        ++written;
-      } catch (const InputError& e) {
-        batch.tally().fail(e.what());
-      }
-    }
-  });
-  return batch.finish(written, "imported");
+  batch.for_each_trial([&](const Trial& trial) { batch.writer().write_trial(trial); });
+  return batch.finish("imported");
 }
 
 }  // namespace motionkit::cli

@@ -238,7 +238,6 @@ void GenerateOptions::validate() const {
   if (law != "shannon" && law != "fitts" && law != "sqrt") throw OptionError("law = '" + law + "': must be shannon, fitts or sqrt");
   if (!(fitts_b > 0)) throw OptionError("fitts-b = " + format_number(fitts_b) + ": must be > 0");
   if (!(fitts_a >= 0)) throw OptionError("fitts-a = " + format_number(fitts_a) + ": must be ≥ 0");
-  if (kind == "fitts" && dims < 1) throw OptionError("dims: fitts needs ≥ 1");
   if (movement_duration() * rate_hz < 10) {
     throw OptionError("duration × rate = " + format_number(movement_duration() * rate_hz) + " samples per movement: must be ≥ 10");
   }

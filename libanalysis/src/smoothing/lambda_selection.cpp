@@ -177,13 +177,12 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
       const Kinematics pilot_grid = evaluate(spline, grid);
       Eigen::MatrixXd data = pilot_grid.value[0];
       const bool even = m == t.size() && (grid - t).cwiseAbs().maxCoeff() < 1e-9 * step;
+      // Evenly sampled: the data themselves (the pilot only fills gaps). Uneven: the pilot on
+      // the even grid, which holds no noise, so no noise floor is subtracted below.
       if (even) {
         for (Eigen::Index i = 0; i < m; ++i) {
           if (!y.row(i).array().isNaN().any()) data.row(i) = y.row(i);
         }
-      } else {
-        // Noise is not resampled: add the pilot residual power back through the noise floor only.
-        data = pilot_grid.value[0];
       }
       // Remove the quintic matching the pilot's position, velocity and acceleration at both ends,
       // so that the periodic extension is smooth and leakage does not raise the high frequencies.
