@@ -6,3 +6,9 @@ target_link_libraries(motionkit_ja_bench PRIVATE motionkit::analysis benchmark::
 
 add_executable(motionkit_accuracy_bench accuracy_bench.cpp)
 target_link_libraries(motionkit_accuracy_bench PRIVATE motionkit::analysis motionkit::datasets)
+
+add_executable(motionkit_fit_bench fit_bench.cpp)
+target_link_libraries(motionkit_fit_bench PRIVATE motionkit::analysis benchmark::benchmark)
+
+add_executable(motionkit_fit_targets fit_targets.cpp)
+target_link_libraries(motionkit_fit_targets PRIVATE motionkit::analysis motionkit::datasets)

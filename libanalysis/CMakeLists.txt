@@ -3,6 +3,8 @@ add_library(motionkit_analysis
   src/core/trial.cpp
   src/core/units.cpp
   src/core/json.cpp
+  src/core/table.cpp
+  src/core/parallel.cpp
   src/io/text.cpp
   src/io/csv.cpp
   src/io/metadata.cpp
@@ -20,6 +22,12 @@ add_library(motionkit_analysis
   src/smoothing/smoother.cpp
   src/smoothing/filtering.cpp
   src/smoothing/baselines.cpp
+  src/segmentation/segmentation.cpp
+  src/fitting/fitting.cpp
+  src/fitting/minimum_jerk_fit.cpp
+  src/fitting/macc_fit.cpp
+  src/fitting/submovements.cpp
+  src/fitting/movement_fits.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 target_include_directories(motionkit_analysis
@@ -29,6 +37,6 @@ target_compile_definitions(motionkit_analysis PUBLIC MOTIONKIT_VERSION="${PROJEC
 target_compile_options(motionkit_analysis PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(motionkit_analysis
   PUBLIC Eigen3::Eigen
-  PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO)
+  PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO Ceres::ceres Threads::Threads)
 target_include_directories(motionkit_analysis SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(motionkit_analysis PRIVATE ${HDF5_C_DEFINITIONS})

@@ -5,7 +5,7 @@ MOTIONKIT_PACKAGES=(
   build-essential cmake ninja-build pkg-config
   libeigen3-dev libceres-dev libboost-program-options-dev libhdf5-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3-h5py python3-numpy
+  python3-h5py python3-numpy python3-pandas
 )
 
 ensure_packages() {

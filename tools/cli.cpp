@@ -157,7 +157,7 @@ int Tally::finish() const {
 }
 
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
-                    const std::function<void(std::vector<Trial>&)>& consume) {
+                    const std::function<void(std::vector<Trial>&, const std::filesystem::path&)>& consume) {
   const auto start = std::chrono::steady_clock::now();
   const bool terminal = ::isatty(STDERR_FILENO);
   bool shown = false;
@@ -165,7 +165,7 @@ void for_each_input(const std::vector<std::filesystem::path>& inputs, const Read
     try {
       ReadResult result = read_input(inputs[i], options);
       for (const auto& failure : result.failures) tally.fail(failure.message);
-      consume(result.trials);
+      consume(result.trials, inputs[i]);
     } catch (const InputError& e) {
       tally.fail(e.what());
     }
@@ -229,6 +229,21 @@ std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, c
 
 }  // namespace
 
+po::options_description batch_options(const std::string& title, const std::string& input_help,
+                                      const std::string& trials_help, bool threads) {
+  po::options_description options(title);
+  options.add_options()
+    ("input", po::value<std::vector<std::string>>()->value_name("INPUT"), input_help.c_str())
+    ("output,o", po::value<std::string>()->value_name("OUT.h5"), "results file to write")
+    ("trials", po::value<std::string>()->value_name("META.csv"), trials_help.c_str())
+    ("force", po::bool_switch(), "overwrite an existing output");
+  if (threads) {
+    options.add_options()("threads", po::value<unsigned>()->default_value(0)->value_name("N"),
+                          "threads; 0 = all cores (the output does not depend on it)");
+  }
+  return options;
+}
+
 Batch::Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm)
     : read_options_(read_options_from(vm)),
       output_(vm.count("output") ? vm["output"].as<std::string>() : std::string()),
@@ -237,19 +252,9 @@ Batch::Batch(const Command& command, const std::vector<std::string>& args, const
       writer_(output_, {"motionkit", command_line(command.name, args), config_json(vm).dump()}) {}
 
 void Batch::for_each_trial(const std::function<void(const Trial&)>& process) {
-  for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials) {
-    sheet_.apply(trials);
-    for (const Trial& trial : trials) {
-      try {
-        process(trial);
-        ++tally_.total;
-        ++done_;
-      } catch (const InputError& e) {
-        tally_.fail(e.what());
-      }
-    }
-  });
-  sheet_.report();
+  for_each_trial<char>(
+      1, [](const Trial&, const std::filesystem::path&) { return char{}; },
+      [&](const Trial& trial, char&) { process(trial); });
 }
 
 int Batch::finish(const std::string& what) {

@@ -10,7 +10,9 @@
 #include <string>
 #include <vector>
 
+#include "motionkit/core/error.hpp"
 #include "motionkit/core/json.hpp"
+#include "motionkit/core/parallel.hpp"
 #include "motionkit/io/metadata.hpp"
 #include "motionkit/io/read_options.hpp"
 #include "motionkit/io/results.hpp"
@@ -60,7 +62,7 @@ struct Tally {
 // that cannot be read is reported through `tally` and skipped. Shows progress on a terminal
 // when it takes more than a second.
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
-                    const std::function<void(std::vector<Trial>&)>& consume);
+                    const std::function<void(std::vector<Trial>&, const std::filesystem::path&)>& consume);
 
 // The --trials sheet of a command: loaded once, applied to each input's trials, and at the
 // end a warning for trials without a row and for rows that matched no trial.
@@ -77,6 +79,11 @@ class TrialSheetLoader {
   std::vector<std::string> without_row_;
 };
 
+// The flags of every Batch command: INPUT... (`input_help`), -o OUT.h5, --trials META.csv
+// (`trials_help`), --force, and with `threads` also --threads N (0 = all cores).
+po::options_description batch_options(const std::string& title, const std::string& input_help,
+                                      const std::string& trials_help, bool threads);
+
 // A command that reads INPUT... (reader options, --trials) and writes one results file (-o,
 // --force): inputs expanded, the output checked against them, the sheet loaded and the writer
 // opened, in that order, so that bad options fail before anything is written.
@@ -86,6 +93,14 @@ class Batch {
   // Calls `process` on every trial of every input (the sheet applied). A trial whose
   // processing throws InputError is reported and counted as failed; the others as done.
   void for_each_trial(const std::function<void(const Trial&)>& process);
+  // The parallel form: `compute` runs on up to `threads` threads (0 = all cores) over the
+  // trials of each input (it is given the input's path), then `write` runs on this thread in
+  // input order, so the output is identical whatever the thread count. An InputError from
+  // either counts as that trial's failure.
+  template <class Result>
+  void for_each_trial(unsigned threads,
+                      const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
+                      const std::function<void(const Trial&, Result&)>& write);
   ResultsWriter& writer() { return writer_; }
   // Commits the file when a trial was done (else says it was not written), prints the
   // closing line and returns the exit code. `what`: "imported", "smoothed", ...
@@ -100,6 +115,36 @@ class Batch {
   Tally tally_;
   size_t done_ = 0;
 };
+
+template <class Result>
+void Batch::for_each_trial(unsigned threads,
+                           const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
+                           const std::function<void(const Trial&, Result&)>& write) {
+  for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input) {
+    sheet_.apply(trials);
+    std::vector<std::optional<Result>> results(trials.size());
+    std::vector<std::string> errors(trials.size());
+    parallel_for(trials.size(), threads, [&](size_t i) {
+      try {
+        results[i] = compute(trials[i], input);
+      } catch (const InputError& e) {
+        const std::string what = e.what();
+        errors[i] = what.find(trials[i].label()) == std::string::npos ? trials[i].label() + ": " + what : what;
+      }
+    });
+    for (size_t i = 0; i < trials.size(); ++i) {
+      try {
+        if (!errors[i].empty()) throw InputError(errors[i]);
+        write(trials[i], *results[i]);
+        ++tally_.total;
+        ++done_;
+      } catch (const InputError& e) {
+        tally_.fail(e.what());
+      }
+    }
+  });
+  sheet_.report();
+}
 
 // Parses "0.01,0.02" into numbers. Throws OptionError naming `field`.
 std::vector<double> parse_number_list(const std::string& field, const std::string& text);

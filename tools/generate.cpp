@@ -33,6 +33,18 @@ int run_generate(const std::vector<std::string>& args) {
      "macc: jerk limit u_m2 in units of L/T^3 (≥ 24)")
     ("via-points", po::value<int>()->default_value(defaults.via_points), "via: interior via points")
     ("movements", po::value<int>()->default_value(defaults.movements), "recording: reaches per trial")
+    ("movements-max", po::value<int>()->default_value(0)->value_name("N"),
+     "recording: reaches per trial drawn from [--movements, N]; 0 = exactly --movements")
+    ("duration-max", po::value<double>()->default_value(0.0)->value_name("S"),
+     "recording: durations uniform in [--duration, S]; 0 = --duration × 0.8–1.2")
+    ("amplitude-max", po::value<double>()->default_value(0.0)->value_name("M"),
+     "recording: extents uniform in [--amplitude, M]; 0 = --amplitude × 0.7–1.3")
+    ("rest-max", po::value<double>()->default_value(0.0)->value_name("S"),
+     "recording: rests between reaches uniform in [--rest, S]; 0 = --rest × 1–2")
+    ("jerk-limit-max", po::value<double>()->default_value(0.0)->value_name("U"),
+     "recording: MACC jerk limits uniform in [--jerk-limit, U] L/T^3; 0 = exactly --jerk-limit")
+    ("models", po::value<std::string>()->default_value("minjerk")->value_name("minjerk|macc|mixed"),
+     "recording: the reaches' model (mixed = half each, in random order)")
     ("frequencies", po::value<std::string>()->default_value("0.3,0.7,1.1,1.4")->value_name("LIST"), "sines: frequencies, Hz")
     ("widths", po::value<std::string>()->default_value("0.01,0.02,0.04")->value_name("LIST"), "fitts: target widths, m")
     ("amplitudes", po::value<std::string>()->default_value("0.1,0.2")->value_name("LIST"), "fitts: target distances, m")
@@ -59,6 +71,12 @@ int run_generate(const std::vector<std::string>& args) {
   o.jerk_limit = vm["jerk-limit"].as<double>();
   o.via_points = vm["via-points"].as<int>();
   o.movements = vm["movements"].as<int>();
+  o.movements_max = vm["movements-max"].as<int>();
+  o.duration_max = vm["duration-max"].as<double>();
+  o.amplitude_max = vm["amplitude-max"].as<double>();
+  o.rest_max = vm["rest-max"].as<double>();
+  o.jerk_limit_max = vm["jerk-limit-max"].as<double>();
+  o.models = vm["models"].as<std::string>();
   o.frequencies = parse_number_list("frequencies", vm["frequencies"].as<std::string>());
   o.widths = parse_number_list("widths", vm["widths"].as<std::string>());
   o.amplitudes = parse_number_list("amplitudes", vm["amplitudes"].as<std::string>());

@@ -6,13 +6,9 @@ namespace motionkit::cli {
 
 int run_import(const std::vector<std::string>& args) {
   const Command& command = command_named("import");
-  po::options_description options("Import options");
-  options.add_options()
-    ("input", po::value<std::vector<std::string>>()->value_name("INPUT"), "input files or directories")
-    ("output,o", po::value<std::string>()->value_name("OUT.h5"), "results file to write")
-    ("trials", po::value<std::string>()->value_name("META.csv"),
-     "trial sheet: columns subject, trial and any of target_width, target_x/y/z, condition, ...")
-    ("force", po::bool_switch(), "overwrite an existing output");
+  po::options_description options = batch_options(
+      "Import options", "input files or directories",
+      "trial sheet: columns subject, trial and any of target_width, target_x/y/z, condition, ...", false);
   options.add(reader_options());
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;

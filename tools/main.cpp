@@ -13,6 +13,8 @@ int run_import(const std::vector<std::string>& args);
 int run_info(const std::vector<std::string>& args);
 int run_generate(const std::vector<std::string>& args);
 int run_denoise(const std::vector<std::string>& args);
+int run_segment(const std::vector<std::string>& args);
+int run_fit(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -27,6 +29,10 @@ const std::vector<Command>& commands() {
        run_generate},
       {"denoise", "motionkit denoise INPUT... -o OUT.h5 [--lambda auto|gcv|ml|discrepancy|L] [--bands] [...]",
        "Smooth every trial with the jerk-accuracy model: position and derivatives 1-5 in smooth/.", run_denoise},
+      {"segment", "motionkit segment INPUT... -o OUT.h5 [--segment-method speed|macc|trial] [--threshold F] [...]",
+       "Find movements (onset, offset, peak speed, amplitude) in every trial: the movements table.", run_segment},
+      {"fit", "motionkit fit INPUT... -o OUT.h5 [--model minjerk,macc,submovements] [...]",
+       "Fit minimum-jerk, MACC and submovement models to every movement: the fits/ tables.", run_fit},
   };
   return list;
 }

@@ -79,7 +79,7 @@ GeneratedTrial make_macc(const GenerateOptions& o, Random& rng) {
     g.truth[static_cast<size_t>(k)] = x * dir.transpose();
     if (k == 0) g.truth[0].rowwise() += start.transpose();
   }
-  g.movements.push_back({o.rest, o.rest + T, L});
+  g.movements.push_back({o.rest, o.rest + T, L, "macc", o.jerk_limit});
   g.breakpoints = {o.rest, o.rest + profile.t1, o.rest + profile.t2, o.rest + T};
   g.parameters["T"] = T;
   g.parameters["t0"] = o.rest;
@@ -108,7 +108,7 @@ GeneratedTrial make_via(const GenerateOptions& o, Random& rng) {
   GeneratedTrial g;
   g.trial.t = sample_times(o.rest + T + o.rest, o.rate_hz);
   for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] = evaluate(path, g.trial.t, k);
-  g.movements.push_back({o.rest, o.rest + T, (points.row(m) - points.row(0)).norm()});
+  g.movements.push_back({o.rest, o.rest + T, (points.row(m) - points.row(0)).norm(), "via"});
   g.breakpoints = times;
   g.parameters["T"] = T;
   g.parameters["t0"] = o.rest;
@@ -142,36 +142,66 @@ GeneratedTrial make_sines(const GenerateOptions& o, Random& rng) {
   return g;
 }
 
+// One reach of a recording: a minimum-jerk or MACC rest-to-rest profile along `direction`.
+struct RecordingReach {
+  Eigen::VectorXd start, direction;
+  double L, t0, T, u_norm;  // u_norm NaN for minimum jerk
+  bool macc;
+};
+
 GeneratedTrial make_recording(const GenerateOptions& o, Random& rng) {
-  std::vector<MinimumJerkReach> reaches;
+  auto draw = [&](double lo, double hi, double spread_lo, double spread_hi) {
+    return hi > 0 ? rng.uniform(lo, hi) : lo * rng.uniform(spread_lo, spread_hi);
+  };
+  const int count = o.movements_max > 0
+                        ? o.movements + static_cast<int>(std::floor(rng.uniform(0, 1) * (o.movements_max - o.movements + 1)))
+                        : o.movements;
+  // Which reaches are MACC: none, all, or a shuffled half.
+  std::vector<char> macc(static_cast<size_t>(count), o.models == "macc");
+  if (o.models == "mixed") {
+    for (int i = 0; i < count; ++i) macc[static_cast<size_t>(i)] = i % 2 == 1;
+    for (int i = count - 1; i > 0; --i) {
+      const auto j = static_cast<size_t>(std::floor(rng.uniform(0, 1) * (i + 1)));
+      std::swap(macc[static_cast<size_t>(i)], macc[std::min(j, static_cast<size_t>(i))]);
+    }
+  }
+  std::vector<RecordingReach> reaches;
   Eigen::VectorXd here = Eigen::VectorXd::Zero(o.dims);
+  const double reach_scale = o.amplitude_max > 0 ? o.amplitude_max : o.amplitude;
   double t = o.rest;
-  for (int i = 0; i < o.movements; ++i) {
-    const double T = o.movement_duration() * rng.uniform(0.8, 1.2);
-    const double L = o.amplitude * rng.uniform(0.7, 1.3);
+  for (int i = 0; i < count; ++i) {
+    const double T = draw(o.movement_duration(), o.duration_max, 0.8, 1.2);
+    const double L = draw(o.amplitude, o.amplitude_max, 0.7, 1.3);
     Eigen::VectorXd target = here + L * random_direction(rng, o.dims);
-    if (target.norm() > 2 * o.amplitude) target = here - L * (here / here.norm());  // stay near the origin
-    reaches.push_back({here, target, t, T});
+    if (target.norm() > 2 * reach_scale) target = here - L * (here / here.norm());  // stay near the origin
+    const bool is_macc = macc[static_cast<size_t>(i)];
+    const double u_norm = is_macc ? (o.jerk_limit_max > 0 ? rng.uniform(o.jerk_limit, o.jerk_limit_max) : o.jerk_limit)
+                                  : std::numeric_limits<double>::quiet_NaN();
+    reaches.push_back({here, (target - here) / L, L, t, T, u_norm, is_macc});
     here = target;
-    t += T + o.rest * rng.uniform(1.0, 2.0);
+    t += T + draw(o.rest, o.rest_max, 1.0, 2.0);
   }
   GeneratedTrial g;
   g.trial.t = sample_times(t, o.rate_hz);
-  for (int k = 0; k < 6; ++k) {
-    Eigen::MatrixXd sum = Eigen::MatrixXd::Zero(g.trial.t.size(), o.dims);
-    for (const auto& r : reaches) {
-      Eigen::MatrixXd part = evaluate(r, g.trial.t, k);
-      if (k == 0) part.rowwise() -= r.start.transpose();  // displacements add up
-      sum += part;
-    }
-    g.truth[static_cast<size_t>(k)] = sum;
-  }
+  for (auto& truth : g.truth) truth = Eigen::MatrixXd::Zero(g.trial.t.size(), o.dims);
+  g.truth[0].rowwise() += reaches.front().start.transpose();
   for (const auto& r : reaches) {
-    g.movements.push_back({r.t0, r.t0 + r.T, (r.end - r.start).norm()});
+    const Eigen::VectorXd local = g.trial.t.array() - r.t0;
+    if (r.macc) {
+      const MaccProfile profile = macc_profile(r.L, r.T, r.u_norm * r.L / (r.T * r.T * r.T));
+      for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] += evaluate(profile, local, k) * r.direction.transpose();
+      g.breakpoints.push_back(r.t0 + profile.t1);
+      g.breakpoints.push_back(r.t0 + profile.t2);
+    } else {
+      const MinimumJerkReach reach{Eigen::VectorXd::Zero(o.dims), r.L * r.direction, r.t0, r.T};
+      for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] += evaluate(reach, g.trial.t, k);
+    }
+    g.movements.push_back({r.t0, r.t0 + r.T, r.L, r.macc ? "macc" : "minjerk", r.u_norm});
     g.breakpoints.push_back(r.t0);
     g.breakpoints.push_back(r.t0 + r.T);
   }
-  g.parameters["movements"] = static_cast<double>(o.movements);
+  std::sort(g.breakpoints.begin(), g.breakpoints.end());
+  g.parameters["movements"] = static_cast<double>(count);
   add_noise(g, rng, o.noise_sd);
   return g;
 }
@@ -230,6 +260,23 @@ void GenerateOptions::validate() const {
   if (!(jerk_limit >= 24)) throw OptionError("jerk-limit = " + format_number(jerk_limit) + ": must be ≥ 24 (L/T³ units); below, no MACC trajectory exists");
   if (via_points < 0) throw OptionError("via-points = " + std::to_string(via_points) + ": must be ≥ 0");
   if (movements < 1) throw OptionError("movements = " + std::to_string(movements) + ": must be ≥ 1");
+  if (movements_max != 0 && movements_max < movements) {
+    throw OptionError("movements-max = " + std::to_string(movements_max) + ": must be 0 or ≥ movements (" +
+                      std::to_string(movements) + ")");
+  }
+  auto range = [](const char* field, double hi, double lo, const char* lo_name) {
+    if (!std::isfinite(hi) || (hi != 0 && !(hi >= lo))) {
+      throw OptionError(std::string(field) + " = " + format_number(hi) + ": must be 0 or ≥ " + lo_name + " (" +
+                        format_number(lo) + ")");
+    }
+  };
+  range("duration-max", duration_max, movement_duration(), "duration");
+  range("amplitude-max", amplitude_max, amplitude, "amplitude");
+  range("rest-max", rest_max, rest, "rest");
+  range("jerk-limit-max", jerk_limit_max, jerk_limit, "jerk-limit");
+  if (models != "minjerk" && models != "macc" && models != "mixed") {
+    throw OptionError("models = '" + models + "': must be minjerk, macc or mixed");
+  }
   if (frequencies.empty()) throw OptionError("frequencies: needs at least one frequency");
   for (double f : frequencies) positive("frequencies", f);
   if (widths.empty() || amplitudes.empty()) throw OptionError("widths and amplitudes: need at least one value each");
@@ -248,6 +295,27 @@ double GenerateOptions::movement_duration() const {
   if (kind == "via") return 2.0;
   if (kind == "sines") return 4.0;
   return 0.8;
+}
+
+GenerateOptions target_recordings(uint64_t seed, int trials) {
+  GenerateOptions o;
+  o.kind = "recording";
+  o.seed = seed;
+  o.trials = trials;
+  o.rate_hz = 200;
+  o.noise_sd = 0.0003;
+  o.movements = 4;
+  o.movements_max = 8;
+  o.duration = 0.3;
+  o.duration_max = 0.8;
+  o.amplitude = 0.05;
+  o.amplitude_max = 0.25;
+  o.rest = 0.25;
+  o.rest_max = 0.8;
+  o.models = "mixed";
+  o.jerk_limit = 34;
+  o.jerk_limit_max = 60;
+  return o;
 }
 
 std::vector<GeneratedTrial> generate(const GenerateOptions& options) {
@@ -298,12 +366,22 @@ void write_truth(const std::filesystem::path& path, const std::vector<GeneratedT
   for (const auto& g : trials) {
     writer.write_trial(g.trial);
     for (size_t k = 0; k < 6; ++k) writer.write_trial_dataset(g.trial, std::string("truth/") + kDerivativeNames[k], g.truth[k]);
-    Eigen::MatrixXd events(static_cast<Eigen::Index>(g.movements.size()), 3);
-    for (size_t i = 0; i < g.movements.size(); ++i) {
-      events.row(static_cast<Eigen::Index>(i)) << g.movements[i].onset_t, g.movements[i].offset_t, g.movements[i].amplitude;
+    Table events;
+    std::vector<double> onset, offset, amplitude, u_norm;
+    std::vector<std::string> model;
+    for (const auto& m : g.movements) {
+      onset.push_back(m.onset_t);
+      offset.push_back(m.offset_t);
+      amplitude.push_back(m.amplitude);
+      model.push_back(m.model);
+      u_norm.push_back(m.u_norm);
     }
-    if (events.rows() == 0) events.resize(0, 3);
-    writer.write_trial_dataset(g.trial, "truth/movements", events);
+    events.add("onset_t", onset);
+    events.add("offset_t", offset);
+    events.add("amplitude", amplitude);
+    events.add("model", model);
+    events.add("u_norm", u_norm);
+    writer.write_trial_table(g.trial, "truth/movements", events);
     const Eigen::VectorXd breakpoints =
         Eigen::Map<const Eigen::VectorXd>(g.breakpoints.data(), static_cast<Eigen::Index>(g.breakpoints.size()));
     writer.write_trial_dataset(g.trial, "truth/breakpoints", breakpoints);

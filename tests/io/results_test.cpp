@@ -132,5 +132,71 @@ TEST(Results, OutputPathRules) {
   EXPECT_NO_THROW(check_output_path(dir / "new.h5", {input}, false));
 }
 
+TEST(Results, TablesRoundTripWithEveryColumnKindAndAttributes) {
+  TempDir dir;
+  std::mt19937 rng(3);
+  const Trial trial = make_trial(rng, "S1", "t1", 2);
+  Table table;
+  table.add("index", std::vector<int64_t>{0, 1, 2});
+  table.add("onset_t", std::vector<double>{0.25, 1.5, std::nan("")});
+  table.add("method", std::vector<std::string>{"speed", "macc", ""});
+  Table empty;
+  empty.add("index", std::vector<int64_t>{});
+  empty.add("name", std::vector<std::string>{});
+  {
+    ResultsWriter w(dir / "r.h5", {});
+    w.write_trial(trial);
+    w.write_trial_table(trial, "movements", table, {{"merged", MetaValue(2.0)}});
+    w.write_trial_table(trial, "fits/minjerk", empty);
+    w.commit();
+  }
+  const auto back = read_trial_table(dir / "r.h5", trial, "movements");
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->names, table.names);
+  EXPECT_EQ(back->numbers("index"), (std::vector<double>{0, 1, 2}));
+  EXPECT_EQ(back->numbers("onset_t")[1], 1.5);
+  EXPECT_TRUE(std::isnan(back->numbers("onset_t")[2]));
+  EXPECT_EQ(back->strings("method"), table.strings("method"));
+  const auto none = read_trial_table(dir / "r.h5", trial, "fits/minjerk");
+  ASSERT_TRUE(none.has_value());
+  EXPECT_EQ(none->rows(), 0u);
+  EXPECT_FALSE(read_trial_table(dir / "r.h5", trial, "fits/macc").has_value());
+  EXPECT_THROW(back->strings("index"), InputError);
+  EXPECT_THROW(back->numbers("missing"), InputError);
+}
+
+TEST(Results, TableColumnsMustHaveOneLength) {
+  Table table;
+  table.add("a", std::vector<double>{1, 2});
+  EXPECT_THROW(table.add("b", std::vector<double>{1}), Error);
+  EXPECT_THROW(table.add("a", std::vector<double>{1, 2}), Error);
+}
+
+TEST(Results, CopiedStageKeepsDatasetsAndAttributes) {
+  TempDir dir;
+  std::mt19937 rng(4);
+  const Trial trial = make_trial(rng, "S1", "t1", 2);
+  {
+    ResultsWriter w(dir / "a.h5", {});
+    w.write_trial(trial);
+    w.write_trial_dataset(trial, "smooth/position", trial.positions);
+    for (int k = 1; k < 6; ++k) w.write_trial_dataset(trial, std::string("smooth/") + kDerivativeNames[static_cast<size_t>(k)], trial.positions * k);
+    w.write_trial_attribute(trial, "smooth", "method", MetaValue(std::string("ja")));
+    w.commit();
+  }
+  {
+    ResultsWriter w(dir / "b.h5", {});
+    w.write_trial(trial);
+    w.copy_trial_object(dir / "a.h5", trial, "smooth");
+    EXPECT_THROW(w.copy_trial_object(dir / "a.h5", trial, "movements"), InputError);
+    w.commit();
+  }
+  const auto k = read_trial_kinematics(dir / "b.h5", trial);
+  ASSERT_TRUE(k.has_value());
+  EXPECT_EQ(k->t, trial.t);
+  EXPECT_TRUE(k->value[3].cwiseEqual(trial.positions * 3).count() >= k->value[3].size() - 2);  // NaN ≠ NaN
+  EXPECT_FALSE(read_trial_kinematics(dir / "b.h5", trial, "smooth_fir").has_value());
+}
+
 }  // namespace
 }  // namespace motionkit

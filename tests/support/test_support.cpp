@@ -8,6 +8,8 @@
 #include <fstream>
 #include <sstream>
 
+#include "motionkit/smoothing/smoother.hpp"
+
 namespace motionkit::test {
 
 TempDir::TempDir() {
@@ -60,6 +62,12 @@ CommandResult run_motionkit(const std::string& arguments, const std::filesystem:
   std::filesystem::remove(out);
   std::filesystem::remove(err);
   return result;
+}
+
+Kinematics movement_kinematics(const Trial& trial) {
+  SmoothingOptions s;
+  s.max_cutoff_hz = 12;
+  return smooth(trial, s).kinematics;
 }
 
 std::string last_line(const std::string& text) {

@@ -7,6 +7,9 @@
 #include <filesystem>
 #include <string>
 
+#include "motionkit/core/kinematics.hpp"
+#include "motionkit/core/trial.hpp"
+
 namespace motionkit::test {
 
 // A fresh directory removed at destruction.
@@ -41,6 +44,9 @@ struct CommandResult {
 
 // Runs `motionkit <arguments>` (arguments are passed to /bin/sh as written) in `cwd`.
 CommandResult run_motionkit(const std::string& arguments, const std::filesystem::path& cwd);
+
+// The smoothed trajectory segment and fit use by default: JA auto with the 12 Hz cap.
+Kinematics movement_kinematics(const Trial& trial);
 
 // The last non-empty line of `text`.
 std::string last_line(const std::string& text);

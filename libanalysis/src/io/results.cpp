@@ -12,6 +12,8 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/metadata.hpp"
 #include "motionkit/io/names.hpp"
+#include <algorithm>
+#include <type_traits>
 #include "text.hpp"
 
 namespace motionkit {
@@ -234,6 +236,135 @@ Handle open_file_for_reading(const std::filesystem::path& path) {
   return handle;
 }
 
+// Writes `table` as a 1-D compound dataset: float64 → IEEE f64 LE, int64 → I64 LE, strings →
+// fixed-length, null-padded, as long as the longest value (so h5py, pandas, R and MATLAB read
+// them without variable-length handling).
+void write_table(hid_t parent, const std::string& link, const Table& table) {
+  if (table.columns.empty()) throw Error("internal: table " + link + " has no columns");
+  const size_t rows = table.rows();
+  std::vector<size_t> offsets, sizes;
+  size_t row_size = 0;
+  std::vector<Handle> member_types;
+  for (const auto& column : table.columns) {
+    size_t size = 8;
+    if (const auto* s = std::get_if<std::vector<std::string>>(&column)) {
+      size = 1;
+      for (const auto& v : *s) size = std::max(size, v.size());
+      Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+      H5Tset_size(type.get(), size);
+      H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
+      member_types.push_back(std::move(type));
+    } else if (std::holds_alternative<std::vector<int64_t>>(column)) {
+      member_types.emplace_back(H5Tcopy(H5T_STD_I64LE), H5Tclose);
+    } else {
+      member_types.emplace_back(H5Tcopy(H5T_IEEE_F64LE), H5Tclose);
+    }
+    offsets.push_back(row_size);
+    sizes.push_back(size);
+    row_size += size;
+  }
+  Handle compound(check(H5Tcreate(H5T_COMPOUND, row_size), "compound type"), H5Tclose);
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    check(H5Tinsert(compound.get(), table.names[c].c_str(), offsets[c], member_types[c].get()),
+          "insert column " + table.names[c], 0);
+  }
+  std::vector<unsigned char> buffer(std::max<size_t>(1, rows * row_size), 0);
+  for (size_t c = 0; c < table.columns.size(); ++c) {
+    std::visit(
+        [&](const auto& values) {
+          using V = std::decay_t<decltype(values)>;
+          for (size_t r = 0; r < rows; ++r) {
+            unsigned char* cell = buffer.data() + r * row_size + offsets[c];
+            if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+              std::memcpy(cell, values[r].data(), values[r].size());
+            } else {
+              std::memcpy(cell, &values[r], 8);  // little-endian host (x86_64, aarch64)
+            }
+          }
+        },
+        table.columns[c]);
+  }
+  hsize_t dims[1] = {rows};
+  Handle space(check(H5Screate_simple(1, dims, nullptr), "dataspace"), H5Sclose);
+  Handle set(check(H5Dcreate2(parent, link.c_str(), compound.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+                   "create table " + link),
+             H5Dclose);
+  if (rows) check(H5Dwrite(set.get(), compound.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "write table " + link, 0);
+}
+
+// Reads a 1-D compound dataset into a Table, member by member (float → double, integer →
+// int64, string → string). Throws InputError naming `where` for anything else.
+Table read_table(hid_t parent, const std::string& link, const std::string& where) {
+  Handle set(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), H5Dclose);
+  if (!set.valid()) throw InputError(where + ": '" + link + "' is not a dataset");
+  Handle type(H5Dget_type(set.get()), H5Tclose);
+  if (H5Tget_class(type.get()) != H5T_COMPOUND) throw InputError(where + "/" + link + ": not a compound table");
+  Handle space(H5Dget_space(set.get()), H5Sclose);
+  if (H5Sget_simple_extent_ndims(space.get()) != 1) throw InputError(where + "/" + link + ": a table must have rank 1");
+  hsize_t rows = 0;
+  H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
+  Table table;
+  const int members = H5Tget_nmembers(type.get());
+  for (int m = 0; m < members; ++m) {
+    char* raw_name = H5Tget_member_name(type.get(), static_cast<unsigned>(m));
+    const std::string name = raw_name ? raw_name : "";
+    H5free_memory(raw_name);
+    Handle member(H5Tget_member_type(type.get(), static_cast<unsigned>(m)), H5Tclose);
+    const H5T_class_t cls = H5Tget_class(member.get());
+    auto read_member = [&](hid_t mem_type, size_t size, void* out) {
+      Handle one(H5Tcreate(H5T_COMPOUND, size), H5Tclose);
+      H5Tinsert(one.get(), name.c_str(), 0, mem_type);
+      if (rows && H5Dread(set.get(), one.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
+        throw InputError(where + "/" + link + ": column '" + name + "' cannot be read");
+      }
+    };
+    if (cls == H5T_FLOAT) {
+      std::vector<double> values(rows);
+      read_member(H5T_NATIVE_DOUBLE, 8, values.data());
+      table.add(name, std::move(values));
+    } else if (cls == H5T_INTEGER) {
+      std::vector<int64_t> values(rows);
+      read_member(H5T_NATIVE_INT64, 8, values.data());
+      table.add(name, std::move(values));
+    } else if (cls == H5T_STRING && H5Tis_variable_str(member.get()) <= 0) {
+      const size_t size = H5Tget_size(member.get());
+      Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
+      H5Tset_size(mem.get(), size);
+      H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);
+      std::vector<char> buffer(std::max<size_t>(1, rows * size));
+      read_member(mem.get(), size, buffer.data());
+      std::vector<std::string> values;
+      for (size_t r = 0; r < rows; ++r) {
+        std::string v(buffer.data() + r * size, size);
+        v.erase(std::find(v.begin(), v.end(), '\0'), v.end());
+        values.push_back(std::move(v));
+      }
+      table.add(name, std::move(values));
+    } else {
+      throw InputError(where + "/" + link + ": column '" + name + "' is neither a number nor a fixed-length string");
+    }
+  }
+  return table;
+}
+
+// Opens /subjects/<subject>/trials/<id> of `file`, or an invalid handle when it is absent.
+Handle open_trial_group(hid_t file, const std::string& subject, const std::string& id) {
+  const std::string path = "/subjects/" + escape_link_name(subject) + "/trials/" + escape_link_name(id);
+  if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return Handle();
+  Handle group(H5Gopen2(file, path.c_str(), H5P_DEFAULT), H5Gclose);
+  return group;
+}
+
+// True when every link of the chain `relative` exists under `group`.
+bool chain_exists(hid_t group, const std::string& relative) {
+  size_t end = 0;
+  while (end != std::string::npos) {
+    end = relative.find('/', end + 1);
+    if (H5Lexists(group, relative.substr(0, end).c_str(), H5P_DEFAULT) <= 0) return false;
+  }
+  return true;
+}
+
 }  // namespace
 
 struct ResultsWriter::Impl {
@@ -339,6 +470,33 @@ void ResultsWriter::write_trial_attribute(const Trial& trial, const std::string&
   write_attribute(group.get(), key, values);
 }
 
+void ResultsWriter::write_trial_table(const Trial& trial, const std::string& relative, const Table& table,
+                                      const std::map<std::string, MetaValue>& attributes) {
+  size_t slash = relative.rfind('/');
+  std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
+  std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
+  Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
+  write_table(group.get(), leaf, table);
+  if (attributes.empty()) return;
+  Handle set(check(H5Dopen2(group.get(), leaf.c_str(), H5P_DEFAULT), "open table " + relative), H5Dclose);
+  for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
+}
+
+void ResultsWriter::copy_trial_object(const std::filesystem::path& source, const Trial& trial,
+                                      const std::string& relative) {
+  Handle file = open_file_for_reading(source);
+  Handle from = open_trial_group(file.get(), trial.subject, trial.id);
+  if (!from.valid() || !chain_exists(from.get(), relative)) {
+    throw InputError(source.string() + ": " + trial.label() + " has no '" + relative + "' to copy");
+  }
+  size_t slash = relative.rfind('/');
+  std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
+  Handle to = impl_->group_chain(impl_->trial_group(trial), parent);
+  check(H5Ocopy(from.get(), relative.c_str(), to.get(), relative.substr(slash == std::string::npos ? 0 : slash + 1).c_str(),
+                H5P_DEFAULT, H5P_DEFAULT),
+        "copy " + relative, 0);
+}
+
 void ResultsWriter::commit() {
   impl_->subjects.reset();
   if (H5Fclose(impl_->file.get()) < 0) throw IoError(impl_->final_path.string() + ": closing the HDF5 file failed");
@@ -410,6 +568,41 @@ ReadResult read_results(const std::filesystem::path& path, const ReadOptions& op
   result.trials = std::move(finished.trials);
   result.failures.insert(result.failures.end(), finished.failures.begin(), finished.failures.end());
   return result;
+}
+
+std::optional<Table> read_trial_table(const std::filesystem::path& path, const Trial& trial,
+                                      const std::string& relative) {
+  Handle file = open_file_for_reading(path);
+  Handle group = open_trial_group(file.get(), trial.subject, trial.id);
+  if (!group.valid() || !chain_exists(group.get(), relative)) return std::nullopt;
+  return read_table(group.get(), relative, path.string() + ": " + trial.label());
+}
+
+std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,
+                                                const std::string& group_name) {
+  Handle file = open_file_for_reading(path);
+  Handle group = open_trial_group(file.get(), trial.subject, trial.id);
+  if (!group.valid() || H5Lexists(group.get(), group_name.c_str(), H5P_DEFAULT) <= 0) return std::nullopt;
+  Handle stage(H5Gopen2(group.get(), group_name.c_str(), H5P_DEFAULT), H5Gclose);
+  const std::string where = path.string() + ": " + trial.label() + "/" + group_name;
+  if (!stage.valid()) throw InputError(where + ": not a group");
+  Kinematics k;
+  if (H5Lexists(stage.get(), "t", H5P_DEFAULT) > 0) {
+    Eigen::MatrixXd t = read_matrix(stage.get(), "t", where);
+    k.t = Eigen::Map<Eigen::VectorXd>(t.data(), t.size());
+  } else {
+    k.t = trial.t;
+  }
+  for (size_t order = 0; order < 6; ++order) {
+    k.value[order] = read_matrix(stage.get(), kDerivativeNames[order], where);
+    if (k.value[order].rows() != k.t.size()) {
+      throw InputError(where + "/" + kDerivativeNames[order] + ": " + std::to_string(k.value[order].rows()) +
+                       " rows for " + std::to_string(k.t.size()) + " times");
+    }
+    const std::string sd = std::string(kDerivativeNames[order]) + "_sd";
+    if (H5Lexists(stage.get(), sd.c_str(), H5P_DEFAULT) > 0) k.sd[order] = read_matrix(stage.get(), sd, where);
+  }
+  return k;
 }
 
 ResultsContents inspect_results(const std::filesystem::path& path) {

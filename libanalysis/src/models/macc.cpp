@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "motionkit/core/error.hpp"
+#include "models/macc_closed_form.hpp"
 
 namespace motionkit {
 
@@ -18,10 +19,10 @@ MaccProfile macc_profile(double L, double T, double u) {
   p.L = L;
   p.T = T;
   p.u = u;
-  const double root = std::sqrt((uT3 - 24 * L) / uT3);
-  p.t1 = T / 2 * (1 - root);  // Lemma 2
-  p.t2 = T / 2 * (1 + root);
-  p.c0 = -24 * u * L / (uT3 - 24 * L + std::sqrt(uT3 * (uT3 - 24 * L)));  // Lemma 2, c0
+  const auto switching = detail::macc_switching(L, T, u);
+  p.t1 = switching.t1;
+  p.t2 = T - switching.t1;  // symmetric about T/2
+  p.c0 = switching.c0;
   return p;
 }
 

@@ -91,6 +91,9 @@ const char* lambda_mode_name(LambdaMode mode) {
 
 void LambdaSearch::validate() const {
   if (!(min_cutoff_hz > 0)) throw OptionError("min_cutoff_hz = " + format_number(min_cutoff_hz) + ": must be > 0");
+  if (!(max_cutoff_hz >= 0) || !std::isfinite(max_cutoff_hz)) {
+    throw OptionError("max-cutoff = " + format_number(max_cutoff_hz) + ": must be ≥ 0 Hz (0 = no cap)");
+  }
   if (!(max_cutoff_fraction > 0 && max_cutoff_fraction <= 0.5)) {
     throw OptionError("max_cutoff_fraction = " + format_number(max_cutoff_fraction) + ": must be in (0, 0.5]");
   }
@@ -105,10 +108,13 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
   detail::JaSystem system(t, y, base.boundary, base.start, base.end);
   const double n = static_cast<double>(system.observed()), d = static_cast<double>(y.cols());
   const double rate = 1.0 / system.scale();
-  Bracket range{std::log(2 * M_PI * search.min_cutoff_hz), std::log(2 * M_PI * search.max_cutoff_fraction * rate)};
+  double top_hz = search.max_cutoff_fraction * rate;
+  if (search.max_cutoff_hz > 0) top_hz = std::min(top_hz, search.max_cutoff_hz);
+  Bracket range{std::log(2 * M_PI * search.min_cutoff_hz), std::log(2 * M_PI * top_hz)};
   if (!(range.hi > range.lo)) {
-    throw OptionError("the search range of λ is empty: min_cutoff_hz " + format_number(search.min_cutoff_hz) +
-                      " Hz is above " + format_number(search.max_cutoff_fraction * rate) + " Hz");
+    throw InputError("the search range of λ is empty: its lower end " + format_number(search.min_cutoff_hz) +
+                     " Hz is above its upper end " + format_number(top_hz) + " Hz (median sample rate " +
+                     format_number(rate) + " Hz); check the time column and its unit");
   }
   LambdaChoice choice;
   choice.mode = mode;

@@ -107,6 +107,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
     } else {
       LambdaSearch search;
       search.noise_sd = options.noise_sd;
+      search.max_cutoff_hz = options.max_cutoff_hz;
       const LambdaChoice choice = select_lambda(trial.t, trial.positions, ja, parse_lambda_mode(options.lambda), search);
       s.lambda = choice.lambda;
       s.lambda_mode = lambda_mode_name(choice.mode);

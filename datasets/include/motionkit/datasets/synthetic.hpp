@@ -5,6 +5,7 @@
 
 #include <array>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <string>
 #include <vector>
@@ -31,6 +32,15 @@ struct GenerateOptions {
   double jerk_limit = 40.0;    // macc: u_m2 in units of L/T³, ≥ 24
   int via_points = 2;          // via: interior via points, ≥ 0
   int movements = 4;           // recording: reaches per trial, ≥ 1
+  // recording: the ranges each reach draws from (uniformly); 0 = the classic spread around the
+  // single value (movements exactly; duration ×0.8–1.2; amplitude ×0.7–1.3; rest ×1–2;
+  // jerk_limit exactly).
+  int movements_max = 0;       // reaches per trial in [movements, movements_max]
+  double duration_max = 0.0;   // s, durations in [duration, duration_max]
+  double amplitude_max = 0.0;  // m, extents in [amplitude, amplitude_max]
+  double rest_max = 0.0;       // s, rests between reaches in [rest, rest_max]
+  double jerk_limit_max = 0.0; // recording: MACC u_norm in [jerk_limit, jerk_limit_max]
+  std::string models = "minjerk";  // recording: minjerk, macc or mixed (half each, in random order)
   std::vector<double> frequencies = {0.3, 0.7, 1.1, 1.4};     // sines: Hz, > 0
   std::vector<double> widths = {0.01, 0.02, 0.04};            // fitts: target widths, m
   std::vector<double> amplitudes = {0.1, 0.2};                // fitts: target distances, m
@@ -47,6 +57,8 @@ struct GeneratedMovement {
   double onset_t = 0.0;   // s
   double offset_t = 0.0;  // s
   double amplitude = 0.0; // m, start-to-end distance
+  std::string model = "minjerk";  // minjerk, macc or via
+  double u_norm = std::numeric_limits<double>::quiet_NaN();  // macc: u_m2 in units of L/T³
 };
 
 struct GeneratedTrial {
@@ -62,14 +74,18 @@ struct GeneratedTrial {
 
 std::vector<GeneratedTrial> generate(const GenerateOptions& options);
 
+// The continuous recordings the segmentation and fit targets are stated on: 4–8 reaches of
+// 0.3–0.8 s and 5–25 cm in random directions, rests of 0.25–0.8 s, half minimum jerk and half
+// MACC with u_norm 34–60, 200 Hz, noise SD 0.3 mm (kind "recording").
+GenerateOptions target_recordings(uint64_t seed, int trials);
+
 // The paths of the files `motionkit generate -o FILE.csv` writes beside FILE.csv.
 std::filesystem::path truth_path_for(const std::filesystem::path& csv);   // FILE.truth.h5
 std::filesystem::path sheet_path_for(const std::filesystem::path& csv);   // FILE.trials.csv
 
 // Writes FILE.truth.h5: each trial's raw samples as in a results file, plus a `truth` group
-// (position … crackle, N × d; movements, K × 3 with onset_t, offset_t, amplitude;
-// breakpoints [B]; the
-// parameters as attributes). `config` is the JSON stored as the root attribute.
+// (position … crackle, N × d; movements, a table with onset_t, offset_t, amplitude, model,
+// u_norm; breakpoints [B]; the parameters as attributes). `config` is the JSON stored as the root attribute.
 void write_truth(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials,
                  const std::string& command_line, const std::string& config);
 

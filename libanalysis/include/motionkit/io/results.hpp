@@ -4,10 +4,14 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "motionkit/core/kinematics.hpp"
+#include "motionkit/core/table.hpp"
 #include "motionkit/core/trial.hpp"
 #include "motionkit/io/read_options.hpp"
 
@@ -45,6 +49,14 @@ class ResultsWriter {
   // A float64 [K] attribute (e.g. one λ per derivative order).
   void write_trial_attribute(const Trial& trial, const std::string& relative, const std::string& key,
                              const std::vector<double>& values);
+  // Writes `table` as a compound dataset at `relative` (e.g. "movements", "fits/macc") under a
+  // written trial's group: one row per entry, one field per column (docs/hdf5-schema.md).
+  // `attributes` are set on the table's dataset.
+  void write_trial_table(const Trial& trial, const std::string& relative, const Table& table,
+                         const std::map<std::string, MetaValue>& attributes = {});
+  // Copies the object (group or dataset, with its attributes) at `relative` under the same
+  // trial in the results file `source` to this file's trial. Throws InputError when absent.
+  void copy_trial_object(const std::filesystem::path& source, const Trial& trial, const std::string& relative);
   // Closes the file and renames it into place. Throws IoError on failure.
   void commit();
 
@@ -59,6 +71,15 @@ bool is_hdf5_file(const std::filesystem::path& path);
 // Trials (t, raw, unit, metadata) of a motionkit results file. Throws InputError when the file
 // is not a motionkit file or its layout breaks the schema.
 ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options);
+
+// The compound table at `relative` under the trial's group in a results file, or nullopt when
+// the trial or the table is absent. Throws InputError for a malformed table.
+std::optional<Table> read_trial_table(const std::filesystem::path& path, const Trial& trial, const std::string& relative);
+
+// The smoothed trajectory in group `group` ("smooth") of the trial (t from the group's `t`
+// when resampled, else the trial's), or nullopt when absent.
+std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,
+                                                const std::string& group = "smooth");
 
 // What a results file holds, for `motionkit info`.
 struct TrialContents {

@@ -26,6 +26,7 @@ const char* lambda_mode_name(LambdaMode mode);
 struct LambdaSearch {
   double min_cutoff_hz = 0.1;     // search range of the equivalent cutoff λ/2π, Hz, > 0
   double max_cutoff_fraction = 0.45;  // upper end as a fraction of the median sample rate, (0, 0.5]
+  double max_cutoff_hz = 0.0;     // and at most this, Hz (0 = no cap beyond the fraction), ≥ 0
   int grid_points = 11;           // coarse log-spaced grid before the golden-section refinement, ≥ 5
   double noise_sd = 0.0;          // known per-sample noise SD (discrepancy; optional elsewhere)
   void validate() const;

@@ -20,6 +20,7 @@ struct SmoothingOptions {
   std::string boundary = "free";  // free | rest
   bool bands = false;             // posterior SDs for every order
   double resample_hz = 0.0;       // JA only: > 0 evaluates on an even grid at this rate
+  double max_cutoff_hz = 0.0;     // JA automatic λ: largest cutoff λ/2π searched, Hz (0 = 0.45 × the rate)
   // Baselines (smoothing/baselines.hpp); they need even sampling and no gaps.
   FirOptions fir;
   ButterworthOptions butterworth;

@@ -1,0 +1,71 @@
+#pragma once
+// Movement segmentation of a smoothed trajectory (docs/segmentation.md): where each movement
+// starts and ends. Three rules: speed threshold relative to each movement's peak speed; the
+// MACC onset rule of paper 001 §4.2; or the whole trial / a metadata window.
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/kinematics.hpp"
+#include "motionkit/core/table.hpp"
+
+namespace motionkit {
+
+struct SegmentOptions {
+  std::string method = "speed";  // speed | macc | trial
+  // speed, macc: onset and offset where the speed crosses threshold × the movement's peak speed.
+  double threshold = 0.05;       // fraction of peak speed, in (0, 1)
+  // Two movements are split only when the speed between them falls below
+  // (1 − hysteresis) × threshold × the larger peak and stays below threshold for min_rest.
+  double hysteresis = 0.5;       // in [0, 1)
+  double min_duration = 0.1;     // s, ≥ 0; shorter movements are rejected (and counted)
+  double min_rest = 0.05;        // s, ≥ 0; shorter rests merge their two movements
+  double min_peak_speed = 0.02;  // in the trajectory's unit per s, ≥ 0; slower peaks are rest
+  double min_amplitude = 0.005;  // in the trajectory's unit, ≥ 0; smaller movements are rejected (and counted)
+  double max_deviation = 0.2;    // macc: path-direction deviation bound, rad, in (0, π)
+  // trial: the window [window_start, window_stop] in s (NaN = the trial's first/last time).
+  double window_start = std::numeric_limits<double>::quiet_NaN();
+  double window_stop = std::numeric_limits<double>::quiet_NaN();
+
+  // Throws OptionError naming the field, the value and the rule.
+  void validate() const;
+};
+
+struct Movement {
+  int index = 0;              // 0-based, in time order
+  double onset_t = 0.0;       // s
+  double offset_t = 0.0;      // s
+  double peak_speed_t = 0.0;  // s
+  double peak_speed = 0.0;    // unit/s
+  double amplitude = 0.0;     // unit: distance between the positions at onset and offset
+  double path_length = 0.0;   // unit
+  double duration = 0.0;      // s, offset_t − onset_t
+  std::string method;         // the rule that found it
+  bool truncated = false;     // cut by the start or the end of the recording
+};
+
+struct SegmentationResult {
+  std::vector<Movement> movements;
+  int rejected_short = 0;     // candidates shorter than min_duration
+  int rejected_small = 0;     // candidates with amplitude and path length below min_amplitude
+  int merged = 0;             // candidates merged into a neighbour (touching it, or the rest between too short or shallow)
+};
+
+// Segments `k` (position, velocity, acceleration used; N ≥ 2 samples). Throws OptionError for
+// bad options and InputError when the trial window lies outside the recording.
+SegmentationResult segment(const Kinematics& k, const SegmentOptions& options);
+
+// The MACC onset (paper 001 §4.2) before `peak_index`: the earliest time from which, up to the
+// peak, the acceleration along the peak-velocity direction is ≥ 0 and the velocity direction
+// deviates from it by less than `max_deviation` rad. Interpolated between samples, s.
+double macc_onset(const Kinematics& k, Eigen::Index peak_index, double max_deviation);
+
+// Linear interpolation of row-wise samples `values` (N × d) at time `t` within `times`.
+Eigen::VectorXd interpolate_row(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, double t);
+
+// The `movements` table of docs/hdf5-schema.md, and back.
+Table movements_table(const std::vector<Movement>& movements);
+std::vector<Movement> movements_from_table(const Table& table);
+
+}  // namespace motionkit

@@ -1,0 +1,296 @@
+#include "motionkit/fitting/macc_fit.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "ceres_support.hpp"
+#include "models/macc_closed_form.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/fitting/minimum_jerk_fit.hpp"
+#include "motionkit/models/macc.hpp"
+
+namespace motionkit {
+
+void MaccFitOptions::validate() const {
+  if (!(max_deviation > 0 && max_deviation < M_PI)) {
+    throw OptionError("max-deviation = " + format_number(max_deviation) + ": must be in (0, π) rad");
+  }
+  if (!(timing_margin >= 0) || !std::isfinite(timing_margin)) {
+    throw OptionError("timing-margin = " + format_number(timing_margin) + ": must be ≥ 0 (a fraction of T)");
+  }
+  if (max_iterations < 1) throw OptionError("max-iterations = " + std::to_string(max_iterations) + ": must be ≥ 1");
+  if (window != "half" && window != "full") throw OptionError("macc-window = '" + window + "': must be half or full");
+  if (data != "position" && data != "speed") throw OptionError("macc-data = '" + data + "': must be position or speed");
+}
+
+namespace {
+
+// θ bounds: u_norm from 24 (1 + 2e-9) to 24 (1 + e^5) ≈ 3586 L/T³, far beyond the outlier
+// bound 65; a fit that ends at the upper bound says the data look like unbounded jerk.
+constexpr double kThetaLow = -20.0, kThetaHigh = 5.0;
+
+// u = 24 L/T³ (1 + e^θ): feasible for every θ (formulas.md §5: u_m2 ≥ 24 L/T³).
+template <typename S, typename SL>
+S jerk_limit(const SL& L, const S& T, const S& theta) {
+  using std::exp;
+  return 24.0 * L / (T * T * T) * (1.0 + exp(theta));
+}
+
+struct SpeedResidual {
+  const double* t;
+  const double* speed;
+  int n;
+  double L;
+  template <typename S>
+  bool operator()(const S* theta, const S* t0, const S* T, S* r) const {
+    const S u = jerk_limit(L, T[0], theta[0]);
+    for (int i = 0; i < n; ++i) r[i] = detail::macc_speed(S(L), T[0], u, t[i] - t0[0]) - speed[i];
+    return true;
+  }
+};
+
+// Positions along the movement: x̂(t) = start + e · x_macc(t − t0), e the unit direction.
+// x_macc is the integral of macc_speed, written per segment: the first segment u s³/6, the
+// middle one continues it with jerk c0, and the profile is antisymmetric about T/2.
+template <typename S>
+S macc_position(const S& L, const S& T, const S& u, const S& s) {
+  if (!(s > 0.0)) return S(0.0);
+  if (!(s < T)) return L;
+  const detail::MaccSwitching<S> sw = detail::macc_switching(L, T, u);
+  const bool second_half = !(s < T / 2.0);
+  const S m = second_half ? T - s : s;
+  S x;
+  if (m < sw.t1) {
+    x = u * m * m * m / 6.0;
+  } else {
+    const S h = m - sw.t1;
+    x = u * sw.t1 * sw.t1 * sw.t1 / 6.0 + u * sw.t1 * sw.t1 / 2.0 * h + u * sw.t1 * h * h / 2.0 + sw.c0 * h * h * h / 6.0;
+  }
+  return second_half ? L - x : x;
+}
+
+template <int D>
+struct MaccPositionResidual {
+  const double* t;
+  const double* x;  // row-major n × D
+  int n;
+  const double* direction;  // D
+  template <typename S>
+  bool operator()(const S* theta, const S* t0, const S* T, const S* L, const S* start, S* r) const {
+    const S u = jerk_limit(L[0], T[0], theta[0]);
+    for (int i = 0; i < n; ++i) {
+      const S along = macc_position(L[0], T[0], u, t[i] - t0[0]);
+      for (int c = 0; c < D; ++c) r[i * D + c] = start[c] + direction[c] * along - x[i * D + c];
+    }
+    return true;
+  }
+};
+
+template <int D>
+void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double& L, bool free_L,
+                     const Eigen::VectorXd& direction, double& theta, double& t0, double& T, double min_T,
+                     int max_iterations, ceres::Solver::Summary& summary) {
+  const int n = static_cast<int>(t.size());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = x;
+  Eigen::Matrix<double, D, 1> start = x.row(0).transpose();
+  ceres::Problem problem;
+  auto* cost = new ceres::AutoDiffCostFunction<MaccPositionResidual<D>, ceres::DYNAMIC, 1, 1, 1, 1, D>(
+      new MaccPositionResidual<D>{t.data(), rows.data(), n, direction.data()}, n * D);
+  problem.AddResidualBlock(cost, nullptr, &theta, &t0, &T, &L, start.data());
+  if (free_L) problem.SetParameterLowerBound(&L, 0, 1e-3 * L);
+  else problem.SetParameterBlockConstant(&L);
+  problem.SetParameterLowerBound(&theta, 0, kThetaLow);
+  problem.SetParameterUpperBound(&theta, 0, kThetaHigh);
+  problem.SetParameterLowerBound(&T, 0, min_T);
+  ceres::Solve(detail::solver_options(max_iterations), &problem, &summary);
+}
+
+struct MaccStart {
+  double theta, t0, T, L;
+  ceres::Solver::Summary summary;
+};
+
+double minimum_jerk_speed(double L, double T, double s) {
+  if (!(s > 0) || !(s < T)) return 0.0;
+  const double tau = s / T;
+  return L / T * 30 * tau * tau * (1 - tau) * (1 - tau);
+}
+
+}  // namespace
+
+MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::MatrixXd& x, const Movement& m,
+                 const FitWindow& window, const MaccFitOptions& o) {
+  o.validate();
+  MaccFit fit;
+  fit.index = m.index;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto fail = [&](const std::string& why) {
+    fit.T = fit.t0 = fit.u_max = fit.u_norm = fit.t1 = fit.t2 = fit.c0 = fit.vmax_pred = nan;
+    fit.vel_mse_macc = fit.vel_mse_mjc = nan;
+    fit.summary.message = why;
+    fit.better_model = "";
+    return fit;
+  };
+  const int d = static_cast<int>(x.cols());
+  if (d < 1 || d > 3) throw InputError("MACC fit: " + std::to_string(d) + " coordinates; 1 to 3 supported");
+  const Eigen::VectorXd& t = k.t;
+  const Eigen::VectorXd speed = k.value[1].rowwise().norm();
+  const auto [first, last] = detail::sample_range(t, m.onset_t, m.offset_t);
+  if (last - first < 4) return fail("too few samples in the movement");
+  Eigen::Index peak = first;
+  for (Eigen::Index i = first; i < last; ++i) {
+    if (speed(i) > speed(peak)) peak = i;
+  }
+  // L: the displacement between the rests around the movement (the threshold crossings miss
+  // the slow start and end, ≈0.4% of L at 5%).
+  {
+    const double rest = 0.5 * m.duration * o.timing_margin;
+    fit.L = (interpolate_row(k.t, k.value[0], std::min(window.stop, m.offset_t + rest)) -
+             interpolate_row(k.t, k.value[0], std::max(window.start, m.onset_t - rest)))
+                .norm();
+  }
+  fit.vmax_meas = speed(peak);
+  if (!(fit.L > 0)) return fail("the movement has zero amplitude");
+  // Peak time between samples: the vertex of the parabola through the three samples around it.
+  double t_peak = t(peak);
+  if (peak > 0 && peak + 1 < t.size()) {
+    const double a = speed(peak - 1), b = speed(peak), c = speed(peak + 1);
+    const double den = a - 2 * b + c;
+    if (den < 0) t_peak += std::clamp(0.5 * (a - c) / den, -0.5, 0.5) * 0.5 * (t(peak + 1) - t(peak - 1));
+  }
+  double onset = m.method == "macc" ? m.onset_t : macc_onset(k, peak, o.max_deviation);
+  onset = std::max(onset, window.start);
+  double T = 2 * (t_peak - onset);  // paper 001 §4.2
+  const double step = (t(last - 1) - t(first)) / static_cast<double>(std::max<Eigen::Index>(1, last - first - 1));
+  if (!(T > 4 * step)) return fail("onset to peak speed spans fewer than 2 samples; no MACC window");
+
+  // Initial θ from the peak speed: with g = 8 V T / L and w = u T³ / L, the peak speed formula
+  // V = (T² u − sqrt(T u (T³ u − 24 L))) / 8 inverts to w = g² / (2g − 24) (g > 12).
+  auto theta_for = [&](double duration) {
+    const double g = 8 * fit.vmax_meas * duration / fit.L;
+    const double w = std::clamp(g > 12.5 ? g * g / (2 * g - 24) : 1000.0, 24.5, 1000.0);
+    return std::log(w / 24 - 1);
+  };
+  double theta = theta_for(T);
+  double t0 = onset;
+  ceres::Solver::Summary summary;
+  const bool free_timing = o.fit_timing || o.data == "position";
+  const double window_start = free_timing ? std::max(window.start, onset - o.timing_margin * T) : onset;
+  FitWindow fit_range{window_start, t_peak};  // the data the fit uses
+  // The minimum-jerk comparison profile (peak speed 1.875 L/T), fitted to the same positions.
+  double mj_t0 = nan, mj_T = nan, mj_L = nan;
+  if (o.data == "position") {
+    const bool full = o.window == "full";
+    fit_range.stop = full ? std::min(window.stop, m.offset_t + o.timing_margin * T) : t_peak;
+    const auto [a, b] = detail::sample_range(t_x, window_start, fit_range.stop);
+    const int n = static_cast<int>(b - a);
+    if (n < 4 + d) return fail("onset to peak speed holds fewer than " + std::to_string(4 + d) + " samples");
+    Eigen::VectorXd direction =
+        interpolate_row(k.t, k.value[0], m.offset_t) - interpolate_row(k.t, k.value[0], m.onset_t);
+    direction /= direction.norm();
+    const Eigen::VectorXd ts = t_x.segment(a, n);
+    const Eigen::MatrixXd xs = x.middleRows(a, n);
+    MinimumJerkFitOptions mo;
+    mo.margin = fit_range.stop - fit_range.start;  // covers the whole range; the window clips it
+    const MinimumJerkFit mj = fit_minimum_jerk(t_x, x, m, fit_range, mo);
+    if (std::isfinite(mj.T)) {
+      mj_t0 = mj.t0;
+      mj_T = mj.T;
+      mj_L = (mj.end - mj.start).norm();
+    }
+    auto solve_from = [&](double th, double start_t0, double duration, double extent) {
+      MaccStart st{th, start_t0, duration, extent, {}};
+      switch (d) {
+        case 1: solve_positions<1>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
+        case 2: solve_positions<2>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
+        default: solve_positions<3>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
+      }
+      return st;
+    };
+    // One start, from the onset rule. (A second start from the minimum-jerk fit's timing was
+    // tried: it changed no result on the 150 MACC reaches of bench/fit_targets and cost 40%
+    // more time. The u_norm outliers there are ties in the data: a slow, small reach at
+    // 0.3 mm noise is fitted as well by a near-constant-acceleration profile with a shorter T.)
+    const MaccStart best = solve_from(theta, onset, T, fit.L);
+    theta = best.theta;
+    t0 = best.t0;
+    T = best.T;
+    fit.L = best.L;
+    summary = best.summary;
+    fit.samples = n;
+  } else {
+    const auto [a, b] = detail::sample_range(t, window_start, t_peak);
+    const int n = static_cast<int>(b - a);
+    if (n < 4) return fail("onset to peak speed holds fewer than 4 samples");
+    ceres::Problem problem;
+    auto* cost = new ceres::AutoDiffCostFunction<SpeedResidual, ceres::DYNAMIC, 1, 1, 1>(
+        new SpeedResidual{t.data() + a, speed.data() + a, n, fit.L}, n);
+    problem.AddResidualBlock(cost, nullptr, &theta, &t0, &T);
+    problem.SetParameterLowerBound(&theta, 0, kThetaLow);
+    problem.SetParameterUpperBound(&theta, 0, kThetaHigh);
+    if (o.fit_timing) {
+      problem.SetParameterLowerBound(&T, 0, 4 * step);
+    } else {
+      problem.SetParameterBlockConstant(&t0);
+      problem.SetParameterBlockConstant(&T);
+    }
+    ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
+    fit.samples = n;
+  }
+  fit.summary = detail::summarize(summary);
+  fit.t0 = t0;
+  fit.T = T;
+  fit.u_max = jerk_limit(fit.L, T, theta);
+  fit.u_norm = fit.u_max * T * T * T / fit.L;
+  const MaccProfile profile = macc_profile(fit.L, T, fit.u_max);
+  fit.t1 = profile.t1;
+  fit.t2 = profile.t2;
+  fit.c0 = profile.c0;
+  fit.vmax_pred = macc_peak_speed(profile);
+  // Both models on the same window of the measured speed, each with its own best timing (the
+  // speed fit compares minimum jerk with its own L, T and t0).
+  if (!std::isfinite(mj_T)) {
+    mj_t0 = t0;
+    mj_T = T;
+    mj_L = fit.L;
+  }
+  const double compare_stop = o.data == "position" && o.window == "full" ? fit_range.stop : t0 + T / 2;
+  const auto [a, b] = detail::sample_range(t, std::max(fit_range.start, std::min(t0, mj_t0)), compare_stop);
+  double macc_se = 0, mjc_se = 0;
+  for (Eigen::Index i = a; i < b; ++i) {
+    macc_se += std::pow(detail::macc_speed(fit.L, T, fit.u_max, t(i) - t0) - speed(i), 2);
+    mjc_se += std::pow(minimum_jerk_speed(mj_L, mj_T, t(i) - mj_t0) - speed(i), 2);
+  }
+  const double count = static_cast<double>(std::max<Eigen::Index>(1, b - a));
+  fit.vel_mse_macc = macc_se / count;
+  fit.vel_mse_mjc = mjc_se / count;
+  fit.outlier = fit.u_norm < 27 || fit.u_norm > 65;
+  fit.lower_limit_feasible = macc_lower_limit_feasible(profile, fit.u_max);
+  fit.better_model = fit.vel_mse_macc <= fit.vel_mse_mjc ? "macc" : "mjc";
+  return fit;
+}
+
+Table macc_table(const std::vector<MaccFit>& fits) {
+  using F = MaccFit;
+  Table t;
+  t.add_column("index", fits, [](const F& f) { return f.index; });
+  t.add_column("L", fits, [](const F& f) { return f.L; });
+  t.add_column("T", fits, [](const F& f) { return f.T; });
+  t.add_column("t0", fits, [](const F& f) { return f.t0; });
+  t.add_column("u_max", fits, [](const F& f) { return f.u_max; });
+  t.add_column("u_norm", fits, [](const F& f) { return f.u_norm; });
+  t.add_column("t1", fits, [](const F& f) { return f.t1; });
+  t.add_column("t2", fits, [](const F& f) { return f.t2; });
+  t.add_column("c0", fits, [](const F& f) { return f.c0; });
+  t.add_column("vmax_pred", fits, [](const F& f) { return f.vmax_pred; });
+  t.add_column("vmax_meas", fits, [](const F& f) { return f.vmax_meas; });
+  t.add_column("vel_mse_macc", fits, [](const F& f) { return f.vel_mse_macc; });
+  t.add_column("vel_mse_mjc", fits, [](const F& f) { return f.vel_mse_mjc; });
+  t.add_column("outlier", fits, [](const F& f) { return f.outlier; });
+  t.add_column("lower_limit_feasible", fits, [](const F& f) { return f.lower_limit_feasible; });
+  t.add_column("better_model", fits, [](const F& f) { return f.better_model; });
+  add_fit_columns(t, fits);
+  return t;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,200 @@
+#include "motionkit/fitting/minimum_jerk_fit.hpp"
+
+#include <cmath>
+#include <algorithm>
+#include <limits>
+#include <memory>
+
+#include "ceres_support.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
+
+namespace motionkit {
+
+void MinimumJerkFitOptions::validate() const {
+  if (!(margin >= 0) || !std::isfinite(margin)) throw OptionError("margin = " + format_number(margin) + ": must be ≥ 0 s");
+  if (loss != "none" && loss != "huber" && loss != "cauchy" && loss != "soft_l1") {
+    throw OptionError("loss = '" + loss + "': must be none, huber, cauchy or soft_l1");
+  }
+  if (!(loss_scale >= 0) || !std::isfinite(loss_scale)) {
+    throw OptionError("loss-scale = " + format_number(loss_scale) + ": must be ≥ 0 (0 = automatic)");
+  }
+  if (max_iterations < 1) throw OptionError("max-iterations = " + std::to_string(max_iterations) + ": must be ≥ 1");
+}
+
+double minimum_jerk_threshold_phase(double fraction) {
+  // Speed 30 τ²(1−τ)²/T over peak 1.875/T = fraction  ⇒  τ(1−τ) = sqrt(fraction · 1.875 / 30).
+  const double q = std::sqrt(fraction * 1.875 / 30.0);
+  return 0.5 * (1 - std::sqrt(std::max(0.0, 1 - 4 * q)));
+}
+
+namespace {
+
+// Residuals x̂(t_i) − x_i for every sample and coordinate; x̂ = s + (e − s)(10τ³ − 15τ⁴ + 6τ⁵),
+// τ = (t − t0)/T clamped to [0, 1] (the profile is C² there, so derivatives stay exact).
+template <int D>
+struct PositionResidual {
+  const double* t;
+  const double* x;  // row-major n × D
+  int n;
+  template <typename S>
+  bool operator()(const S* t0, const S* T, const S* start, const S* end, S* r) const {
+    for (int i = 0; i < n; ++i) {
+      S tau = (t[i] - t0[0]) / T[0];
+      S sigma;
+      if (tau <= 0.0) sigma = S(0.0);
+      else if (tau >= 1.0) sigma = S(1.0);
+      else sigma = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+      for (int c = 0; c < D; ++c) r[i * D + c] = start[c] + (end[c] - start[c]) * sigma - x[i * D + c];
+    }
+    return true;
+  }
+};
+
+// One sample's residual, for robust losses (Ceres applies a loss to a whole residual block).
+template <int D>
+struct SampleResidual {
+  double t;
+  const double* x;  // D
+  template <typename S>
+  bool operator()(const S* t0, const S* T, const S* start, const S* end, S* r) const {
+    return PositionResidual<D>{&t, x, 1}(t0, T, start, end, r);
+  }
+};
+
+template <int D>
+MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, const MinimumJerkFit& guess,
+                     const MinimumJerkFitOptions& o, double loss_scale, double min_T) {
+  const int n = static_cast<int>(t.size());
+  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> x = data;
+  double t0 = guess.t0, T = guess.T;
+  Eigen::Matrix<double, D, 1> start = guess.start, end = guess.end;
+  ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(problem_options);
+  std::vector<std::unique_ptr<ceres::CostFunction>> owned;
+  // All samples in one block without a loss (fast); one block per sample with one.
+  ceres::AutoDiffCostFunction<PositionResidual<D>, ceres::DYNAMIC, 1, 1, D, D> all(
+      new PositionResidual<D>{t.data(), x.data(), n}, n * D);
+  if (o.loss == "none") {
+    problem.AddResidualBlock(&all, nullptr, &t0, &T, start.data(), end.data());
+  } else {
+    for (int i = 0; i < n; ++i) {
+      owned.emplace_back(new ceres::AutoDiffCostFunction<SampleResidual<D>, D, 1, 1, D, D>(
+          new SampleResidual<D>{t(i), x.data() + i * D}));
+      problem.AddResidualBlock(owned.back().get(), detail::make_loss(o.loss, loss_scale), &t0, &T, start.data(), end.data());
+    }
+  }
+  problem.SetParameterLowerBound(&T, 0, min_T);
+  ceres::Solver::Summary summary;
+  ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
+
+  MinimumJerkFit fit;
+  fit.index = guess.index;
+  fit.t0 = t0;
+  fit.T = T;
+  fit.start = start;
+  fit.end = end;
+  fit.samples = n;
+  fit.summary = detail::summarize(summary);
+  // Residual statistics from the plain residuals.
+  std::vector<double> r(static_cast<size_t>(n * D));
+  const double* blocks[] = {&t0, &T, start.data(), end.data()};
+  all.Evaluate(blocks, r.data(), nullptr);
+  double ss_res = 0;
+  for (double v : r) ss_res += v * v;
+  const Eigen::RowVectorXd mean = data.colwise().mean();
+  const double ss_tot = (data.rowwise() - mean).squaredNorm();
+  fit.rmse = std::sqrt(ss_res / n);
+  fit.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : std::numeric_limits<double>::quiet_NaN();
+  // Standard errors: (JᵀJ)⁻¹ scaled by the residual variance σ² = SS_res / (n·d − p).
+  fit.t0_se = fit.T_se = std::numeric_limits<double>::quiet_NaN();
+  const int dof = n * D - (2 + 2 * D);
+  if (dof > 0) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.num_threads = 1;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> wanted = {{&t0, &t0}, {&T, &T}};
+    if (covariance.Compute(wanted, &problem)) {
+      double c_t0 = 0, c_T = 0;
+      covariance.GetCovarianceBlock(&t0, &t0, &c_t0);
+      covariance.GetCovarianceBlock(&T, &T, &c_T);
+      const double sigma2 = ss_res / dof;
+      if (c_t0 > 0) fit.t0_se = std::sqrt(c_t0 * sigma2);
+      if (c_T > 0) fit.T_se = std::sqrt(c_T * sigma2);
+    }
+  }
+  return fit;
+}
+
+}  // namespace
+
+MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Movement& m,
+                                const FitWindow& window, const MinimumJerkFitOptions& o) {
+  o.validate();
+  const int d = static_cast<int>(x.cols());
+  if (d < 1 || d > 3) throw InputError("minimum-jerk fit: " + std::to_string(d) + " coordinates; 1 to 3 supported");
+  MinimumJerkFit guess;
+  guess.index = m.index;
+  const auto [first, last] = detail::sample_range(t, std::max(window.start, m.onset_t - o.margin),
+                                                  std::min(window.stop, m.offset_t + o.margin));
+  const Eigen::Index n = last - first;
+  if (n < 2 * (2 + 2 * d)) {
+    guess.summary.message = "too few samples (" + std::to_string(n) + ") around the movement to fit";
+    guess.start = guess.end = Eigen::VectorXd::Constant(d, std::numeric_limits<double>::quiet_NaN());
+    guess.t0 = guess.T = guess.t0_se = guess.T_se = guess.rmse = guess.r2 = std::numeric_limits<double>::quiet_NaN();
+    return guess;
+  }
+  const Eigen::VectorXd ts = t.segment(first, n);
+  const Eigen::MatrixXd xs = x.middleRows(first, n);
+  // Initial guess: the segmentation's threshold crossings sit at τ = phase and 1 − phase of a
+  // minimum-jerk profile (5% of peak speed → τ ≈ 0.059).
+  const double phase = minimum_jerk_threshold_phase(0.05);
+  guess.T = std::max(m.duration / (1 - 2 * phase), 3 * (ts(1) - ts(0)));
+  guess.t0 = m.onset_t - phase * guess.T;
+  guess.start = xs.row(0).transpose();
+  guess.end = xs.row(n - 1).transpose();
+  const double min_T = 2 * (ts(n - 1) - ts(0)) / static_cast<double>(n - 1);
+  auto run = [&](const MinimumJerkFit& start, const MinimumJerkFitOptions& options, double scale) {
+    switch (d) {
+      case 1: return solve<1>(ts, xs, start, options, scale, min_T);
+      case 2: return solve<2>(ts, xs, start, options, scale, min_T);
+      default: return solve<3>(ts, xs, start, options, scale, min_T);
+    }
+  };
+  if (o.loss == "none" || o.loss_scale > 0) return run(guess, o, o.loss_scale);
+  // Automatic loss scale: twice the robust SD (1.4826 × median) of the per-sample residual
+  // norms of a plain least-squares fit, which also starts the robust one.
+  MinimumJerkFitOptions plain = o;
+  plain.loss = "none";
+  const MinimumJerkFit first_pass = run(guess, plain, 0);
+  const MinimumJerkReach fitted{first_pass.start, first_pass.end, first_pass.t0, first_pass.T};
+  Eigen::VectorXd norms = (evaluate(fitted, ts, 0) - xs).rowwise().norm();
+  std::nth_element(norms.data(), norms.data() + n / 2, norms.data() + n);
+  return run(first_pass, o, std::max(2 * 1.4826 * norms(n / 2), 1e-12));
+}
+
+Table minimum_jerk_table(const std::vector<MinimumJerkFit>& fits, int dims) {
+  using F = MinimumJerkFit;
+  Table t;
+  t.add_column("index", fits, [](const F& f) { return f.index; });
+  t.add_column("t0", fits, [](const F& f) { return f.t0; });
+  t.add_column("T", fits, [](const F& f) { return f.T; });
+  t.add_column("t0_se", fits, [](const F& f) { return f.t0_se; });
+  t.add_column("T_se", fits, [](const F& f) { return f.T_se; });
+  for (const char* which : {"start", "end"}) {
+    for (int c = 0; c < dims; ++c) {
+      t.add_column(std::string(which) + "_" + detail::coordinate_name(c), fits, [&](const F& f) {
+        const Eigen::VectorXd& v = which[0] == 's' ? f.start : f.end;
+        return c < v.size() ? v(c) : std::numeric_limits<double>::quiet_NaN();
+      });
+    }
+  }
+  t.add_column("rmse", fits, [](const F& f) { return f.rmse; });
+  t.add_column("r2", fits, [](const F& f) { return f.r2; });
+  add_fit_columns(t, fits);
+  return t;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,277 @@
+#include "motionkit/segmentation/segmentation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "motionkit/core/error.hpp"
+
+namespace motionkit {
+
+void SegmentOptions::validate() const {
+  if (method != "speed" && method != "macc" && method != "trial") {
+    throw OptionError("method = '" + method + "': must be speed, macc or trial");
+  }
+  if (!(threshold > 0 && threshold < 1)) throw OptionError("threshold = " + format_number(threshold) + ": must be in (0, 1)");
+  if (!(hysteresis >= 0 && hysteresis < 1)) {
+    throw OptionError("hysteresis = " + format_number(hysteresis) + ": must be in [0, 1)");
+  }
+  if (!(min_duration >= 0) || !std::isfinite(min_duration)) {
+    throw OptionError("min-duration = " + format_number(min_duration) + ": must be ≥ 0 s");
+  }
+  if (!(min_rest >= 0) || !std::isfinite(min_rest)) throw OptionError("min-rest = " + format_number(min_rest) + ": must be ≥ 0 s");
+  if (!(min_peak_speed >= 0) || !std::isfinite(min_peak_speed)) {
+    throw OptionError("min-peak-speed = " + format_number(min_peak_speed) + ": must be ≥ 0");
+  }
+  if (!(min_amplitude >= 0) || !std::isfinite(min_amplitude)) {
+    throw OptionError("min-amplitude = " + format_number(min_amplitude) + ": must be ≥ 0");
+  }
+  if (!(max_deviation > 0 && max_deviation < M_PI)) {
+    throw OptionError("max-deviation = " + format_number(max_deviation) + ": must be in (0, π) rad");
+  }
+  if (!std::isnan(window_start) && !std::isnan(window_stop) && !(window_start < window_stop)) {
+    throw OptionError("trial window [" + format_number(window_start) + ", " + format_number(window_stop) +
+                      "] s: start must be before stop");
+  }
+}
+
+Eigen::VectorXd interpolate_row(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, double t) {
+  const Eigen::Index n = times.size();
+  if (t <= times(0)) return values.row(0).transpose();
+  if (t >= times(n - 1)) return values.row(n - 1).transpose();
+  const auto i = static_cast<Eigen::Index>(std::upper_bound(times.data(), times.data() + n, t) - times.data());
+  const double w = (t - times(i - 1)) / (times(i) - times(i - 1));
+  return ((1 - w) * values.row(i - 1) + w * values.row(i)).transpose();
+}
+
+namespace {
+
+// A movement while it is being found: sample range [lo, hi] above its threshold.
+struct Candidate {
+  Eigen::Index lo, hi, peak;
+  double peak_speed, onset_t, offset_t;
+  bool truncated;
+};
+
+// The time where `s` crosses `level` between samples a and b (s(a) < level ≤ s(b) or reverse).
+double crossing(const Eigen::VectorXd& t, const Eigen::VectorXd& s, Eigen::Index a, Eigen::Index b, double level) {
+  const double den = s(b) - s(a);
+  const double w = den != 0 ? std::clamp((level - s(a)) / den, 0.0, 1.0) : 0.5;
+  return t(a) + w * (t(b) - t(a));
+}
+
+Movement describe(const Kinematics& k, const Eigen::VectorXd& speed, double onset, double offset, bool truncated,
+                  const std::string& method) {
+  Movement m;
+  m.onset_t = onset;
+  m.offset_t = offset;
+  m.duration = offset - onset;
+  m.method = method;
+  m.truncated = truncated;
+  const Eigen::VectorXd& t = k.t;
+  const Eigen::MatrixXd& x = k.value[0];
+  const Eigen::VectorXd start = interpolate_row(t, x, onset), end = interpolate_row(t, x, offset);
+  m.amplitude = (end - start).norm();
+  // Path length: the polyline through the interpolated ends and the samples between them.
+  Eigen::VectorXd previous = start;
+  m.peak_speed = -1;
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    if (t(i) <= onset || t(i) >= offset) continue;
+    m.path_length += (x.row(i).transpose() - previous).norm();
+    previous = x.row(i).transpose();
+    if (speed(i) > m.peak_speed) {
+      m.peak_speed = speed(i);
+      m.peak_speed_t = t(i);
+    }
+  }
+  m.path_length += (end - previous).norm();
+  if (m.peak_speed < 0) {  // no sample strictly inside: the window is shorter than a sample step
+    const Eigen::VectorXd v = interpolate_row(t, k.value[1], 0.5 * (onset + offset));
+    m.peak_speed = v.norm();
+    m.peak_speed_t = 0.5 * (onset + offset);
+  }
+  return m;
+}
+
+std::vector<Candidate> speed_candidates(const Kinematics& k, const Eigen::VectorXd& s, const SegmentOptions& o,
+                                        int& merged) {
+  const Eigen::VectorXd& t = k.t;
+  const Eigen::Index n = s.size();
+  std::vector<Eigen::Index> peaks;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const bool left = i == 0 || s(i) >= s(i - 1);
+    const bool right = i == n - 1 || s(i) > s(i + 1);
+    if (left && right && s(i) >= o.min_peak_speed && s(i) > 0) peaks.push_back(i);
+  }
+  std::stable_sort(peaks.begin(), peaks.end(), [&](Eigen::Index a, Eigen::Index b) { return s(a) > s(b); });
+  std::vector<int> owner(static_cast<size_t>(n), -1);
+  std::vector<Candidate> found;
+  std::vector<bool> alive;
+  for (Eigen::Index p : peaks) {
+    if (owner[static_cast<size_t>(p)] >= 0) continue;
+    const double level = o.threshold * s(p);
+    Eigen::Index lo = p, hi = p;
+    while (lo > 0 && s(lo - 1) >= level && owner[static_cast<size_t>(lo - 1)] < 0) --lo;
+    while (hi < n - 1 && s(hi + 1) >= level && owner[static_cast<size_t>(hi + 1)] < 0) ++hi;
+    Candidate c{lo, hi, p, s(p), 0, 0, false};
+    c.onset_t = lo == 0 ? t(0) : crossing(t, s, lo - 1, lo, level);
+    c.offset_t = hi == n - 1 ? t(n - 1) : crossing(t, s, hi + 1, hi, level);
+    c.truncated = (lo == 0 && s(0) >= level) || (hi == n - 1 && s(n - 1) >= level);
+    // Ran into a movement already found: the speed never fell below this (smaller) peak's
+    // threshold in between, so the peak is a wobble of that movement's tail. It is absorbed
+    // without moving the movement's onset or offset (a low threshold would otherwise bridge
+    // a slow hold between two movements).
+    int neighbour = -1;
+    if (lo > 0 && s(lo - 1) >= level) neighbour = owner[static_cast<size_t>(lo - 1)];
+    if (hi < n - 1 && s(hi + 1) >= level && neighbour < 0) neighbour = owner[static_cast<size_t>(hi + 1)];
+    int id = static_cast<int>(found.size());
+    if (neighbour >= 0) {
+      id = neighbour;
+      ++merged;
+    } else {
+      found.push_back(c);
+    }
+    for (Eigen::Index i = lo; i <= hi; ++i) owner[static_cast<size_t>(i)] = id;
+  }
+  std::sort(found.begin(), found.end(), [](const Candidate& a, const Candidate& b) { return a.lo < b.lo; });
+  // Split only at real rests: long enough, and deep enough below the threshold (hysteresis).
+  std::vector<Candidate> out;
+  for (const Candidate& c : found) {
+    if (!out.empty()) {
+      Candidate& last = out.back();
+      const double rest = c.onset_t - last.offset_t;
+      double dip = std::numeric_limits<double>::infinity();
+      for (Eigen::Index i = last.hi; i <= c.lo; ++i) dip = std::min(dip, s(i));
+      const double deep = (1 - o.hysteresis) * o.threshold * std::max(last.peak_speed, c.peak_speed);
+      if (rest < o.min_rest || dip > deep) {
+        last.hi = c.hi;
+        last.offset_t = c.offset_t;
+        last.truncated = last.truncated || c.truncated;
+        if (c.peak_speed > last.peak_speed) {
+          last.peak_speed = c.peak_speed;
+          last.peak = c.peak;
+        }
+        ++merged;
+        continue;
+      }
+    }
+    out.push_back(c);
+  }
+  return out;
+}
+
+}  // namespace
+
+double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) {
+  const Eigen::VectorXd& t = k.t;
+  const Eigen::VectorXd v_peak = k.value[1].row(peak).transpose();
+  const double norm = v_peak.norm();
+  if (!(norm > 0)) return t(peak);
+  const Eigen::VectorXd u = v_peak / norm;
+  const double cos_bound = std::cos(max_deviation);
+  auto along = [&](Eigen::Index i) { return k.value[2].row(i).dot(u); };
+  // "No longer negative" with a tolerance of 2% of the largest acceleration on the way up
+  // (from the peak back to 5% of its speed): near the peak the acceleration passes through
+  // zero and the smoother's noise may flip its sign for a sample.
+  double largest = 0;
+  for (Eigen::Index i = peak; i > 0 && k.value[1].row(i).norm() >= 0.05 * norm; --i) largest = std::max(largest, along(i));
+  const double tolerance = 0.02 * largest;
+  Eigen::Index i = peak;
+  while (i > 0) {
+    const Eigen::VectorXd v = k.value[1].row(i - 1).transpose();
+    const double speed = v.norm();
+    const bool direction_ok = speed > 0 && v.dot(u) > cos_bound * speed;
+    if (!direction_ok || along(i - 1) < -tolerance) break;
+    --i;
+  }
+  if (i > 0 && along(i - 1) < -tolerance && along(i) >= 0) {
+    // Zero crossing of the acceleration along the movement between samples i−1 and i.
+    const double a0 = along(i - 1), a1 = along(i);
+    return t(i - 1) + (a1 > a0 ? -a0 / (a1 - a0) : 1.0) * (t(i) - t(i - 1));
+  }
+  return t(i);
+}
+
+SegmentationResult segment(const Kinematics& k, const SegmentOptions& o) {
+  o.validate();
+  const Eigen::Index n = k.t.size();
+  if (n < 2) throw InputError("segmentation needs at least 2 samples, got " + std::to_string(n));
+  const Eigen::VectorXd speed = k.value[1].rowwise().norm();
+  SegmentationResult result;
+  if (o.method == "trial") {
+    const double start = std::isnan(o.window_start) ? k.t(0) : o.window_start;
+    const double stop = std::isnan(o.window_stop) ? k.t(n - 1) : o.window_stop;
+    if (!(start < k.t(n - 1) && stop > k.t(0) && start < stop)) {
+      throw InputError("trial window [" + format_number(start) + ", " + format_number(stop) +
+                       "] s lies outside the recording [" + format_number(k.t(0)) + ", " + format_number(k.t(n - 1)) +
+                       "] s");
+    }
+    const double a = std::max(start, k.t(0)), b = std::min(stop, k.t(n - 1));
+    result.movements.push_back(describe(k, speed, a, b, start < k.t(0) || stop > k.t(n - 1), "trial"));
+    return result;
+  }
+  std::vector<Candidate> candidates = speed_candidates(k, speed, o, result.merged);
+  double previous_offset = k.t(0);
+  for (const Candidate& c : candidates) {
+    Movement m;
+    if (o.method == "macc") {
+      // The rule's onset may precede the threshold crossing, but not the previous movement.
+      const double onset = std::max(macc_onset(k, c.peak, o.max_deviation), previous_offset);
+      const double peak_t = k.t(c.peak);
+      double offset = onset + 2 * (peak_t - onset);  // paper 001 §4.2: T = 2 (t_peak − onset)
+      bool truncated = c.truncated && c.lo == 0;
+      if (offset > k.t(n - 1)) {
+        offset = k.t(n - 1);
+        truncated = true;
+      }
+      m = describe(k, speed, onset, offset, truncated, "macc");
+    } else {
+      m = describe(k, speed, c.onset_t, c.offset_t, c.truncated, "speed");
+    }
+    previous_offset = std::max(previous_offset, m.offset_t);
+    if (m.duration < o.min_duration) {
+      ++result.rejected_short;
+      continue;
+    }
+    if (m.path_length < o.min_amplitude) {
+      ++result.rejected_small;
+      continue;
+    }
+    m.index = static_cast<int>(result.movements.size());
+    result.movements.push_back(m);
+  }
+  return result;
+}
+
+Table movements_table(const std::vector<Movement>& movements) {
+  using M = Movement;
+  Table t;
+  t.add_column("index", movements, [](const M& m) { return m.index; });
+  t.add_column("onset_t", movements, [](const M& m) { return m.onset_t; });
+  t.add_column("offset_t", movements, [](const M& m) { return m.offset_t; });
+  t.add_column("peak_speed_t", movements, [](const M& m) { return m.peak_speed_t; });
+  t.add_column("peak_speed", movements, [](const M& m) { return m.peak_speed; });
+  t.add_column("amplitude", movements, [](const M& m) { return m.amplitude; });
+  t.add_column("path_length", movements, [](const M& m) { return m.path_length; });
+  t.add_column("duration", movements, [](const M& m) { return m.duration; });
+  t.add_column("method", movements, [](const M& m) { return m.method; });
+  t.add_column("truncated", movements, [](const M& m) { return m.truncated; });
+  return t;
+}
+
+std::vector<Movement> movements_from_table(const Table& table) {
+  const auto index = table.numbers("index"), onset = table.numbers("onset_t"), offset = table.numbers("offset_t"),
+             peak_t = table.numbers("peak_speed_t"), peak = table.numbers("peak_speed"),
+             amplitude = table.numbers("amplitude"), path = table.numbers("path_length"),
+             duration = table.numbers("duration");
+  const auto& method = table.strings("method");
+  const std::vector<double> truncated = table.has("truncated") ? table.numbers("truncated") : std::vector<double>(index.size());
+  std::vector<Movement> out;
+  for (size_t i = 0; i < index.size(); ++i) {
+    out.push_back({static_cast<int>(index[i]), onset[i], offset[i], peak_t[i], peak[i], amplitude[i], path[i],
+                   duration[i], method[i], truncated[i] != 0});
+  }
+  return out;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,166 @@
+#include "motionkit/segmentation/segmentation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/datasets/synthetic.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
+#include "support/test_support.hpp"
+
+namespace motionkit {
+namespace {
+
+using test::movement_kinematics;
+
+Kinematics exact(const GeneratedTrial& g) {
+  Kinematics k;
+  k.t = g.trial.t;
+  for (size_t i = 0; i < 6; ++i) k.value[i] = g.truth[i];
+  return k;
+}
+
+TEST(Segmentation, EveryReachOfHeldOutRecordingsIsFoundOnceWithNoneInvented) {
+  int reaches = 0;
+  for (const auto& g : generate(target_recordings(101, 6))) {
+    const auto found = segment(movement_kinematics(g.trial), SegmentOptions{}).movements;
+    ASSERT_EQ(found.size(), g.movements.size()) << g.trial.id;
+    for (size_t i = 0; i < found.size(); ++i) {
+      const auto& truth = g.movements[i];
+      // Onset and offset at 5% of peak speed sit inside the true movement, near its ends.
+      EXPECT_GT(found[i].onset_t, truth.onset_t - 0.02) << g.trial.id << " movement " << i;
+      EXPECT_LT(found[i].onset_t, truth.onset_t + 0.15 * (truth.offset_t - truth.onset_t));
+      EXPECT_LT(found[i].offset_t, truth.offset_t + 0.02);
+      EXPECT_NEAR(found[i].amplitude, truth.amplitude, 0.01 * truth.amplitude + 0.001);
+      EXPECT_GE(found[i].path_length, found[i].amplitude - 1e-12);
+      EXPECT_EQ(found[i].index, static_cast<int>(i));
+      EXPECT_FALSE(found[i].truncated);
+      ++reaches;
+    }
+  }
+  EXPECT_GE(reaches, 24);
+}
+
+TEST(Segmentation, ThresholdCrossingsOfAnExactMinimumJerkReach) {
+  GenerateOptions o;
+  o.kind = "reach";
+  o.noise_sd = 0;
+  const GeneratedTrial g = generate(o).front();
+  const auto m = segment(exact(g), SegmentOptions{}).movements;
+  ASSERT_EQ(m.size(), 1u);
+  const double T = std::get<double>(g.parameters.at("T")), t0 = std::get<double>(g.parameters.at("t0"));
+  // 30 τ²(1−τ)² / 1.875 = 0.05 at τ = 0.0593 (to the interpolation error at 200 Hz).
+  EXPECT_NEAR((m[0].onset_t - t0) / T, 0.0593, 2e-3);
+  EXPECT_NEAR((t0 + T - m[0].offset_t) / T, 0.0593, 2e-3);
+  EXPECT_NEAR(m[0].peak_speed_t, t0 + T / 2, 0.5 / o.rate_hz);
+  EXPECT_NEAR(m[0].peak_speed, 1.875 * std::get<double>(g.parameters.at("L")) / T, 1e-3);
+}
+
+TEST(Segmentation, FlatTrialHasNoMovements) {
+  Kinematics k;
+  k.t = Eigen::VectorXd::LinSpaced(400, 0, 1.995);
+  for (auto& v : k.value) v = Eigen::MatrixXd::Zero(400, 2);
+  k.value[1].col(0).setConstant(1e-4);  // slow drift, well below min_peak_speed
+  const auto result = segment(k, SegmentOptions{});
+  EXPECT_TRUE(result.movements.empty());
+}
+
+TEST(Segmentation, MovementCutByTheEndIsTruncated) {
+  GenerateOptions o;
+  o.kind = "reach";
+  o.noise_sd = 0;
+  GeneratedTrial g = generate(o).front();
+  Kinematics k = exact(g);
+  const Eigen::Index keep = k.t.size() * 55 / 100;  // ends just after the peak
+  k.t.conservativeResize(keep);
+  for (auto& v : k.value) v.conservativeResize(keep, Eigen::NoChange);
+  const auto m = segment(k, SegmentOptions{}).movements;
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_TRUE(m[0].truncated);
+  EXPECT_DOUBLE_EQ(m[0].offset_t, k.t(keep - 1));
+}
+
+TEST(Segmentation, ShortRestMergesAndShallowRestMerges) {
+  // Two exact reaches, the second starting as the first ends: their 5% crossings leave a rest
+  // of 0.06 s, which min_rest = 0.1 s merges.
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(401, 0, 2);
+  MinimumJerkReach a{Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, 0.1), 0.2, 0.5};
+  MinimumJerkReach b{Eigen::VectorXd::Zero(1), Eigen::VectorXd::Constant(1, 0.1), 0.7, 0.5};
+  Kinematics k;
+  k.t = t;
+  for (int order = 0; order < 6; ++order) k.value[static_cast<size_t>(order)] = evaluate(a, t, order) + evaluate(b, t, order);
+  SegmentOptions o;
+  o.min_rest = 0.1;
+  EXPECT_EQ(segment(k, o).movements.size(), 1u);
+  o.min_rest = 0.0;
+  o.hysteresis = 0.0;
+  EXPECT_EQ(segment(k, o).movements.size(), 2u);
+}
+
+TEST(Segmentation, MaccRuleGivesTwiceOnsetToPeak) {
+  GenerateOptions o;
+  o.kind = "macc";
+  o.noise_sd = 0;
+  const GeneratedTrial g = generate(o).front();
+  SegmentOptions s;
+  s.method = "macc";
+  const auto m = segment(exact(g), s).movements;
+  ASSERT_EQ(m.size(), 1u);
+  const double T = std::get<double>(g.parameters.at("T")), t0 = std::get<double>(g.parameters.at("t0"));
+  EXPECT_NEAR(m[0].onset_t, t0, 1.01 / o.rate_hz);  // the first sample moving with u t ≥ 0
+  EXPECT_NEAR(m[0].duration, T, 2.0 / o.rate_hz);
+  EXPECT_NEAR(m[0].duration, 2 * (m[0].peak_speed_t - m[0].onset_t), 1e-12);
+  EXPECT_EQ(m[0].method, "macc");
+}
+
+TEST(Segmentation, TrialWindowFromOptions) {
+  GenerateOptions o;
+  o.kind = "reach";
+  const GeneratedTrial g = generate(o).front();
+  SegmentOptions s;
+  s.method = "trial";
+  EXPECT_EQ(segment(exact(g), s).movements.front().onset_t, g.trial.t(0));
+  s.window_start = 0.2;
+  s.window_stop = 0.9;
+  const auto m = segment(exact(g), s).movements;
+  ASSERT_EQ(m.size(), 1u);
+  EXPECT_EQ(m[0].onset_t, 0.2);
+  EXPECT_EQ(m[0].offset_t, 0.9);
+  s.window_start = 50;
+  s.window_stop = 60;
+  EXPECT_THROW(segment(exact(g), s), InputError);
+}
+
+TEST(Segmentation, OptionsNameTheFieldAndRule) {
+  auto message = [](SegmentOptions o) {
+    try {
+      o.validate();
+    } catch (const OptionError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  SegmentOptions o;
+  o.threshold = 1.5;
+  EXPECT_EQ(message(o), "threshold = 1.5: must be in (0, 1)");
+  o = SegmentOptions{};
+  o.method = "peaks";
+  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc or trial");
+  o = SegmentOptions{};
+  o.min_rest = -1;
+  EXPECT_EQ(message(o), "min-rest = -1: must be ≥ 0 s");
+}
+
+TEST(Segmentation, TableRoundTrip) {
+  std::vector<Movement> m = {{0, 0.1, 0.6, 0.35, 1.2, 0.3, 0.31, 0.5, "speed", false},
+                             {1, 1.0, 1.4, 1.2, 0.8, 0.2, 0.2, 0.4, "speed", true}};
+  const auto back = movements_from_table(movements_table(m));
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[1].offset_t, 1.4);
+  EXPECT_EQ(back[1].method, "speed");
+  EXPECT_TRUE(back[1].truncated);
+}
+
+}  // namespace
+}  // namespace motionkit

@@ -1,0 +1,77 @@
+// motionkit fit: minimum-jerk, MACC and submovement fits of every movement (smoothing and
+// segmenting first when the input holds no smooth/ or movements).
+
+#include <iostream>
+
+#include "cli.hpp"
+#include "stages.hpp"
+
+namespace motionkit::cli {
+
+namespace {
+struct Fitted {
+  Prepared prepared;
+  MovementFits fits;
+};
+}  // namespace
+
+int run_fit(const std::vector<std::string>& args) {
+  const Command& command = command_named("fit");
+  po::options_description options = batch_options(
+      "Fit options", "input files or directories (a results file's smooth/ and movements are used when present)",
+      "trial sheet, as for import", false);  // --threads is among the fit flags
+  options.add(fit_flags());
+  options.add(segmentation_flags());
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(reader_options());
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
+  segmentation_from(vm, Trial{});
+  FitOptions fitting = fit_options_from(vm);
+  const unsigned threads = fitting.threads;
+  fitting.threads = 1;  // parallel over trials; each trial's movements on its thread
+  const bool resegment = vm["resegment"].as<bool>();
+  Batch batch(command, args, vm);
+  size_t movements = 0, failed_fits = 0;
+  batch.for_each_trial<Fitted>(
+      threads,
+      [&](const Trial& trial, const std::filesystem::path& input) {
+        Fitted f;
+        f.prepared = prepare(trial, input, smoothing, vm, true, resegment);
+        f.fits = fit_movements(trial, f.prepared.kinematics, f.prepared.movements, fitting);
+        return f;
+      },
+      [&](const Trial& trial, Fitted& f) {
+        ResultsWriter& w = batch.writer();
+        w.write_trial(trial);
+        write_prepared(w, trial, f.prepared, true);
+        const int dims = static_cast<int>(trial.dims());
+        if (fitting.wants("minjerk")) w.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(f.fits.minjerk, dims));
+        if (fitting.wants("macc")) w.write_trial_table(trial, "fits/macc", macc_table(f.fits.macc));
+        if (fitting.wants("submovements")) {
+          w.write_trial_table(trial, "fits/submovements", submovements_table(f.fits.submovements, dims));
+        }
+        movements += f.prepared.movements.size();
+        for (const auto& fit : f.fits.minjerk) {
+          if (!fit.summary.converged) {
+            ++failed_fits;
+            std::cerr << "warning: " << trial.label() << " movement " << fit.index
+                      << ": minimum-jerk fit did not converge: " << fit.summary.message << "\n";
+          }
+        }
+        for (const auto& fit : f.fits.macc) {
+          if (!fit.summary.converged) {
+            ++failed_fits;
+            std::cerr << "warning: " << trial.label() << " movement " << fit.index
+                      << ": MACC fit did not converge: " << fit.summary.message << "\n";
+          }
+        }
+      });
+  const int code = batch.finish("fitted");
+  std::cout << "fitted " << movements << " movements; " << failed_fits << " fits did not converge (see the tables' message column)\n";
+  return code;
+}
+
+}  // namespace motionkit::cli

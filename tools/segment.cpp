@@ -1,0 +1,40 @@
+// motionkit segment: movements (onset, offset, peak speed, amplitude, ...) of every trial.
+
+#include <iostream>
+
+#include "cli.hpp"
+#include "stages.hpp"
+
+namespace motionkit::cli {
+
+int run_segment(const std::vector<std::string>& args) {
+  const Command& command = command_named("segment");
+  po::options_description options = batch_options(
+      "Segment options", "input files or directories (a results file's smooth/ is used when present)",
+      "trial sheet (start_t, stop_t for --segment-method trial)", true);
+  options.add(segmentation_flags());
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(reader_options());
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
+  segmentation_from(vm, Trial{});  // bad segmentation flags fail before any input is read
+  Batch batch(command, args, vm);
+  size_t movements = 0;
+  batch.for_each_trial<Prepared>(
+      vm["threads"].as<unsigned>(),
+      [&](const Trial& trial, const std::filesystem::path& input) {
+        return prepare(trial, input, smoothing, vm, true, true);
+      },
+      [&](const Trial& trial, Prepared& prepared) {
+        batch.writer().write_trial(trial);
+        write_prepared(batch.writer(), trial, prepared, true);
+        movements += prepared.movements.size();
+      });
+  const int code = batch.finish("segmented");
+  std::cout << "found " << movements << " movements\n";
+  return code;
+}
+
+}  // namespace motionkit::cli

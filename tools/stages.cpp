@@ -1,0 +1,220 @@
+#include "stages.hpp"
+
+#include <cmath>
+#include <sstream>
+
+#include "cli.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/core/units.hpp"
+#include "motionkit/io/reader.hpp"
+
+namespace motionkit::cli {
+
+po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz) {
+  po::options_description options("Smoothing options");
+  options.add_options()
+    (method_flag.c_str(), po::value<std::string>()->default_value("ja")->value_name("ja|fir|butterworth|savgol"),
+     "smoothing method")
+    ("lambda", po::value<std::string>()->default_value("auto")->value_name("auto|gcv|ml|discrepancy|L"),
+     "JA smoothing parameter λ in s⁻¹ (cutoff λ/2π Hz), or how to choose it: auto = one λ per derivative order")
+    ("noise-sd", po::value<double>()->default_value(0.0)->value_name("S"),
+     "known per-sample noise SD in the data's unit (needed by --lambda discrepancy); 0 = estimate")
+    ("boundary", po::value<std::string>()->default_value("free")->value_name("free|rest"),
+     "free (natural) ends, or velocity and acceleration zero at both ends")
+    ("max-cutoff", po::value<double>()->default_value(max_cutoff_hz)->value_name("HZ"),
+     "automatic λ: the largest cutoff λ/2π searched, Hz (0 = 0.45 × the sample rate)")
+    ("bands", po::bool_switch(), "also write posterior SDs <order>_sd (at the sample times)")
+    ("resample", po::value<double>()->default_value(0.0)->value_name("HZ"),
+     "evaluate the fit on an even grid at HZ (writes smooth/t); 0 = at the sample times")
+    ("taps", po::value<int>()->default_value(25)->value_name("N"), "fir: filter length (odd)")
+    ("cutoff", po::value<double>()->value_name("HZ"), "fir and butterworth: cutoff frequency (default fir 2 Hz, butterworth 6 Hz)")
+    ("fir-window", po::value<std::string>()->default_value("hamming")->value_name("NAME"), "fir: hamming, hann, blackman or boxcar")
+    ("order", po::value<int>()->default_value(4)->value_name("N"), "butterworth: order of each pass (even)")
+    ("dual-pass-correction", po::bool_switch(), "butterworth: raise the design cutoff so the two passes are −3 dB at --cutoff")
+    ("window", po::value<double>()->default_value(0.1)->value_name("S"), "savgol: window length, s (rounded to odd samples)")
+    ("window-samples", po::value<int>()->default_value(0)->value_name("N"), "savgol: window length in samples (odd; overrides --window)")
+    ("poly", po::value<int>()->default_value(5)->value_name("N"), "savgol: polynomial order");
+  return options;
+}
+
+SmoothingOptions smoothing_from(const po::variables_map& vm, const std::string& method_flag) {
+  SmoothingOptions s;
+  s.method = vm[method_flag].as<std::string>();
+  s.lambda = vm["lambda"].as<std::string>();
+  s.noise_sd = vm["noise-sd"].as<double>();
+  s.boundary = vm["boundary"].as<std::string>();
+  s.bands = vm["bands"].as<bool>();
+  s.resample_hz = vm["resample"].as<double>();
+  s.max_cutoff_hz = vm["max-cutoff"].as<double>();
+  s.fir.taps = vm["taps"].as<int>();
+  s.fir.window = vm["fir-window"].as<std::string>();
+  s.butterworth.order = vm["order"].as<int>();
+  s.butterworth.dual_pass_correction = vm["dual-pass-correction"].as<bool>();
+  if (vm.count("cutoff")) s.fir.cutoff_hz = s.butterworth.cutoff_hz = vm["cutoff"].as<double>();
+  s.savgol.window_s = vm["window"].as<double>();
+  s.savgol.window_samples = vm["window-samples"].as<int>();
+  s.savgol.poly = vm["poly"].as<int>();
+  s.validate();
+  return s;
+}
+
+po::options_description segmentation_flags() {
+  const SegmentOptions d;
+  po::options_description options("Segmentation options");
+  options.add_options()
+    ("segment-method", po::value<std::string>()->default_value(d.method)->value_name("speed|macc|trial"),
+     "speed: threshold on each movement's peak speed; macc: the onset rule of paper 001 §4.2 with "
+     "T = 2 (t_peak − onset); trial: the whole trial, or metadata start_t..stop_t")
+    ("threshold", po::value<double>()->default_value(d.threshold)->value_name("F"),
+     "onset and offset at this fraction of the movement's peak speed")
+    ("hysteresis", po::value<double>()->default_value(d.hysteresis)->value_name("H"),
+     "split two movements only where the speed falls below (1 − H) × threshold × peak")
+    ("min-duration", po::value<double>()->default_value(d.min_duration)->value_name("S"),
+     "reject movements shorter than S seconds")
+    ("min-rest", po::value<double>()->default_value(d.min_rest)->value_name("S"),
+     "merge movements separated by less than S seconds of rest")
+    ("min-peak-speed", po::value<double>()->default_value(d.min_peak_speed)->value_name("V"),
+     "speed peaks below V m/s are rest (in the data's unit/s when it is not a length)")
+    ("min-amplitude", po::value<double>()->default_value(d.min_amplitude)->value_name("M"),
+     "reject movements whose path is shorter than M metres (in the data's unit when it is not a length)")
+    ("max-deviation", po::value<double>()->default_value(d.max_deviation)->value_name("RAD"),
+     "macc: path-direction deviation bound of the onset rule, rad")
+    ("resegment", po::bool_switch(), "segment again even when an HDF5 input holds movements");
+  return options;
+}
+
+SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial) {
+  SegmentOptions o;
+  o.method = vm["segment-method"].as<std::string>();
+  o.threshold = vm["threshold"].as<double>();
+  o.hysteresis = vm["hysteresis"].as<double>();
+  o.min_duration = vm["min-duration"].as<double>();
+  o.min_rest = vm["min-rest"].as<double>();
+  o.max_deviation = vm["max-deviation"].as<double>();
+  const double speed = vm["min-peak-speed"].as<double>();
+  const auto metres = metres_per_unit(trial.unit);
+  o.min_peak_speed = metres ? speed / *metres : speed;
+  const double amplitude = vm["min-amplitude"].as<double>();
+  o.min_amplitude = metres ? amplitude / *metres : amplitude;
+  auto window = [&](const char* key) {
+    const auto it = trial.metadata.find(key);
+    if (it == trial.metadata.end()) return std::numeric_limits<double>::quiet_NaN();
+    if (const double* v = std::get_if<double>(&it->second)) return *v;
+    throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) +
+                     "' is not a number of seconds");
+  };
+  if (o.method == "trial") {
+    o.window_start = window("start_t");
+    o.window_stop = window("stop_t");
+  }
+  o.validate();
+  return o;
+}
+
+po::options_description fit_flags() {
+  const FitOptions d;
+  po::options_description options("Fit options");
+  options.add_options()
+    ("model", po::value<std::string>()->default_value("minjerk,macc,submovements")->value_name("LIST"),
+     "models to fit: minjerk, macc, submovements")
+    ("fit-data", po::value<std::string>()->default_value(d.data)->value_name("smooth|raw"),
+     "minjerk and macc positions: the smoothed trajectory or the raw samples")
+    ("margin", po::value<double>()->default_value(d.minjerk.margin)->value_name("S"),
+     "minjerk, submovements: seconds of rest used each side of the movement")
+    ("loss", po::value<std::string>()->default_value(d.minjerk.loss)->value_name("none|huber|cauchy|soft_l1"),
+     "minjerk: robust loss")
+    ("loss-scale", po::value<double>()->default_value(d.minjerk.loss_scale)->value_name("X"),
+     "minjerk: robust loss scale in the data's unit; 0 = 2 × the robust SD of a plain fit's residuals")
+    ("macc-data", po::value<std::string>()->default_value(d.macc.data)->value_name("position|speed"),
+     "macc: fit t0, T and u to the positions up to peak speed, or u to the smoothed speed profile")
+    ("macc-window", po::value<std::string>()->default_value(d.macc.window)->value_name("half|full"),
+     "macc with --macc-data position: fit onset to peak speed (half) or the whole movement (full)")
+    ("macc-fit-timing", po::bool_switch(), "macc with --macc-data speed: fit the onset t0 and T too")
+    ("max-submovements", po::value<int>()->default_value(d.submovements.max_submovements)->value_name("K"),
+     "submovements: try K = 1 … this, choose by BIC")
+    ("threads", po::value<unsigned>()->default_value(0)->value_name("N"), "threads; 0 = all cores");
+  return options;
+}
+
+FitOptions fit_options_from(const po::variables_map& vm) {
+  FitOptions o;
+  o.models.clear();
+  std::stringstream list(vm["model"].as<std::string>());
+  for (std::string name; std::getline(list, name, ',');) o.models.push_back(name);
+  o.data = vm["fit-data"].as<std::string>();
+  o.minjerk.margin = o.submovements.margin = vm["margin"].as<double>();
+  o.minjerk.loss = vm["loss"].as<std::string>();
+  o.minjerk.loss_scale = vm["loss-scale"].as<double>();
+  o.macc.data = vm["macc-data"].as<std::string>();
+  o.macc.window = vm["macc-window"].as<std::string>();
+  o.macc.fit_timing = vm["macc-fit-timing"].as<bool>();
+  o.submovements.max_submovements = vm["max-submovements"].as<int>();
+  o.threads = vm["threads"].as<unsigned>();
+  o.validate();
+  return o;
+}
+
+void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group) {
+  const Kinematics& k = result.kinematics;
+  const SmoothingSummary& s = result.summary;
+  if (k.t.size() != trial.t.size() || k.t != trial.t) writer.write_trial_dataset(trial, group + "/t", k.t);
+  for (size_t order = 0; order < 6; ++order) {
+    writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order], k.value[order]);
+    if (k.sd[order].size()) writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order] + "_sd", k.sd[order]);
+  }
+  for (const auto& [key, value] : s.parameters) writer.write_trial_attribute(trial, group, key, value);
+  if (s.method == "ja") {
+    if (s.per_order()) {
+      writer.write_trial_attribute(trial, group, "lambda", std::vector<double>(s.lambda.begin(), s.lambda.end()));
+      writer.write_trial_attribute(trial, group, "cutoff_hz", std::vector<double>(s.cutoff_hz.begin(), s.cutoff_hz.end()));
+    } else {
+      writer.write_trial_attribute(trial, group, "lambda", MetaValue(s.lambda[0]));
+      writer.write_trial_attribute(trial, group, "cutoff_hz", MetaValue(s.cutoff_hz[0]));
+    }
+    writer.write_trial_attribute(trial, group, "dof", MetaValue(s.dof));
+  }
+  writer.write_trial_attribute(trial, group, "noise_sd", MetaValue(s.noise_sd));
+  writer.write_trial_attribute(trial, group, "gaps", MetaValue(static_cast<double>(s.gaps)));
+}
+
+Prepared prepare(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
+                 const po::variables_map& vm, bool segment_trial, bool resegment) {
+  Prepared p;
+  p.input = input;
+  const bool results_input = !input.empty() && detect_format(input) == InputFormat::results;
+  std::optional<Kinematics> stored;
+  if (results_input) stored = read_trial_kinematics(input, trial);
+  if (stored) {
+    p.kinematics = std::move(*stored);
+  } else {
+    p.smoothed = smooth(trial, smoothing);
+    p.kinematics = p.smoothed->kinematics;
+  }
+  if (!segment_trial) return p;
+  std::optional<Table> movements;
+  if (results_input && stored && !resegment) movements = read_trial_table(input, trial, "movements");
+  if (movements) {
+    p.movements = movements_from_table(*movements);
+  } else {
+    p.segmented = segment(p.kinematics, segmentation_from(vm, trial));
+    p.movements = p.segmented->movements;
+  }
+  return p;
+}
+
+void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& prepared, bool with_movements) {
+  const std::filesystem::path& input = prepared.input;
+  if (prepared.smoothed) write_smoothing(writer, trial, *prepared.smoothed, "smooth");
+  else writer.copy_trial_object(input, trial, "smooth");
+  if (!with_movements) return;
+  if (prepared.segmented) {
+    writer.write_trial_table(trial, "movements", movements_table(prepared.movements),
+                             {{"rejected_short", MetaValue(static_cast<double>(prepared.segmented->rejected_short))},
+                              {"rejected_small", MetaValue(static_cast<double>(prepared.segmented->rejected_small))},
+                              {"merged", MetaValue(static_cast<double>(prepared.segmented->merged))}});
+  } else {
+    writer.copy_trial_object(input, trial, "movements");
+  }
+}
+
+}  // namespace motionkit::cli

@@ -1,0 +1,65 @@
+#pragma once
+// The analysis stages a command may run on a trial, with their flags: smoothing (denoise,
+// segment, fit), segmentation (segment, fit) and fits (fit). Each stage reuses what an HDF5
+// input already holds (smooth/, movements) unless told to recompute.
+
+#include <boost/program_options.hpp>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "motionkit/fitting/movement_fits.hpp"
+#include "motionkit/io/results.hpp"
+#include "motionkit/segmentation/segmentation.hpp"
+#include "motionkit/smoothing/smoother.hpp"
+
+namespace motionkit::cli {
+
+namespace po = boost::program_options;
+
+// segment and fit: the default --max-cutoff, Hz. Voluntary arm and hand movements carry
+// little power above 10 Hz; without a cap, GCV follows timing jitter and dropped-frame
+// artefacts of real recordings (rtgData: λ ≈ 230 s⁻¹, 36 Hz) and segmentation splits reaches.
+inline constexpr double kMovementMaxCutoffHz = 12.0;
+
+// --method, --lambda, --noise-sd, --boundary, --bands, --resample and the baselines' flags.
+// `method_flag` is the name of the method flag ("method" for denoise, "smoother" elsewhere);
+// `max_cutoff_hz` the default of --max-cutoff (0 for denoise; movement analysis caps the
+// automatic cutoff at human movement bandwidths, see docs/segmentation.md).
+po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz);
+SmoothingOptions smoothing_from(const po::variables_map& vm, const std::string& method_flag);
+
+// --segment-method, --threshold, --hysteresis, --min-duration, --min-rest, --min-peak-speed,
+// --max-deviation.
+po::options_description segmentation_flags();
+// The options for one trial: --min-peak-speed (m/s) converted to the trial's unit (taken as
+// unit/s when the unit is not a length); the trial window from metadata start_t / stop_t.
+SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial);
+
+// --model, --fit-data, --margin, --loss, --loss-scale, --macc-fit-timing, --max-submovements.
+po::options_description fit_flags();
+FitOptions fit_options_from(const po::variables_map& vm);
+
+// Writes the smooth/ group (or `group`) of one trial: datasets position … crackle (and _sd,
+// t when resampled) and the summary attributes.
+void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group);
+
+// One trial's smoothed trajectory and movements, computed or taken from the input file.
+struct Prepared {
+  std::filesystem::path input;                     // where the trial was read from
+  Kinematics kinematics;
+  std::optional<SmoothingResult> smoothed;         // computed here (else copied from the input)
+  std::vector<Movement> movements;
+  std::optional<SegmentationResult> segmented;     // computed here (else read from the input)
+};
+
+// Smooths (unless `input` is a results file whose trial has smooth/) and, when `segment` is
+// set, segments (unless the input trial has a movements table and `resegment` is false).
+Prepared prepare(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
+                 const po::variables_map& vm, bool segment, bool resegment);
+
+// Writes what `prepare` produced: smooth/ (computed or copied) and the movements table.
+void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& prepared, bool with_movements);
+
+}  // namespace motionkit::cli
