@@ -28,6 +28,8 @@ add_library(motionkit_analysis
   src/fitting/macc_fit.cpp
   src/fitting/submovements.cpp
   src/fitting/movement_fits.cpp
+  src/invariants/invariants.cpp
+  src/fitts/fitts.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 target_include_directories(motionkit_analysis

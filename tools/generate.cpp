@@ -51,6 +51,8 @@ int run_generate(const std::vector<std::string>& args) {
     ("law", po::value<std::string>()->default_value(defaults.law), "fitts: shannon, fitts or sqrt")
     ("fitts-a", po::value<double>()->default_value(defaults.fitts_a)->value_name("S"), "fitts: intercept a of MT = a + b ID, s")
     ("fitts-b", po::value<double>()->default_value(defaults.fitts_b)->value_name("S"), "fitts: slope b, s")
+    ("mt-noise", po::value<double>()->default_value(0.0)->value_name("F"),
+     "fitts: each reach's MT multiplied by 1 + F · N(0, 1) (e.g. 0.03)")
     ("force", po::bool_switch(), "overwrite existing outputs");
   const auto parsed = parse(command, args, options, "kind");
   if (!parsed) return 0;
@@ -83,6 +85,7 @@ int run_generate(const std::vector<std::string>& args) {
   o.law = vm["law"].as<std::string>();
   o.fitts_a = vm["fitts-a"].as<double>();
   o.fitts_b = vm["fitts-b"].as<double>();
+  o.mt_noise = vm["mt-noise"].as<double>();
   o.validate();
 
   const std::filesystem::path csv = vm["output"].as<std::string>();

@@ -15,6 +15,8 @@ int run_generate(const std::vector<std::string>& args);
 int run_denoise(const std::vector<std::string>& args);
 int run_segment(const std::vector<std::string>& args);
 int run_fit(const std::vector<std::string>& args);
+int run_invariants(const std::vector<std::string>& args);
+int run_fitts(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -33,6 +35,10 @@ const std::vector<Command>& commands() {
        "Find movements (onset, offset, peak speed, amplitude) in every trial: the movements table.", run_segment},
       {"fit", "motionkit fit INPUT... -o OUT.h5 [--model minjerk,macc,submovements] [...]",
        "Fit minimum-jerk, MACC and submovement models to every movement: the fits/ tables.", run_fit},
+      {"invariants", "motionkit invariants INPUT... -o OUT.h5 [--series] [...]",
+       "Constants of motion, duration predictions, power law, SPARC and LDLJ per movement.", run_invariants},
+      {"fitts", "motionkit fitts INPUT... --trials META.csv -o OUT.h5 [--mt fit|threshold|column:NAME] [...]",
+       "Fitts'-law regressions, effective width, throughput and the Table 1 rules per subject.", run_fitts},
   };
   return list;
 }

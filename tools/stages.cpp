@@ -1,6 +1,8 @@
 #include "stages.hpp"
 
 #include <cmath>
+#include <iostream>
+#include <limits>
 #include <sstream>
 
 #include "cli.hpp"
@@ -215,6 +217,85 @@ void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& p
   } else {
     writer.copy_trial_object(input, trial, "movements");
   }
+}
+
+po::options_description invariant_flags() {
+  const InvariantOptions d;
+  po::options_description options("Invariant options");
+  options.add_options()
+    ("series", po::bool_switch(), "also write the time series G5, G3, G1, D3 under invariant_series/")
+    ("middle-fraction", po::value<double>()->default_value(d.middle_fraction)->value_name("F"),
+     "statistics of the constants over the middle F of each movement");
+  return options;
+}
+
+InvariantOptions invariant_options_from(const po::variables_map& vm) {
+  InvariantOptions o;
+  o.middle_fraction = vm["middle-fraction"].as<double>();
+  o.validate();
+  return o;
+}
+
+namespace {
+MovementInvariants not_computed(double start, double stop) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  MovementInvariants r;
+  r.start_t = start;
+  r.stop_t = stop;
+  r.T_measured = stop - start;
+  r.L = r.D3_mean = r.D3_sd = r.D3_cv = r.G5_mean = r.G5_cv = r.G3_mean = r.G3_cv = r.G1_mean = r.G1_cv = nan;
+  r.A2 = r.A3 = r.T_eq18_jerk = r.T_eq18_r5 = r.T_eq19_A2 = r.T_eq19_A3 = r.T_eq23 = r.T_eq20 = nan;
+  r.power_law_exponent = r.power_law_gain = r.power_law_r2 = r.sparc = r.ldlj = nan;
+  return r;
+}
+}  // namespace
+
+Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
+                 const po::variables_map& vm, const InvariantOptions& options) {
+  Analysed a;
+  a.prepared = prepare(trial, input, smoothing, vm, true, vm.count("resegment") && vm["resegment"].as<bool>());
+  FitOptions fits;
+  fits.models = {"minjerk"};
+  a.minjerk = fit_movements(trial, a.prepared.kinematics, a.prepared.movements, fits).minjerk;
+  for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
+    const Movement& m = a.prepared.movements[i];
+    const MinimumJerkFit& f = a.minjerk[i];
+    // The fit's [t0, t0 + T] when it converged onto the movement (covering at least half of
+    // onset..offset), else the segmentation's onset..offset.
+    const auto& t = a.prepared.kinematics.t;
+    const double fit_start = std::max(f.t0, t(0)), fit_stop = std::min(f.t0 + f.T, t(t.size() - 1));
+    const double overlap = std::min(fit_stop, m.offset_t) - std::max(fit_start, m.onset_t);
+    const bool fitted = f.summary.converged && std::isfinite(f.T) && overlap >= 0.5 * m.duration;
+    const double start = fitted ? fit_start : m.onset_t;
+    const double stop = fitted ? fit_stop : m.offset_t;
+    MovementInvariants inv;
+    try {
+      inv = movement_invariants(a.prepared.kinematics, start, stop, options);
+    } catch (const InputError& e) {
+      // Too few samples in this movement (sparse event-driven recordings): a row of NaN, the
+      // trial's other movements and stages stand.
+      inv = not_computed(start, stop);
+      std::cerr << "warning: " << trial.label() << " movement " << m.index << ": " << e.what() << "\n";
+    }
+    inv.index = m.index;
+    a.invariants.push_back(inv);
+  }
+  return a;
+}
+
+void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a, bool series) {
+  write_prepared(writer, trial, a.prepared, true);
+  writer.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(a.minjerk, static_cast<int>(trial.dims())));
+  writer.write_trial_table(trial, "invariants", invariants_table(a.invariants));
+  if (!series) return;
+  const InvariantSeries s = invariant_series(a.prepared.kinematics);
+  if (a.prepared.kinematics.t.size() != trial.t.size() || a.prepared.kinematics.t != trial.t) {
+    writer.write_trial_dataset(trial, "invariant_series/t", a.prepared.kinematics.t);
+  }
+  writer.write_trial_dataset(trial, "invariant_series/G5", s.G5);
+  writer.write_trial_dataset(trial, "invariant_series/G3", s.G3);
+  writer.write_trial_dataset(trial, "invariant_series/G1", s.G1);
+  writer.write_trial_dataset(trial, "invariant_series/D3", s.D3);
 }
 
 }  // namespace motionkit::cli

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "motionkit/fitting/movement_fits.hpp"
+#include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/segmentation/segmentation.hpp"
 #include "motionkit/smoothing/smoother.hpp"
@@ -61,5 +62,23 @@ Prepared prepare(const Trial& trial, const std::filesystem::path& input, const S
 
 // Writes what `prepare` produced: smooth/ (computed or copied) and the movements table.
 void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& prepared, bool with_movements);
+
+// --series, --middle-fraction.
+po::options_description invariant_flags();
+InvariantOptions invariant_options_from(const po::variables_map& vm);
+
+// A trial through the invariants stage: prepared (smoothed, segmented), each movement's
+// minimum-jerk fit (its [t0, t0 + T] is the invariants' window; the movement's onset and
+// offset when the fit failed) and its invariants.
+struct Analysed {
+  Prepared prepared;
+  std::vector<MinimumJerkFit> minjerk;
+  std::vector<MovementInvariants> invariants;
+};
+Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
+                 const po::variables_map& vm, const InvariantOptions& options);
+
+// Writes smooth/, movements, fits/minjerk and invariants (and invariant_series/ with --series).
+void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& analysed, bool series);
 
 }  // namespace motionkit::cli

@@ -224,10 +224,12 @@ void make_fitts(const GenerateOptions& o, Random& rng, const std::string& subjec
         Eigen::VectorXd to = Eigen::VectorXd::Zero(o.dims);
         to(0) = target_x + rng.normal() * W / 4.133;  // endpoint spread: We = 4.133 SD = W
         for (int k = 1; k < o.dims; ++k) to(k) = rng.normal() * W / 8.0;
-        GeneratedTrial g = reach_trial(o, rng, from, to, MT);
+        const double drawn = o.mt_noise > 0 ? MT * std::max(0.2, 1 + o.mt_noise * rng.normal()) : MT;
+        GeneratedTrial g = reach_trial(o, rng, from, to, drawn);
         g.trial.subject = subject;
         g.trial.id = numbered("t", ++index);
-        g.parameters["MT"] = MT;
+        g.parameters["MT"] = drawn;
+        g.parameters["MT_law"] = MT;
         g.parameters["ID"] = index_of_difficulty(o.law, A, W);
         g.sheet["target_width"] = W;
         g.sheet["target_x"] = target_x;
@@ -274,6 +276,7 @@ void GenerateOptions::validate() const {
   range("amplitude-max", amplitude_max, amplitude, "amplitude");
   range("rest-max", rest_max, rest, "rest");
   range("jerk-limit-max", jerk_limit_max, jerk_limit, "jerk-limit");
+  if (!(mt_noise >= 0) || !std::isfinite(mt_noise)) throw OptionError("mt-noise = " + format_number(mt_noise) + ": must be ≥ 0");
   if (models != "minjerk" && models != "macc" && models != "mixed") {
     throw OptionError("models = '" + models + "': must be minjerk, macc or mixed");
   }

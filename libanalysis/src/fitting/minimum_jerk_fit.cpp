@@ -85,7 +85,12 @@ MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, cons
       problem.AddResidualBlock(owned.back().get(), detail::make_loss(o.loss, loss_scale), &t0, &T, start.data(), end.data());
     }
   }
+  // Keep the profile on the data: T at most 4 spans, t0 within two spans before the window.
+  const double span = t(n - 1) - t(0);
   problem.SetParameterLowerBound(&T, 0, min_T);
+  problem.SetParameterUpperBound(&T, 0, std::max(4 * span, 2 * min_T));
+  problem.SetParameterLowerBound(&t0, 0, t(0) - 2 * span);
+  problem.SetParameterUpperBound(&t0, 0, t(n - 1));
   ceres::Solver::Summary summary;
   ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
 

@@ -482,6 +482,18 @@ void ResultsWriter::write_trial_table(const Trial& trial, const std::string& rel
   for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
 }
 
+void ResultsWriter::write_subject_table(const std::string& subject, const std::string& relative, const Table& table,
+                                        const std::map<std::string, MetaValue>& attributes) {
+  const std::string link = escape_link_name(subject);
+  if (H5Lexists(impl_->subjects.get(), link.c_str(), H5P_DEFAULT) <= 0) {
+    throw InputError("subject '" + subject + "' has no trial in this file");
+  }
+  Handle group(check(H5Gopen2(impl_->subjects.get(), link.c_str(), H5P_DEFAULT), "open subject"), H5Gclose);
+  write_table(group.get(), relative, table);
+  Handle set(check(H5Dopen2(group.get(), relative.c_str(), H5P_DEFAULT), "open table " + relative), H5Dclose);
+  for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
+}
+
 void ResultsWriter::copy_trial_object(const std::filesystem::path& source, const Trial& trial,
                                       const std::string& relative) {
   Handle file = open_file_for_reading(source);
@@ -576,6 +588,18 @@ std::optional<Table> read_trial_table(const std::filesystem::path& path, const T
   Handle group = open_trial_group(file.get(), trial.subject, trial.id);
   if (!group.valid() || !chain_exists(group.get(), relative)) return std::nullopt;
   return read_table(group.get(), relative, path.string() + ": " + trial.label());
+}
+
+std::optional<Table> read_subject_table(const std::filesystem::path& path, const std::string& subject,
+                                        const std::string& relative) {
+  Handle file = open_file_for_reading(path);
+  const std::string link = "/subjects/" + escape_link_name(subject);
+  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0 || H5Lexists(file.get(), link.c_str(), H5P_DEFAULT) <= 0) {
+    return std::nullopt;
+  }
+  Handle group(check(H5Gopen2(file.get(), link.c_str(), H5P_DEFAULT), "open subject"), H5Gclose);
+  if (!chain_exists(group.get(), relative)) return std::nullopt;
+  return read_table(group.get(), relative, path.string() + ": subject " + subject);
 }
 
 std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,

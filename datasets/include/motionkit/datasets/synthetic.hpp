@@ -47,6 +47,7 @@ struct GenerateOptions {
   std::string law = "shannon";  // fitts: shannon (log2(A/W+1)), fitts (log2(2A/W)) or sqrt (sqrt(A/W))
   double fitts_a = 0.2;         // fitts: MT = a + b · ID, s
   double fitts_b = 0.15;        // s per unit of ID
+  double mt_noise = 0.0;        // fitts: each reach's MT × (1 + mt_noise · N(0, 1)), ≥ 0
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;

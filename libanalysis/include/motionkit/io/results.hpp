@@ -54,6 +54,10 @@ class ResultsWriter {
   // `attributes` are set on the table's dataset.
   void write_trial_table(const Trial& trial, const std::string& relative, const Table& table,
                          const std::map<std::string, MetaValue>& attributes = {});
+  // Writes `table` at /subjects/<subject>/<relative> (e.g. "fitts"), with `attributes` on it.
+  // Throws InputError when no trial of the subject was written.
+  void write_subject_table(const std::string& subject, const std::string& relative, const Table& table,
+                           const std::map<std::string, MetaValue>& attributes = {});
   // Copies the object (group or dataset, with its attributes) at `relative` under the same
   // trial in the results file `source` to this file's trial. Throws InputError when absent.
   void copy_trial_object(const std::filesystem::path& source, const Trial& trial, const std::string& relative);
@@ -75,6 +79,10 @@ ReadResult read_results(const std::filesystem::path& path, const ReadOptions& op
 // The compound table at `relative` under the trial's group in a results file, or nullopt when
 // the trial or the table is absent. Throws InputError for a malformed table.
 std::optional<Table> read_trial_table(const std::filesystem::path& path, const Trial& trial, const std::string& relative);
+
+// The table at /subjects/<subject>/<relative> (e.g. "fitts"), or nullopt when absent.
+std::optional<Table> read_subject_table(const std::filesystem::path& path, const std::string& subject,
+                                        const std::string& relative);
 
 // The smoothed trajectory in group `group` ("smooth") of the trial (t from the group's `t`
 // when resampled, else the trial's), or nullopt when absent.

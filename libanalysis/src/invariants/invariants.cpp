@@ -1,0 +1,293 @@
+#include "motionkit/invariants/invariants.hpp"
+
+#include <unsupported/Eigen/FFT>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <complex>
+#include <limits>
+
+#include "motionkit/core/error.hpp"
+
+namespace motionkit {
+
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+
+double rowdot(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, Eigen::Index i) { return a.row(i).dot(b.row(i)); }
+
+// First sample index with t ≥ a, and last with t ≤ b.
+Eigen::Index first_at_or_after(const Eigen::VectorXd& t, double a) {
+  return static_cast<Eigen::Index>(std::lower_bound(t.data(), t.data() + t.size(), a) - t.data());
+}
+Eigen::Index last_at_or_before(const Eigen::VectorXd& t, double b) {
+  return static_cast<Eigen::Index>(std::upper_bound(t.data(), t.data() + t.size(), b) - t.data()) - 1;
+}
+
+struct Stats {
+  double mean = kNan, sd = kNan, cv = kNan;
+};
+Stats stats(const std::vector<double>& v) {
+  Stats s;
+  if (v.empty()) return s;
+  double sum = 0;
+  for (double x : v) sum += x;
+  s.mean = sum / static_cast<double>(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  s.sd = v.size() > 1 ? std::sqrt(ss / static_cast<double>(v.size() - 1)) : 0.0;
+  s.cv = s.mean != 0 ? s.sd / std::abs(s.mean) : kNan;
+  return s;
+}
+
+}  // namespace
+
+void InvariantOptions::validate() const {
+  if (!(middle_fraction > 0 && middle_fraction <= 1)) {
+    throw OptionError("middle-fraction = " + format_number(middle_fraction) + ": must be in (0, 1]");
+  }
+  if (!(sparc_cutoff_hz > 0) || !std::isfinite(sparc_cutoff_hz)) {
+    throw OptionError("sparc-cutoff = " + format_number(sparc_cutoff_hz) + ": must be > 0 Hz");
+  }
+  if (!(sparc_amplitude_threshold > 0 && sparc_amplitude_threshold < 1)) {
+    throw OptionError("sparc-threshold = " + format_number(sparc_amplitude_threshold) + ": must be in (0, 1)");
+  }
+  if (sparc_padding < 0 || sparc_padding > 8) {
+    throw OptionError("sparc-padding = " + std::to_string(sparc_padding) + ": must be in [0, 8]");
+  }
+}
+
+InvariantSeries invariant_series(const Kinematics& k) {
+  const Eigen::Index n = k.t.size();
+  InvariantSeries s;
+  s.G5.resize(n);
+  s.G3.resize(n);
+  s.G1.resize(n);
+  s.D3.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto& r = k.value;
+    s.G5(i) = 0.5 * rowdot(r[5], r[5], i);
+    s.G3(i) = rowdot(r[3], r[5], i) - 0.5 * rowdot(r[4], r[4], i);
+    s.G1(i) = rowdot(r[1], r[5], i) - rowdot(r[2], r[4], i) + 0.5 * rowdot(r[3], r[3], i);
+    s.D3(i) = 2 * s.G1(i);  // formulas.md §3 (with the factor 2 of Appendix B)
+  }
+  return s;
+}
+
+Eigen::VectorXd derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order) {
+  const double h = t - k.t(anchor);
+  Eigen::VectorXd out = Eigen::VectorXd::Zero(k.value[0].cols());
+  double factor = 1.0;  // h^j / j!
+  for (int j = 0; order + j <= 5; ++j) {
+    out += factor * k.value[static_cast<size_t>(order + j)].row(anchor).transpose();
+    factor *= h / (j + 1);
+  }
+  return out;
+}
+
+namespace {
+
+// ∫_a^b f(t) dt with f evaluated from the Taylor expansion of a sample inside [a, b] on each
+// sample interval: 6-point Gauss–Legendre, exact to degree 11, so exact for the squares and
+// products of the derivatives of piecewise quintics.
+template <class F>
+double integrate(const Kinematics& k, double a, double b, F f) {
+  static const std::array<double, 6> x = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
+                                          0.2386191860831969,  0.6612093864662645,  0.9324695142031521};
+  static const std::array<double, 6> w = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
+                                          0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
+  const Eigen::VectorXd& t = k.t;
+  double total = 0;
+  for (Eigen::Index j = 0; j + 1 < t.size(); ++j) {
+    const double lo = std::max(a, t(j)), hi = std::min(b, t(j + 1));
+    if (!(hi > lo)) continue;
+    const Eigen::Index anchor = t(j) >= a ? j : j + 1;
+    const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
+    for (size_t q = 0; q < 6; ++q) total += w[q] * half * f(anchor, mid + half * x[q]);
+  }
+  return total;
+}
+
+}  // namespace
+
+double mean_squared_derivative_cost(const Kinematics& k, double a, double b, int n) {
+  if (n < 1 || n > 5) throw OptionError("A_n: n = " + std::to_string(n) + ": must be 1–5");
+  return integrate(k, a, b, [&](Eigen::Index anchor, double t) { return derivative_at(k, anchor, t, n).squaredNorm(); });
+}
+
+double d3_time_average(const Kinematics& k, double a, double b) {
+  const double total = integrate(k, a, b, [&](Eigen::Index anchor, double t) {
+    const auto r = [&](int order) { return derivative_at(k, anchor, t, order); };
+    return 2 * r(1).dot(r(5)) - 2 * r(2).dot(r(4)) + r(3).squaredNorm();
+  });
+  return total / (b - a);
+}
+
+double sparc(const Eigen::VectorXd& speed, double rate_hz, const InvariantOptions& o) {
+  const auto n = static_cast<size_t>(speed.size());
+  if (n < 2) return kNan;
+  const size_t nfft = size_t{1} << (static_cast<int>(std::ceil(std::log2(static_cast<double>(n)))) + o.sparc_padding);
+  std::vector<double> padded(nfft, 0.0);
+  for (size_t i = 0; i < n; ++i) padded[i] = speed(static_cast<Eigen::Index>(i));
+  Eigen::FFT<double> fft;
+  std::vector<std::complex<double>> spectrum;
+  fft.fwd(spectrum, padded);
+  std::vector<double> magnitude(nfft);
+  double peak = 0;
+  for (size_t i = 0; i < nfft; ++i) peak = std::max(peak, magnitude[i] = std::abs(spectrum[i]));
+  if (!(peak > 0)) return kNan;
+  // Frequencies up to the cutoff, then from the first to the last above the amplitude threshold.
+  std::vector<double> f, m;
+  for (size_t i = 0; i < nfft; ++i) {
+    const double fi = static_cast<double>(i) * rate_hz / static_cast<double>(nfft);
+    if (fi > o.sparc_cutoff_hz) break;
+    f.push_back(fi);
+    m.push_back(magnitude[i] / peak);
+  }
+  size_t first = m.size(), last = 0;
+  for (size_t i = 0; i < m.size(); ++i) {
+    if (m[i] >= o.sparc_amplitude_threshold) {
+      first = std::min(first, i);
+      last = i;
+    }
+  }
+  if (first >= last) return 0.0;
+  const double span = f[last] - f[first];
+  double arc = 0;
+  for (size_t i = first + 1; i <= last; ++i) {
+    arc += std::sqrt(std::pow((f[i] - f[i - 1]) / span, 2) + std::pow(m[i] - m[i - 1], 2));
+  }
+  return -arc;
+}
+
+MovementInvariants movement_invariants(const Kinematics& k, double start, double stop, const InvariantOptions& o) {
+  o.validate();
+  const Eigen::VectorXd& t = k.t;
+  const Eigen::Index i0 = first_at_or_after(t, start), i1 = last_at_or_before(t, stop);
+  if (i1 - i0 < 1) {
+    throw InputError("invariants: the movement [" + format_number(start) + ", " + format_number(stop) +
+                     "] s holds fewer than 2 samples");
+  }
+  MovementInvariants r;
+  r.start_t = start;
+  r.stop_t = stop;
+  const double T = stop - start;
+  r.T_measured = T;
+  auto at = [&](double time, int order) { return derivative_at(k, time <= t(i0) ? i0 : i1, time, order); };
+  r.L = (at(stop, 0) - at(start, 0)).norm();
+  const double L = r.L;
+
+  // Constants over the middle of the movement.
+  const double margin = 0.5 * (1 - o.middle_fraction) * T;
+  const InvariantSeries series = invariant_series(k);
+  std::vector<double> d3, g5, g3, g1, r5;
+  for (Eigen::Index i = i0; i <= i1; ++i) {
+    if (t(i) < start + margin || t(i) > stop - margin) continue;
+    d3.push_back(series.D3(i));
+    g5.push_back(series.G5(i));
+    g3.push_back(series.G3(i));
+    g1.push_back(series.G1(i));
+    r5.push_back(k.value[5].row(i).norm());
+  }
+  const Stats sd3 = stats(d3), sg5 = stats(g5), sg3 = stats(g3), sg1 = stats(g1), sr5 = stats(r5);
+  r.D3_mean = sd3.mean;
+  r.D3_sd = sd3.sd;
+  r.D3_cv = sd3.cv;
+  r.G5_mean = sg5.mean;
+  r.G5_cv = sg5.cv;
+  r.G3_mean = sg3.mean;
+  r.G3_cv = sg3.cv;
+  r.G1_mean = sg1.mean;
+  r.G1_cv = sg1.cv;
+
+  r.A2 = mean_squared_derivative_cost(k, start, stop, 2);
+  r.A3 = mean_squared_derivative_cost(k, start, stop, 3);
+  r.T_eq18_jerk = std::cbrt(60 * L / at(start, 3).norm());              // eq. (18)
+  r.T_eq18_r5 = std::pow(720 * L / sr5.mean, 0.2);                     // eq. (18)
+  r.T_eq19_A2 = std::cbrt(120 * L * L / (7 * r.A2));                   // eq. (19)
+  r.T_eq19_A3 = std::pow(720 * L * L / r.A3, 0.2);                     // eq. (19)
+  auto boundary = [&](double time) { return 2 * at(time, 1).dot(at(time, 4)) - 4 * at(time, 2).dot(at(time, 3)); };
+  r.T_eq23 = (5 * r.A3 + boundary(stop) - boundary(start)) / r.D3_mean;  // eq. (23)
+  r.T_eq20 = std::sqrt(6 * L / at(start, 2).norm());                   // eq. (20)
+
+  // Two-thirds power law: log speed on log curvature over the middle (d ≥ 2).
+  r.power_law_exponent = r.power_law_gain = r.power_law_r2 = kNan;
+  if (k.value[1].cols() >= 2) {
+    std::vector<double> lx, ly;
+    for (Eigen::Index i = i0; i <= i1; ++i) {
+      if (t(i) < start + margin || t(i) > stop - margin) continue;
+      const Eigen::VectorXd v = k.value[1].row(i).transpose(), a = k.value[2].row(i).transpose();
+      const double speed = v.norm();
+      const double cross2 = v.squaredNorm() * a.squaredNorm() - std::pow(v.dot(a), 2);  // |v × a|²
+      const double kappa = std::sqrt(std::max(0.0, cross2)) / (speed * speed * speed);
+      if (!(speed > 0) || !(kappa * L > 1e-6)) continue;  // straight stretches carry no curvature
+      lx.push_back(std::log(kappa));
+      ly.push_back(std::log(speed));
+    }
+    if (lx.size() >= 3) {
+      const Stats sx = stats(lx), sy = stats(ly);
+      double sxy = 0, sxx = 0, syy = 0;
+      for (size_t i = 0; i < lx.size(); ++i) {
+        sxy += (lx[i] - sx.mean) * (ly[i] - sy.mean);
+        sxx += (lx[i] - sx.mean) * (lx[i] - sx.mean);
+        syy += (ly[i] - sy.mean) * (ly[i] - sy.mean);
+      }
+      if (sxx > 0 && syy > 0) {
+        r.power_law_exponent = sxy / sxx;
+        r.power_law_gain = std::exp(sy.mean - r.power_law_exponent * sx.mean);
+        r.power_law_r2 = sxy * sxy / (sxx * syy);
+      }
+    }
+  }
+
+  // Smoothness: SPARC of the speed over the movement (resampled evenly at the median rate when
+  // the sampling is uneven) and LDLJ on jerk.
+  std::vector<double> steps;
+  for (Eigen::Index i = i0 + 1; i <= i1; ++i) steps.push_back(t(i) - t(i - 1));
+  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+  const double dt = steps[steps.size() / 2];
+  const auto m = static_cast<Eigen::Index>(std::floor(T / dt)) + 1;
+  Eigen::VectorXd speed(m);
+  double v_peak = 0;
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double time = start + static_cast<double>(j) * dt;
+    const Eigen::Index anchor = std::clamp(last_at_or_before(t, time), i0, i1);
+    speed(j) = derivative_at(k, anchor, time, 1).norm();
+    v_peak = std::max(v_peak, speed(j));
+  }
+  r.sparc = sparc(speed, 1.0 / dt, o);
+  r.ldlj = -std::log(T * T * T * r.A3 / (v_peak * v_peak));
+  return r;
+}
+
+Table invariants_table(const std::vector<MovementInvariants>& rows) {
+  using R = MovementInvariants;
+  Table t;
+  t.add_column("index", rows, [](const R& r) { return r.index; });
+  t.add_column("start_t", rows, [](const R& r) { return r.start_t; });
+  t.add_column("L", rows, [](const R& r) { return r.L; });
+  t.add_column("D3_mean", rows, [](const R& r) { return r.D3_mean; });
+  t.add_column("D3_cv", rows, [](const R& r) { return r.D3_cv; });
+  t.add_column("G5_cv", rows, [](const R& r) { return r.G5_cv; });
+  t.add_column("G3_cv", rows, [](const R& r) { return r.G3_cv; });
+  t.add_column("G1_cv", rows, [](const R& r) { return r.G1_cv; });
+  t.add_column("A2", rows, [](const R& r) { return r.A2; });
+  t.add_column("A3", rows, [](const R& r) { return r.A3; });
+  t.add_column("T_measured", rows, [](const R& r) { return r.T_measured; });
+  t.add_column("T_eq18_jerk", rows, [](const R& r) { return r.T_eq18_jerk; });
+  t.add_column("T_eq18_r5", rows, [](const R& r) { return r.T_eq18_r5; });
+  t.add_column("T_eq19_A2", rows, [](const R& r) { return r.T_eq19_A2; });
+  t.add_column("T_eq19_A3", rows, [](const R& r) { return r.T_eq19_A3; });
+  t.add_column("T_eq23", rows, [](const R& r) { return r.T_eq23; });
+  t.add_column("T_eq20", rows, [](const R& r) { return r.T_eq20; });
+  t.add_column("power_law_exponent", rows, [](const R& r) { return r.power_law_exponent; });
+  t.add_column("power_law_gain", rows, [](const R& r) { return r.power_law_gain; });
+  t.add_column("power_law_r2", rows, [](const R& r) { return r.power_law_r2; });
+  t.add_column("sparc", rows, [](const R& r) { return r.sparc; });
+  t.add_column("ldlj", rows, [](const R& r) { return r.ldlj; });
+  return t;
+}
+
+}  // namespace motionkit

@@ -1,0 +1,128 @@
+// motionkit fitts: per subject, Fitts'-law regressions (Shannon, Fitts, square root), effective
+// width and throughput, and the Table 1 rules of paper 000, from each trial's main movement.
+
+#include <iostream>
+#include <map>
+
+#include "cli.hpp"
+#include "motionkit/fitts/fitts.hpp"
+#include "stages.hpp"
+
+namespace motionkit::cli {
+
+namespace {
+
+struct FittsTrial {
+  Analysed analysed;
+  std::optional<FittsMovement> movement;  // absent when the trial has no movement
+};
+
+double metadata_number(const Trial& trial, const std::string& key) {
+  const auto it = trial.metadata.find(key);
+  if (it == trial.metadata.end()) throw InputError(trial.label() + ": no metadata '" + key + "' (see --trials)");
+  if (const double* v = std::get_if<double>(&it->second)) return *v;
+  throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) + "' is not a number");
+}
+
+// The trial's main movement (largest amplitude) as a Fitts movement, with MT by `mt`: fit (the
+// minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, − onset).
+std::optional<FittsMovement> main_movement(const Trial& trial, const Analysed& a, const std::string& mt) {
+  const auto& movements = a.prepared.movements;
+  if (movements.empty()) return std::nullopt;
+  size_t best = 0;
+  for (size_t i = 1; i < movements.size(); ++i) {
+    if (movements[i].amplitude > movements[best].amplitude) best = i;
+  }
+  const Movement& m = movements[best];
+  const MinimumJerkFit& f = a.minjerk[best];
+  const bool fitted = f.summary.converged && std::isfinite(f.T);
+  FittsMovement out;
+  out.trial = trial.label();
+  out.W = metadata_number(trial, "target_width");
+  out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
+  if (mt == "fit") {
+    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement failed: " + f.summary.message);
+    out.MT = f.T;
+  } else if (mt == "threshold") {
+    out.MT = m.duration;
+  } else {
+    out.MT = metadata_number(trial, mt.substr(7)) - m.onset_t;
+  }
+  const auto condition = trial.metadata.find("condition");
+  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
+    out.condition = std::get<std::string>(condition->second);
+  } else if (trial.metadata.count("amplitude")) {
+    out.condition = "A" + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
+  }
+  out.A2 = a.invariants[best].A2;
+  out.A3 = a.invariants[best].A3;
+  out.D3 = a.invariants[best].D3_mean;
+  return out;
+}
+
+}  // namespace
+
+int run_fitts(const std::vector<std::string>& args) {
+  const Command& command = command_named("fitts");
+  po::options_description options = batch_options(
+      "Fitts options", "input files or directories (a results file's smooth/ and movements are used when present)",
+      "trial sheet with target_width (and amplitude, condition, click times) per trial", true);
+  options.add_options()
+    ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
+     "movement time: the minimum-jerk fit's T, threshold offset − onset, or metadata NAME (s) − onset");
+  options.add(invariant_flags());
+  options.add(segmentation_flags());
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(reader_options());
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const std::string mt = vm["mt"].as<std::string>();
+  if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
+    throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
+  }
+  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
+  segmentation_from(vm, Trial{});
+  const InvariantOptions invariants = invariant_options_from(vm);
+  Batch batch(command, args, vm);
+  std::map<std::string, std::vector<FittsMovement>> subjects;
+  std::vector<std::string> without_movement;
+  batch.for_each_trial<FittsTrial>(
+      vm["threads"].as<unsigned>(),
+      [&](const Trial& trial, const std::filesystem::path& input) {
+        FittsTrial f;
+        f.analysed = analyse(trial, input, smoothing, vm, invariants);
+        f.movement = main_movement(trial, f.analysed, mt);
+        return f;
+      },
+      [&](const Trial& trial, FittsTrial& f) {
+        batch.writer().write_trial(trial);
+        write_analysed(batch.writer(), trial, f.analysed, vm["series"].as<bool>());
+        if (f.movement) subjects[trial.subject].push_back(*f.movement);
+        else without_movement.push_back(trial.label());
+      });
+  if (!without_movement.empty()) {
+    std::cerr << "warning: " << without_movement.size() << " trial" << (without_movement.size() == 1 ? "" : "s")
+              << " without a movement left out of the Fitts statistics (";
+    for (size_t i = 0; i < without_movement.size() && i < 5; ++i) std::cerr << (i ? ", " : "") << without_movement[i];
+    std::cerr << (without_movement.size() > 5 ? ", ...)\n" : ")\n");
+  }
+  for (const auto& [subject, movements] : subjects) {
+    try {
+      const FittsResult r = fitts_statistics(movements);
+      batch.writer().write_subject_table(subject, "fitts", fitts_table(r),
+                                         {{"We", MetaValue(r.We)}, {"throughput", MetaValue(r.throughput)},
+                                          {"mt", MetaValue(mt)}});
+      batch.writer().write_subject_table(subject, "fitts_conditions", fitts_conditions_table(r));
+      const LinearFit& shannon = r.fits[0];
+      std::cout << subject << ": MT = " << format_number(shannon.a) << " + " << format_number(shannon.b)
+                << " log2(A/W + 1) s (R² " << format_number(shannon.r2) << ", n " << shannon.n << "), throughput "
+                << format_number(r.throughput) << " bits/s\n";
+    } catch (const InputError& e) {
+      std::cerr << "error: subject " << subject << ": no Fitts statistics: " << e.what() << "\n";
+    }
+  }
+  return batch.finish("analysed");
+}
+
+}  // namespace motionkit::cli

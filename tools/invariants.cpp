@@ -1,0 +1,44 @@
+// motionkit invariants: constants of motion, duration predictions, the two-thirds power law
+// and smoothness (SPARC, LDLJ) of every movement (smoothing and segmenting first when needed).
+
+#include <iostream>
+
+#include "cli.hpp"
+#include "stages.hpp"
+
+namespace motionkit::cli {
+
+int run_invariants(const std::vector<std::string>& args) {
+  const Command& command = command_named("invariants");
+  po::options_description options = batch_options(
+      "Invariants options", "input files or directories (a results file's smooth/ and movements are used when present)",
+      "trial sheet, as for import", true);
+  options.add(invariant_flags());
+  options.add(segmentation_flags());
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(reader_options());
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
+  segmentation_from(vm, Trial{});
+  const InvariantOptions invariants = invariant_options_from(vm);
+  const bool series = vm["series"].as<bool>();
+  Batch batch(command, args, vm);
+  size_t movements = 0;
+  batch.for_each_trial<Analysed>(
+      vm["threads"].as<unsigned>(),
+      [&](const Trial& trial, const std::filesystem::path& input) {
+        return analyse(trial, input, smoothing, vm, invariants);
+      },
+      [&](const Trial& trial, Analysed& a) {
+        batch.writer().write_trial(trial);
+        write_analysed(batch.writer(), trial, a, series);
+        movements += a.invariants.size();
+      });
+  const int code = batch.finish("analysed");
+  std::cout << "invariants of " << movements << " movements\n";
+  return code;
+}
+
+}  // namespace motionkit::cli
