@@ -9,6 +9,7 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
 #include "motionkit/io/reader.hpp"
+#include "motionkit/smoothing/lambda_selection.hpp"
 
 namespace motionkit::cli {
 
@@ -225,13 +226,16 @@ po::options_description invariant_flags() {
   options.add_options()
     ("series", po::bool_switch(), "also write the time series G5, G3, G1, D3 under invariant_series/")
     ("middle-fraction", po::value<double>()->default_value(d.middle_fraction)->value_name("F"),
-     "statistics of the constants over the middle F of each movement");
+     "statistics of the constants over the middle F of each movement")
+    ("lambda-factor", po::value<double>()->default_value(d.lambda_factor)->value_name("F"),
+     "λ of the rest-to-rest JA fit each movement's invariants use, × the trial's crackle λ");
   return options;
 }
 
 InvariantOptions invariant_options_from(const po::variables_map& vm) {
   InvariantOptions o;
   o.middle_fraction = vm["middle-fraction"].as<double>();
+  o.lambda_factor = vm["lambda-factor"].as<double>();
   o.validate();
   return o;
 }
@@ -254,6 +258,21 @@ Analysed analyse(const Trial& trial, const std::filesystem::path& input, const S
                  const po::variables_map& vm, const InvariantOptions& options) {
   Analysed a;
   a.prepared = prepare(trial, input, smoothing, vm, true, vm.count("resegment") && vm["resegment"].as<bool>());
+  // The crackle λ of the trial's automatic smoothing (chosen here when smooth/ came from the
+  // input or used another method), computed once when needed.
+  std::optional<double> crackle;
+  auto crackle_lambda = [&] {
+    if (!crackle) {
+      if (a.prepared.smoothed && a.prepared.smoothed->summary.method == "ja") {
+        crackle = a.prepared.smoothed->summary.lambda[5];
+      } else {
+        LambdaSearch search;
+        search.max_cutoff_hz = smoothing.max_cutoff_hz;
+        crackle = select_lambda(trial.t, trial.positions, JaOptions{}, LambdaMode::per_order, search).lambda[5];
+      }
+    }
+    return *crackle;
+  };
   FitOptions fits;
   fits.models = {"minjerk"};
   a.minjerk = fit_movements(trial, a.prepared.kinematics, a.prepared.movements, fits).minjerk;
@@ -270,7 +289,15 @@ Analysed analyse(const Trial& trial, const std::filesystem::path& input, const S
     const double stop = fitted ? fit_stop : m.offset_t;
     MovementInvariants inv;
     try {
-      inv = movement_invariants(a.prepared.kinematics, start, stop, options);
+      // On a fitted rest-to-rest movement: the JA fit between its rest states (no blur of the
+      // onset's jerk step) at the trial's crackle λ × --lambda-factor; else the trial's smooth.
+      if (fitted) {
+        const Kinematics local = rest_to_rest_kinematics(trial.t, trial.positions, start, stop, f.start, f.end,
+                                                         crackle_lambda() * options.lambda_factor);
+        inv = movement_invariants(local, start, stop, options);
+      } else {
+        inv = movement_invariants(a.prepared.kinematics, start, stop, options);
+      }
     } catch (const InputError& e) {
       // Too few samples in this movement (sparse event-driven recordings): a row of NaN, the
       // trial's other movements and stages stand.

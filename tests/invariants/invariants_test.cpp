@@ -10,6 +10,7 @@
 #include "motionkit/datasets/synthetic.hpp"
 #include "motionkit/fitting/movement_fits.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
+#include "motionkit/smoothing/smoother.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -148,8 +149,49 @@ TEST(Invariants, SparcMatchesTheReferenceImplementation) {
   EXPECT_NEAR(sparc(two, 200, {}), -1.467200734223622, 1e-9);
 }
 
+// What `motionkit invariants` does with one trial: smooth (JA auto, 12 Hz cap), segment, fit
+// minimum jerk, then the invariants of the rest-to-rest JA fit between the fitted rest states
+// at the crackle λ × factor.
+std::vector<MovementInvariants> pipeline(const GeneratedTrial& g, double factor) {
+  SmoothingOptions s;
+  s.max_cutoff_hz = 12;
+  const SmoothingResult smoothed = smooth(g.trial, s);
+  const auto movements = segment(smoothed.kinematics, {}).movements;
+  FitOptions f;
+  f.models = {"minjerk"};
+  std::vector<MovementInvariants> out;
+  for (const auto& fit : fit_movements(g.trial, smoothed.kinematics, movements, f).minjerk) {
+    const Kinematics local = rest_to_rest_kinematics(g.trial.t, g.trial.positions, fit.t0, fit.t0 + fit.T, fit.start,
+                                                     fit.end, factor * smoothed.summary.lambda[5]);
+    out.push_back(movement_invariants(local, fit.t0, fit.t0 + fit.T, {}));
+  }
+  return out;
+}
+
+TEST(Invariants, NoiseFreeReachesThroughThePipelineAreExact) {
+  GenerateOptions o;
+  o.kind = "reach";
+  o.trials = 3;
+  for (const auto& g : generate(o)) {
+    const auto m = pipeline(g, 1.0);
+    ASSERT_EQ(m.size(), 1u);
+    const double T = std::get<double>(g.parameters.at("T"));
+    // The rest-to-rest JA fit of exact minimum-jerk samples is the minimum-jerk profile; what
+    // remains is the solver's precision in the 5th derivative (≈1e-5 relative), and the
+    // exact-derivative test above shows the quadrature itself is exact to 1e-9.
+    EXPECT_LT(m[0].D3_cv, 3e-5);
+    EXPECT_LT(m[0].G5_cv, 3e-5);
+    EXPECT_LT(m[0].G3_cv, 3e-5);
+    EXPECT_LT(m[0].G1_cv, 3e-5);
+    for (double predicted : {m[0].T_eq18_jerk, m[0].T_eq18_r5, m[0].T_eq19_A2, m[0].T_eq19_A3, m[0].T_eq23}) {
+      EXPECT_NEAR(predicted / T, 1.0, 1e-6);
+    }
+  }
+}
+
 TEST(Invariants, NoisyReachesAfterSmoothing) {
-  std::vector<double> cv, a2, a3;
+  // Noise SD 0.2 mm, 200 Hz, 8–32 cm, 0.3–0.8 s.
+  std::vector<double> cv, a2, a3, macc_cv;
   uint64_t seed = 1;
   for (double amplitude : {0.1, 0.2, 0.27}) {
     for (double duration : {0.38, 0.55, 0.66}) {
@@ -161,30 +203,27 @@ TEST(Invariants, NoisyReachesAfterSmoothing) {
       o.amplitude = amplitude;
       o.duration = duration;
       for (const auto& g : generate(o)) {
-        const Kinematics k = test::movement_kinematics(g.trial);
-        const auto movements = segment(k, {}).movements;
-        ASSERT_EQ(movements.size(), 1u);
-        FitOptions f;
-        f.models = {"minjerk"};
-        const auto fit = fit_movements(g.trial, k, movements, f).minjerk.at(0);
-        const MovementInvariants m = movement_invariants(k, fit.t0, fit.t0 + fit.T, {});
-        cv.push_back(m.D3_cv);
+        const auto m = pipeline(g, 1.0);
+        ASSERT_EQ(m.size(), 1u);
         const double T = std::get<double>(g.parameters.at("T"));
-        a2.push_back(std::abs(m.T_eq19_A2 / T - 1));
-        a3.push_back(std::abs(m.T_eq19_A3 / T - 1));
+        cv.push_back(m[0].D3_cv);
+        a2.push_back(std::abs(m[0].T_eq19_A2 / T - 1));
+        a3.push_back(std::abs(m[0].T_eq19_A3 / T - 1));
       }
+      o.kind = "macc";
+      for (const auto& g : generate(o)) macc_cv.push_back(pipeline(g, 1.0).at(0).D3_cv);
     }
   }
-  std::sort(cv.begin(), cv.end());
-  std::sort(a2.begin(), a2.end());
-  std::sort(a3.begin(), a3.end());
-  // Measured (bench/RESULTS.md): median |T_eq19_A2/T − 1| 0.7%, |T_eq19_A3/T − 1| ≈ 5%, D3_cv
-  // ≈ 0.5. The targets (D3_cv < 0.10, A3 < 3%) are NOT met yet: D3 and A3 need the
-  // 4th–5th derivatives, where the smoother's error is largest. These bounds guard the
-  // present accuracy.
-  EXPECT_LT(a2[a2.size() / 2], 0.015);
-  EXPECT_LT(a3[a3.size() / 2], 0.08);
-  EXPECT_LT(cv[cv.size() / 2], 0.7);
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
+  EXPECT_LT(median(a3), 0.03);  // target: met
+  EXPECT_LT(median(a2), 0.03);
+  // Target D3_cv < 0.10: NOT met at the crackle λ (measured ≈ 0.3, bench/RESULTS.md); the
+  // constant still tells minimum jerk from MACC reaches of the same sizes several-fold.
+  EXPECT_LT(median(cv), 0.5);
+  EXPECT_GT(median(macc_cv), 2 * median(cv));
 }
 
 TEST(Invariants, TooFewSamplesIsAnInputError) {

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "motionkit/core/error.hpp"
+#include "motionkit/smoothing/ja.hpp"
 
 namespace motionkit {
 
@@ -44,7 +45,41 @@ Stats stats(const std::vector<double>& v) {
 
 }  // namespace
 
+Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
+                                   const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda) {
+  const Eigen::Index d = y.cols();
+  std::vector<Eigen::Index> inside;
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    // Samples closer than 1 µs to an end would duplicate its knot.
+    if (t(i) > start_t + 1e-6 && t(i) < stop_t - 1e-6) inside.push_back(i);
+  }
+  if (inside.size() < 3) {
+    throw InputError("rest-to-rest fit: " + std::to_string(inside.size()) + " samples inside [" + format_number(start_t) +
+                     ", " + format_number(stop_t) + "] s; at least 3 needed");
+  }
+  const auto n = static_cast<Eigen::Index>(inside.size()) + 2;
+  Eigen::VectorXd knots(n);
+  Eigen::MatrixXd data(n, d);
+  knots(0) = start_t;
+  knots(n - 1) = stop_t;
+  data.row(0).setConstant(kNan);  // the ends carry the prescribed state, not data
+  data.row(n - 1).setConstant(kNan);
+  for (size_t j = 0; j < inside.size(); ++j) {
+    knots(static_cast<Eigen::Index>(j) + 1) = t(inside[j]);
+    data.row(static_cast<Eigen::Index>(j) + 1) = y.row(inside[j]);
+  }
+  JaOptions o;
+  o.lambda = lambda;
+  o.boundary = JaBoundary::given;
+  o.start = {start, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
+  o.end = {end, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
+  return ja_smooth(knots, data, o).kinematics;
+}
+
 void InvariantOptions::validate() const {
+  if (!(lambda_factor > 0) || !std::isfinite(lambda_factor)) {
+    throw OptionError("lambda-factor = " + format_number(lambda_factor) + ": must be > 0");
+  }
   if (!(middle_fraction > 0 && middle_fraction <= 1)) {
     throw OptionError("middle-fraction = " + format_number(middle_fraction) + ": must be in (0, 1]");
   }
