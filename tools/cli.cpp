@@ -101,7 +101,7 @@ po::options_description reader_options() {
      ".mat variable (default: demos when present, else the only numeric matrix)")
     ("mat-orientation", po::value<std::string>()->default_value("auto")->value_name("auto|rows|columns"),
      ".mat matrix: one sample per row or per column")
-    ("rate", po::value<double>()->default_value(0.0)->value_name("HZ"),
+    ("rate", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("HZ"),
      ".mat matrix without a time row/column: sample rate in Hz (0 = the first row/column is time)");
   return o;
 }

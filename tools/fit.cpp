@@ -17,18 +17,13 @@ struct Fitted {
 
 int run_fit(const std::vector<std::string>& args) {
   const Command& command = command_named("fit");
-  po::options_description options = batch_options(
-      "Fit options", "input files or directories (a results file's smooth/ and movements are used when present)",
-      "trial sheet, as for import", false);  // --threads is among the fit flags
-  options.add(fit_flags());
-  options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
-  options.add(reader_options());
+  // --threads is among the fit flags.
+  const po::options_description options =
+      analysis_options("Fit options", "trial sheet, as for import", false, fit_flags());
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
-  segmentation_from(vm, Trial{});
+  const SmoothingOptions smoothing = analysis_smoothing(vm);
   FitOptions fitting = fit_options_from(vm);
   const unsigned threads = fitting.threads;
   fitting.threads = 1;  // parallel over trials; each trial's movements on its thread

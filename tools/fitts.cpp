@@ -64,16 +64,13 @@ std::optional<FittsMovement> main_movement(const Trial& trial, const Analysed& a
 
 int run_fitts(const std::vector<std::string>& args) {
   const Command& command = command_named("fitts");
-  po::options_description options = batch_options(
-      "Fitts options", "input files or directories (a results file's smooth/ and movements are used when present)",
-      "trial sheet with target_width (and amplitude, condition, click times) per trial", true);
-  options.add_options()
+  po::options_description own("Fitts options");
+  own.add_options()
     ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
      "movement time: the minimum-jerk fit's T, threshold offset − onset, or metadata NAME (s) − onset");
-  options.add(invariant_flags());
-  options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
-  options.add(reader_options());
+  own.add(invariant_flags());
+  const po::options_description options = analysis_options(
+      "Fitts options", "trial sheet with target_width (and amplitude, condition, click times) per trial", true, own);
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -81,8 +78,7 @@ int run_fitts(const std::vector<std::string>& args) {
   if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
     throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
   }
-  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
-  segmentation_from(vm, Trial{});
+  const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   Batch batch(command, args, vm);
   std::map<std::string, std::vector<FittsMovement>> subjects;

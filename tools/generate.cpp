@@ -19,29 +19,29 @@ int run_generate(const std::vector<std::string>& args) {
     ("output,o", po::value<std::string>()->value_name("FILE.csv"),
      "tidy CSV to write; ground truth goes to FILE.truth.h5 (and the trial sheet of fitts to FILE.trials.csv)")
     ("seed", po::value<uint64_t>()->default_value(defaults.seed), "random seed")
-    ("rate", po::value<double>()->default_value(defaults.rate_hz)->value_name("HZ"), "sample rate, Hz")
-    ("noise-sd", po::value<double>()->default_value(defaults.noise_sd)->value_name("M"), "position noise SD, m")
+    ("rate", po::value<double>()->default_value(defaults.rate_hz, format_number(defaults.rate_hz))->value_name("HZ"), "sample rate, Hz")
+    ("noise-sd", po::value<double>()->default_value(defaults.noise_sd, format_number(defaults.noise_sd))->value_name("M"), "position noise SD, m")
     ("subjects", po::value<int>()->default_value(defaults.subjects), "number of subjects")
     ("trials", po::value<int>()->default_value(defaults.trials)->value_name("N"),
      "trials per subject (fitts: repetitions per amplitude × width condition)")
     ("dims", po::value<int>()->default_value(defaults.dims), "coordinates: 1, 2 or 3")
-    ("amplitude", po::value<double>()->default_value(defaults.amplitude)->value_name("M"), "movement extent, m")
-    ("duration", po::value<double>()->default_value(defaults.duration)->value_name("S"),
+    ("amplitude", po::value<double>()->default_value(defaults.amplitude, format_number(defaults.amplitude))->value_name("M"), "movement extent, m")
+    ("duration", po::value<double>()->default_value(defaults.duration, format_number(defaults.duration))->value_name("S"),
      "movement duration, s (0 = the kind's default: 0.8; via 2.0; sines 4.0)")
-    ("rest", po::value<double>()->default_value(defaults.rest)->value_name("S"), "rest before and after movements, s")
-    ("jerk-limit", po::value<double>()->default_value(defaults.jerk_limit)->value_name("U"),
+    ("rest", po::value<double>()->default_value(defaults.rest, format_number(defaults.rest))->value_name("S"), "rest before and after movements, s")
+    ("jerk-limit", po::value<double>()->default_value(defaults.jerk_limit, format_number(defaults.jerk_limit))->value_name("U"),
      "macc: jerk limit u_m2 in units of L/T^3 (≥ 24)")
     ("via-points", po::value<int>()->default_value(defaults.via_points), "via: interior via points")
     ("movements", po::value<int>()->default_value(defaults.movements), "recording: reaches per trial")
     ("movements-max", po::value<int>()->default_value(0)->value_name("N"),
      "recording: reaches per trial drawn from [--movements, N]; 0 = exactly --movements")
-    ("duration-max", po::value<double>()->default_value(0.0)->value_name("S"),
+    ("duration-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
      "recording: durations uniform in [--duration, S]; 0 = --duration × 0.8–1.2")
-    ("amplitude-max", po::value<double>()->default_value(0.0)->value_name("M"),
+    ("amplitude-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("M"),
      "recording: extents uniform in [--amplitude, M]; 0 = --amplitude × 0.7–1.3")
-    ("rest-max", po::value<double>()->default_value(0.0)->value_name("S"),
+    ("rest-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
      "recording: rests between reaches uniform in [--rest, S]; 0 = --rest × 1–2")
-    ("jerk-limit-max", po::value<double>()->default_value(0.0)->value_name("U"),
+    ("jerk-limit-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("U"),
      "recording: MACC jerk limits uniform in [--jerk-limit, U] L/T^3; 0 = exactly --jerk-limit")
     ("models", po::value<std::string>()->default_value("minjerk")->value_name("minjerk|macc|mixed"),
      "recording: the reaches' model (mixed = half each, in random order)")
@@ -49,9 +49,9 @@ int run_generate(const std::vector<std::string>& args) {
     ("widths", po::value<std::string>()->default_value("0.01,0.02,0.04")->value_name("LIST"), "fitts: target widths, m")
     ("amplitudes", po::value<std::string>()->default_value("0.1,0.2")->value_name("LIST"), "fitts: target distances, m")
     ("law", po::value<std::string>()->default_value(defaults.law), "fitts: shannon, fitts or sqrt")
-    ("fitts-a", po::value<double>()->default_value(defaults.fitts_a)->value_name("S"), "fitts: intercept a of MT = a + b ID, s")
-    ("fitts-b", po::value<double>()->default_value(defaults.fitts_b)->value_name("S"), "fitts: slope b, s")
-    ("mt-noise", po::value<double>()->default_value(0.0)->value_name("F"),
+    ("fitts-a", po::value<double>()->default_value(defaults.fitts_a, format_number(defaults.fitts_a))->value_name("S"), "fitts: intercept a of MT = a + b ID, s")
+    ("fitts-b", po::value<double>()->default_value(defaults.fitts_b, format_number(defaults.fitts_b))->value_name("S"), "fitts: slope b, s")
+    ("mt-noise", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("F"),
      "fitts: each reach's MT multiplied by 1 + F · N(0, 1) (e.g. 0.03)")
     ("force", po::bool_switch(), "overwrite existing outputs");
   const auto parsed = parse(command, args, options, "kind");

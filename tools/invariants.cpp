@@ -10,18 +10,12 @@ namespace motionkit::cli {
 
 int run_invariants(const std::vector<std::string>& args) {
   const Command& command = command_named("invariants");
-  po::options_description options = batch_options(
-      "Invariants options", "input files or directories (a results file's smooth/ and movements are used when present)",
-      "trial sheet, as for import", true);
-  options.add(invariant_flags());
-  options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
-  options.add(reader_options());
+  const po::options_description options =
+      analysis_options("Invariants options", "trial sheet, as for import", true, invariant_flags());
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
-  segmentation_from(vm, Trial{});
+  const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   const bool series = vm["series"].as<bool>();
   Batch batch(command, args, vm);

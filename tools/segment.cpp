@@ -9,17 +9,12 @@ namespace motionkit::cli {
 
 int run_segment(const std::vector<std::string>& args) {
   const Command& command = command_named("segment");
-  po::options_description options = batch_options(
-      "Segment options", "input files or directories (a results file's smooth/ is used when present)",
-      "trial sheet (start_t, stop_t for --segment-method trial)", true);
-  options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
-  options.add(reader_options());
+  const po::options_description options = analysis_options(
+      "Segment options", "trial sheet (start_t, stop_t for --segment-method trial)", true, {});
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
-  segmentation_from(vm, Trial{});  // bad segmentation flags fail before any input is read
+  const SmoothingOptions smoothing = analysis_smoothing(vm);
   Batch batch(command, args, vm);
   size_t movements = 0;
   batch.for_each_trial<Prepared>(

@@ -20,21 +20,21 @@ po::options_description smoothing_flags(const std::string& method_flag, double m
      "smoothing method")
     ("lambda", po::value<std::string>()->default_value("auto")->value_name("auto|gcv|ml|discrepancy|L"),
      "JA smoothing parameter λ in s⁻¹ (cutoff λ/2π Hz), or how to choose it: auto = one λ per derivative order")
-    ("noise-sd", po::value<double>()->default_value(0.0)->value_name("S"),
+    ("noise-sd", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
      "known per-sample noise SD in the data's unit (needed by --lambda discrepancy); 0 = estimate")
     ("boundary", po::value<std::string>()->default_value("free")->value_name("free|rest"),
      "free (natural) ends, or velocity and acceleration zero at both ends")
-    ("max-cutoff", po::value<double>()->default_value(max_cutoff_hz)->value_name("HZ"),
+    ("max-cutoff", po::value<double>()->default_value(max_cutoff_hz, format_number(max_cutoff_hz))->value_name("HZ"),
      "automatic λ: the largest cutoff λ/2π searched, Hz (0 = 0.45 × the sample rate)")
     ("bands", po::bool_switch(), "also write posterior SDs <order>_sd (at the sample times)")
-    ("resample", po::value<double>()->default_value(0.0)->value_name("HZ"),
+    ("resample", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("HZ"),
      "evaluate the fit on an even grid at HZ (writes smooth/t); 0 = at the sample times")
     ("taps", po::value<int>()->default_value(25)->value_name("N"), "fir: filter length (odd)")
     ("cutoff", po::value<double>()->value_name("HZ"), "fir and butterworth: cutoff frequency (default fir 2 Hz, butterworth 6 Hz)")
     ("fir-window", po::value<std::string>()->default_value("hamming")->value_name("NAME"), "fir: hamming, hann, blackman or boxcar")
     ("order", po::value<int>()->default_value(4)->value_name("N"), "butterworth: order of each pass (even)")
     ("dual-pass-correction", po::bool_switch(), "butterworth: raise the design cutoff so the two passes are −3 dB at --cutoff")
-    ("window", po::value<double>()->default_value(0.1)->value_name("S"), "savgol: window length, s (rounded to odd samples)")
+    ("window", po::value<double>()->default_value(0.1, format_number(0.1))->value_name("S"), "savgol: window length, s (rounded to odd samples)")
     ("window-samples", po::value<int>()->default_value(0)->value_name("N"), "savgol: window length in samples (odd; overrides --window)")
     ("poly", po::value<int>()->default_value(5)->value_name("N"), "savgol: polynomial order");
   return options;
@@ -68,19 +68,19 @@ po::options_description segmentation_flags() {
     ("segment-method", po::value<std::string>()->default_value(d.method)->value_name("speed|macc|trial"),
      "speed: threshold on each movement's peak speed; macc: the onset rule of paper 001 §4.2 with "
      "T = 2 (t_peak − onset); trial: the whole trial, or metadata start_t..stop_t")
-    ("threshold", po::value<double>()->default_value(d.threshold)->value_name("F"),
+    ("threshold", po::value<double>()->default_value(d.threshold, format_number(d.threshold))->value_name("F"),
      "onset and offset at this fraction of the movement's peak speed")
-    ("hysteresis", po::value<double>()->default_value(d.hysteresis)->value_name("H"),
+    ("hysteresis", po::value<double>()->default_value(d.hysteresis, format_number(d.hysteresis))->value_name("H"),
      "split two movements only where the speed falls below (1 − H) × threshold × peak")
-    ("min-duration", po::value<double>()->default_value(d.min_duration)->value_name("S"),
+    ("min-duration", po::value<double>()->default_value(d.min_duration, format_number(d.min_duration))->value_name("S"),
      "reject movements shorter than S seconds")
-    ("min-rest", po::value<double>()->default_value(d.min_rest)->value_name("S"),
+    ("min-rest", po::value<double>()->default_value(d.min_rest, format_number(d.min_rest))->value_name("S"),
      "merge movements separated by less than S seconds of rest")
-    ("min-peak-speed", po::value<double>()->default_value(d.min_peak_speed)->value_name("V"),
+    ("min-peak-speed", po::value<double>()->default_value(d.min_peak_speed, format_number(d.min_peak_speed))->value_name("V"),
      "speed peaks below V m/s are rest (in the data's unit/s when it is not a length)")
-    ("min-amplitude", po::value<double>()->default_value(d.min_amplitude)->value_name("M"),
+    ("min-amplitude", po::value<double>()->default_value(d.min_amplitude, format_number(d.min_amplitude))->value_name("M"),
      "reject movements whose path is shorter than M metres (in the data's unit when it is not a length)")
-    ("max-deviation", po::value<double>()->default_value(d.max_deviation)->value_name("RAD"),
+    ("max-deviation", po::value<double>()->default_value(d.max_deviation, format_number(d.max_deviation))->value_name("RAD"),
      "macc: path-direction deviation bound of the onset rule, rad")
     ("resegment", po::bool_switch(), "segment again even when an HDF5 input holds movements");
   return options;
@@ -122,11 +122,11 @@ po::options_description fit_flags() {
      "models to fit: minjerk, macc, submovements")
     ("fit-data", po::value<std::string>()->default_value(d.data)->value_name("smooth|raw"),
      "minjerk and macc positions: the smoothed trajectory or the raw samples")
-    ("margin", po::value<double>()->default_value(d.minjerk.margin)->value_name("S"),
+    ("margin", po::value<double>()->default_value(d.minjerk.margin, format_number(d.minjerk.margin))->value_name("S"),
      "minjerk, submovements: seconds of rest used each side of the movement")
     ("loss", po::value<std::string>()->default_value(d.minjerk.loss)->value_name("none|huber|cauchy|soft_l1"),
      "minjerk: robust loss")
-    ("loss-scale", po::value<double>()->default_value(d.minjerk.loss_scale)->value_name("X"),
+    ("loss-scale", po::value<double>()->default_value(d.minjerk.loss_scale, format_number(d.minjerk.loss_scale))->value_name("X"),
      "minjerk: robust loss scale in the data's unit; 0 = 2 × the robust SD of a plain fit's residuals")
     ("macc-data", po::value<std::string>()->default_value(d.macc.data)->value_name("position|speed"),
      "macc: fit t0, T and u to the positions up to peak speed, or u to the smoothed speed profile")
@@ -155,6 +155,24 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   o.threads = vm["threads"].as<unsigned>();
   o.validate();
   return o;
+}
+
+po::options_description analysis_options(const std::string& title, const std::string& trials_help, bool threads,
+                                         const po::options_description& own) {
+  po::options_description options = batch_options(
+      title, "input files or directories (a results file's smooth/ and movements are used when present)", trials_help,
+      threads);
+  options.add(own);
+  options.add(segmentation_flags());
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(reader_options());
+  return options;
+}
+
+SmoothingOptions analysis_smoothing(const po::variables_map& vm) {
+  const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
+  segmentation_from(vm, Trial{});
+  return smoothing;
 }
 
 void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group) {
@@ -225,9 +243,9 @@ po::options_description invariant_flags() {
   po::options_description options("Invariant options");
   options.add_options()
     ("series", po::bool_switch(), "also write the time series G5, G3, G1, D3 under invariant_series/")
-    ("middle-fraction", po::value<double>()->default_value(d.middle_fraction)->value_name("F"),
+    ("middle-fraction", po::value<double>()->default_value(d.middle_fraction, format_number(d.middle_fraction))->value_name("F"),
      "statistics of the constants over the middle F of each movement")
-    ("lambda-factor", po::value<double>()->default_value(d.lambda_factor)->value_name("F"),
+    ("lambda-factor", po::value<double>()->default_value(d.lambda_factor, format_number(d.lambda_factor))->value_name("F"),
      "λ of the rest-to-rest JA fit each movement's invariants use, × the trial's crackle λ");
   return options;
 }

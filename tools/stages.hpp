@@ -42,6 +42,15 @@ SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial
 po::options_description fit_flags();
 FitOptions fit_options_from(const po::variables_map& vm);
 
+// The flags of the movement-analysis commands (segment, fit, invariants, fitts), in order:
+// the batch flags (with --threads when `threads`), `own` (the command's), then segmentation,
+// smoothing (--smoother, --max-cutoff 12) and reader flags.
+po::options_description analysis_options(const std::string& title, const std::string& trials_help, bool threads,
+                                         const po::options_description& own);
+// The smoothing options of such a command; checks the segmentation flags too, so that bad
+// options fail before any input is read.
+SmoothingOptions analysis_smoothing(const po::variables_map& vm);
+
 // Writes the smooth/ group (or `group`) of one trial: datasets position … crackle (and _sd,
 // t when resampled) and the summary attributes.
 void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group);
