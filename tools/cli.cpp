@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -27,7 +28,9 @@ void print_help(const Command& command, const po::options_description& options) 
             << "Common options:\n"
             << "  -h [ --help ]         show this help and exit\n"
             << "  --config FILE         INI file of options (long flag names as keys, top level or in a\n"
-            << "                        [" << command.name << "] section); flags on the command line win\n";
+            << "                        [" << command.name << "] section";
+  for (const auto& section : command.config_sections) std::cout << ", [" << section << "]";
+  std::cout << "); flags on the command line win\n";
 }
 
 }  // namespace
@@ -63,7 +66,10 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
         bool known_section = false;
         for (const auto& c : commands()) known_section |= section == c.name;
         if (!known_section) throw OptionError(file + ": unknown section [" + section + "]");
-        if (section != command.name) continue;  // another command's settings
+        const auto& also = command.config_sections;
+        if (section != command.name && std::find(also.begin(), also.end(), section) == also.end()) {
+          continue;  // another command's settings
+        }
         key = key.substr(dot + 1);
         if (!all.find_nothrow(key, false)) {
           throw OptionError(file + ": [" + section + "] " + key + ": not an option of 'motionkit " + command.name + "'");
@@ -147,6 +153,7 @@ std::string command_line(const std::string& command, const std::vector<std::stri
 
 void Tally::fail(const std::string& message) {
   std::cerr << "error: " << message << "\n";
+  messages.push_back(message);
   ++failed;
   ++total;
 }
@@ -255,6 +262,12 @@ void Batch::for_each_trial(const std::function<void(const Trial&)>& process) {
   for_each_trial<char>(
       1, [](const Trial&, const std::filesystem::path&) { return char{}; },
       [&](const Trial& trial, char&) { process(trial); });
+}
+
+void Batch::mark_failed(const std::string& message) {
+  std::cerr << "error: " << message << "\n";
+  tally_.messages.push_back(message);
+  ++tally_.failed;
 }
 
 int Batch::finish(const std::string& what) {

@@ -26,6 +26,8 @@ struct Command {
   const char* usage;    // e.g. "motionkit import INPUT... -o OUT.h5 [options]"
   const char* summary;  // one line for `motionkit --help`
   int (*run)(const std::vector<std::string>& args);
+  // Other commands' [sections] a --config file may give this command (run: every stage's).
+  std::vector<std::string> config_sections = {};
 };
 const std::vector<Command>& commands();
 const Command& command_named(const std::string& name);
@@ -53,6 +55,7 @@ std::string command_line(const std::string& command, const std::vector<std::stri
 struct Tally {
   size_t total = 0;
   size_t failed = 0;
+  std::vector<std::string> messages;      // every failure's message, in order
   void fail(const std::string& message);  // prints "error: <message>" to stderr, counts one
   // Prints "processed K of M trials; F failed" and returns the exit code (0, or 2 with failures).
   int finish() const;
@@ -102,6 +105,10 @@ class Batch {
                       const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                       const std::function<void(const Trial&, Result&)>& write);
   ResultsWriter& writer() { return writer_; }
+  // A trial that was written but failed a later stage: prints the message and counts the
+  // trial as failed (it stays in the file with the stages that completed).
+  void mark_failed(const std::string& message);
+  const Tally& tally() const { return tally_; }
   // Commits the file when a trial was done (else says it was not written), prints the
   // closing line and returns the exit code. `what`: "imported", "smoothed", ...
   int finish(const std::string& what);

@@ -17,49 +17,6 @@ struct FittsTrial {
   std::optional<FittsMovement> movement;  // absent when the trial has no movement
 };
 
-double metadata_number(const Trial& trial, const std::string& key) {
-  const auto it = trial.metadata.find(key);
-  if (it == trial.metadata.end()) throw InputError(trial.label() + ": no metadata '" + key + "' (see --trials)");
-  if (const double* v = std::get_if<double>(&it->second)) return *v;
-  throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) + "' is not a number");
-}
-
-// The trial's main movement (largest amplitude) as a Fitts movement, with MT by `mt`: fit (the
-// minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, − onset).
-std::optional<FittsMovement> main_movement(const Trial& trial, const Analysed& a, const std::string& mt) {
-  const auto& movements = a.prepared.movements;
-  if (movements.empty()) return std::nullopt;
-  size_t best = 0;
-  for (size_t i = 1; i < movements.size(); ++i) {
-    if (movements[i].amplitude > movements[best].amplitude) best = i;
-  }
-  const Movement& m = movements[best];
-  const MinimumJerkFit& f = a.minjerk[best];
-  const bool fitted = f.summary.converged && std::isfinite(f.T);
-  FittsMovement out;
-  out.trial = trial.label();
-  out.W = metadata_number(trial, "target_width");
-  out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
-  if (mt == "fit") {
-    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement failed: " + f.summary.message);
-    out.MT = f.T;
-  } else if (mt == "threshold") {
-    out.MT = m.duration;
-  } else {
-    out.MT = metadata_number(trial, mt.substr(7)) - m.onset_t;
-  }
-  const auto condition = trial.metadata.find("condition");
-  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
-    out.condition = std::get<std::string>(condition->second);
-  } else if (trial.metadata.count("amplitude")) {
-    out.condition = "A" + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
-  }
-  out.A2 = a.invariants[best].A2;
-  out.A3 = a.invariants[best].A3;
-  out.D3 = a.invariants[best].D3_mean;
-  return out;
-}
-
 }  // namespace
 
 int run_fitts(const std::vector<std::string>& args) {
@@ -88,7 +45,7 @@ int run_fitts(const std::vector<std::string>& args) {
       [&](const Trial& trial, const std::filesystem::path& input) {
         FittsTrial f;
         f.analysed = analyse(trial, input, smoothing, vm, invariants);
-        f.movement = main_movement(trial, f.analysed, mt);
+        f.movement = fitts_main_movement(trial, f.analysed, mt);
         return f;
       },
       [&](const Trial& trial, FittsTrial& f) {

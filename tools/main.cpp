@@ -17,6 +17,8 @@ int run_segment(const std::vector<std::string>& args);
 int run_fit(const std::vector<std::string>& args);
 int run_invariants(const std::vector<std::string>& args);
 int run_fitts(const std::vector<std::string>& args);
+int run_run(const std::vector<std::string>& args);
+int run_export(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -39,6 +41,11 @@ const std::vector<Command>& commands() {
        "Constants of motion, duration predictions, power law, SPARC and LDLJ per movement.", run_invariants},
       {"fitts", "motionkit fitts INPUT... --trials META.csv -o OUT.h5 [--mt fit|threshold|column:NAME] [...]",
        "Fitts'-law regressions, effective width, throughput and the Table 1 rules per subject.", run_fitts},
+      {"run", "motionkit run INPUT... [--trials META.csv] [--config study.ini] -o results.h5 [...]",
+       "The whole job: denoise, segment, fit, invariants, Fitts per subject, and the /summary tables.", run_run,
+       {"import", "denoise", "segment", "fit", "invariants", "fitts"}},
+      {"export", "motionkit export results.h5 --table movements|subjects|failures -o FILE.csv",
+       "Write a /summary table of a results file as tidy CSV (pandas and R read it as is).", run_export},
   };
   return list;
 }

@@ -9,6 +9,7 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
 #include "motionkit/io/reader.hpp"
+#include "motionkit/fitts/fitts.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
 
 namespace motionkit::cli {
@@ -273,9 +274,15 @@ MovementInvariants not_computed(double start, double stop) {
 }  // namespace
 
 Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, const InvariantOptions& options) {
+                 const po::variables_map& vm, const InvariantOptions& options, FitOptions fits) {
   Analysed a;
   a.prepared = prepare(trial, input, smoothing, vm, true, vm.count("resegment") && vm["resegment"].as<bool>());
+  analyse_prepared(a, trial, smoothing, options, std::move(fits));
+  return a;
+}
+
+void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& smoothing, const InvariantOptions& options,
+                      FitOptions fits) {
   // The crackle λ of the trial's automatic smoothing (chosen here when smooth/ came from the
   // input or used another method), computed once when needed.
   std::optional<double> crackle;
@@ -291,12 +298,12 @@ Analysed analyse(const Trial& trial, const std::filesystem::path& input, const S
     }
     return *crackle;
   };
-  FitOptions fits;
-  fits.models = {"minjerk"};
-  a.minjerk = fit_movements(trial, a.prepared.kinematics, a.prepared.movements, fits).minjerk;
+  if (!fits.wants("minjerk")) fits.models.push_back("minjerk");
+  a.fitted = fits;
+  a.fits = fit_movements(trial, a.prepared.kinematics, a.prepared.movements, fits);
   for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
     const Movement& m = a.prepared.movements[i];
-    const MinimumJerkFit& f = a.minjerk[i];
+    const MinimumJerkFit& f = a.fits.minjerk[i];
     // The fit's [t0, t0 + T] when it converged onto the movement (covering at least half of
     // onset..offset), else the segmentation's onset..offset.
     const auto& t = a.prepared.kinematics.t;
@@ -325,12 +332,16 @@ Analysed analyse(const Trial& trial, const std::filesystem::path& input, const S
     inv.index = m.index;
     a.invariants.push_back(inv);
   }
-  return a;
 }
 
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a, bool series) {
   write_prepared(writer, trial, a.prepared, true);
-  writer.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(a.minjerk, static_cast<int>(trial.dims())));
+  const int dims = static_cast<int>(trial.dims());
+  writer.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(a.fits.minjerk, dims));
+  if (a.fitted.wants("macc")) writer.write_trial_table(trial, "fits/macc", macc_table(a.fits.macc));
+  if (a.fitted.wants("submovements")) {
+    writer.write_trial_table(trial, "fits/submovements", submovements_table(a.fits.submovements, dims));
+  }
   writer.write_trial_table(trial, "invariants", invariants_table(a.invariants));
   if (!series) return;
   const InvariantSeries s = invariant_series(a.prepared.kinematics);
@@ -342,5 +353,51 @@ void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a
   writer.write_trial_dataset(trial, "invariant_series/G1", s.G1);
   writer.write_trial_dataset(trial, "invariant_series/D3", s.D3);
 }
+
+namespace {
+double metadata_number(const Trial& trial, const std::string& key) {
+  const auto it = trial.metadata.find(key);
+  if (it == trial.metadata.end()) throw InputError(trial.label() + ": no metadata '" + key + "' (see --trials)");
+  if (const double* v = std::get_if<double>(&it->second)) return *v;
+  throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) + "' is not a number");
+}
+}  // namespace
+
+// The trial's main movement (largest amplitude) as a Fitts movement, with MT by `mt`: fit (the
+// minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, − onset).
+std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const std::string& mt) {
+  const auto& movements = a.prepared.movements;
+  if (movements.empty()) return std::nullopt;
+  size_t best = 0;
+  for (size_t i = 1; i < movements.size(); ++i) {
+    if (movements[i].amplitude > movements[best].amplitude) best = i;
+  }
+  const Movement& m = movements[best];
+  const MinimumJerkFit& f = a.fits.minjerk[best];
+  const bool fitted = f.summary.converged && std::isfinite(f.T);
+  FittsMovement out;
+  out.trial = trial.label();
+  out.W = metadata_number(trial, "target_width");
+  out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
+  if (mt == "fit") {
+    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement failed: " + f.summary.message);
+    out.MT = f.T;
+  } else if (mt == "threshold") {
+    out.MT = m.duration;
+  } else {
+    out.MT = metadata_number(trial, mt.substr(7)) - m.onset_t;
+  }
+  const auto condition = trial.metadata.find("condition");
+  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
+    out.condition = std::get<std::string>(condition->second);
+  } else if (trial.metadata.count("amplitude")) {
+    out.condition = "A" + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
+  }
+  out.A2 = a.invariants[best].A2;
+  out.A3 = a.invariants[best].A3;
+  out.D3 = a.invariants[best].D3_mean;
+  return out;
+}
+
 
 }  // namespace motionkit::cli

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "motionkit/fitting/movement_fits.hpp"
+#include "motionkit/fitts/fitts.hpp"
 #include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/segmentation/segmentation.hpp"
@@ -81,13 +82,27 @@ InvariantOptions invariant_options_from(const po::variables_map& vm);
 // offset when the fit failed) and its invariants.
 struct Analysed {
   Prepared prepared;
-  std::vector<MinimumJerkFit> minjerk;
+  FitOptions fitted;  // what was fitted (minimum jerk always)
+  MovementFits fits;
   std::vector<MovementInvariants> invariants;
 };
+// `fits`: the models to fit (minimum jerk is added when missing).
 Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, const InvariantOptions& options);
+                 const po::variables_map& vm, const InvariantOptions& options,
+                 FitOptions fits = FitOptions{{"minjerk"}});
 
-// Writes smooth/, movements, fits/minjerk and invariants (and invariant_series/ with --series).
+// The fit and invariants part of `analyse`, on a trial already prepared (smoothed and
+// segmented) in `a.prepared`.
+void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& smoothing, const InvariantOptions& options,
+                      FitOptions fits);
+
+// Writes smooth/, movements, the fits/ tables and invariants (and invariant_series/ with --series).
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& analysed, bool series);
+
+// The trial's main movement (the largest amplitude) for the Fitts statistics, with MT by `mt`:
+// fit (the minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, −
+// onset); W from metadata target_width. nullopt when the trial has no movement; InputError
+// when a needed metadata value is missing or the fit failed.
+std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const std::string& mt);
 
 }  // namespace motionkit::cli

@@ -239,7 +239,7 @@ Handle open_file_for_reading(const std::filesystem::path& path) {
 // Writes `table` as a 1-D compound dataset: float64 → IEEE f64 LE, int64 → I64 LE, strings →
 // fixed-length, null-padded, as long as the longest value (so h5py, pandas, R and MATLAB read
 // them without variable-length handling).
-void write_table(hid_t parent, const std::string& link, const Table& table) {
+void write_compound(hid_t parent, const std::string& link, const Table& table) {
   if (table.columns.empty()) throw Error("internal: table " + link + " has no columns");
   const size_t rows = table.rows();
   std::vector<size_t> offsets, sizes;
@@ -294,7 +294,7 @@ void write_table(hid_t parent, const std::string& link, const Table& table) {
 
 // Reads a 1-D compound dataset into a Table, member by member (float → double, integer →
 // int64, string → string). Throws InputError naming `where` for anything else.
-Table read_table(hid_t parent, const std::string& link, const std::string& where) {
+Table read_compound(hid_t parent, const std::string& link, const std::string& where) {
   Handle set(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), H5Dclose);
   if (!set.valid()) throw InputError(where + ": '" + link + "' is not a dataset");
   Handle type(H5Dget_type(set.get()), H5Tclose);
@@ -476,7 +476,7 @@ void ResultsWriter::write_trial_table(const Trial& trial, const std::string& rel
   std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
   std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
   Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
-  write_table(group.get(), leaf, table);
+  write_compound(group.get(), leaf, table);
   if (attributes.empty()) return;
   Handle set(check(H5Dopen2(group.get(), leaf.c_str(), H5P_DEFAULT), "open table " + relative), H5Dclose);
   for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
@@ -489,8 +489,20 @@ void ResultsWriter::write_subject_table(const std::string& subject, const std::s
     throw InputError("subject '" + subject + "' has no trial in this file");
   }
   Handle group(check(H5Gopen2(impl_->subjects.get(), link.c_str(), H5P_DEFAULT), "open subject"), H5Gclose);
-  write_table(group.get(), relative, table);
+  write_compound(group.get(), relative, table);
   Handle set(check(H5Dopen2(group.get(), relative.c_str(), H5P_DEFAULT), "open table " + relative), H5Dclose);
+  for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
+}
+
+void ResultsWriter::write_table(const std::string& path, const Table& table,
+                                const std::map<std::string, MetaValue>& attributes) {
+  const size_t slash = path.rfind('/');
+  const std::string parent = slash == std::string::npos ? "" : path.substr(0, slash);
+  const std::string leaf = slash == std::string::npos ? path : path.substr(slash + 1);
+  Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
+  Handle group = impl_->group_chain(std::move(root), parent);
+  write_compound(group.get(), leaf, table);
+  Handle set(check(H5Dopen2(group.get(), leaf.c_str(), H5P_DEFAULT), "open table " + path), H5Dclose);
   for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
 }
 
@@ -587,7 +599,13 @@ std::optional<Table> read_trial_table(const std::filesystem::path& path, const T
   Handle file = open_file_for_reading(path);
   Handle group = open_trial_group(file.get(), trial.subject, trial.id);
   if (!group.valid() || !chain_exists(group.get(), relative)) return std::nullopt;
-  return read_table(group.get(), relative, path.string() + ": " + trial.label());
+  return read_compound(group.get(), relative, path.string() + ": " + trial.label());
+}
+
+std::optional<Table> read_table(const std::filesystem::path& file, const std::string& path) {
+  Handle f = open_file_for_reading(file);
+  if (!chain_exists(f.get(), path)) return std::nullopt;
+  return read_compound(f.get(), path, file.string());
 }
 
 std::optional<Table> read_subject_table(const std::filesystem::path& path, const std::string& subject,
@@ -599,7 +617,7 @@ std::optional<Table> read_subject_table(const std::filesystem::path& path, const
   }
   Handle group(check(H5Gopen2(file.get(), link.c_str(), H5P_DEFAULT), "open subject"), H5Gclose);
   if (!chain_exists(group.get(), relative)) return std::nullopt;
-  return read_table(group.get(), relative, path.string() + ": subject " + subject);
+  return read_compound(group.get(), relative, path.string() + ": subject " + subject);
 }
 
 std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,

@@ -58,6 +58,9 @@ class ResultsWriter {
   // Throws InputError when no trial of the subject was written.
   void write_subject_table(const std::string& subject, const std::string& relative, const Table& table,
                            const std::map<std::string, MetaValue>& attributes = {});
+  // Writes `table` at the file path `path` ("summary/movements"), creating the groups on the
+  // way, with `attributes` on it.
+  void write_table(const std::string& path, const Table& table, const std::map<std::string, MetaValue>& attributes = {});
   // Copies the object (group or dataset, with its attributes) at `relative` under the same
   // trial in the results file `source` to this file's trial. Throws InputError when absent.
   void copy_trial_object(const std::filesystem::path& source, const Trial& trial, const std::string& relative);
@@ -79,6 +82,9 @@ ReadResult read_results(const std::filesystem::path& path, const ReadOptions& op
 // The compound table at `relative` under the trial's group in a results file, or nullopt when
 // the trial or the table is absent. Throws InputError for a malformed table.
 std::optional<Table> read_trial_table(const std::filesystem::path& path, const Trial& trial, const std::string& relative);
+
+// The table at `path` in a results file ("summary/movements"), or nullopt when absent.
+std::optional<Table> read_table(const std::filesystem::path& file, const std::string& path);
 
 // The table at /subjects/<subject>/<relative> (e.g. "fitts"), or nullopt when absent.
 std::optional<Table> read_subject_table(const std::filesystem::path& path, const std::string& subject,

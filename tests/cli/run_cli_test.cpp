@@ -1,0 +1,115 @@
+// End-to-end tests of `motionkit run` and `motionkit export`: a study from a config file
+// alone, one summary row per true movement, a broken trial in /summary/failures while the
+// others are complete, thread-count independence, and CSV that pandas reads.
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+
+#include "motionkit/io/results.hpp"
+#include "support/test_support.hpp"
+
+namespace motionkit {
+namespace {
+
+using test::last_line;
+using test::run_motionkit;
+using test::TempDir;
+
+void make_study(const TempDir& dir) {
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 2 --noise-sd 0.0003 --seed 3", dir.path())
+                .exit_code,
+            0);
+  ASSERT_EQ(run_motionkit("generate fitts -o fitts.csv --subjects 2 --trials 4 --noise-sd 0.0003 --seed 4", dir.path())
+                .exit_code,
+            0);
+  dir.write("broken.csv", "subject,trial,t,x,y\nS01,broken,0,0,0\nS01,broken,0.005,0,0\n");
+  dir.write("study.ini",
+            "input = rec.csv\ninput = fitts.csv\ninput = broken.csv\noutput = results.h5\ntrials = fitts.trials.csv\n"
+            "[segment]\nthreshold = 0.05\n[fit]\nmax-submovements = 3\n");
+}
+
+size_t true_movements(const std::filesystem::path& truth) {
+  size_t n = 0;
+  for (const Trial& t : read_results(truth, {}).trials) n += read_trial_table(truth, t, "truth/movements")->rows();
+  return n;
+}
+
+TEST(CliRun, StudyFromAConfigFileAlone) {
+  TempDir dir;
+  make_study(dir);
+  const auto r = run_motionkit("run --config study.ini", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.err;  // the broken trial
+  EXPECT_EQ(last_line(r.err), "processed 52 of 53 trials; 1 failed");
+  const auto movements = read_table(dir / "results.h5", "summary/movements");
+  ASSERT_TRUE(movements.has_value());
+  EXPECT_EQ(movements->rows(), true_movements(dir / "rec.truth.h5") + true_movements(dir / "fitts.truth.h5"));
+  const auto failures = read_table(dir / "results.h5", "summary/failures");
+  ASSERT_TRUE(failures && failures->rows() == 1);
+  EXPECT_EQ(failures->strings("trial")[0], "broken");
+  EXPECT_EQ(failures->strings("stage")[0], "denoise");
+  EXPECT_NE(failures->strings("message")[0].find("at least 3 samples"), std::string::npos);
+  // Every other trial is complete.
+  for (const Trial& t : read_results(dir / "results.h5", {}).trials) {
+    if (t.id == "broken") continue;
+    for (const char* stage : {"movements", "fits/minjerk", "fits/macc", "fits/submovements", "invariants"}) {
+      EXPECT_TRUE(read_trial_table(dir / "results.h5", t, stage).has_value()) << t.label() << " " << stage;
+    }
+  }
+  const auto subjects = read_table(dir / "results.h5", "summary/subjects");
+  ASSERT_TRUE(subjects && subjects->rows() == 2);
+  EXPECT_TRUE(subjects->has("fitts_shannon_b") && subjects->has("median_minjerk_T"));
+  EXPECT_TRUE(read_subject_table(dir / "results.h5", "S01", "fitts").has_value());
+}
+
+TEST(CliRun, OutputDoesNotDependOnTheThreadCount) {
+  TempDir dir;
+  make_study(dir);
+  ASSERT_EQ(run_motionkit("run --config study.ini --threads 1 -o one.h5", dir.path()).exit_code, 2);
+  ASSERT_EQ(run_motionkit("run --config study.ini --threads 2 -o two.h5", dir.path()).exit_code, 2);
+  const auto a = read_table(dir / "one.h5", "summary/movements"), b = read_table(dir / "two.h5", "summary/movements");
+  ASSERT_TRUE(a && b);
+  ASSERT_EQ(a->names, b->names);
+  for (const auto& name : a->names) {
+    if (std::holds_alternative<std::vector<std::string>>(a->columns[static_cast<size_t>(&name - a->names.data())])) {
+      EXPECT_EQ(a->strings(name), b->strings(name)) << name;
+      continue;
+    }
+    const auto x = a->numbers(name), y = b->numbers(name);
+    for (size_t i = 0; i < x.size(); ++i) {
+      EXPECT_TRUE(x[i] == y[i] || (std::isnan(x[i]) && std::isnan(y[i]))) << name << "[" << i << "]";
+    }
+  }
+}
+
+TEST(CliExport, TidyCsvThatPandasReads) {
+  TempDir dir;
+  make_study(dir);
+  ASSERT_EQ(run_motionkit("run --config study.ini", dir.path()).exit_code, 2);
+  auto r = run_motionkit("export results.h5 --table movements -o movements.csv", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  ASSERT_EQ(run_motionkit("export results.h5 --table subjects -o subjects.csv", dir.path()).exit_code, 0);
+  ASSERT_EQ(run_motionkit("export results.h5 --table failures -o failures.csv", dir.path()).exit_code, 0);
+  r = run_motionkit("export results.h5 --table fits -o x.csv", dir.path());
+  EXPECT_EQ(last_line(r.err), "error: table = 'fits': must be movements, subjects or failures");
+  r = run_motionkit("export results.h5 --table movements -o results.h5 --force", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  if (std::system("/usr/bin/python3 -c 'import pandas, h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no pandas";
+  dir.write("check.py",
+            "import pandas, h5py\n"
+            "m = pandas.read_csv('movements.csv')\n"
+            "h = pandas.DataFrame(h5py.File('results.h5')['summary/movements'][()])\n"
+            "assert m.shape == h.shape, (m.shape, h.shape)\n"
+            "assert list(m.columns[:3]) == ['subject', 'trial', 'movement']\n"
+            "assert (m['minjerk_T'] > 0).all() and m['meta_target_width'].notna().sum() == 48\n"
+            "f = pandas.read_csv('failures.csv')\n"
+            "assert list(f['stage']) == ['denoise'] and 'at least 3 samples' in f['message'][0]\n"
+            "s = pandas.read_csv('subjects.csv')\n"
+            "assert list(s['subject']) == ['S01', 'S02'] and (s['fitts_shannon_b'] > 0).all()\n"
+            "print('ok')\n");
+  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str()), 0);
+}
+
+}  // namespace
+}  // namespace motionkit

@@ -1,0 +1,84 @@
+// motionkit export: a /summary table of a results file as tidy CSV (header row, one row per
+// entry, comma-separated; NaN as an empty field; strings quoted when they hold a comma, quote
+// or line break), written atomically.
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <unistd.h>
+
+#include "cli.hpp"
+
+namespace motionkit::cli {
+
+namespace {
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string out = "\"";
+  for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return out + "\"";
+}
+}  // namespace
+
+int run_export(const std::vector<std::string>& args) {
+  const Command& command = command_named("export");
+  po::options_description options("Export options");
+  options.add_options()
+    ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"), "a results file written by motionkit run")
+    ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|failures"),
+     "which /summary table")
+    ("output,o", po::value<std::string>()->value_name("FILE.csv"), "CSV file to write")
+    ("force", po::bool_switch(), "overwrite an existing output");
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  if (!vm.count("input") || vm["input"].as<std::vector<std::string>>().size() != 1) {
+    throw OptionError("give one results file; see motionkit export --help");
+  }
+  if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
+  const std::string name = vm["table"].as<std::string>();
+  if (name != "movements" && name != "subjects" && name != "failures") {
+    throw OptionError("table = '" + name + "': must be movements, subjects or failures");
+  }
+  const std::filesystem::path input = vm["input"].as<std::vector<std::string>>()[0];
+  const std::filesystem::path output = vm["output"].as<std::string>();
+  check_output_path(output, {input}, vm["force"].as<bool>());
+  const auto table = read_table(input, "summary/" + name);
+  if (!table) throw InputError(input.string() + ": no /summary/" + name + " (written by motionkit run)");
+  std::filesystem::path temp = output;
+  temp += ".tmp-" + std::to_string(::getpid());
+  {
+    std::ofstream out(temp);
+    if (!out) throw IoError(output.string() + ": cannot create " + temp.string());
+    for (size_t c = 0; c < table->names.size(); ++c) out << (c ? "," : "") << csv_field(table->names[c]);
+    out << "\n";
+    for (size_t r = 0; r < table->rows(); ++r) {
+      for (size_t c = 0; c < table->columns.size(); ++c) {
+        if (c) out << ",";
+        std::visit(
+            [&](const auto& values) {
+              using V = std::decay_t<decltype(values)>;
+              if constexpr (std::is_same_v<V, std::vector<std::string>>) out << csv_field(values[r]);
+              else if constexpr (std::is_same_v<V, std::vector<double>>) {
+                if (std::isfinite(values[r])) out << format_number(values[r]);
+                else if (!std::isnan(values[r])) out << (values[r] > 0 ? "inf" : "-inf");
+              } else {
+                out << values[r];
+              }
+            },
+            table->columns[c]);
+      }
+      out << "\n";
+    }
+    if (!out.flush()) {
+      std::filesystem::remove(temp);
+      throw IoError(output.string() + ": writing failed");
+    }
+  }
+  std::filesystem::rename(temp, output);
+  std::cout << "wrote " << output.string() << ": " << table->rows() << " rows × " << table->names.size()
+            << " columns of /summary/" << name << "\n";
+  return 0;
+}
+
+}  // namespace motionkit::cli

@@ -1,0 +1,31 @@
+#pragma once
+// The /summary tables of `motionkit run` (docs/hdf5-schema.md): rows gathered as trials are
+// written, turned into tables at the end. Rows are small (one per movement, subject or
+// failure), so memory grows with movements, not with samples.
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "motionkit/core/table.hpp"
+#include "motionkit/core/trial.hpp"
+
+namespace motionkit::cli {
+
+// Rows with named cells; columns in first-seen order. A column that holds a string in any
+// row is a string column (missing cells ""), else float64 (missing cells NaN).
+class RowSet {
+ public:
+  using Row = std::map<std::string, MetaValue>;
+  void add(const Row& row, const std::vector<std::string>& order);
+  // Appends row i of `table` to `row` with every column name prefixed by `prefix`.
+  static void take(Row& row, std::vector<std::string>& order, const Table& table, size_t i, const std::string& prefix);
+  Table table(const std::vector<std::string>& required) const;  // `required` columns first, even with no rows
+  size_t size() const { return rows_.size(); }
+
+ private:
+  std::vector<std::string> order_;
+  std::vector<Row> rows_;
+};
+
+}  // namespace motionkit::cli
