@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <iostream>
 
@@ -262,6 +263,41 @@ void Batch::for_each_trial(const std::function<void(const Trial&)>& process) {
   for_each_trial<char>(
       1, [](const Trial&, const std::filesystem::path&) { return char{}; },
       [&](const Trial& trial, char&) { process(trial); });
+}
+
+Progress::Progress()
+    : start_(std::chrono::steady_clock::now()), last_(start_), terminal_(::isatty(STDERR_FILENO)) {}
+
+void Progress::update(const std::filesystem::path& input, size_t done, size_t total) {
+  if (input != input_) {
+    done_before_ += last_done_;
+    input_ = input;
+  }
+  last_done_ = done;
+  const auto now = std::chrono::steady_clock::now();
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double since = std::chrono::duration<double>(now - last_).count();
+  if (elapsed < 1.0 || (!terminal_ && since < 10.0) || (terminal_ && since < 0.2)) return;
+  last_ = now;
+  const double rate = static_cast<double>(done_before_ + done) / elapsed;
+  const double eta = rate > 0 ? static_cast<double>(total - done) / rate : 0.0;
+  char line[256];
+  std::snprintf(line, sizeof line, "%s: %zu/%zu trials, %.1f trials/s, ETA %.0f s", input.filename().string().c_str(),
+                done, total, rate, eta);
+  if (terminal_) {
+    const int width = 24;
+    const int filled = total ? static_cast<int>(static_cast<double>(width) * static_cast<double>(done) / static_cast<double>(total)) : width;
+    std::cerr << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), ' ')
+              << "] " << line << "   " << std::flush;
+  } else {
+    std::cerr << "progress: " << line << "\n";
+  }
+  shown_ = true;
+}
+
+void Progress::finish() {
+  if (shown_ && terminal_) std::cerr << "\n";
+  shown_ = false;
 }
 
 void Batch::mark_failed(const std::string& message) {

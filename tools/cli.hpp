@@ -3,6 +3,8 @@
 // flags, loading inputs with per-file error reports, and the closing count line.
 
 #include <boost/program_options.hpp>
+#include <algorithm>
+#include <chrono>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -87,6 +89,23 @@ class TrialSheetLoader {
 po::options_description batch_options(const std::string& title, const std::string& input_help,
                                       const std::string& trials_help, bool threads);
 
+// Progress of a long batch on stderr, once it has run for a second: on a terminal one
+// updating line (trials done / total of the current input, rate, ETA), else a plain line
+// every 10 s.
+class Progress {
+ public:
+  Progress();
+  void update(const std::filesystem::path& input, size_t done, size_t total);
+  void finish();
+
+ private:
+  std::chrono::steady_clock::time_point start_, last_;
+  bool terminal_ = false, shown_ = false;
+  size_t done_before_ = 0;  // trials of earlier inputs
+  std::filesystem::path input_;
+  size_t last_done_ = 0;
+};
+
 // A command that reads INPUT... (reader options, --trials) and writes one results file (-o,
 // --force): inputs expanded, the output checked against them, the sheet loaded and the writer
 // opened, in that order, so that bad options fail before anything is written.
@@ -120,6 +139,7 @@ class Batch {
   TrialSheetLoader sheet_;
   ResultsWriter writer_;
   Tally tally_;
+  Progress progress_;
   size_t done_ = 0;
 };
 
@@ -127,29 +147,38 @@ template <class Result>
 void Batch::for_each_trial(unsigned threads,
                            const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                            const std::function<void(const Trial&, Result&)>& write) {
+  // Chunks of trials: computed in parallel, then written in order and released, so memory
+  // holds one input's samples and one chunk's results, whatever the number of trials.
+  const size_t chunk = 16 * static_cast<size_t>(resolve_threads(threads));
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input) {
     sheet_.apply(trials);
-    std::vector<std::optional<Result>> results(trials.size());
-    std::vector<std::string> errors(trials.size());
-    parallel_for(trials.size(), threads, [&](size_t i) {
-      try {
-        results[i] = compute(trials[i], input);
-      } catch (const InputError& e) {
-        const std::string what = e.what();
-        errors[i] = what.find(trials[i].label()) == std::string::npos ? trials[i].label() + ": " + what : what;
+    for (size_t begin = 0; begin < trials.size(); begin += chunk) {
+      const size_t count = std::min(chunk, trials.size() - begin);
+      std::vector<std::optional<Result>> results(count);
+      std::vector<std::string> errors(count);
+      parallel_for(count, threads, [&](size_t j) {
+        const Trial& trial = trials[begin + j];
+        try {
+          results[j] = compute(trial, input);
+        } catch (const InputError& e) {
+          const std::string what = e.what();
+          errors[j] = what.find(trial.label()) == std::string::npos ? trial.label() + ": " + what : what;
+        }
+      });
+      for (size_t j = 0; j < count; ++j) {
+        try {
+          if (!errors[j].empty()) throw InputError(errors[j]);
+          write(trials[begin + j], *results[j]);
+          ++tally_.total;
+          ++done_;
+        } catch (const InputError& e) {
+          tally_.fail(e.what());
+        }
       }
-    });
-    for (size_t i = 0; i < trials.size(); ++i) {
-      try {
-        if (!errors[i].empty()) throw InputError(errors[i]);
-        write(trials[i], *results[i]);
-        ++tally_.total;
-        ++done_;
-      } catch (const InputError& e) {
-        tally_.fail(e.what());
-      }
+      progress_.update(input, begin + count, trials.size());
     }
   });
+  progress_.finish();
   sheet_.report();
 }
 
