@@ -21,20 +21,14 @@ struct FittsTrial {
 
 int run_fitts(const std::vector<std::string>& args) {
   const Command& command = command_named("fitts");
-  po::options_description own("Fitts options");
-  own.add_options()
-    ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
-     "movement time: the minimum-jerk fit's T, threshold offset − onset, or metadata NAME (s) − onset");
+  po::options_description own = fitts_flags();
   own.add(invariant_flags());
   const po::options_description options = analysis_options(
       "Fitts options", "trial sheet with target_width (and amplitude, condition, click times) per trial", true, own);
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const std::string mt = vm["mt"].as<std::string>();
-  if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
-    throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
-  }
+  const std::string mt = fitts_mt_from(vm);
   const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   Batch batch(command, args, vm);
@@ -62,15 +56,7 @@ int run_fitts(const std::vector<std::string>& args) {
   }
   for (const auto& [subject, movements] : subjects) {
     try {
-      const FittsResult r = fitts_statistics(movements);
-      batch.writer().write_subject_table(subject, "fitts", fitts_table(r),
-                                         {{"We", MetaValue(r.We)}, {"throughput", MetaValue(r.throughput)},
-                                          {"mt", MetaValue(mt)}});
-      batch.writer().write_subject_table(subject, "fitts_conditions", fitts_conditions_table(r));
-      const LinearFit& shannon = r.fits[0];
-      std::cout << subject << ": MT = " << format_number(shannon.a) << " + " << format_number(shannon.b)
-                << " log2(A/W + 1) s (R² " << format_number(shannon.r2) << ", n " << shannon.n << "), throughput "
-                << format_number(r.throughput) << " bits/s\n";
+      write_fitts(batch.writer(), subject, movements, mt);
     } catch (const InputError& e) {
       std::cerr << "error: subject " << subject << ": no Fitts statistics: " << e.what() << "\n";
     }

@@ -67,10 +67,7 @@ void take(RowSet::Row& row, std::vector<std::string>& order, const Table& table,
 
 int run_run(const std::vector<std::string>& args) {
   const Command& command = command_named("run");
-  po::options_description own("Run options");
-  own.add_options()
-    ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
-     "Fitts movement time: the minimum-jerk fit's T, offset − onset, or metadata NAME (s) − onset");
+  po::options_description own = fitts_flags();
   own.add(fit_flags());
   own.add(invariant_flags());
   const po::options_description options =
@@ -78,10 +75,7 @@ int run_run(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const std::string mt = vm["mt"].as<std::string>();
-  if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
-    throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
-  }
+  const std::string mt = fitts_mt_from(vm);
   const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   FitOptions fits = fit_options_from(vm);
@@ -186,11 +180,7 @@ int run_run(const std::vector<std::string>& args) {
     const auto f = fitts_movements.find(subject);
     if (f != fitts_movements.end()) {
       try {
-        const FittsResult r = fitts_statistics(f->second);
-        batch.writer().write_subject_table(subject, "fitts", fitts_table(r),
-                                           {{"We", MetaValue(r.We)}, {"throughput", MetaValue(r.throughput)},
-                                            {"mt", MetaValue(mt)}});
-        batch.writer().write_subject_table(subject, "fitts_conditions", fitts_conditions_table(r));
+        const FittsResult r = write_fitts(batch.writer(), subject, f->second, mt);
         for (const auto& fit : r.fits) {
           if (fit.model != "shannon" && fit.model != "fitts" && fit.model != "sqrt") continue;
           for (const auto& [name, value] : {std::pair<std::string, double>{"a", fit.a}, {"b", fit.b}, {"r2", fit.r2}}) {

@@ -400,4 +400,33 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
 }
 
 
+po::options_description fitts_flags() {
+  po::options_description options("Fitts options");
+  options.add_options()
+    ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
+     "Fitts movement time: the minimum-jerk fit's T, offset − onset, or metadata NAME (s) − onset");
+  return options;
+}
+
+std::string fitts_mt_from(const po::variables_map& vm) {
+  const std::string mt = vm["mt"].as<std::string>();
+  if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
+    throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
+  }
+  return mt;
+}
+
+FittsResult write_fitts(ResultsWriter& writer, const std::string& subject, const std::vector<FittsMovement>& movements,
+                        const std::string& mt) {
+  const FittsResult r = fitts_statistics(movements);
+  writer.write_subject_table(subject, "fitts", fitts_table(r),
+                             {{"We", MetaValue(r.We)}, {"throughput", MetaValue(r.throughput)}, {"mt", MetaValue(mt)}});
+  writer.write_subject_table(subject, "fitts_conditions", fitts_conditions_table(r));
+  const LinearFit& shannon = r.fits[0];
+  std::cout << subject << ": MT = " << format_number(shannon.a) << " + " << format_number(shannon.b)
+            << " log2(A/W + 1) s (R² " << format_number(shannon.r2) << ", n " << shannon.n << "), throughput "
+            << format_number(r.throughput) << " bits/s\n";
+  return r;
+}
+
 }  // namespace motionkit::cli

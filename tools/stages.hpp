@@ -99,6 +99,16 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
 // Writes smooth/, movements, the fits/ tables and invariants (and invariant_series/ with --series).
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& analysed, bool series);
 
+// --mt, and its value checked (fit, threshold or column:NAME).
+po::options_description fitts_flags();
+std::string fitts_mt_from(const po::variables_map& vm);
+
+// The Fitts statistics of one subject's movements, written as /subjects/<s>/fitts (with
+// attributes We, throughput, mt) and fitts_conditions, and the subject's Shannon line printed.
+// Throws InputError when the statistics cannot be made (fewer than 3 movements, bad widths).
+FittsResult write_fitts(ResultsWriter& writer, const std::string& subject, const std::vector<FittsMovement>& movements,
+                        const std::string& mt);
+
 // The trial's main movement (the largest amplitude) for the Fitts statistics, with MT by `mt`:
 // fit (the minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, −
 // onset); W from metadata target_width. nullopt when the trial has no movement; InputError
