@@ -165,15 +165,24 @@ int Tally::finish() const {
 }
 
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
-                    const std::function<void(std::vector<Trial>&, const std::filesystem::path&)>& consume) {
+                    const Consumer& consume) {
   const auto start = std::chrono::steady_clock::now();
   const bool terminal = ::isatty(STDERR_FILENO);
   bool shown = false;
   for (size_t i = 0; i < inputs.size(); ++i) {
     try {
-      ReadResult result = read_input(inputs[i], options);
-      for (const auto& failure : result.failures) tally.fail(failure.message);
-      consume(result.trials, inputs[i]);
+      if (detect_format(inputs[i]) == InputFormat::results) {
+        const size_t total = results_trial_count(inputs[i]);
+        for (size_t first = 0; first < total; first += kReadPart) {
+          ReadResult part = read_results(inputs[i], options, first, kReadPart);
+          for (const auto& failure : part.failures) tally.fail(failure.message);
+          consume(part.trials, inputs[i], first, total);
+        }
+      } else {
+        ReadResult result = read_input(inputs[i], options);
+        for (const auto& failure : result.failures) tally.fail(failure.message);
+        consume(result.trials, inputs[i], 0, result.trials.size());
+      }
     } catch (const InputError& e) {
       tally.fail(e.what());
     }

@@ -63,11 +63,15 @@ struct Tally {
   int finish() const;
 };
 
-// Reads each input (directories expanded) and hands its trials to `consume`; a file or trial
-// that cannot be read is reported through `tally` and skipped. Shows progress on a terminal
-// when it takes more than a second.
+// Reads each input (directories expanded) and hands its trials to `consume` with the input's
+// path, the index of the first trial handed and the input's trial count; a results file is
+// read in parts of kReadPart trials, so memory holds one part, other formats whole. A file
+// or trial that cannot be read is reported through `tally` and skipped. Shows progress on a
+// terminal when it takes more than a second.
+inline constexpr size_t kReadPart = 256;
+using Consumer = std::function<void(std::vector<Trial>&, const std::filesystem::path&, size_t first, size_t total)>;
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
-                    const std::function<void(std::vector<Trial>&, const std::filesystem::path&)>& consume);
+                    const Consumer& consume);
 
 // The --trials sheet of a command: loaded once, applied to each input's trials, and at the
 // end a warning for trials without a row and for rows that matched no trial.
@@ -150,7 +154,8 @@ void Batch::for_each_trial(unsigned threads,
   // Chunks of trials: computed in parallel, then written in order and released, so memory
   // holds one input's samples and one chunk's results, whatever the number of trials.
   const size_t chunk = 16 * static_cast<size_t>(resolve_threads(threads));
-  for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input) {
+  for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input,
+                                                    size_t first, size_t total) {
     sheet_.apply(trials);
     for (size_t begin = 0; begin < trials.size(); begin += chunk) {
       const size_t count = std::min(chunk, trials.size() - begin);
@@ -175,7 +180,7 @@ void Batch::for_each_trial(unsigned threads,
           tally_.fail(e.what());
         }
       }
-      progress_.update(input, begin + count, trials.size());
+      progress_.update(input, first + begin + count, std::max(total, first + trials.size()));
     }
   });
   progress_.finish();

@@ -7,6 +7,7 @@
 #include <cstring>
 #include <ctime>
 #include <fstream>
+#include <limits>
 #include <set>
 
 #include "motionkit/core/error.hpp"
@@ -544,45 +545,71 @@ bool is_hdf5_file(const std::filesystem::path& path) {
   return false;
 }
 
+namespace {
+
+// Every trial group of a results file in file order: (subject link, trial link).
+std::vector<std::pair<std::string, std::string>> trial_links(hid_t file) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return out;
+  Handle subjects(check(H5Gopen2(file, "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  for (const auto& subject_link : child_links(subjects.get())) {
+    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    for (const auto& trial_link : child_links(trial_groups.get())) out.emplace_back(subject_link, trial_link);
+  }
+  return out;
+}
+
+}  // namespace
+
+size_t results_trial_count(const std::filesystem::path& path) {
+  Handle file = open_file_for_reading(path);
+  return trial_links(file.get()).size();
+}
+
 ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options) {
+  return read_results(path, options, 0, std::numeric_limits<size_t>::max());
+}
+
+ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options, size_t first, size_t count) {
   Handle file = open_file_for_reading(path);
   const std::string label = path.string();
   ReadResult result;
   std::vector<Trial> trials;
-  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return result;
-  Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
-  for (const auto& subject_link : child_links(subjects.get())) {
-    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
-    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
-    std::string subject_name = read_string_attribute(subject.get(), "name");
-    if (subject_name.empty()) subject_name = unescape_link_name(subject_link);
-    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
-    for (const auto& trial_link : child_links(trial_groups.get())) {
-      const std::string where = label + ": /subjects/" + subject_link + "/trials/" + trial_link;
-      try {
-        Handle group(H5Gopen2(trial_groups.get(), trial_link.c_str(), H5P_DEFAULT), H5Gclose);
-        if (!group.valid()) throw InputError(where + ": not a group");
-        Trial trial;
-        trial.subject = subject_name;
-        trial.id = read_string_attribute(group.get(), "name");
-        if (trial.id.empty()) trial.id = unescape_link_name(trial_link);
-        Eigen::MatrixXd t = read_matrix(group.get(), "t", where);
-        trial.t = Eigen::Map<Eigen::VectorXd>(t.data(), t.size());
-        trial.positions = read_matrix(group.get(), "raw", where);
-        trial.unit = read_string_attribute(group.get(), "unit");
-        if (trial.unit.empty()) trial.unit = "m";
-        if (!options.unit.empty()) trial.unit = options.unit;
-        trial.source_file = read_string_attribute(group.get(), "source_file");
-        trial.source_columns = read_string_attribute(group.get(), "source_columns");
-        for (const auto& key : read_string_list_attribute(group.get(), "metadata_keys")) {
-          double number;
-          if (read_number_attribute(group.get(), key, number)) trial.metadata[key] = number;
-          else trial.metadata[key] = read_string_attribute(group.get(), key);
-        }
-        trials.push_back(std::move(trial));
-      } catch (const Error& e) {
-        result.failures.push_back({label, subject_name, unescape_link_name(trial_link), e.what()});
+  const auto links = trial_links(file.get());
+  const size_t stop = first + std::min(count, links.size() - std::min(first, links.size()));
+  for (size_t i = first; i < stop; ++i) {
+    const auto& [subject_link, trial_link] = links[i];
+    const std::string where = label + ": /subjects/" + subject_link + "/trials/" + trial_link;
+    std::string subject_name = unescape_link_name(subject_link);
+    try {
+      Handle subject(check(H5Gopen2(file.get(), ("/subjects/" + subject_link).c_str(), H5P_DEFAULT), "open subject"),
+                     H5Gclose);
+      const std::string stored = read_string_attribute(subject.get(), "name");
+      if (!stored.empty()) subject_name = stored;
+      Handle group(H5Gopen2(subject.get(), ("trials/" + trial_link).c_str(), H5P_DEFAULT), H5Gclose);
+      if (!group.valid()) throw InputError(where + ": not a group");
+      Trial trial;
+      trial.subject = subject_name;
+      trial.id = read_string_attribute(group.get(), "name");
+      if (trial.id.empty()) trial.id = unescape_link_name(trial_link);
+      Eigen::MatrixXd t = read_matrix(group.get(), "t", where);
+      trial.t = Eigen::Map<Eigen::VectorXd>(t.data(), t.size());
+      trial.positions = read_matrix(group.get(), "raw", where);
+      trial.unit = read_string_attribute(group.get(), "unit");
+      if (trial.unit.empty()) trial.unit = "m";
+      if (!options.unit.empty()) trial.unit = options.unit;
+      trial.source_file = read_string_attribute(group.get(), "source_file");
+      trial.source_columns = read_string_attribute(group.get(), "source_columns");
+      for (const auto& key : read_string_list_attribute(group.get(), "metadata_keys")) {
+        double number;
+        if (read_number_attribute(group.get(), key, number)) trial.metadata[key] = number;
+        else trial.metadata[key] = read_string_attribute(group.get(), key);
       }
+      trials.push_back(std::move(trial));
+    } catch (const Error& e) {
+      result.failures.push_back({label, subject_name, unescape_link_name(trial_link), e.what()});
     }
   }
   // Trials keep the source_file they were imported from (provenance); failures name this file.

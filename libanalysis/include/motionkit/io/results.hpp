@@ -78,6 +78,10 @@ bool is_hdf5_file(const std::filesystem::path& path);
 // Trials (t, raw, unit, metadata) of a motionkit results file. Throws InputError when the file
 // is not a motionkit file or its layout breaks the schema.
 ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options);
+// Trials [first, first + count) in file order (subjects, then trials, by link name), for
+// reading a large file in parts; results_trial_count gives how many there are.
+ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options, size_t first, size_t count);
+size_t results_trial_count(const std::filesystem::path& path);
 
 // The compound table at `relative` under the trial's group in a results file, or nullopt when
 // the trial or the table is absent. Throws InputError for a malformed table.
