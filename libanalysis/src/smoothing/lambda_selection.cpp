@@ -27,22 +27,51 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
   }
   const auto best = static_cast<int>(std::min_element(fs.begin(), fs.end()) - fs.begin());
   at_bound = best == 0 || best == grid - 1;
+  // Brent's method (parabolic steps, golden-section fallback) on the bracket around the best
+  // grid point, to 0.3% in λ: ≈ 6 solves where plain golden section needs ≈ 14.
   double a = xs[static_cast<size_t>(std::max(best - 1, 0))], b = xs[static_cast<size_t>(std::min(best + 1, grid - 1))];
-  const double g = (std::sqrt(5.0) - 1) / 2;
-  double c = b - g * (b - a), d = a + g * (b - a);
-  double fc = f(c), fd = f(d);
-  evaluations += 2;
-  while (b - a > 3e-3) {  // λ to 0.3%
-    if (fc < fd) {
-      b = d, d = c, fd = fc, c = b - g * (b - a), fc = f(c);
-    } else {
-      a = c, c = d, fc = fd, d = a + g * (b - a), fd = f(d);
+  const double golden = 0.3819660112501051;
+  const double tol = 1.5e-3;
+  double x = xs[static_cast<size_t>(best)], w = x, v = x;
+  double fx = fs[static_cast<size_t>(best)], fw = fx, fv = fx;
+  double d = 0, e = 0;
+  for (int iteration = 0; iteration < 60; ++iteration) {
+    const double xm = 0.5 * (a + b);
+    if (std::abs(x - xm) <= 2 * tol - 0.5 * (b - a)) break;
+    bool parabolic = false;
+    if (std::abs(e) > tol) {
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2 * (q - r);
+      if (q > 0) p = -p;
+      q = std::abs(q);
+      const double previous = e;
+      e = d;
+      if (std::abs(p) < std::abs(0.5 * q * previous) && p > q * (a - x) && p < q * (b - x)) {
+        d = p / q;
+        const double u = x + d;
+        if (u - a < 2 * tol || b - u < 2 * tol) d = xm >= x ? tol : -tol;
+        parabolic = true;
+      }
     }
+    if (!parabolic) {
+      e = x >= xm ? a - x : b - x;
+      d = golden * e;
+    }
+    const double u = std::abs(d) >= tol ? x + d : x + (d >= 0 ? tol : -tol);
+    const double fu = f(u);
     ++evaluations;
+    if (fu <= fx) {
+      (u >= x ? a : b) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? a : b) = u;
+      if (fu <= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu <= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
   }
-  const double x = fc < fd ? c : d;
-  const double fx = std::min(fc, fd);
-  if (fs[static_cast<size_t>(best)] < fx) return {xs[static_cast<size_t>(best)], fs[static_cast<size_t>(best)]};
   return {x, fx};
 }
 
