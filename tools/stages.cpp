@@ -246,14 +246,17 @@ po::options_description invariant_flags() {
     ("series", po::bool_switch(), "also write the time series G5, G3, G1, D3 under invariant_series/")
     ("middle-fraction", po::value<double>()->default_value(d.middle_fraction, format_number(d.middle_fraction))->value_name("F"),
      "statistics of the constants over the middle F of each movement")
+    ("invariants-lambda", po::value<std::string>()->default_value(d.lambda)->value_name("gcv|crackle"),
+     "λ of the rest-to-rest JA fit each movement's invariants use: GCV on the movement, or the trial's crackle λ")
     ("lambda-factor", po::value<double>()->default_value(d.lambda_factor, format_number(d.lambda_factor))->value_name("F"),
-     "λ of the rest-to-rest JA fit each movement's invariants use, × the trial's crackle λ");
+     "multiplies that λ");
   return options;
 }
 
 InvariantOptions invariant_options_from(const po::variables_map& vm) {
   InvariantOptions o;
   o.middle_fraction = vm["middle-fraction"].as<double>();
+  o.lambda = vm["invariants-lambda"].as<std::string>();
   o.lambda_factor = vm["lambda-factor"].as<double>();
   o.validate();
   return o;
@@ -315,10 +318,12 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     MovementInvariants inv;
     try {
       // On a fitted rest-to-rest movement: the JA fit between its rest states (no blur of the
-      // onset's jerk step) at the trial's crackle λ × --lambda-factor; else the trial's smooth.
+      // onset's jerk step) at the λ of --invariants-lambda × --lambda-factor; else the trial's
+      // smooth.
       if (fitted) {
-        const Kinematics local = rest_to_rest_kinematics(trial.t, trial.positions, start, stop, f.start, f.end,
-                                                         crackle_lambda() * options.lambda_factor);
+        const double lambda = options.lambda == "crackle" ? crackle_lambda() : 0.0;  // 0: GCV on the movement
+        const Kinematics local = rest_to_rest_kinematics(trial.t, trial.positions, start, stop, f.start, f.end, lambda,
+                                                         options.lambda_factor);
         inv = movement_invariants(local, start, stop, options);
       } else {
         inv = movement_invariants(a.prepared.kinematics, start, stop, options);

@@ -151,8 +151,8 @@ TEST(Invariants, SparcMatchesTheReferenceImplementation) {
 
 // What `motionkit invariants` does with one trial: smooth (JA auto, 12 Hz cap), segment, fit
 // minimum jerk, then the invariants of the rest-to-rest JA fit between the fitted rest states
-// at the crackle λ × factor.
-std::vector<MovementInvariants> pipeline(const GeneratedTrial& g, double factor) {
+// at λ by GCV on the movement (crackle = false, the default) or the trial's crackle λ.
+std::vector<MovementInvariants> pipeline(const GeneratedTrial& g, bool crackle) {
   SmoothingOptions s;
   s.max_cutoff_hz = 12;
   const SmoothingResult smoothed = smooth(g.trial, s);
@@ -162,7 +162,7 @@ std::vector<MovementInvariants> pipeline(const GeneratedTrial& g, double factor)
   std::vector<MovementInvariants> out;
   for (const auto& fit : fit_movements(g.trial, smoothed.kinematics, movements, f).minjerk) {
     const Kinematics local = rest_to_rest_kinematics(g.trial.t, g.trial.positions, fit.t0, fit.t0 + fit.T, fit.start,
-                                                     fit.end, factor * smoothed.summary.lambda[5]);
+                                                     fit.end, crackle ? smoothed.summary.lambda[5] : 0.0);
     out.push_back(movement_invariants(local, fit.t0, fit.t0 + fit.T, {}));
   }
   return out;
@@ -173,7 +173,7 @@ TEST(Invariants, NoiseFreeReachesThroughThePipelineAreExact) {
   o.kind = "reach";
   o.trials = 3;
   for (const auto& g : generate(o)) {
-    const auto m = pipeline(g, 1.0);
+    const auto m = pipeline(g, true);
     ASSERT_EQ(m.size(), 1u);
     const double T = std::get<double>(g.parameters.at("T"));
     // The rest-to-rest JA fit of exact minimum-jerk samples is the minimum-jerk profile; what
@@ -190,8 +190,8 @@ TEST(Invariants, NoiseFreeReachesThroughThePipelineAreExact) {
 }
 
 TEST(Invariants, NoisyReachesAfterSmoothing) {
-  // Noise SD 0.2 mm, 200 Hz, 8–32 cm, 0.3–0.8 s.
-  std::vector<double> cv, a2, a3, macc_cv;
+  // Noise SD 0.2 mm, 200 Hz, 8–32 cm, 0.3–0.8 s; MACC reaches (u_norm 40) of the same sizes.
+  std::vector<double> cv, a2, a3, macc_cv, crackle_cv, crackle_macc_cv, crackle_a3;
   uint64_t seed = 1;
   for (double amplitude : {0.1, 0.2, 0.27}) {
     for (double duration : {0.38, 0.55, 0.66}) {
@@ -203,27 +203,40 @@ TEST(Invariants, NoisyReachesAfterSmoothing) {
       o.amplitude = amplitude;
       o.duration = duration;
       for (const auto& g : generate(o)) {
-        const auto m = pipeline(g, 1.0);
+        const auto m = pipeline(g, false);
         ASSERT_EQ(m.size(), 1u);
         const double T = std::get<double>(g.parameters.at("T"));
         cv.push_back(m[0].D3_cv);
         a2.push_back(std::abs(m[0].T_eq19_A2 / T - 1));
         a3.push_back(std::abs(m[0].T_eq19_A3 / T - 1));
+        const auto c = pipeline(g, true);
+        crackle_cv.push_back(c[0].D3_cv);
+        crackle_a3.push_back(std::abs(c[0].T_eq19_A3 / T - 1));
       }
       o.kind = "macc";
-      for (const auto& g : generate(o)) macc_cv.push_back(pipeline(g, 1.0).at(0).D3_cv);
+      o.jerk_limit = 40;
+      for (const auto& g : generate(o)) {
+        macc_cv.push_back(pipeline(g, false).at(0).D3_cv);
+        crackle_macc_cv.push_back(pipeline(g, true).at(0).D3_cv);
+      }
     }
   }
   auto median = [](std::vector<double> v) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  EXPECT_LT(median(a3), 0.03);  // target: met
+  // The targets, with λ by GCV on each movement's boundary-value problem (default):
+  EXPECT_LT(median(cv), 0.10);
+  EXPECT_LT(median(a3), 0.03);
   EXPECT_LT(median(a2), 0.03);
-  // Target D3_cv < 0.10: NOT met at the crackle λ (measured ≈ 0.3, bench/RESULTS.md); the
-  // constant still tells minimum jerk from MACC reaches of the same sizes several-fold.
-  EXPECT_LT(median(cv), 0.5);
-  EXPECT_GT(median(macc_cv), 2 * median(cv));
+  // GCV keeps the minimum-jerk prior only where the data allow it: MACC reaches stay far
+  // from constant D3.
+  EXPECT_GT(median(macc_cv), 1.0);
+  // With the trial's crackle λ (--invariants-lambda crackle): A3 still right, D3_cv ≈ 0.3
+  // for minimum jerk and several times larger for MACC.
+  EXPECT_LT(median(crackle_a3), 0.03);
+  EXPECT_LT(median(crackle_cv), 0.5);
+  EXPECT_GT(median(crackle_macc_cv), 2 * median(crackle_cv));
 }
 
 TEST(Invariants, TooFewSamplesIsAnInputError) {

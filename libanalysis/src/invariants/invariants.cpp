@@ -10,6 +10,7 @@
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
+#include "motionkit/smoothing/lambda_selection.hpp"
 
 namespace motionkit {
 
@@ -46,7 +47,8 @@ Stats stats(const std::vector<double>& v) {
 }  // namespace
 
 Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
-                                   const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda) {
+                                   const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda,
+                                   double lambda_factor) {
   const Eigen::Index d = y.cols();
   std::vector<Eigen::Index> inside;
   for (Eigen::Index i = 0; i < t.size(); ++i) {
@@ -69,14 +71,16 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
     data.row(static_cast<Eigen::Index>(j) + 1) = y.row(inside[j]);
   }
   JaOptions o;
-  o.lambda = lambda;
   o.boundary = JaBoundary::given;
   o.start = {start, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
   o.end = {end, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
+  if (!(lambda > 0)) lambda = select_lambda(knots, data, o, LambdaMode::gcv, LambdaSearch{}).lambda[0];
+  o.lambda = lambda * lambda_factor;
   return ja_smooth(knots, data, o).kinematics;
 }
 
 void InvariantOptions::validate() const {
+  if (lambda != "gcv" && lambda != "crackle") throw OptionError("invariants-lambda = '" + lambda + "': must be gcv or crackle");
   if (!(lambda_factor > 0) || !std::isfinite(lambda_factor)) {
     throw OptionError("lambda-factor = " + format_number(lambda_factor) + ": must be > 0");
   }

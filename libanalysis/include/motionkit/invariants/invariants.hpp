@@ -32,18 +32,22 @@ double d3_time_average(const Kinematics& k, double a, double b);
 
 // The movement's trajectory the invariants are computed on: the JA fit (paper 000 eq. 28–30)
 // of the samples (t, y; NaN rows are gaps) strictly inside (start_t, stop_t), with rest
-// (zero velocity and acceleration) at `start` and `end` at the two ends, at `lambda` s⁻¹.
-// Unlike the trial's free-boundary smooth, it does not blur the jerk step at the onset.
-// Throws InputError for fewer than 3 samples inside.
+// (zero velocity and acceleration) at `start` and `end` at the two ends, at `lambda` s⁻¹, or,
+// with lambda ≤ 0, at the λ GCV chooses for this boundary-value problem (times
+// `lambda_factor`). Unlike the trial's free-boundary smooth, it does not blur the jerk step at
+// the onset. Throws InputError for fewer than 3 samples inside.
 Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
-                                   const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda);
+                                   const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda,
+                                   double lambda_factor = 1.0);
 
 struct InvariantOptions {
   double middle_fraction = 0.8;  // statistics of G5, G3, G1, D3 over the middle part, in (0, 1]
   double sparc_cutoff_hz = 10.0;        // Balasubramanian et al. 2015
   double sparc_amplitude_threshold = 0.05;
   int sparc_padding = 4;                // zero padding level: FFT length 2^(ceil(log2 n) + padding)
-  // rest_to_rest_kinematics λ as a multiple of the trial's crackle λ (auto smoothing's order 5).
+  // The rest-to-rest fit's λ: gcv (chosen for the movement's boundary-value problem) or
+  // crackle (the trial's automatic order-5 λ), times lambda_factor.
+  std::string lambda = "gcv";
   double lambda_factor = 1.0;           // > 0
   void validate() const;
 };
