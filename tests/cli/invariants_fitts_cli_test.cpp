@@ -17,13 +17,7 @@ namespace {
 using test::last_line;
 using test::run_motionkit;
 using test::TempDir;
-
-Trial trial_named(const std::string& subject, const std::string& id) {
-  Trial t;
-  t.subject = subject;
-  t.id = id;
-  return t;
-}
+using test::trial_named;
 
 TEST(CliInvariants, WritesTheTableAndTheSeries) {
   TempDir dir;

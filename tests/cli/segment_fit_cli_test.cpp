@@ -18,18 +18,12 @@ namespace {
 using test::last_line;
 using test::run_motionkit;
 using test::TempDir;
+using test::trial_named;
 
 const char* kRecording =
     "generate recording -o rec.csv --trials 2 --noise-sd 0.0003 --movements 4 --movements-max 8 --duration 0.3 "
     "--duration-max 0.8 --amplitude 0.05 --amplitude-max 0.25 --rest 0.25 --rest-max 0.8 --models mixed "
     "--jerk-limit 34 --jerk-limit-max 60 --seed 77";
-
-Trial trial_named(const std::string& subject, const std::string& id) {
-  Trial t;
-  t.subject = subject;
-  t.id = id;
-  return t;
-}
 
 bool have_h5py() { return std::system("/usr/bin/python3 -c 'import h5py, pandas' >/dev/null 2>&1") == 0; }
 

@@ -10,12 +10,7 @@ namespace {
 
 using test::TempDir;
 
-Trial trial(const std::string& subject, const std::string& id) {
-  Trial t;
-  t.subject = subject;
-  t.id = id;
-  return t;
-}
+Trial trial(const std::string& subject, const std::string& id) { return test::trial_named(subject, id); }
 
 std::string error_of(const TempDir& dir, const std::string& content) {
   try {

@@ -64,6 +64,13 @@ CommandResult run_motionkit(const std::string& arguments, const std::filesystem:
   return result;
 }
 
+Trial trial_named(const std::string& subject, const std::string& id) {
+  Trial t;
+  t.subject = subject;
+  t.id = id;
+  return t;
+}
+
 Kinematics movement_kinematics(const Trial& trial) {
   SmoothingOptions s;
   s.max_cutoff_hz = 12;

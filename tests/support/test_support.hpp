@@ -45,6 +45,9 @@ struct CommandResult {
 // Runs `motionkit <arguments>` (arguments are passed to /bin/sh as written) in `cwd`.
 CommandResult run_motionkit(const std::string& arguments, const std::filesystem::path& cwd);
 
+// A trial with only its subject and id set (to address a trial in a results file).
+Trial trial_named(const std::string& subject, const std::string& id);
+
 // The smoothed trajectory segment and fit use by default: JA auto with the 12 Hz cap.
 Kinematics movement_kinematics(const Trial& trial);
 
