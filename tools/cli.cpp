@@ -166,34 +166,24 @@ int Tally::finish() const {
 
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
                     const Consumer& consume) {
-  const auto start = std::chrono::steady_clock::now();
-  const bool terminal = ::isatty(STDERR_FILENO);
-  bool shown = false;
-  for (size_t i = 0; i < inputs.size(); ++i) {
+  for (const auto& input : inputs) {
     try {
-      if (detect_format(inputs[i]) == InputFormat::results) {
-        const size_t total = results_trial_count(inputs[i]);
+      if (detect_format(input) == InputFormat::results) {
+        const size_t total = results_trial_count(input);
         for (size_t first = 0; first < total; first += kReadPart) {
-          ReadResult part = read_results(inputs[i], options, first, kReadPart);
+          ReadResult part = read_results(input, options, first, kReadPart);
           for (const auto& failure : part.failures) tally.fail(failure.message);
-          consume(part.trials, inputs[i], first, total);
+          consume(part.trials, input, first, total);
         }
       } else {
-        ReadResult result = read_input(inputs[i], options);
+        ReadResult result = read_input(input, options);
         for (const auto& failure : result.failures) tally.fail(failure.message);
-        consume(result.trials, inputs[i], 0, result.trials.size());
+        consume(result.trials, input, 0, result.trials.size());
       }
     } catch (const InputError& e) {
       tally.fail(e.what());
     }
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (terminal && elapsed > 1.0 && inputs.size() > 1) {
-      std::cerr << "\rread " << (i + 1) << "/" << inputs.size() << " files (" << static_cast<int>(elapsed) << " s)"
-                << std::flush;
-      shown = true;
-    }
   }
-  if (shown) std::cerr << "\n";
 }
 
 TrialSheetLoader::TrialSheetLoader(const po::variables_map& vm) {
@@ -311,7 +301,6 @@ void Progress::finish() {
 
 void Batch::mark_failed(const std::string& message) {
   std::cerr << "error: " << message << "\n";
-  tally_.messages.push_back(message);
   ++tally_.failed;
 }
 

@@ -57,7 +57,7 @@ std::string command_line(const std::string& command, const std::vector<std::stri
 struct Tally {
   size_t total = 0;
   size_t failed = 0;
-  std::vector<std::string> messages;      // every failure's message, in order
+  std::vector<std::string> messages;      // the messages of fail(), in order (reading and processing)
   void fail(const std::string& message);  // prints "error: <message>" to stderr, counts one
   // Prints "processed K of M trials; F failed" and returns the exit code (0, or 2 with failures).
   int finish() const;
@@ -66,8 +66,8 @@ struct Tally {
 // Reads each input (directories expanded) and hands its trials to `consume` with the input's
 // path, the index of the first trial handed and the input's trial count; a results file is
 // read in parts of kReadPart trials, so memory holds one part, other formats whole. A file
-// or trial that cannot be read is reported through `tally` and skipped. Shows progress on a
-// terminal when it takes more than a second.
+// or trial that cannot be read is reported through `tally` and skipped. (Batch shows the
+// progress.)
 inline constexpr size_t kReadPart = 256;
 using Consumer = std::function<void(std::vector<Trial>&, const std::filesystem::path&, size_t first, size_t total)>;
 void for_each_input(const std::vector<std::filesystem::path>& inputs, const ReadOptions& options, Tally& tally,
@@ -129,7 +129,8 @@ class Batch {
                       const std::function<void(const Trial&, Result&)>& write);
   ResultsWriter& writer() { return writer_; }
   // A trial that was written but failed a later stage: prints the message and counts the
-  // trial as failed (it stays in the file with the stages that completed).
+  // trial as failed (it stays in the file with the stages that completed). Not added to
+  // tally().messages, which the caller has recorded itself.
   void mark_failed(const std::string& message);
   const Tally& tally() const { return tally_; }
   // Commits the file when a trial was done (else says it was not written), prints the

@@ -85,6 +85,7 @@ int run_run(const std::vector<std::string>& args) {
   RowSet movements, failures;
   std::map<std::string, std::vector<FittsMovement>> fitts_movements;
   std::map<std::string, std::pair<int, int>> trial_counts;  // subject → (trials, failed)
+  std::map<std::string, std::vector<size_t>> subject_rows;  // subject → its rows of /summary/movements
   batch.for_each_trial<RunTrial>(
       threads,
       [&](const Trial& trial, const std::filesystem::path& input) {
@@ -126,6 +127,7 @@ int run_run(const std::vector<std::string>& args) {
             row["meta_" + key] = value;
             order.push_back("meta_" + key);
           }
+          subject_rows[trial.subject].push_back(movements.size());
           movements.add(row, order);
         }
         if (trial.metadata.count("target_width")) {
@@ -134,33 +136,27 @@ int run_run(const std::vector<std::string>& args) {
             const auto fm = fitts_main_movement(trial, a, mt);
             if (fm) fitts_movements[trial.subject].push_back(*fm);
           } catch (const InputError& e) {
-            failures.add({{"subject", trial.subject}, {"trial", trial.id}, {"stage", std::string("fitts")}, {"message", std::string(e.what())}},
+            ++counts.second;
+            failures.add({{"subject", trial.subject}, {"trial", trial.id}, {"stage", std::string("fitts")},
+                          {"message", std::string(e.what())}},
                          {"subject", "trial", "stage", "message"});
             batch.mark_failed(trial.label() + ": fitts: " + e.what());
           }
         }
       });
-  // Failures of reading (whole files or trials): stage import.
+  // The batch's own failures: files or trials that could not be read or written (stage import).
   for (const auto& message : batch.tally().messages) {
-    if (message.find(": denoise: ") != std::string::npos || message.find(": segment: ") != std::string::npos ||
-        message.find(": fit: ") != std::string::npos || message.find(": fitts: ") != std::string::npos) {
-      continue;
-    }
     failures.add({{"subject", std::string()}, {"trial", std::string()}, {"stage", std::string("import")}, {"message", message}},
                  {"subject", "trial", "stage", "message"});
   }
   // Per subject: counts, medians of the numeric movement columns, Fitts results.
   RowSet subjects;
-  const Table all = movements.table({"subject", "trial", "movement"});
+  const Table all = movements.table({"subject", "trial", "movement"}, {"subject", "trial"});
   for (const auto& [subject, counts] : trial_counts) {
     RowSet::Row row{{"subject", subject}, {"trials", static_cast<double>(counts.first)},
                     {"failed_trials", static_cast<double>(counts.second)}};
     std::vector<std::string> order = {"subject", "trials", "failed_trials", "movements"};
-    const auto& names = all.strings("subject");
-    std::vector<size_t> mine;
-    for (size_t i = 0; i < names.size(); ++i) {
-      if (names[i] == subject) mine.push_back(i);
-    }
+    const std::vector<size_t>& mine = subject_rows[subject];
     row["movements"] = static_cast<double>(mine.size());
     for (size_t c = 0; c < all.names.size(); ++c) {
       const auto* values = std::get_if<std::vector<double>>(&all.columns[c]);
@@ -200,8 +196,9 @@ int run_run(const std::vector<std::string>& args) {
   }
   ResultsWriter& w = batch.writer();
   w.write_table("summary/movements", all);
-  w.write_table("summary/subjects", subjects.table({"subject", "trials", "failed_trials", "movements"}));
-  w.write_table("summary/failures", failures.table({"subject", "trial", "stage", "message"}));
+  w.write_table("summary/subjects", subjects.table({"subject", "trials", "failed_trials", "movements"}, {"subject"}));
+  w.write_table("summary/failures",
+                failures.table({"subject", "trial", "stage", "message"}, {"subject", "trial", "stage", "message"}));
   const int code = batch.finish("analysed");
   std::cout << "summary: " << movements.size() << " movements, " << subjects.size() << " subjects, " << failures.size()
             << " failures (/summary/movements, /summary/subjects, /summary/failures)\n";

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <set>
 
 namespace motionkit::cli {
 
@@ -30,14 +29,14 @@ void RowSet::take(Row& row, std::vector<std::string>& order, const Table& table,
   }
 }
 
-Table RowSet::table(const std::vector<std::string>& required) const {
+Table RowSet::table(const std::vector<std::string>& required, const std::vector<std::string>& text_columns) const {
   std::vector<std::string> order = required;
   for (const auto& key : order_) {
     if (std::find(order.begin(), order.end(), key) == order.end()) order.push_back(key);
   }
   Table t;
   for (const auto& key : order) {
-    bool text = false;
+    bool text = std::find(text_columns.begin(), text_columns.end(), key) != text_columns.end();
     for (const auto& r : rows_) {
       const auto it = r.find(key);
       text |= it != r.end() && std::holds_alternative<std::string>(it->second);

@@ -20,7 +20,9 @@ class RowSet {
   void add(const Row& row, const std::vector<std::string>& order);
   // Appends row i of `table` to `row` with every column name prefixed by `prefix`.
   static void take(Row& row, std::vector<std::string>& order, const Table& table, size_t i, const std::string& prefix);
-  Table table(const std::vector<std::string>& required) const;  // `required` columns first, even with no rows
+  // `required` columns first, even with no rows; the `text` columns are strings even when
+  // empty, so a table's layout does not depend on its row count.
+  Table table(const std::vector<std::string>& required, const std::vector<std::string>& text) const;
   size_t size() const { return rows_.size(); }
 
  private:

@@ -83,6 +83,24 @@ TEST(CliRun, OutputDoesNotDependOnTheThreadCount) {
   }
 }
 
+TEST(CliRun, TrialsWithoutMovementsStillGiveTypedSummaryTables) {
+  TempDir dir;
+  std::string flat = "trial,t,x,y\n";
+  for (int i = 0; i < 400; ++i) flat += "flat," + std::to_string(i * 0.005) + ",0.1,0.2\n";
+  dir.write("flat.csv", flat);
+  const auto r = run_motionkit("run flat.csv -o flat.h5", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto movements = read_table(dir / "flat.h5", "summary/movements");
+  const auto failures = read_table(dir / "flat.h5", "summary/failures");
+  ASSERT_TRUE(movements && failures);
+  EXPECT_EQ(movements->rows(), 0u);
+  EXPECT_TRUE(movements->strings("subject").empty());
+  EXPECT_TRUE(failures->strings("message").empty());
+  const auto subjects = read_table(dir / "flat.h5", "summary/subjects");
+  ASSERT_TRUE(subjects && subjects->rows() == 1);
+  EXPECT_EQ(subjects->numbers("movements")[0], 0);
+}
+
 TEST(CliExport, TidyCsvThatPandasReads) {
   TempDir dir;
   make_study(dir);

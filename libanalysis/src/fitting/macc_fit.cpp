@@ -5,6 +5,7 @@
 
 #include "ceres_support.hpp"
 #include "models/macc_closed_form.hpp"
+#include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/fitting/minimum_jerk_fit.hpp"
 #include "motionkit/models/macc.hpp"
@@ -49,26 +50,7 @@ struct SpeedResidual {
   }
 };
 
-// Positions along the movement: x̂(t) = start + e · x_macc(t − t0), e the unit direction.
-// x_macc is the integral of macc_speed, written per segment: the first segment u s³/6, the
-// middle one continues it with jerk c0, and the profile is antisymmetric about T/2.
-template <typename S>
-S macc_position(const S& L, const S& T, const S& u, const S& s) {
-  if (!(s > 0.0)) return S(0.0);
-  if (!(s < T)) return L;
-  const detail::MaccSwitching<S> sw = detail::macc_switching(L, T, u);
-  const bool second_half = !(s < T / 2.0);
-  const S m = second_half ? T - s : s;
-  S x;
-  if (m < sw.t1) {
-    x = u * m * m * m / 6.0;
-  } else {
-    const S h = m - sw.t1;
-    x = u * sw.t1 * sw.t1 * sw.t1 / 6.0 + u * sw.t1 * sw.t1 / 2.0 * h + u * sw.t1 * h * h / 2.0 + sw.c0 * h * h * h / 6.0;
-  }
-  return second_half ? L - x : x;
-}
-
+// Residuals along the movement: x̂(t) = start + e · x_macc(t − t0), e the unit direction.
 template <int D>
 struct MaccPositionResidual {
   const double* t;
@@ -79,7 +61,7 @@ struct MaccPositionResidual {
   bool operator()(const S* theta, const S* t0, const S* T, const S* L, const S* start, S* r) const {
     const S u = jerk_limit(L[0], T[0], theta[0]);
     for (int i = 0; i < n; ++i) {
-      const S along = macc_position(L[0], T[0], u, t[i] - t0[0]);
+      const S along = detail::macc_position(L[0], T[0], u, t[i] - t0[0]);
       for (int c = 0; c < D; ++c) r[i * D + c] = start[c] + direction[c] * along - x[i * D + c];
     }
     return true;
@@ -105,16 +87,8 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
   ceres::Solve(detail::solver_options(max_iterations), &problem, &summary);
 }
 
-struct MaccStart {
-  double theta, t0, T, L;
-  ceres::Solver::Summary summary;
-};
-
-double minimum_jerk_speed(double L, double T, double s) {
-  if (!(s > 0) || !(s < T)) return 0.0;
-  const double tau = s / T;
-  return L / T * 30 * tau * tau * (1 - tau) * (1 - tau);
-}
+// Minimum-jerk speed L/T · 30τ²(1 − τ)² at s after the onset.
+double minimum_jerk_speed(double L, double T, double s) { return L / T * detail::minimum_jerk_shape_rate(s / T); }
 
 }  // namespace
 
@@ -198,25 +172,15 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
       mj_T = mj.T;
       mj_L = (mj.end - mj.start).norm();
     }
-    auto solve_from = [&](double th, double start_t0, double duration, double extent) {
-      MaccStart st{th, start_t0, duration, extent, {}};
-      switch (d) {
-        case 1: solve_positions<1>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
-        case 2: solve_positions<2>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
-        default: solve_positions<3>(ts, xs, st.L, full, direction, st.theta, st.t0, st.T, 4 * step, o.max_iterations, st.summary); break;
-      }
-      return st;
-    };
     // One start, from the onset rule. (A second start from the minimum-jerk fit's timing was
     // tried: it changed no result on the 150 MACC reaches of bench/fit_targets and cost 40%
     // more time. The u_norm outliers there are ties in the data: a slow, small reach at
     // 0.3 mm noise is fitted as well by a near-constant-acceleration profile with a shorter T.)
-    const MaccStart best = solve_from(theta, onset, T, fit.L);
-    theta = best.theta;
-    t0 = best.t0;
-    T = best.T;
-    fit.L = best.L;
-    summary = best.summary;
+    switch (d) {
+      case 1: solve_positions<1>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
+      case 2: solve_positions<2>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
+      default: solve_positions<3>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
+    }
     fit.samples = n;
   } else {
     const auto [a, b] = detail::sample_range(t, window_start, t_peak);

@@ -7,6 +7,7 @@
 
 #include "ceres_support.hpp"
 #include "motionkit/core/error.hpp"
+#include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
 
 namespace motionkit {
@@ -40,11 +41,7 @@ struct PositionResidual {
   template <typename S>
   bool operator()(const S* t0, const S* T, const S* start, const S* end, S* r) const {
     for (int i = 0; i < n; ++i) {
-      S tau = (t[i] - t0[0]) / T[0];
-      S sigma;
-      if (tau <= 0.0) sigma = S(0.0);
-      else if (tau >= 1.0) sigma = S(1.0);
-      else sigma = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+      const S sigma = detail::minimum_jerk_shape(S((t[i] - t0[0]) / T[0]));
       for (int c = 0; c < D; ++c) r[i * D + c] = start[c] + (end[c] - start[c]) * sigma - x[i * D + c];
     }
     return true;

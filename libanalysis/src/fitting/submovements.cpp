@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "ceres_support.hpp"
+#include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -26,10 +27,7 @@ namespace {
 // Velocity of one minimum-jerk submovement per unit displacement: 30 τ²(1−τ)² / T.
 template <typename S>
 S unit_speed(const S& t0, const S& T, double t) {
-  const S tau = (t - t0) / T;
-  if (!(tau > 0.0) || !(tau < 1.0)) return S(0.0);
-  const S q = tau * (1.0 - tau);
-  return 30.0 * q * q / T;
+  return detail::minimum_jerk_shape_rate(S((t - t0) / T)) / T;
 }
 
 // Residuals Σ_k D_k u_k(t_i) − v_i; parameter block k = [t0_k, T_k, D_k (d)].

@@ -4,15 +4,19 @@
 #include <algorithm>
 
 #include "motionkit/core/error.hpp"
+#include "models/minimum_jerk_closed_form.hpp"
 
 namespace motionkit {
 namespace {
 
+using detail::minimum_jerk_shape;
+using detail::minimum_jerk_shape_rate;
+
 // d^order/dτ^order of s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ for τ in [0, 1].
 double shape(double tau, int order) {
   switch (order) {
-    case 0: return tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
-    case 1: return 30 * tau * tau * (1 - tau) * (1 - tau);
+    case 0: return minimum_jerk_shape(tau);
+    case 1: return minimum_jerk_shape_rate(tau);
     case 2: return 60 * tau * (1 - 3 * tau + 2 * tau * tau);
     case 3: return 60 - 360 * tau + 360 * tau * tau;
     case 4: return -360 + 720 * tau;
