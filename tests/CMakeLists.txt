@@ -8,7 +8,8 @@ get_filename_component(MOTIONKIT_SHARED_DATASETS "${PROJECT_SOURCE_DIR}/../share
 target_compile_definitions(motionkit_test_support PUBLIC
   MOTIONKIT_SHARED_DATASETS="${MOTIONKIT_SHARED_DATASETS}"
   MOTIONKIT_BINARY="$<TARGET_FILE:motionkit>"
-  MOTIONKIT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+  MOTIONKIT_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+  MOTIONKIT_TEST_SUPPORT="${CMAKE_CURRENT_SOURCE_DIR}/support")
 
 # One executable per test file; tests/<area>/<name>_test.cpp → motionkit_<area>_<name>_test.
 function(motionkit_test source)

@@ -128,10 +128,11 @@ ReadOptions read_options_from(const po::variables_map& vm) {
   return r;
 }
 
-JsonObject config_json(const po::variables_map& vm) {
+JsonObject config_json(const po::variables_map& vm, const std::vector<std::string>& except) {
   JsonObject json;
   for (const auto& [key, entry] : vm) {
-    if (key == "help" || key == "config") continue;
+    if (key == "help" || key == "config" || key == "resume") continue;  // how a run was invoked, not what it did
+    if (std::find(except.begin(), except.end(), key) != except.end()) continue;
     const boost::any& v = entry.value();
     if (const auto* s = boost::any_cast<std::string>(&v)) json.set(key, *s);
     else if (const auto* d = boost::any_cast<double>(&v)) json.set(key, *d);
@@ -251,12 +252,20 @@ po::options_description batch_options(const std::string& title, const std::strin
   return options;
 }
 
-Batch::Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm)
+Batch::Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
+             bool defer_output)
     : read_options_(read_options_from(vm)),
       output_(vm.count("output") ? vm["output"].as<std::string>() : std::string()),
       inputs_(checked_inputs(vm, command.name)),
       sheet_(vm),
-      writer_(output_, {"motionkit", command_line(command.name, args), config_json(vm).dump()}) {}
+      header_{"motionkit", command_line(command.name, args), config_json(vm).dump()} {
+  if (!defer_output) writer_.emplace(output_, header_);
+}
+
+ResultsWriter& Batch::writer() {
+  if (!writer_) writer_.emplace(output_, header_);
+  return *writer_;
+}
 
 void Batch::for_each_trial(const std::function<void(const Trial&)>& process) {
   for_each_trial<char>(
@@ -310,7 +319,7 @@ int Batch::finish(const std::string& what) {
     std::cout << output_.string() << " not written: no trial could be " << what << "\n";
     return tally_.finish();
   }
-  writer_.commit();
+  writer().commit();
   std::cout << "wrote " << output_.string() << ": " << written << " " << what << " trials\n";
   return tally_.finish();
 }

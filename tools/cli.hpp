@@ -48,7 +48,7 @@ po::options_description reader_options();
 ReadOptions read_options_from(const po::variables_map& vm);
 
 // Every option with a value, as JSON (the `config` root attribute).
-JsonObject config_json(const po::variables_map& vm);
+JsonObject config_json(const po::variables_map& vm, const std::vector<std::string>& except = {});
 
 // The command line as one string, for the `command_line` root attribute.
 std::string command_line(const std::string& command, const std::vector<std::string>& args);
@@ -112,10 +112,13 @@ class Progress {
 
 // A command that reads INPUT... (reader options, --trials) and writes one results file (-o,
 // --force): inputs expanded, the output checked against them, the sheet loaded and the writer
-// opened, in that order, so that bad options fail before anything is written.
+// opened, in that order, so that bad options fail before anything is written. With
+// `defer_output` the writer is opened at the first writer() call instead (run writes its
+// trials to part files first and assembles the output at the end).
 class Batch {
  public:
-  Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm);
+  Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
+        bool defer_output = false);
   // Calls `process` on every trial of every input (the sheet applied). A trial whose
   // processing throws InputError is reported and counted as failed; the others as done.
   void for_each_trial(const std::function<void(const Trial&)>& process);
@@ -127,7 +130,21 @@ class Batch {
   void for_each_trial(unsigned threads,
                       const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                       const std::function<void(const Trial&, Result&)>& write);
-  ResultsWriter& writer() { return writer_; }
+  // The same with each trial's sequence number (its 0-based position among all trials read,
+  // in input order) passed to both, and chunks of `chunk` trials (0 = 16 × threads). `write`
+  // counts nothing: call count_done() for each trial it completes.
+  template <class Result>
+  void for_each_numbered_trial(
+      unsigned threads, size_t chunk,
+      const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
+      const std::function<void(const Trial&, Result&, size_t sequence)>& write);
+  ResultsWriter& writer();
+  const std::filesystem::path& output() const { return output_; }
+  const std::vector<std::filesystem::path>& inputs() const { return inputs_; }
+  void count_done() {
+    ++tally_.total;
+    ++done_;
+  }
   // A trial that was written but failed a later stage: prints the message and counts the
   // trial as failed (it stays in the file with the stages that completed). Not added to
   // tally().messages, which the caller has recorded itself.
@@ -142,7 +159,8 @@ class Batch {
   std::filesystem::path output_;
   std::vector<std::filesystem::path> inputs_;
   TrialSheetLoader sheet_;
-  ResultsWriter writer_;
+  ResultsHeader header_;
+  std::optional<ResultsWriter> writer_;
   Tally tally_;
   Progress progress_;
   size_t done_ = 0;
@@ -152,9 +170,23 @@ template <class Result>
 void Batch::for_each_trial(unsigned threads,
                            const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                            const std::function<void(const Trial&, Result&)>& write) {
+  for_each_numbered_trial<Result>(
+      threads, 0, [&](const Trial& trial, const std::filesystem::path& input, size_t) { return compute(trial, input); },
+      [&](const Trial& trial, Result& result, size_t) {
+        write(trial, result);
+        count_done();
+      });
+}
+
+template <class Result>
+void Batch::for_each_numbered_trial(
+    unsigned threads, size_t chunk,
+    const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
+    const std::function<void(const Trial&, Result&, size_t sequence)>& write) {
   // Chunks of trials: computed in parallel, then written in order and released, so memory
   // holds one input's samples and one chunk's results, whatever the number of trials.
-  const size_t chunk = 16 * static_cast<size_t>(resolve_threads(threads));
+  if (chunk == 0) chunk = 16 * static_cast<size_t>(resolve_threads(threads));
+  size_t sequence = 0;
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input,
                                                     size_t first, size_t total) {
     sheet_.apply(trials);
@@ -165,7 +197,7 @@ void Batch::for_each_trial(unsigned threads,
       parallel_for(count, threads, [&](size_t j) {
         const Trial& trial = trials[begin + j];
         try {
-          results[j] = compute(trial, input);
+          results[j] = compute(trial, input, sequence + j);
         } catch (const InputError& e) {
           const std::string what = e.what();
           errors[j] = what.find(trial.label()) == std::string::npos ? trial.label() + ": " + what : what;
@@ -174,13 +206,12 @@ void Batch::for_each_trial(unsigned threads,
       for (size_t j = 0; j < count; ++j) {
         try {
           if (!errors[j].empty()) throw InputError(errors[j]);
-          write(trials[begin + j], *results[j]);
-          ++tally_.total;
-          ++done_;
+          write(trials[begin + j], *results[j], sequence + j);
         } catch (const InputError& e) {
           tally_.fail(e.what());
         }
       }
+      sequence += count;
       progress_.update(input, first + begin + count, std::max(total, first + trials.size()));
     }
   });

@@ -2,8 +2,16 @@
 // (minimum jerk, MACC, submovements) → invariants; then Fitts per subject where the trial sheet
 // gives target widths; then the /summary tables (movements, subjects, failures). A trial that
 // fails a stage keeps the stages before it and is listed in /summary/failures.
+//
+// Trials are written to part files of --part-size trials in <output>.parts/ (each renamed
+// into place when complete); the output is assembled from the parts at the end, then the
+// parts are removed. An interrupted run (SIGINT, SIGTERM, a kill) leaves complete parts,
+// and --resume computes only the missing ones.
 
 #include <algorithm>
+#include <csignal>
+#include <fstream>
+#include <set>
 #include <cmath>
 #include <limits>
 #include <iostream>
@@ -19,6 +27,7 @@ namespace motionkit::cli {
 namespace {
 
 struct RunTrial {
+  bool skipped = false;  // in a part a resumed run already has
   Analysed analysed;
   bool smoothed = false, segmented = false, complete = false;
   std::string failed_stage, message;
@@ -63,120 +72,265 @@ void take(RowSet::Row& row, std::vector<std::string>& order, const Table& table,
   RowSet::take(row, order, kept, i, prefix);
 }
 
-}  // namespace
+volatile std::sig_atomic_t interrupted = 0;
 
-int run_run(const std::vector<std::string>& args) {
-  const Command& command = command_named("run");
-  po::options_description own = fitts_flags();
-  own.add(fit_flags());
-  own.add(invariant_flags());
-  const po::options_description options =
-      analysis_options("Run options", "trial sheet (target_width etc. for Fitts; start_t/stop_t)", false, own);
-  const auto parsed = parse(command, args, options, "input");
-  if (!parsed) return 0;
-  const po::variables_map& vm = *parsed;
-  const std::string mt = fitts_mt_from(vm);
-  const SmoothingOptions smoothing = analysis_smoothing(vm);
-  const InvariantOptions invariants = invariant_options_from(vm);
-  FitOptions fits = fit_options_from(vm);
-  const unsigned threads = fits.threads;
-  fits.threads = 1;
-  Batch batch(command, args, vm);
-  RowSet movements, failures;
-  std::map<std::string, std::vector<FittsMovement>> fitts_movements;
-  std::map<std::string, std::pair<int, int>> trial_counts;  // subject → (trials, failed)
-  std::map<std::string, std::vector<size_t>> subject_rows;  // subject → its rows of /summary/movements
-  batch.for_each_trial<RunTrial>(
-      threads,
-      [&](const Trial& trial, const std::filesystem::path& input) {
-        return run_trial(trial, input, smoothing, vm, invariants, fits);
-      },
-      [&](const Trial& trial, RunTrial& r) {
-        ResultsWriter& w = batch.writer();
-        w.write_trial(trial);
-        if (r.complete) {
-          write_analysed(w, trial, r.analysed, vm["series"].as<bool>());
-        } else if (r.smoothed) {
-          write_prepared(w, trial, r.analysed.prepared, r.segmented);
-        }
-        auto& counts = trial_counts[trial.subject];
-        ++counts.first;
-        if (!r.complete) {
-          ++counts.second;
-          failures.add({{"subject", trial.subject}, {"trial", trial.id}, {"stage", r.failed_stage}, {"message", r.message}},
-                       {"subject", "trial", "stage", "message"});
-          batch.mark_failed(trial.label() + ": " + r.failed_stage + ": " + r.message);
-          return;
-        }
-        const Analysed& a = r.analysed;
-        const int dims = static_cast<int>(trial.dims());
-        const Table m = movements_table(a.prepared.movements), mj = minimum_jerk_table(a.fits.minjerk, dims),
-                    mc = macc_table(a.fits.macc), inv = invariants_table(a.invariants);
-        for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
-          RowSet::Row row{{"subject", trial.subject}, {"trial", trial.id}, {"movement", static_cast<double>(i)}};
-          std::vector<std::string> order = {"subject", "trial", "movement"};
-          take(row, order, m, i, "");
-          take(row, order, mj, i, "minjerk_");
-          if (!a.fits.macc.empty()) take(row, order, mc, i, "macc_");
-          if (!a.fits.submovements.empty()) {
-            row["submovements_K"] = static_cast<double>(a.fits.submovements[i].parts.size());
-            order.push_back("submovements_K");
-          }
-          take(row, order, inv, i, "inv_");
-          for (const auto& [key, value] : trial.metadata) {
-            row["meta_" + key] = value;
-            order.push_back("meta_" + key);
-          }
-          subject_rows[trial.subject].push_back(movements.size());
-          movements.add(row, order);
-        }
-        if (trial.metadata.count("target_width")) {
-          try {
-            // The Fitts stage of one trial: its main movement (as motionkit fitts takes it).
-            const auto fm = fitts_main_movement(trial, a, mt);
-            if (fm) fitts_movements[trial.subject].push_back(*fm);
-          } catch (const InputError& e) {
-            ++counts.second;
-            failures.add({{"subject", trial.subject}, {"trial", trial.id}, {"stage", std::string("fitts")},
-                          {"message", std::string(e.what())}},
-                         {"subject", "trial", "stage", "message"});
-            batch.mark_failed(trial.label() + ": fitts: " + e.what());
-          }
-        }
-      });
-  // The batch's own failures: files or trials that could not be read or written (stage import).
-  for (const auto& message : batch.tally().messages) {
-    failures.add({{"subject", std::string()}, {"trial", std::string()}, {"stage", std::string("import")}, {"message", message}},
-                 {"subject", "trial", "stage", "message"});
+extern "C" void on_interrupt(int signal) {
+  interrupted = 1;
+  std::signal(signal, SIG_DFL);  // a second signal ends the process at once
+}
+
+struct Interrupted {};
+
+std::filesystem::path parts_directory(const std::filesystem::path& output) {
+  std::filesystem::path p = output;
+  p += ".parts";
+  return p;
+}
+
+std::filesystem::path part_path(const std::filesystem::path& dir, size_t index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "part-%06zu.h5", index);
+  return dir / name;
+}
+
+// What a resumed run must share with the interrupted one: the effective options and each
+// input's size and modification time, one line each.
+std::vector<std::string> manifest_lines(const po::variables_map& vm, const std::vector<std::filesystem::path>& inputs) {
+  std::vector<std::string> lines = {"config " + config_json(vm, {"force"}).dump()};
+  for (const auto& input : inputs) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(input, ec);
+    const auto time = std::filesystem::last_write_time(input, ec).time_since_epoch().count();
+    lines.push_back("input " + input.string() + " " + std::to_string(ec ? 0 : size) + " " + std::to_string(time));
   }
+  return lines;
+}
+
+std::vector<std::string> read_lines(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Prepares <output>.parts/: a fresh run clears an earlier one's parts; --resume checks that
+// they come from the same options and inputs, drops unfinished temporaries and returns the
+// indices of the complete parts. Throws InputError when there is nothing to resume or the
+// run differs.
+std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vector<std::string>& manifest, bool resume) {
+  const std::filesystem::path manifest_path = dir / "run.manifest";
+  std::set<size_t> done;
+  if (resume) {
+    if (!std::filesystem::exists(manifest_path)) {
+      throw InputError(dir.string() + ": no interrupted run to resume (run without --resume)");
+    }
+    const auto old = read_lines(manifest_path);
+    for (size_t i = 0; i < std::max(old.size(), manifest.size()); ++i) {
+      const std::string was = i < old.size() ? old[i] : "(nothing)", now = i < manifest.size() ? manifest[i] : "(nothing)";
+      if (was != now) {
+        throw InputError(dir.string() + ": the interrupted run had other options or inputs (was '" + was.substr(0, 200) +
+                         "', now '" + now.substr(0, 200) + "'); rerun without --resume to start over");
+      }
+    }
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      size_t index = 0;
+      if (name.find(".tmp-") != std::string::npos) {
+        std::filesystem::remove(entry.path());
+      } else if (std::sscanf(name.c_str(), "part-%zu.h5", &index) == 1 && part_path(dir, index) == entry.path()) {
+        done.insert(index);
+      }
+    }
+    return done;
+  }
+  if (std::filesystem::exists(dir)) {
+    if (!std::filesystem::exists(manifest_path)) {
+      throw InputError(dir.string() + " exists and is not a motionkit run's parts directory; move it away");
+    }
+    std::filesystem::remove_all(dir);
+  }
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path temp = dir / "run.manifest.tmp";
+  {
+    std::ofstream out(temp);
+    for (const auto& line : manifest) out << line << "\n";
+    if (!out) throw IoError(temp.string() + ": cannot write");
+  }
+  std::filesystem::rename(temp, manifest_path);
+  return done;
+}
+
+// The part being written: its trials through a ResultsWriter, and the rows the summary needs
+// (movements, failures, trials, Fitts movements) as tables under /part.
+struct Part {
+  size_t index;
+  ResultsWriter writer;
+  RowSet movements, failures, trials, fitts;
+  Part(const std::filesystem::path& path, size_t i, const ResultsHeader& header) : index(i), writer(path, header) {}
+  void commit() {
+    writer.write_table("part/movements", movements.table({"subject", "trial", "movement"}, {"subject", "trial"}));
+    writer.write_table("part/failures", failures.table({"subject", "trial", "stage", "message"},
+                                                       {"subject", "trial", "stage", "message"}));
+    writer.write_table("part/trials", trials.table({"subject", "trial", "failed"}, {"subject", "trial"}));
+    writer.write_table("part/fitts", fitts.table({"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"},
+                                                 {"subject", "trial", "condition"}));
+    writer.commit();
+  }
+};
+
+void add_failure(RowSet& failures, const std::string& subject, const std::string& trial, const std::string& stage,
+                 const std::string& message) {
+  failures.add({{"subject", subject}, {"trial", trial}, {"stage", stage}, {"message", message}},
+               {"subject", "trial", "stage", "message"});
+}
+
+// The summary rows of one written trial go to `part`.
+void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r, const std::string& mt) {
+  auto& failed = part.trials;
+  if (!r.complete) {
+    failed.add({{"subject", trial.subject}, {"trial", trial.id}, {"failed", 1.0}}, {"subject", "trial", "failed"});
+    add_failure(part.failures, trial.subject, trial.id, r.failed_stage, r.message);
+    batch.mark_failed(trial.label() + ": " + r.failed_stage + ": " + r.message);
+    return;
+  }
+  const Analysed& a = r.analysed;
+  const int dims = static_cast<int>(trial.dims());
+  const Table m = movements_table(a.prepared.movements), mj = minimum_jerk_table(a.fits.minjerk, dims),
+              mc = macc_table(a.fits.macc), inv = invariants_table(a.invariants);
+  for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
+    RowSet::Row row{{"subject", trial.subject}, {"trial", trial.id}, {"movement", static_cast<double>(i)}};
+    std::vector<std::string> order = {"subject", "trial", "movement"};
+    take(row, order, m, i, "");
+    take(row, order, mj, i, "minjerk_");
+    if (!a.fits.macc.empty()) take(row, order, mc, i, "macc_");
+    if (!a.fits.submovements.empty()) {
+      row["submovements_K"] = static_cast<double>(a.fits.submovements[i].parts.size());
+      order.push_back("submovements_K");
+    }
+    take(row, order, inv, i, "inv_");
+    for (const auto& [key, value] : trial.metadata) {
+      row["meta_" + key] = value;
+      order.push_back("meta_" + key);
+    }
+    part.movements.add(row, order);
+  }
+  bool fitts_failed = false;
+  if (trial.metadata.count("target_width")) {
+    try {
+      // The Fitts stage of one trial: its main movement (as motionkit fitts takes it).
+      if (const auto fm = fitts_main_movement(trial, a, mt)) {
+        part.fitts.add({{"subject", trial.subject}, {"trial", fm->trial}, {"MT", fm->MT}, {"A", fm->A}, {"W", fm->W},
+                        {"condition", fm->condition}, {"A2", fm->A2}, {"A3", fm->A3}, {"D3", fm->D3}},
+                       {"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"});
+      }
+    } catch (const InputError& e) {
+      fitts_failed = true;
+      add_failure(part.failures, trial.subject, trial.id, "fitts", e.what());
+      batch.mark_failed(trial.label() + ": fitts: " + e.what());
+    }
+  }
+  failed.add({{"subject", trial.subject}, {"trial", trial.id}, {"failed", fitts_failed ? 1.0 : 0.0}},
+             {"subject", "trial", "failed"});
+}
+
+double median(std::vector<double>& v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+// Builds the output from the parts: trials, /summary/movements and /summary/failures streamed
+// part by part, then per subject the counts, the medians (one column read back at a time)
+// and the Fitts statistics.
+struct Assembled {
+  size_t movements = 0, subjects = 0, failures = 0;
+};
+
+Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts, const std::string& mt) {
+  ResultsWriter& w = batch.writer();
+  TableLayout movements, failures;
+  for (const auto& part : parts) {
+    w.copy_trials(part);
+    movements.add(*read_table(part, "part/movements"));
+    failures.add(*read_table(part, "part/failures"));
+  }
+  RowSet import_failures;
+  // The batch's own failures: files or trials that could not be read or written (stage import).
+  for (const auto& message : batch.tally().messages) add_failure(import_failures, "", "", "import", message);
+  const Table import_table = import_failures.table({"subject", "trial", "stage", "message"},
+                                                   {"subject", "trial", "stage", "message"});
+  failures.add(import_table);
+  w.append_table("summary/movements", movements, Table());
+  w.append_table("summary/failures", failures, Table());
+  Assembled out;
+  out.failures = import_table.rows();
+  std::map<std::string, std::pair<int, int>> trial_counts;  // subject → (trials, failed)
+  std::map<std::string, std::vector<FittsMovement>> fitts_movements;
+  for (const auto& part : parts) {
+    const Table m = *read_table(part, "part/movements");
+    out.movements += m.rows();
+    w.append_table("summary/movements", movements, m);
+    const Table f = *read_table(part, "part/failures");
+    out.failures += f.rows();
+    w.append_table("summary/failures", failures, f);
+    const Table t = *read_table(part, "part/trials");
+    const auto& subjects = t.strings("subject");
+    const auto failed = t.numbers("failed");
+    for (size_t i = 0; i < subjects.size(); ++i) {
+      ++trial_counts[subjects[i]].first;
+      trial_counts[subjects[i]].second += failed[i] != 0.0;
+    }
+    const Table fitts = *read_table(part, "part/fitts");
+    for (size_t i = 0; i < fitts.rows(); ++i) {
+      FittsMovement fm;
+      fm.trial = fitts.strings("trial")[i];
+      fm.MT = fitts.numbers("MT")[i];
+      fm.A = fitts.numbers("A")[i];
+      fm.W = fitts.numbers("W")[i];
+      fm.condition = fitts.strings("condition")[i];
+      fm.A2 = fitts.numbers("A2")[i];
+      fm.A3 = fitts.numbers("A3")[i];
+      fm.D3 = fitts.numbers("D3")[i];
+      fitts_movements[fitts.strings("subject")[i]].push_back(fm);
+    }
+  }
+  w.append_table("summary/failures", failures, import_table);
+
   // Per subject: counts, medians of the numeric movement columns, Fitts results.
-  RowSet subjects;
-  const Table all = movements.table({"subject", "trial", "movement"}, {"subject", "trial"});
+  const auto subject_of_row = std::get<std::vector<std::string>>(w.read_column("summary/movements", "subject"));
+  std::map<std::string, std::vector<size_t>> subject_rows;
+  for (size_t i = 0; i < subject_of_row.size(); ++i) subject_rows[subject_of_row[i]].push_back(i);
+  std::map<std::string, RowSet::Row> rows_of;
+  std::map<std::string, std::vector<std::string>> order_of;
   for (const auto& [subject, counts] : trial_counts) {
-    RowSet::Row row{{"subject", subject}, {"trials", static_cast<double>(counts.first)},
-                    {"failed_trials", static_cast<double>(counts.second)}};
-    std::vector<std::string> order = {"subject", "trials", "failed_trials", "movements"};
-    const std::vector<size_t>& mine = subject_rows[subject];
-    row["movements"] = static_cast<double>(mine.size());
-    for (size_t c = 0; c < all.names.size(); ++c) {
-      const auto* values = std::get_if<std::vector<double>>(&all.columns[c]);
-      if (!values || all.names[c] == "movement" || all.names[c].rfind("meta_", 0) == 0) continue;
+    rows_of[subject] = {{"subject", subject}, {"trials", static_cast<double>(counts.first)},
+                        {"failed_trials", static_cast<double>(counts.second)},
+                        {"movements", static_cast<double>(subject_rows[subject].size())}};
+    order_of[subject] = {"subject", "trials", "failed_trials", "movements"};
+  }
+  for (size_t c = 0; c < movements.names.size(); ++c) {
+    const std::string& name = movements.names[c];
+    if (movements.kinds[c] == TableLayout::Kind::text || name == "movement" || name.rfind("meta_", 0) == 0) continue;
+    const Table::Column column = w.read_column("summary/movements", name);
+    const auto* values = std::get_if<std::vector<double>>(&column);
+    if (!values) continue;
+    for (const auto& [subject, counts] : trial_counts) {
       std::vector<double> v;
-      for (size_t i : mine) {
+      for (size_t i : subject_rows[subject]) {
         if (std::isfinite((*values)[i])) v.push_back((*values)[i]);
       }
-      double median = std::numeric_limits<double>::quiet_NaN();
-      if (!v.empty()) {
-        std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-        median = v[v.size() / 2];
-      }
-      row["median_" + all.names[c]] = median;
-      order.push_back("median_" + all.names[c]);
+      rows_of[subject]["median_" + name] = median(v);
+      order_of[subject].push_back("median_" + name);
     }
+  }
+  RowSet subjects;
+  for (const auto& [subject, counts] : trial_counts) {
+    RowSet::Row& row = rows_of[subject];
+    std::vector<std::string>& order = order_of[subject];
     const auto f = fitts_movements.find(subject);
     if (f != fitts_movements.end()) {
       try {
-        const FittsResult r = write_fitts(batch.writer(), subject, f->second, mt);
+        const FittsResult r = write_fitts(w, subject, f->second, mt);
         for (const auto& fit : r.fits) {
           if (fit.model != "shannon" && fit.model != "fitts" && fit.model != "sqrt") continue;
           for (const auto& [name, value] : {std::pair<std::string, double>{"a", fit.a}, {"b", fit.b}, {"r2", fit.r2}}) {
@@ -194,14 +348,119 @@ int run_run(const std::vector<std::string>& args) {
     }
     subjects.add(row, order);
   }
-  ResultsWriter& w = batch.writer();
-  w.write_table("summary/movements", all);
   w.write_table("summary/subjects", subjects.table({"subject", "trials", "failed_trials", "movements"}, {"subject"}));
-  w.write_table("summary/failures",
-                failures.table({"subject", "trial", "stage", "message"}, {"subject", "trial", "stage", "message"}));
+  out.subjects = subjects.size();
+  return out;
+}
+
+}  // namespace
+
+int run_run(const std::vector<std::string>& args) {
+  const Command& command = command_named("run");
+  po::options_description own = fitts_flags();
+  own.add(fit_flags());
+  own.add(invariant_flags());
+  po::options_description resumable("Resuming");
+  resumable.add_options()
+    ("resume", po::bool_switch(), "complete an interrupted run of the same command: only the trials of its missing "
+                                  "part files are computed")
+    ("part-size", po::value<size_t>()->default_value(64)->value_name("N"),
+     "trials per part file in OUT.h5.parts/ (what an interruption can lose)");
+  own.add(resumable);
+  const po::options_description options =
+      analysis_options("Run options", "trial sheet (target_width etc. for Fitts; start_t/stop_t)", false, own);
+  const auto parsed = parse(command, args, options, "input");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const std::string mt = fitts_mt_from(vm);
+  const SmoothingOptions smoothing = analysis_smoothing(vm);
+  const InvariantOptions invariants = invariant_options_from(vm);
+  FitOptions fits = fit_options_from(vm);
+  const size_t part_size = vm["part-size"].as<size_t>();
+  if (part_size == 0) throw OptionError("--part-size = 0: must be at least 1");
+  const unsigned threads = fits.threads;
+  fits.threads = 1;
+  Batch batch(command, args, vm, true);
+  const std::filesystem::path dir = parts_directory(batch.output());
+  const std::set<size_t> done_parts = prepare_parts(dir, manifest_lines(vm, batch.inputs()), vm["resume"].as<bool>());
+  if (!done_parts.empty()) {
+    std::cerr << "resuming: " << done_parts.size() << " complete part" << (done_parts.size() == 1 ? "" : "s") << " in "
+              << dir.string() << "\n";
+  }
+  const ResultsHeader part_header{"motionkit-part", command_line(command.name, args), config_json(vm).dump()};
+  std::optional<Part> part;
+  std::set<std::pair<std::string, std::string>> seen;  // trial ids must be unique per subject
+  interrupted = 0;
+  std::signal(SIGINT, on_interrupt);
+  std::signal(SIGTERM, on_interrupt);
+  try {
+    batch.for_each_numbered_trial<RunTrial>(
+        threads, 0,
+        [&](const Trial& trial, const std::filesystem::path& input, size_t sequence) {
+          if (done_parts.count(sequence / part_size)) {
+            RunTrial skipped;
+            skipped.skipped = true;
+            return skipped;
+          }
+          return run_trial(trial, input, smoothing, vm, invariants, fits);
+        },
+        [&](const Trial& trial, RunTrial& r, size_t sequence) {
+          if (interrupted) throw Interrupted{};
+          if (!seen.insert({trial.subject, trial.id}).second) {
+            throw InputError((trial.source_file.empty() ? std::string() : trial.source_file + ": ") + "trial '" + trial.id +
+                             "' of subject '" + trial.subject + "' was already read from another input; trial ids must "
+                             "be unique per subject (see --subject)");
+          }
+          if (r.skipped) {
+            batch.count_done();
+            return;
+          }
+          const size_t index = sequence / part_size;
+          if (part && part->index != index) {
+            part->commit();
+            part.reset();
+          }
+          if (!part) part.emplace(part_path(dir, index), index, part_header);
+          part->writer.write_trial(trial);
+          if (r.complete) {
+            write_analysed(part->writer, trial, r.analysed, vm["series"].as<bool>());
+          } else if (r.smoothed) {
+            write_prepared(part->writer, trial, r.analysed.prepared, r.segmented);
+          }
+          batch.count_done();
+          summarise_trial(*part, batch, trial, r, mt);
+        });
+    if (interrupted) throw Interrupted{};
+    if (part) part->commit();
+    part.reset();
+  } catch (const Interrupted&) {
+    part.reset();
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    std::cerr << "\ninterrupted: the complete parts are kept in " << dir.string() << "; rerun the same command with "
+              << "--resume to finish " << batch.output().string() << "\n";
+    return 130;
+  }
+  std::signal(SIGINT, SIG_DFL);
+  std::signal(SIGTERM, SIG_DFL);
+  std::vector<std::filesystem::path> parts;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    size_t index = 0;
+    if (std::sscanf(entry.path().filename().string().c_str(), "part-%zu.h5", &index) == 1 &&
+        part_path(dir, index) == entry.path()) {
+      parts.push_back(entry.path());
+    }
+  }
+  std::sort(parts.begin(), parts.end());
+  std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
+            << (parts.size() == 1 ? "" : "s") << "\n";
+  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, mt);
   const int code = batch.finish("analysed");
-  std::cout << "summary: " << movements.size() << " movements, " << subjects.size() << " subjects, " << failures.size()
-            << " failures (/summary/movements, /summary/subjects, /summary/failures)\n";
+  std::filesystem::remove_all(dir);
+  if (!parts.empty()) {
+    std::cout << "summary: " << summary.movements << " movements, " << summary.subjects << " subjects, "
+              << summary.failures << " failures (/summary/movements, /summary/subjects, /summary/failures)\n";
+  }
   return code;
 }
 

@@ -1,11 +1,20 @@
 // End-to-end tests of `motionkit run` and `motionkit export`: a study from a config file
 // alone, one summary row per true movement, a broken trial in /summary/failures while the
-// others are complete, thread-count independence, and CSV that pandas reads.
+// others are complete, thread-count independence, resuming an interrupted run, and CSV that
+// pandas reads.
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
+#include <fstream>
+#include <csignal>
 #include <cstdlib>
+#include <sstream>
+#include <thread>
+
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include "motionkit/io/results.hpp"
 #include "support/test_support.hpp"
@@ -99,6 +108,95 @@ TEST(CliRun, TrialsWithoutMovementsStillGiveTypedSummaryTables) {
   const auto subjects = read_table(dir / "flat.h5", "summary/subjects");
   ASSERT_TRUE(subjects && subjects->rows() == 1);
   EXPECT_EQ(subjects->numbers("movements")[0], 0);
+}
+
+// Starts motionkit with `args` (split at spaces) in `cwd`, waits until `wait_for` exists, then
+// sends `signal`; returns the exit code (128 + signal when killed), or -1 when the run ended
+// before `wait_for` appeared.
+int interrupt_motionkit(const std::string& args, const std::filesystem::path& cwd, const std::filesystem::path& wait_for,
+                        int signal) {
+  std::vector<std::string> words = {MOTIONKIT_BINARY};
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(cwd.c_str()) != 0) _exit(126);
+    std::freopen("interrupted.err", "w", stderr);
+    std::freopen("interrupted.out", "w", stdout);
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  int status = 0;
+  for (int i = 0; i < 60000 && !std::filesystem::exists(wait_for); ++i) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  kill(pid, signal);
+  waitpid(pid, &status, 0);
+  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+}
+
+bool same_results(const std::filesystem::path& a, const std::filesystem::path& b, std::string& difference) {
+  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' '" + a.string() + "' '" +
+                              b.string() + "' > '" + b.string() + ".diff' 2>&1";
+  const int code = std::system(command.c_str());
+  std::ifstream in(b.string() + ".diff");
+  std::getline(in, difference);
+  return code == 0;
+}
+
+// An uninterrupted run in dir/a, and in dir/b the same run stopped by `signal` after two parts
+// and completed with --resume: the files are equal and nothing partial is left under the
+// output's name.
+void check_resume(int signal, int expected_code) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
+  TempDir dir;
+  for (const char* sub : {"a", "b"}) {
+    std::filesystem::create_directories(dir / sub);
+    ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 8 --noise-sd 0.0003 --seed 11",
+                            dir / sub)
+                  .exit_code,
+              0);
+  }
+  const std::string args = "run rec.csv -o out.h5 --threads 1 --part-size 2";
+  const auto whole = run_motionkit(args, dir / "a");
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  const int code = interrupt_motionkit(args, dir / "b", dir / "b" / "out.h5.parts" / "part-000001.h5", signal);
+  ASSERT_NE(code, -1) << "the run ended before it could be interrupted";
+  EXPECT_EQ(code, expected_code);
+  EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5"));
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "b")) {
+    EXPECT_EQ(entry.path().filename().string().find("out.h5.tmp"), std::string::npos) << entry.path();
+  }
+  EXPECT_TRUE(std::filesystem::exists(dir / "b" / "out.h5.parts" / "part-000000.h5"));
+  const auto resumed = run_motionkit(args + " --resume", dir / "b");
+  ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
+  EXPECT_NE(resumed.err.find("resuming: "), std::string::npos) << resumed.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5.parts"));
+  std::string difference;
+  EXPECT_TRUE(same_results(dir / "a" / "out.h5", dir / "b" / "out.h5", difference)) << difference;
+}
+
+TEST(CliRun, ResumeAfterSigintEqualsAnUninterruptedRun) { check_resume(SIGINT, 130); }
+
+TEST(CliRun, ResumeAfterAKillEqualsAnUninterruptedRun) { check_resume(SIGKILL, 128 + SIGKILL); }
+
+TEST(CliRun, ResumeRefusesADifferentRunOrNoRun) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --trials 2 --seed 2", dir.path()).exit_code, 0);
+  auto r = run_motionkit("run rec.csv -o out.h5 --resume", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err), "error: out.h5.parts: no interrupted run to resume (run without --resume)");
+  std::filesystem::create_directories(dir / "out.h5.parts");
+  dir.write("out.h5.parts/run.manifest", "config {}\n");
+  r = run_motionkit("run rec.csv -o out.h5 --resume", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(last_line(r.err).find("the interrupted run had other options or inputs"), std::string::npos) << r.err;
+  r = run_motionkit("run rec.csv -o out.h5 --part-size 0", dir.path());
+  EXPECT_EQ(last_line(r.err), "error: --part-size = 0: must be at least 1");
 }
 
 TEST(CliExport, TidyCsvThatPandasReads) {

@@ -237,46 +237,55 @@ Handle open_file_for_reading(const std::filesystem::path& path) {
   return handle;
 }
 
-// Writes `table` as a 1-D compound dataset: float64 → IEEE f64 LE, int64 → I64 LE, strings →
-// fixed-length, null-padded, as long as the longest value (so h5py, pandas, R and MATLAB read
-// them without variable-length handling).
-void write_compound(hid_t parent, const std::string& link, const Table& table) {
-  if (table.columns.empty()) throw Error("internal: table " + link + " has no columns");
-  const size_t rows = table.rows();
-  std::vector<size_t> offsets, sizes;
+// The HDF5 compound type of a table layout, with each member's offset in a packed row.
+struct CompoundType {
+  Handle type;
+  std::vector<size_t> offsets;
   size_t row_size = 0;
-  std::vector<Handle> member_types;
-  for (const auto& column : table.columns) {
+};
+
+CompoundType compound_type(const TableLayout& layout) {
+  CompoundType out;
+  std::vector<Handle> members;
+  for (size_t c = 0; c < layout.names.size(); ++c) {
     size_t size = 8;
-    if (const auto* s = std::get_if<std::vector<std::string>>(&column)) {
-      size = 1;
-      for (const auto& v : *s) size = std::max(size, v.size());
+    if (layout.kinds[c] == TableLayout::Kind::text) {
+      size = std::max<size_t>(1, layout.widths[c]);
       Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
       H5Tset_size(type.get(), size);
       H5Tset_strpad(type.get(), H5T_STR_NULLPAD);
-      member_types.push_back(std::move(type));
-    } else if (std::holds_alternative<std::vector<int64_t>>(column)) {
-      member_types.emplace_back(H5Tcopy(H5T_STD_I64LE), H5Tclose);
+      members.push_back(std::move(type));
+    } else if (layout.kinds[c] == TableLayout::Kind::int64) {
+      members.emplace_back(H5Tcopy(H5T_STD_I64LE), H5Tclose);
     } else {
-      member_types.emplace_back(H5Tcopy(H5T_IEEE_F64LE), H5Tclose);
+      members.emplace_back(H5Tcopy(H5T_IEEE_F64LE), H5Tclose);
     }
-    offsets.push_back(row_size);
-    sizes.push_back(size);
-    row_size += size;
+    out.offsets.push_back(out.row_size);
+    out.row_size += size;
   }
-  Handle compound(check(H5Tcreate(H5T_COMPOUND, row_size), "compound type"), H5Tclose);
-  for (size_t c = 0; c < table.columns.size(); ++c) {
-    check(H5Tinsert(compound.get(), table.names[c].c_str(), offsets[c], member_types[c].get()),
-          "insert column " + table.names[c], 0);
+  out.type = Handle(check(H5Tcreate(H5T_COMPOUND, out.row_size), "compound type"), H5Tclose);
+  for (size_t c = 0; c < layout.names.size(); ++c) {
+    check(H5Tinsert(out.type.get(), layout.names[c].c_str(), out.offsets[c], members[c].get()),
+          "insert column " + layout.names[c], 0);
   }
-  std::vector<unsigned char> buffer(std::max<size_t>(1, rows * row_size), 0);
+  return out;
+}
+
+// `table` (already in the layout of `type`) as packed rows. Throws Error for a string longer
+// than its column.
+std::vector<unsigned char> packed_rows(const Table& table, const CompoundType& type, const TableLayout& layout) {
+  const size_t rows = table.rows();
+  std::vector<unsigned char> buffer(std::max<size_t>(1, rows * type.row_size), 0);
   for (size_t c = 0; c < table.columns.size(); ++c) {
     std::visit(
         [&](const auto& values) {
           using V = std::decay_t<decltype(values)>;
           for (size_t r = 0; r < rows; ++r) {
-            unsigned char* cell = buffer.data() + r * row_size + offsets[c];
+            unsigned char* cell = buffer.data() + r * type.row_size + type.offsets[c];
             if constexpr (std::is_same_v<V, std::vector<std::string>>) {
+              if (values[r].size() > std::max<size_t>(1, layout.widths[c])) {
+                throw Error("internal: column '" + table.names[c] + "' holds a string longer than its layout");
+              }
               std::memcpy(cell, values[r].data(), values[r].size());
             } else {
               std::memcpy(cell, &values[r], 8);  // little-endian host (x86_64, aarch64)
@@ -285,17 +294,66 @@ void write_compound(hid_t parent, const std::string& link, const Table& table) {
         },
         table.columns[c]);
   }
-  hsize_t dims[1] = {rows};
+  return buffer;
+}
+
+// Writes `table` as a 1-D compound dataset: float64 → IEEE f64 LE, int64 → I64 LE, strings →
+// fixed-length, null-padded, as long as the longest value (so h5py, pandas, R and MATLAB read
+// them without variable-length handling).
+void write_compound(hid_t parent, const std::string& link, const Table& table) {
+  if (table.columns.empty()) throw Error("internal: table " + link + " has no columns");
+  TableLayout layout;
+  layout.add(table);
+  const CompoundType type = compound_type(layout);
+  const std::vector<unsigned char> buffer = packed_rows(table, type, layout);
+  hsize_t dims[1] = {table.rows()};
   Handle space(check(H5Screate_simple(1, dims, nullptr), "dataspace"), H5Sclose);
-  Handle set(check(H5Dcreate2(parent, link.c_str(), compound.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
+  Handle set(check(H5Dcreate2(parent, link.c_str(), type.type.get(), space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
                    "create table " + link),
              H5Dclose);
-  if (rows) check(H5Dwrite(set.get(), compound.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "write table " + link, 0);
+  if (dims[0]) check(H5Dwrite(set.get(), type.type.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()), "write table " + link, 0);
+}
+
+// Appends `piece` (conformed to `layout`) to the extendable table `link` under `parent`,
+// creating it (chunks of 1024 rows) at the first call.
+void append_compound(hid_t parent, const std::string& link, const TableLayout& layout, const Table& piece) {
+  if (layout.names.empty()) throw Error("internal: table " + link + " has no columns");
+  const Table rows = layout.conform(piece);
+  const CompoundType type = compound_type(layout);
+  const std::vector<unsigned char> buffer = packed_rows(rows, type, layout);
+  Handle set;
+  hsize_t old_rows = 0;
+  if (H5Lexists(parent, link.c_str(), H5P_DEFAULT) > 0) {
+    set = Handle(check(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), "open table " + link), H5Dclose);
+    Handle space(check(H5Dget_space(set.get()), "dataspace"), H5Sclose);
+    H5Sget_simple_extent_dims(space.get(), &old_rows, nullptr);
+  } else {
+    hsize_t dims[1] = {0}, max_dims[1] = {H5S_UNLIMITED}, chunk[1] = {1024};
+    Handle space(check(H5Screate_simple(1, dims, max_dims), "dataspace"), H5Sclose);
+    Handle properties(check(H5Pcreate(H5P_DATASET_CREATE), "dataset properties"), H5Pclose);
+    check(H5Pset_chunk(properties.get(), 1, chunk), "chunked layout", 0);
+    set = Handle(check(H5Dcreate2(parent, link.c_str(), type.type.get(), space.get(), H5P_DEFAULT, properties.get(),
+                                  H5P_DEFAULT),
+                       "create table " + link),
+                 H5Dclose);
+  }
+  const hsize_t added = rows.rows();
+  if (added == 0) return;
+  hsize_t new_rows[1] = {old_rows + added};
+  check(H5Dset_extent(set.get(), new_rows), "extend table " + link, 0);
+  Handle file_space(check(H5Dget_space(set.get()), "dataspace"), H5Sclose);
+  hsize_t start[1] = {old_rows}, count[1] = {added};
+  check(H5Sselect_hyperslab(file_space.get(), H5S_SELECT_SET, start, nullptr, count, nullptr), "select rows", 0);
+  Handle memory_space(check(H5Screate_simple(1, count, nullptr), "dataspace"), H5Sclose);
+  check(H5Dwrite(set.get(), type.type.get(), memory_space.get(), file_space.get(), H5P_DEFAULT, buffer.data()),
+        "append to table " + link, 0);
 }
 
 // Reads a 1-D compound dataset into a Table, member by member (float → double, integer →
-// int64, string → string). Throws InputError naming `where` for anything else.
-Table read_compound(hid_t parent, const std::string& link, const std::string& where) {
+// int64, string → string); with `only`, just the members it names. Throws InputError naming
+// `where` for anything else.
+Table read_compound(hid_t parent, const std::string& link, const std::string& where,
+                    const std::vector<std::string>* only = nullptr) {
   Handle set(H5Dopen2(parent, link.c_str(), H5P_DEFAULT), H5Dclose);
   if (!set.valid()) throw InputError(where + ": '" + link + "' is not a dataset");
   Handle type(H5Dget_type(set.get()), H5Tclose);
@@ -310,6 +368,7 @@ Table read_compound(hid_t parent, const std::string& link, const std::string& wh
     char* raw_name = H5Tget_member_name(type.get(), static_cast<unsigned>(m));
     const std::string name = raw_name ? raw_name : "";
     H5free_memory(raw_name);
+    if (only && std::find(only->begin(), only->end(), name) == only->end()) continue;
     Handle member(H5Tget_member_type(type.get(), static_cast<unsigned>(m)), H5Tclose);
     const H5T_class_t cls = H5Tget_class(member.get());
     auto read_member = [&](hid_t mem_type, size_t size, void* out) {
@@ -364,6 +423,24 @@ bool chain_exists(hid_t group, const std::string& relative) {
     if (H5Lexists(group, relative.substr(0, end).c_str(), H5P_DEFAULT) <= 0) return false;
   }
   return true;
+}
+
+}  // namespace
+
+namespace {
+
+// Every trial group of a results file in file order: (subject link, trial link).
+std::vector<std::pair<std::string, std::string>> trial_links(hid_t file) {
+  std::vector<std::pair<std::string, std::string>> out;
+  if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return out;
+  Handle subjects(check(H5Gopen2(file, "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  for (const auto& subject_link : child_links(subjects.get())) {
+    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    for (const auto& trial_link : child_links(trial_groups.get())) out.emplace_back(subject_link, trial_link);
+  }
+  return out;
 }
 
 }  // namespace
@@ -522,6 +599,45 @@ void ResultsWriter::copy_trial_object(const std::filesystem::path& source, const
         "copy " + relative, 0);
 }
 
+size_t ResultsWriter::copy_trials(const std::filesystem::path& source) {
+  Handle file = open_file_for_reading(source);
+  const auto links = trial_links(file.get());
+  for (const auto& [subject_link, trial_link] : links) {
+    Handle from_subject(check(H5Gopen2(file.get(), ("subjects/" + subject_link).c_str(), H5P_DEFAULT), "open subject"),
+                        H5Gclose);
+    const std::string subject = read_string_attribute(from_subject.get(), "name");
+    Handle from_trials(check(H5Gopen2(from_subject.get(), "trials", H5P_DEFAULT), "open trials"), H5Gclose);
+    Handle from_trial(check(H5Gopen2(from_trials.get(), trial_link.c_str(), H5P_DEFAULT), "open trial"), H5Gclose);
+    const std::string id = read_string_attribute(from_trial.get(), "name");
+    if (!impl_->written.insert({subject, id}).second) {
+      throw InputError(source.string() + ": trial '" + id + "' of subject '" + subject + "' is already in " +
+                       impl_->final_path.string());
+    }
+    Handle to_subject = open_or_create_group(impl_->subjects.get(), subject_link, subject);
+    Handle to_trials = open_or_create_group(to_subject.get(), "trials");
+    check(H5Ocopy(from_trials.get(), trial_link.c_str(), to_trials.get(), trial_link.c_str(), H5P_DEFAULT, H5P_DEFAULT),
+          "copy trial " + subject + "/" + id, 0);
+  }
+  return links.size();
+}
+
+void ResultsWriter::append_table(const std::string& path, const TableLayout& layout, const Table& piece) {
+  const size_t slash = path.rfind('/');
+  const std::string parent = slash == std::string::npos ? "" : path.substr(0, slash);
+  const std::string leaf = slash == std::string::npos ? path : path.substr(slash + 1);
+  Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
+  Handle group = impl_->group_chain(std::move(root), parent);
+  append_compound(group.get(), leaf, layout, piece);
+}
+
+Table::Column ResultsWriter::read_column(const std::string& path, const std::string& name) {
+  const std::vector<std::string> only = {name};
+  Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
+  Table t = read_compound(root.get(), path, impl_->final_path.string(), &only);
+  if (t.columns.empty()) throw Error("internal: table " + path + " has no column '" + name + "'");
+  return std::move(t.columns.front());
+}
+
 void ResultsWriter::commit() {
   impl_->subjects.reset();
   if (H5Fclose(impl_->file.get()) < 0) throw IoError(impl_->final_path.string() + ": closing the HDF5 file failed");
@@ -545,23 +661,6 @@ bool is_hdf5_file(const std::filesystem::path& path) {
   return false;
 }
 
-namespace {
-
-// Every trial group of a results file in file order: (subject link, trial link).
-std::vector<std::pair<std::string, std::string>> trial_links(hid_t file) {
-  std::vector<std::pair<std::string, std::string>> out;
-  if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return out;
-  Handle subjects(check(H5Gopen2(file, "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
-  for (const auto& subject_link : child_links(subjects.get())) {
-    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
-    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
-    Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
-    for (const auto& trial_link : child_links(trial_groups.get())) out.emplace_back(subject_link, trial_link);
-  }
-  return out;
-}
-
-}  // namespace
 
 size_t results_trial_count(const std::filesystem::path& path) {
   Handle file = open_file_for_reading(path);

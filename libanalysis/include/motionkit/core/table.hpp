@@ -30,6 +30,22 @@ struct Table {
   const std::vector<std::string>& strings(const std::string& name) const;
 };
 
+// The columns of a table assembled from pieces (a summary written part by part): names in
+// first-seen order; a column is text when it is text in any piece, else float64 when it is
+// float64 in any piece, else int64; `widths` is the longest string of each text column
+// (bytes, at least 1), 0 for numbers.
+struct TableLayout {
+  enum class Kind { float64, int64, text };
+  std::vector<std::string> names;
+  std::vector<Kind> kinds;
+  std::vector<size_t> widths;
+  std::vector<bool> numbers;  // whether any piece held numbers in the column
+  void add(const Table& piece);
+  // `piece` with exactly the layout's columns: missing ones filled with NaN, 0 or "", numbers
+  // in a text column written with format_number.
+  Table conform(const Table& piece) const;
+};
+
 template <class Row, class F>
 void Table::add_column(const std::string& name, const std::vector<Row>& rows, F value) {
   using V = std::decay_t<std::invoke_result_t<F, const Row&>>;

@@ -64,6 +64,15 @@ class ResultsWriter {
   // Copies the object (group or dataset, with its attributes) at `relative` under the same
   // trial in the results file `source` to this file's trial. Throws InputError when absent.
   void copy_trial_object(const std::filesystem::path& source, const Trial& trial, const std::string& relative);
+  // Copies every trial group of the results file `source`, with all it holds, into this file
+  // in file order; returns how many. Throws InputError for a trial this file already has.
+  size_t copy_trials(const std::filesystem::path& source);
+  // Appends `piece` to the table at the file path `path` ("summary/movements"), creating it
+  // with `layout`'s columns at the first call (an extendable dataset, so a large table is
+  // written part by part). Columns of the layout that the piece lacks get NaN, 0 or "".
+  void append_table(const std::string& path, const TableLayout& layout, const Table& piece);
+  // One column of a table already written to this file, read back.
+  Table::Column read_column(const std::string& path, const std::string& name);
   // Closes the file and renames it into place. Throws IoError on failure.
   void commit();
 
