@@ -31,6 +31,7 @@ pkg_check_modules(MATIO REQUIRED IMPORTED_TARGET matio)
 
 add_subdirectory(libanalysis)
 add_subdirectory(datasets)
+add_subdirectory(reports)
 add_subdirectory(tools)
 
 if(MOTIONKIT_BUILD_TESTS)

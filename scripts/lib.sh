@@ -8,9 +8,13 @@ MOTIONKIT_PACKAGES=(
   python3-h5py python3-numpy python3-pandas
 )
 
+# The test suite also renders the report in a browser.
+MOTIONKIT_TEST_PACKAGES=(chromium)
+
+# ensure_packages [extra packages...]
 ensure_packages() {
   local missing=()
-  for p in "${MOTIONKIT_PACKAGES[@]}"; do
+  for p in "${MOTIONKIT_PACKAGES[@]}" "$@"; do
     dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
   done
   ((${#missing[@]} == 0)) && return 0

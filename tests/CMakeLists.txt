@@ -56,3 +56,13 @@ motionkit_test(cli/invariants_fitts_cli_test.cpp)
 add_dependencies(motionkit_cli_invariants_fitts_cli_test motionkit)
 motionkit_test(cli/run_cli_test.cpp)
 add_dependencies(motionkit_cli_run_cli_test motionkit)
+motionkit_test(report/plot_test.cpp motionkit::report)
+motionkit_test(report/report_test.cpp motionkit::report)
+add_dependencies(motionkit_report_report_test motionkit)
+
+# The report drawn in headless Chromium (Debian chromium; scripts/test installs it): every
+# figure's plot area has coloured pixels, and a control page without data is flagged.
+add_test(NAME Report.FiguresAreDrawnInChromium
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py $<TARGET_FILE:motionkit>
+                 ${CMAKE_CURRENT_BINARY_DIR}/report-chromium)
+set_tests_properties(Report.FiguresAreDrawnInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)

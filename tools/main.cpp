@@ -19,6 +19,7 @@ int run_invariants(const std::vector<std::string>& args);
 int run_fitts(const std::vector<std::string>& args);
 int run_run(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
+int run_report(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -46,6 +47,8 @@ const std::vector<Command>& commands() {
        {"import", "denoise", "segment", "fit", "invariants", "fitts"}},
       {"export", "motionkit export results.h5 --table movements|subjects|failures -o FILE.csv",
        "Write a /summary table of a results file as tidy CSV (pandas and R read it as is).", run_export},
+      {"report", "motionkit report results.h5 -o report/ [options]",
+       "Write a self-contained HTML report with figures (index.html and a page per subject).", run_report},
   };
   return list;
 }

@@ -1,0 +1,5 @@
+add_library(motionkit_report src/plot.cpp src/html.cpp src/report.cpp)
+add_library(motionkit::report ALIAS motionkit_report)
+target_include_directories(motionkit_report PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(motionkit_report PRIVATE -Wall -Wextra -Wpedantic)
+target_link_libraries(motionkit_report PUBLIC motionkit::analysis)

@@ -1,0 +1,41 @@
+#pragma once
+// `motionkit report`: a self-contained HTML report of a results file (docs/report.md).
+// index.html has the study overview, the per-subject statistics, the distributions of
+// u_norm and D3_cv and the Fitts regressions; subject-<name>.html a page per subject with,
+// for each drawn trial, the raw and smoothed path, the speed with movement onsets and
+// offsets (and bands when the file has them), the minimum-jerk and MACC fits over the
+// measured speed and D3 over each movement; and for one trial per subject the derivative
+// panels (finite differences, FIR, JA; paper 000 Fig. 5) and the JA jerk-vs-error trade-off
+// over λ (paper 000 Fig. 7).
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace motionkit::report {
+
+struct ReportOptions {
+  size_t max_trials = 12;  // trials drawn per subject page, ≥ 1 (the page says when it shows fewer than it has)
+  // "SUBJECT/TRIAL": the trial of the derivative and λ panels on its subject's page; "" =
+  // each subject's first trial with a movement.
+  std::string trial;
+  int lambda_points = 17;  // λ values of the trade-off panel, ≥ 3, log-spaced over ×1/16 … ×16 the GCV λ
+  bool force = false;      // replace an existing report directory
+  // Throws OptionError naming the field, the value and the rule.
+  void validate() const;
+};
+
+struct ReportSummary {
+  std::vector<std::filesystem::path> pages;  // written, index.html first
+  size_t figures = 0;
+};
+
+// Writes the report for `results` into `directory` (created; written beside it under a
+// temporary name and renamed into place, so a failed run leaves no half report). Throws
+// InputError for a file that is not a motionkit results file or lacks /summary (made by
+// `motionkit run`), IoError when the directory cannot be written, OptionError for an
+// existing directory without `force` or a --trial that names no trial.
+ReportSummary write_report(const std::filesystem::path& results, const std::filesystem::path& directory,
+                           const ReportOptions& options);
+
+}  // namespace motionkit::report

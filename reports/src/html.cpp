@@ -1,0 +1,83 @@
+#include "motionkit/report/html.hpp"
+
+#include <cmath>
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <cstdlib>
+
+namespace motionkit::report {
+
+namespace {
+
+const char* kStyle = R"(
+body { font-family: sans-serif; margin: 24px auto; max-width: 1400px; color: #222; padding: 0 16px; }
+h1 { font-size: 22px; } h2 { font-size: 18px; margin-top: 32px; border-bottom: 1px solid #ddd; } h3 { font-size: 15px; }
+table { border-collapse: collapse; font-size: 13px; margin: 8px 0; }
+th, td { border: 1px solid #ddd; padding: 3px 8px; text-align: left; }
+th { background: #f3f3f3; }
+td.n { text-align: right; font-variant-numeric: tabular-nums; }
+.figures { display: flex; flex-wrap: wrap; gap: 12px; }
+figure.figure { margin: 0; }
+figure.figure figcaption { font-size: 12px; color: #555; max-width: 440px; }
+p.note { font-size: 13px; color: #555; }
+code { background: #f3f3f3; padding: 0 3px; }
+)";
+
+bool numeric_text(const std::string& s) {
+  if (s.empty() || s == "–") return !s.empty();
+  char* end = nullptr;
+  std::strtod(s.c_str(), &end);
+  return end && *end == '\0';
+}
+
+}  // namespace
+
+std::string html_page(const std::string& title, const std::string& body) {
+  return "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + escape_xml(title) +
+         "</title><style>" + kStyle + "</style></head><body>\n" + body + "\n</body></html>\n";
+}
+
+std::string html_figure(const Plot& plot, const std::string& id, const std::string& caption) {
+  return "<figure class=\"figure\" data-figure=\"" + escape_xml(id) + "\">" + plot.svg(id) + "<figcaption>" +
+         escape_xml(caption) + "</figcaption></figure>\n";
+}
+
+std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
+  std::string out = "<table>";
+  if (std::any_of(header.begin(), header.end(), [](const std::string& h) { return !h.empty(); })) {
+    out += "<thead><tr>";
+    for (const auto& h : header) out += "<th>" + escape_xml(h) + "</th>";
+    out += "</tr></thead>";
+  }
+  out += "<tbody>";
+  for (const auto& row : rows) {
+    out += "<tr>";
+    for (const auto& c : row) out += (numeric_text(c) ? "<td class=\"n\">" : "<td>") + escape_xml(c) + "</td>";
+    out += "</tr>";
+  }
+  return out + "</tbody></table>\n";
+}
+
+std::string subject_page_name(const std::string& subject) {
+  std::string out = "subject-";
+  for (unsigned char c : subject) {
+    if (std::isalnum(c) || c == '-' || c == '_') {
+      out += static_cast<char>(c);
+    } else {
+      char buffer[4];
+      std::snprintf(buffer, sizeof buffer, "~%02X", c);
+      out += buffer;
+    }
+  }
+  return out + ".html";
+}
+
+std::string cell(double value) {
+  if (std::isnan(value)) return "–";
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.4g", value);
+  return buffer;
+}
+
+}  // namespace motionkit::report
