@@ -28,6 +28,7 @@ add_library(motionkit_analysis
   src/fitting/macc_fit.cpp
   src/fitting/submovements.cpp
   src/fitting/movement_fits.cpp
+  src/regeneration/closed_form.cpp
   src/invariants/invariants.cpp
   src/fitts/fitts.cpp
 )

@@ -66,3 +66,4 @@ add_test(NAME Report.FiguresAreDrawnInChromium
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py $<TARGET_FILE:motionkit>
                  ${CMAKE_CURRENT_BINARY_DIR}/report-chromium)
 set_tests_properties(Report.FiguresAreDrawnInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+motionkit_test(regeneration/closed_form_test.cpp)

@@ -362,7 +362,17 @@ Table read_compound(hid_t parent, const std::string& link, const std::string& wh
   if (H5Sget_simple_extent_ndims(space.get()) != 1) throw InputError(where + "/" + link + ": a table must have rank 1");
   hsize_t rows = 0;
   H5Sget_simple_extent_dims(space.get(), &rows, nullptr);
-  Table table;
+  // One read of every wanted member into a packed native row (a read per member would
+  // convert the whole table once per column).
+  enum class Kind { number, integer, text };
+  struct Member {
+    std::string name;
+    Kind kind;
+    size_t offset, size;
+  };
+  std::vector<Member> wanted;
+  std::vector<Handle> member_types;
+  size_t row_size = 0;
   const int members = H5Tget_nmembers(type.get());
   for (int m = 0; m < members; ++m) {
     char* raw_name = H5Tget_member_name(type.get(), static_cast<unsigned>(m));
@@ -371,37 +381,51 @@ Table read_compound(hid_t parent, const std::string& link, const std::string& wh
     if (only && std::find(only->begin(), only->end(), name) == only->end()) continue;
     Handle member(H5Tget_member_type(type.get(), static_cast<unsigned>(m)), H5Tclose);
     const H5T_class_t cls = H5Tget_class(member.get());
-    auto read_member = [&](hid_t mem_type, size_t size, void* out) {
-      Handle one(H5Tcreate(H5T_COMPOUND, size), H5Tclose);
-      H5Tinsert(one.get(), name.c_str(), 0, mem_type);
-      if (rows && H5Dread(set.get(), one.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, out) < 0) {
-        throw InputError(where + "/" + link + ": column '" + name + "' cannot be read");
-      }
-    };
     if (cls == H5T_FLOAT) {
-      std::vector<double> values(rows);
-      read_member(H5T_NATIVE_DOUBLE, 8, values.data());
-      table.add(name, std::move(values));
+      wanted.push_back({name, Kind::number, row_size, 8});
+      member_types.emplace_back(H5Tcopy(H5T_NATIVE_DOUBLE), H5Tclose);
     } else if (cls == H5T_INTEGER) {
-      std::vector<int64_t> values(rows);
-      read_member(H5T_NATIVE_INT64, 8, values.data());
-      table.add(name, std::move(values));
+      wanted.push_back({name, Kind::integer, row_size, 8});
+      member_types.emplace_back(H5Tcopy(H5T_NATIVE_INT64), H5Tclose);
     } else if (cls == H5T_STRING && H5Tis_variable_str(member.get()) <= 0) {
       const size_t size = H5Tget_size(member.get());
+      wanted.push_back({name, Kind::text, row_size, size});
       Handle mem(H5Tcopy(H5T_C_S1), H5Tclose);
       H5Tset_size(mem.get(), size);
       H5Tset_strpad(mem.get(), H5T_STR_NULLPAD);
-      std::vector<char> buffer(std::max<size_t>(1, rows * size));
-      read_member(mem.get(), size, buffer.data());
-      std::vector<std::string> values;
-      for (size_t r = 0; r < rows; ++r) {
-        std::string v(buffer.data() + r * size, size);
-        v.erase(std::find(v.begin(), v.end(), '\0'), v.end());
-        values.push_back(std::move(v));
-      }
-      table.add(name, std::move(values));
+      member_types.push_back(std::move(mem));
     } else {
       throw InputError(where + "/" + link + ": column '" + name + "' is neither a number nor a fixed-length string");
+    }
+    row_size += wanted.back().size;
+  }
+  Table table;
+  if (wanted.empty()) return table;
+  Handle memory(check(H5Tcreate(H5T_COMPOUND, row_size), "compound type"), H5Tclose);
+  for (size_t i = 0; i < wanted.size(); ++i) {
+    check(H5Tinsert(memory.get(), wanted[i].name.c_str(), wanted[i].offset, member_types[i].get()), "member type", 0);
+  }
+  std::vector<unsigned char> buffer(std::max<size_t>(1, rows * row_size));
+  if (rows && H5Dread(set.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
+    throw InputError(where + "/" + link + ": the table cannot be read");
+  }
+  for (const Member& m : wanted) {
+    if (m.kind == Kind::text) {
+      std::vector<std::string> values;
+      values.reserve(rows);
+      for (size_t r = 0; r < rows; ++r) {
+        const char* cell = reinterpret_cast<const char*>(buffer.data() + r * row_size + m.offset);
+        values.emplace_back(cell, strnlen(cell, m.size));
+      }
+      table.add(m.name, std::move(values));
+    } else if (m.kind == Kind::integer) {
+      std::vector<int64_t> values(rows);
+      for (size_t r = 0; r < rows; ++r) std::memcpy(&values[r], buffer.data() + r * row_size + m.offset, 8);
+      table.add(m.name, std::move(values));
+    } else {
+      std::vector<double> values(rows);
+      for (size_t r = 0; r < rows; ++r) std::memcpy(&values[r], buffer.data() + r * row_size + m.offset, 8);
+      table.add(m.name, std::move(values));
     }
   }
   return table;
