@@ -29,6 +29,9 @@ add_library(motionkit_analysis
   src/fitting/submovements.cpp
   src/fitting/movement_fits.cpp
   src/regeneration/closed_form.cpp
+  src/regeneration/regenerate.cpp
+  src/regeneration/rtjamg.cpp
+  src/regeneration/benchmark.cpp
   src/invariants/invariants.cpp
   src/fitts/fitts.cpp
 )

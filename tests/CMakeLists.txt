@@ -67,3 +67,5 @@ add_test(NAME Report.FiguresAreDrawnInChromium
                  ${CMAKE_CURRENT_BINARY_DIR}/report-chromium)
 set_tests_properties(Report.FiguresAreDrawnInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
 motionkit_test(regeneration/closed_form_test.cpp)
+motionkit_test(regeneration/regenerate_test.cpp)
+motionkit_test(regeneration/rtjamg_test.cpp)

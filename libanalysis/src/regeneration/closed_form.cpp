@@ -103,28 +103,61 @@ Eigen::MatrixXd JaClosedForm::evaluate(const Eigen::VectorXd& t, int order) cons
   return out;
 }
 
+namespace {
+
+Eigen::Matrix<double, 6, 6> boundary_matrix(double lambda, double T) {
+  // Rows: (end b, order j) scaled by λ^−j, so every row is O(1) whatever λ.
+  Eigen::Matrix<double, 6, 6> M;
+  for (int b = 0; b < 2; ++b) {
+    for (int j = 0; j < 3; ++j) {
+      const auto phi = ja_mode_values(lambda, T, b == 0 ? 0.0 : T, j);
+      for (int m = 0; m < 6; ++m) M(3 * b + j, m) = phi[static_cast<size_t>(m)] * std::pow(lambda, -j);
+    }
+  }
+  return M;
+}
+
+}  // namespace
+
+JaBoundarySolver::JaBoundarySolver(double lambda, double T) : lambda_(lambda), T_(T) {
+  check_problem(PolynomialTemplate{Eigen::MatrixXd::Zero(1, 1)}, T, lambda);
+  lu_.compute(boundary_matrix(lambda, T));
+}
+
+JaClosedForm JaBoundarySolver::solve(const PolynomialTemplate& r0, const EndState& start, const EndState& end) const {
+  check_problem(r0, T_, lambda_);
+  const Eigen::Index d = r0.coefficients.cols();
+  check_state(start, d, "start");
+  check_state(end, d, "end");
+  Eigen::MatrixXd rhs(6, d);
+  for (int b = 0; b < 2; ++b) {
+    const double tb = b == 0 ? 0.0 : T_;
+    const EndState& s = b == 0 ? start : end;
+    for (int j = 0; j < 3; ++j) {
+      rhs.row(3 * b + j) =
+          (state_entry(s, j).transpose() - r0.evaluate(Eigen::VectorXd::Constant(1, tb), j)) * std::pow(lambda_, -j);
+    }
+  }
+  return JaClosedForm{r0, lambda_, T_, Eigen::Matrix<double, 6, Eigen::Dynamic>(lu_.solve(rhs))};
+}
+
 JaClosedForm ja_closed_form(const PolynomialTemplate& r0, double T, double lambda, const EndState& start,
                             const EndState& end) {
   check_problem(r0, T, lambda);
   const Eigen::Index d = r0.coefficients.cols();
   check_state(start, d, "start");
   check_state(end, d, "end");
-  // Rows: (end b, order j) scaled by λ^−j, so every row is O(1) whatever λ.
-  Eigen::Matrix<double, 6, 6> M;
+  const Eigen::Matrix<double, 6, 6> M = boundary_matrix(lambda, T);
   Eigen::MatrixXd rhs(6, d);
   for (int b = 0; b < 2; ++b) {
     const double tb = b == 0 ? 0.0 : T;
     const EndState& s = b == 0 ? start : end;
     for (int j = 0; j < 3; ++j) {
-      const int row = 3 * b + j;
-      const double scale = std::pow(lambda, -j);
-      const auto phi = ja_mode_values(lambda, T, tb, j);
-      for (int m = 0; m < 6; ++m) M(row, m) = phi[static_cast<size_t>(m)] * scale;
-      rhs.row(row) = (state_entry(s, j).transpose() - r0.evaluate(Eigen::VectorXd::Constant(1, tb), j)) * scale;
+      rhs.row(3 * b + j) =
+          (state_entry(s, j).transpose() - r0.evaluate(Eigen::VectorXd::Constant(1, tb), j)) * std::pow(lambda, -j);
     }
   }
-  JaClosedForm out{r0, lambda, T, Eigen::Matrix<double, 6, Eigen::Dynamic>(M.fullPivLu().solve(rhs))};
-  return out;
+  return JaClosedForm{r0, lambda, T, Eigen::Matrix<double, 6, Eigen::Dynamic>(M.fullPivLu().solve(rhs))};
 }
 
 JaClosedForm ja_reach(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double T, double lambda) {

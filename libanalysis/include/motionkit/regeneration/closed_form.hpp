@@ -9,6 +9,7 @@
 // ones at 0, so no term exceeds 1 on [0, T] and the 6 × 6 system stays well conditioned.
 
 #include <Eigen/Core>
+#include <Eigen/LU>
 #include <array>
 
 #include "motionkit/smoothing/ja.hpp"
@@ -50,6 +51,20 @@ std::array<double, 6> ja_mode_values(double lambda, double T, double t, int orde
 // missing or wrongly sized boundary condition.
 JaClosedForm ja_closed_form(const PolynomialTemplate& r0, double T, double lambda, const EndState& start,
                             const EndState& end);
+
+// The same solve with the 6 × 6 system of one (λ, T) factorised once: for solving many
+// problems of one window length (RTJAMG's control loop).
+class JaBoundarySolver {
+ public:
+  JaBoundarySolver(double lambda, double T);  // throws OptionError for λ ≤ 0 or T ≤ 0
+  JaClosedForm solve(const PolynomialTemplate& r0, const EndState& start, const EndState& end) const;
+  double lambda() const { return lambda_; }
+  double T() const { return T_; }
+
+ private:
+  double lambda_, T_;
+  Eigen::PartialPivLU<Eigen::Matrix<double, 6, 6>> lu_;
+};
 
 // The fixed-target reach of eq. 31: template ≡ `target`, rest at both ends, from `start` to
 // `target` over [0, T].
