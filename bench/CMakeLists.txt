@@ -12,3 +12,6 @@ target_link_libraries(motionkit_fit_bench PRIVATE motionkit::analysis benchmark:
 
 add_executable(motionkit_fit_targets fit_targets.cpp)
 target_link_libraries(motionkit_fit_targets PRIVATE motionkit::analysis motionkit::datasets)
+
+add_executable(motionkit_rtjamg_bench rtjamg_bench.cpp)
+target_link_libraries(motionkit_rtjamg_bench PRIVATE motionkit::analysis benchmark::benchmark)

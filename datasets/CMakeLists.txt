@@ -1,5 +1,5 @@
-add_library(motionkit_datasets src/synthetic.cpp src/random.cpp)
+add_library(motionkit_datasets src/synthetic.cpp src/random.cpp src/handwriting.cpp)
 add_library(motionkit::datasets ALIAS motionkit_datasets)
 target_include_directories(motionkit_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_compile_options(motionkit_datasets PRIVATE -Wall -Wextra -Wpedantic)
-target_link_libraries(motionkit_datasets PUBLIC motionkit::analysis)
+target_link_libraries(motionkit_datasets PUBLIC motionkit::analysis PRIVATE PkgConfig::MATIO)

@@ -3,6 +3,7 @@
 #include <iostream>
 
 #include "cli.hpp"
+#include "motionkit/datasets/handwriting.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/datasets/synthetic.hpp"
 #include "motionkit/io/csv.hpp"
@@ -15,7 +16,7 @@ int run_generate(const std::vector<std::string>& args) {
   const GenerateOptions defaults;
   po::options_description options("Generate options");
   options.add_options()
-    ("kind", po::value<std::string>()->value_name("KIND"), "reach, macc, via, sines, recording or fitts")
+    ("kind", po::value<std::string>()->value_name("KIND"), "reach, macc, via, sines, recording, fitts or lasa")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"),
      "tidy CSV to write; ground truth goes to FILE.truth.h5 (and the trial sheet of fitts to FILE.trials.csv)")
     ("seed", po::value<uint64_t>()->default_value(defaults.seed), "random seed")
@@ -57,8 +58,24 @@ int run_generate(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "kind");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts");
+  if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts, lasa");
   if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
+  if (vm["kind"].as<std::string>() == "lasa") {
+    // Handwriting demonstrations of one shape in the LASA .mat layout (no ground-truth file:
+    // the .mat holds the exact velocity and acceleration).
+    HandwritingOptions h;
+    h.demos = vm["trials"].defaulted() ? 7 : vm["trials"].as<int>();
+    h.duration = vm["duration"].defaulted() ? 0.0 : vm["duration"].as<double>();
+    h.via_points = vm["via-points"].defaulted() ? 6 : vm["via-points"].as<int>();
+    h.seed = vm["seed"].as<uint64_t>();
+    h.validate();
+    const std::filesystem::path mat = vm["output"].as<std::string>();
+    check_output_path(mat, {}, vm["force"].as<bool>());
+    const auto demos = generate_handwriting(h);
+    write_lasa_mat(mat, demos);
+    std::cout << "wrote " << mat.string() << ": " << demos.size() << " demonstrations of one shape (LASA layout, mm)\n";
+    return 0;
+  }
   GenerateOptions o;
   o.kind = vm["kind"].as<std::string>();
   o.seed = vm["seed"].as<uint64_t>();

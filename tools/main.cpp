@@ -20,6 +20,8 @@ int run_fitts(const std::vector<std::string>& args);
 int run_run(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_report(const std::vector<std::string>& args);
+int run_regenerate(const std::vector<std::string>& args);
+int run_benchmark_mg(const std::vector<std::string>& args);
 
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
@@ -49,6 +51,10 @@ const std::vector<Command>& commands() {
        "Write a /summary table of a results file as tidy CSV (pandas and R read it as is).", run_export},
       {"report", "motionkit report results.h5 -o report/ [options]",
        "Write a self-contained HTML report with figures (index.html and a page per subject).", run_report},
+      {"regenerate", "motionkit regenerate TEMPLATE... -o OUT.h5 [--lambda L] [--start x,y] [--end x,y] [options]",
+       "Regenerate templates under new boundary conditions (the JA boundary-value problem).", run_regenerate},
+      {"benchmark-mg", "motionkit benchmark-mg DEMOS... -o OUT.h5 [--scenarios LIST] [--draws N] [--seed S]",
+       "RTJAMG against replay and minimum-jerk re-planning under perturbations; the λ trade-off.", run_benchmark_mg},
   };
   return list;
 }

@@ -207,8 +207,13 @@ class Reporter {
  public:
   Reporter(std::filesystem::path results, const ReportOptions& options)
       : path_(std::move(results)), options_(options), contents_(inspect_results(path_)) {
-    if (!contents_.has_summary) {
-      throw InputError(path_.string() + ": no /summary tables; make the file with motionkit run");
+    for (const char* scenario : {"none", "push", "target", "generalization", "continuous"}) {
+      if (auto t = read_table(path_, std::string("benchmark/") + scenario)) benchmark_.emplace_back(scenario, std::move(*t));
+    }
+    tradeoff_ = read_table(path_, "benchmark/tradeoff");
+    if (!contents_.has_summary && benchmark_.empty()) {
+      throw InputError(path_.string() + ": no /summary tables (motionkit run) and no /benchmark tables "
+                       "(motionkit benchmark-mg): nothing to report");
     }
     movements_ = read_table(path_, "summary/movements").value_or(Table());
     subjects_ = read_table(path_, "summary/subjects").value_or(Table());
@@ -235,6 +240,7 @@ class Reporter {
     pages.emplace_back("index.html", html_page("motionkit report: " + path_.filename().string(), index.body));
     summary.figures += index.figures;
     for (const auto& subject : subject_order_) {
+      if (!contents_.has_summary) break;  // a benchmark file: the index only
       Page page = subject_page(subject);
       pages.emplace_back(subject_page_name(subject), html_page("motionkit report: " + subject, page.body));
       summary.figures += page.figures;
@@ -255,6 +261,8 @@ class Reporter {
   ReportOptions options_;
   ResultsContents contents_;
   Table movements_, subjects_, failures_;
+  std::vector<std::pair<std::string, Table>> benchmark_;  // scenario → runs
+  std::optional<Table> tradeoff_;
   std::map<std::string, std::vector<TrialRef>> trials_of_;
   std::vector<std::string> subject_order_;
   std::string chosen_subject_, chosen_trial_;
@@ -353,9 +361,106 @@ class Reporter {
     return p;
   }
 
+  // The movement-generation benchmark (motionkit benchmark-mg): per scenario a table of the
+  // methods' mean metrics and the distributions of the spatial error; the Fig. 7 trade-off.
+  void benchmark_section(Page& page) const {
+    if (benchmark_.empty() && !tradeoff_) return;
+    page.body += "<h2>Movement generation benchmark</h2>\n<p class=\"note\">Errors are in % of each "
+                 "demonstration's extent (bounding-box diagonal); jerk is the commanded jerk, unit/s³.</p>\n";
+    const std::vector<std::string> methods = {"rtjamg", "replay", "minjerk-replan"};
+    for (const auto& [scenario, t] : benchmark_) {
+      const auto method = strings_or_empty(t, "method");
+      const auto extent = numbers_or_nan(t, "extent");
+      std::vector<std::vector<std::string>> rows;
+      std::vector<std::pair<std::string, std::vector<double>>> spread;
+      for (const auto& m : methods) {
+        double n = 0, spatial = 0, speed = 0, mean_jerk = 0, max_jerk = 0, final_error = 0;
+        std::vector<double> relative;
+        const auto sp = numbers_or_nan(t, "spatial_error"), sd = numbers_or_nan(t, "speed_error"),
+                   mj = numbers_or_nan(t, "mean_jerk"), xj = numbers_or_nan(t, "max_jerk"),
+                   fe = numbers_or_nan(t, "final_error");
+        for (size_t i = 0; i < t.rows(); ++i) {
+          if (method[i] != m) continue;
+          ++n;
+          spatial += 100 * sp[i] / extent[i];
+          speed += sd[i];
+          mean_jerk += mj[i];
+          max_jerk += xj[i];
+          final_error += 100 * fe[i] / extent[i];
+          relative.push_back(100 * sp[i] / extent[i]);
+        }
+        if (n == 0) continue;
+        rows.push_back({m, cell(n), cell(spatial / n), cell(speed / n), cell(mean_jerk / n), cell(max_jerk / n),
+                        cell(final_error / n)});
+        spread.emplace_back(m, relative);
+      }
+      page.body += "<h3>Scenario " + escape_xml(scenario) + "</h3>\n";
+      page.body += html_table({"method", "runs", "spatial error (%)", "speed error (unit/s)", "mean jerk", "max jerk",
+                               "final error (%)"},
+                              rows);
+      if (auto p = distribution("Spatial error: " + scenario, "mean distance to the demonstration (% of extent)", spread)) {
+        p->y.label = "runs";
+        page.body += "<div class=\"figures\">";
+        page.figure(*p, "benchmark-" + scenario, "Spatial error of every run (paper 000 §V-C), per method.");
+        page.body += "</div>\n";
+      }
+    }
+    if (tradeoff_ && tradeoff_->rows()) {
+      const Table& t = *tradeoff_;
+      const auto subject = strings_or_empty(t, "subject"), trial = strings_or_empty(t, "trial");
+      const auto lambda = numbers_or_nan(t, "lambda"), jerk = numbers_or_nan(t, "total_jerk"),
+                 error = numbers_or_nan(t, "error"), own = numbers_or_nan(t, "demonstration_jerk"),
+                 minimum = numbers_or_nan(t, "minimum_jerk");
+      Plot j, e;
+      j.title = "Total jerk against λ";
+      j.x.label = e.x.label = "λ (1/s)";
+      j.x.log = e.x.log = e.y.log = true;
+      j.y.label = "total jerk / the demonstration's (1)";
+      e.title = "Error against λ";
+      e.y.label = "RMS distance to the demonstration (unit)";
+      std::map<std::string, size_t> index;
+      for (size_t i = 0; i < t.rows(); ++i) {
+        const std::string key = subject[i] + "/" + trial[i];
+        if (!index.count(key)) {
+          if (index.size() >= 24) continue;  // 24 demonstrations are enough to see the shape
+          index[key] = index.size();
+          j.series.push_back(make_series(Series::Kind::line, "", colours()[index[key] % colours().size()], 1.0));
+          e.series.push_back(make_series(Series::Kind::line, "", colours()[index[key] % colours().size()], 1.0));
+          Series floor = make_series(Series::Kind::points, "", colours()[index[key] % colours().size()], 1.0);
+          j.series.push_back(floor);
+        }
+        const size_t k = index[key];
+        j.series[2 * k].x.push_back(lambda[i]);
+        j.series[2 * k].y.push_back(jerk[i] / own[i]);
+        if (j.series[2 * k + 1].x.empty() || lambda[i] < j.series[2 * k + 1].x[0]) {
+          j.series[2 * k + 1].x = {lambda[i]};  // the minimum-jerk limit, drawn at the smallest λ
+          j.series[2 * k + 1].y = {minimum[i] / own[i]};
+        }
+        e.series[k].x.push_back(lambda[i]);
+        e.series[k].y.push_back(error[i]);
+      }
+      page.body += "<h3>Smoothness against accuracy (paper 000 Fig. 7)</h3>\n<div class=\"figures\">";
+      page.figure(j, "tradeoff-jerk", "Each demonstration regenerated with its own endpoint kinematics over λ: total "
+                                      "jerk relative to the demonstration's own, rising from the point-to-point "
+                                      "minimum-jerk value (dots, drawn at the smallest λ) towards 1.");
+      page.figure(e, "tradeoff-error", "RMS distance between the regeneration and the demonstration over λ: it falls "
+                                       "towards 0.");
+      page.body += "</div>\n";
+    }
+  }
+
   Page index_page() const {
     Page page;
     page.body += "<h1>motionkit report</h1>\n";
+    if (!contents_.has_summary) {
+      page.body += html_table({"", ""}, {{"results file", path_.string()},
+                                         {"created", contents_.created},
+                                         {"software", "motionkit " + contents_.software_version},
+                                         {"command", contents_.command_line},
+                                         {"demonstrations", std::to_string(contents_.trials.size())}});
+      benchmark_section(page);
+      return page;
+    }
     size_t trials = contents_.trials.size();
     page.body += html_table({"", ""}, {{"results file", path_.string()},
                                        {"created", contents_.created},
@@ -396,6 +501,7 @@ class Reporter {
                                    "movements.");
       page.body += "</div>\n";
     }
+    benchmark_section(page);
     if (failures_.rows()) {
       page.body += "<h2>Failures</h2>\n";
       std::vector<std::vector<std::string>> f;
