@@ -2,7 +2,8 @@
 """Renders a motionkit report in headless Chromium and checks that every figure is drawn.
 
 Makes a small study (2 subjects: continuous recordings and a Fitts block, JA bands on), runs
-`motionkit run` and `motionkit report`, then for every page:
+`motionkit run` and `motionkit report`, and a movement-generation benchmark (`generate lasa`,
+`benchmark-mg`, `report`), then for every page:
   1. loads a copy of the page with a script that records each figure's plot-area rectangle
      (chromium --dump-dom), and
   2. screenshots the page itself (chromium --screenshot) at the page's full height,
@@ -157,21 +158,31 @@ def main():
     report = run([motionkit, "report", "results.h5", "-o", "report", "--max-trials", "3"], work)
     if report.returncode != 0:
         sys.exit(f"motionkit report failed:\n{report.stderr}")
+    # A movement-generation benchmark file gives an index page of its own.
+    run([motionkit, "generate", "lasa", "-o", "shape.mat", "--trials", "2", "--seed", "23"], work)
+    run([motionkit, "benchmark-mg", "shape.mat", "--unit", "mm", "-o", "bench.h5", "--draws", "2"], work)
+    bench = run([motionkit, "report", "bench.h5", "-o", os.path.join("report", "benchmark")], work)
+    if bench.returncode != 0:
+        sys.exit(f"motionkit report (benchmark) failed:\n{bench.stderr}")
     profile = os.path.join(work, "chromium-profile")
-    pages = sorted(os.path.join(work, "report", p) for p in os.listdir(os.path.join(work, "report")))
+    pages = sorted(os.path.join(work, "report", p) for p in os.listdir(os.path.join(work, "report"))
+                   if p.endswith(".html"))
+    pages.append(os.path.join(work, "report", "benchmark", "index.html"))
     failed, total, ids = False, 0, {}
     for page in pages:
         figures, blank = check_page(page, profile)
         total += len(figures)
-        ids[os.path.basename(page)] = {f["id"] for f in figures}
+        ids[os.path.relpath(page, os.path.join(work, "report"))] = {f["id"] for f in figures}
         kinds = sorted({re.sub(r"^t\d+-|^(all|subject)-", "", f["id"]) for f in figures})
-        print(f"{os.path.basename(page)}: {len(figures)} figures ({', '.join(kinds)}); blank: {blank or 'none'}")
+        print(f"{os.path.relpath(page, os.path.join(work, 'report'))}: {len(figures)} figures ({', '.join(kinds)}); blank: {blank or 'none'}")
         if not figures or blank:
             failed = True
     # The figures the issue asks for are there.
     wanted = {"index.html": {"all-u-norm", "all-d3-cv", "fitts-all"},
               "subject-S01.html": {"subject-u-norm", "subject-d3-cv", "fitts", "order1", "order2", "order3", "order4",
-                                   "order5", "lambda-jerk", "lambda-error", "t0-path", "t0-speed", "t0-fits", "t0-d3"}}
+                                   "order5", "lambda-jerk", "lambda-error", "t0-path", "t0-speed", "t0-fits", "t0-d3"},
+              "benchmark/index.html": {"benchmark-push", "benchmark-target", "benchmark-generalization",
+                                       "benchmark-continuous", "tradeoff-jerk", "tradeoff-error"}}
     for page, figures in wanted.items():
         if not figures <= ids.get(page, set()):
             print(f"{page} lacks {sorted(figures - ids.get(page, set()))}")
