@@ -59,7 +59,8 @@ TEST(Report, PagesFiguresAndErrors) {
   EXPECT_EQ(run_motionkit("report results.h5 -o report --force --max-trials 1", dir.path()).exit_code, 0);
   r = run_motionkit("report imported.h5 -o report2", dir.path());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_EQ(last_line(r.err), "error: imported.h5: no /summary tables; make the file with motionkit run");
+  EXPECT_EQ(last_line(r.err), "error: imported.h5: no /summary tables (motionkit run) and no /benchmark tables "
+                              "(motionkit benchmark-mg): nothing to report");
   EXPECT_FALSE(std::filesystem::exists(dir / "report2"));
   r = run_motionkit("report results.h5 -o report3 --trial S01/nope", dir.path());
   EXPECT_EQ(last_line(r.err), "error: trial = 'S01/nope': results.h5 has no such trial");

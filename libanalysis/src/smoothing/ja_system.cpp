@@ -268,8 +268,19 @@ void JaSystem::solve(double lambda, bool refined) {
       aug.block(r, m, 3, mn) = free_columns(m_root, i + 1);
       aug.block(r, cols, 3, d) = -(m_root * fixed_part(i + 1) - m_phi * v).leftCols(d);
     }
-    Eigen::HouseholderQR<Augmented> qr(aug);
-    const Augmented rmat = qr.matrixQR().triangularView<Eigen::Upper>();
+    // Householder QR of the whole augmented block, unblocked: at these sizes (≤ 8 × 9) Eigen's
+    // blocked HouseholderQR spends more on its block reflectors than on the reflections.
+    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1> h_coeffs(std::min(aug.rows(), aug.cols()));
+    for (Eigen::Index j = 0; j < h_coeffs.size(); ++j) {
+      const Eigen::Index below = aug.rows() - j;
+      double beta = 0.0;
+      aug.col(j).tail(below).makeHouseholderInPlace(h_coeffs(j), beta);
+      aug(j, j) = beta;
+      double workspace[9];
+      aug.bottomRightCorner(below, aug.cols() - j - 1)
+          .applyHouseholderOnTheLeft(aug.col(j).tail(below - 1), h_coeffs(j), workspace);
+    }
+    const Augmented rmat = aug.triangularView<Eigen::Upper>();
     const Small rii = rmat.block(0, 0, m, m);
     double step_log_det = 0.0;
     const double largest = rmat.cwiseAbs().maxCoeff();
@@ -299,7 +310,8 @@ void JaSystem::solve(double lambda, bool refined) {
     // freezing leaves.
     if (m == 3 && mn == 3 && prior_rows == 3 && a > 0 && rows == 7 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
         (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
-      const Eigen::Matrix<double, 7, 7> qt = qr.householderQ().transpose() * Eigen::Matrix<double, 7, 7>::Identity();
+      const Eigen::Matrix<double, 7, 7> qt =
+          Eigen::householderSequence(aug, h_coeffs).transpose() * Eigen::Matrix<double, 7, 7>::Identity();
       steady_map = qt.block(0, 0, 6, 4);
       steady = true;
       steady_factor = factor_of_[k];
