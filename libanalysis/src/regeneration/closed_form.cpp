@@ -143,21 +143,7 @@ JaClosedForm JaBoundarySolver::solve(const PolynomialTemplate& r0, const EndStat
 
 JaClosedForm ja_closed_form(const PolynomialTemplate& r0, double T, double lambda, const EndState& start,
                             const EndState& end) {
-  check_problem(r0, T, lambda);
-  const Eigen::Index d = r0.coefficients.cols();
-  check_state(start, d, "start");
-  check_state(end, d, "end");
-  const Eigen::Matrix<double, 6, 6> M = boundary_matrix(lambda, T);
-  Eigen::MatrixXd rhs(6, d);
-  for (int b = 0; b < 2; ++b) {
-    const double tb = b == 0 ? 0.0 : T;
-    const EndState& s = b == 0 ? start : end;
-    for (int j = 0; j < 3; ++j) {
-      rhs.row(3 * b + j) =
-          (state_entry(s, j).transpose() - r0.evaluate(Eigen::VectorXd::Constant(1, tb), j)) * std::pow(lambda, -j);
-    }
-  }
-  return JaClosedForm{r0, lambda, T, Eigen::Matrix<double, 6, Eigen::Dynamic>(M.fullPivLu().solve(rhs))};
+  return JaBoundarySolver(lambda, T).solve(r0, start, end);
 }
 
 JaClosedForm ja_reach(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double T, double lambda) {
