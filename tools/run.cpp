@@ -10,12 +10,15 @@
 
 #include <algorithm>
 #include <csignal>
+#include <cerrno>
 #include <fstream>
 #include <set>
 #include <cmath>
 #include <limits>
 #include <iostream>
 #include <map>
+
+#include <signal.h>
 
 #include "cli.hpp"
 #include "motionkit/fitts/fitts.hpp"
@@ -130,6 +133,18 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
       if (was != now) {
         throw InputError(dir.string() + ": the interrupted run had other options or inputs (was '" + was.substr(0, 200) +
                          "', now '" + now.substr(0, 200) + "'); rerun without --resume to start over");
+      }
+    }
+    // An output left half-assembled by a killed run (<output>.tmp-<pid> of a process that is gone).
+    const std::filesystem::path output = dir.parent_path() / dir.stem();
+    const std::string prefix = output.filename().string() + ".tmp-";
+    for (const auto& entry : std::filesystem::directory_iterator(output.parent_path().empty() ? "." : output.parent_path())) {
+      const std::string name = entry.path().filename().string();
+      if (name.rfind(prefix, 0) != 0) continue;
+      const std::string pid = name.substr(prefix.size());
+      if (!pid.empty() && pid.find_first_not_of("0123456789") == std::string::npos &&
+          ::kill(static_cast<pid_t>(std::stol(pid)), 0) != 0 && errno == ESRCH) {
+        std::filesystem::remove(entry.path());
       }
     }
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
@@ -249,11 +264,15 @@ struct Assembled {
 Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts, const std::string& mt) {
   ResultsWriter& w = batch.writer();
   TableLayout movements, failures;
+  Progress progress;  // copying the trials of a large study takes a while (≈ 3 ms per trial)
+  size_t copied = 0;
   for (const auto& part : parts) {
-    w.copy_trials(part);
+    copied += w.copy_trials(part);
+    progress.update(batch.output(), copied, batch.tally().total);
     movements.add(*read_table(part, "part/movements"));
     failures.add(*read_table(part, "part/failures"));
   }
+  progress.finish();
   RowSet import_failures;
   // The batch's own failures: files or trials that could not be read or written (stage import).
   for (const auto& message : batch.tally().messages) add_failure(import_failures, "", "", "import", message);

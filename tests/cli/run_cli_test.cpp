@@ -172,10 +172,13 @@ void check_resume(int signal, int expected_code) {
     EXPECT_EQ(entry.path().filename().string().find("out.h5.tmp"), std::string::npos) << entry.path();
   }
   EXPECT_TRUE(std::filesystem::exists(dir / "b" / "out.h5.parts" / "part-000000.h5"));
+  // What a run killed while assembling leaves: a temporary of a process that is gone.
+  dir.write("b/out.h5.tmp-999999999", "half an HDF5 file");
   const auto resumed = run_motionkit(args + " --resume", dir / "b");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("resuming: "), std::string::npos) << resumed.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5.parts"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5.tmp-999999999"));
   std::string difference;
   EXPECT_TRUE(same_results(dir / "a" / "out.h5", dir / "b" / "out.h5", difference)) << difference;
 }
