@@ -58,11 +58,6 @@ RunTrial run_trial(const Trial& trial, const std::filesystem::path& input, const
   return r;
 }
 
-std::string text(const MetaValue& v) {
-  if (const auto* s = std::get_if<std::string>(&v)) return *s;
-  return format_number(std::get<double>(v));
-}
-
 // Row i of `table` without its index and message columns, under `prefix`.
 void take(RowSet::Row& row, std::vector<std::string>& order, const Table& table, size_t i, const std::string& prefix) {
   Table kept;

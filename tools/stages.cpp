@@ -396,7 +396,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
   if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
     out.condition = std::get<std::string>(condition->second);
   } else if (trial.metadata.count("amplitude")) {
-    out.condition = "A" + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
+    out.condition = std::string("A") + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
   }
   out.A2 = a.invariants[best].A2;
   out.A3 = a.invariants[best].A3;
@@ -432,6 +432,12 @@ FittsResult write_fitts(ResultsWriter& writer, const std::string& subject, const
             << " log2(A/W + 1) s (R² " << format_number(shannon.r2) << ", n " << shannon.n << "), throughput "
             << format_number(r.throughput) << " bits/s\n";
   return r;
+}
+
+FitOptions minimum_jerk_only() {
+  FitOptions o;
+  o.models = {"minjerk"};
+  return o;
 }
 
 }  // namespace motionkit::cli

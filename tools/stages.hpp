@@ -56,6 +56,9 @@ SmoothingOptions analysis_smoothing(const po::variables_map& vm);
 // t when resampled) and the summary attributes.
 void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group);
 
+// Fit options with only the minimum-jerk model (what the invariants stage needs).
+FitOptions minimum_jerk_only();
+
 // One trial's smoothed trajectory and movements, computed or taken from the input file.
 struct Prepared {
   std::filesystem::path input;                     // where the trial was read from
@@ -89,7 +92,7 @@ struct Analysed {
 // `fits`: the models to fit (minimum jerk is added when missing).
 Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
                  const po::variables_map& vm, const InvariantOptions& options,
-                 FitOptions fits = FitOptions{{"minjerk"}});
+                 FitOptions fits = minimum_jerk_only());
 
 // The fit and invariants part of `analyse`, on a trial already prepared (smoothed and
 // segmented) in `a.prepared`.

@@ -59,6 +59,14 @@ struct Point {
   double x, y;
 };
 
+// Appends an SVG path command ('M' or 'L') to the point.
+void path_to(std::string& d, char command, const Point& p) {
+  d += command;
+  d += px(p.x);
+  d += ' ';
+  d += px(p.y);
+}
+
 // Runs of finite points in pixels, thinned to each pixel column's first, lowest, highest and
 // last point when a run is much denser than the pixels.
 std::vector<std::vector<Point>> pixel_runs(const Series& s, const Scale& X, const Scale& Y, double plot_width) {
@@ -268,7 +276,7 @@ std::string Plot::svg(const std::string& id) const {
         for (const auto& run : pixel_runs(s, X, Y, plot_width)) {
           if (run.size() < 2) continue;
           std::string d;
-          for (size_t i = 0; i < run.size(); ++i) d += (i ? "L" : "M") + px(run[i].x) + " " + px(run[i].y);
+          for (size_t i = 0; i < run.size(); ++i) path_to(d, i ? 'L' : 'M', run[i]);
           out += "<path d=\"" + d + "\" fill=\"none\"" + stroke(s) + " stroke-linejoin=\"round\"/>";
         }
         break;
@@ -291,8 +299,8 @@ std::string Plot::svg(const std::string& id) const {
         for (size_t r = 0; r < std::min(top.size(), bottom.size()); ++r) {
           if (top[r].size() < 2 || bottom[r].size() < 2) continue;
           std::string d;
-          for (size_t i = 0; i < top[r].size(); ++i) d += (i ? "L" : "M") + px(top[r][i].x) + " " + px(top[r][i].y);
-          for (size_t i = bottom[r].size(); i-- > 0;) d += "L" + px(bottom[r][i].x) + " " + px(bottom[r][i].y);
+          for (size_t i = 0; i < top[r].size(); ++i) path_to(d, i ? 'L' : 'M', top[r][i]);
+          for (size_t i = bottom[r].size(); i-- > 0;) path_to(d, 'L', bottom[r][i]);
           out += "<path d=\"" + d + "Z\" fill=\"" + s.color + "\" fill-opacity=\"" + px(s.opacity) + "\" stroke=\"none\"/>";
         }
         break;

@@ -555,7 +555,7 @@ class Reporter {
       page.body += "<p class=\"note\">The first " + std::to_string(shown) + " of " + std::to_string(refs.size()) +
                    " trials (motionkit report --max-trials N shows more).</p>\n";
     }
-    for (size_t i = 0; i < shown; ++i) trial_section(page, refs[i], "t" + std::to_string(i));
+    for (size_t i = 0; i < shown; ++i) trial_section(page, refs[i], std::string("t") + std::to_string(i));
     return page;
   }
 
