@@ -1,6 +1,7 @@
 // motionkit: the command line. Dispatches to one command; maps errors to exit codes:
 // 0 success, 2 bad input or options (one line on stderr), 1 any other failure.
 
+#include <algorithm>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -69,9 +70,11 @@ void print_overview() {
                "       motionkit <command> --help\n"
                "       motionkit --version\n\n"
                "commands:\n";
+  size_t width = 0;
+  for (const auto& c : motionkit::cli::commands()) width = std::max(width, std::string(c.name).size());
   for (const auto& c : motionkit::cli::commands()) {
     std::string name = c.name;
-    name.resize(10, ' ');
+    name.resize(width + 2, ' ');
     std::cout << "  " << name << c.summary << "\n";
   }
   std::cout << "\nExit codes: 0 success, 2 bad input or options, 1 other failures.\n";
