@@ -91,14 +91,16 @@ double quantile(std::vector<double> v, double q) {
 }
 
 // Shared bin edges over every group's finite values: about sqrt(n) bins, 6 to 30.
-std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups) {
+std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups, double cap) {
   std::vector<double> all;
   for (const auto& g : groups) {
     for (double v : finite(g)) all.push_back(v);
   }
   if (all.empty()) return {};
-  // The 1st–99th percentile, so that a few wild values do not squeeze the rest into one bin.
-  double lo = quantile(all, 0.01), hi = quantile(all, 0.99);
+  // The 1st–99th percentile, so that a few wild values do not squeeze the rest into one bin;
+  // no further than `cap`.
+  double lo = quantile(all, 0.01), hi = std::min(quantile(all, 0.99), cap);
+  lo = std::min(lo, hi);
   if (!(hi > lo)) {
     lo -= 0.5;
     hi += 0.5;
@@ -120,12 +122,14 @@ std::vector<double> histogram(const std::vector<double>& values, const std::vect
   return counts;
 }
 
-// A histogram figure of `groups` (one colour each; the legend names them) on shared bins.
+// A histogram figure of `groups` (one colour each; the legend names them) on shared bins that
+// end at `cap` at the latest (larger values are counted in the last bin).
 std::optional<Plot> distribution(const std::string& title, const std::string& x_label,
-                                 const std::vector<std::pair<std::string, std::vector<double>>>& groups) {
+                                 const std::vector<std::pair<std::string, std::vector<double>>>& groups,
+                                 double cap = std::numeric_limits<double>::infinity()) {
   std::vector<std::vector<double>> values;
   for (const auto& g : groups) values.push_back(g.second);
-  const auto edges = bin_edges(values);
+  const auto edges = bin_edges(values, cap);
   if (edges.empty()) return std::nullopt;
   Plot p;
   p.title = title;
@@ -296,11 +300,11 @@ class Reporter {
     }
     std::string figures;
     Page local;
-    if (auto p = distribution("MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)", u)) {
+    if (auto p = distribution("MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)", u, 100.0)) {
       local.figure(*p, prefix + "u-norm", "u_norm of every movement's MACC fit (paper 001): at least 24 (the "
                                           "feasibility limit, u = 24 L/T³); the fit flags values below 27 or above 65 "
-                                          "as outliers. Bins span the 1st–99th percentile; values outside fall in the "
-                                          "end bins.");
+                                          "as outliers. Bins span the 1st–99th percentile, up to 100; values outside "
+                                          "fall in the end bins.");
     }
     if (auto p = distribution("Coefficient of variation of D3", "D3_cv (1)", d3)) {
       local.figure(*p, prefix + "d3-cv", "D3_cv over the middle of each movement (paper 000): near 0 when D3 is "
@@ -750,6 +754,7 @@ class Reporter {
     }
     // FIR at the JA's cutoff, its taps spanning about one period of the cutoff.
     std::optional<Kinematics> fir;
+    std::string fir_missing;
     FirOptions fo;
     try {
       const double rate = even_rate(t, trial.positions, "fir");
@@ -759,7 +764,8 @@ class Reporter {
       if (taps % 2 == 0) --taps;
       fo.taps = taps;
       fir = fir_smooth(t, trial.positions, fo);
-    } catch (const Error&) {
+    } catch (const Error& e) {
+      fir_missing = std::string(" No FIR: ") + e.what() + ".";
     }
     std::vector<Eigen::MatrixXd> fd = {trial.positions};
     for (int order = 1; order <= 5; ++order) fd.push_back(gradient(fd.back(), t));
@@ -790,7 +796,7 @@ class Reporter {
                        (fir ? "windowed-sinc FIR (" + std::to_string(fo.taps) + " taps, " + cell(fo.cutoff_hz) +
                                   " Hz, zero phase) with central differences, "
                             : std::string()) +
-                       "and the JA spline's analytic derivative (as paper 000 Fig. 5).");
+                       "and the JA spline's analytic derivative (as paper 000 Fig. 5)." + fir_missing);
     }
     if (std::isfinite(lambda)) {
       Plot jerk, error;
