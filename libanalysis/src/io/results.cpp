@@ -406,7 +406,14 @@ Table read_compound(hid_t parent, const std::string& link, const std::string& wh
     check(H5Tinsert(memory.get(), wanted[i].name.c_str(), wanted[i].offset, member_types[i].get()), "member type", 0);
   }
   std::vector<unsigned char> buffer(std::max<size_t>(1, rows * row_size));
-  if (rows && H5Dread(set.get(), memory.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buffer.data()) < 0) {
+  // HDF5 zeroes a 1 MB conversion buffer (and as much background) per read unless told less:
+  // a table of a few rows needs a few kilobytes.
+  Handle transfer(check(H5Pcreate(H5P_DATASET_XFER), "transfer properties"), H5Pclose);
+  const size_t file_row = H5Tget_size(type.get());
+  check(H5Pset_buffer(transfer.get(), std::clamp<size_t>(rows * std::max(file_row, row_size), 4096, size_t{1} << 20),
+                      nullptr, nullptr),
+        "conversion buffer", 0);
+  if (rows && H5Dread(set.get(), memory.get(), H5S_ALL, H5S_ALL, transfer.get(), buffer.data()) < 0) {
     throw InputError(where + "/" + link + ": the table cannot be read");
   }
   for (const Member& m : wanted) {
