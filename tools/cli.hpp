@@ -131,11 +131,11 @@ class Batch {
                       const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                       const std::function<void(const Trial&, Result&)>& write);
   // The same with each trial's sequence number (its 0-based position among all trials read,
-  // in input order) passed to both, and chunks of `chunk` trials (0 = 16 × threads). `write`
-  // counts nothing: call count_done() for each trial it completes.
+  // in input order) passed to both. `write` counts nothing: call count_done() for each trial
+  // it completes.
   template <class Result>
   void for_each_numbered_trial(
-      unsigned threads, size_t chunk,
+      unsigned threads,
       const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
       const std::function<void(const Trial&, Result&, size_t sequence)>& write);
   ResultsWriter& writer();
@@ -171,7 +171,7 @@ void Batch::for_each_trial(unsigned threads,
                            const std::function<Result(const Trial&, const std::filesystem::path&)>& compute,
                            const std::function<void(const Trial&, Result&)>& write) {
   for_each_numbered_trial<Result>(
-      threads, 0, [&](const Trial& trial, const std::filesystem::path& input, size_t) { return compute(trial, input); },
+      threads, [&](const Trial& trial, const std::filesystem::path& input, size_t) { return compute(trial, input); },
       [&](const Trial& trial, Result& result, size_t) {
         write(trial, result);
         count_done();
@@ -180,12 +180,12 @@ void Batch::for_each_trial(unsigned threads,
 
 template <class Result>
 void Batch::for_each_numbered_trial(
-    unsigned threads, size_t chunk,
+    unsigned threads,
     const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
     const std::function<void(const Trial&, Result&, size_t sequence)>& write) {
   // Chunks of trials: computed in parallel, then written in order and released, so memory
   // holds one input's samples and one chunk's results, whatever the number of trials.
-  if (chunk == 0) chunk = 16 * static_cast<size_t>(resolve_threads(threads));
+  const size_t chunk = 16 * static_cast<size_t>(resolve_threads(threads));
   size_t sequence = 0;
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input,
                                                     size_t first, size_t total) {

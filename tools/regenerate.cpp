@@ -148,7 +148,7 @@ int run_benchmark_mg(const std::vector<std::string>& args) {
   const std::vector<std::string> columns = {"subject", "trial", "method", "draw", "extent", "perturbation",
                                             "spatial_error", "speed_error", "mean_jerk", "max_jerk", "final_error"};
   batch.for_each_numbered_trial<Result>(
-      vm["threads"].as<unsigned>(), 0,
+      vm["threads"].as<unsigned>(),
       [&](const Trial& trial, const std::filesystem::path&, size_t sequence) {
         if (trial.gap_samples() > 0) throw InputError(trial.label() + ": a demonstration must not have gaps (NaN samples)");
         return Result{benchmark_demonstration(trial.t, trial.positions, sequence, o),
@@ -172,8 +172,10 @@ int run_benchmark_mg(const std::vector<std::string>& args) {
                                  {"subject", "trial", "lambda", "total_jerk", "error", "minimum_jerk", "demonstration_jerk"});
         }
       });
+  std::map<std::string, Table> scenario_tables;
   for (const auto& scenario : o.scenarios) {
-    batch.writer().write_table("benchmark/" + scenario, tables[scenario].table(columns, {"subject", "trial", "method"}),
+    const Table& t = scenario_tables[scenario] = tables[scenario].table(columns, {"subject", "trial", "method"});
+    batch.writer().write_table("benchmark/" + scenario, t,
                                {{"lambda", MetaValue(o.rtjamg.lambda)}, {"window", MetaValue(o.rtjamg.window)},
                                 {"rate_hz", MetaValue(o.rtjamg.rate_hz)}, {"magnitude", MetaValue(o.magnitude)}});
   }
@@ -184,7 +186,7 @@ int run_benchmark_mg(const std::vector<std::string>& args) {
   const int code = batch.finish("benchmarked");
   // One line per scenario and method: mean spatial and final error relative to the extent.
   for (const auto& scenario : o.scenarios) {
-    const Table t = tables[scenario].table(columns, {"subject", "trial", "method"});
+    const Table& t = scenario_tables[scenario];
     std::map<std::string, std::array<double, 3>> sums;
     const auto& methods = t.strings("method");
     const auto spatial = t.numbers("spatial_error"), final_error = t.numbers("final_error"), extent = t.numbers("extent");

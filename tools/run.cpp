@@ -8,17 +8,17 @@
 // parts are removed. An interrupted run (SIGINT, SIGTERM, a kill) leaves complete parts,
 // and --resume computes only the missing ones.
 
-#include <algorithm>
-#include <csignal>
-#include <cerrno>
-#include <fstream>
-#include <set>
-#include <cmath>
-#include <limits>
-#include <iostream>
-#include <map>
-
 #include <signal.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <csignal>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <map>
+#include <set>
 
 #include "cli.hpp"
 #include "motionkit/fitts/fitts.hpp"
@@ -104,6 +104,19 @@ std::vector<std::string> manifest_lines(const po::variables_map& vm, const std::
   return lines;
 }
 
+// The complete part files in `dir` (renamed into place), by index.
+std::map<size_t, std::filesystem::path> complete_parts(const std::filesystem::path& dir) {
+  std::map<size_t, std::filesystem::path> parts;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    size_t index = 0;
+    if (std::sscanf(entry.path().filename().string().c_str(), "part-%zu.h5", &index) == 1 &&
+        part_path(dir, index) == entry.path()) {
+      parts[index] = entry.path();
+    }
+  }
+  return parts;
+}
+
 std::vector<std::string> read_lines(const std::filesystem::path& path) {
   std::ifstream in(path);
   std::vector<std::string> lines;
@@ -143,14 +156,9 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
       }
     }
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-      const std::string name = entry.path().filename().string();
-      size_t index = 0;
-      if (name.find(".tmp-") != std::string::npos) {
-        std::filesystem::remove(entry.path());
-      } else if (std::sscanf(name.c_str(), "part-%zu.h5", &index) == 1 && part_path(dir, index) == entry.path()) {
-        done.insert(index);
-      }
+      if (entry.path().filename().string().find(".tmp-") != std::string::npos) std::filesystem::remove(entry.path());
     }
+    for (const auto& [index, path] : complete_parts(dir)) done.insert(index);
     return done;
   }
   if (std::filesystem::exists(dir)) {
@@ -170,6 +178,9 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
   return done;
 }
 
+// The columns of a part's Fitts movements (FittsMovement and its subject).
+const std::vector<std::string> kFittsColumns = {"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"};
+
 // The part being written: its trials through a ResultsWriter, and the rows the summary needs
 // (movements, failures, trials, Fitts movements) as tables under /part.
 struct Part {
@@ -182,8 +193,7 @@ struct Part {
     writer.write_table("part/failures", failures.table({"subject", "trial", "stage", "message"},
                                                        {"subject", "trial", "stage", "message"}));
     writer.write_table("part/trials", trials.table({"subject", "trial", "failed"}, {"subject", "trial"}));
-    writer.write_table("part/fitts", fitts.table({"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"},
-                                                 {"subject", "trial", "condition"}));
+    writer.write_table("part/fitts", fitts.table(kFittsColumns, {"subject", "trial", "condition"}));
     writer.commit();
   }
 };
@@ -231,7 +241,7 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
       if (const auto fm = fitts_main_movement(trial, a, mt)) {
         part.fitts.add({{"subject", trial.subject}, {"trial", fm->trial}, {"MT", fm->MT}, {"A", fm->A}, {"W", fm->W},
                         {"condition", fm->condition}, {"A2", fm->A2}, {"A3", fm->A3}, {"D3", fm->D3}},
-                       {"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"});
+                       kFittsColumns);
       }
     } catch (const InputError& e) {
       fitts_failed = true;
@@ -258,6 +268,7 @@ struct Assembled {
 
 Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts, const std::string& mt) {
   ResultsWriter& w = batch.writer();
+  // Two passes over the parts: the tables' layout (columns, string widths) first, then the rows.
   TableLayout movements, failures;
   Progress progress;  // copying the trials of a large study takes a while (≈ 3 ms per trial)
   size_t copied = 0;
@@ -295,17 +306,21 @@ Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts
       trial_counts[subjects[i]].second += failed[i] != 0.0;
     }
     const Table fitts = *read_table(part, "part/fitts");
+    const auto &subject = fitts.strings("subject"), &trial = fitts.strings("trial"),
+               &condition = fitts.strings("condition");
+    const auto MT = fitts.numbers("MT"), A = fitts.numbers("A"), W = fitts.numbers("W"), A2 = fitts.numbers("A2"),
+               A3 = fitts.numbers("A3"), D3 = fitts.numbers("D3");
     for (size_t i = 0; i < fitts.rows(); ++i) {
       FittsMovement fm;
-      fm.trial = fitts.strings("trial")[i];
-      fm.MT = fitts.numbers("MT")[i];
-      fm.A = fitts.numbers("A")[i];
-      fm.W = fitts.numbers("W")[i];
-      fm.condition = fitts.strings("condition")[i];
-      fm.A2 = fitts.numbers("A2")[i];
-      fm.A3 = fitts.numbers("A3")[i];
-      fm.D3 = fitts.numbers("D3")[i];
-      fitts_movements[fitts.strings("subject")[i]].push_back(fm);
+      fm.trial = trial[i];
+      fm.MT = MT[i];
+      fm.A = A[i];
+      fm.W = W[i];
+      fm.condition = condition[i];
+      fm.A2 = A2[i];
+      fm.A3 = A3[i];
+      fm.D3 = D3[i];
+      fitts_movements[subject[i]].push_back(fm);
     }
   }
   w.append_table("summary/failures", failures, import_table);
@@ -409,7 +424,7 @@ int run_run(const std::vector<std::string>& args) {
   std::signal(SIGTERM, on_interrupt);
   try {
     batch.for_each_numbered_trial<RunTrial>(
-        threads, 0,
+        threads,
         [&](const Trial& trial, const std::filesystem::path& input, size_t sequence) {
           if (done_parts.count(sequence / part_size)) {
             RunTrial skipped;
@@ -420,11 +435,7 @@ int run_run(const std::vector<std::string>& args) {
         },
         [&](const Trial& trial, RunTrial& r, size_t sequence) {
           if (interrupted) throw Interrupted{};
-          if (!seen.insert({trial.subject, trial.id}).second) {
-            throw InputError((trial.source_file.empty() ? std::string() : trial.source_file + ": ") + "trial '" + trial.id +
-                             "' of subject '" + trial.subject + "' was already read from another input; trial ids must "
-                             "be unique per subject (see --subject)");
-          }
+          if (!seen.insert({trial.subject, trial.id}).second) throw InputError(duplicate_trial_message(trial));
           if (r.skipped) {
             batch.count_done();
             return;
@@ -458,14 +469,7 @@ int run_run(const std::vector<std::string>& args) {
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
   std::vector<std::filesystem::path> parts;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    size_t index = 0;
-    if (std::sscanf(entry.path().filename().string().c_str(), "part-%zu.h5", &index) == 1 &&
-        part_path(dir, index) == entry.path()) {
-      parts.push_back(entry.path());
-    }
-  }
-  std::sort(parts.begin(), parts.end());
+  for (const auto& [index, path] : complete_parts(dir)) parts.push_back(path);
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
   const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, mt);

@@ -205,8 +205,6 @@ std::string unit_per(const std::string& unit, int order) {
   return unit + "/s" + (order > 1 ? "^" + std::to_string(order) : "");
 }
 
-const char* kOrderNames[6] = {"position", "velocity", "acceleration", "jerk", "snap", "crackle"};
-
 class Reporter {
  public:
   Reporter(std::filesystem::path results, const ReportOptions& options)
@@ -298,7 +296,6 @@ class Reporter {
       u.emplace_back(s, movement_column(s, "macc_u_norm"));
       d3.emplace_back(s, movement_column(s, "inv_D3_cv"));
     }
-    std::string figures;
     Page local;
     if (auto p = distribution("MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)", u, 100.0)) {
       local.figure(*p, prefix + "u-norm", "u_norm of every movement's MACC fit (paper 001): at least 24 (the "
@@ -545,7 +542,10 @@ class Reporter {
         if (subject == chosen_subject_ && refs[i].trial == chosen_trial_) chosen = i;
         continue;
       }
-      const auto m = read_trial_table(path_, read_trial(refs[i]), "movements");
+      Trial named;  // read_trial_table needs the subject and id only
+      named.subject = refs[i].subject;
+      named.id = refs[i].trial;
+      const auto m = read_trial_table(path_, named, "movements");
       if (m && m->rows() > 0) {
         chosen = i;
         break;
@@ -772,9 +772,9 @@ class Reporter {
     Page local;
     for (int order = 1; order <= 5; ++order) {
       Plot p;
-      p.title = std::string(kOrderNames[order]) + " (x)";
+      p.title = std::string(kDerivativeNames[static_cast<size_t>(order)]) + " (x)";
       p.x.label = "time (s)";
-      p.y.label = std::string(kOrderNames[order]) + " (" + unit_per(unit, order) + ")";
+      p.y.label = std::string(kDerivativeNames[static_cast<size_t>(order)]) + " (" + unit_per(unit, order) + ")";
       Series f = make_series(Series::Kind::line, "finite differences", kGrey, 0.8);
       f.opacity = 0.6;
       f.sets_range = false;
@@ -792,7 +792,7 @@ class Reporter {
       ja.y = to_vector(k->value[static_cast<size_t>(order)].col(0));
       p.series.push_back(ja);
       local.figure(p, "order" + std::to_string(order),
-                   std::string(kOrderNames[order]) + " of x: finite differences of the raw samples (clipped), " +
+                   std::string(kDerivativeNames[static_cast<size_t>(order)]) + " of x: finite differences of the raw samples (clipped), " +
                        (fir ? "windowed-sinc FIR (" + std::to_string(fo.taps) + " taps, " + cell(fo.cutoff_hz) +
                                   " Hz, zero phase) with central differences, "
                             : std::string()) +

@@ -534,11 +534,7 @@ ResultsWriter::~ResultsWriter() {
 
 void ResultsWriter::write_trial(const Trial& trial) {
   trial.validate();
-  if (!impl_->written.insert({trial.subject, trial.id}).second) {
-    throw InputError((trial.source_file.empty() ? std::string() : trial.source_file + ": ") + "trial '" + trial.id +
-                     "' of subject '" + trial.subject + "' was already read from another input; trial ids must be "
-                     "unique per subject (see --subject)");
-  }
+  if (!impl_->written.insert({trial.subject, trial.id}).second) throw InputError(duplicate_trial_message(trial));
   Handle subject = open_or_create_group(impl_->subjects.get(), escape_link_name(trial.subject), trial.subject);
   Handle trials = open_or_create_group(subject.get(), "trials");
   Handle group = open_or_create_group(trials.get(), escape_link_name(trial.id), trial.id);
@@ -677,6 +673,12 @@ void ResultsWriter::commit() {
   std::filesystem::rename(impl_->temp_path, impl_->final_path, ec);
   if (ec) throw IoError(impl_->final_path.string() + ": cannot rename the temporary file into place: " + ec.message());
   impl_->committed = true;
+}
+
+std::string duplicate_trial_message(const Trial& trial) {
+  return (trial.source_file.empty() ? std::string() : trial.source_file + ": ") + "trial '" + trial.id +
+         "' of subject '" + trial.subject + "' was already read from another input; trial ids must be unique per " +
+         "subject (see --subject)";
 }
 
 bool is_hdf5_file(const std::filesystem::path& path) {

@@ -29,9 +29,12 @@ void check_state(const EndState& s, Eigen::Index d, const char* which) {
   check(s.acceleration, "acceleration");
 }
 
-void check_problem(const PolynomialTemplate& r0, double T, double lambda) {
+void check_window(double T, double lambda) {
   if (!(lambda > 0) || !std::isfinite(lambda)) throw OptionError("lambda = " + format_number(lambda) + ": must be > 0");
   if (!(T > 0) || !std::isfinite(T)) throw OptionError("T = " + format_number(T) + ": must be > 0");
+}
+
+void check_template(const PolynomialTemplate& r0) {
   if (r0.coefficients.rows() < 1 || r0.coefficients.rows() > 6 || r0.coefficients.cols() < 1) {
     throw OptionError("template has degree " + std::to_string(r0.coefficients.rows() - 1) +
                       ": the closed form takes polynomials of degree 0 to 5 with at least one coordinate");
@@ -120,12 +123,12 @@ Eigen::Matrix<double, 6, 6> boundary_matrix(double lambda, double T) {
 }  // namespace
 
 JaBoundarySolver::JaBoundarySolver(double lambda, double T) : lambda_(lambda), T_(T) {
-  check_problem(PolynomialTemplate{Eigen::MatrixXd::Zero(1, 1)}, T, lambda);
+  check_window(T, lambda);
   lu_.compute(boundary_matrix(lambda, T));
 }
 
 JaClosedForm JaBoundarySolver::solve(const PolynomialTemplate& r0, const EndState& start, const EndState& end) const {
-  check_problem(r0, T_, lambda_);
+  check_template(r0);
   const Eigen::Index d = r0.coefficients.cols();
   check_state(start, d, "start");
   check_state(end, d, "end");
@@ -196,7 +199,8 @@ Eigen::MatrixXd AffineOrbits::orbit(int k, const Eigen::VectorXd& t) const {
 
 AffineOrbits ja_affine_orbits(const PolynomialTemplate& r0, double T, double lambda, const EndState& start,
                               const EndState& end) {
-  check_problem(r0, T, lambda);
+  check_window(T, lambda);
+  check_template(r0);
   if (r0.coefficients.cols() != 2) {
     throw OptionError("the affine-orbit form is 2-D; the template has " + std::to_string(r0.coefficients.cols()) +
                       " coordinates");

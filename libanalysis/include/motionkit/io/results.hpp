@@ -81,6 +81,9 @@ class ResultsWriter {
   std::unique_ptr<Impl> impl_;
 };
 
+// The error for a trial whose (subject, id) was already written from another input.
+std::string duplicate_trial_message(const Trial& trial);
+
 // True when the file starts with the HDF5 signature (at offset 0, 512, 1024, ...).
 bool is_hdf5_file(const std::filesystem::path& path);
 
