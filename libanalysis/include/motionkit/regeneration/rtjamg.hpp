@@ -24,7 +24,8 @@ struct RtjamgOptions {
   void validate() const;
 };
 
-// A template's state held at its end after its last knot (at rest there).
+// The RTJAMG controller of one demonstration: its filtered template (held at rest at its end
+// point after the last sample) and the 6 × 6 mode system of (λ, W0), factorised once.
 class Rtjamg {
  public:
   // `t` (s, strictly increasing, ≥ 3 samples) and `demonstration` (N × d). Throws InputError
