@@ -239,6 +239,26 @@ TEST(Invariants, NoisyReachesAfterSmoothing) {
   EXPECT_GT(median(crackle_macc_cv), 2 * median(crackle_cv));
 }
 
+// A movement that starts (or ends) a few µs from a sample: the rest-to-rest fit must not keep a
+// piece that short (its derivatives 3–5 would be differences of nearly equal states). Exact
+// minimum-jerk samples make every duration prediction equal T.
+TEST(Invariants, RestToRestFitIgnoresASampleJustInsideAnEnd) {
+  for (double offset : {9e-6, 1e-4, 7e-4}) {
+    MinimumJerkReach r{Eigen::Vector2d(0.01, -0.02), Eigen::Vector2d(0.19, 0.06), 0.0, 0.6};
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(601, 0, 1.2);  // 500 Hz
+    r.t0 = t(100) - offset;
+    r.T = t(400) + offset - r.t0;  // ends `offset` after a sample
+    const Eigen::MatrixXd y = evaluate(r, t, 0);
+    for (double lambda : {0.0, 40.0}) {
+      const Kinematics k = rest_to_rest_kinematics(t, y, r.t0, r.t0 + r.T, r.start, r.end, lambda);
+      const MovementInvariants m = movement_invariants(k, r.t0, r.t0 + r.T, {});
+      for (double predicted : {m.T_eq18_jerk, m.T_eq18_r5, m.T_eq19_A3, m.T_eq23}) {
+        EXPECT_NEAR(predicted / r.T, 1.0, 1e-5) << "offset " << offset << " s, lambda " << lambda;
+      }
+    }
+  }
+}
+
 TEST(Invariants, TooFewSamplesIsAnInputError) {
   const Reach reach;
   EXPECT_THROW(movement_invariants(reach.k(), 0.3001, 0.3002, {}), InputError);

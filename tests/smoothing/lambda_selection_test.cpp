@@ -53,6 +53,30 @@ TEST(LambdaSelection, GcvIsNearTheBestPositionLambda) {
   }
 }
 
+// Evenly sampled trials start the GCV search from its spectral estimate; a jitter of 1e-7 of a
+// step makes the sampling uneven for the search (the grid over the whole range) and changes the
+// criterion by far less than the search's 0.3% tolerance. Both must find the same minimum.
+TEST(LambdaSelection, SpectralStartFindsTheGridsGcvMinimum) {
+  const char* kinds[] = {"via", "sines", "reach"};
+  for (uint64_t seed = 1; seed <= 12; ++seed) {
+    GenerateOptions o;
+    o.kind = kinds[seed % 3];
+    o.seed = seed;
+    o.rate_hz = seed % 2 ? 100 : 500;
+    o.noise_sd = seed % 4 < 2 ? 0.0005 : 0.002;
+    o.dims = seed % 5 == 0 ? 3 : 2;
+    const GeneratedTrial g = generate(o).front();
+    Eigen::VectorXd jittered = g.trial.t;
+    const double step = g.trial.t(1) - g.trial.t(0);
+    for (Eigen::Index i = 1; i + 1 < jittered.size(); i += 2) jittered(i) += 1e-7 * step;
+    const LambdaChoice even = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::gcv, {});
+    const LambdaChoice grid = select_lambda(jittered, g.trial.positions, {}, LambdaMode::gcv, {});
+    EXPECT_NEAR(std::log(even.lambda[0]), std::log(grid.lambda[0]), 0.01) << o.kind << " seed " << seed;
+    EXPECT_LE(even.criterion, grid.criterion * (1 + 1e-4)) << o.kind << " seed " << seed;
+    EXPECT_LT(even.evaluations, grid.evaluations) << o.kind << " seed " << seed;
+  }
+}
+
 TEST(LambdaSelection, PerOrderLambdaFallsWithOrderAndBeatsOneLambdaAtHighOrders) {
   std::array<std::vector<double>, 6> automatic, single;
   for (uint64_t seed = 1; seed <= 7; ++seed) {

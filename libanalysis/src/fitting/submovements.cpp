@@ -25,27 +25,53 @@ void SubmovementOptions::validate() const {
 namespace {
 
 // Velocity of one minimum-jerk submovement per unit displacement: 30 τ²(1−τ)² / T.
-template <typename S>
-S unit_speed(const S& t0, const S& T, double t) {
-  return detail::minimum_jerk_shape_rate(S((t - t0) / T)) / T;
-}
+double unit_speed(double t0, double T, double t) { return detail::minimum_jerk_shape_rate((t - t0) / T) / T; }
 
-// Residuals Σ_k D_k u_k(t_i) − v_i; parameter block k = [t0_k, T_k, D_k (d)].
-struct VelocityResidual {
-  const double* t;
-  const double* v;  // row-major n × d
-  int n, d, K;
-  template <typename S>
-  bool operator()(S const* const* p, S* r) const {
-    for (int i = 0; i < n * d; ++i) r[i] = S(-v[i]);
-    for (int k = 0; k < K; ++k) {
-      for (int i = 0; i < n; ++i) {
-        const S w = unit_speed(p[k][0], p[k][1], t[i]);
-        for (int c = 0; c < d; ++c) r[i * d + c] += p[k][2 + c] * w;
+// Residuals Σ_k D_k u_k(t_i) − v_i (row-major n × d) with their analytic Jacobian; parameter
+// block k = [t0_k, T_k, D_k (d)]. With τ = (t − t0)/T, f(τ) = 30 τ²(1−τ)² on (0, 1) and 0
+// outside, u = f(τ)/T: ∂u/∂t0 = −f'(τ)/T², ∂u/∂T = −(τ f'(τ) + f(τ))/T², f' = 60 τ(1−τ)(1−2τ).
+// Only the samples inside a submovement's support are visited.
+class VelocityCost final : public ceres::CostFunction {
+ public:
+  VelocityCost(const double* t, const double* v, int n, int d, int K) : t_(t), v_(v), n_(n), d_(d), K_(K) {
+    set_num_residuals(n * d);
+    for (int k = 0; k < K; ++k) mutable_parameter_block_sizes()->push_back(2 + d);
+  }
+
+  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
+    const int width = 2 + d_;
+    for (int i = 0; i < n_ * d_; ++i) r[i] = -v_[i];
+    for (int k = 0; k < K_; ++k) {
+      double* jac = jacobians ? jacobians[k] : nullptr;
+      if (jac) std::fill(jac, jac + static_cast<size_t>(n_) * d_ * width, 0.0);
+      const double t0 = p[k][0], T = p[k][1];
+      const double* D = p[k] + 2;
+      const auto first = static_cast<int>(std::upper_bound(t_, t_ + n_, t0) - t_);
+      const auto last = static_cast<int>(std::lower_bound(t_, t_ + n_, t0 + T) - t_);
+      for (int i = first; i < last; ++i) {
+        const double tau = (t_[i] - t0) / T;
+        if (!(tau > 0.0) || !(tau < 1.0)) continue;
+        const double q = tau * (1.0 - tau);
+        const double f = 30.0 * q * q, df = 60.0 * q * (1.0 - 2.0 * tau);
+        const double u = f / T, du_dt0 = -df / (T * T), du_dT = -(tau * df + f) / (T * T);
+        for (int c = 0; c < d_; ++c) {
+          r[i * d_ + c] += D[c] * u;
+          if (jac) {
+            double* row = jac + static_cast<size_t>(i * d_ + c) * width;
+            row[0] = D[c] * du_dt0;
+            row[1] = D[c] * du_dT;
+            row[2 + c] = u;
+          }
+        }
       }
     }
     return true;
   }
+
+ private:
+  const double* t_;
+  const double* v_;
+  int n_, d_, K_;
 };
 
 using Params = std::vector<std::vector<double>>;  // K blocks of 2 + d
@@ -72,14 +98,9 @@ Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = v;
   const double span = t(n - 1) - t(0);
   ceres::Problem problem;
-  auto* cost = new ceres::DynamicAutoDiffCostFunction<VelocityResidual, 8>(
-      new VelocityResidual{t.data(), rows.data(), n, d, K});
+  auto* cost = new VelocityCost(t.data(), rows.data(), n, d, K);
   std::vector<double*> blocks;
-  for (auto& b : p) {
-    cost->AddParameterBlock(2 + d);
-    blocks.push_back(b.data());
-  }
-  cost->SetNumResiduals(n * d);
+  for (auto& b : p) blocks.push_back(b.data());
   problem.AddResidualBlock(cost, nullptr, blocks);
   for (double* b : blocks) {
     problem.SetParameterLowerBound(b, 1, o.min_duration);
@@ -88,7 +109,9 @@ Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const
     problem.SetParameterUpperBound(b, 0, t(n - 1));
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
+  ceres::Solver::Options options = detail::solver_options(o.max_iterations);
+  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
+  ceres::Solve(options, &problem, &summary);
   Solved out;
   out.params = std::move(p);
   out.summary = detail::summarize(summary);

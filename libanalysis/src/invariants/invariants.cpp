@@ -50,10 +50,21 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
                                    const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda,
                                    double lambda_factor) {
   const Eigen::Index d = y.cols();
+  // Samples closer than half the median step to an end are left out: a piece much shorter than
+  // the others makes derivatives 3–5 near that end differences of nearly equal states (rounding
+  // amplified by h⁻³…h⁻⁵; a first piece of 9 µs at 500 Hz gave jerk 10⁴ × too large).
+  std::vector<double> steps;
+  for (Eigen::Index i = 0; i + 1 < t.size(); ++i) {
+    if (t(i + 1) > start_t && t(i) < stop_t) steps.push_back(t(i + 1) - t(i));
+  }
+  double guard = 1e-6;
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+    guard = std::max(guard, 0.5 * steps[steps.size() / 2]);
+  }
   std::vector<Eigen::Index> inside;
   for (Eigen::Index i = 0; i < t.size(); ++i) {
-    // Samples closer than 1 µs to an end would duplicate its knot.
-    if (t(i) > start_t + 1e-6 && t(i) < stop_t - 1e-6) inside.push_back(i);
+    if (t(i) > start_t + guard && t(i) < stop_t - guard) inside.push_back(i);
   }
   if (inside.size() < 3) {
     throw InputError("rest-to-rest fit: " + std::to_string(inside.size()) + " samples inside [" + format_number(start_t) +

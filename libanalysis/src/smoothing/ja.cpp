@@ -100,13 +100,9 @@ void JaOptions::validate(Eigen::Index dims) const {
   check(end.acceleration, "end acceleration");
 }
 
-JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
-  options.validate(y.cols());
-  detail::JaSystem system(t, y, options.boundary, options.start, options.end);
-  system.solve(options.lambda);
-  system.compute_marginals(options.bands);
+JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options) {
   JaResult result;
-  result.kinematics = detail::kinematics_at_knots(system, t, &result.spline);
+  result.kinematics = kinematics_at_knots(system, t, &result.spline);
   JaSummary& s = result.summary;
   s.lambda = options.lambda;
   s.cutoff_hz = options.lambda / (2 * M_PI);
@@ -118,10 +114,18 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
   s.rss = system.weighted_rss() / system.mean_weight();
   s.penalty = system.penalty_scaled() / std::pow(system.scale(), 5);
   const double dof_left = std::max(1.0, static_cast<double>(s.samples) - s.dof);
-  const double estimated_var = s.rss / (static_cast<double>(y.cols()) * dof_left);
+  const double estimated_var = s.rss / (static_cast<double>(system.dims()) * dof_left);
   s.noise_sd = options.noise_sd > 0 ? options.noise_sd : std::sqrt(estimated_var);
-  if (options.bands) detail::add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
+  if (options.bands) add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
   return result;
+}
+
+JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
+  options.validate(y.cols());
+  detail::JaSystem system(t, y, options.boundary, options.start, options.end);
+  system.solve(options.lambda);
+  system.compute_marginals(options.bands);
+  return detail::ja_result(system, t, options);
 }
 
 Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {

@@ -5,6 +5,7 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "motionkit/core/error.hpp"
 
@@ -23,6 +24,52 @@ const Mat3& unit_root() {
     return Mat3(l.triangularView<Eigen::Lower>().solve(Mat3::Identity()));
   }();
   return root;
+}
+
+// Householder QR in place of a fixed-size block, reducing its first K columns: R in the upper
+// triangle, each reflection's essential part below the diagonal and its coefficient in tau (the
+// convention of Eigen's makeHouseholder). Fixed sizes let the compiler unroll the 7 × 9 step of
+// an interior knot, which Eigen's dynamic-size reflections do not.
+template <int Rows, int Cols, int K>
+void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau) {
+  for (int j = 0; j < K; ++j) {
+    double tail = 0.0;
+    for (int i = j + 1; i < Rows; ++i) tail += a(i, j) * a(i, j);
+    const double alpha = a(j, j);
+    if (tail <= std::numeric_limits<double>::min()) {
+      tau[static_cast<size_t>(j)] = 0.0;
+      for (int i = j + 1; i < Rows; ++i) a(i, j) = 0.0;
+      continue;
+    }
+    const double norm = std::sqrt(alpha * alpha + tail), beta = alpha >= 0 ? -norm : norm;
+    const double scale = 1.0 / (alpha - beta), t = (beta - alpha) / beta;
+    for (int i = j + 1; i < Rows; ++i) a(i, j) *= scale;
+    tau[static_cast<size_t>(j)] = t;
+    a(j, j) = beta;
+    for (int c = j + 1; c < Cols; ++c) {
+      double s = a(j, c);
+      for (int i = j + 1; i < Rows; ++i) s += a(i, j) * a(i, c);
+      s *= t;
+      a(j, c) -= s;
+      for (int i = j + 1; i < Rows; ++i) a(i, c) -= s * a(i, j);
+    }
+  }
+}
+
+// Qᵀ of householder_in_place: the reflections applied in order to the identity.
+template <int Rows, int Cols, int K>
+Eigen::Matrix<double, Rows, Rows> householder_qt(const Eigen::Matrix<double, Rows, Cols>& a, const std::array<double, K>& tau) {
+  Eigen::Matrix<double, Rows, Rows> q = Eigen::Matrix<double, Rows, Rows>::Identity();
+  for (int j = 0; j < K; ++j) {
+    for (int c = 0; c < Rows; ++c) {
+      double s = q(j, c);
+      for (int i = j + 1; i < Rows; ++i) s += a(i, j) * q(i, c);
+      s *= tau[static_cast<size_t>(j)];
+      q(j, c) -= s;
+      for (int i = j + 1; i < Rows; ++i) q(i, c) -= s * a(i, j);
+    }
+  }
+  return q;
 }
 
 }  // namespace
@@ -192,6 +239,7 @@ void JaSystem::solve(double lambda, bool refined) {
   lambda6_ = std::pow(lambda * scale_, 6);
   log_det_ = 0.0;
   factors_.clear();
+  factors_.reserve(static_cast<size_t>(n));
   factor_of_.assign(static_cast<size_t>(n), -1);
   std::vector<Block>& z = buffer_;  // R x = z, full coordinates
   z.resize(static_cast<size_t>(n));
@@ -233,6 +281,51 @@ void JaSystem::solve(double lambda, bool refined) {
       steady = false;
     }
     const int m = width(i), mn = last ? 0 : width(i + 1);
+    if (!last && m == 3 && mn == 3 && prior_r.rows() == 3) {
+      // An interior knot (no fixed entries): rows prior (0–2), interval (3–5), sample (6, zero
+      // in a gap); columns x_i, x_{i+1}, right-hand side.
+      Eigen::Matrix<double, 7, 9> q = Eigen::Matrix<double, 7, 9>::Zero();
+      q.topLeftCorner<3, 3>() = prior_r;
+      q.block(0, 6, 3, d) = prior_z;
+      if (!same(h_(i), root_h)) {
+        root_h = h_(i);
+        m_root = interval_root(root_h);
+        m_phi = m_root * transition(root_h);
+      }
+      q.block<3, 3>(3, 0) = -m_phi;
+      q.block<3, 3>(3, 3) = m_root;
+      if (a > 0) {
+        q(6, 0) = a;
+        q.block(6, 6, 1, d) = a * y_.row(i);
+      }
+      std::array<double, 6> tau;
+      householder_in_place<7, 9, 6>(q, tau);
+      // R_ii is never singular here: it contains the interval's full-rank M Φ.
+      const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
+      const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));
+      log_det_ += step_log_det;
+      factors_.push_back({rii.triangularView<Eigen::Upper>().solve(Mat3::Identity()), q.block<3, 3>(0, 3)});
+      factor_of_[k] = static_cast<int>(factors_.size() - 1);
+      z[k] = q.block<3, 3>(0, 6);
+      const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();
+      if (a > 0 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
+          (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
+        const Eigen::Matrix<double, 7, 7> qt = householder_qt<7, 9, 6>(q, tau);
+        steady_map << qt.block<6, 3>(0, 0), qt.block<6, 1>(0, 6);
+        steady = true;
+        steady_factor = factor_of_[k];
+        steady_log_det = step_log_det;
+        steady_h = h_(i);
+        steady_w = w_(i);
+        carried = Block::Zero();
+        carried.leftCols(d) = q.block(3, 6, 3, d);
+      }
+      prev_h = h_(i);
+      prev_w = w_(i);
+      prior_r = next_r;
+      prior_z = q.block(3, 6, 3, d);
+      continue;
+    }
     if (last && m == 0) {
       // Every entry of the last knot is fixed (given position, velocity and acceleration): its
       // state is known; an identity factor keeps the back substitution uniform. (A fully fixed
@@ -353,7 +446,7 @@ double JaSystem::refine() {
   grad.resize(static_cast<size_t>(n));
   LongMat carry = LongMat::Zero();  // contribution of interval i−1 to knot i
   double cached_h = -1.0;
-  LongMat p, phi;
+  LongMat p = LongMat::Zero(), phi = LongMat::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
     const LongMat xi = x_[k].cast<long double>();
@@ -451,7 +544,7 @@ double JaSystem::weighted_rss() const {
 
 double JaSystem::penalty_scaled() const {
   double total = 0.0, cached_h = -1.0;
-  Mat3 root, phi;
+  Mat3 root = Mat3::Zero(), phi = Mat3::Zero();
   for (Eigen::Index i = 0; i + 1 < knots(); ++i) {
     const auto k = static_cast<size_t>(i);
     if (std::abs(h_(i) - cached_h) > 1e-10 * cached_h) {

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "motionkit/smoothing/ja.hpp"
+#include "motionkit/smoothing/lambda_selection.hpp"
 
 namespace motionkit::detail {
 
@@ -113,6 +114,16 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
 // scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.
 // Orders 3–5 use the quintic piece to the right of each knot (left at the last).
 void add_bands(const JaSystem& system, double noise_var, Kinematics& k);
+
+// The result of a solved system (solve(options.lambda) and compute_marginals(options.bands)
+// done): kinematics at the knots, spline and summary, bands with options.bands.
+JaResult ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options);
+
+// select_lambda on a system of the samples (options validated; `fixed` is λ for mode fixed).
+// Leaves the system solved, refined, at the chosen λ[0] with compute_marginals(false) done, so
+// that the position fit need not be repeated.
+LambdaChoice select_lambda(JaSystem& system, const Eigen::VectorXd& t, const Eigen::MatrixXd& y, LambdaMode mode,
+                           const LambdaSearch& search, double fixed);
 
 // Derivatives 3–5 (rows) at the left (s = 0) and right (s = h) ends of the quintic Hermite
 // interpolant between states a and b over length h.

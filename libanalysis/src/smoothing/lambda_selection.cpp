@@ -1,10 +1,12 @@
 #include "motionkit/smoothing/lambda_selection.hpp"
 
+#include <Eigen/QR>
 #include <unsupported/Eigen/FFT>
 #include <algorithm>
 #include <cmath>
 #include <complex>
 #include <functional>
+#include <limits>
 
 #include "ja_system.hpp"
 #include "motionkit/core/error.hpp"
@@ -16,24 +18,13 @@ struct Bracket {
   double lo, hi;  // log λ
 };
 
-// Minimises f over log λ in [lo, hi]: coarse grid, then golden section around the best point.
-std::pair<double, double> minimise_log(const std::function<double(double)>& f, Bracket range, int grid, int& evaluations,
-                                       bool& at_bound) {
-  std::vector<double> xs(static_cast<size_t>(grid)), fs(static_cast<size_t>(grid));
-  for (int i = 0; i < grid; ++i) {
-    xs[static_cast<size_t>(i)] = range.lo + (range.hi - range.lo) * i / (grid - 1);
-    fs[static_cast<size_t>(i)] = f(xs[static_cast<size_t>(i)]);
-    ++evaluations;
-  }
-  const auto best = static_cast<int>(std::min_element(fs.begin(), fs.end()) - fs.begin());
-  at_bound = best == 0 || best == grid - 1;
-  // Brent's method (parabolic steps, golden-section fallback) on the bracket around the best
-  // grid point, to 0.3% in λ: ≈ 6 solves where plain golden section needs ≈ 14.
-  double a = xs[static_cast<size_t>(std::max(best - 1, 0))], b = xs[static_cast<size_t>(std::min(best + 1, grid - 1))];
+// Brent's method (parabolic steps, golden-section fallback) for a minimum of f in [a, b] from its
+// best point so far (x, fx), to 0.3% in λ.
+std::pair<double, double> brent(const std::function<double(double)>& f, double a, double b, double x, double fx,
+                                int& evaluations) {
   const double golden = 0.3819660112501051;
   const double tol = 1.5e-3;
-  double x = xs[static_cast<size_t>(best)], w = x, v = x;
-  double fx = fs[static_cast<size_t>(best)], fw = fx, fv = fx;
+  double w = x, v = x, fw = fx, fv = fx;
   double d = 0, e = 0;
   for (int iteration = 0; iteration < 60; ++iteration) {
     const double xm = 0.5 * (a + b);
@@ -73,6 +64,162 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
     }
   }
   return {x, fx};
+}
+
+// Minimises f over log λ in [lo, hi]: coarse grid, then Brent around the best grid point.
+std::pair<double, double> minimise_log(const std::function<double(double)>& f, Bracket range, int grid, int& evaluations,
+                                       bool& at_bound) {
+  std::vector<double> xs(static_cast<size_t>(grid)), fs(static_cast<size_t>(grid));
+  for (int i = 0; i < grid; ++i) {
+    xs[static_cast<size_t>(i)] = range.lo + (range.hi - range.lo) * i / (grid - 1);
+    fs[static_cast<size_t>(i)] = f(xs[static_cast<size_t>(i)]);
+    ++evaluations;
+  }
+  const auto best = static_cast<int>(std::min_element(fs.begin(), fs.end()) - fs.begin());
+  at_bound = best == 0 || best == grid - 1;
+  return brent(f, xs[static_cast<size_t>(std::max(best - 1, 0))], xs[static_cast<size_t>(std::min(best + 1, grid - 1))],
+               xs[static_cast<size_t>(best)], fs[static_cast<size_t>(best)], evaluations);
+}
+
+// Minimises f over log λ in [lo, hi] from a first guess: three points `step` apart around it,
+// moved downhill (step growing by 1.6) until the middle one is the lowest or the range ends,
+// then Brent in that bracket. Costs ≈ 8 solves where the grid costs ≈ 18; like the grid, it
+// finds one local minimum.
+std::pair<double, double> minimise_from(const std::function<double(double)>& f, Bracket range, double guess, double step,
+                                        int& evaluations, bool& at_bound) {
+  auto clamp = [&](double x) { return std::clamp(x, range.lo, range.hi); };
+  auto eval = [&](double x) {
+    ++evaluations;
+    return f(x);
+  };
+  double xm = clamp(guess), xa = clamp(xm - step), xb = clamp(xm + step);
+  double fm = eval(xm), fa = xa < xm ? eval(xa) : fm, fb = xb > xm ? eval(xb) : fm;
+  while (true) {
+    if (fa < fm && xa > range.lo) {  // downhill towards smaller λ
+      step *= 1.6;
+      xb = xm, fb = fm, xm = xa, fm = fa;
+      xa = clamp(xm - step);
+      fa = eval(xa);
+    } else if (fb < fm && xb < range.hi) {
+      step *= 1.6;
+      xa = xm, fa = fm, xm = xb, fm = fb;
+      xb = clamp(xm + step);
+      fb = eval(xb);
+    } else {
+      break;
+    }
+  }
+  // At a range end the lowest point may be the end itself.
+  if (fa < fm) {
+    at_bound = true;
+    return {xa, fa};
+  }
+  if (fb < fm) {
+    at_bound = true;
+    return {xb, fb};
+  }
+  at_bound = false;
+  return brent(f, xa, xb, xm, fm, evaluations);
+}
+
+// Samples detrended so that their periodic extension is smooth: less the quintic matching,
+// at each end, the position, velocity and acceleration of a least-squares quadratic over the
+// first (last) `k` samples. y: N × d, evenly spaced by `step` (s).
+Eigen::MatrixXd detrended_ends(const Eigen::MatrixXd& y, double step, Eigen::Index k) {
+  const Eigen::Index n = y.rows(), d = y.cols();
+  detail::Block a = detail::Block::Zero(), b = detail::Block::Zero(), left, right;
+  for (int end = 0; end < 2; ++end) {
+    // Quadratic in u = (sample − end sample) · step, fitted to k samples from the end.
+    Eigen::MatrixXd design(k, 3);
+    Eigen::MatrixXd rhs(k, d);
+    for (Eigen::Index i = 0; i < k; ++i) {
+      const Eigen::Index row = end == 0 ? i : n - 1 - i;
+      const double u = static_cast<double>(end == 0 ? i : -i) * step;
+      design.row(i) << 1.0, u, u * u / 2;
+      rhs.row(i) = y.row(row);
+    }
+    const Eigen::MatrixXd c = design.colPivHouseholderQr().solve(rhs);
+    detail::Block& state = end == 0 ? a : b;
+    for (int o = 0; o < 3; ++o) state.row(o).head(d) = c.row(o);
+  }
+  const double T = static_cast<double>(n - 1) * step;
+  detail::hermite_high_orders(a, b, T, left, right);
+  Eigen::MatrixXd out = y;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double u = static_cast<double>(i) * step;
+    const auto poly = (a.row(0) + a.row(1) * u + a.row(2) * (u * u / 2) + left.row(0) * (u * u * u / 6) +
+                       left.row(1) * (u * u * u * u / 24) + left.row(2) * (u * u * u * u * u / 120))
+                          .eval();
+    out.row(i) -= poly.head(d);
+  }
+  return out;
+}
+
+// The smallest length ≥ n whose only prime factors are 2, 3 and 5 (fast for kissfft).
+Eigen::Index smooth_length(Eigen::Index n) {
+  for (Eigen::Index m = std::max<Eigen::Index>(n, 1);; ++m) {
+    Eigen::Index r = m;
+    for (const Eigen::Index p : {2, 3, 5}) {
+      while (r % p == 0) r /= p;
+    }
+    if (r == 1) return m;
+  }
+}
+
+// Periodogram |DFT|² of each column of x zero-padded to m ≥ rows, summed over columns.
+Eigen::VectorXd padded_power(const Eigen::MatrixXd& x, Eigen::Index m) {
+  Eigen::FFT<double> fft;
+  Eigen::VectorXd power = Eigen::VectorXd::Zero(m / 2 + 1);
+  std::vector<double> series(static_cast<size_t>(m));
+  std::vector<std::complex<double>> spectrum;
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    std::fill(series.begin(), series.end(), 0.0);
+    std::copy(x.col(c).data(), x.col(c).data() + x.rows(), series.begin());
+    fft.fwd(spectrum, series);
+    for (Eigen::Index j = 0; j <= m / 2; ++j) power(j) += std::norm(spectrum[static_cast<size_t>(j)]);
+  }
+  return power;
+}
+
+// A first guess of the GCV minimum (log λ) for evenly sampled, gap-free samples, without solves.
+// On a long even grid the JA fit acts on a DFT frequency ω (rad per sample) as
+//   H(ω) = λ̃⁶ b(ω) / (λ̃⁶ b(ω) + (2 sin(ω/2))⁶),  b(ω) = (66 + 52 cos ω + 2 cos 2ω) / 120,
+// λ̃ = λ Δt (b is the quintic B-spline at the integers; H → λ⁶/(λ⁶ + ω⁶) at low ω), so
+// RSS ≈ Σ (1 − H)² P / m and dof ≈ (n/m) Σ H + nullity − 1 over the periodogram P of the
+// detrended samples, zero-padded to m.
+double spectral_gcv_guess(const Eigen::MatrixXd& y, double step, Bracket range, int nullity) {
+  const Eigen::Index n = y.rows(), d = y.cols();
+  const Eigen::MatrixXd x = detrended_ends(y, step, std::clamp<Eigen::Index>(n / 20, 8, 50));
+  const Eigen::Index m = smooth_length(n);
+  const Eigen::VectorXd power = padded_power(x, m);
+  const Eigen::Index bins = m / 2 + 1;
+  Eigen::VectorXd b(bins), s6(bins), count(bins);
+  for (Eigen::Index j = 0; j < bins; ++j) {
+    const double omega = 2 * M_PI * static_cast<double>(j) / static_cast<double>(m);
+    b(j) = (66 + 52 * std::cos(omega) + 2 * std::cos(2 * omega)) / 120;
+    s6(j) = std::pow(2 * std::sin(omega / 2), 6);
+    count(j) = (j == 0 || 2 * j == m) ? 1.0 : 2.0;  // bins j and m − j
+  }
+  const double nn = static_cast<double>(n);
+  double best = range.lo, best_value = std::numeric_limits<double>::infinity();
+  const int candidates = 80;
+  for (int c = 0; c < candidates; ++c) {
+    const double log_lambda = range.lo + (range.hi - range.lo) * c / (candidates - 1);
+    const double l6 = std::pow(std::exp(log_lambda) * step, 6);
+    double rss = 0.0, trace = 0.0;
+    for (Eigen::Index j = 0; j < bins; ++j) {
+      const double h = l6 * b(j) / (l6 * b(j) + s6(j));
+      rss += count(j) * (1 - h) * (1 - h) * power(j);
+      trace += count(j) * h;
+    }
+    rss /= static_cast<double>(m);
+    const double dof = nn / static_cast<double>(m) * trace + (nullity - 1);
+    const double denominator = 1.0 - dof / nn;
+    if (!(denominator > 0)) continue;
+    const double value = rss / (nn * static_cast<double>(d)) / (denominator * denominator);
+    if (value < best_value) best_value = value, best = log_lambda;
+  }
+  return best;
 }
 
 struct Fit {
@@ -135,6 +282,11 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
   search.validate();
   base.validate(y.cols());
   detail::JaSystem system(t, y, base.boundary, base.start, base.end);
+  return detail::select_lambda(system, t, y, mode, search, base.lambda);
+}
+
+LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, const Eigen::MatrixXd& y, LambdaMode mode,
+                                   const LambdaSearch& search, double fixed) {
   const double n = static_cast<double>(system.observed()), d = static_cast<double>(y.cols());
   const double rate = 1.0 / system.scale();
   double top_hz = search.max_cutoff_fraction * rate;
@@ -162,14 +314,34 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
     return d * (n - k) * std::log(sigma2) - 6.0 * d * k * std::log(std::exp(log_lambda) * system.scale()) + d * f.log_det;
   };
 
+  // Evenly sampled: the GCV search starts from its spectral estimate. It needs a run of at
+  // least 64 evenly spaced observed samples covering every knot but unobserved ends (the
+  // rest-to-rest fits of the invariants put knots without data at both ends), and a polynomial
+  // left free by the boundary conditions: when they fix it entirely (nullity 0), the λ → 0
+  // limit is a curve of its own (the minimum-jerk path between the given end states) whose
+  // GCV can be below every interior λ, which the estimate, blind to the boundaries, misses.
+  auto missing = [&](Eigen::Index i) { return y.row(i).array().isNaN().any(); };
+  Eigen::Index first = 0, last = system.knots() - 1;
+  while (first < last && missing(first)) ++first;
+  while (last > first && missing(last)) --last;
+  bool even_run = last - first + 1 >= 64 && system.nullity() > 0;
+  for (Eigen::Index i = first; even_run && i < last; ++i) {
+    even_run = !missing(i) && std::abs(system.tau()(i + 1) - system.tau()(i) - 1.0) < 1e-9;
+  }
+  auto minimise_gcv = [&]() {
+    if (!even_run) return minimise_log(gcv, range, search.grid_points, choice.evaluations, choice.at_bound);
+    const double guess = spectral_gcv_guess(y.middleRows(first, last - first + 1), system.scale(), range, system.nullity());
+    return minimise_from(gcv, range, guess, 0.25, choice.evaluations, choice.at_bound);
+  };
+
   switch (mode) {
     case LambdaMode::fixed:
-      choice.lambda.fill(base.lambda);
+      choice.lambda.fill(fixed);
       break;
     case LambdaMode::gcv:
     case LambdaMode::ml: {
-      auto [x, fx] = minimise_log(mode == LambdaMode::gcv ? std::function<double(double)>(gcv) : std::function<double(double)>(ml),
-                                  range, search.grid_points, choice.evaluations, choice.at_bound);
+      auto [x, fx] = mode == LambdaMode::gcv ? minimise_gcv()
+                                             : minimise_log(ml, range, search.grid_points, choice.evaluations, choice.at_bound);
       choice.lambda.fill(std::exp(x));
       choice.criterion = fx;
       break;
@@ -198,7 +370,7 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
     }
     case LambdaMode::per_order: {
       // Pilot: GCV, for the noise level and the gap filling.
-      auto [x, fx] = minimise_log(gcv, range, search.grid_points, choice.evaluations, choice.at_bound);
+      auto [x, fx] = minimise_gcv();
       const double pilot = std::exp(x);
       const Fit f = fit_at(system, pilot, true, true);  // its spline fills the periodogram's grid
       ++choice.evaluations;
@@ -238,16 +410,11 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
           detrended.row(i) -= poly.head(y.cols());
         }
       }
-      // One-sided periodogram (power per bin, all coordinates) and the noise floor per bin.
-      Eigen::FFT<double> fft;
-      const Eigen::Index bins = m / 2 + 1;
-      Eigen::VectorXd power = Eigen::VectorXd::Zero(bins);
-      for (Eigen::Index c = 0; c < y.cols(); ++c) {
-        std::vector<double> series(detrended.col(c).data(), detrended.col(c).data() + m);
-        std::vector<std::complex<double>> spectrum;
-        fft.fwd(spectrum, series);
-        for (Eigen::Index j = 0; j < bins; ++j) power(j) += std::norm(spectrum[static_cast<size_t>(j)]) / static_cast<double>(m);
-      }
+      // One-sided periodogram (power per bin, all coordinates; zero-padded to a length the FFT
+      // factors well, the padding continuing the detrended ends) and the noise floor per bin.
+      const Eigen::Index padded = smooth_length(m);
+      const Eigen::Index bins = padded / 2 + 1;
+      const Eigen::VectorXd power = padded_power(detrended, padded) / static_cast<double>(m);
       const double floor = even ? d * noise_var : 0.0;
       // Smooth the periodogram over neighbouring bins (its raw values scatter by 100%), and keep
       // signal power only below the band edge: the first bin where the smoothed power falls to
@@ -262,20 +429,24 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
         signal(j) = std::max(0.0, smoothed - floor);
       }
       const double noise_per_bin = d * noise_var;
-      const double d_omega = 2 * M_PI / (static_cast<double>(m) * step);
+      const double d_omega = 2 * M_PI / (static_cast<double>(padded) * step);
       std::array<double, 6> best_error;
       best_error.fill(std::numeric_limits<double>::infinity());
       const int candidates = 240;
+      Eigen::VectorXd omega2(bins), omega6(bins);
+      for (Eigen::Index j = 0; j < bins; ++j) {
+        omega2(j) = std::pow(d_omega * static_cast<double>(j), 2);
+        omega6(j) = omega2(j) * omega2(j) * omega2(j);
+      }
       for (int c = 0; c < candidates; ++c) {
         const double log_lambda = range.lo + (range.hi - range.lo) * c / (candidates - 1);
         const double lambda6 = std::exp(6 * log_lambda);
         std::array<double, 6> error{};
         for (Eigen::Index j = 1; j < bins; ++j) {
-          const double omega = d_omega * static_cast<double>(j), omega6 = std::pow(omega, 6);
-          const double h = lambda6 / (lambda6 + omega6);
+          const double h = lambda6 / (lambda6 + omega6(j));
           const double term = (1 - h) * (1 - h) * signal(j) + h * h * noise_per_bin;
           double weight = 1.0;
-          for (int o = 0; o < 6; ++o, weight *= omega * omega) error[static_cast<size_t>(o)] += weight * term;
+          for (int o = 0; o < 6; ++o, weight *= omega2(j)) error[static_cast<size_t>(o)] += weight * term;
         }
         for (int o = 0; o < 6; ++o) {
           if (error[static_cast<size_t>(o)] < best_error[static_cast<size_t>(o)]) {
@@ -287,14 +458,15 @@ LambdaChoice select_lambda(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, c
       // GCV is close to the position optimum (order 0); the spectral estimate, whose absolute
       // level depends on how far the signal band is resolved, supplies the ratios λ_k / λ_0.
       const double spectral_position = choice.lambda[0];
-      for (double& l : choice.lambda) l = pilot * l / spectral_position;
+      for (double& l : choice.lambda) l = pilot * (l / spectral_position);
+      choice.lambda[0] = pilot;  // the system holds this solve
       choice.criterion = fx;
       choice.noise_sd = std::sqrt(noise_var);
       break;
     }
   }
   if (choice.noise_sd == 0.0) {
-    const Fit f = fit_at(system, choice.lambda[0], true);
+    const Fit f = fit_at(system, choice.lambda[0], true, true);
     ++choice.evaluations;
     choice.noise_sd = search.noise_sd > 0 ? search.noise_sd : std::sqrt(noise_variance(f, n, d));
   }

@@ -7,6 +7,7 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
+#include "ja_system.hpp"
 
 namespace motionkit {
 namespace {
@@ -101,14 +102,21 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
   SmoothingSummary& s = result.summary;
   s.method = "ja";
   try {
+    ja.validate(trial.positions.cols());
+    // One system for every fit: the λ search leaves it solved at λ_0, the other orders re-solve it.
+    detail::JaSystem system(trial.t, trial.positions, ja.boundary, ja.start, ja.end);
     if (auto value = fixed_lambda(options.lambda)) {
       s.lambda.fill(*value);
       s.lambda_mode = "fixed";
+      system.solve(*value);
+      system.compute_marginals(false);
     } else {
       LambdaSearch search;
       search.noise_sd = options.noise_sd;
       search.max_cutoff_hz = options.max_cutoff_hz;
-      const LambdaChoice choice = select_lambda(trial.t, trial.positions, ja, parse_lambda_mode(options.lambda), search);
+      search.validate();
+      const LambdaChoice choice =
+          detail::select_lambda(system, trial.t, trial.positions, parse_lambda_mode(options.lambda), search, 0.0);
       s.lambda = choice.lambda;
       s.lambda_mode = lambda_mode_name(choice.mode);
     }
@@ -121,16 +129,30 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
       const auto order = static_cast<size_t>(k);
       if (k > 0 && s.lambda[order] == s.lambda[order - 1]) continue;
       ja.lambda = s.lambda[order];
-      const JaResult fit = ja_smooth(trial.t, trial.positions, ja);
-      const Kinematics at = resample ? evaluate(fit.spline, grid) : fit.kinematics;
+      if (k > 0) system.solve(ja.lambda);
+      JaSpline spline;
+      Kinematics at;
+      if (k == 0 || options.bands) {
+        if (options.bands) system.compute_marginals(true);
+        JaResult fit = detail::ja_result(system, trial.t, ja);
+        if (k == 0) {
+          s.dof = fit.summary.dof;
+          s.noise_sd = fit.summary.noise_sd;
+          s.gaps = fit.summary.gaps;
+        }
+        at = std::move(fit.kinematics);
+        spline = std::move(fit.spline);
+      } else {
+        at = detail::kinematics_at_knots(system, trial.t, resample ? &spline : nullptr);
+      }
+      if (resample) {
+        Kinematics on_grid = evaluate(spline, grid);
+        for (auto& m : on_grid.sd) m.resize(0, 0);
+        std::swap(at.value, on_grid.value);
+      }
       for (int j = k; j < 6 && s.lambda[static_cast<size_t>(j)] == s.lambda[order]; ++j) {
         out.value[static_cast<size_t>(j)] = at.value[static_cast<size_t>(j)];
-        if (options.bands && !resample) out.sd[static_cast<size_t>(j)] = fit.kinematics.sd[static_cast<size_t>(j)];
-      }
-      if (k == 0) {
-        s.dof = fit.summary.dof;
-        s.noise_sd = fit.summary.noise_sd;
-        s.gaps = fit.summary.gaps;
+        if (options.bands && !resample) out.sd[static_cast<size_t>(j)] = at.sd[static_cast<size_t>(j)];
       }
     }
   } catch (const InputError& e) {
