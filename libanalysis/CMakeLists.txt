@@ -26,6 +26,7 @@ add_library(motionkit_analysis
   src/fitting/fitting.cpp
   src/fitting/minimum_jerk_fit.cpp
   src/fitting/macc_fit.cpp
+  src/fitting/levenberg_marquardt.cpp
   src/fitting/submovements.cpp
   src/fitting/movement_fits.cpp
   src/regeneration/closed_form.cpp

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "ceres_support.hpp"
+#include "levenberg_marquardt.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/core/error.hpp"
 
@@ -27,51 +28,108 @@ namespace {
 // Velocity of one minimum-jerk submovement per unit displacement: 30 τ²(1−τ)² / T.
 double unit_speed(double t0, double T, double t) { return detail::minimum_jerk_shape_rate((t - t0) / T) / T; }
 
-// Residuals Σ_k D_k u_k(t_i) − v_i (row-major n × d) with their analytic Jacobian; parameter
-// block k = [t0_k, T_k, D_k (d)]. With τ = (t − t0)/T, f(τ) = 30 τ²(1−τ)² on (0, 1) and 0
-// outside, u = f(τ)/T: ∂u/∂t0 = −f'(τ)/T², ∂u/∂T = −(τ f'(τ) + f(τ))/T², f' = 60 τ(1−τ)(1−2τ).
-// Only the samples inside a submovement's support are visited.
-class VelocityCost final : public ceres::CostFunction {
+// The decomposition's residuals r_ic = Σ_k D_kc u_k(t_i) − v_ic over parameters θ, block k =
+// [t0_k, T_k, D_k (d)], and its normal equations for the Levenberg–Marquardt solver. With
+// τ = (t − t0)/T and f(τ) = 30 τ²(1−τ)² on (0, 1), 0 outside, u = f(τ)/T and
+//   ∂u/∂t0 = −f'(τ)/T²,  ∂u/∂T = −(τ f'(τ) + f(τ))/T²,  f' = 60 τ(1−τ)(1−2τ);
+// ∂r_ic/∂t0_k = D_kc ∂u_k/∂t0, ∂r_ic/∂T_k = D_kc ∂u_k/∂T, ∂r_ic/∂D_kc = u_k. So JᵀJ needs only,
+// for each pair of overlapping supports, the 9 sums of products of (∂u/∂t0, ∂u/∂T, u).
+class SubmovementModel {
  public:
-  VelocityCost(const double* t, const double* v, int n, int d, int K) : t_(t), v_(v), n_(n), d_(d), K_(K) {
-    set_num_residuals(n * d);
-    for (int k = 0; k < K; ++k) mutable_parameter_block_sizes()->push_back(2 + d);
+  SubmovementModel(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, int K) : t_(t), v_(v), K_(K), parts_(static_cast<size_t>(K)) {}
+
+  double cost(const Eigen::VectorXd& theta) {
+    evaluate(theta, false);
+    return 0.5 * residual_.squaredNorm();
   }
 
-  bool Evaluate(double const* const* p, double* r, double** jacobians) const override {
-    const int width = 2 + d_;
-    for (int i = 0; i < n_ * d_; ++i) r[i] = -v_[i];
+  double normal_equations(const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
+    evaluate(theta, true);
+    const int d = static_cast<int>(v_.cols()), width = 2 + d;
+    g.setZero();
+    a.setZero();
     for (int k = 0; k < K_; ++k) {
-      double* jac = jacobians ? jacobians[k] : nullptr;
-      if (jac) std::fill(jac, jac + static_cast<size_t>(n_) * d_ * width, 0.0);
-      const double t0 = p[k][0], T = p[k][1];
-      const double* D = p[k] + 2;
-      const auto first = static_cast<int>(std::upper_bound(t_, t_ + n_, t0) - t_);
-      const auto last = static_cast<int>(std::lower_bound(t_, t_ + n_, t0 + T) - t_);
-      for (int i = first; i < last; ++i) {
-        const double tau = (t_[i] - t0) / T;
-        if (!(tau > 0.0) || !(tau < 1.0)) continue;
-        const double q = tau * (1.0 - tau);
-        const double f = 30.0 * q * q, df = 60.0 * q * (1.0 - 2.0 * tau);
-        const double u = f / T, du_dt0 = -df / (T * T), du_dT = -(tau * df + f) / (T * T);
-        for (int c = 0; c < d_; ++c) {
-          r[i * d_ + c] += D[c] * u;
-          if (jac) {
-            double* row = jac + static_cast<size_t>(i * d_ + c) * width;
-            row[0] = D[c] * du_dt0;
-            row[1] = D[c] * du_dT;
-            row[2 + c] = u;
+      const Part& pk = parts_[static_cast<size_t>(k)];
+      const auto dk = theta.segment(k * width + 2, d);
+      for (Eigen::Index j = 0; j < pk.u.size(); ++j) {
+        const auto r = residual_.row(pk.first + j);
+        const double along = r.dot(dk.transpose());
+        g(k * width) += pk.dt0(j) * along;
+        g(k * width + 1) += pk.dT(j) * along;
+        g.segment(k * width + 2, d) += pk.u(j) * r.transpose();
+      }
+      for (int l = k; l < K_; ++l) {
+        const Part& pl = parts_[static_cast<size_t>(l)];
+        const Eigen::Index lo = std::max(pk.first, pl.first), hi = std::min(pk.first + pk.u.size(), pl.first + pl.u.size());
+        if (hi <= lo) continue;
+        // s(x, y) = Σ x_k y_l over the overlap, x, y ∈ {∂u/∂t0, ∂u/∂T, u}.
+        const Eigen::Index m = hi - lo, ok = lo - pk.first, ol = lo - pl.first;
+        const Eigen::VectorXd* xk[3] = {&pk.dt0, &pk.dT, &pk.u};
+        const Eigen::VectorXd* xl[3] = {&pl.dt0, &pl.dT, &pl.u};
+        double sum[3][3];
+        for (int x = 0; x < 3; ++x) {
+          for (int y = 0; y < 3; ++y) sum[x][y] = xk[x]->segment(ok, m).dot(xl[y]->segment(ol, m));
+        }
+        const auto dl = theta.segment(l * width + 2, d);
+        const double dd = dk.dot(dl);
+        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(width, width);
+        for (int x = 0; x < 2; ++x) {
+          for (int y = 0; y < 2; ++y) block(x, y) = dd * sum[x][y];
+          for (int c = 0; c < d; ++c) {
+            block(x, 2 + c) = dk(c) * sum[x][2];
+            block(2 + c, x) = dl(c) * sum[2][x];
           }
         }
+        for (int c = 0; c < d; ++c) block(2 + c, 2 + c) = sum[2][2];
+        a.block(k * width, l * width, width, width) = block;
+        if (l != k) a.block(l * width, k * width, width, width) = block.transpose();
       }
     }
-    return true;
+    return 0.5 * residual_.squaredNorm();
   }
 
  private:
-  const double* t_;
-  const double* v_;
-  int n_, d_, K_;
+  struct Part {
+    Eigen::Index first = 0;      // first sample of the support
+    Eigen::VectorXd u, dt0, dT;  // over the support
+  };
+
+  void evaluate(const Eigen::VectorXd& theta, bool derivatives) {
+    const Eigen::Index n = t_.size();
+    const int d = static_cast<int>(v_.cols()), width = 2 + d;
+    residual_ = -v_;
+    for (int k = 0; k < K_; ++k) {
+      const double t0 = theta(k * width), T = theta(k * width + 1);
+      Part& part = parts_[static_cast<size_t>(k)];
+      const auto first = std::upper_bound(t_.data(), t_.data() + n, t0) - t_.data();
+      const auto last = std::lower_bound(t_.data(), t_.data() + n, t0 + T) - t_.data();
+      part.first = first;
+      const Eigen::Index m = std::max<Eigen::Index>(0, last - first);
+      part.u.resize(m);
+      if (derivatives) {
+        part.dt0.resize(m);
+        part.dT.resize(m);
+      }
+      for (Eigen::Index j = 0; j < m; ++j) {
+        const double tau = (t_(first + j) - t0) / T;
+        const bool inside = tau > 0.0 && tau < 1.0;
+        const double q = tau * (1.0 - tau);
+        const double f = inside ? 30.0 * q * q : 0.0, df = inside ? 60.0 * q * (1.0 - 2.0 * tau) : 0.0;
+        part.u(j) = f / T;
+        if (derivatives) {
+          part.dt0(j) = -df / (T * T);
+          part.dT(j) = -(tau * df + f) / (T * T);
+        }
+        residual_.row(first + j) += part.u(j) * theta.segment(k * width + 2, d).transpose();
+      }
+    }
+  }
+
+  const Eigen::VectorXd& t_;
+  const Eigen::MatrixXd& v_;
+  int K_;
+  std::vector<Part> parts_;
+  Eigen::MatrixXd residual_;
 };
 
 using Params = std::vector<std::vector<double>>;  // K blocks of 2 + d
@@ -94,28 +152,36 @@ struct Solved {
 };
 
 Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const SubmovementOptions& o) {
-  const int n = static_cast<int>(t.size()), d = static_cast<int>(v.cols()), K = static_cast<int>(p.size());
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = v;
-  const double span = t(n - 1) - t(0);
-  ceres::Problem problem;
-  auto* cost = new VelocityCost(t.data(), rows.data(), n, d, K);
-  std::vector<double*> blocks;
-  for (auto& b : p) blocks.push_back(b.data());
-  problem.AddResidualBlock(cost, nullptr, blocks);
-  for (double* b : blocks) {
-    problem.SetParameterLowerBound(b, 1, o.min_duration);
-    problem.SetParameterUpperBound(b, 1, std::max(2 * span, 2 * o.min_duration));
-    problem.SetParameterLowerBound(b, 0, t(0) - std::max(2 * span, 2 * o.min_duration));
-    problem.SetParameterUpperBound(b, 0, t(n - 1));
+  const Eigen::Index n = t.size();
+  const int d = static_cast<int>(v.cols()), K = static_cast<int>(p.size()), width = 2 + d;
+  const double span = t(n - 1) - t(0), reach = std::max(2 * span, 2 * o.min_duration);
+  Eigen::VectorXd theta(K * width), lower(K * width), upper(K * width);
+  lower.setConstant(-std::numeric_limits<double>::infinity());
+  upper.setConstant(std::numeric_limits<double>::infinity());
+  for (int k = 0; k < K; ++k) {
+    for (int j = 0; j < width; ++j) theta(k * width + j) = p[static_cast<size_t>(k)][static_cast<size_t>(j)];
+    lower(k * width) = t(0) - reach;  // t0
+    upper(k * width) = t(n - 1);
+    lower(k * width + 1) = o.min_duration;  // T
+    upper(k * width + 1) = reach;
   }
-  ceres::Solver::Summary summary;
-  ceres::Solver::Options options = detail::solver_options(o.max_iterations);
-  options.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;
-  ceres::Solve(options, &problem, &summary);
+  SubmovementModel model(t, v, K);
+  detail::LmProblem problem;
+  problem.cost = [&](const Eigen::VectorXd& x) { return model.cost(x); };
+  problem.normal_equations = [&](const Eigen::VectorXd& x, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
+    return model.normal_equations(x, g, a);
+  };
+  problem.lower = lower;
+  problem.upper = upper;
+  detail::LmOptions lm;
+  lm.max_iterations = o.max_iterations;
   Solved out;
+  out.summary = detail::levenberg_marquardt(problem, theta, lm);
+  for (int k = 0; k < K; ++k) {
+    for (int j = 0; j < width; ++j) p[static_cast<size_t>(k)][static_cast<size_t>(j)] = theta(k * width + j);
+  }
   out.params = std::move(p);
-  out.summary = detail::summarize(summary);
-  out.rss = (model_velocity(t, out.params, d) - v).squaredNorm();
+  out.rss = 2 * model.cost(theta);
   return out;
 }
 
