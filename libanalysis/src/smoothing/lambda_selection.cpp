@@ -316,22 +316,28 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
 
   // Evenly sampled: the GCV search starts from its spectral estimate. It needs a run of at
   // least 64 evenly spaced observed samples covering every knot but unobserved ends (the
-  // rest-to-rest fits of the invariants put knots without data at both ends), and a polynomial
-  // left free by the boundary conditions: when they fix it entirely (nullity 0), the λ → 0
-  // limit is a curve of its own (the minimum-jerk path between the given end states) whose
-  // GCV can be below every interior λ, which the estimate, blind to the boundaries, misses.
+  // rest-to-rest fits of the invariants put knots without data at both ends).
   auto missing = [&](Eigen::Index i) { return y.row(i).array().isNaN().any(); };
   Eigen::Index first = 0, last = system.knots() - 1;
   while (first < last && missing(first)) ++first;
   while (last > first && missing(last)) --last;
-  bool even_run = last - first + 1 >= 64 && system.nullity() > 0;
+  bool even_run = last - first + 1 >= 64;
   for (Eigen::Index i = first; even_run && i < last; ++i) {
     even_run = !missing(i) && std::abs(system.tau()(i + 1) - system.tau()(i) - 1.0) < 1e-9;
   }
   auto minimise_gcv = [&]() {
     if (!even_run) return minimise_log(gcv, range, search.grid_points, choice.evaluations, choice.at_bound);
     const double guess = spectral_gcv_guess(y.middleRows(first, last - first + 1), system.scale(), range, system.nullity());
-    return minimise_from(gcv, range, guess, 0.25, choice.evaluations, choice.at_bound);
+    auto best = minimise_from(gcv, range, guess, 0.25, choice.evaluations, choice.at_bound);
+    // When the boundary conditions fix every polynomial (nullity 0), the λ → 0 limit is a curve
+    // of its own (the minimum-jerk path between the given end states) whose GCV can be below
+    // every interior λ; the estimate, blind to the boundaries, cannot see it, so the lower end
+    // of the range is compared and, when lower, searched from.
+    if (system.nullity() == 0 && best.first > range.lo) {
+      ++choice.evaluations;
+      if (gcv(range.lo) < best.second) best = minimise_from(gcv, range, range.lo, 0.25, choice.evaluations, choice.at_bound);
+    }
+    return best;
   };
 
   switch (mode) {
