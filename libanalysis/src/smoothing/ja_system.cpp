@@ -438,45 +438,52 @@ void JaSystem::solve(double lambda, bool refined) {
 }
 
 double JaSystem::refine() {
-  using LongMat = Eigen::Matrix<long double, 3, 3>;
+  using Long = long double;
   const Eigen::Index n = knots(), d = dims();
   auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
-  // Gradient / 2 of Σ |M (x_{i+1} − Φ x_i)|² + λ̃⁶ Σ w̃_i (x_i,0 − y_i)², in long double.
+  // Gradient / 2 of Σ |M (x_{i+1} − Φ x_i)|² + λ̃⁶ Σ w̃_i (x_i,0 − y_i)², in long double, column
+  // by column (the padding columns of a block are zero).
   std::vector<Block>& grad = buffer_;
   grad.resize(static_cast<size_t>(n));
-  LongMat carry = LongMat::Zero();  // contribution of interval i−1 to knot i
+  Long carry[3][3] = {};  // P δ of interval i−1, its contribution to knot i: [row][column]
   double cached_h = -1.0;
-  LongMat p = LongMat::Zero(), phi = LongMat::Zero();
+  Long p[3][3] = {}, h = 0, half_h2 = 0;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
-    const LongMat xi = x_[k].cast<long double>();
-    LongMat g = carry;
+    const Block& xi = x_[k];
+    Block g = Block::Zero();
     const bool position_fixed = (i == 0 && fixed_[0][0]) || (i == n - 1 && fixed_[1][0]);
-    if (w_(i) > 0 && !position_fixed) {
-      for (Eigen::Index c = 0; c < d; ++c) {
-        g(0, c) += static_cast<long double>(lambda6_ * w_(i)) * (xi(0, c) - static_cast<long double>(y_(i, c)));
+    const Long data_weight = (w_(i) > 0 && !position_fixed) ? static_cast<Long>(lambda6_ * w_(i)) : 0;
+    if (i + 1 < n && !same(h_(i), cached_h)) {
+      cached_h = h_(i);
+      // P = Q(h)⁻¹ = MᵀM (interval_precision), in long double.
+      h = cached_h;
+      half_h2 = h * h / 2;
+      const Long h2 = h * h, h3 = h2 * h, h4 = h3 * h, h5 = h4 * h;
+      const Long values[3][3] = {{720 / h5, -360 / h4, 60 / h3}, {-360 / h4, 192 / h3, -36 / h2}, {60 / h3, -36 / h2, 9 / h}};
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) p[r][c] = values[r][c];
       }
     }
-    if (i + 1 < n) {
-      if (!same(h_(i), cached_h)) {
-        cached_h = h_(i);
-        const LongMat root = interval_root(cached_h).cast<long double>();
-        p = root.transpose() * root;
-        phi = transition(cached_h).cast<long double>();
+    for (Eigen::Index c = 0; c < d; ++c) {
+      const Long x0 = xi(0, c), x1 = xi(1, c), x2 = xi(2, c);
+      Long g0 = carry[0][c], g1 = carry[1][c], g2 = carry[2][c];
+      if (data_weight > 0) g0 += data_weight * (x0 - static_cast<Long>(y_(i, c)));
+      if (i + 1 < n) {
+        // δ = x_{i+1} − Φ x_i, Φ = [[1, h, h²/2], [0, 1, h], [0, 0, 1]]; then P δ and Φᵀ P δ.
+        const Block& xn = x_[k + 1];
+        const Long d0 = xn(0, c) - (x0 + h * x1 + half_h2 * x2), d1 = xn(1, c) - (x1 + h * x2), d2 = xn(2, c) - x2;
+        const Long q0 = p[0][0] * d0 + p[0][1] * d1 + p[0][2] * d2;
+        const Long q1 = p[1][0] * d0 + p[1][1] * d1 + p[1][2] * d2;
+        const Long q2 = p[2][0] * d0 + p[2][1] * d1 + p[2][2] * d2;
+        g0 -= q0;
+        g1 -= h * q0 + q1;
+        g2 -= half_h2 * q0 + h * q1 + q2;
+        carry[0][c] = q0, carry[1][c] = q1, carry[2][c] = q2;
       }
-      // δ = x_{i+1} − Φ x_i and Φᵀ P δ, with Φ = [[1, h, h²/2], [0, 1, h], [0, 0, 1]].
-      const long double h = phi(0, 1), half_h2 = phi(0, 2);
-      LongMat delta = x_[k + 1].cast<long double>();
-      delta.row(0) -= xi.row(0) + h * xi.row(1) + half_h2 * xi.row(2);
-      delta.row(1) -= xi.row(1) + h * xi.row(2);
-      delta.row(2) -= xi.row(2);
-      const LongMat pd = p * delta;
-      g.row(0) -= pd.row(0);
-      g.row(1) -= h * pd.row(0) + pd.row(1);
-      g.row(2) -= half_h2 * pd.row(0) + h * pd.row(1) + pd.row(2);
-      carry = pd;
+      g(0, c) = static_cast<double>(g0), g(1, c) = static_cast<double>(g1), g(2, c) = static_cast<double>(g2);
     }
-    grad[k] = clear_fixed(g.cast<double>(), i);
+    grad[k] = clear_fixed(g, i);
   }
   // Solve Rᵀ v = g forward, then R Δ = v backward (R_ii⁻ᵀ = r_invᵀ); fixed slots stay 0.
   for (Eigen::Index i = 0; i < n; ++i) {
