@@ -72,6 +72,18 @@ Eigen::Matrix<double, Rows, Rows> householder_qt(const Eigen::Matrix<double, Row
   return q;
 }
 
+// The inverse of an invertible upper-triangular 3 × 3 matrix, by back substitution.
+Mat3 upper_inverse(const Mat3& r) {
+  Mat3 inv = Mat3::Zero();
+  inv(0, 0) = 1 / r(0, 0);
+  inv(1, 1) = 1 / r(1, 1);
+  inv(2, 2) = 1 / r(2, 2);
+  inv(0, 1) = -r(0, 1) * inv(1, 1) * inv(0, 0);
+  inv(1, 2) = -r(1, 2) * inv(2, 2) * inv(1, 1);
+  inv(0, 2) = -(r(0, 1) * inv(1, 2) + r(0, 2) * inv(2, 2)) * inv(0, 0);
+  return inv;
+}
+
 }  // namespace
 
 Mat3 transition(double h) {
@@ -304,7 +316,7 @@ void JaSystem::solve(double lambda, bool refined) {
       const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
       const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));
       log_det_ += step_log_det;
-      factors_.push_back({rii.triangularView<Eigen::Upper>().solve(Mat3::Identity()), q.block<3, 3>(0, 3)});
+      factors_.push_back({upper_inverse(rii), q.block<3, 3>(0, 3)});
       factor_of_[k] = static_cast<int>(factors_.size() - 1);
       z[k] = q.block<3, 3>(0, 6);
       const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();

@@ -230,9 +230,10 @@ struct Fit {
 };
 
 // The search needs residuals, dof and log det, not derivatives 3–5: no refinement.
-Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof, bool refined = false) {
+// The penalty only for ml.
+Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof, bool refined = false, bool need_penalty = false) {
   system.solve(lambda, refined);
-  Fit f{system.weighted_rss() / system.mean_weight(), 0.0, system.penalty_scaled(), system.log_det()};
+  Fit f{system.weighted_rss() / system.mean_weight(), 0.0, need_penalty ? system.penalty_scaled() : 0.0, system.log_det()};
   if (need_dof) {
     system.compute_marginals(false);
     f.dof = system.trace_hat();
@@ -307,7 +308,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
     return (f.rss / (n * d)) / (denominator * denominator);
   };
   auto ml = [&](double log_lambda) {
-    const Fit f = fit_at(system, std::exp(log_lambda), false);
+    const Fit f = fit_at(system, std::exp(log_lambda), false, false, true);
     const double lambda6 = system.lambda_scaled6();
     const double j = f.penalty + lambda6 * f.rss * system.mean_weight();
     const double sigma2 = j / (lambda6 * d * (n - k));
@@ -387,12 +388,11 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       const double step = system.scale();
       const auto m = static_cast<Eigen::Index>(std::floor((t(t.size() - 1) - t(0)) / step + 1e-6)) + 1;
       const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(m, t(0), t(0) + step * static_cast<double>(m - 1));
-      const Kinematics pilot_grid = evaluate(spline, grid);
-      Eigen::MatrixXd data = pilot_grid.value[0];
       const bool even = m == t.size() && (grid - t).cwiseAbs().maxCoeff() < 1e-9 * step;
       // Evenly sampled: the data themselves (the pilot only fills gaps). Uneven: the pilot on
       // the even grid, which holds no noise, so no noise floor is subtracted below.
-      if (even) {
+      Eigen::MatrixXd data = even && system.gaps() == 0 ? y : evaluate(spline, grid).value[0];
+      if (even && system.gaps() > 0) {
         for (Eigen::Index i = 0; i < m; ++i) {
           if (!y.row(i).array().isNaN().any()) data.row(i) = y.row(i);
         }
