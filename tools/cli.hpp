@@ -183,37 +183,41 @@ void Batch::for_each_numbered_trial(
     unsigned threads,
     const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
     const std::function<void(const Trial&, Result&, size_t sequence)>& write) {
-  // Chunks of trials: computed in parallel, then written in order and released, so memory
-  // holds one input's samples and one chunk's results, whatever the number of trials.
-  const size_t chunk = 16 * static_cast<size_t>(resolve_threads(threads));
+  // Trials computed in parallel and written in order as each is done (ordered_for), at most
+  // 16 per thread in flight, so memory holds one input's samples and that many results,
+  // whatever the number of trials.
+  const size_t window = 16 * static_cast<size_t>(resolve_threads(threads));
   size_t sequence = 0;
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input,
                                                     size_t first, size_t total) {
     sheet_.apply(trials);
-    for (size_t begin = 0; begin < trials.size(); begin += chunk) {
-      const size_t count = std::min(chunk, trials.size() - begin);
-      std::vector<std::optional<Result>> results(count);
-      std::vector<std::string> errors(count);
-      parallel_for(count, threads, [&](size_t j) {
-        const Trial& trial = trials[begin + j];
-        try {
-          results[j] = compute(trial, input, sequence + j);
-        } catch (const InputError& e) {
-          const std::string what = e.what();
-          errors[j] = what.find(trial.label()) == std::string::npos ? trial.label() + ": " + what : what;
-        }
-      });
-      for (size_t j = 0; j < count; ++j) {
-        try {
-          if (!errors[j].empty()) throw InputError(errors[j]);
-          write(trials[begin + j], *results[j], sequence + j);
-        } catch (const InputError& e) {
-          tally_.fail(e.what());
-        }
-      }
-      sequence += count;
-      progress_.update(input, first + begin + count, std::max(total, first + trials.size()));
-    }
+    std::vector<std::optional<Result>> results(std::min(window, trials.size()));
+    std::vector<std::string> errors(results.size());
+    ordered_for(
+        trials.size(), threads, window,
+        [&](size_t j) {
+          const Trial& trial = trials[j];
+          const size_t slot = j % window;
+          try {
+            results[slot] = compute(trial, input, sequence + j);
+          } catch (const InputError& e) {
+            const std::string what = e.what();
+            errors[slot] = what.find(trial.label()) == std::string::npos ? trial.label() + ": " + what : what;
+          }
+        },
+        [&](size_t j) {
+          const size_t slot = j % window;
+          try {
+            if (!errors[slot].empty()) throw InputError(errors[slot]);
+            write(trials[j], *results[slot], sequence + j);
+          } catch (const InputError& e) {
+            tally_.fail(e.what());
+          }
+          results[slot].reset();
+          errors[slot].clear();
+          progress_.update(input, first + j + 1, std::max(total, first + trials.size()));
+        });
+    sequence += trials.size();
   });
   progress_.finish();
   sheet_.report();

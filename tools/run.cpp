@@ -4,7 +4,8 @@
 // fails a stage keeps the stages before it and is listed in /summary/failures.
 //
 // Trials are written to part files of --part-size trials in <output>.parts/ (each renamed
-// into place when complete); the output is assembled from the parts at the end, then the
+// into place when complete, then its trials copied into the output's temporary while later
+// trials are computed); the summary tables are assembled from the parts at the end, then the
 // parts are removed. An interrupted run (SIGINT, SIGTERM, a kill) leaves complete parts,
 // and --resume computes only the missing ones.
 
@@ -185,9 +186,11 @@ const std::vector<std::string> kFittsColumns = {"subject", "trial", "MT", "A", "
 // (movements, failures, trials, Fitts movements) as tables under /part.
 struct Part {
   size_t index;
+  std::filesystem::path path;
   ResultsWriter writer;
   RowSet movements, failures, trials, fitts;
-  Part(const std::filesystem::path& path, size_t i, const ResultsHeader& header) : index(i), writer(path, header) {}
+  Part(const std::filesystem::path& file, size_t i, const ResultsHeader& header)
+      : index(i), path(file), writer(file, header) {}
   void commit() {
     writer.write_table("part/movements", movements.table({"subject", "trial", "movement"}, {"subject", "trial"}));
     writer.write_table("part/failures", failures.table({"subject", "trial", "stage", "message"},
@@ -266,15 +269,18 @@ struct Assembled {
   size_t movements = 0, subjects = 0, failures = 0;
 };
 
-Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts, const std::string& mt) {
+Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts,
+                   const std::set<std::filesystem::path>& copied_parts, const std::string& mt) {
   ResultsWriter& w = batch.writer();
   // Two passes over the parts: the tables' layout (columns, string widths) first, then the rows.
   TableLayout movements, failures;
-  Progress progress;  // copying the trials of a large study takes a while (≈ 3 ms per trial)
+  Progress progress;  // copying the trials of a large study takes a while (≈ 1.4 ms per trial)
   size_t copied = 0;
   for (const auto& part : parts) {
-    copied += w.copy_trials(part);
-    progress.update(batch.output(), copied, batch.tally().total);
+    if (!copied_parts.count(part)) {
+      copied += w.copy_trials(part);
+      progress.update(batch.output(), copied, batch.tally().total);
+    }
     movements.add(*read_table(part, "part/movements"));
     failures.add(*read_table(part, "part/failures"));
   }
@@ -422,6 +428,17 @@ int run_run(const std::vector<std::string>& args) {
   interrupted = 0;
   std::signal(SIGINT, on_interrupt);
   std::signal(SIGTERM, on_interrupt);
+  // A complete part is renamed into place, then its trials are copied into the output at once:
+  // the copying overlaps the computing of later trials instead of waiting for the end. (An
+  // interrupted run's output is discarded; --resume copies every part again.)
+  std::set<std::filesystem::path> copied_parts;
+  auto commit_part = [&] {
+    part->commit();
+    const std::filesystem::path path = part->path;
+    part.reset();
+    batch.writer().copy_trials(path);
+    copied_parts.insert(path);
+  };
   try {
     batch.for_each_numbered_trial<RunTrial>(
         threads,
@@ -441,10 +458,7 @@ int run_run(const std::vector<std::string>& args) {
             return;
           }
           const size_t index = sequence / part_size;
-          if (part && part->index != index) {
-            part->commit();
-            part.reset();
-          }
+          if (part && part->index != index) commit_part();
           if (!part) part.emplace(part_path(dir, index), index, part_header);
           part->writer.write_trial(trial);
           if (r.complete) {
@@ -456,8 +470,7 @@ int run_run(const std::vector<std::string>& args) {
           summarise_trial(*part, batch, trial, r, mt);
         });
     if (interrupted) throw Interrupted{};
-    if (part) part->commit();
-    part.reset();
+    if (part) commit_part();
   } catch (const Interrupted&) {
     part.reset();
     std::signal(SIGINT, SIG_DFL);
@@ -472,7 +485,7 @@ int run_run(const std::vector<std::string>& args) {
   for (const auto& [index, path] : complete_parts(dir)) parts.push_back(path);
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
-  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, mt);
+  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, copied_parts, mt);
   const int code = batch.finish("analysed");
   std::filesystem::remove_all(dir);
   if (!parts.empty()) {

@@ -150,7 +150,8 @@ bool same_results(const std::filesystem::path& a, const std::filesystem::path& b
 
 // An uninterrupted run in dir/a, and in dir/b the same run stopped by `signal` after two parts
 // and completed with --resume: the files are equal and nothing partial is left under the
-// output's name.
+// output's name. A stopped run removes its output's temporary; a killed one cannot, and the
+// resumed run removes it.
 void check_resume(int signal, int expected_code) {
   if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
   TempDir dir;
@@ -168,17 +169,22 @@ void check_resume(int signal, int expected_code) {
   ASSERT_NE(code, -1) << "the run ended before it could be interrupted";
   EXPECT_EQ(code, expected_code);
   EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5"));
-  for (const auto& entry : std::filesystem::directory_iterator(dir / "b")) {
-    EXPECT_EQ(entry.path().filename().string().find("out.h5.tmp"), std::string::npos) << entry.path();
-  }
+  auto temporaries = [&] {
+    int count = 0;
+    for (const auto& entry : std::filesystem::directory_iterator(dir / "b")) {
+      count += entry.path().filename().string().find("out.h5.tmp") != std::string::npos;
+    }
+    return count;
+  };
+  if (signal != SIGKILL) EXPECT_EQ(temporaries(), 0);
   EXPECT_TRUE(std::filesystem::exists(dir / "b" / "out.h5.parts" / "part-000000.h5"));
-  // What a run killed while assembling leaves: a temporary of a process that is gone.
+  // What a killed run leaves: a temporary of a process that is gone.
   dir.write("b/out.h5.tmp-999999999", "half an HDF5 file");
   const auto resumed = run_motionkit(args + " --resume", dir / "b");
   ASSERT_EQ(resumed.exit_code, 0) << resumed.err;
   EXPECT_NE(resumed.err.find("resuming: "), std::string::npos) << resumed.err;
   EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5.parts"));
-  EXPECT_FALSE(std::filesystem::exists(dir / "b" / "out.h5.tmp-999999999"));
+  EXPECT_EQ(temporaries(), 0);
   std::string difference;
   EXPECT_TRUE(same_results(dir / "a" / "out.h5", dir / "b" / "out.h5", difference)) << difference;
 }

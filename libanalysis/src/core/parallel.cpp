@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -38,6 +39,73 @@ void parallel_for(size_t n, unsigned threads, const std::function<void(size_t)>&
   std::vector<std::thread> pool;
   for (size_t w = 1; w < workers; ++w) pool.emplace_back(work);
   work();
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+}
+
+void ordered_for(size_t n, unsigned threads, size_t window, const std::function<void(size_t)>& compute,
+                 const std::function<void(size_t)>& consume) {
+  window = std::max<size_t>(window, 1);
+  const size_t workers = std::min<size_t>(resolve_threads(threads), n);
+  if (workers <= 1) {
+    for (size_t i = 0; i < n; ++i) {
+      compute(i);
+      consume(i);
+    }
+    return;
+  }
+  std::mutex mutex;
+  std::condition_variable computed, freed;
+  std::vector<char> ready(window, 0);  // slot i % window holds a computed, unconsumed i
+  size_t next = 0, consumed = 0;
+  bool stop = false;
+  std::exception_ptr error;
+  auto fail = [&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    if (!error) error = std::current_exception();
+    stop = true;
+    computed.notify_all();
+    freed.notify_all();
+  };
+  auto work = [&] {
+    while (true) {
+      size_t i;
+      {
+        std::unique_lock<std::mutex> lock(mutex);
+        freed.wait(lock, [&] { return stop || next >= n || next < consumed + window; });
+        if (stop || next >= n) return;
+        i = next++;
+      }
+      try {
+        compute(i);
+      } catch (...) {
+        fail();
+        return;
+      }
+      std::lock_guard<std::mutex> lock(mutex);
+      ready[i % window] = 1;
+      computed.notify_all();
+    }
+  };
+  std::vector<std::thread> pool;
+  for (size_t w = 0; w < workers; ++w) pool.emplace_back(work);
+  for (size_t i = 0; i < n; ++i) {
+    {
+      std::unique_lock<std::mutex> lock(mutex);
+      computed.wait(lock, [&] { return stop || ready[i % window]; });
+      if (stop) break;
+      ready[i % window] = 0;
+    }
+    try {
+      consume(i);
+    } catch (...) {
+      fail();
+      break;
+    }
+    std::lock_guard<std::mutex> lock(mutex);
+    consumed = i + 1;
+    freed.notify_all();
+  }
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
 }
