@@ -82,9 +82,11 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
 }
 
 // Minimises f over log λ in [lo, hi] from a first guess: three points `step` apart around it,
-// moved downhill (step growing by 1.6) until the middle one is the lowest or the range ends,
-// then Brent in that bracket. Costs ≈ 8 solves where the grid costs ≈ 18; like the grid, it
-// finds one local minimum.
+// moved downhill (step growing by 1.6) until the middle one is the lowest or the range ends.
+// A bracket that did not have to move holds the minimum within `step` of the guess and is
+// refined by successive parabolic interpolation (two or three evaluations); one that moved is
+// searched by Brent. Costs ≈ 5 solves where the grid costs ≈ 18; like the grid, it finds one
+// local minimum.
 std::pair<double, double> minimise_from(const std::function<double(double)>& f, Bracket range, double guess, double step,
                                         int& evaluations, bool& at_bound) {
   auto clamp = [&](double x) { return std::clamp(x, range.lo, range.hi); };
@@ -94,6 +96,7 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
   };
   double xm = clamp(guess), xa = clamp(xm - step), xb = clamp(xm + step);
   double fm = eval(xm), fa = xa < xm ? eval(xa) : fm, fb = xb > xm ? eval(xb) : fm;
+  bool moved = false;
   while (true) {
     if (fa < fm && xa > range.lo) {  // downhill towards smaller λ
       step *= 1.6;
@@ -108,6 +111,7 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     } else {
       break;
     }
+    moved = true;
   }
   // At a range end the lowest point may be the end itself.
   if (fa < fm) {
@@ -119,7 +123,29 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     return {xb, fb};
   }
   at_bound = false;
-  return brent(f, xa, xb, xm, fm, evaluations);
+  if (moved || !(xa < xm && xm < xb)) return brent(f, xa, xb, xm, fm, evaluations);
+  // Successive parabolic interpolation: the vertex through the lowest point and its two
+  // neighbours, until two vertices agree to 0.3% in λ (at most three steps).
+  std::vector<std::pair<double, double>> points = {{xa, fa}, {xm, fm}, {xb, fb}};
+  double previous = xm;
+  for (int iteration = 0; iteration < 3; ++iteration) {
+    std::sort(points.begin(), points.end());
+    const auto best = std::min_element(points.begin(), points.end(),
+                                       [](const auto& u, const auto& v) { return u.second < v.second; });
+    if (best == points.begin() || best + 1 == points.end()) break;
+    const auto [x0, f0] = *(best - 1);
+    const auto [x1, f1] = *best;
+    const auto [x2, f2] = *(best + 1);
+    const double p = (x1 - x0) * (x1 - x0) * (f1 - f2) - (x1 - x2) * (x1 - x2) * (f1 - f0);
+    const double q = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
+    if (!(std::abs(q) > 0)) break;
+    const double vertex = std::clamp(x1 - 0.5 * p / q, x0, x2);
+    if (std::abs(vertex - previous) < 1.5e-3 && iteration > 0) break;
+    if (std::any_of(points.begin(), points.end(), [&](const auto& u) { return std::abs(u.first - vertex) < 1e-6; })) break;
+    points.emplace_back(vertex, eval(vertex));
+    previous = vertex;
+  }
+  return *std::min_element(points.begin(), points.end(), [](const auto& u, const auto& v) { return u.second < v.second; });
 }
 
 // Samples detrended so that their periodic extension is smooth: less the quintic matching,
@@ -329,14 +355,14 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
   auto minimise_gcv = [&]() {
     if (!even_run) return minimise_log(gcv, range, search.grid_points, choice.evaluations, choice.at_bound);
     const double guess = spectral_gcv_guess(y.middleRows(first, last - first + 1), system.scale(), range, system.nullity());
-    auto best = minimise_from(gcv, range, guess, 0.25, choice.evaluations, choice.at_bound);
+    auto best = minimise_from(gcv, range, guess, 0.1, choice.evaluations, choice.at_bound);
     // When the boundary conditions fix every polynomial (nullity 0), the λ → 0 limit is a curve
     // of its own (the minimum-jerk path between the given end states) whose GCV can be below
     // every interior λ; the estimate, blind to the boundaries, cannot see it, so the lower end
     // of the range is compared and, when lower, searched from.
     if (system.nullity() == 0 && best.first > range.lo) {
       ++choice.evaluations;
-      if (gcv(range.lo) < best.second) best = minimise_from(gcv, range, range.lo, 0.25, choice.evaluations, choice.at_bound);
+      if (gcv(range.lo) < best.second) best = minimise_from(gcv, range, range.lo, 0.1, choice.evaluations, choice.at_bound);
     }
     return best;
   };
