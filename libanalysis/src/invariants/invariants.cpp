@@ -11,6 +11,7 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
+#include "smoothing/ja_system.hpp"
 
 namespace motionkit {
 
@@ -85,9 +86,14 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
   o.boundary = JaBoundary::given;
   o.start = {start, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
   o.end = {end, Eigen::VectorXd::Zero(d), Eigen::VectorXd::Zero(d)};
-  if (!(lambda > 0)) lambda = select_lambda(knots, data, o, LambdaMode::gcv, LambdaSearch{}).lambda[0];
+  o.validate(d);
+  detail::JaSystem system(knots, data, o.boundary, o.start, o.end);
+  // GCV leaves the system solved (refined) at its λ: re-solved only for another factor.
+  const bool searched = !(lambda > 0);
+  if (searched) lambda = detail::select_lambda(system, knots, data, LambdaMode::gcv, LambdaSearch{}, 0.0).lambda[0];
   o.lambda = lambda * lambda_factor;
-  return ja_smooth(knots, data, o).kinematics;
+  if (!searched || lambda_factor != 1.0) system.solve(o.lambda);
+  return detail::kinematics_at_knots(system, knots);
 }
 
 void InvariantOptions::validate() const {
