@@ -166,6 +166,7 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     const Eigen::MatrixXd xs = x.middleRows(a, n);
     MinimumJerkFitOptions mo;
     mo.margin = fit_range.stop - fit_range.start;  // covers the whole range; the window clips it
+    mo.standard_errors = false;                     // only its timing and amplitude are used
     const MinimumJerkFit mj = fit_minimum_jerk(t_x, x, m, fit_range, mo);
     if (std::isfinite(mj.T)) {
       mj_t0 = mj.t0;

@@ -112,7 +112,7 @@ MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, cons
   // Standard errors: (JᵀJ)⁻¹ scaled by the residual variance σ² = SS_res / (n·d − p).
   fit.t0_se = fit.T_se = std::numeric_limits<double>::quiet_NaN();
   const int dof = n * D - (2 + 2 * D);
-  if (dof > 0) {
+  if (dof > 0 && o.standard_errors) {
     ceres::Covariance::Options co;
     co.algorithm_type = ceres::DENSE_SVD;
     co.num_threads = 1;

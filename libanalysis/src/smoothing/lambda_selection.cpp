@@ -410,7 +410,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       const double noise_var = search.noise_sd > 0 ? search.noise_sd * search.noise_sd : noise_variance(f, n, d);
       // Data on an even grid of the median step; gaps and uneven samples from the pilot spline.
       JaSpline spline;
-      const Kinematics at_knots = detail::kinematics_at_knots(system, t, &spline);
+      const Kinematics at_knots = detail::kinematics_at_knots(system, t, &spline, 2);
       const double step = system.scale();
       const auto m = static_cast<Eigen::Index>(std::floor((t(t.size() - 1) - t(0)) / step + 1e-6)) + 1;
       const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(m, t(0), t(0) + step * static_cast<double>(m - 1));

@@ -143,7 +143,9 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
         at = std::move(fit.kinematics);
         spline = std::move(fit.spline);
       } else {
-        at = detail::kinematics_at_knots(system, trial.t, resample ? &spline : nullptr);
+        int last = k;
+        while (last + 1 < 6 && s.lambda[static_cast<size_t>(last + 1)] == s.lambda[order]) ++last;
+        at = detail::kinematics_at_knots(system, trial.t, resample ? &spline : nullptr, resample ? 5 : last);
       }
       if (resample) {
         Kinematics on_grid = evaluate(spline, grid);

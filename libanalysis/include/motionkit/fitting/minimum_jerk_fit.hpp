@@ -17,6 +17,7 @@ struct MinimumJerkFitOptions {
   std::string loss = "none";  // none | huber | cauchy | soft_l1 (robust loss on each sample's residual)
   double loss_scale = 0.0;    // the loss's scale in the data's unit, ≥ 0; 0 = 2 × the robust SD of a plain fit's residuals
   int max_iterations = 100;   // ≥ 1
+  bool standard_errors = true;  // t0_se and T_se (their covariance costs about a third of the fit); NaN when off
   void validate() const;      // throws OptionError naming the field
 };
 
