@@ -1,11 +1,13 @@
 #include "motionkit/fitting/minimum_jerk_fit.hpp"
 
+#include <Eigen/Eigenvalues>
 #include <cmath>
 #include <algorithm>
 #include <limits>
 #include <memory>
 
 #include "ceres_support.hpp"
+#include "levenberg_marquardt.hpp"
 #include "motionkit/core/error.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
@@ -59,6 +61,98 @@ struct SampleResidual {
   }
 };
 
+// Residual statistics and standard errors of a fit from its plain residuals r (n × d) and, for
+// the standard errors, JᵀJ at the solution: (JᵀJ)⁻¹ σ², σ² = SS_res / (n·d − p); NaN when JᵀJ
+// is rank deficient (reciprocal condition < 1e-14, Ceres's DENSE_SVD rule).
+void residual_statistics(MinimumJerkFit& fit, const Eigen::MatrixXd& data, const Eigen::MatrixXd& residuals,
+                         const Eigen::MatrixXd* jtj) {
+  const double n = static_cast<double>(data.rows());
+  const double ss_res = residuals.squaredNorm();
+  const Eigen::RowVectorXd mean = data.colwise().mean();
+  const double ss_tot = (data.rowwise() - mean).squaredNorm();
+  fit.rmse = std::sqrt(ss_res / n);
+  fit.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : std::numeric_limits<double>::quiet_NaN();
+  fit.t0_se = fit.T_se = std::numeric_limits<double>::quiet_NaN();
+  if (!jtj) return;
+  const Eigen::Index p = jtj->rows();
+  const double dof = static_cast<double>(data.size() - p);
+  if (!(dof > 0)) return;
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(*jtj);
+  const Eigen::VectorXd values = eig.eigenvalues();
+  if (!(values(0) > 1e-14 * values(p - 1))) return;
+  const Eigen::MatrixXd covariance = eig.eigenvectors() * values.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose();
+  const double sigma2 = ss_res / dof;
+  fit.t0_se = std::sqrt(covariance(0, 0) * sigma2);
+  fit.T_se = std::sqrt(covariance(1, 1) * sigma2);
+}
+
+// The least-squares fit (no robust loss) on the internal Levenberg–Marquardt with the analytic
+// Jacobian: θ = [t0, T, start (d), end (d)], r_ic = s_c + (e_c − s_c) σ(τ_i) − x_ic with
+// σ = 10τ³ − 15τ⁴ + 6τ⁵ of τ = (t − t0)/T clamped to [0, 1]; ∂r/∂t0 = −(e_c − s_c) σ'/T,
+// ∂r/∂T = −(e_c − s_c) σ' τ/T, ∂r/∂s_c = 1 − σ, ∂r/∂e_c = σ, σ' = 30τ²(1−τ)² (0 when clamped).
+MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, const MinimumJerkFit& guess,
+                           const MinimumJerkFitOptions& o, double min_T) {
+  const Eigen::Index n = t.size();
+  const int d = static_cast<int>(data.cols()), p = 2 + 2 * d;
+  Eigen::MatrixXd residuals(n, d);
+  auto evaluate = [&](const Eigen::VectorXd& theta, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
+    const double t0 = theta(0), T = theta(1);
+    const auto start = theta.segment(2, d), end = theta.segment(2 + d, d);
+    if (g) g->setZero(), a->setZero();
+    Eigen::VectorXd row(p);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const double tau = (t(i) - t0) / T;
+      const double sigma = detail::minimum_jerk_shape(tau);
+      const double rate = detail::minimum_jerk_shape_rate(tau);
+      for (int c = 0; c < d; ++c) {
+        const double span = end(c) - start(c);
+        const double r = start(c) + span * sigma - data(i, c);
+        residuals(i, c) = r;
+        if (!g) continue;
+        row.setZero();
+        row(0) = -span * rate / T;
+        row(1) = -span * rate * tau / T;
+        row(2 + c) = 1 - sigma;
+        row(2 + d + c) = sigma;
+        *g += r * row;
+        a->selfadjointView<Eigen::Lower>().rankUpdate(row);
+      }
+    }
+    if (a) *a = a->selfadjointView<Eigen::Lower>();
+    return 0.5 * residuals.squaredNorm();
+  };
+  const double span = t(n - 1) - t(0);
+  detail::LmProblem problem;
+  problem.cost = [&](const Eigen::VectorXd& theta) { return evaluate(theta, nullptr, nullptr); };
+  problem.normal_equations = [&](const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
+    return evaluate(theta, &g, &a);
+  };
+  // Keep the profile on the data: T at most 4 spans, t0 within two spans before the window.
+  problem.lower = Eigen::VectorXd::Constant(p, -std::numeric_limits<double>::infinity());
+  problem.upper = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::infinity());
+  problem.lower(0) = t(0) - 2 * span;
+  problem.upper(0) = t(n - 1);
+  problem.lower(1) = min_T;
+  problem.upper(1) = std::max(4 * span, 2 * min_T);
+  Eigen::VectorXd theta(p);
+  theta << guess.t0, guess.T, guess.start, guess.end;
+  detail::LmOptions lm;
+  lm.max_iterations = o.max_iterations;
+  MinimumJerkFit fit;
+  fit.index = guess.index;
+  fit.summary = detail::levenberg_marquardt(problem, theta, lm);
+  fit.t0 = theta(0);
+  fit.T = theta(1);
+  fit.start = theta.segment(2, d);
+  fit.end = theta.segment(2 + d, d);
+  fit.samples = static_cast<int>(n);
+  Eigen::VectorXd g(p);
+  Eigen::MatrixXd a(p, p);
+  evaluate(theta, &g, &a);
+  residual_statistics(fit, data, residuals, o.standard_errors ? &a : nullptr);
+  return fit;
+}
+
 template <int D>
 MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, const MinimumJerkFit& guess,
                      const MinimumJerkFitOptions& o, double loss_scale, double min_T) {
@@ -100,17 +194,13 @@ MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, cons
   fit.samples = n;
   fit.summary = detail::summarize(summary);
   // Residual statistics from the plain residuals.
-  std::vector<double> r(static_cast<size_t>(n * D));
+  Eigen::Matrix<double, Eigen::Dynamic, D, D == 1 ? Eigen::ColMajor : Eigen::RowMajor> r(n, D);
   const double* blocks[] = {&t0, &T, start.data(), end.data()};
   all.Evaluate(blocks, r.data(), nullptr);
-  double ss_res = 0;
-  for (double v : r) ss_res += v * v;
-  const Eigen::RowVectorXd mean = data.colwise().mean();
-  const double ss_tot = (data.rowwise() - mean).squaredNorm();
-  fit.rmse = std::sqrt(ss_res / n);
-  fit.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : std::numeric_limits<double>::quiet_NaN();
-  // Standard errors: (JᵀJ)⁻¹ scaled by the residual variance σ² = SS_res / (n·d − p).
-  fit.t0_se = fit.T_se = std::numeric_limits<double>::quiet_NaN();
+  residual_statistics(fit, data, r, nullptr);
+  const double ss_res = r.squaredNorm();
+  // Standard errors: (JᵀJ)⁻¹ scaled by the residual variance σ² = SS_res / (n·d − p), with
+  // the robust loss's own weighting.
   const int dof = n * D - (2 + 2 * D);
   if (dof > 0 && o.standard_errors) {
     ceres::Covariance::Options co;
@@ -159,6 +249,7 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   guess.end = xs.row(n - 1).transpose();
   const double min_T = 2 * (ts(n - 1) - ts(0)) / static_cast<double>(n - 1);
   auto run = [&](const MinimumJerkFit& start, const MinimumJerkFitOptions& options, double scale) {
+    if (options.loss == "none") return solve_plain(ts, xs, start, options, min_T);
     switch (d) {
       case 1: return solve<1>(ts, xs, start, options, scale, min_T);
       case 2: return solve<2>(ts, xs, start, options, scale, min_T);
