@@ -45,8 +45,17 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
     const Eigen::VectorXd diagonal = a.diagonal().cwiseMax(1e-6).cwiseMin(1e32);
     Eigen::MatrixXd damped = a;
     damped.diagonal() += mu * diagonal;
+    Eigen::VectorXd rhs = g;
+    for (Eigen::Index j = 0; j < p; ++j) {
+      if (problem.lower(j) == problem.upper(j)) {  // held: no step, no coupling
+        damped.row(j).setZero();
+        damped.col(j).setZero();
+        damped(j, j) = 1.0;
+        rhs(j) = 0.0;
+      }
+    }
     const Eigen::LDLT<Eigen::MatrixXd> solver(damped);
-    const Eigen::VectorXd candidate = clamp(theta - solver.solve(g));
+    const Eigen::VectorXd candidate = clamp(theta - solver.solve(rhs));
     const Eigen::VectorXd step = candidate - theta;
     if (!step.allFinite()) {
       mu *= nu, nu *= 2;

@@ -18,7 +18,7 @@ struct LmProblem {
   std::function<double(const Eigen::VectorXd& theta)> cost;
   // The cost, g = Jᵀr and A = JᵀJ at θ.
   std::function<double(const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a)> normal_equations;
-  Eigen::VectorXd lower, upper;  // bounds on θ (±∞ for none)
+  Eigen::VectorXd lower, upper;  // bounds on θ (±∞ for none; equal bounds hold a parameter)
 };
 
 struct LmOptions {

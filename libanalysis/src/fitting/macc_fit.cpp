@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "ceres_support.hpp"
+#include "levenberg_marquardt.hpp"
 #include "models/macc_closed_form.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/core/error.hpp"
@@ -50,41 +51,66 @@ struct SpeedResidual {
   }
 };
 
-// Residuals along the movement: x̂(t) = start + e · x_macc(t − t0), e the unit direction.
-template <int D>
-struct MaccPositionResidual {
-  const double* t;
-  const double* x;  // row-major n × D
-  int n;
-  const double* direction;  // D
-  template <typename S>
-  bool operator()(const S* theta, const S* t0, const S* T, const S* L, const S* start, S* r) const {
-    const S u = jerk_limit(L[0], T[0], theta[0]);
-    for (int i = 0; i < n; ++i) {
-      const S along = detail::macc_position(L[0], T[0], u, t[i] - t0[0]);
-      for (int c = 0; c < D; ++c) r[i * D + c] = start[c] + direction[c] * along - x[i * D + c];
-    }
-    return true;
-  }
-};
-
+// The position fit on the internal Levenberg–Marquardt: θ = [θ_u, t0, T, L, start (D)],
+// residuals r_ic = start_c + e_c x_macc(t_i − t0; L, T, u(θ_u)) − x_ic along the unit direction
+// e. x_macc and its derivatives in (θ_u, t0, T, L) come from one 4-wide jet per sample, so
+// with |e| = 1 the normal equations are, per sample, a·aᵀ for the model block, e_c a for the
+// coupling to start_c and 1 on start's diagonal (a = ∂x_macc/∂(θ_u, t0, T, L)). L is held
+// (equal bounds) unless `free_L`.
 template <int D>
 void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double& L, bool free_L,
                      const Eigen::VectorXd& direction, double& theta, double& t0, double& T, double min_T,
-                     int max_iterations, ceres::Solver::Summary& summary) {
-  const int n = static_cast<int>(t.size());
-  Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> rows = x;
-  Eigen::Matrix<double, D, 1> start = x.row(0).transpose();
-  ceres::Problem problem;
-  auto* cost = new ceres::AutoDiffCostFunction<MaccPositionResidual<D>, ceres::DYNAMIC, 1, 1, 1, 1, D>(
-      new MaccPositionResidual<D>{t.data(), rows.data(), n, direction.data()}, n * D);
-  problem.AddResidualBlock(cost, nullptr, &theta, &t0, &T, &L, start.data());
-  if (free_L) problem.SetParameterLowerBound(&L, 0, 1e-3 * L);
-  else problem.SetParameterBlockConstant(&L);
-  problem.SetParameterLowerBound(&theta, 0, kThetaLow);
-  problem.SetParameterUpperBound(&theta, 0, kThetaHigh);
-  problem.SetParameterLowerBound(&T, 0, min_T);
-  ceres::Solve(detail::solver_options(max_iterations), &problem, &summary);
+                     int max_iterations, FitSummary& summary) {
+  using Jet = ceres::Jet<double, 4>;
+  const Eigen::Index n = t.size();
+  constexpr int p = 4 + D;
+  Eigen::MatrixXd residuals(n, D);
+  auto evaluate = [&](const Eigen::VectorXd& q, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
+    if (g) g->setZero(), a->setZero();
+    const Jet theta_u(q(0), 0), start_t(q(1), 1), duration(q(2), 2), length(q(3), 3);
+    const Jet u = jerk_limit(length, duration, theta_u);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const Jet along = detail::macc_position(length, duration, u, Jet(t(i)) - start_t);
+      double projected = 0.0;
+      for (int c = 0; c < D; ++c) {
+        const double r = q(4 + c) + direction(c) * along.a - x(i, c);
+        residuals(i, c) = r;
+        projected += r * direction(c);
+      }
+      if (!g) continue;
+      const Eigen::Vector4d partial = along.v;
+      g->head<4>() += projected * partial;
+      g->tail<D>() += residuals.row(i).transpose();
+      a->topLeftCorner<4, 4>() += partial * partial.transpose();
+      a->topRightCorner<4, D>() += partial * direction.transpose();
+    }
+    if (a) {
+      a->bottomRightCorner<D, D>() = static_cast<double>(n) * Eigen::Matrix<double, D, D>::Identity();
+      a->bottomLeftCorner<D, 4>() = a->topRightCorner<4, D>().transpose();
+    }
+    return 0.5 * residuals.squaredNorm();
+  };
+  detail::LmProblem problem;
+  problem.cost = [&](const Eigen::VectorXd& q) { return evaluate(q, nullptr, nullptr); };
+  problem.normal_equations = [&](const Eigen::VectorXd& q, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
+    return evaluate(q, &g, &a);
+  };
+  problem.lower = Eigen::VectorXd::Constant(p, -std::numeric_limits<double>::infinity());
+  problem.upper = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::infinity());
+  problem.lower(0) = kThetaLow;
+  problem.upper(0) = kThetaHigh;
+  problem.lower(2) = min_T;
+  problem.lower(3) = free_L ? 1e-3 * L : L;
+  if (!free_L) problem.upper(3) = L;
+  Eigen::VectorXd q(p);
+  q << theta, t0, T, L, x.row(0).transpose();
+  detail::LmOptions lm;
+  lm.max_iterations = max_iterations;
+  summary = detail::levenberg_marquardt(problem, q, lm);
+  theta = q(0);
+  t0 = q(1);
+  T = q(2);
+  L = q(3);
 }
 
 // Minimum-jerk speed L/T · 30τ²(1 − τ)² at s after the onset.
@@ -148,6 +174,7 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   double theta = theta_for(T);
   double t0 = onset;
   ceres::Solver::Summary summary;
+  FitSummary position_summary;
   const bool free_timing = o.fit_timing || o.data == "position";
   const double window_start = free_timing ? std::max(window.start, onset - o.timing_margin * T) : onset;
   FitWindow fit_range{window_start, t_peak};  // the data the fit uses
@@ -178,9 +205,9 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     // more time. The u_norm outliers there are ties in the data: a slow, small reach at
     // 0.3 mm noise is fitted as well by a near-constant-acceleration profile with a shorter T.)
     switch (d) {
-      case 1: solve_positions<1>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
-      case 2: solve_positions<2>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
-      default: solve_positions<3>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, summary); break;
+      case 1: solve_positions<1>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
+      case 2: solve_positions<2>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
+      default: solve_positions<3>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
     }
     fit.samples = n;
   } else {
@@ -202,7 +229,7 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
     fit.samples = n;
   }
-  fit.summary = detail::summarize(summary);
+  fit.summary = o.data == "position" ? position_summary : detail::summarize(summary);
   fit.t0 = t0;
   fit.T = T;
   fit.u_max = jerk_limit(fit.L, T, theta);
