@@ -47,7 +47,12 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
     damped.diagonal() += mu * diagonal;
     Eigen::VectorXd rhs = g;
     for (Eigen::Index j = 0; j < p; ++j) {
-      if (problem.lower(j) == problem.upper(j)) {  // held: no step, no coupling
+      // Held for this step: a parameter with equal bounds, or at a bound the descent direction
+      // −g points out of (the active set; projecting a joint step instead would spoil the
+      // other parameters' steps).
+      const bool at_lower = theta(j) <= problem.lower(j) && g(j) > 0;
+      const bool at_upper = theta(j) >= problem.upper(j) && g(j) < 0;
+      if (problem.lower(j) == problem.upper(j) || at_lower || at_upper) {
         damped.row(j).setZero();
         damped.col(j).setZero();
         damped(j, j) = 1.0;

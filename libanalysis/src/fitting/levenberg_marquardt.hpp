@@ -1,10 +1,12 @@
 #pragma once
 // Internal: a bounded Levenberg–Marquardt for small problems whose model hands over the normal
 // equations (JᵀJ and Jᵀr) instead of the Jacobian, so that a mostly-zero Jacobian is never
-// stored, copied or scanned. Used by the submovement decomposition, whose Jacobian is zero
-// outside each submovement's support: there Ceres spent ≈ 80% of the fit checking, copying
-// and scaling the dense Jacobian (bench/RESULTS.md). Same stopping rules and step control as
-// Ceres's LEVENBERG_MARQUARDT trust region with Jacobi scaling.
+// stored, copied or scanned. Used by the submovement decomposition (Jacobian zero outside each
+// submovement's support: there Ceres spent ≈ 80% of the fit checking, copying and scaling the
+// dense Jacobian), the plain minimum-jerk fit and the MACC position fit (bench/RESULTS.md).
+// Same stopping rules and step control as Ceres's LEVENBERG_MARQUARDT trust region with
+// Jacobi scaling; bounds by projection with an active set (a parameter at a bound that the
+// descent direction points out of is held for that step). Robust losses stay on Ceres.
 
 #include <Eigen/Core>
 #include <functional>
