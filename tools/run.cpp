@@ -343,19 +343,30 @@ Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts
                         {"movements", static_cast<double>(subject_rows[subject].size())}};
     order_of[subject] = {"subject", "trials", "failed_trials", "movements"};
   }
+  // The numeric columns, 16 per read (each read converts the whole table: 16 at a time keeps
+  // memory at 16 columns and the reads few).
+  std::vector<std::string> numeric;
   for (size_t c = 0; c < movements.names.size(); ++c) {
     const std::string& name = movements.names[c];
     if (movements.kinds[c] == TableLayout::Kind::text || name == "movement" || name.rfind("meta_", 0) == 0) continue;
-    const Table::Column column = w.read_column("summary/movements", name);
-    const auto* values = std::get_if<std::vector<double>>(&column);
-    if (!values) continue;
-    for (const auto& [subject, counts] : trial_counts) {
-      std::vector<double> v;
-      for (size_t i : subject_rows[subject]) {
-        if (std::isfinite((*values)[i])) v.push_back((*values)[i]);
+    numeric.push_back(name);
+  }
+  for (size_t begin = 0; begin < numeric.size(); begin += 16) {
+    const std::vector<std::string> batch_names(numeric.begin() + static_cast<long>(begin),
+                                               numeric.begin() + static_cast<long>(std::min(begin + 16, numeric.size())));
+    const Table columns = w.read_columns("summary/movements", batch_names);
+    for (size_t c = 0; c < columns.names.size(); ++c) {
+      const std::string& name = columns.names[c];
+      const auto* values = std::get_if<std::vector<double>>(&columns.columns[c]);
+      if (!values) continue;
+      for (const auto& [subject, counts] : trial_counts) {
+        std::vector<double> v;
+        for (size_t i : subject_rows[subject]) {
+          if (std::isfinite((*values)[i])) v.push_back((*values)[i]);
+        }
+        rows_of[subject]["median_" + name] = median(v);
+        order_of[subject].push_back("median_" + name);
       }
-      rows_of[subject]["median_" + name] = median(v);
-      order_of[subject].push_back("median_" + name);
     }
   }
   RowSet subjects;

@@ -658,11 +658,14 @@ void ResultsWriter::append_table(const std::string& path, const TableLayout& lay
 }
 
 Table::Column ResultsWriter::read_column(const std::string& path, const std::string& name) {
-  const std::vector<std::string> only = {name};
-  Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
-  Table t = read_compound(root.get(), path, impl_->final_path.string(), &only);
+  Table t = read_columns(path, {name});
   if (t.columns.empty()) throw Error("internal: table " + path + " has no column '" + name + "'");
   return std::move(t.columns.front());
+}
+
+Table ResultsWriter::read_columns(const std::string& path, const std::vector<std::string>& names) {
+  Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
+  return read_compound(root.get(), path, impl_->final_path.string(), &names);
 }
 
 void ResultsWriter::commit() {

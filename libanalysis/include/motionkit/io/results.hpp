@@ -73,6 +73,8 @@ class ResultsWriter {
   void append_table(const std::string& path, const TableLayout& layout, const Table& piece);
   // One column of a table already written to this file, read back.
   Table::Column read_column(const std::string& path, const std::string& name);
+  // Those columns of it, in one read (in the table's order).
+  Table read_columns(const std::string& path, const std::vector<std::string>& names);
   // Closes the file and renames it into place. Throws IoError on failure.
   void commit();
 
