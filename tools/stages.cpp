@@ -1,8 +1,11 @@
 #include "stages.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <limits>
+#include <map>
+#include <mutex>
 #include <sstream>
 
 #include "cli.hpp"
@@ -199,13 +202,35 @@ void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingR
   writer.write_trial_attribute(trial, group, "gaps", MetaValue(static_cast<double>(s.gaps)));
 }
 
+namespace {
+
+// Whether an input is a results file with a stored smooth/ in any trial, looked up once per
+// input (inputs do not change during a command): an imported recording holds none, and then
+// no trial needs its file opened again to look.
+bool stores_smooth(const std::filesystem::path& input) {
+  static std::mutex mutex;
+  static std::map<std::filesystem::path, bool> known;
+  std::lock_guard<std::mutex> lock(mutex);
+  const auto found = known.find(input);
+  if (found != known.end()) return found->second;
+  bool any = false;
+  if (detect_format(input) == InputFormat::results) {
+    for (const auto& trial : inspect_results(input).trials) {
+      any = any || std::find(trial.stages.begin(), trial.stages.end(), "smooth") != trial.stages.end();
+    }
+  }
+  return known[input] = any;
+}
+
+}  // namespace
+
 Prepared prepare(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
                  const po::variables_map& vm, bool segment_trial, bool resegment) {
   Prepared p;
   p.input = input;
-  const bool results_input = !input.empty() && detect_format(input) == InputFormat::results;
+  const bool stored_smooth = !input.empty() && stores_smooth(input);
   std::optional<Kinematics> stored;
-  if (results_input) stored = read_trial_kinematics(input, trial);
+  if (stored_smooth) stored = read_trial_kinematics(input, trial);
   if (stored) {
     p.kinematics = std::move(*stored);
   } else {
@@ -214,7 +239,7 @@ Prepared prepare(const Trial& trial, const std::filesystem::path& input, const S
   }
   if (!segment_trial) return p;
   std::optional<Table> movements;
-  if (results_input && stored && !resegment) movements = read_trial_table(input, trial, "movements");
+  if (stored && !resegment) movements = read_trial_table(input, trial, "movements");
   if (movements) {
     p.movements = movements_from_table(*movements);
   } else {
