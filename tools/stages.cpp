@@ -213,13 +213,7 @@ bool stores_smooth(const std::filesystem::path& input) {
   std::lock_guard<std::mutex> lock(mutex);
   const auto found = known.find(input);
   if (found != known.end()) return found->second;
-  bool any = false;
-  if (detect_format(input) == InputFormat::results) {
-    for (const auto& trial : inspect_results(input).trials) {
-      any = any || std::find(trial.stages.begin(), trial.stages.end(), "smooth") != trial.stages.end();
-    }
-  }
-  return known[input] = any;
+  return known[input] = detect_format(input) == InputFormat::results && results_have_stage(input, "smooth");
 }
 
 }  // namespace

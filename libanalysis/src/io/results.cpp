@@ -645,6 +645,15 @@ size_t ResultsWriter::copy_trials(const std::filesystem::path& source) {
     check(H5Ocopy(from_trials.get(), trial_link.c_str(), to_trials.get(), trial_link.c_str(), H5P_DEFAULT, H5P_DEFAULT),
           "copy trial " + subject + "/" + id, 0);
   }
+  // HDF5 keeps per-object bookkeeping of an open file that the metadata cache's limit does not
+  // bound (≈ 5 KB per copied trial, measured): closing and reopening the output after each
+  // source keeps memory flat when a run copies its parts as it goes.
+  impl_->subjects.reset();
+  impl_->file.reset();
+  const hid_t reopened = H5Fopen(impl_->temp_path.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  if (reopened < 0) throw IoError(impl_->final_path.string() + ": cannot reopen " + impl_->temp_path.string());
+  impl_->file = Handle(reopened, H5Fclose);
+  impl_->subjects = open_or_create_group(reopened, "subjects");
   return links.size();
 }
 
@@ -807,6 +816,21 @@ std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& pat
     if (H5Lexists(stage.get(), sd.c_str(), H5P_DEFAULT) > 0) k.sd[order] = read_matrix(stage.get(), sd, where);
   }
   return k;
+}
+
+bool results_have_stage(const std::filesystem::path& path, const std::string& stage) {
+  Handle file = open_file_for_reading(path);
+  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return false;
+  Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  for (const auto& subject_link : child_links(subjects.get())) {
+    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
+    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    Handle trials(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    for (const auto& trial_link : child_links(trials.get())) {
+      if (H5Lexists(trials.get(), (trial_link + "/" + stage).c_str(), H5P_DEFAULT) > 0) return true;
+    }
+  }
+  return false;
 }
 
 ResultsContents inspect_results(const std::filesystem::path& path) {

@@ -129,6 +129,9 @@ struct ResultsContents {
   bool has_summary = false;
 };
 ResultsContents inspect_results(const std::filesystem::path& path);
+// Whether any trial of a motionkit results file has a child `stage` (smooth, movements, …);
+// stops at the first. Cheaper than inspect_results: no listing is kept.
+bool results_have_stage(const std::filesystem::path& path, const std::string& stage);
 
 // Refuses an output that equals an input (InputError) or that exists without `force`
 // (InputError naming --force).
