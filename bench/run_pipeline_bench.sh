@@ -9,7 +9,7 @@ ensure_packages
 build_tree build Release -DMOTIONKIT_BUILD_BENCH=ON
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
-for n in "${@:-1000 10000}"; do
+for n in "${@:-1000 3000 10000}"; do
   for trials in $n; do
     # 2.0 s at 500 Hz = 1,001 samples per trial: 0.6 s rest, a 0.8 s reach, 0.6 s rest.
     build/bin/motionkit generate reach -o "$work/r$trials.csv" --trials "$trials" --rate 500 --rest 0.6 \

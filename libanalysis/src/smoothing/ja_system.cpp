@@ -251,7 +251,7 @@ void JaSystem::solve(double lambda, bool refined) {
   lambda6_ = std::pow(lambda * scale_, 6);
   log_det_ = 0.0;
   factors_.clear();
-  factors_.reserve(static_cast<size_t>(n));
+  factors_.reserve(static_cast<size_t>(n));  // virtual until used: steady stretches share one
   factor_of_.assign(static_cast<size_t>(n), -1);
   std::vector<Block>& z = buffer_;  // R x = z, full coordinates
   z.resize(static_cast<size_t>(n));

@@ -83,10 +83,9 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
 
 // Minimises f over log λ in [lo, hi] from a first guess: three points `step` apart around it,
 // moved downhill (step growing by 1.6) until the middle one is the lowest or the range ends.
-// A bracket that did not have to move holds the minimum within `step` of the guess and is
-// refined by successive parabolic interpolation (two or three evaluations); one that moved is
-// searched by Brent. Costs ≈ 5 solves where the grid costs ≈ 18; like the grid, it finds one
-// local minimum.
+// The bracket is then refined by successive parabolic interpolation (two or three evaluations
+// when the guess was close), Brent as the fallback. Costs ≈ 5 solves where the grid costs
+// ≈ 18; like the grid, it finds one local minimum.
 std::pair<double, double> minimise_from(const std::function<double(double)>& f, Bracket range, double guess, double step,
                                         int& evaluations, bool& at_bound) {
   auto clamp = [&](double x) { return std::clamp(x, range.lo, range.hi); };
@@ -96,7 +95,6 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
   };
   double xm = clamp(guess), xa = clamp(xm - step), xb = clamp(xm + step);
   double fm = eval(xm), fa = xa < xm ? eval(xa) : fm, fb = xb > xm ? eval(xb) : fm;
-  bool moved = false;
   while (true) {
     if (fa < fm && xa > range.lo) {  // downhill towards smaller λ
       step *= 1.6;
@@ -111,7 +109,6 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     } else {
       break;
     }
-    moved = true;
   }
   // At a range end the lowest point may be the end itself.
   if (fa < fm) {
@@ -123,29 +120,36 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     return {xb, fb};
   }
   at_bound = false;
-  if (moved || !(xa < xm && xm < xb)) return brent(f, xa, xb, xm, fm, evaluations);
+  if (!(xa < xm && xm < xb)) return brent(f, xa, xb, xm, fm, evaluations);
   // Successive parabolic interpolation: the vertex through the lowest point and its two
-  // neighbours, until two vertices agree to 0.3% in λ (at most three steps).
+  // neighbours, until two vertices agree to 0.3% in λ; Brent on the last bracket if they do
+  // not within six steps.
   std::vector<std::pair<double, double>> points = {{xa, fa}, {xm, fm}, {xb, fb}};
-  double previous = xm;
-  for (int iteration = 0; iteration < 3; ++iteration) {
+  auto lowest = [&] {
     std::sort(points.begin(), points.end());
-    const auto best = std::min_element(points.begin(), points.end(),
-                                       [](const auto& u, const auto& v) { return u.second < v.second; });
+    return std::min_element(points.begin(), points.end(), [](const auto& u, const auto& v) { return u.second < v.second; });
+  };
+  const double tol = 1.5e-3;
+  double previous = std::numeric_limits<double>::quiet_NaN();
+  for (int iteration = 0; iteration < 6; ++iteration) {
+    const auto best = lowest();
     if (best == points.begin() || best + 1 == points.end()) break;
     const auto [x0, f0] = *(best - 1);
     const auto [x1, f1] = *best;
     const auto [x2, f2] = *(best + 1);
     const double p = (x1 - x0) * (x1 - x0) * (f1 - f2) - (x1 - x2) * (x1 - x2) * (f1 - f0);
     const double q = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
-    if (!(std::abs(q) > 0)) break;
-    const double vertex = std::clamp(x1 - 0.5 * p / q, x0, x2);
-    if (std::abs(vertex - previous) < 1.5e-3 && iteration > 0) break;
-    if (std::any_of(points.begin(), points.end(), [&](const auto& u) { return std::abs(u.first - vertex) < 1e-6; })) break;
+    const double vertex = std::abs(q) > 0 ? std::clamp(x1 - 0.5 * p / q, x0, x2) : x1;
+    if (std::abs(vertex - previous) < tol ||
+        std::any_of(points.begin(), points.end(), [&](const auto& u) { return std::abs(u.first - vertex) < 1e-6; })) {
+      return *lowest();
+    }
     points.emplace_back(vertex, eval(vertex));
     previous = vertex;
   }
-  return *std::min_element(points.begin(), points.end(), [](const auto& u, const auto& v) { return u.second < v.second; });
+  const auto best = lowest();
+  if (best == points.begin() || best + 1 == points.end()) return *best;
+  return brent(f, (best - 1)->first, (best + 1)->first, best->first, best->second, evaluations);
 }
 
 // Samples detrended so that their periodic extension is smooth: less the quintic matching,
@@ -414,7 +418,9 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       const double step = system.scale();
       const auto m = static_cast<Eigen::Index>(std::floor((t(t.size() - 1) - t(0)) / step + 1e-6)) + 1;
       const Eigen::VectorXd grid = Eigen::VectorXd::LinSpaced(m, t(0), t(0) + step * static_cast<double>(m - 1));
-      const bool even = m == t.size() && (grid - t).cwiseAbs().maxCoeff() < 1e-9 * step;
+      // (1e-6 of a step: the grid from the median step drifts from t by the step's rounding
+      // times m, ≈ 5e-12 s at 10⁵ samples, which a tighter test took for uneven sampling.)
+      const bool even = m == t.size() && (grid - t).cwiseAbs().maxCoeff() < 1e-6 * step;
       // Evenly sampled: the data themselves (the pilot only fills gaps). Uneven: the pilot on
       // the even grid, which holds no noise, so no noise floor is subtracted below.
       Eigen::MatrixXd data = even && system.gaps() == 0 ? y : evaluate(spline, grid).value[0];
@@ -465,20 +471,30 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       std::array<double, 6> best_error;
       best_error.fill(std::numeric_limits<double>::infinity());
       const int candidates = 240;
-      Eigen::VectorXd omega2(bins), omega6(bins);
-      for (Eigen::Index j = 0; j < bins; ++j) {
-        omega2(j) = std::pow(d_omega * static_cast<double>(j), 2);
-        omega6(j) = omega2(j) * omega2(j) * omega2(j);
+      // Long trials: bins from 4,096 on are summed in groups no wider than 1/256 of their
+      // frequency (ω^{2k} and H vary by < 4% across a group, so its midpoint stands for it); the
+      // smoothed periodogram is flat over far wider spans. 1,000 groups instead of 50,000 bins
+      // at 10⁵ samples; shorter trials keep every bin.
+      std::vector<double> omega2, omega6, group_signal, group_count;
+      for (Eigen::Index j = 1; j < bins;) {
+        const Eigen::Index width = j < 4096 ? 1 : std::max<Eigen::Index>(1, j / 256);
+        const Eigen::Index end = std::min(bins, j + width);
+        const double middle = 0.5 * static_cast<double>(j + end - 1);
+        omega2.push_back(std::pow(d_omega * middle, 2));
+        omega6.push_back(omega2.back() * omega2.back() * omega2.back());
+        group_signal.push_back(signal.segment(j, end - j).sum());
+        group_count.push_back(static_cast<double>(end - j));
+        j = end;
       }
       for (int c = 0; c < candidates; ++c) {
         const double log_lambda = range.lo + (range.hi - range.lo) * c / (candidates - 1);
         const double lambda6 = std::exp(6 * log_lambda);
         std::array<double, 6> error{};
-        for (Eigen::Index j = 1; j < bins; ++j) {
-          const double h = lambda6 / (lambda6 + omega6(j));
-          const double term = (1 - h) * (1 - h) * signal(j) + h * h * noise_per_bin;
+        for (size_t g = 0; g < omega2.size(); ++g) {
+          const double h = lambda6 / (lambda6 + omega6[g]);
+          const double term = (1 - h) * (1 - h) * group_signal[g] + h * h * noise_per_bin * group_count[g];
           double weight = 1.0;
-          for (int o = 0; o < 6; ++o, weight *= omega2(j)) error[static_cast<size_t>(o)] += weight * term;
+          for (int o = 0; o < 6; ++o, weight *= omega2[g]) error[static_cast<size_t>(o)] += weight * term;
         }
         for (int o = 0; o < 6; ++o) {
           if (error[static_cast<size_t>(o)] < best_error[static_cast<size_t>(o)]) {
