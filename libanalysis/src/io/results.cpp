@@ -819,7 +819,24 @@ std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& pat
 }
 
 bool results_have_stage(const std::filesystem::path& path, const std::string& stage) {
-  Handle file = open_file_for_reading(path);
+  // A walk over every trial group: with HDF5's default metadata cache (growing to 32 MB) and
+  // free lists, the memory it touched stayed resident (≈ 4 KB per trial of the input); a
+  // 1 MB cache and a garbage collection afterwards keep it small.
+  silence_hdf5();
+  struct Collect {  // after the file is closed
+    ~Collect() { H5garbage_collect(); }
+  } collect;
+  Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  H5AC_cache_config_t config;
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  H5Pget_mdc_config(access.get(), &config);
+  config.set_initial_size = 1;
+  config.initial_size = config.min_size = 1 << 19;
+  config.max_size = 1 << 20;
+  H5Pset_mdc_config(access.get(), &config);
+  const hid_t opened = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access.get());
+  if (opened < 0) throw InputError(path.string() + ": not a readable HDF5 file");
+  Handle file(opened, H5Fclose);
   if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return false;
   Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
   for (const auto& subject_link : child_links(subjects.get())) {
