@@ -269,15 +269,17 @@ struct Assembled {
   size_t movements = 0, subjects = 0, failures = 0;
 };
 
-Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts,
-                   const std::set<std::filesystem::path>& copied_parts, const std::string& mt) {
+// `parts` by index; the trials of those in `earlier` (a resumed run's) are copied here, the
+// others were copied as they completed.
+Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const std::set<size_t>& earlier,
+                   const std::string& mt) {
   ResultsWriter& w = batch.writer();
   // Two passes over the parts: the tables' layout (columns, string widths) first, then the rows.
   TableLayout movements, failures;
   Progress progress;  // copying the trials of a large study takes a while (≈ 1.4 ms per trial)
   size_t copied = 0;
-  for (const auto& part : parts) {
-    if (!copied_parts.count(part)) {
+  for (const auto& [index, part] : parts) {
+    if (earlier.count(index)) {
       copied += w.copy_trials(part);
       progress.update(batch.output(), copied, batch.tally().total);
     }
@@ -297,7 +299,7 @@ Assembled assemble(Batch& batch, const std::vector<std::filesystem::path>& parts
   out.failures = import_table.rows();
   std::map<std::string, std::pair<int, int>> trial_counts;  // subject → (trials, failed)
   std::map<std::string, std::vector<FittsMovement>> fitts_movements;
-  for (const auto& part : parts) {
+  for (const auto& [index, part] : parts) {
     const Table m = *read_table(part, "part/movements");
     out.movements += m.rows();
     w.append_table("summary/movements", movements, m);
@@ -441,14 +443,12 @@ int run_run(const std::vector<std::string>& args) {
   std::signal(SIGTERM, on_interrupt);
   // A complete part is renamed into place, then its trials are copied into the output at once:
   // the copying overlaps the computing of later trials instead of waiting for the end. (An
-  // interrupted run's output is discarded; --resume copies every part again.)
-  std::set<std::filesystem::path> copied_parts;
+  // interrupted run's output is discarded; --resume copies the earlier run's parts at the end.)
   auto commit_part = [&] {
     part->commit();
     const std::filesystem::path path = part->path;
     part.reset();
     batch.writer().copy_trials(path);
-    copied_parts.insert(path);
   };
   try {
     batch.for_each_numbered_trial<RunTrial>(
@@ -492,11 +492,10 @@ int run_run(const std::vector<std::string>& args) {
   }
   std::signal(SIGINT, SIG_DFL);
   std::signal(SIGTERM, SIG_DFL);
-  std::vector<std::filesystem::path> parts;
-  for (const auto& [index, path] : complete_parts(dir)) parts.push_back(path);
+  const std::map<size_t, std::filesystem::path> parts = complete_parts(dir);
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
-  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, copied_parts, mt);
+  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, done_parts, mt);
   const int code = batch.finish("analysed");
   std::filesystem::remove_all(dir);
   if (!parts.empty()) {

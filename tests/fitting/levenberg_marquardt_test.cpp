@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <limits>
 #include <random>
 
 namespace motionkit {
@@ -11,20 +10,16 @@ namespace {
 
 // Rosenbrock as least squares: r = (10 (y − x²), 1 − x), minimum 0 at (1, 1).
 detail::LmProblem rosenbrock() {
-  auto residuals = [](const Eigen::VectorXd& q) { return Eigen::Vector2d(10 * (q(1) - q(0) * q(0)), 1 - q(0)); };
-  detail::LmProblem p;
-  p.cost = [=](const Eigen::VectorXd& q) { return 0.5 * residuals(q).squaredNorm(); };
-  p.normal_equations = [=](const Eigen::VectorXd& q, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
-    Eigen::Matrix2d j;
-    j << -20 * q(0), 10, -1, 0;
-    const Eigen::Vector2d r = residuals(q);
-    g = j.transpose() * r;
-    a = j.transpose() * j;
+  return detail::LmProblem(2, [](const Eigen::VectorXd& q, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
+    const Eigen::Vector2d r(10 * (q(1) - q(0) * q(0)), 1 - q(0));
+    if (g) {
+      Eigen::Matrix2d j;
+      j << -20 * q(0), 10, -1, 0;
+      *g = j.transpose() * r;
+      *a = j.transpose() * j;
+    }
     return 0.5 * r.squaredNorm();
-  };
-  p.lower = Eigen::Vector2d::Constant(-std::numeric_limits<double>::infinity());
-  p.upper = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  return p;
+  });
 }
 
 TEST(LevenbergMarquardt, FindsTheRosenbrockMinimumFromSeededStarts) {

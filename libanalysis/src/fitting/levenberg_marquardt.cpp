@@ -5,10 +5,16 @@
 #include <cmath>
 #include <limits>
 #include <string>
+#include <utility>
 
 #include "motionkit/core/error.hpp"
 
 namespace motionkit::detail {
+
+LmProblem::LmProblem(Eigen::Index parameters, Evaluate f)
+    : evaluate(std::move(f)),
+      lower(Eigen::VectorXd::Constant(parameters, -std::numeric_limits<double>::infinity())),
+      upper(Eigen::VectorXd::Constant(parameters, std::numeric_limits<double>::infinity())) {}
 
 FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta, const LmOptions& options) {
   const Eigen::Index p = theta.size();
@@ -17,7 +23,7 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
   theta = clamp(theta);
   Eigen::VectorXd g(p);
   Eigen::MatrixXd a(p, p);
-  double cost = problem.normal_equations(theta, g, a);
+  double cost = problem.evaluate(theta, &g, &a);
   if (!std::isfinite(cost)) {
     summary.message = "the cost is not finite at the starting point";
     return summary;
@@ -70,7 +76,7 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
       return finish(true, "Parameter tolerance reached. Relative step_norm: " +
                               format_number(step.norm() / (theta.norm() + options.parameter_tolerance)));
     }
-    const double candidate_cost = problem.cost(candidate);
+    const double candidate_cost = problem.evaluate(candidate, nullptr, nullptr);
     const double change = cost - candidate_cost;
     if (std::isfinite(candidate_cost) && std::abs(change) <= options.function_tolerance * cost) {
       if (change > 0) {
@@ -83,7 +89,7 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
     const double rho = predicted > 0 && std::isfinite(candidate_cost) ? change / predicted : -1.0;
     if (rho > 1e-3) {
       theta = candidate;
-      cost = problem.normal_equations(theta, g, a);
+      cost = problem.evaluate(theta, &g, &a);
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       nu = 2.0;
     } else {

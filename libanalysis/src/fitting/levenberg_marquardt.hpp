@@ -16,11 +16,13 @@
 namespace motionkit::detail {
 
 struct LmProblem {
-  // ½ |r(θ)|² (the cost), or +∞ when θ cannot be evaluated.
-  std::function<double(const Eigen::VectorXd& theta)> cost;
-  // The cost, g = Jᵀr and A = JᵀJ at θ.
-  std::function<double(const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a)> normal_equations;
+  // The cost ½ |r(θ)|² (+∞ when θ cannot be evaluated) and, when g and a are given, the normal
+  // equations g = Jᵀr and a = JᵀJ at θ.
+  using Evaluate = std::function<double(const Eigen::VectorXd& theta, Eigen::VectorXd* g, Eigen::MatrixXd* a)>;
+  Evaluate evaluate;
   Eigen::VectorXd lower, upper;  // bounds on θ (±∞ for none; equal bounds hold a parameter)
+  // Unbounded in all `parameters`.
+  LmProblem(Eigen::Index parameters, Evaluate f);
 };
 
 struct LmOptions {

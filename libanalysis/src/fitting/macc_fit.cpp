@@ -90,13 +90,7 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
     }
     return 0.5 * residuals.squaredNorm();
   };
-  detail::LmProblem problem;
-  problem.cost = [&](const Eigen::VectorXd& q) { return evaluate(q, nullptr, nullptr); };
-  problem.normal_equations = [&](const Eigen::VectorXd& q, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
-    return evaluate(q, &g, &a);
-  };
-  problem.lower = Eigen::VectorXd::Constant(p, -std::numeric_limits<double>::infinity());
-  problem.upper = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::infinity());
+  detail::LmProblem problem(p, evaluate);
   problem.lower(0) = kThetaLow;
   problem.upper(0) = kThetaHigh;
   problem.lower(2) = min_T;

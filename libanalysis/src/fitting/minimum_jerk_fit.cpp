@@ -122,14 +122,8 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
     return 0.5 * residuals.squaredNorm();
   };
   const double span = t(n - 1) - t(0);
-  detail::LmProblem problem;
-  problem.cost = [&](const Eigen::VectorXd& theta) { return evaluate(theta, nullptr, nullptr); };
-  problem.normal_equations = [&](const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
-    return evaluate(theta, &g, &a);
-  };
   // Keep the profile on the data: T at most 4 spans, t0 within two spans before the window.
-  problem.lower = Eigen::VectorXd::Constant(p, -std::numeric_limits<double>::infinity());
-  problem.upper = Eigen::VectorXd::Constant(p, std::numeric_limits<double>::infinity());
+  detail::LmProblem problem(p, evaluate);
   problem.lower(0) = t(0) - 2 * span;
   problem.upper(0) = t(n - 1);
   problem.lower(1) = min_T;
@@ -146,9 +140,11 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
   fit.start = theta.segment(2, d);
   fit.end = theta.segment(2 + d, d);
   fit.samples = static_cast<int>(n);
+  // The residuals at the solution, and JᵀJ for the standard errors.
   Eigen::VectorXd g(p);
   Eigen::MatrixXd a(p, p);
-  evaluate(theta, &g, &a);
+  if (o.standard_errors) evaluate(theta, &g, &a);
+  else evaluate(theta, nullptr, nullptr);
   residual_statistics(fit, data, residuals, o.standard_errors ? &a : nullptr);
   return fit;
 }

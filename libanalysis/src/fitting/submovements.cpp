@@ -38,13 +38,12 @@ class SubmovementModel {
  public:
   SubmovementModel(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, int K) : t_(t), v_(v), K_(K), parts_(static_cast<size_t>(K)) {}
 
-  double cost(const Eigen::VectorXd& theta) {
-    evaluate(theta, false);
-    return 0.5 * residual_.squaredNorm();
-  }
-
-  double normal_equations(const Eigen::VectorXd& theta, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
-    evaluate(theta, true);
+  // ½ |r|² and, with g and a, the normal equations (LmProblem::Evaluate).
+  double cost(const Eigen::VectorXd& theta, Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj) {
+    evaluate(theta, gradient != nullptr);
+    if (!gradient) return 0.5 * residual_.squaredNorm();
+    Eigen::VectorXd& g = *gradient;
+    Eigen::MatrixXd& a = *jtj;
     const int d = static_cast<int>(v_.cols()), width = 2 + d;
     g.setZero();
     a.setZero();
@@ -155,24 +154,18 @@ Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const
   const Eigen::Index n = t.size();
   const int d = static_cast<int>(v.cols()), K = static_cast<int>(p.size()), width = 2 + d;
   const double span = t(n - 1) - t(0), reach = std::max(2 * span, 2 * o.min_duration);
-  Eigen::VectorXd theta(K * width), lower(K * width), upper(K * width);
-  lower.setConstant(-std::numeric_limits<double>::infinity());
-  upper.setConstant(std::numeric_limits<double>::infinity());
+  SubmovementModel model(t, v, K);
+  detail::LmProblem problem(K * width, [&](const Eigen::VectorXd& x, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
+    return model.cost(x, g, a);
+  });
+  Eigen::VectorXd theta(K * width);
   for (int k = 0; k < K; ++k) {
     for (int j = 0; j < width; ++j) theta(k * width + j) = p[static_cast<size_t>(k)][static_cast<size_t>(j)];
-    lower(k * width) = t(0) - reach;  // t0
-    upper(k * width) = t(n - 1);
-    lower(k * width + 1) = o.min_duration;  // T
-    upper(k * width + 1) = reach;
+    problem.lower(k * width) = t(0) - reach;  // t0
+    problem.upper(k * width) = t(n - 1);
+    problem.lower(k * width + 1) = o.min_duration;  // T
+    problem.upper(k * width + 1) = reach;
   }
-  SubmovementModel model(t, v, K);
-  detail::LmProblem problem;
-  problem.cost = [&](const Eigen::VectorXd& x) { return model.cost(x); };
-  problem.normal_equations = [&](const Eigen::VectorXd& x, Eigen::VectorXd& g, Eigen::MatrixXd& a) {
-    return model.normal_equations(x, g, a);
-  };
-  problem.lower = lower;
-  problem.upper = upper;
   detail::LmOptions lm;
   lm.max_iterations = o.max_iterations;
   Solved out;
@@ -181,7 +174,7 @@ Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const
     for (int j = 0; j < width; ++j) p[static_cast<size_t>(k)][static_cast<size_t>(j)] = theta(k * width + j);
   }
   out.params = std::move(p);
-  out.rss = 2 * model.cost(theta);
+  out.rss = 2 * model.cost(theta, nullptr, nullptr);
   return out;
 }
 

@@ -226,9 +226,9 @@ std::vector<std::string> child_links(hid_t group) {
   return names;
 }
 
-Handle open_file_for_reading(const std::filesystem::path& path) {
+Handle open_file_for_reading(const std::filesystem::path& path, hid_t access = H5P_DEFAULT) {
   silence_hdf5();
-  hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access);
   if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
   Handle handle(file, H5Fclose);
   if (read_string_attribute(file, "format").rfind("motionkit", 0) != 0) {
@@ -822,7 +822,6 @@ bool results_have_stage(const std::filesystem::path& path, const std::string& st
   // A walk over every trial group: with HDF5's default metadata cache (growing to 32 MB) and
   // free lists, the memory it touched stayed resident (≈ 4 KB per trial of the input); a
   // 1 MB cache and a garbage collection afterwards keep it small.
-  silence_hdf5();
   struct Collect {  // after the file is closed
     ~Collect() { H5garbage_collect(); }
   } collect;
@@ -834,18 +833,10 @@ bool results_have_stage(const std::filesystem::path& path, const std::string& st
   config.initial_size = config.min_size = 1 << 19;
   config.max_size = 1 << 20;
   H5Pset_mdc_config(access.get(), &config);
-  const hid_t opened = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access.get());
-  if (opened < 0) throw InputError(path.string() + ": not a readable HDF5 file");
-  Handle file(opened, H5Fclose);
-  if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0) return false;
-  Handle subjects(check(H5Gopen2(file.get(), "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
-  for (const auto& subject_link : child_links(subjects.get())) {
-    Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
-    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
-    Handle trials(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
-    for (const auto& trial_link : child_links(trials.get())) {
-      if (H5Lexists(trials.get(), (trial_link + "/" + stage).c_str(), H5P_DEFAULT) > 0) return true;
-    }
+  Handle file = open_file_for_reading(path, access.get());
+  for (const auto& [subject_link, trial_link] : trial_links(file.get())) {
+    const std::string link = "subjects/" + subject_link + "/trials/" + trial_link + "/" + stage;
+    if (H5Lexists(file.get(), link.c_str(), H5P_DEFAULT) > 0) return true;
   }
   return false;
 }

@@ -17,15 +17,14 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   const Eigen::VectorXd& tau = system.tau();
   Kinematics out;
   out.t = t;
-  const int low = std::min(last_order, 2);
-  for (int k = 0; k <= last_order; ++k) out.value[static_cast<size_t>(k)].resize(n, d);
+  for (int k = 0; k <= std::max(last_order, 2); ++k) out.value[static_cast<size_t>(k)].resize(n, d);
 
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
   Block left, right, previous_right;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Block& xi = x[static_cast<size_t>(i)];
-    for (int k = 0; k <= low; ++k) out.value[static_cast<size_t>(k)].row(i) = xi.row(k).head(d) * unscale[static_cast<size_t>(k)];
+    for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = xi.row(k).head(d) * unscale[static_cast<size_t>(k)];
     if (last_order < 3) continue;
     Block high;
     if (i + 1 < n) {
@@ -41,12 +40,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   }
   if (spline) {
     spline->knots = t;
-    for (size_t k = 0; k < 3; ++k) {
-      spline->state[k] = k <= static_cast<size_t>(low) ? out.value[k] : Eigen::MatrixXd(x.size(), d);
-    }
-    for (size_t k = static_cast<size_t>(low) + 1; k < 3; ++k) {
-      for (Eigen::Index i = 0; i < n; ++i) spline->state[k].row(i) = x[static_cast<size_t>(i)].row(static_cast<Eigen::Index>(k)).head(d) * unscale[k];
-    }
+    for (size_t k = 0; k < 3; ++k) spline->state[k] = out.value[k];
   }
   return out;
 }

@@ -266,7 +266,13 @@ void JaSystem::solve(double lambda, bool refined) {
   Eigen::Matrix<double, 6, 4> steady_map;
   Block carried = Block::Zero();  // prior_z padded, in the steady loop
   double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
-  Mat3 m_phi, m_root;
+  Mat3 m_phi, m_root;  // M(h) Φ(h) and M(h) of the last step length seen
+  auto update_interval = [&](Eigen::Index i) {
+    if (same(h_(i), root_h)) return;
+    root_h = h_(i);
+    m_root = interval_root(root_h);
+    m_phi = m_root * transition(root_h);
+  };
 
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
@@ -299,11 +305,7 @@ void JaSystem::solve(double lambda, bool refined) {
       Eigen::Matrix<double, 7, 9> q = Eigen::Matrix<double, 7, 9>::Zero();
       q.topLeftCorner<3, 3>() = prior_r;
       q.block(0, 6, 3, d) = prior_z;
-      if (!same(h_(i), root_h)) {
-        root_h = h_(i);
-        m_root = interval_root(root_h);
-        m_phi = m_root * transition(root_h);
-      }
+      update_interval(i);
       q.block<3, 3>(3, 0) = -m_phi;
       q.block<3, 3>(3, 3) = m_root;
       if (a > 0) {
@@ -320,6 +322,10 @@ void JaSystem::solve(double lambda, bool refined) {
       factor_of_[k] = static_cast<int>(factors_.size() - 1);
       z[k] = q.block<3, 3>(0, 6);
       const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();
+      // Steady state: on even, gap-free steps the carried information converges to a fixed
+      // point; once its change is at the rounding floor (observed ≈ 3e-13 relative) the
+      // transform is frozen. The long-double refinement in refine() uses the exact system and
+      // removes what freezing leaves.
       if (a > 0 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
           (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
         const Eigen::Matrix<double, 7, 7> qt = householder_qt<7, 9, 6>(q, tau);
@@ -347,6 +353,8 @@ void JaSystem::solve(double lambda, bool refined) {
       z[k] = Block::Zero();
       break;
     }
+    // The other knots (the first, those next to an end with fixed entries, the last): the
+    // augmented block at its own size, in compact coordinates of the free entries.
     const Eigen::Index prior_rows = prior_r.rows();
     const Eigen::Index rows = prior_rows + (a > 0 ? 1 : 0) + (last ? 0 : 3);
     const Eigen::Index cols = m + mn;
@@ -364,11 +372,7 @@ void JaSystem::solve(double lambda, bool refined) {
       ++r;
     }
     if (!last) {
-      if (!same(h_(i), root_h)) {
-        root_h = h_(i);
-        m_root = interval_root(root_h);
-        m_phi = m_root * transition(root_h);
-      }
+      update_interval(i);
       aug.block(r, 0, 3, m) = -free_columns(m_phi, i);
       aug.block(r, m, 3, mn) = free_columns(m_root, i + 1);
       aug.block(r, cols, 3, d) = -(m_root * fixed_part(i + 1) - m_phi * v).leftCols(d);
@@ -407,29 +411,10 @@ void JaSystem::solve(double lambda, bool refined) {
     const Block zk = embed(padded, i, -1, false);
     z[k] = zk;
     if (last) break;
-    Small next_r = rmat.block(m, m, mn, mn);
-    Small next_z = rmat.block(m, cols, mn, d);
-    // Steady state: on even, gap-free steps the carried information converges to a fixed point;
-    // once its change is at the rounding floor (observed ≈ 3e-13 relative) the transform is
-    // frozen. The long-double refinement in refine() uses the exact system and removes what
-    // freezing leaves.
-    if (m == 3 && mn == 3 && prior_rows == 3 && a > 0 && rows == 7 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
-        (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
-      const Eigen::Matrix<double, 7, 7> qt =
-          Eigen::householderSequence(aug, h_coeffs).transpose() * Eigen::Matrix<double, 7, 7>::Identity();
-      steady_map = qt.block(0, 0, 6, 4);
-      steady = true;
-      steady_factor = factor_of_[k];
-      steady_log_det = step_log_det;
-      steady_h = h_(i);
-      steady_w = w_(i);
-      carried = Block::Zero();
-      carried.leftCols(d) = next_z;
-    }
     prev_h = h_(i);
     prev_w = w_(i);
-    prior_r = next_r;
-    prior_z = next_z;
+    prior_r = rmat.block(m, m, mn, mn);
+    prior_z = rmat.block(m, cols, mn, d);
   }
 
   x_.resize(static_cast<size_t>(n));

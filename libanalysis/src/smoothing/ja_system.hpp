@@ -107,8 +107,8 @@ class JaSystem {
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in
 // seconds and data units. Orders 0–2 are the states; orders 3–5 come from the quintic pieces
 // on either side of a knot, averaged (3 and 4 are continuous; 5 jumps by λ⁶ w_i (r_i − y_i)).
-// With `spline`, also the fitted spline (the knot states). Orders above `last_order` are left
-// empty (orders 0–2 alone skip the quintic pieces).
+// With `spline`, also the fitted spline (the knot states). Orders 3–5 above `last_order` are
+// left empty (last_order ≤ 2 skips the quintic pieces).
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr,
                                int last_order = 5);
 

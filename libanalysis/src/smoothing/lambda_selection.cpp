@@ -18,12 +18,15 @@ struct Bracket {
   double lo, hi;  // log λ
 };
 
+// The searches' tolerance in log λ: 0.3% in λ.
+constexpr double kLogTolerance = 1.5e-3;
+
 // Brent's method (parabolic steps, golden-section fallback) for a minimum of f in [a, b] from its
 // best point so far (x, fx), to 0.3% in λ.
 std::pair<double, double> brent(const std::function<double(double)>& f, double a, double b, double x, double fx,
                                 int& evaluations) {
   const double golden = 0.3819660112501051;
-  const double tol = 1.5e-3;
+  const double tol = kLogTolerance;
   double w = x, v = x, fw = fx, fv = fx;
   double d = 0, e = 0;
   for (int iteration = 0; iteration < 60; ++iteration) {
@@ -129,7 +132,6 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     std::sort(points.begin(), points.end());
     return std::min_element(points.begin(), points.end(), [](const auto& u, const auto& v) { return u.second < v.second; });
   };
-  const double tol = 1.5e-3;
   double previous = std::numeric_limits<double>::quiet_NaN();
   for (int iteration = 0; iteration < 6; ++iteration) {
     const auto best = lowest();
@@ -140,7 +142,7 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     const double p = (x1 - x0) * (x1 - x0) * (f1 - f2) - (x1 - x2) * (x1 - x2) * (f1 - f0);
     const double q = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0);
     const double vertex = std::abs(q) > 0 ? std::clamp(x1 - 0.5 * p / q, x0, x2) : x1;
-    if (std::abs(vertex - previous) < tol ||
+    if (std::abs(vertex - previous) < kLogTolerance ||
         std::any_of(points.begin(), points.end(), [&](const auto& u) { return std::abs(u.first - vertex) < 1e-6; })) {
       return *lowest();
     }
@@ -152,12 +154,31 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
   return brent(f, (best - 1)->first, (best + 1)->first, best->first, best->second, evaluations);
 }
 
-// Samples detrended so that their periodic extension is smooth: less the quintic matching,
-// at each end, the position, velocity and acceleration of a least-squares quadratic over the
-// first (last) `k` samples. y: N × d, evenly spaced by `step` (s).
+// y (N × d, at offsets u from the first sample, s) less the quintic with states a at u = 0 and b
+// at u = u(N − 1) (rows: position, velocity, acceleration), so that the periodic extension of
+// the rest is smooth and leakage does not raise the high frequencies.
+Eigen::MatrixXd less_quintic(const Eigen::MatrixXd& y, const detail::Block& a, const detail::Block& b,
+                             const Eigen::VectorXd& u) {
+  const Eigen::Index n = y.rows(), d = y.cols();
+  detail::Block left, right;
+  detail::hermite_high_orders(a, b, u(n - 1), left, right);
+  Eigen::MatrixXd out = y;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const double s = u(i);
+    const auto poly = (a.row(0) + a.row(1) * s + a.row(2) * (s * s / 2) + left.row(0) * (s * s * s / 6) +
+                       left.row(1) * (s * s * s * s / 24) + left.row(2) * (s * s * s * s * s / 120))
+                          .eval();
+    out.row(i) -= poly.head(d);
+  }
+  return out;
+}
+
+// Samples detrended by less_quintic with, at each end, the position, velocity and
+// acceleration of a least-squares quadratic over the first (last) `k` samples. y: N × d,
+// evenly spaced by `step` (s).
 Eigen::MatrixXd detrended_ends(const Eigen::MatrixXd& y, double step, Eigen::Index k) {
   const Eigen::Index n = y.rows(), d = y.cols();
-  detail::Block a = detail::Block::Zero(), b = detail::Block::Zero(), left, right;
+  detail::Block a = detail::Block::Zero(), b = detail::Block::Zero();
   for (int end = 0; end < 2; ++end) {
     // Quadratic in u = (sample − end sample) · step, fitted to k samples from the end.
     Eigen::MatrixXd design(k, 3);
@@ -172,17 +193,7 @@ Eigen::MatrixXd detrended_ends(const Eigen::MatrixXd& y, double step, Eigen::Ind
     detail::Block& state = end == 0 ? a : b;
     for (int o = 0; o < 3; ++o) state.row(o).head(d) = c.row(o);
   }
-  const double T = static_cast<double>(n - 1) * step;
-  detail::hermite_high_orders(a, b, T, left, right);
-  Eigen::MatrixXd out = y;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const double u = static_cast<double>(i) * step;
-    const auto poly = (a.row(0) + a.row(1) * u + a.row(2) * (u * u / 2) + left.row(0) * (u * u * u / 6) +
-                       left.row(1) * (u * u * u * u / 24) + left.row(2) * (u * u * u * u * u / 120))
-                          .eval();
-    out.row(i) -= poly.head(d);
-  }
-  return out;
+  return less_quintic(y, a, b, Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) * step));
 }
 
 // The smallest length ≥ n whose only prime factors are 2, 3 and 5 (fast for kissfft).
@@ -429,25 +440,13 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
           if (!y.row(i).array().isNaN().any()) data.row(i) = y.row(i);
         }
       }
-      // Remove the quintic matching the pilot's position, velocity and acceleration at both ends,
-      // so that the periodic extension is smooth and leakage does not raise the high frequencies.
-      const double T = grid(m - 1) - grid(0);
-      Eigen::MatrixXd detrended = data;
-      {
-        detail::Block a = detail::Block::Zero(), b = detail::Block::Zero(), left, right;
-        for (int o = 0; o < 3; ++o) {
-          a.row(o).head(y.cols()) = at_knots.value[static_cast<size_t>(o)].row(0);
-          b.row(o).head(y.cols()) = at_knots.value[static_cast<size_t>(o)].row(t.size() - 1);
-        }
-        detail::hermite_high_orders(a, b, T, left, right);
-        for (Eigen::Index i = 0; i < m; ++i) {
-          const double u = grid(i) - grid(0);
-          const auto poly = (a.row(0) + a.row(1) * u + a.row(2) * (u * u / 2) + left.row(0) * (u * u * u / 6) +
-                             left.row(1) * (u * u * u * u / 24) + left.row(2) * (u * u * u * u * u / 120))
-                                .eval();
-          detrended.row(i) -= poly.head(y.cols());
-        }
+      // Less the quintic matching the pilot's position, velocity and acceleration at both ends.
+      detail::Block a = detail::Block::Zero(), b = detail::Block::Zero();
+      for (int o = 0; o < 3; ++o) {
+        a.row(o).head(y.cols()) = at_knots.value[static_cast<size_t>(o)].row(0);
+        b.row(o).head(y.cols()) = at_knots.value[static_cast<size_t>(o)].row(t.size() - 1);
       }
+      const Eigen::MatrixXd detrended = less_quintic(data, a, b, (grid.array() - grid(0)).matrix());
       // One-sided periodogram (power per bin, all coordinates; zero-padded to a length the FFT
       // factors well, the padding continuing the detrended ends) and the noise floor per bin.
       const Eigen::Index padded = smooth_length(m);
@@ -473,7 +472,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       const int candidates = 240;
       // Long trials: bins from 4,096 on are summed in groups no wider than 1/256 of their
       // frequency (ω^{2k} and H vary by < 4% across a group, so its midpoint stands for it); the
-      // smoothed periodogram is flat over far wider spans. 1,000 groups instead of 50,000 bins
+      // smoothed periodogram is flat over far wider spans. ≈ 4,700 groups instead of 50,000 bins
       // at 10⁵ samples; shorter trials keep every bin.
       std::vector<double> omega2, omega6, group_signal, group_count;
       for (Eigen::Index j = 1; j < bins;) {

@@ -129,6 +129,8 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
       const auto order = static_cast<size_t>(k);
       if (k > 0 && s.lambda[order] == s.lambda[order - 1]) continue;
       ja.lambda = s.lambda[order];
+      int last = k;  // the orders sharing this λ: k … last
+      while (last + 1 < 6 && s.lambda[static_cast<size_t>(last + 1)] == s.lambda[order]) ++last;
       if (k > 0) system.solve(ja.lambda);
       JaSpline spline;
       Kinematics at;
@@ -143,16 +145,10 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
         at = std::move(fit.kinematics);
         spline = std::move(fit.spline);
       } else {
-        int last = k;
-        while (last + 1 < 6 && s.lambda[static_cast<size_t>(last + 1)] == s.lambda[order]) ++last;
-        at = detail::kinematics_at_knots(system, trial.t, resample ? &spline : nullptr, resample ? 5 : last);
+        at = detail::kinematics_at_knots(system, trial.t, resample ? &spline : nullptr, resample ? 2 : last);
       }
-      if (resample) {
-        Kinematics on_grid = evaluate(spline, grid);
-        for (auto& m : on_grid.sd) m.resize(0, 0);
-        std::swap(at.value, on_grid.value);
-      }
-      for (int j = k; j < 6 && s.lambda[static_cast<size_t>(j)] == s.lambda[order]; ++j) {
+      if (resample) at = evaluate(spline, grid);
+      for (int j = k; j <= last; ++j) {
         out.value[static_cast<size_t>(j)] = at.value[static_cast<size_t>(j)];
         if (options.bands && !resample) out.sd[static_cast<size_t>(j)] = at.sd[static_cast<size_t>(j)];
       }

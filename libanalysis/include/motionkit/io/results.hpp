@@ -130,7 +130,7 @@ struct ResultsContents {
 };
 ResultsContents inspect_results(const std::filesystem::path& path);
 // Whether any trial of a motionkit results file has a child `stage` (smooth, movements, …);
-// stops at the first. Cheaper than inspect_results: no listing is kept.
+// stops at the first. Cheaper than inspect_results: no stage lists, and a small metadata cache.
 bool results_have_stage(const std::filesystem::path& path, const std::string& stage);
 
 // Refuses an output that equals an input (InputError) or that exists without `force`
