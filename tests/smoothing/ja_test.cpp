@@ -23,6 +23,36 @@ TEST(JaSystem, IntervalPrecisionInvertsTheIntegratedNoiseCovariance) {
   }
 }
 
+// A second solve at the same λ reuses the factors: refining an unrefined solution gives the same
+// states as a refined solve from scratch, and the marginals do not change; another λ refactors.
+TEST(JaSystem, SolvingAgainAtTheSameLambdaReusesTheFactors) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 1e-3);
+  const Eigen::Index n = 400;
+  const Eigen::VectorXd t = grid(0, 0.8, n);
+  Eigen::MatrixXd y(n, 2);
+  for (Eigen::Index i = 0; i < n; ++i) y.row(i) << std::sin(3 * t(i)) + noise(rng), std::cos(2 * t(i)) + noise(rng);
+  const EndState none;
+  detail::JaSystem fresh(t, y, JaBoundary::free, none, none), reused(t, y, JaBoundary::free, none, none);
+  fresh.solve(30.0, true);
+  fresh.compute_marginals(false);
+  reused.solve(30.0, false);
+  reused.compute_marginals(false);
+  const double trace = reused.trace_hat();
+  reused.solve(30.0, true);
+  reused.compute_marginals(false);
+  EXPECT_EQ(reused.trace_hat(), trace);
+  EXPECT_NEAR(reused.trace_hat(), fresh.trace_hat(), 1e-12 * fresh.trace_hat());
+  double largest = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    largest = std::max(largest, (reused.states()[static_cast<size_t>(i)] - fresh.states()[static_cast<size_t>(i)]).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(largest, 1e-15);
+  reused.solve(60.0, true);
+  reused.compute_marginals(false);
+  EXPECT_GT(reused.trace_hat(), 1.2 * trace);  // a larger λ follows the data more closely
+}
+
 // Fixed-target reaching (formulas.md §1): template ≡ 1, rest-to-rest from 0 to 1 in T = 1.
 JaResult reach_to_target(double lambda) {
   const Eigen::Index n = 4001;

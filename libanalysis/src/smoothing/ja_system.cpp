@@ -29,12 +29,18 @@ const Mat3& unit_root() {
 // Householder QR in place of a fixed-size block, reducing its first K columns: R in the upper
 // triangle, each reflection's essential part below the diagonal and its coefficient in tau (the
 // convention of Eigen's makeHouseholder). Fixed sizes let the compiler unroll the 7 × 9 step of
-// an interior knot, which Eigen's dynamic-size reflections do not.
-template <int Rows, int Cols, int K>
-void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau) {
+// an interior knot, which Eigen's dynamic-size reflections do not. Columns from `used_cols` on
+// (right-hand-side padding, zero) are left alone.
+//
+// `Triangle`: the leading Triangle × Triangle block is upper triangular (the prior's R), so rows
+// j + 1 … Triangle − 1 of column j < Triangle are zero and stay zero (a reflection leaves the
+// rows where its vector is zero); those rows are skipped, which changes no result.
+template <int Rows, int Cols, int K, int Triangle = 0>
+void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau, int used_cols = Cols) {
   for (int j = 0; j < K; ++j) {
+    const int first = j < Triangle ? Triangle : j + 1;  // first row of the reflection's tail
     double tail = 0.0;
-    for (int i = j + 1; i < Rows; ++i) tail += a(i, j) * a(i, j);
+    for (int i = first; i < Rows; ++i) tail += a(i, j) * a(i, j);
     const double alpha = a(j, j);
     if (tail <= std::numeric_limits<double>::min()) {
       tau[static_cast<size_t>(j)] = 0.0;
@@ -43,15 +49,15 @@ void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<doubl
     }
     const double norm = std::sqrt(alpha * alpha + tail), beta = alpha >= 0 ? -norm : norm;
     const double scale = 1.0 / (alpha - beta), t = (beta - alpha) / beta;
-    for (int i = j + 1; i < Rows; ++i) a(i, j) *= scale;
+    for (int i = first; i < Rows; ++i) a(i, j) *= scale;
     tau[static_cast<size_t>(j)] = t;
     a(j, j) = beta;
-    for (int c = j + 1; c < Cols; ++c) {
+    for (int c = j + 1; c < used_cols; ++c) {
       double s = a(j, c);
-      for (int i = j + 1; i < Rows; ++i) s += a(i, j) * a(i, c);
+      for (int i = first; i < Rows; ++i) s += a(i, j) * a(i, c);
       s *= t;
       a(j, c) -= s;
-      for (int i = j + 1; i < Rows; ++i) a(i, c) -= s * a(i, j);
+      for (int i = first; i < Rows; ++i) a(i, c) -= s * a(i, j);
     }
   }
 }
@@ -247,7 +253,13 @@ Block JaSystem::clear_fixed(Block g, Eigen::Index knot) const {
 }
 
 void JaSystem::solve(double lambda, bool refined) {
+  if (lambda == solved_lambda_) {
+    if (refined && !refined_) refine_to_precision();
+    return;
+  }
   const Eigen::Index n = knots(), d = dims();
+  solved_lambda_ = std::numeric_limits<double>::quiet_NaN();  // until the factors are complete
+  refined_ = marginals_ = marginals_kept_ = false;
   lambda6_ = std::pow(lambda * scale_, 6);
   log_det_ = 0.0;
   factors_.clear();
@@ -283,13 +295,18 @@ void JaSystem::solve(double lambda, bool refined) {
     // Steps of an evenly sampled trial differ in the last bits only (t0 + i·Δt rounded); 1e-10
     // relative counts as equal, far below any timing precision.
     if (steady && i + 1 < n - 1 && same(h_(i), steady_h) && same(w_(i), steady_w) && a > 0) {
-      Eigen::Matrix<double, 4, 3> in;
-      in.topRows(3) = carried;
-      in.row(3).setZero();
-      in.row(3).head(d) = a * y_.row(i);
-      const Eigen::Matrix<double, 6, 3> out = steady_map * in;
-      z[k] = out.topRows(3);
-      carried = out.bottomRows(3);
+      // [z_i; carried] = steady_map [carried; a y_i], column by coordinate (padding stays 0).
+      Block& zk = z[k];
+      for (Eigen::Index c = 0; c < d; ++c) {
+        const double c0 = carried(0, c), c1 = carried(1, c), c2 = carried(2, c), ay = a * y_(i, c);
+        double out[6];
+        for (int r = 0; r < 6; ++r) {
+          out[r] = steady_map(r, 0) * c0 + steady_map(r, 1) * c1 + steady_map(r, 2) * c2 + steady_map(r, 3) * ay;
+        }
+        zk(0, c) = out[0], zk(1, c) = out[1], zk(2, c) = out[2];
+        carried(0, c) = out[3], carried(1, c) = out[4], carried(2, c) = out[5];
+      }
+      for (Eigen::Index c = d; c < 3; ++c) zk.col(c).setZero();
       factor_of_[k] = steady_factor;
       log_det_ += steady_log_det;
       continue;
@@ -313,7 +330,7 @@ void JaSystem::solve(double lambda, bool refined) {
         q.block(6, 6, 1, d) = a * y_.row(i);
       }
       std::array<double, 6> tau;
-      householder_in_place<7, 9, 6>(q, tau);
+      householder_in_place<7, 9, 6, 3>(q, tau, 6 + static_cast<int>(d));
       // R_ii is never singular here: it contains the interval's full-rank M Φ.
       const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
       const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));
@@ -418,19 +435,41 @@ void JaSystem::solve(double lambda, bool refined) {
   }
 
   x_.resize(static_cast<size_t>(n));
-  Block u = Block::Zero();
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    const auto k = static_cast<size_t>(i);
-    const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
-    u = i == n - 1 ? Block(f.r_inv * z[k]) : Block(f.r_inv * (z[k] - f.r_next * u));
-    x_[k] = u + fixed_part(i);
-  }
+  back_substitute(z, x_);
+  x_.front() += fixed_part(0);
+  x_.back() += fixed_part(n - 1);
+  solved_lambda_ = lambda;
+  if (refined) refine_to_precision();
+}
+
+void JaSystem::refine_to_precision() {
   // Derivatives 3–5 are differences of the states far below their magnitude (crackle · s⁵
   // against position): bring the states to working precision.
   // Each pass shrinks the error by about cond(H)·ε (measured: a first correction of 3e-9
   // relative is followed by 8e-17, at λΔt = 0.025 and 0.125), so a further pass is needed only
   // when a correction was large.
-  for (int pass = 0; refined && pass < 3 && refine() > 1e-7; ++pass) {
+  for (int pass = 0; pass < 3 && refine() > 1e-7; ++pass) {
+  }
+  refined_ = true;
+}
+
+void JaSystem::back_substitute(const std::vector<Block>& v, std::vector<Block>& u) const {
+  const Eigen::Index n = knots(), d = dims();
+  double next[3][3] = {};  // u_{i+1}, [row][column]
+  for (Eigen::Index i = n - 1; i >= 0; --i) {
+    const auto k = static_cast<size_t>(i);
+    const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
+    const Block& vk = v[k];
+    Block& uk = u[k];
+    for (Eigen::Index c = 0; c < d; ++c) {
+      double rhs[3];
+      for (int r = 0; r < 3; ++r) {
+        rhs[r] = vk(r, c) - (f.r_next(r, 0) * next[0][c] + f.r_next(r, 1) * next[1][c] + f.r_next(r, 2) * next[2][c]);
+      }
+      for (int r = 0; r < 3; ++r) next[r][c] = f.r_inv(r, 0) * rhs[0] + f.r_inv(r, 1) * rhs[1] + f.r_inv(r, 2) * rhs[2];
+      uk(0, c) = next[0][c], uk(1, c) = next[1][c], uk(2, c) = next[2][c];
+    }
+    for (Eigen::Index c = d; c < 3; ++c) uk.col(c).setZero();
   }
 }
 
@@ -482,26 +521,45 @@ double JaSystem::refine() {
     }
     grad[k] = clear_fixed(g, i);
   }
-  // Solve Rᵀ v = g forward, then R Δ = v backward (R_ii⁻ᵀ = r_invᵀ); fixed slots stay 0.
+  // Solve Rᵀ v = g forward (v_i = R_ii⁻ᵀ (g_i − R_{i−1,i}ᵀ v_{i−1}), R_ii⁻ᵀ = r_invᵀ), then
+  // R Δ = v backward; fixed slots stay 0.
+  double previous[3][3] = {};  // v_{i−1}, [row][column]
+  const Mat3* previous_next = nullptr;
   for (Eigen::Index i = 0; i < n; ++i) {
     const auto k = static_cast<size_t>(i);
-    if (i > 0) grad[k] -= factors_[static_cast<size_t>(factor_of_[k - 1])].r_next.transpose() * grad[k - 1];
-    grad[k] = clear_fixed(factors_[static_cast<size_t>(factor_of_[k])].r_inv.transpose() * grad[k], i);
-  }
-  Block delta = Block::Zero();
-  double largest_step = 0.0, largest_state = 0.0;
-  for (Eigen::Index i = n - 1; i >= 0; --i) {
-    const auto k = static_cast<size_t>(i);
     const Factor& f = factors_[static_cast<size_t>(factor_of_[k])];
-    delta = clear_fixed(i == n - 1 ? Block(f.r_inv * grad[k]) : Block(f.r_inv * (grad[k] - f.r_next * delta)), i);
-    x_[k] -= delta;
-    largest_step = std::max(largest_step, delta.row(0).cwiseAbs().maxCoeff());
+    Block& gk = grad[k];
+    for (Eigen::Index c = 0; c < d; ++c) {
+      double rhs[3] = {gk(0, c), gk(1, c), gk(2, c)};
+      if (previous_next) {
+        const Mat3& b = *previous_next;
+        for (int r = 0; r < 3; ++r) rhs[r] -= b(0, r) * previous[0][c] + b(1, r) * previous[1][c] + b(2, r) * previous[2][c];
+      }
+      for (int r = 0; r < 3; ++r) previous[r][c] = f.r_inv(0, r) * rhs[0] + f.r_inv(1, r) * rhs[1] + f.r_inv(2, r) * rhs[2];
+      gk(0, c) = previous[0][c], gk(1, c) = previous[1][c], gk(2, c) = previous[2][c];
+    }
+    if (i == 0 || i == n - 1) {
+      gk = clear_fixed(gk, i);
+      for (int r = 0; r < 3; ++r) {
+        for (Eigen::Index c = 0; c < d; ++c) previous[r][c] = gk(r, c);
+      }
+    }
+    previous_next = &f.r_next;
+  }
+  // R Δ = v: the fixed slots of v are 0 and R carries identity rows there, so Δ keeps them 0.
+  back_substitute(grad, grad);
+  double largest_step = 0.0, largest_state = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const auto k = static_cast<size_t>(i);
+    x_[k] -= grad[k];
+    largest_step = std::max(largest_step, grad[k].row(0).cwiseAbs().maxCoeff());
     largest_state = std::max(largest_state, x_[k].row(0).cwiseAbs().maxCoeff());
   }
   return largest_state > 0 ? largest_step / largest_state : 0.0;
 }
 
 void JaSystem::compute_marginals(bool keep) {
+  if (marginals_ && (marginals_kept_ || !keep)) return;
   const Eigen::Index n = knots();
   // The steady-state test needs Σ two knots back; without `keep` only a window of three is held.
   std::vector<Mat3> window(3, Mat3::Zero());
@@ -536,6 +594,8 @@ void JaSystem::compute_marginals(bool keep) {
     trace_ += lambda6_ * w_(i) * cov(0, 0);
     previous_factor = index;
   }
+  marginals_ = true;
+  marginals_kept_ = keep;
 }
 
 double JaSystem::weighted_rss() const {

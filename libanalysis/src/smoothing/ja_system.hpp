@@ -14,6 +14,7 @@
 
 #include <Eigen/Core>
 #include <array>
+#include <limits>
 #include <vector>
 
 #include "motionkit/smoothing/ja.hpp"
@@ -38,10 +39,12 @@ class JaSystem {
 
   // Factors and solves for λ (s⁻¹). `refined`: bring the states to working precision (needed
   // for derivatives 3–5; residuals and degrees of freedom do not need it). Throws InputError
-  // when the data cannot determine the fit.
+  // when the data cannot determine the fit. Again at the λ of the last solve, nothing is
+  // factored again: an unrefined solution is only refined when asked.
   void solve(double lambda, bool refined = true);
   // After solve(): the trace of the hat matrix (effective degrees of freedom), and with `keep`
   // the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed entries) for bands.
+  // Done once per factorisation.
   void compute_marginals(bool keep);
 
   Eigen::Index knots() const { return tau_.size(); }
@@ -84,6 +87,9 @@ class JaSystem {
   // long double, then x_ −= H⁻¹ (gradient / 2) through R. Returns the largest position
   // correction relative to the largest position.
   double refine();
+  // u = R⁻¹ v by back substitution (u may be v), over the coordinate columns; padding 0.
+  void back_substitute(const std::vector<Block>& v, std::vector<Block>& u) const;
+  void refine_to_precision();  // refine() until a pass corrects by ≤ 1e-7 relative (≤ 3 passes)
 
   double scale_ = 1.0;
   Eigen::VectorXd tau_, h_, w_;
@@ -96,6 +102,10 @@ class JaSystem {
 
   double lambda6_ = 0.0;
   double log_det_ = 0.0;
+  // What the current factors hold: λ (NaN before the first solve), whether the states are
+  // refined, whether the marginals (and their blocks, `keep`) are computed.
+  double solved_lambda_ = std::numeric_limits<double>::quiet_NaN();
+  bool refined_ = false, marginals_ = false, marginals_kept_ = false;
   std::vector<Factor> factors_;       // pool; steady steps share one entry
   std::vector<int> factor_of_;        // knot → index into factors_
   std::vector<Block> x_;

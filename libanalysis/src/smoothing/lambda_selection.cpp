@@ -7,6 +7,7 @@
 #include <complex>
 #include <functional>
 #include <limits>
+#include <map>
 
 #include "ja_system.hpp"
 #include "motionkit/core/error.hpp"
@@ -85,7 +86,7 @@ std::pair<double, double> minimise_log(const std::function<double(double)>& f, B
 }
 
 // Minimises f over log λ in [lo, hi] from a first guess: three points `step` apart around it,
-// moved downhill (step growing by 1.6) until the middle one is the lowest or the range ends.
+// moved downhill (step growing by 2.5) until the middle one is the lowest or the range ends.
 // The bracket is then refined by successive parabolic interpolation (two or three evaluations
 // when the guess was close), Brent as the fallback. Costs ≈ 5 solves where the grid costs
 // ≈ 18; like the grid, it finds one local minimum.
@@ -100,12 +101,12 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
   double fm = eval(xm), fa = xa < xm ? eval(xa) : fm, fb = xb > xm ? eval(xb) : fm;
   while (true) {
     if (fa < fm && xa > range.lo) {  // downhill towards smaller λ
-      step *= 1.6;
+      step *= 2.5;
       xb = xm, fb = fm, xm = xa, fm = fa;
       xa = clamp(xm - step);
       fa = eval(xa);
     } else if (fb < fm && xb < range.hi) {
-      step *= 1.6;
+      step *= 2.5;
       xa = xm, fa = fm, xm = xb, fm = fb;
       xb = clamp(xm + step);
       fb = eval(xb);
@@ -122,8 +123,13 @@ std::pair<double, double> minimise_from(const std::function<double(double)>& f, 
     at_bound = true;
     return {xb, fb};
   }
+  // Started at a range end and the next point inwards is higher: the end (a minimum within
+  // that first step would be as close to the end as the range's own arbitrariness).
+  if (!(xa < xm && xm < xb)) {
+    at_bound = true;
+    return {xm, fm};
+  }
   at_bound = false;
-  if (!(xa < xm && xm < xb)) return brent(f, xa, xb, xm, fm, evaluations);
   // Successive parabolic interpolation: the vertex through the lowest point and its two
   // neighbours, until two vertices agree to 0.3% in λ; Brent on the last bracket if they do
   // not within six steps.
@@ -343,10 +349,12 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
   choice.mode = mode;
   const double k = system.nullity();
 
+  std::map<double, double> gcv_values;  // by log λ: the searches revisit points (range ends)
   auto gcv = [&](double log_lambda) {
+    if (const auto known = gcv_values.find(log_lambda); known != gcv_values.end()) return known->second;
     const Fit f = fit_at(system, std::exp(log_lambda), true);
     const double denominator = 1.0 - f.dof / n;
-    return (f.rss / (n * d)) / (denominator * denominator);
+    return gcv_values[log_lambda] = (f.rss / (n * d)) / (denominator * denominator);
   };
   auto ml = [&](double log_lambda) {
     const Fit f = fit_at(system, std::exp(log_lambda), false, false, true);
