@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <fstream>
+#include <future>
 #include <iostream>
 
 #include "motionkit/core/error.hpp"
@@ -170,9 +171,17 @@ void for_each_input(const std::vector<std::filesystem::path>& inputs, const Read
   for (const auto& input : inputs) {
     try {
       if (detect_format(input) == InputFormat::results) {
+        // The next part is read while this one is processed (HDF5 serialises the reads with
+        // the writes, but the computing threads need not wait for either).
         const size_t total = results_trial_count(input);
+        auto read_part = [&input, &options](size_t first) {
+          return std::async(std::launch::async, [&input, &options, first] { return read_results(input, options, first, kReadPart); });
+        };
+        std::future<ReadResult> next;
+        if (total > 0) next = read_part(0);
         for (size_t first = 0; first < total; first += kReadPart) {
-          ReadResult part = read_results(input, options, first, kReadPart);
+          ReadResult part = next.get();
+          if (first + kReadPart < total) next = read_part(first + kReadPart);
           for (const auto& failure : part.failures) tally.fail(failure.message);
           consume(part.trials, input, first, total);
         }

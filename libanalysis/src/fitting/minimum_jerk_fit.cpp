@@ -99,7 +99,6 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
     const double t0 = theta(0), T = theta(1);
     const auto start = theta.segment(2, d), end = theta.segment(2 + d, d);
     if (g) g->setZero(), a->setZero();
-    Eigen::VectorXd row(p);
     for (Eigen::Index i = 0; i < n; ++i) {
       const double tau = (t(i) - t0) / T;
       const double sigma = detail::minimum_jerk_shape(tau);
@@ -109,13 +108,14 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
         const double r = start(c) + span * sigma - data(i, c);
         residuals(i, c) = r;
         if (!g) continue;
-        row.setZero();
-        row(0) = -span * rate / T;
-        row(1) = -span * rate * tau / T;
-        row(2 + c) = 1 - sigma;
-        row(2 + d + c) = sigma;
-        *g += r * row;
-        a->selfadjointView<Eigen::Lower>().rankUpdate(row);
+        // The Jacobian row has four nonzeros, at θ indices 0 < 1 < 2 + c < 2 + d + c: its
+        // outer product into the lower triangle of JᵀJ, entry by entry.
+        const int index[4] = {0, 1, 2 + c, 2 + d + c};
+        const double row[4] = {-span * rate / T, -span * rate * tau / T, 1 - sigma, sigma};
+        for (int u = 0; u < 4; ++u) {
+          (*g)(index[u]) += r * row[u];
+          for (int v = 0; v <= u; ++v) (*a)(index[u], index[v]) += row[u] * row[v];
+        }
       }
     }
     if (a) *a = a->selfadjointView<Eigen::Lower>();
