@@ -475,40 +475,50 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       }
       const double noise_per_bin = d * noise_var;
       const double d_omega = 2 * M_PI / (static_cast<double>(padded) * step);
-      std::array<double, 6> best_error;
-      best_error.fill(std::numeric_limits<double>::infinity());
-      const int candidates = 240;
+      // Candidates 0.08 apart in log λ over the search range; each order's minimum is refined by
+      // the parabola through the log error at the best candidate and its neighbours.
+      const int candidates = std::max(16, static_cast<int>(std::ceil((range.hi - range.lo) / 0.08)) + 1);
+      const double spacing = (range.hi - range.lo) / (candidates - 1);
       // Long trials: bins from 4,096 on are summed in groups no wider than 1/256 of their
       // frequency (ω^{2k} and H vary by < 4% across a group, so its midpoint stands for it); the
       // smoothed periodogram is flat over far wider spans. ≈ 4,700 groups instead of 50,000 bins
       // at 10⁵ samples; shorter trials keep every bin.
-      std::vector<double> omega2, omega6, group_signal, group_count;
+      std::vector<double> omega2, group_signal, group_noise;
       for (Eigen::Index j = 1; j < bins;) {
         const Eigen::Index width = j < 4096 ? 1 : std::max<Eigen::Index>(1, j / 256);
         const Eigen::Index end = std::min(bins, j + width);
         const double middle = 0.5 * static_cast<double>(j + end - 1);
         omega2.push_back(std::pow(d_omega * middle, 2));
-        omega6.push_back(omega2.back() * omega2.back() * omega2.back());
         group_signal.push_back(signal.segment(j, end - j).sum());
-        group_count.push_back(static_cast<double>(end - j));
+        group_noise.push_back(noise_per_bin * static_cast<double>(end - j));
         j = end;
       }
+      // Columns: ω^{2k} per group, k = 0 … 5 (ω⁶ is column 3); a candidate's error per order is
+      // one matrix–vector product of the per-group terms (1 − H)² S + H² N.
+      const auto groups = static_cast<Eigen::Index>(omega2.size());
+      Eigen::MatrixXd weight(groups, 6);
+      for (Eigen::Index g = 0; g < groups; ++g) {
+        double w = 1.0;
+        for (int o = 0; o < 6; ++o, w *= omega2[static_cast<size_t>(g)]) weight(g, o) = w;
+      }
+      const Eigen::Map<const Eigen::ArrayXd> s_group(group_signal.data(), groups), n_group(group_noise.data(), groups);
+      Eigen::MatrixXd log_error(candidates, 6);
       for (int c = 0; c < candidates; ++c) {
-        const double log_lambda = range.lo + (range.hi - range.lo) * c / (candidates - 1);
-        const double lambda6 = std::exp(6 * log_lambda);
-        std::array<double, 6> error{};
-        for (size_t g = 0; g < omega2.size(); ++g) {
-          const double h = lambda6 / (lambda6 + omega6[g]);
-          const double term = (1 - h) * (1 - h) * group_signal[g] + h * h * noise_per_bin * group_count[g];
-          double weight = 1.0;
-          for (int o = 0; o < 6; ++o, weight *= omega2[g]) error[static_cast<size_t>(o)] += weight * term;
+        const double lambda6 = std::exp(6 * (range.lo + spacing * c));
+        const Eigen::ArrayXd h = lambda6 / (lambda6 + weight.col(3).array());
+        const Eigen::ArrayXd term = (1 - h).square() * s_group + h.square() * n_group;
+        log_error.row(c) = (weight.transpose() * term.matrix()).array().max(std::numeric_limits<double>::min()).log().transpose();
+      }
+      for (int o = 0; o < 6; ++o) {
+        Eigen::Index best = 0;
+        log_error.col(o).minCoeff(&best);
+        double offset = 0.0;  // vertex, in candidate steps from the best
+        if (best > 0 && best + 1 < candidates) {
+          const double e0 = log_error(best - 1, o), e1 = log_error(best, o), e2 = log_error(best + 1, o);
+          const double curvature = e0 - 2 * e1 + e2;
+          if (curvature > 0) offset = std::clamp(0.5 * (e0 - e2) / curvature, -0.5, 0.5);
         }
-        for (int o = 0; o < 6; ++o) {
-          if (error[static_cast<size_t>(o)] < best_error[static_cast<size_t>(o)]) {
-            best_error[static_cast<size_t>(o)] = error[static_cast<size_t>(o)];
-            choice.lambda[static_cast<size_t>(o)] = std::exp(log_lambda);
-          }
-        }
+        choice.lambda[static_cast<size_t>(o)] = std::exp(range.lo + spacing * (static_cast<double>(best) + offset));
       }
       // GCV is close to the position optimum (order 0); the spectral estimate, whose absolute
       // level depends on how far the signal band is resolved, supplies the ratios λ_k / λ_0.
