@@ -50,13 +50,11 @@ class SubmovementModel {
     for (int k = 0; k < K_; ++k) {
       const Part& pk = parts_[static_cast<size_t>(k)];
       const auto dk = theta.segment(k * width + 2, d);
-      for (Eigen::Index j = 0; j < pk.u.size(); ++j) {
-        const auto r = residual_.row(pk.first + j);
-        const double along = r.dot(dk.transpose());
-        g(k * width) += pk.dt0(j) * along;
-        g(k * width + 1) += pk.dT(j) * along;
-        g.segment(k * width + 2, d) += pk.u(j) * r.transpose();
-      }
+      const auto r = residual_.middleRows(pk.first, pk.u.size());
+      const Eigen::VectorXd along = r * dk;  // r_i · D_k per sample of the support
+      g(k * width) = pk.dt0.dot(along);
+      g(k * width + 1) = pk.dT.dot(along);
+      g.segment(k * width + 2, d) = r.transpose() * pk.u;
       for (int l = k; l < K_; ++l) {
         const Part& pl = parts_[static_cast<size_t>(l)];
         const Eigen::Index lo = std::max(pk.first, pl.first), hi = std::min(pk.first + pk.u.size(), pl.first + pl.u.size());
@@ -109,18 +107,19 @@ class SubmovementModel {
         part.dt0.resize(m);
         part.dT.resize(m);
       }
+      const double inv_T = 1.0 / T, inv_T2 = inv_T * inv_T;
       for (Eigen::Index j = 0; j < m; ++j) {
-        const double tau = (t_(first + j) - t0) / T;
+        const double tau = (t_(first + j) - t0) * inv_T;
         const bool inside = tau > 0.0 && tau < 1.0;
         const double q = tau * (1.0 - tau);
         const double f = inside ? 30.0 * q * q : 0.0, df = inside ? 60.0 * q * (1.0 - 2.0 * tau) : 0.0;
-        part.u(j) = f / T;
+        part.u(j) = f * inv_T;
         if (derivatives) {
-          part.dt0(j) = -df / (T * T);
-          part.dT(j) = -(tau * df + f) / (T * T);
+          part.dt0(j) = -df * inv_T2;
+          part.dT(j) = -(tau * df + f) * inv_T2;
         }
-        residual_.row(first + j) += part.u(j) * theta.segment(k * width + 2, d).transpose();
       }
+      for (int c = 0; c < d; ++c) residual_.col(c).segment(first, m) += theta(k * width + 2 + c) * part.u;
     }
   }
 
