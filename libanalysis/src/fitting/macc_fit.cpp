@@ -69,8 +69,9 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
     if (g) g->setZero(), a->setZero();
     const Jet theta_u(q(0), 0), start_t(q(1), 1), duration(q(2), 2), length(q(3), 3);
     const Jet u = jerk_limit(length, duration, theta_u);
+    const detail::MaccSwitching<Jet> switching = detail::macc_switching(length, duration, u);
     for (Eigen::Index i = 0; i < n; ++i) {
-      const Jet along = detail::macc_position(length, duration, u, Jet(t(i)) - start_t);
+      const Jet along = detail::macc_position(length, duration, u, switching, Jet(t(i)) - start_t);
       double projected = 0.0;
       for (int c = 0; c < D; ++c) {
         const double r = q(4 + c) + direction(c) * along.a - x(i, c);

@@ -36,11 +36,11 @@ S macc_speed(const S& L, const S& T, const S& u, const S& s) {
 // Position at time s after onset (0 before, L after): the integral of macc_speed, written per
 // segment — the first u s³/6, the middle one continuing it with jerk c0 — antisymmetric about
 // T/2.
+// `sw` = macc_switching(L, T, u), computed once for many s.
 template <typename S>
-S macc_position(const S& L, const S& T, const S& u, const S& s) {
+S macc_position(const S& L, const S& T, const S& u, const MaccSwitching<S>& sw, const S& s) {
   if (!(s > 0.0)) return S(0.0);
   if (!(s < T)) return L;
-  const MaccSwitching<S> sw = macc_switching(L, T, u);
   const bool second_half = !(s < T / 2.0);
   const S m = second_half ? T - s : s;
   S x;
@@ -51,6 +51,11 @@ S macc_position(const S& L, const S& T, const S& u, const S& s) {
     x = u * sw.t1 * sw.t1 * sw.t1 / 6.0 + u * sw.t1 * sw.t1 / 2.0 * h + u * sw.t1 * h * h / 2.0 + sw.c0 * h * h * h / 6.0;
   }
   return second_half ? L - x : x;
+}
+
+template <typename S>
+S macc_position(const S& L, const S& T, const S& u, const S& s) {
+  return macc_position(L, T, u, macc_switching(L, T, u), s);
 }
 
 }  // namespace motionkit::detail
