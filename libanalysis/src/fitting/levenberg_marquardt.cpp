@@ -21,8 +21,8 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
   auto clamp = [&](const Eigen::VectorXd& x) { return Eigen::VectorXd(x.cwiseMax(problem.lower).cwiseMin(problem.upper)); };
   FitSummary summary;
   theta = clamp(theta);
-  Eigen::VectorXd g(p);
-  Eigen::MatrixXd a(p, p);
+  Eigen::VectorXd g(p), candidate_g(p);
+  Eigen::MatrixXd a(p, p), candidate_a(p, p);
   double cost = problem.evaluate(theta, &g, &a);
   if (!std::isfinite(cost)) {
     summary.message = "the cost is not finite at the starting point";
@@ -76,7 +76,9 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
       return finish(true, "Parameter tolerance reached. Relative step_norm: " +
                               format_number(step.norm() / (theta.norm() + options.parameter_tolerance)));
     }
-    const double candidate_cost = problem.evaluate(candidate, nullptr, nullptr);
+    // The candidate's normal equations come with its cost: most steps are accepted, and a model
+    // evaluation that also builds them costs far less than a second evaluation.
+    const double candidate_cost = problem.evaluate(candidate, &candidate_g, &candidate_a);
     const double change = cost - candidate_cost;
     if (std::isfinite(candidate_cost) && std::abs(change) <= options.function_tolerance * cost) {
       if (change > 0) {
@@ -89,7 +91,9 @@ FitSummary levenberg_marquardt(const LmProblem& problem, Eigen::VectorXd& theta,
     const double rho = predicted > 0 && std::isfinite(candidate_cost) ? change / predicted : -1.0;
     if (rho > 1e-3) {
       theta = candidate;
-      cost = problem.evaluate(theta, &g, &a);
+      cost = candidate_cost;
+      g.swap(candidate_g);
+      a.swap(candidate_a);
       mu *= std::max(1.0 / 3.0, 1.0 - std::pow(2.0 * rho - 1.0, 3));
       nu = 2.0;
     } else {

@@ -65,6 +65,7 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
   const Eigen::Index n = t.size();
   constexpr int p = 4 + D;
   Eigen::MatrixXd residuals(n, D);
+  const Eigen::Matrix<double, D, 1> e = direction;  // fixed size: no temporaries per sample
   auto evaluate = [&](const Eigen::VectorXd& q, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
     if (g) g->setZero(), a->setZero();
     const Jet theta_u(q(0), 0), start_t(q(1), 1), duration(q(2), 2), length(q(3), 3);
@@ -73,17 +74,18 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
     for (Eigen::Index i = 0; i < n; ++i) {
       const Jet along = detail::macc_position(length, duration, u, switching, Jet(t(i)) - start_t);
       double projected = 0.0;
+      Eigen::Matrix<double, D, 1> r;
       for (int c = 0; c < D; ++c) {
-        const double r = q(4 + c) + direction(c) * along.a - x(i, c);
-        residuals(i, c) = r;
-        projected += r * direction(c);
+        r(c) = q(4 + c) + e(c) * along.a - x(i, c);
+        residuals(i, c) = r(c);
+        projected += r(c) * e(c);
       }
       if (!g) continue;
       const Eigen::Vector4d partial = along.v;
       g->head<4>() += projected * partial;
-      g->tail<D>() += residuals.row(i).transpose();
+      g->tail<D>() += r;
       a->topLeftCorner<4, 4>() += partial * partial.transpose();
-      a->topRightCorner<4, D>() += partial * direction.transpose();
+      a->topRightCorner<4, D>() += partial * e.transpose();
     }
     if (a) {
       a->bottomRightCorner<D, D>() = static_cast<double>(n) * Eigen::Matrix<double, D, D>::Identity();

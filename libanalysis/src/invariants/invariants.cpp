@@ -132,9 +132,12 @@ InvariantSeries invariant_series(const Kinematics& k) {
   return s;
 }
 
-Eigen::VectorXd derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order) {
+CoordinateVector derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order) {
+  if (k.value[0].cols() > 3) {
+    throw InputError("derivative_at: " + std::to_string(k.value[0].cols()) + " coordinates; at most 3 are supported");
+  }
   const double h = t - k.t(anchor);
-  Eigen::VectorXd out = Eigen::VectorXd::Zero(k.value[0].cols());
+  CoordinateVector out = CoordinateVector::Zero(k.value[0].cols());
   double factor = 1.0;  // h^j / j!
   for (int j = 0; order + j <= 5; ++j) {
     out += factor * k.value[static_cast<size_t>(order + j)].row(anchor).transpose();

@@ -178,9 +178,9 @@ double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) 
   const double tolerance = 0.02 * largest;
   Eigen::Index i = peak;
   while (i > 0) {
-    const Eigen::VectorXd v = k.value[1].row(i - 1).transpose();
+    const auto v = k.value[1].row(i - 1);
     const double speed = v.norm();
-    const bool direction_ok = speed > 0 && v.dot(u) > cos_bound * speed;
+    const bool direction_ok = speed > 0 && v.dot(u.transpose()) > cos_bound * speed;
     if (!direction_ok || along(i - 1) < -tolerance) break;
     --i;
   }

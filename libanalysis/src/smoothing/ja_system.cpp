@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "motionkit/core/error.hpp"
 
@@ -28,38 +29,49 @@ const Mat3& unit_root() {
 
 // Householder QR in place of a fixed-size block, reducing its first K columns: R in the upper
 // triangle, each reflection's essential part below the diagonal and its coefficient in tau (the
-// convention of Eigen's makeHouseholder). Fixed sizes let the compiler unroll the 7 × 9 step of
-// an interior knot, which Eigen's dynamic-size reflections do not. Columns from `used_cols` on
-// (right-hand-side padding, zero) are left alone.
+// convention of Eigen's makeHouseholder). Every bound is a compile-time constant, so that the
+// 7 × 9 step of an interior knot unrolls completely (Eigen's dynamic-size reflections do not);
+// columns from UsedCols on (right-hand-side padding, zero) are left alone.
 //
-// `Triangle`: the leading Triangle × Triangle block is upper triangular (the prior's R), so rows
+// Triangle: the leading Triangle × Triangle block is upper triangular (the prior's R), so rows
 // j + 1 … Triangle − 1 of column j < Triangle are zero and stay zero (a reflection leaves the
 // rows where its vector is zero); those rows are skipped, which changes no result.
-template <int Rows, int Cols, int K, int Triangle = 0>
-void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau, int used_cols = Cols) {
-  for (int j = 0; j < K; ++j) {
-    const int first = j < Triangle ? Triangle : j + 1;  // first row of the reflection's tail
-    double tail = 0.0;
-    for (int i = first; i < Rows; ++i) tail += a(i, j) * a(i, j);
-    const double alpha = a(j, j);
-    if (tail <= std::numeric_limits<double>::min()) {
-      tau[static_cast<size_t>(j)] = 0.0;
-      for (int i = j + 1; i < Rows; ++i) a(i, j) = 0.0;
-      continue;
-    }
-    const double norm = std::sqrt(alpha * alpha + tail), beta = alpha >= 0 ? -norm : norm;
-    const double scale = 1.0 / (alpha - beta), t = (beta - alpha) / beta;
-    for (int i = first; i < Rows; ++i) a(i, j) *= scale;
-    tau[static_cast<size_t>(j)] = t;
-    a(j, j) = beta;
-    for (int c = j + 1; c < used_cols; ++c) {
-      double s = a(j, c);
-      for (int i = first; i < Rows; ++i) s += a(i, j) * a(i, c);
-      s *= t;
-      a(j, c) -= s;
-      for (int i = first; i < Rows; ++i) a(i, c) -= s * a(i, j);
-    }
+template <int Rows, int Cols, int K, int Triangle, int UsedCols, int J>
+inline void householder_step(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau) {
+  constexpr int first = J < Triangle ? Triangle : J + 1;  // first row of the reflection's tail
+  double tail = 0.0;
+#pragma GCC unroll 8
+  for (int i = first; i < Rows; ++i) tail += a(i, J) * a(i, J);
+  const double alpha = a(J, J);
+  if (tail <= std::numeric_limits<double>::min()) {
+    tau[J] = 0.0;
+#pragma GCC unroll 8
+    for (int i = J + 1; i < Rows; ++i) a(i, J) = 0.0;
+    return;
   }
+  const double norm = std::sqrt(alpha * alpha + tail), beta = alpha >= 0 ? -norm : norm;
+  const double scale = 1.0 / (alpha - beta), t = (beta - alpha) / beta;
+#pragma GCC unroll 8
+  for (int i = first; i < Rows; ++i) a(i, J) *= scale;
+  tau[J] = t;
+  a(J, J) = beta;
+#pragma GCC unroll 9
+  for (int c = J + 1; c < UsedCols; ++c) {
+    double s = a(J, c);
+#pragma GCC unroll 8
+    for (int i = first; i < Rows; ++i) s += a(i, J) * a(i, c);
+    s *= t;
+    a(J, c) -= s;
+#pragma GCC unroll 8
+    for (int i = first; i < Rows; ++i) a(i, c) -= s * a(i, J);
+  }
+}
+
+template <int Rows, int Cols, int K, int Triangle, int UsedCols>
+void householder_in_place(Eigen::Matrix<double, Rows, Cols>& a, std::array<double, K>& tau) {
+  [&]<int... J>(std::integer_sequence<int, J...>) {
+    (householder_step<Rows, Cols, K, Triangle, UsedCols, J>(a, tau), ...);
+  }(std::make_integer_sequence<int, K>{});
 }
 
 // Qᵀ of householder_in_place: the reflections applied in order to the identity.
@@ -330,7 +342,11 @@ void JaSystem::solve(double lambda, bool refined) {
         q.block(6, 6, 1, d) = a * y_.row(i);
       }
       std::array<double, 6> tau;
-      householder_in_place<7, 9, 6, 3>(q, tau, 6 + static_cast<int>(d));
+      switch (d) {  // the right-hand side's columns: one per coordinate
+        case 1: householder_in_place<7, 9, 6, 3, 7>(q, tau); break;
+        case 2: householder_in_place<7, 9, 6, 3, 8>(q, tau); break;
+        default: householder_in_place<7, 9, 6, 3, 9>(q, tau); break;
+      }
       // R_ii is never singular here: it contains the interval's full-rank M Φ.
       const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
       const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));

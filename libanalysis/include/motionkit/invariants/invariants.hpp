@@ -20,7 +20,10 @@ InvariantSeries invariant_series(const Kinematics& k);
 // Derivative `order` (0–5) at time t, from the Taylor expansion of the sample at `anchor`
 // (its orders up to 5): exact within a piece of a piecewise quintic (the JA spline, the
 // minimum-jerk profile), so integrals and onset values do not depend on the sampling.
-Eigen::VectorXd derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order);
+// One point's coordinates (d ≤ 3) without a heap allocation: the integrals below evaluate it
+// at six points per sample interval.
+using CoordinateVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;
+CoordinateVector derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order);
 
 // A_n = ∫ |r^(n)|² dt over [a, b] (n = 1…5), by 6-point Gauss–Legendre per sample interval
 // on the Taylor expansion of the interval's inner sample: exact for piecewise quintics.
