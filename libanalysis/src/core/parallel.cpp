@@ -46,8 +46,8 @@ void parallel_for(size_t n, unsigned threads, const std::function<void(size_t)>&
 void ordered_for(size_t n, unsigned threads, size_t window, const std::function<void(size_t)>& compute,
                  const std::function<void(size_t)>& consume) {
   window = std::max<size_t>(window, 1);
-  const size_t workers = std::min<size_t>(resolve_threads(threads), n);
-  if (workers <= 1) {
+  const size_t total_threads = std::min<size_t>(resolve_threads(threads), n);
+  if (total_threads <= 1) {
     for (size_t i = 0; i < n; ++i) {
       compute(i);
       consume(i);
@@ -67,6 +67,8 @@ void ordered_for(size_t n, unsigned threads, size_t window, const std::function<
     computed.notify_all();
     freed.notify_all();
   };
+  // Under the lock: the next index to compute, or n when none may start now.
+  auto claim = [&]() -> size_t { return (next < n && next < consumed + window) ? next++ : n; };
   auto work = [&] {
     while (true) {
       size_t i;
@@ -87,25 +89,42 @@ void ordered_for(size_t n, unsigned threads, size_t window, const std::function<
       computed.notify_all();
     }
   };
+  // threads − 1 workers; the caller is the last thread: it consumes in order and, while the
+  // next result is not ready, computes too (so `threads` threads are busy, none oversubscribed).
   std::vector<std::thread> pool;
-  for (size_t w = 0; w < workers; ++w) pool.emplace_back(work);
-  for (size_t i = 0; i < n; ++i) {
-    {
-      std::unique_lock<std::mutex> lock(mutex);
-      computed.wait(lock, [&] { return stop || ready[i % window]; });
-      if (stop) break;
-      ready[i % window] = 0;
+  for (size_t w = 1; w < total_threads; ++w) pool.emplace_back(work);
+  std::unique_lock<std::mutex> lock(mutex);
+  while (!stop && consumed < n) {
+    if (ready[consumed % window]) {
+      ready[consumed % window] = 0;
+      const size_t i = consumed;
+      lock.unlock();
+      try {
+        consume(i);
+      } catch (...) {
+        fail();
+        lock.lock();
+        break;
+      }
+      lock.lock();
+      consumed = i + 1;
+      freed.notify_all();
+    } else if (const size_t i = claim(); i < n) {
+      lock.unlock();
+      try {
+        compute(i);
+      } catch (...) {
+        fail();
+        lock.lock();
+        break;
+      }
+      lock.lock();
+      ready[i % window] = 1;
+    } else {
+      computed.wait(lock, [&] { return stop || ready[consumed % window]; });
     }
-    try {
-      consume(i);
-    } catch (...) {
-      fail();
-      break;
-    }
-    std::lock_guard<std::mutex> lock(mutex);
-    consumed = i + 1;
-    freed.notify_all();
   }
+  lock.unlock();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
 }

@@ -15,10 +15,11 @@ unsigned resolve_threads(unsigned requested);
 // remaining indices are then not started.
 void parallel_for(size_t n, unsigned threads, const std::function<void(size_t)>& body);
 
-// A pipeline with ordered output: compute(i) for i in [0, n) on up to `threads` worker threads
-// (0 = all cores, indices handed out dynamically) while the calling thread runs consume(i) in
-// index order as soon as compute(i) is done. compute(i) starts only after consume(i − window)
-// has returned, so a caller keeping results in `window` slots (i % window) holds no more.
+// A pipeline with ordered output: compute(i) for i in [0, n) on up to `threads` threads (0 = all
+// cores, indices handed out dynamically) while the calling thread, one of them, runs consume(i)
+// in index order as soon as compute(i) is done and computes itself while the next result is not
+// ready. compute(i) starts only after consume(i − window) has returned, so a caller keeping
+// results in `window` slots (i % window) holds no more.
 // No worker waits for a slow neighbour at a chunk boundary, and the consumer's work (writing
 // files) overlaps the computing. The first exception thrown by either is rethrown after all
 // threads stop; indices not started by then are skipped.
