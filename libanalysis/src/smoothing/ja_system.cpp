@@ -290,6 +290,8 @@ void JaSystem::solve(double lambda, bool refined) {
   Eigen::Matrix<double, 6, 4> steady_map;
   Block carried = Block::Zero();  // prior_z padded, in the steady loop
   double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
+  double smallest_change = std::numeric_limits<double>::infinity();  // of R on this even stretch
+  int stalled = 0;  // steps since the change last reached a new low (below 1e-11)
   Mat3 m_phi, m_root;  // M(h) Φ(h) and M(h) of the last step length seen
   auto update_interval = [&](Eigen::Index i) {
     if (same(h_(i), root_h)) return;
@@ -356,11 +358,21 @@ void JaSystem::solve(double lambda, bool refined) {
       z[k] = q.block<3, 3>(0, 6);
       const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();
       // Steady state: on even, gap-free steps the carried information converges to a fixed
-      // point; once its change is at the rounding floor (observed ≈ 3e-13 relative) the
-      // transform is frozen. The long-double refinement in refine() uses the exact system and
+      // point; once its change is at the rounding floor the transform is frozen. The floor is
+      // usually ≈ 3e-13 relative, but at small λΔt it can sit above 1e-12 (a 10⁵-sample trial
+      // then never froze): a change below 1e-11 that has stopped shrinking for 16 steps counts
+      // as the floor too. The long-double refinement in refine() uses the exact system and
       // removes what freezing leaves.
-      if (a > 0 && same(h_(i), prev_h) && same(w_(i), prev_w) &&
-          (next_r - prior_r).cwiseAbs().maxCoeff() <= 1e-12 * prior_r.cwiseAbs().maxCoeff()) {
+      const bool even_step = a > 0 && same(h_(i), prev_h) && same(w_(i), prev_w);
+      const double change = (next_r - prior_r).cwiseAbs().maxCoeff() / prior_r.cwiseAbs().maxCoeff();
+      if (even_step && change <= 1e-11) {
+        stalled = change >= smallest_change ? stalled + 1 : 0;
+        smallest_change = std::min(smallest_change, change);
+      } else {
+        stalled = 0;
+        smallest_change = std::numeric_limits<double>::infinity();
+      }
+      if (even_step && (change <= 1e-12 || stalled >= 16)) {
         const Eigen::Matrix<double, 7, 7> qt = householder_qt<7, 9, 6>(q, tau);
         steady_map << qt.block<6, 3>(0, 0), qt.block<6, 1>(0, 6);
         steady = true;
