@@ -10,6 +10,7 @@
 #include <limits>
 #include <set>
 
+#include "../core/memory.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/metadata.hpp"
 #include "motionkit/io/names.hpp"
@@ -134,7 +135,9 @@ Handle open_or_create_group(hid_t parent, const std::string& link, const std::st
 
 void write_dataset(hid_t parent, const std::string& link, const Eigen::MatrixXd& values, bool as_vector) {
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMajor data = values;
+  RowMajor data(values.rows(), values.cols());
+  detail::prefer_huge_pages(data);
+  data = values;
   hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
   Handle space(check(H5Screate_simple(as_vector ? 1 : 2, dims, nullptr), "dataspace"), H5Sclose);
   Handle set(check(H5Dcreate2(parent, link.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -209,10 +212,14 @@ Eigen::MatrixXd read_matrix(hid_t parent, const std::string& link, const std::st
   hsize_t dims[2] = {1, 1};
   H5Sget_simple_extent_dims(space.get(), dims, nullptr);
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> data(dims[0], rank == 2 ? dims[1] : 1);
+  detail::prefer_huge_pages(data);
   if (data.size() && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) {
     throw InputError(where + "/" + link + ": cannot be read as float64");
   }
-  return data;
+  Eigen::MatrixXd out(data.rows(), data.cols());
+  detail::prefer_huge_pages(out);
+  out = data;
+  return out;
 }
 
 std::vector<std::string> child_links(hid_t group) {

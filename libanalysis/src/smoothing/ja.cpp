@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../core/memory.hpp"
 #include "ja_system.hpp"
 #include "motionkit/core/error.hpp"
 
@@ -16,8 +17,13 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   const auto& x = system.states();
   const Eigen::VectorXd& tau = system.tau();
   Kinematics out;
+  out.t.resize(t.size());
+  prefer_huge_pages(out.t);
   out.t = t;
-  for (int k = 0; k <= std::max(last_order, 2); ++k) out.value[static_cast<size_t>(k)].resize(n, d);
+  for (int k = 0; k <= std::max(last_order, 2); ++k) {
+    out.value[static_cast<size_t>(k)].resize(n, d);
+    prefer_huge_pages(out.value[static_cast<size_t>(k)]);
+  }
 
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
@@ -39,8 +45,14 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     }
   }
   if (spline) {
+    spline->knots.resize(t.size());
+    prefer_huge_pages(spline->knots);
     spline->knots = t;
-    for (size_t k = 0; k < 3; ++k) spline->state[k] = out.value[k];
+    for (size_t k = 0; k < 3; ++k) {
+      spline->state[k].resize(n, d);
+      prefer_huge_pages(spline->state[k]);
+      spline->state[k] = out.value[k];
+    }
   }
   return out;
 }
@@ -103,9 +115,9 @@ void JaOptions::validate(Eigen::Index dims) const {
   check(end.acceleration, "end acceleration");
 }
 
-JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options) {
+JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline) {
   JaResult result;
-  result.kinematics = kinematics_at_knots(system, t, &result.spline);
+  result.kinematics = kinematics_at_knots(system, t, with_spline ? &result.spline : nullptr);
   JaSummary& s = result.summary;
   s.lambda = options.lambda;
   s.cutoff_hz = options.lambda / (2 * M_PI);

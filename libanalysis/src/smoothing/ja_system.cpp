@@ -8,6 +8,7 @@
 #include <limits>
 #include <utility>
 
+#include "../core/memory.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit::detail {
@@ -90,6 +91,15 @@ Eigen::Matrix<double, Rows, Rows> householder_qt(const Eigen::Matrix<double, Row
   return q;
 }
 
+// Capacity for n elements, the new allocation advised for huge pages before its first write.
+template <class T>
+void reserve_advised(std::vector<T>& v, Eigen::Index n) {
+  const auto count = static_cast<size_t>(n);
+  if (v.capacity() >= count) return;
+  v.reserve(count);
+  prefer_huge_pages(static_cast<void*>(v.data()), count * sizeof(T));
+}
+
 // The inverse of an invertible upper-triangular 3 × 3 matrix, by back substitution.
 Mat3 upper_inverse(const Mat3& r) {
   Mat3 inv = Mat3::Zero();
@@ -146,11 +156,17 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   for (Eigen::Index i = 0; i + 1 < n; ++i) steps[static_cast<size_t>(i)] = t(i + 1) - t(i);
   std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
   scale_ = steps[steps.size() / 2];
+  tau_.resize(n);
+  h_.resize(n - 1);
+  w_.resize(n);
+  y_.resize(n, d);
+  for (Eigen::VectorXd* v : {&tau_, &h_, &w_}) prefer_huge_pages(*v);
+  prefer_huge_pages(y_);
   tau_ = (t.array() - t(0)) / scale_;
   h_ = tau_.tail(n - 1) - tau_.head(n - 1);
 
   // Trapezoid weights in scaled time; a sample with any NaN coordinate is a gap.
-  w_ = Eigen::VectorXd::Zero(n);
+  w_.setZero();
   y_ = y;
   for (Eigen::Index i = 0; i < n; ++i) {
     if (y.row(i).array().isNaN().any()) {
@@ -275,9 +291,11 @@ void JaSystem::solve(double lambda, bool refined) {
   lambda6_ = std::pow(lambda * scale_, 6);
   log_det_ = 0.0;
   factors_.clear();
-  factors_.reserve(static_cast<size_t>(n));  // virtual until used: steady stretches share one
+  reserve_advised(factors_, n);  // virtual until used: steady stretches share one
+  reserve_advised(factor_of_, n);
   factor_of_.assign(static_cast<size_t>(n), -1);
   std::vector<Block>& z = buffer_;  // R x = z, full coordinates
+  reserve_advised(z, n);
   z.resize(static_cast<size_t>(n));
   const Eigen::Vector3d e1(1, 0, 0);
   auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
@@ -462,6 +480,7 @@ void JaSystem::solve(double lambda, bool refined) {
     prior_z = rmat.block(m, cols, mn, d);
   }
 
+  reserve_advised(x_, n);
   x_.resize(static_cast<size_t>(n));
   back_substitute(z, x_);
   x_.front() += fixed_part(0);

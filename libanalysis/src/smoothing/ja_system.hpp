@@ -129,7 +129,9 @@ void add_bands(const JaSystem& system, double noise_var, Kinematics& k);
 
 // The result of a solved system (solve(options.lambda) and compute_marginals(options.bands)
 // done): kinematics at the knots, spline and summary, bands with options.bands.
-JaResult ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options);
+// Without `with_spline` the result's spline is left empty (a copy of the states saved when the
+// caller evaluates only at the knots).
+JaResult ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline = true);
 
 // select_lambda on a system of the samples (options validated; `fixed` is λ for mode fixed).
 // Leaves the system solved, refined, at the chosen λ[0] with compute_marginals(false) done, so

@@ -121,9 +121,9 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
       s.lambda_mode = lambda_mode_name(choice.mode);
     }
     const bool resample = options.resample_hz > 0;
-    const Eigen::VectorXd grid = resample ? resampling_grid(trial.t, options.resample_hz) : trial.t;
     Kinematics& out = result.kinematics;
-    out.t = grid;
+    out.t = resample ? resampling_grid(trial.t, options.resample_hz) : trial.t;
+    const Eigen::VectorXd& grid = out.t;
     // One fit per distinct λ; order k comes from the fit with λ_k.
     for (int k = 0; k < 6; ++k) {
       const auto order = static_cast<size_t>(k);
@@ -136,7 +136,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
       Kinematics at;
       if (k == 0 || options.bands) {
         if (options.bands) system.compute_marginals(true);
-        JaResult fit = detail::ja_result(system, trial.t, ja);
+        JaResult fit = detail::ja_result(system, trial.t, ja, resample);
         if (k == 0) {
           s.dof = fit.summary.dof;
           s.noise_sd = fit.summary.noise_sd;
@@ -149,7 +149,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
       }
       if (resample) at = evaluate(spline, grid);
       for (int j = k; j <= last; ++j) {
-        out.value[static_cast<size_t>(j)] = at.value[static_cast<size_t>(j)];
+        out.value[static_cast<size_t>(j)] = std::move(at.value[static_cast<size_t>(j)]);
         if (options.bands && !resample) out.sd[static_cast<size_t>(j)] = at.sd[static_cast<size_t>(j)];
       }
     }
