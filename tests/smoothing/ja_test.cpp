@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <random>
 
@@ -51,6 +52,79 @@ TEST(JaSystem, SolvingAgainAtTheSameLambdaReusesTheFactors) {
   reused.solve(60.0, true);
   reused.compute_marginals(false);
   EXPECT_GT(reused.trace_hat(), 1.2 * trace);  // a larger λ follows the data more closely
+}
+
+// Orders 3–5 at the knots from the quintic Hermite pieces of the states (the route for fixed
+// ends), averaged over the two pieces at a knot as kinematics_at_knots reports them.
+std::array<Eigen::MatrixXd, 3> hermite_orders(const detail::JaSystem& system) {
+  const Eigen::Index n = system.knots(), d = system.dims();
+  std::array<Eigen::MatrixXd, 3> out;
+  for (auto& m : out) m.resize(n, d);
+  detail::Block left, right, previous_right;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    detail::Block high;
+    if (i + 1 < n) {
+      detail::hermite_high_orders(system.states()[static_cast<size_t>(i)], system.states()[static_cast<size_t>(i + 1)],
+                                  system.tau()(i + 1) - system.tau()(i), left, right);
+      high = i > 0 ? detail::Block(0.5 * (left + previous_right)) : left;
+      previous_right = right;
+    } else {
+      high = previous_right;
+    }
+    for (int k = 0; k < 3; ++k) out[static_cast<size_t>(k)].row(i) = high.row(k).head(d) / std::pow(system.scale(), k + 3);
+  }
+  return out;
+}
+
+Eigen::MatrixXd noisy_sines(const Eigen::VectorXd& t, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 5e-4);
+  Eigen::MatrixXd y(t.size(), 2);
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    y.row(i) << 0.1 * std::sin(2.1 * t(i)) + noise(rng), 0.05 * std::cos(3.3 * t(i)) + 0.02 * t(i) + noise(rng);
+  }
+  return y;
+}
+
+// With free ends, jerk, snap and crackle come from the jumps of the fifth derivative
+// (λ̃⁶ w̃ (r − y) at each knot), summed from the first knot where jerk and snap are 0: where
+// differencing the states is still accurate (50 Hz, λΔt = 0.3; at 100 Hz the differences are
+// already off by 2e-6 of the crackle's range, at 200 Hz by 1e-4) both routes agree, and the
+// sums close: jerk and snap return to 0 at the last knot, the other natural end.
+TEST(JaSystem, HigherOrdersFromTheJumpsAgreeWithTheHermitePieces) {
+  const Eigen::VectorXd t = grid(0, 3, 151);
+  const EndState none;
+  detail::JaSystem system(t, noisy_sines(t, 3), JaBoundary::free, none, none);
+  system.solve(15.0);
+  const Kinematics k = detail::kinematics_at_knots(system, t);
+  const auto hermite = hermite_orders(system);
+  for (int order = 3; order <= 5; ++order) {
+    const Eigen::MatrixXd& reference = hermite[static_cast<size_t>(order - 3)];
+    const double scale = reference.cwiseAbs().maxCoeff();
+    EXPECT_LT((k.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), 1e-6 * scale) << "order " << order;
+  }
+  for (int order = 3; order <= 4; ++order) {
+    const Eigen::MatrixXd& v = k.value[static_cast<size_t>(order)];
+    EXPECT_LT(v.row(0).cwiseAbs().maxCoeff(), 1e-12 * v.cwiseAbs().maxCoeff()) << "order " << order;
+    EXPECT_LT(v.row(v.rows() - 1).cwiseAbs().maxCoeff(), 1e-9 * v.cwiseAbs().maxCoeff()) << "order " << order;
+  }
+}
+
+// At 500 Hz and λΔt ≈ 0.05, differencing refined states moved crackle by 1e-4 of its range
+// when λ changed in its last bit; from the jumps it moves by what the fit itself moves.
+TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
+  const Eigen::VectorXd t = grid(0, 2, 1001);
+  const Eigen::MatrixXd y = noisy_sines(t, 4);
+  const EndState none;
+  detail::JaSystem a(t, y, JaBoundary::free, none, none), b(t, y, JaBoundary::free, none, none);
+  a.solve(25.0);
+  b.solve(std::nextafter(25.0, 30.0));
+  const Kinematics ka = detail::kinematics_at_knots(a, t), kb = detail::kinematics_at_knots(b, t);
+  for (int order = 3; order <= 5; ++order) {
+    const double scale = ka.value[static_cast<size_t>(order)].cwiseAbs().maxCoeff();
+    EXPECT_LT((ka.value[static_cast<size_t>(order)] - kb.value[static_cast<size_t>(order)]).cwiseAbs().maxCoeff(), 1e-9 * scale)
+        << "order " << order;
+  }
 }
 
 // Fixed-target reaching (formulas.md §1): template ≡ 1, rest-to-rest from 0 to 1 in T = 1.

@@ -27,11 +27,35 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
 
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
+  const bool from_jumps = last_order >= 3 && system.free_ends();
+  if (from_jumps) {
+    // Scaled time: on piece i the fifth derivative is c_i = λ̃⁶ Σ_{j ≤ i} w̃_j (r_j − y_j); the
+    // fourth and third start at 0 at the first knot (natural ends) and integrate it exactly.
+    const double lambda6 = system.lambda_scaled6();
+    const Eigen::VectorXd& w = system.weights();
+    const Eigen::MatrixXd& y = system.data();
+    for (Eigen::Index c = 0; c < d; ++c) {
+      double fifth = 0.0, fourth = 0.0, third = 0.0;
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const double before = fifth;
+        if (w(i) > 0) fifth += lambda6 * w(i) * (x[static_cast<size_t>(i)](0, c) - y(i, c));
+        const double at_knot = i == 0 ? fifth : i == n - 1 ? before : 0.5 * (before + fifth);
+        if (last_order >= 3) out.value[3](i, c) = third * unscale[3];
+        if (last_order >= 4) out.value[4](i, c) = fourth * unscale[4];
+        if (last_order >= 5) out.value[5](i, c) = at_knot * unscale[5];
+        if (i + 1 < n) {
+          const double h = tau(i + 1) - tau(i);
+          third += (fourth + fifth * h / 2) * h;
+          fourth += fifth * h;
+        }
+      }
+    }
+  }
   Block left, right, previous_right;
   for (Eigen::Index i = 0; i < n; ++i) {
     const Block& xi = x[static_cast<size_t>(i)];
     for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = xi.row(k).head(d) * unscale[static_cast<size_t>(k)];
-    if (last_order < 3) continue;
+    if (last_order < 3 || from_jumps) continue;
     Block high;
     if (i + 1 < n) {
       hermite_high_orders(xi, x[static_cast<size_t>(i + 1)], tau(i + 1) - tau(i), left, right);

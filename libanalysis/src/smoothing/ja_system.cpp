@@ -213,6 +213,15 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   nullity_ = 3 - static_cast<int>(Eigen::FullPivLU<Eigen::MatrixXd>(constraints).rank());
 }
 
+bool JaSystem::free_ends() const {
+  for (const auto& end : fixed_) {
+    for (bool fixed : end) {
+      if (fixed) return false;
+    }
+  }
+  return true;
+}
+
 int JaSystem::width(Eigen::Index knot) const {
   const Eigen::Index n = knots();
   if (knot != 0 && knot != n - 1) return 3;

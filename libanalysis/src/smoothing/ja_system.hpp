@@ -60,6 +60,9 @@ class JaSystem {
   Eigen::Index observed() const { return observed_; }
   Eigen::Index gaps() const { return knots() - observed_; }
   int nullity() const { return nullity_; }
+  bool free_ends() const;                             // no entry fixed at either end
+  const Eigen::VectorXd& weights() const { return w_; }  // w̃_i, 0 at gaps
+  const Eigen::MatrixXd& data() const { return y_; }     // y_i, 0 at gaps
   double lambda_scaled6() const { return lambda6_; }
 
   const std::vector<Block>& states() const { return x_; }
@@ -115,10 +118,14 @@ class JaSystem {
 };
 
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in
-// seconds and data units. Orders 0–2 are the states; orders 3–5 come from the quintic pieces
-// on either side of a knot, averaged (3 and 4 are continuous; 5 jumps by λ⁶ w_i (r_i − y_i)).
+// seconds and data units. Orders 0–2 are the states. Orders 3–5 (3 and 4 continuous, 5 the mean
+// of the pieces on either side of a knot): with free ends, exactly from the optimality
+// conditions — the fifth derivative is constant on each piece and jumps by λ̃⁶ w̃_i (r_i − y_i)
+// at knot i, the third and fourth are 0 at the first knot, so all three are sums along the
+// trial, free of the cancellation of differencing states; with fixed end entries (whose
+// third and fourth derivatives at the ends are unknown), from the quintic Hermite pieces.
 // With `spline`, also the fitted spline (the knot states). Orders 3–5 above `last_order` are
-// left empty (last_order ≤ 2 skips the quintic pieces).
+// left empty (last_order ≤ 2 skips them).
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr,
                                int last_order = 5);
 
