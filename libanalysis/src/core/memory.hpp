@@ -20,4 +20,12 @@ void prefer_huge_pages(Buffer& buffer) {
   prefer_huge_pages(static_cast<void*>(buffer.data()), static_cast<std::size_t>(buffer.size()) * sizeof(*buffer.data()));
 }
 
+// dst = src for Eigen objects, dst sized to src and advised before the copy writes it.
+template <class Destination, class Source>
+void assign_advised(Destination& dst, const Source& src) {
+  dst.resize(src.rows(), src.cols());
+  prefer_huge_pages(dst);
+  dst = src;
+}
+
 }  // namespace motionkit::detail

@@ -94,31 +94,28 @@ void ordered_for(size_t n, unsigned threads, size_t window, const std::function<
   std::vector<std::thread> pool;
   for (size_t w = 1; w < total_threads; ++w) pool.emplace_back(work);
   std::unique_lock<std::mutex> lock(mutex);
+  // f(i) outside the lock; false when it threw (recorded by fail()).
+  auto unlocked = [&](const std::function<void(size_t)>& f, size_t i) {
+    lock.unlock();
+    bool done = true;
+    try {
+      f(i);
+    } catch (...) {
+      fail();
+      done = false;
+    }
+    lock.lock();
+    return done;
+  };
   while (!stop && consumed < n) {
     if (ready[consumed % window]) {
       ready[consumed % window] = 0;
       const size_t i = consumed;
-      lock.unlock();
-      try {
-        consume(i);
-      } catch (...) {
-        fail();
-        lock.lock();
-        break;
-      }
-      lock.lock();
+      if (!unlocked(consume, i)) break;
       consumed = i + 1;
       freed.notify_all();
     } else if (const size_t i = claim(); i < n) {
-      lock.unlock();
-      try {
-        compute(i);
-      } catch (...) {
-        fail();
-        lock.lock();
-        break;
-      }
-      lock.lock();
+      if (!unlocked(compute, i)) break;
       ready[i % window] = 1;
     } else {
       computed.wait(lock, [&] { return stop || ready[consumed % window]; });

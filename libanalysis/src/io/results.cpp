@@ -135,9 +135,8 @@ Handle open_or_create_group(hid_t parent, const std::string& link, const std::st
 
 void write_dataset(hid_t parent, const std::string& link, const Eigen::MatrixXd& values, bool as_vector) {
   using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  RowMajor data(values.rows(), values.cols());
-  detail::prefer_huge_pages(data);
-  data = values;
+  RowMajor data;
+  detail::assign_advised(data, values);
   hsize_t dims[2] = {static_cast<hsize_t>(values.rows()), static_cast<hsize_t>(values.cols())};
   Handle space(check(H5Screate_simple(as_vector ? 1 : 2, dims, nullptr), "dataspace"), H5Sclose);
   Handle set(check(H5Dcreate2(parent, link.c_str(), H5T_IEEE_F64LE, space.get(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT),
@@ -216,9 +215,8 @@ Eigen::MatrixXd read_matrix(hid_t parent, const std::string& link, const std::st
   if (data.size() && H5Dread(set.get(), H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, data.data()) < 0) {
     throw InputError(where + "/" + link + ": cannot be read as float64");
   }
-  Eigen::MatrixXd out(data.rows(), data.cols());
-  detail::prefer_huge_pages(out);
-  out = data;
+  Eigen::MatrixXd out;
+  detail::assign_advised(out, data);
   return out;
 }
 

@@ -17,9 +17,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   const auto& x = system.states();
   const Eigen::VectorXd& tau = system.tau();
   Kinematics out;
-  out.t.resize(t.size());
-  prefer_huge_pages(out.t);
-  out.t = t;
+  assign_advised(out.t, t);
   for (int k = 0; k <= std::max(last_order, 2); ++k) {
     out.value[static_cast<size_t>(k)].resize(n, d);
     prefer_huge_pages(out.value[static_cast<size_t>(k)]);
@@ -40,7 +38,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
         const double before = fifth;
         if (w(i) > 0) fifth += lambda6 * w(i) * (x[static_cast<size_t>(i)](0, c) - y(i, c));
         const double at_knot = i == 0 ? fifth : i == n - 1 ? before : 0.5 * (before + fifth);
-        if (last_order >= 3) out.value[3](i, c) = third * unscale[3];
+        out.value[3](i, c) = third * unscale[3];
         if (last_order >= 4) out.value[4](i, c) = fourth * unscale[4];
         if (last_order >= 5) out.value[5](i, c) = at_knot * unscale[5];
         if (i + 1 < n) {
@@ -51,7 +49,7 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
       }
     }
   }
-  Block left, right, previous_right;
+  Block left, right, previous_right = Block::Zero();
   for (Eigen::Index i = 0; i < n; ++i) {
     const Block& xi = x[static_cast<size_t>(i)];
     for (int k = 0; k < 3; ++k) out.value[static_cast<size_t>(k)].row(i) = xi.row(k).head(d) * unscale[static_cast<size_t>(k)];
@@ -69,14 +67,8 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     }
   }
   if (spline) {
-    spline->knots.resize(t.size());
-    prefer_huge_pages(spline->knots);
-    spline->knots = t;
-    for (size_t k = 0; k < 3; ++k) {
-      spline->state[k].resize(n, d);
-      prefer_huge_pages(spline->state[k]);
-      spline->state[k] = out.value[k];
-    }
+    assign_advised(spline->knots, t);
+    for (size_t k = 0; k < 3; ++k) assign_advised(spline->state[k], out.value[k]);
   }
   return out;
 }

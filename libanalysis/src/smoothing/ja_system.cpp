@@ -156,18 +156,12 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   for (Eigen::Index i = 0; i + 1 < n; ++i) steps[static_cast<size_t>(i)] = t(i + 1) - t(i);
   std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
   scale_ = steps[steps.size() / 2];
-  tau_.resize(n);
-  h_.resize(n - 1);
-  w_.resize(n);
-  y_.resize(n, d);
-  for (Eigen::VectorXd* v : {&tau_, &h_, &w_}) prefer_huge_pages(*v);
-  prefer_huge_pages(y_);
-  tau_ = (t.array() - t(0)) / scale_;
-  h_ = tau_.tail(n - 1) - tau_.head(n - 1);
+  assign_advised(tau_, (t.array() - t(0)) / scale_);
+  assign_advised(h_, tau_.tail(n - 1) - tau_.head(n - 1));
 
   // Trapezoid weights in scaled time; a sample with any NaN coordinate is a gap.
-  w_.setZero();
-  y_ = y;
+  assign_advised(w_, Eigen::VectorXd::Zero(n));
+  assign_advised(y_, y);
   for (Eigen::Index i = 0; i < n; ++i) {
     if (y.row(i).array().isNaN().any()) {
       y_.row(i).setZero();
