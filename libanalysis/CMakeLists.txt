@@ -18,6 +18,7 @@ add_library(motionkit_analysis
   src/models/minimum_jerk.cpp
   src/models/macc.cpp
   src/smoothing/ja_system.cpp
+  src/smoothing/ja_banded.cpp
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp
   src/smoothing/smoother.cpp

@@ -35,6 +35,8 @@ TEST(JaSystem, SolvingAgainAtTheSameLambdaReusesTheFactors) {
   for (Eigen::Index i = 0; i < n; ++i) y.row(i) << std::sin(3 * t(i)) + noise(rng), std::cos(2 * t(i)) + noise(rng);
   const EndState none;
   detail::JaSystem fresh(t, y, JaBoundary::free, none, none), reused(t, y, JaBoundary::free, none, none);
+  fresh.use_state_space();  // the factors and states of the square-root information smoother
+  reused.use_state_space();
   fresh.solve(30.0, true);
   fresh.compute_marginals(false);
   reused.solve(30.0, false);
@@ -95,6 +97,7 @@ TEST(JaSystem, HigherOrdersFromTheJumpsAgreeWithTheHermitePieces) {
   const Eigen::VectorXd t = grid(0, 3, 151);
   const EndState none;
   detail::JaSystem system(t, noisy_sines(t, 3), JaBoundary::free, none, none);
+  system.use_state_space();
   system.solve(15.0);
   const Kinematics k = detail::kinematics_at_knots(system, t);
   const auto hermite = hermite_orders(system);
@@ -111,20 +114,109 @@ TEST(JaSystem, HigherOrdersFromTheJumpsAgreeWithTheHermitePieces) {
 }
 
 // At 500 Hz and λΔt ≈ 0.05, differencing refined states moved crackle by 1e-4 of its range
-// when λ changed in its last bit; from the jumps it moves by what the fit itself moves.
+// when λ changed in its last bit; from the jumps (state-space form) or from γ (banded form) it
+// moves by what the fit itself moves.
 TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
   const Eigen::VectorXd t = grid(0, 2, 1001);
   const Eigen::MatrixXd y = noisy_sines(t, 4);
   const EndState none;
-  detail::JaSystem a(t, y, JaBoundary::free, none, none), b(t, y, JaBoundary::free, none, none);
-  a.solve(25.0);
-  b.solve(std::nextafter(25.0, 30.0));
-  const Kinematics ka = detail::kinematics_at_knots(a, t), kb = detail::kinematics_at_knots(b, t);
-  for (int order = 3; order <= 5; ++order) {
-    const double scale = ka.value[static_cast<size_t>(order)].cwiseAbs().maxCoeff();
-    EXPECT_LT((ka.value[static_cast<size_t>(order)] - kb.value[static_cast<size_t>(order)]).cwiseAbs().maxCoeff(), 1e-9 * scale)
-        << "order " << order;
+  for (bool state_space : {true, false}) {
+    detail::JaSystem a(t, y, JaBoundary::free, none, none), b(t, y, JaBoundary::free, none, none);
+    if (state_space) {
+      a.use_state_space();
+      b.use_state_space();
+    }
+    a.solve(25.0);
+    b.solve(std::nextafter(25.0, 30.0));
+    const Kinematics ka = detail::kinematics_at_knots(a, t), kb = detail::kinematics_at_knots(b, t);
+    for (int order = 3; order <= 5; ++order) {
+      const double scale = ka.value[static_cast<size_t>(order)].cwiseAbs().maxCoeff();
+      EXPECT_LT((ka.value[static_cast<size_t>(order)] - kb.value[static_cast<size_t>(order)]).cwiseAbs().maxCoeff(), 1e-9 * scale)
+          << "order " << order << (state_space ? ", state-space form" : ", banded form");
+    }
   }
+}
+
+// The banded form (even, gap-free, free ends) and the square-root information smoother solve the
+// same problem by unrelated routes: they agree at every order and in every summary quantity,
+// from short trials (the Woodbury columns span the whole trial) to long ones (they are cut where
+// they have decayed), from heavy smoothing (λΔt = 0.015, near the banded form's limit) to almost
+// none (λΔt = 2). The tolerances are the state-space form's own precision: its jerk, summed from
+// the jumps, drifts by up to ≈ 1e-7 of its range (at λΔt = 2, where the quintic Hermite pieces
+// of its states are accurate, the banded jerk agrees with them to 1e-12); its dof, from the
+// marginal covariances, and the banded one, whose first-end term is a Woodbury correction in
+// long double, agree to ≈ 1e-7.
+TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
+  struct Case {
+    Eigen::Index n;
+    double rate, lambda;
+    int dims;
+  };
+  const EndState none;
+  for (const Case& c : {Case{16, 100, 30, 1}, Case{20, 100, 30, 2}, Case{151, 50, 15, 2}, Case{1001, 500, 25, 2},
+                        Case{3000, 1000, 25, 3}, Case{5000, 1000, 15, 2}, Case{400, 100, 200, 2}, Case{12000, 1000, 40, 1}}) {
+    const Eigen::VectorXd t = grid(0, static_cast<double>(c.n - 1) / c.rate, c.n);
+    const Eigen::MatrixXd y = noisy_sines(t, 7).leftCols(std::min(c.dims, 2));
+    Eigen::MatrixXd data = y;
+    if (c.dims == 3) {
+      data.conservativeResize(c.n, 3);
+      data.col(2) = y.col(0) - 0.5 * y.col(1);
+    }
+    detail::JaSystem banded(t, data, JaBoundary::free, none, none), state_space(t, data, JaBoundary::free, none, none);
+    state_space.use_state_space();
+    const std::string where = "n = " + std::to_string(c.n) + ", λΔt = " + std::to_string(c.lambda / c.rate);
+    for (double lambda : {c.lambda, 1.3 * c.lambda}) {
+      banded.solve(lambda);
+      state_space.solve(lambda);
+      ASSERT_TRUE(banded.banded()) << where;
+      banded.compute_marginals(false);
+      state_space.compute_marginals(false);
+      const Kinematics kb = detail::kinematics_at_knots(banded, t), ks = detail::kinematics_at_knots(state_space, t);
+      for (int order = 0; order <= 5; ++order) {
+        const Eigen::MatrixXd& reference = ks.value[static_cast<size_t>(order)];
+        const double scale = reference.cwiseAbs().maxCoeff();
+        const double tolerance = order <= 1 ? 1e-12 : order == 3 ? 2e-7 : 2e-9;
+        EXPECT_LT((kb.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), tolerance * scale)
+            << where << ", order " << order;
+      }
+      EXPECT_NEAR(banded.trace_hat(), state_space.trace_hat(), 1e-6 * state_space.trace_hat()) << where;
+      if (c.lambda / c.rate >= 2) {
+        const auto hermite = hermite_orders(state_space);
+        for (int order = 3; order <= 5; ++order) {
+          const Eigen::MatrixXd& reference = hermite[static_cast<size_t>(order - 3)];
+          EXPECT_LT((kb.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), 1e-10 * reference.cwiseAbs().maxCoeff())
+              << where << ", order " << order << " against the Hermite pieces";
+        }
+      }
+      EXPECT_NEAR(banded.weighted_rss(), state_space.weighted_rss(), 1e-10 * state_space.weighted_rss()) << where;
+      EXPECT_NEAR(banded.penalty_scaled(), state_space.penalty_scaled(), 1e-9 * state_space.penalty_scaled()) << where;
+      EXPECT_NEAR(banded.log_det(), state_space.log_det(), 1e-10 * std::abs(state_space.log_det())) << where;
+    }
+  }
+}
+
+// The banded form is taken exactly where it applies; bands move a system to the state-space form.
+TEST(JaSystem, TheBandedFormIsUsedForEvenGapFreeTrialsWithFreeEnds) {
+  const Eigen::VectorXd t = grid(0, 1, 101);
+  const Eigen::MatrixXd y = noisy_sines(t, 8);
+  const EndState none;
+  EXPECT_TRUE(detail::JaSystem(t, y, JaBoundary::free, none, none).banded_applies());
+  EXPECT_FALSE(detail::JaSystem(t, y, JaBoundary::rest, none, none).banded_applies());
+  Eigen::MatrixXd gap = y;
+  gap(50, 1) = std::nan("");
+  EXPECT_FALSE(detail::JaSystem(t, gap, JaBoundary::free, none, none).banded_applies());
+  Eigen::VectorXd uneven = t;
+  uneven(40) += 0.003;
+  EXPECT_FALSE(detail::JaSystem(uneven, y, JaBoundary::free, none, none).banded_applies());
+  EXPECT_FALSE(detail::JaSystem(t.head(15), y.topRows(15), JaBoundary::free, none, none).banded_applies());
+  detail::JaSystem system(t, y, JaBoundary::free, none, none);
+  system.solve(0.5);  // λΔt = 0.005: below the banded form's range, the state-space form solves
+  EXPECT_FALSE(system.banded());
+  system.solve(20.0);
+  EXPECT_TRUE(system.banded());
+  system.compute_marginals(true);
+  EXPECT_FALSE(system.banded());
+  EXPECT_EQ(system.marginals().size(), 101u);
 }
 
 // Fixed-target reaching (formulas.md §1): template ≡ 1, rest-to-rest from 0 to 1 in T = 1.

@@ -25,6 +25,14 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
 
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
+  if (system.banded()) {
+    system.banded_form().kinematics(out, unscale, std::max(last_order, 2));
+    if (spline) {
+      assign_advised(spline->knots, t);
+      for (size_t k = 0; k < 3; ++k) assign_advised(spline->state[k], out.value[k]);
+    }
+    return out;
+  }
   const bool from_jumps = last_order >= 3 && system.free_ends();
   if (from_jumps) {
     // Scaled time: on piece i the fifth derivative is c_i = λ̃⁶ Σ_{j ≤ i} w̃_j (r_j − y_j); the

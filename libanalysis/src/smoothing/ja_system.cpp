@@ -152,10 +152,23 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
                    const EndState& end) {
   const Eigen::Index n = t.size(), d = y.cols();
   if (n < 3) throw InputError("JA smoothing needs at least 3 samples; the trial has " + std::to_string(n));
-  std::vector<double> steps(static_cast<size_t>(n - 1));
-  for (Eigen::Index i = 0; i + 1 < n; ++i) steps[static_cast<size_t>(i)] = t(i + 1) - t(i);
-  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
-  scale_ = steps[steps.size() / 2];
+  // An even grid (every time within 1e-8 of a step of t₀ + i Δt, Δt the mean step) is scaled
+  // by Δt, so that τ_i = i to rounding (a median step can differ from Δt by the rounding of the
+  // times, ≈ 1e-10 relative at 10⁶ samples, which would shift the last τ by 1e-4); other grids
+  // by their median step.
+  const double mean_step = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
+  even_grid_ = mean_step > 0;
+  for (Eigen::Index i = 0; i < n && even_grid_; ++i) {
+    even_grid_ = std::abs(t(i) - t(0) - static_cast<double>(i) * mean_step) <= 1e-8 * mean_step;
+  }
+  if (even_grid_) {
+    scale_ = mean_step;
+  } else {
+    std::vector<double> steps(static_cast<size_t>(n - 1));
+    for (Eigen::Index i = 0; i + 1 < n; ++i) steps[static_cast<size_t>(i)] = t(i + 1) - t(i);
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+    scale_ = steps[steps.size() / 2];
+  }
   assign_advised(tau_, (t.array() - t(0)) / scale_);
   assign_advised(h_, tau_.tail(n - 1) - tau_.head(n - 1));
 
@@ -205,6 +218,18 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
     }
   }
   nullity_ = 3 - static_cast<int>(Eigen::FullPivLU<Eigen::MatrixXd>(constraints).rank());
+
+  // The banded form needs an even grid (taken as τ_i = i: a time error of 1e-8 of a step moves
+  // the fit by ≈ 1e-8 of its change over a step), no gaps and free ends.
+  use_banded_ = n >= BandedJa::min_samples && even_grid_ && observed_ == n && free_ends();
+}
+
+void JaSystem::use_state_space() {
+  use_banded_ = false;
+  if (!banded_solution_) return;
+  banded_solution_ = false;
+  solved_lambda_ = std::numeric_limits<double>::quiet_NaN();
+  refined_ = marginals_ = marginals_kept_ = false;
 }
 
 bool JaSystem::free_ends() const {
@@ -285,8 +310,34 @@ Block JaSystem::clear_fixed(Block g, Eigen::Index knot) const {
 
 void JaSystem::solve(double lambda, bool refined) {
   if (lambda == solved_lambda_) {
-    if (refined && !refined_) refine_to_precision();
+    if (refined && !refined_) {
+      if (!banded_solution_) {
+        refine_to_precision();
+      } else if (banded_.refine()) {
+        refined_ = true;
+      } else {
+        banded_solution_ = false;  // the refinement did not converge: the state-space form
+        solved_lambda_ = std::numeric_limits<double>::quiet_NaN();
+        solve(lambda, true);
+      }
+    }
     return;
+  }
+  banded_solution_ = false;
+  if (use_banded_) {
+    // The banded form where its refinement converges (λΔt ≳ 0.012 measured); the state-space
+    // form below for smaller λΔt. Both give log det H in full, so a λ search may cross.
+    lambda6_ = std::pow(lambda * scale_, 6);
+    if (lambda * scale_ >= BandedJa::min_lambda_step && banded_.solve(y_, lambda6_, refined)) {
+      banded_solution_ = true;
+      log_det_ = banded_.log_det();
+      trace_ = banded_.trace_hat();
+      solved_lambda_ = lambda;
+      refined_ = refined;
+      marginals_ = true;  // the trace comes with the solve
+      marginals_kept_ = false;
+      return;
+    }
   }
   const Eigen::Index n = knots(), d = dims();
   solved_lambda_ = std::numeric_limits<double>::quiet_NaN();  // until the factors are complete
@@ -610,6 +661,11 @@ double JaSystem::refine() {
 
 void JaSystem::compute_marginals(bool keep) {
   if (marginals_ && (marginals_kept_ || !keep)) return;
+  if (banded_solution_) {  // keep: the covariances need the state-space factors
+    const double lambda = solved_lambda_;
+    use_state_space();
+    solve(lambda, true);
+  }
   const Eigen::Index n = knots();
   // The steady-state test needs Σ two knots back; without `keep` only a window of three is held.
   std::vector<Mat3> window(3, Mat3::Zero());
@@ -649,6 +705,7 @@ void JaSystem::compute_marginals(bool keep) {
 }
 
 double JaSystem::weighted_rss() const {
+  if (banded_solution_) return banded_.weighted_rss();
   double rss = 0.0;
   for (Eigen::Index i = 0; i < knots(); ++i) {
     if (w_(i) > 0) rss += w_(i) * (x_[static_cast<size_t>(i)].row(0).head(dims()) - y_.row(i)).squaredNorm();
@@ -657,6 +714,7 @@ double JaSystem::weighted_rss() const {
 }
 
 double JaSystem::penalty_scaled() const {
+  if (banded_solution_) return banded_.penalty();
   double total = 0.0, cached_h = -1.0;
   Mat3 root = Mat3::Zero(), phi = Mat3::Zero();
   for (Eigen::Index i = 0; i + 1 < knots(); ++i) {

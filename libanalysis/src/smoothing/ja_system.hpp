@@ -11,12 +11,17 @@
 // the normal equations H squares root the condition number (≈ (π/λ̃)³ instead of (π/λ̃)⁶),
 // makes free ends exact (no diffuse prior), and gives log det H and the blocks of H⁻¹.
 // Boundary conditions fix state entries at the first or last knot; they are eliminated.
+//
+// Evenly sampled, gap-free trials with free ends are solved in the banded form instead
+// (ja_banded.hpp): exact too, ≈ 10× faster, without the states' covariances. Bands switch such a
+// system to the state-space form.
 
 #include <Eigen/Core>
 #include <array>
 #include <limits>
 #include <vector>
 
+#include "ja_banded.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
 
@@ -44,8 +49,16 @@ class JaSystem {
   void solve(double lambda, bool refined = true);
   // After solve(): the trace of the hat matrix (effective degrees of freedom), and with `keep`
   // the diagonal blocks of H⁻¹ and the (i, i+1) cross blocks (zero for fixed entries) for bands.
-  // Done once per factorisation.
+  // Done once per factorisation. `keep` moves a banded system to the state-space form (and
+  // solves it again at the same λ).
   void compute_marginals(bool keep);
+
+  // Whether the current solution is in the banded form (then states(), marginals() are empty
+  // and banded_form() holds the fit); use_state_space() turns the banded form off from now on.
+  bool banded() const { return banded_solution_; }
+  bool banded_applies() const { return use_banded_; }  // even grid, no gaps, free ends
+  void use_state_space();
+  const BandedJa& banded_form() const { return banded_; }
 
   Eigen::Index knots() const { return tau_.size(); }
   Eigen::Index dims() const { return y_.cols(); }
@@ -54,6 +67,8 @@ class JaSystem {
 
   double weighted_rss() const;    // Σ w̃_i |x_i,0 − y_i|², all coordinates
   double penalty_scaled() const;  // ∫ |d³r/dτ³|² dτ, all coordinates
+  // log det H; in the banded form less a term that depends only on the sample times (so
+  // differences between λ agree).
   double log_det() const { return log_det_; }
   double trace_hat() const;       // needs compute_marginals(…)
   double mean_weight() const { return mean_weight_; }
@@ -115,6 +130,9 @@ class JaSystem {
   std::vector<Block> buffer_;  // right-hand sides of solve(), gradients of refine()
   std::vector<Mat3> sigma_, cross_;
   double trace_ = 0.0;
+  bool even_grid_ = false;  // t_i = t₀ + i·scale_ to 1e-8 of a step
+  bool use_banded_ = false, banded_solution_ = false;
+  BandedJa banded_;
 };
 
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in

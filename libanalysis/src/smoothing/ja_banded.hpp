@@ -1,0 +1,120 @@
+#pragma once
+// Internal: the JA fit of an evenly sampled, gap-free trial with free ends, in the banded form
+// of formulas.md §1 (b). In scaled time (unit steps τ_i = i, trapezoid weights
+// w̃ = (½, 1, …, 1, ½)) the third derivative of the natural quintic spline is a quadratic spline
+// Σ_j γ_j B_j, B_j the cardinal quadratic B-spline on [j, j + 3] (j = 0 … m − 1, m = N − 3),
+// and the fit solves
+//
+//   A γ = Qᵀ y,   A = G + μ Qᵀ W̃⁻¹ Q,   r = y − μ W̃⁻¹ Q γ,   μ = λ̃⁻⁶,
+//
+// Q the third difference ((Qᵀ y)_j = y_{j+3} − 3 y_{j+2} + 3 y_{j+1} − y_j), G_jk = ∫ B_j B_k
+// = (1, 26, 66, 26, 1) / 120. (From the normal equations λ̃⁶ W̃ (r − y) + Q G⁻¹ Qᵀ r = 0 with
+// γ = G⁻¹ Qᵀ r; γᵀ G γ = ∫ |r'''|² dτ.)
+//
+// A is 7-diagonal and Toeplitz but for its corners. Forming it would bury G (entries ≈ 1) under
+// μ Qᵀ Q (≈ 20 μ, 10⁹–10²⁰): the factorisation is taken from the symbol instead. With
+// a(z) = g(z) + μ (2 − z − z⁻¹)³ = c f(z) f(1/z), f(z) = Π_k (1 − p_k z) over the three roots
+// inside the unit circle (found as u_k = p_k − 1 to full relative precision),
+//
+//   A = c F Fᵀ + U C Uᵀ,
+//
+// F the unit lower-triangular Toeplitz matrix of f, and U C Uᵀ nonzero only in the first 3 × 3
+// corner (the terms F's truncation drops, and the half weight of the first sample) and the last
+// entry (the half weight of the last sample). (c F Fᵀ)⁻¹ is a causal and an anticausal cascade
+// of a first-order and a second-order recursion, the latter in delta form so that its poles
+// near z = 1 keep their precision; the corners follow by the Woodbury identity, whose columns
+// (c F Fᵀ)⁻¹ U decay like |p|ⁿ away from their ends. γ is kept as a pair of doubles and refined
+// with residuals in long double: r − y = −μ W̃⁻¹ Q γ lies far below γ's last bit, and the
+// corners' correction cancels near the first end. Everything is O(N); derivatives are local,
+// exact formulas of y, r − y and γ (docs/smoothing.md, "The banded form").
+
+#include <Eigen/Core>
+#include <array>
+#include <complex>
+
+#include "motionkit/core/kinematics.hpp"
+
+namespace motionkit::detail {
+
+class BandedJa {
+ public:
+  using Wide = long double;
+  using WideVector = Eigen::Matrix<Wide, Eigen::Dynamic, 1>;
+  using Wide4 = Eigen::Matrix<Wide, 4, 4>;
+
+  // The smallest trial the banded form takes (shorter ones gain nothing).
+  static constexpr Eigen::Index min_samples = 16;
+  // Below this λΔt the refinement stops converging (measured: converges at 0.015, not at 0.01).
+  static constexpr double min_lambda_step = 0.012;
+
+  // Solves for y (N × d, N ≥ min_samples, no NaN) at unit steps with λ̃⁶ = (λ · step)⁶ > 0.
+  // y must outlive the solution. `refined`: refine() too (positions to their last bit and
+  // derivatives to working precision; RSS, dof, log det and the penalty do not need it).
+  // Returns false where the refinement does not converge (λΔt below ≈ 0.012); the state-space
+  // form then takes over.
+  bool solve(const Eigen::MatrixXd& y, double lambda6, bool refined = true);
+  // Refines γ, held as a pair of doubles, with residuals Qᵀ y − A γ in long double: r − y =
+  // −μ W̃⁻¹ Q γ lies far below γ's last bit (|Q γ| / |γ| ≈ 1e-6 at λΔt = 0.02), and the
+  // corners' correction cancels near the first end. One pass over the trial, then passes over
+  // the first decay lengths. False when it does not converge.
+  bool refine();
+
+  double weighted_rss() const;  // Σ w̃_i |r_i − y_i|², all coordinates
+  double penalty() const;       // ∫ |d³r/dτ³|² dτ = Σ γᵀ G γ, all coordinates
+  double trace_hat() const { return trace_; }  // 3 + tr(A⁻¹ G), per coordinate
+  // log det of the state-space information matrix H (ja_system.hpp):
+  // det H = det(H_dd) λ̃^{6N} Π w̃ det(A) / det(G), H_dd H's block over the derivative states
+  // (the Schur complement of H_dd is K + λ̃⁶ W̃, K = Q G⁻¹ Qᵀ the natural spline's penalty).
+  double log_det() const { return log_det_; }
+
+  // Position and derivatives 1 … last_order (≥ 2) at the knots into out.value (N × d, sized by
+  // the caller), scaled-time derivative k multiplied by unscale[k].
+  void kinematics(Kinematics& out, const std::array<double, 6>& unscale, int last_order) const;
+
+ private:
+  // Recursion coefficients: section 1 is x_n = b_n + p x_{n−1}; section 2, the other two
+  // roots, in delta form d_n = x_n + r2 d_{n−1} − q z_{n−1}, z_n = z_{n−1} + d_n, with
+  // r2 = p₂ p₃ and q = (1 − p₂)(1 − p₃).
+  struct Cascade {
+    double p = 0.0, r2 = 0.0, q = 0.0;
+    double one_minus_p = 0.0;                     // −u₁, kept apart from p for precision
+    std::array<std::complex<double>, 3> roots{};  // p_k, |p_k| < 1
+  };
+  static Cascade factor_symbol(double lambda6);
+  // A column of V = (c F Fᵀ)⁻¹ U: values on rows [offset, offset + size), 0 elsewhere.
+  struct Piece {
+    Eigen::Index offset = 0;
+    WideVector values;
+    Wide at(Eigen::Index row) const {
+      const Eigen::Index i = row - offset;
+      return i >= 0 && i < values.size() ? values(i) : Wide(0);
+    }
+  };
+  // out = A⁻¹ rhs on rows [0, rows), column by column (rows < m: rhs is zero beyond a block whose
+  // response has decayed by `rows`); with Differences, rhs is y and the right-hand side Qᵀ y.
+  // out may be rhs (without Differences).
+  template <bool Differences>
+  void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
+  // log det H_dd − log det G for n samples (both free of λ).
+  static double log_det_free_of_lambda(Eigen::Index n);
+  // ρ = Qᵀ y − A γ on rows [0, rows) in long double, γ = gamma_ + gamma_lo_; returns max |ρ|.
+  double residual(Eigen::MatrixXd& rho, Eigen::Index rows) const;
+  // r_i − y_i = −μ (Q γ)_i / w̃_i in long double.
+  Wide residual_at(Eigen::Index i, Eigen::Index column) const;
+
+  const Eigen::MatrixXd* y_ = nullptr;
+  Eigen::Index n_ = 0, m_ = 0;
+  Eigen::Index decay_ = 0;  // rows over which F⁻¹'s impulse response decays to 1e-20
+  double mu_ = 0.0, c_ = 0.0;
+  Cascade cascade_;
+  std::array<Piece, 4> pieces_;
+  std::array<Eigen::Index, 4> rows_{};  // U's rows: 0, 1, 2, m − 1
+  Wide4 s_inv_c_;                        // S⁻¹ C
+  Eigen::MatrixXd gamma_, gamma_lo_;     // m × d: γ = gamma_ + gamma_lo_ (a pair of doubles)
+  Eigen::MatrixXd rho_;                  // residuals and corrections
+  double trace_ = 0.0, log_det_ = 0.0;
+  double constant_ = 0.0;              // log_det_free_of_lambda(constant_samples_)
+  Eigen::Index constant_samples_ = 0;
+};
+
+}  // namespace motionkit::detail
