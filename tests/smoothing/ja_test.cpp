@@ -140,12 +140,11 @@ TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
 // The banded form (even, gap-free, free ends) and the square-root information smoother solve the
 // same problem by unrelated routes: they agree at every order and in every summary quantity,
 // from short trials (the Woodbury columns span the whole trial) to long ones (they are cut where
-// they have decayed), from heavy smoothing (λΔt = 0.015, near the banded form's limit) to almost
-// none (λΔt = 2). The tolerances are the state-space form's own precision: its jerk, summed from
-// the jumps, drifts by up to ≈ 1e-7 of its range (at λΔt = 2, where the quintic Hermite pieces
-// of its states are accurate, the banded jerk agrees with them to 1e-12); its dof, from the
-// marginal covariances, and the banded one, whose first-end term is a Woodbury correction in
-// long double, agree to ≈ 1e-7.
+// they have decayed), from heavy smoothing (λΔt = 0.015, near the banded form's limit) to none
+// (λΔt = 50). The tolerances are the state-space form's own precision: below λΔt = 1 its jerk,
+// summed from the jumps, drifts by up to ≈ 1e-7 of its range (from λΔt = 1 it takes the Hermite
+// pieces, and the forms agree to 2e-9); its dof, from the marginal covariances, and the banded
+// one, whose first-end term is a Woodbury correction in long double, agree to ≈ 1e-7.
 TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
   struct Case {
     Eigen::Index n;
@@ -154,7 +153,8 @@ TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
   };
   const EndState none;
   for (const Case& c : {Case{16, 100, 30, 1}, Case{20, 100, 30, 2}, Case{151, 50, 15, 2}, Case{1001, 500, 25, 2},
-                        Case{3000, 1000, 25, 3}, Case{5000, 1000, 15, 2}, Case{400, 100, 200, 2}, Case{12000, 1000, 40, 1}}) {
+                        Case{3000, 1000, 25, 3}, Case{5000, 1000, 15, 2}, Case{400, 100, 200, 2}, Case{12000, 1000, 40, 1},
+                        Case{200, 1, 8, 1}, Case{200, 1, 50, 2}}) {
     const Eigen::VectorXd t = grid(0, static_cast<double>(c.n - 1) / c.rate, c.n);
     const Eigen::MatrixXd y = noisy_sines(t, 7).leftCols(std::min(c.dims, 2));
     Eigen::MatrixXd data = y;
@@ -175,20 +175,16 @@ TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
       for (int order = 0; order <= 5; ++order) {
         const Eigen::MatrixXd& reference = ks.value[static_cast<size_t>(order)];
         const double scale = reference.cwiseAbs().maxCoeff();
-        const double tolerance = order <= 1 ? 1e-12 : order == 3 ? 2e-7 : 2e-9;
+        // (From λΔt = 1 on, the state-space form takes orders 3–5 from the Hermite pieces.)
+        const double tolerance = order <= 1 ? 1e-12 : order == 3 && c.lambda < c.rate ? 2e-7 : 2e-9;
         EXPECT_LT((kb.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), tolerance * scale)
             << where << ", order " << order;
       }
       EXPECT_NEAR(banded.trace_hat(), state_space.trace_hat(), 1e-6 * state_space.trace_hat()) << where;
-      if (c.lambda / c.rate >= 2) {
-        const auto hermite = hermite_orders(state_space);
-        for (int order = 3; order <= 5; ++order) {
-          const Eigen::MatrixXd& reference = hermite[static_cast<size_t>(order - 3)];
-          EXPECT_LT((kb.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), 1e-10 * reference.cwiseAbs().maxCoeff())
-              << where << ", order " << order << " against the Hermite pieces";
-        }
-      }
-      EXPECT_NEAR(banded.weighted_rss(), state_space.weighted_rss(), 1e-10 * state_space.weighted_rss()) << where;
+      // RSS to 1e-10, or to what residuals at the positions' last bit allow (λΔt = 50 interpolates).
+      const double rss = state_space.weighted_rss();
+      const double floor = 4e-16 * data.cwiseAbs().maxCoeff() * std::sqrt(static_cast<double>(data.size()) * rss);
+      EXPECT_NEAR(banded.weighted_rss(), rss, 1e-10 * rss + floor) << where;
       EXPECT_NEAR(banded.penalty_scaled(), state_space.penalty_scaled(), 1e-9 * state_space.penalty_scaled()) << where;
       EXPECT_NEAR(banded.log_det(), state_space.log_det(), 1e-10 * std::abs(state_space.log_det())) << where;
     }

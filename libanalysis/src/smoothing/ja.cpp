@@ -33,7 +33,10 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     }
     return out;
   }
-  const bool from_jumps = last_order >= 3 && system.free_ends();
+  // The jump sums cancel terms of size λ̃⁶ |r − y|: above λΔt = 1 (little smoothing) they lose
+  // digits (1e-7 of jerk's range at λΔt = 8, 1e-3 at 50) while the Hermite pieces, whose
+  // cancellation grows as (λΔt)⁻⁵, are exact to rounding there.
+  const bool from_jumps = last_order >= 3 && system.free_ends() && system.lambda_scaled6() < 1.0;
   if (from_jumps) {
     // Scaled time: on piece i the fifth derivative is c_i = λ̃⁶ Σ_{j ≤ i} w̃_j (r_j − y_j); the
     // fourth and third start at 0 at the first knot (natural ends) and integrate it exactly.

@@ -4,7 +4,6 @@
 #include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
-#include <stdexcept>
 #include <vector>
 
 #include "../core/memory.hpp"
@@ -57,7 +56,7 @@ using Wide = BandedJa::Wide;
 using Wide4 = BandedJa::Wide4;
 using WideVector = BandedJa::WideVector;
 
-BandedJa::Cascade BandedJa::factor_symbol(double lambda6) {
+std::optional<BandedJa::Cascade> BandedJa::factor_symbol(double lambda6) {
   // z³ a(z) = h(z) − μ (z − 1)⁶ with h(z) = z³ g(z) = (z + 26 z² + 66 z³ + 26 z⁴ + z⁵) / 120.
   // With z = 1 + u and u = λ̃ v (μ λ̃⁶ = 1): v⁶ = Σ_k h_k λ̃ᵏ vᵏ, h(1 + u) = Σ_k h_k uᵏ; for small λ̃
   // the roots are v ≈ the sixth roots of unity, so the monic polynomial is well scaled.
@@ -96,8 +95,9 @@ BandedJa::Cascade BandedJa::factor_symbol(double lambda6) {
     const Complex u = lt * v;
     if (std::abs(1.0 + u) < 1.0) inside.push_back(u);
   }
-  // The symbol is positive on the unit circle and its roots come in pairs (z, 1/z): three inside.
-  if (inside.size() != 3) throw std::logic_error("JA banded form: the symbol has no stable factor");
+  // The symbol is positive on the unit circle and its roots come in pairs (z, 1/z): three inside
+  // (anything else would be a failed eigenvalue solve; the state-space form then solves).
+  if (inside.size() != 3) return std::nullopt;
   // Section 1 takes the root nearest the real axis (one of a conjugate-closed triple is real).
   std::sort(inside.begin(), inside.end(), [](Complex x, Complex y) { return std::abs(x.imag()) < std::abs(y.imag()); });
   Cascade out;
@@ -179,7 +179,9 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   m_ = n_ - 3;
   const Eigen::Index m = m_, d = y.cols();
   mu_ = 1.0 / lambda6;
-  cascade_ = factor_symbol(lambda6);
+  const std::optional<Cascade> factored = factor_symbol(lambda6);
+  if (!factored) return false;
+  cascade_ = *factored;
   // a(1) = g(1) = 1 = c f(1)², f(1) = Π (1 − p_k) = −u₁ q.
   const double f_at_1 = cascade_.one_minus_p * cascade_.q;
   c_ = 1.0 / (f_at_1 * f_at_1);

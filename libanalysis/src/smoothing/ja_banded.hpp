@@ -31,6 +31,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <complex>
+#include <optional>
 
 #include "motionkit/core/kinematics.hpp"
 
@@ -50,8 +51,8 @@ class BandedJa {
   // Solves for y (N × d, N ≥ min_samples, no NaN) at unit steps with λ̃⁶ = (λ · step)⁶ > 0.
   // y must outlive the solution. `refined`: refine() too (positions to their last bit and
   // derivatives to working precision; RSS, dof, log det and the penalty do not need it).
-  // Returns false where the refinement does not converge (λΔt below ≈ 0.012); the state-space
-  // form then takes over.
+  // Returns false where the refinement does not converge (λΔt below ≈ 0.012) or the symbol's
+  // roots are not found; the state-space form then takes over.
   bool solve(const Eigen::MatrixXd& y, double lambda6, bool refined = true);
   // Refines γ, held as a pair of doubles, with residuals Qᵀ y − A γ in long double: r − y =
   // −μ W̃⁻¹ Q γ lies far below γ's last bit (|Q γ| / |γ| ≈ 1e-6 at λΔt = 0.02), and the
@@ -80,7 +81,7 @@ class BandedJa {
     double one_minus_p = 0.0;                     // −u₁, kept apart from p for precision
     std::array<std::complex<double>, 3> roots{};  // p_k, |p_k| < 1
   };
-  static Cascade factor_symbol(double lambda6);
+  static std::optional<Cascade> factor_symbol(double lambda6);
   // A column of V = (c F Fᵀ)⁻¹ U: values on rows [offset, offset + size), 0 elsewhere.
   struct Piece {
     Eigen::Index offset = 0;

@@ -13,8 +13,8 @@
 // Boundary conditions fix state entries at the first or last knot; they are eliminated.
 //
 // Evenly sampled, gap-free trials with free ends are solved in the banded form instead
-// (ja_banded.hpp): exact too, ≈ 10× faster, without the states' covariances. Bands switch such a
-// system to the state-space form.
+// (ja_banded.hpp) wherever λΔt ≥ 0.012: exact too, ≈ 4× faster to solve, without the states'
+// covariances. Bands switch such a system to the state-space form.
 
 #include <Eigen/Core>
 #include <array>
@@ -80,6 +80,7 @@ class JaSystem {
   const Eigen::MatrixXd& data() const { return y_; }     // y_i, 0 at gaps
   double lambda_scaled6() const { return lambda6_; }
 
+  // The state-space solution (while banded() they belong to an earlier solve, or are empty).
   const std::vector<Block>& states() const { return x_; }
   const std::vector<Mat3>& marginals() const { return sigma_; }
   const std::vector<Mat3>& cross_marginals() const { return cross_; }
@@ -137,11 +138,13 @@ class JaSystem {
 
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in
 // seconds and data units. Orders 0–2 are the states. Orders 3–5 (3 and 4 continuous, 5 the mean
-// of the pieces on either side of a knot): with free ends, exactly from the optimality
-// conditions — the fifth derivative is constant on each piece and jumps by λ̃⁶ w̃_i (r_i − y_i)
-// at knot i, the third and fourth are 0 at the first knot, so all three are sums along the
-// trial, free of the cancellation of differencing states; with fixed end entries (whose
-// third and fourth derivatives at the ends are unknown), from the quintic Hermite pieces.
+// of the pieces on either side of a knot): in the banded form, locally from γ; otherwise, with
+// free ends and λΔt < 1, exactly from the optimality conditions — the fifth derivative is
+// constant on each piece and jumps by λ̃⁶ w̃_i (r_i − y_i) at knot i, the third and fourth are 0
+// at the first knot, so all three are sums along the trial, free of the cancellation of
+// differencing states; with fixed end entries (whose third and fourth derivatives at the ends
+// are unknown) or λΔt ≥ 1 (where the sums cancel and the differences do not), from the
+// quintic Hermite pieces.
 // With `spline`, also the fitted spline (the knot states). Orders 3–5 above `last_order` are
 // left empty (last_order ≤ 2 skips them).
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr,
