@@ -176,13 +176,15 @@ TEST(Invariants, NoiseFreeReachesThroughThePipelineAreExact) {
     const auto m = pipeline(g, true);
     ASSERT_EQ(m.size(), 1u);
     const double T = std::get<double>(g.parameters.at("T"));
-    // The rest-to-rest JA fit of exact minimum-jerk samples is the minimum-jerk profile; what
-    // remains is the solver's precision in the 5th derivative (≈1e-5 relative), and the
-    // exact-derivative test above shows the quadrature itself is exact to 1e-9.
-    EXPECT_LT(m[0].D3_cv, 3e-5);
-    EXPECT_LT(m[0].G5_cv, 3e-5);
-    EXPECT_LT(m[0].G3_cv, 3e-5);
-    EXPECT_LT(m[0].G1_cv, 3e-5);
+    // The rest-to-rest JA fit of exact minimum-jerk samples is the minimum-jerk profile between
+    // its knots; what remains is the fifth derivative's jumps there and the solver's precision
+    // (measured 4e-10–9e-9; 1e-5 while the 5th derivative of fixed-end fits came from
+    // differences of the states), and the exact-derivative test above shows the quadrature
+    // itself is exact to 1e-9.
+    EXPECT_LT(m[0].D3_cv, 3e-8);
+    EXPECT_LT(m[0].G5_cv, 3e-8);
+    EXPECT_LT(m[0].G3_cv, 3e-8);
+    EXPECT_LT(m[0].G1_cv, 3e-8);
     for (double predicted : {m[0].T_eq18_jerk, m[0].T_eq18_r5, m[0].T_eq19_A2, m[0].T_eq19_A3, m[0].T_eq23}) {
       EXPECT_NEAR(predicted / T, 1.0, 1e-6);
     }

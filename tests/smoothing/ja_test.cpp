@@ -96,7 +96,23 @@ Eigen::MatrixXd noisy_sines(const Eigen::VectorXd& t, unsigned seed) {
 TEST(JaSystem, HigherOrdersFromTheJumpsAgreeWithTheHermitePieces) {
   const Eigen::VectorXd t = grid(0, 3, 151);
   const EndState none;
-  detail::JaSystem system(t, noisy_sines(t, 3), JaBoundary::free, none, none);
+  // Fixed ends (rest; given positions, velocities and accelerations): the sums start from the
+  // first piece's quintic over a long baseline, and agree with the Hermite pieces too.
+  Eigen::MatrixXd y = noisy_sines(t, 3);
+  EndState start{y.row(0).transpose(), Eigen::Vector2d(0.2, -0.1), Eigen::Vector2d::Zero()};
+  EndState end{y.row(150).transpose(), Eigen::Vector2d::Zero(), Eigen::Vector2d(0.5, 0.0)};
+  for (JaBoundary boundary : {JaBoundary::rest, JaBoundary::given}) {
+    detail::JaSystem fixed(t, y, boundary, start, end);
+    fixed.solve(15.0);
+    const Kinematics k = detail::kinematics_at_knots(fixed, t);
+    const auto hermite = hermite_orders(fixed);
+    for (int order = 3; order <= 5; ++order) {
+      const Eigen::MatrixXd& reference = hermite[static_cast<size_t>(order - 3)];
+      EXPECT_LT((k.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), 1e-6 * reference.cwiseAbs().maxCoeff())
+          << "order " << order << (boundary == JaBoundary::rest ? ", rest" : ", given");
+    }
+  }
+  detail::JaSystem system(t, y, JaBoundary::free, none, none);
   system.use_state_space();
   system.solve(15.0);
   const Kinematics k = detail::kinematics_at_knots(system, t);
@@ -114,14 +130,16 @@ TEST(JaSystem, HigherOrdersFromTheJumpsAgreeWithTheHermitePieces) {
 }
 
 // At 500 Hz and λΔt ≈ 0.05, differencing refined states moved crackle by 1e-4 of its range
-// when λ changed in its last bit; from the jumps (state-space form) or from γ (banded form) it
-// moves by what the fit itself moves.
+// when λ changed in its last bit; from the jumps (state-space form, free or rest ends) or from γ
+// (banded form) it moves by what the fit itself moves.
 TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
   const Eigen::VectorXd t = grid(0, 2, 1001);
   const Eigen::MatrixXd y = noisy_sines(t, 4);
   const EndState none;
-  for (bool state_space : {true, false}) {
-    detail::JaSystem a(t, y, JaBoundary::free, none, none), b(t, y, JaBoundary::free, none, none);
+  for (int form = 0; form < 3; ++form) {  // state space, banded, state space with rest ends
+    const bool state_space = form != 1;
+    const JaBoundary boundary = form == 2 ? JaBoundary::rest : JaBoundary::free;
+    detail::JaSystem a(t, y, boundary, none, none), b(t, y, boundary, none, none);
     if (state_space) {
       a.use_state_space();
       b.use_state_space();
@@ -132,7 +150,7 @@ TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
     for (int order = 3; order <= 5; ++order) {
       const double scale = ka.value[static_cast<size_t>(order)].cwiseAbs().maxCoeff();
       EXPECT_LT((ka.value[static_cast<size_t>(order)] - kb.value[static_cast<size_t>(order)]).cwiseAbs().maxCoeff(), 1e-9 * scale)
-          << "order " << order << (state_space ? ", state-space form" : ", banded form");
+          << "order " << order << (form == 0 ? ", state-space form" : form == 1 ? ", banded form" : ", rest ends");
     }
   }
 }

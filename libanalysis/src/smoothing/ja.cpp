@@ -36,18 +36,45 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
   // The jump sums cancel terms of size λ̃⁶ |r − y|: above λΔt = 1 (little smoothing) they lose
   // digits (1e-7 of jerk's range at λΔt = 8, 1e-3 at 50) while the Hermite pieces, whose
   // cancellation grows as (λΔt)⁻⁵, are exact to rounding there.
-  const bool from_jumps = last_order >= 3 && system.free_ends() && system.lambda_scaled6() < 1.0;
+  const bool from_jumps = last_order >= 3 && system.lambda_scaled6() < 1.0;
   if (from_jumps) {
-    // Scaled time: on piece i the fifth derivative is c_i = λ̃⁶ Σ_{j ≤ i} w̃_j (r_j − y_j); the
-    // fourth and third start at 0 at the first knot (natural ends) and integrate it exactly.
+    // Scaled time: the fifth derivative is constant on each piece and jumps by
+    // J_j = λ̃⁶ w̃_j (r_j − y_j) at interior knot j; the fourth and third integrate it exactly.
+    // Free ends start from 0 at the first knot (natural ends; the first piece's fifth is the jump
+    // at knot 0). With fixed end entries the first piece's third, fourth and fifth derivatives are
+    // unknowns: they are those of the quintic q = r − Σ_j J_j (τ − τ_j)₊⁵ / 120 on [τ₀, τ_K], from
+    // the Hermite formula over that baseline, chosen ≈ 3/λ̃ long so that its cancellation,
+    // (λ̃ H)⁻⁵, is O(1) instead of (λΔt)⁻⁵ on one piece.
     const double lambda6 = system.lambda_scaled6();
     const Eigen::VectorXd& w = system.weights();
     const Eigen::MatrixXd& y = system.data();
+    auto jump = [&](Eigen::Index j, Eigen::Index c) {
+      return w(j) > 0 ? lambda6 * w(j) * (x[static_cast<size_t>(j)](0, c) - y(j, c)) : 0.0;
+    };
+    const bool anchored = !system.free_ends();
+    Block start = Block::Zero();  // rows: third, fourth, fifth on the first piece
+    if (anchored) {
+      const double baseline = 3.0 / std::pow(lambda6, 1.0 / 6);
+      Eigen::Index k = 1;
+      while (k < n - 1 && tau(k) - tau(0) < baseline) ++k;
+      Block end = x[static_cast<size_t>(k)];
+      for (Eigen::Index j = 1; j < k; ++j) {
+        const double u = tau(k) - tau(j), u3 = u * u * u;
+        for (Eigen::Index c = 0; c < d; ++c) {
+          const double jc = jump(j, c);
+          end(0, c) -= jc * u3 * u * u / 120;
+          end(1, c) -= jc * u3 * u / 24;
+          end(2, c) -= jc * u3 / 6;
+        }
+      }
+      Block right;
+      hermite_high_orders(x[0], end, tau(k) - tau(0), start, right);
+    }
     for (Eigen::Index c = 0; c < d; ++c) {
-      double fifth = 0.0, fourth = 0.0, third = 0.0;
+      double third = start(0, c), fourth = start(1, c), fifth = start(2, c);
       for (Eigen::Index i = 0; i < n; ++i) {
         const double before = fifth;
-        if (w(i) > 0) fifth += lambda6 * w(i) * (x[static_cast<size_t>(i)](0, c) - y(i, c));
+        if (!(anchored && i == 0)) fifth += jump(i, c);
         const double at_knot = i == 0 ? fifth : i == n - 1 ? before : 0.5 * (before + fifth);
         out.value[3](i, c) = third * unscale[3];
         if (last_order >= 4) out.value[4](i, c) = fourth * unscale[4];

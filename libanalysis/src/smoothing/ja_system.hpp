@@ -138,12 +138,13 @@ class JaSystem {
 
 // Position and derivatives 1–5 at the knots (sample times) of the current solution, in
 // seconds and data units. Orders 0–2 are the states. Orders 3–5 (3 and 4 continuous, 5 the mean
-// of the pieces on either side of a knot): in the banded form, locally from γ; otherwise, with
-// free ends and λΔt < 1, exactly from the optimality conditions — the fifth derivative is
-// constant on each piece and jumps by λ̃⁶ w̃_i (r_i − y_i) at knot i, the third and fourth are 0
-// at the first knot, so all three are sums along the trial, free of the cancellation of
-// differencing states; with fixed end entries (whose third and fourth derivatives at the ends
-// are unknown) or λΔt ≥ 1 (where the sums cancel and the differences do not), from the
+// of the pieces on either side of a knot): in the banded form, locally from γ; otherwise, for
+// λΔt < 1, exactly from the optimality conditions — the fifth derivative is constant on each
+// piece and jumps by λ̃⁶ w̃_i (r_i − y_i) at interior knot i, so all three are sums along the
+// trial, free of the cancellation of differencing states. They start at 0 (third, fourth) and
+// at the jump of knot 0 (fifth) with free ends; with fixed end entries, at the values of the
+// first piece's quintic, from the Hermite formula over a baseline of ≈ 3/λ̃ with the jumps
+// inside it taken out. For λΔt ≥ 1 (where the sums cancel and differences do not), from the
 // quintic Hermite pieces.
 // With `spline`, also the fitted spline (the knot states). Orders 3–5 above `last_order` are
 // left empty (last_order ≤ 2 skips them).
