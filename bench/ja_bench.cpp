@@ -26,10 +26,11 @@ void BM_JaFixedLambda(benchmark::State& state) {
   const Data d = data(state.range(0));
   motionkit::JaOptions o;
   o.lambda = 25;
+  o.spline = !state.range(1);  // second argument 1: kinematics only (the target's output), 0: with the spline
   for (auto _ : state) benchmark::DoNotOptimize(motionkit::ja_smooth(d.t, d.y, o).kinematics.value[5].data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_JaFixedLambda)->Arg(100000)->Arg(1000000)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JaFixedLambda)->Args({100000, 1})->Args({1000000, 1})->Args({1000000, 0})->Unit(benchmark::kMillisecond);
 
 void BM_JaAutoLambda(benchmark::State& state) {
   const Data d = data(state.range(0));

@@ -341,6 +341,24 @@ TEST(Ja, DerivativesAgreeWithFiniteDifferencesOfTheSpline) {
   }
 }
 
+// Without the spline the result carries the same kinematics and summary, and no copy of the states.
+TEST(Ja, TheSplineCanBeLeftOut) {
+  const Eigen::VectorXd t = grid(0, 2, 401);
+  const Eigen::MatrixXd y = noisy_sines(t, 9);
+  JaOptions o;
+  o.lambda = 20;
+  const JaResult with = ja_smooth(t, y, o);
+  o.spline = false;
+  const JaResult without = ja_smooth(t, y, o);
+  EXPECT_EQ(with.spline.knots.size(), 401);
+  EXPECT_EQ(without.spline.knots.size(), 0);
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(without.spline.state[static_cast<size_t>(k)].size(), 0);
+  for (int k = 0; k < 6; ++k) {
+    EXPECT_EQ(without.kinematics.value[static_cast<size_t>(k)], with.kinematics.value[static_cast<size_t>(k)]) << "order " << k;
+  }
+  EXPECT_EQ(without.summary.dof, with.summary.dof);
+}
+
 TEST(Ja, TheFitIsC4AtTheKnots) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0, 0.01);

@@ -194,7 +194,7 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
   detail::JaSystem system(t, y, options.boundary, options.start, options.end);
   system.solve(options.lambda);
   system.compute_marginals(options.bands);
-  return detail::ja_result(system, t, options);
+  return detail::ja_result(system, t, options, options.spline);
 }
 
 Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {

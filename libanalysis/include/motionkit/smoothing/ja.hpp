@@ -35,6 +35,7 @@ struct JaOptions {
   EndState start;                     // with boundary = given
   EndState end;
   bool bands = false;                 // posterior standard deviations for every order
+  bool spline = true;                 // also return JaResult::spline (a copy of orders 0–2: 3 N d doubles)
   double noise_sd = 0.0;              // for bands: per-sample noise SD; 0 = estimate from residuals
   // Throws OptionError naming the field, the value and the rule.
   void validate(Eigen::Index dims) const;
@@ -62,7 +63,7 @@ struct JaSpline {
 };
 
 struct JaResult {
-  JaSpline spline;
+  JaSpline spline;  // empty with JaOptions::spline = false
   Kinematics kinematics;  // at the sample times
   JaSummary summary;
 };
