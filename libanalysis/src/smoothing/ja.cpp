@@ -11,28 +11,14 @@ namespace motionkit {
 
 namespace detail {
 
-Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline, int last_order) {
+namespace {
+
+// kinematics_at_knots for a state-space solution, into out.value (sized).
+void state_space_kinematics(const JaSystem& system, const std::array<double, 6>& unscale, int last_order,
+                            Kinematics& out) {
   const Eigen::Index n = system.knots(), d = system.dims();
-  const double s = system.scale();
   const auto& x = system.states();
   const Eigen::VectorXd& tau = system.tau();
-  Kinematics out;
-  assign_advised(out.t, t);
-  for (int k = 0; k <= std::max(last_order, 2); ++k) {
-    out.value[static_cast<size_t>(k)].resize(n, d);
-    prefer_huge_pages(out.value[static_cast<size_t>(k)]);
-  }
-
-  std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
-  for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(s, -k);
-  if (system.banded()) {
-    system.banded_form().kinematics(out, unscale, std::max(last_order, 2));
-    if (spline) {
-      assign_advised(spline->knots, t);
-      for (size_t k = 0; k < 3; ++k) assign_advised(spline->state[k], out.value[k]);
-    }
-    return out;
-  }
   // The jump sums cancel terms of size λ̃⁶ |r − y|: above λΔt = 1 (little smoothing) they lose
   // digits (1e-7 of jerk's range at λΔt = 8, 1e-3 at 50) while the Hermite pieces, whose
   // cancellation grows as (λΔt)⁻⁵, are exact to rounding there.
@@ -103,6 +89,25 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     for (int k = 3; k <= last_order; ++k) {
       out.value[static_cast<size_t>(k)].row(i) = high.row(k - 3).head(d) * unscale[static_cast<size_t>(k)];
     }
+  }
+}
+
+}  // namespace
+
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline, int last_order) {
+  const Eigen::Index n = system.knots(), d = system.dims();
+  Kinematics out;
+  assign_advised(out.t, t);
+  for (int k = 0; k <= std::max(last_order, 2); ++k) {
+    out.value[static_cast<size_t>(k)].resize(n, d);
+    prefer_huge_pages(out.value[static_cast<size_t>(k)]);
+  }
+  std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
+  for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(system.scale(), -k);
+  if (system.banded()) {
+    system.banded_form().kinematics(out, unscale, std::max(last_order, 2));
+  } else {
+    state_space_kinematics(system, unscale, last_order, out);
   }
   if (spline) {
     assign_advised(spline->knots, t);

@@ -16,6 +16,23 @@ namespace {
 // at the integers).
 constexpr double g0 = 66.0 / 120, g1 = 26.0 / 120, g2 = 1.0 / 120;
 
+// a − 3b + 3c − e, grouped so that nearly equal neighbours cancel first: (Qᵀ y)_j with
+// (a, b, c, e) = (y_{j+3}, …, y_j), (Q γ)_i with (γ_{i−3}, …, γ_i).
+template <class T>
+T third_difference(T a, T b, T c, T e) {
+  return (a - e) + 3 * (c - b);
+}
+
+// One step of the cascade 1 / ((1 − p z⁻¹)(1 − p₂ z⁻¹)(1 − p₃ z⁻¹)): section 1 x, section 2 in
+// delta form (d, z); returns the output z.
+template <class T>
+T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
+  x1 = in + p * x1;
+  dd = x1 + r2 * dd - q * z;
+  z += dd;
+  return z;
+}
+
 // The causal and anticausal passes for D coordinates at once (their recursions interleave, which
 // hides the latency of each): column c of `in` starts at in + c * stride_in, of `out` at
 // out + c * stride_out; m rows. Without Differences the input is the right-hand side itself
@@ -28,12 +45,8 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
 #pragma GCC unroll 3
     for (int c = 0; c < D; ++c) {
       const double* y = in + c * stride_in + j;
-      // Qᵀ y on the fly: the third difference of the data.
-      const double b = Differences ? (y[3] - y[0]) + 3.0 * (y[1] - y[2]) : y[0];
-      x1[c] = b + p * x1[c];
-      dd[c] = x1[c] + r2 * dd[c] - q * z[c];
-      z[c] += dd[c];
-      out[c * stride_out + j] = z[c];
+      const double b = Differences ? third_difference(y[3], y[2], y[1], y[0]) : y[0];  // Qᵀ y on the fly
+      out[c * stride_out + j] = cascade_step(b, x1[c], dd[c], z[c], p, r2, q);
     }
   }
 #pragma GCC unroll 3
@@ -42,10 +55,7 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
 #pragma GCC unroll 3
     for (int c = 0; c < D; ++c) {
       double& v = out[c * stride_out + j];
-      x1[c] = v + p * x1[c];
-      dd[c] = x1[c] + r2 * dd[c] - q * z[c];
-      z[c] += dd[c];
-      v = z[c] * scale;
+      v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
     }
   }
 }
@@ -139,10 +149,10 @@ void BandedJa::apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Ind
   }
 }
 
-double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
+double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale) const {
   const Eigen::Index n = n_, m = m_;
   const Eigen::MatrixXd& y = *y_;
-  double largest = 0.0;
+  double largest = 0.0, largest_rhs = 0.0;
   for (Eigen::Index c = 0; c < rho.cols(); ++c) {
     const double* hi = gamma_.col(c).data();
     const double* lo = gamma_lo_.col(c).data();
@@ -152,17 +162,18 @@ double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
     // ((Q γ)_i = γ_{i−3} − 3γ_{i−2} + 3γ_{i−1} − γ_i): windows slid by one value per row.
     Wide w[6] = {g(-2), g(-1), g(0), g(1), g(2), g(3)};  // γ_{j−2} … γ_{j+3}
     auto zeta = [&](Eigen::Index i, Wide a, Wide b, Wide c, Wide e) -> Wide {  // γ_{i−3} … γ_i
-      const Wide q = (a - e) + 3 * (c - b);
+      const Wide q = third_difference(a, b, c, e);
       return i == 0 || i == n - 1 ? 2 * q : q;
     };
     Wide z0 = zeta(0, 0, 0, 0, w[2]), z1 = zeta(1, 0, 0, w[2], w[3]), z2 = zeta(2, 0, w[2], w[3], w[4]);
     for (Eigen::Index j = 0; j < rows; ++j) {
       const Wide z3 = zeta(j + 3, w[2], w[3], w[4], w[5]);
-      const Wide b = (Wide(yc[j + 3]) - Wide(yc[j])) + 3 * (Wide(yc[j + 1]) - Wide(yc[j + 2]));
+      const Wide b = third_difference<Wide>(yc[j + 3], yc[j + 2], yc[j + 1], yc[j]);
       const Wide g_gamma = g0 * w[2] + g1 * (w[1] + w[3]) + g2 * (w[0] + w[4]);
-      const Wide qt_zeta = (z3 - z0) + 3 * (z1 - z2);
+      const Wide qt_zeta = third_difference(z3, z2, z1, z0);
       rho(j, c) = static_cast<double>(b - g_gamma - Wide(mu_) * qt_zeta);
       largest = std::max(largest, std::abs(rho(j, c)));
+      largest_rhs = std::max(largest_rhs, static_cast<double>(std::abs(b)));
       z0 = z1;
       z1 = z2;
       z2 = z3;
@@ -170,6 +181,7 @@ double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
       w[5] = g(j + 4);
     }
   }
+  if (rhs_scale) *rhs_scale = largest_rhs;
   return largest;
 }
 
@@ -193,10 +205,7 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   {
     Wide x1 = 0.0, dd = 0.0, z = 0.0, peak = 0.0;
     for (Eigen::Index j = 0; j < m; ++j) {
-      x1 = (j == 0 ? 1.0 : 0.0) + s.p * x1;
-      dd = x1 + s.r2 * dd - s.q * z;
-      z += dd;
-      h.push_back(z);
+      h.push_back(cascade_step<Wide>(j == 0 ? 1.0 : 0.0, x1, dd, z, s.p, s.r2, s.q));
       peak = std::max(peak, std::abs(z));
       const Wide tol = 1e-20 * peak;
       if (j >= 32 && std::abs(x1) < tol && std::abs(dd) < tol && std::abs(z) < tol) break;
@@ -228,10 +237,7 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
     for (Eigen::Index i = j; i < length; ++i) piece.values(i) = h[static_cast<size_t>(i - j)];
     Wide x1 = 0.0, dd = 0.0, z = 0.0;
     for (Eigen::Index i = length - 1; i >= 0; --i) {
-      x1 = piece.values(i) + s.p * x1;
-      dd = x1 + s.r2 * dd - s.q * z;
-      z += dd;
-      piece.values(i) = z * inv_c;
+      piece.values(i) = cascade_step(piece.values(i), x1, dd, z, s.p, s.r2, s.q) * inv_c;
     }
   }
   {
@@ -296,7 +302,6 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
 
 bool BandedJa::refine() {
   const Eigen::Index m = m_, d = gamma_.cols();
-  const Eigen::MatrixXd& y = *y_;
   auto accumulate = [&](Eigen::Index rows) {
     for (Eigen::Index c = 0; c < d; ++c) {
       for (Eigen::Index j = 0; j < rows; ++j) {
@@ -309,13 +314,8 @@ bool BandedJa::refine() {
   // One refinement over the whole trial; then the first end, where the corners' correction
   // leaves a residual (measured: ×5e-4 per pass at λΔt = 0.02), on a leading block long enough
   // for a correction there to decay: 3 decay lengths of residual, one more of response.
-  double scale = 0.0;
-  for (Eigen::Index c = 0; c < d; ++c) {
-    for (Eigen::Index j = 0; j < m; ++j) {
-      scale = std::max(scale, std::abs((y(j + 3, c) - y(j, c)) + 3 * (y(j + 1, c) - y(j + 2, c))));
-    }
-  }
-  double last = residual(rho_, m);
+  double scale = 0.0;  // max |Qᵀ y|
+  double last = residual(rho_, m, &scale);
   apply_inverse<false>(rho_.data(), rho_, m);
   accumulate(m);
   const Eigen::Index window = std::min(m, 3 * decay_), block = std::min(m, 4 * decay_);
@@ -393,7 +393,7 @@ BandedJa::Wide BandedJa::residual_at(Eigen::Index i, Eigen::Index c) const {
   const double* hi = gamma_.col(c).data();
   const double* lo = gamma_lo_.col(c).data();
   auto g = [&](Eigen::Index j) -> Wide { return j >= 0 && j < m_ ? Wide(hi[j]) + Wide(lo[j]) : Wide(0); };
-  const Wide q = (g(i - 3) - g(i)) + 3 * (g(i - 1) - g(i - 2));
+  const Wide q = third_difference(g(i - 3), g(i - 2), g(i - 1), g(i));
   return -Wide(mu_) * (i == 0 || i == n_ - 1 ? 2 * q : q);
 }
 
@@ -446,8 +446,8 @@ void BandedJa::kinematics(Kinematics& out, const std::array<double, 6>& unscale,
     // Residual e_i = r_i − y_i = −μ (Q γ)_i / w̃_i from the pair of doubles, parked in the
     // acceleration column until the knot loop reads it; r_i = y_i + e_i.
     auto residual = [&]<bool Checked>(Eigen::Index i) {
-      const Wide q = (wide_at.template operator()<Checked>(i - 3) - wide_at.template operator()<Checked>(i)) +
-                     3 * (wide_at.template operator()<Checked>(i - 1) - wide_at.template operator()<Checked>(i - 2));
+      const Wide q = third_difference(wide_at.template operator()<Checked>(i - 3), wide_at.template operator()<Checked>(i - 2),
+                                      wide_at.template operator()<Checked>(i - 1), wide_at.template operator()<Checked>(i));
       const Wide e = -Wide(mu_) * (Checked && (i == 0 || i == n - 1) ? 2 * q : q);
       acc[i] = static_cast<double>(e);
       r[i] = static_cast<double>(Wide(yc[i]) + e);

@@ -98,8 +98,9 @@ class BandedJa {
   void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
   // log det H_dd − log det G for n samples (both free of λ).
   static double log_det_free_of_lambda(Eigen::Index n);
-  // ρ = Qᵀ y − A γ on rows [0, rows) in long double, γ = gamma_ + gamma_lo_; returns max |ρ|.
-  double residual(Eigen::MatrixXd& rho, Eigen::Index rows) const;
+  // ρ = Qᵀ y − A γ on rows [0, rows) in long double, γ = gamma_ + gamma_lo_; returns max |ρ|
+  // (and max |Qᵀ y| over those rows in *rhs_scale).
+  double residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale = nullptr) const;
   // r_i − y_i = −μ (Q γ)_i / w̃_i in long double.
   Wide residual_at(Eigen::Index i, Eigen::Index column) const;
 

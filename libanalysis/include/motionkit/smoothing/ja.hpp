@@ -3,8 +3,10 @@
 //   ∫ |r'''|² dt + λ⁶ Σ_i w_i |r(t_i) − y_i|²
 // over the whole trial, w_i the trapezoid quadrature weights of the sample times (so the sum
 // approximates ∫ |r − y|² dt). The minimiser is a quintic smoothing spline with knots at the
-// samples, C⁴ at the knots. It is computed exactly in O(N) time and memory as a block-
-// tridiagonal system in the knot states (r, r', r'') — see docs/smoothing.md.
+// samples, C⁴ at the knots. It is computed exactly in O(N) time and memory: as a block-
+// tridiagonal system in the knot states (r, r', r''), or, for evenly sampled, gap-free trials
+// with free ends, in the banded form of its third derivative's B-spline coefficients — see
+// docs/smoothing.md.
 //
 // Interior frequency response λ⁶ / (λ⁶ + ω⁶): a zero-phase low-pass with corner ω = λ, i.e.
 // cutoff λ / 2π Hz. Samples with a NaN coordinate are gaps: weight 0, bridged by the spline.
