@@ -2,7 +2,8 @@
 //   build/bin/motionkit_accuracy_bench [seeds per case, default 5]
 // Ground truth from motionkit's generators (exact derivatives 1–5). Metric: relative RMSE
 // per derivative order (RMSE / RMS of the true derivative) over the middle 90% of each trial,
-// median over cases. "oracle" rows choose, per case and per order, the cutoff (Butterworth)
+// median over cases. JA rows use the product's default, corrected ends, unless they say
+// "natural ends". "oracle" rows choose, per case and per order, the cutoff (Butterworth)
 // or the window and polynomial (Savitzky–Golay) that minimise the error with the truth.
 
 #include <algorithm>
@@ -44,20 +45,23 @@ Errors best_of(const std::vector<Errors>& candidates) {
   return best;
 }
 
-Errors ja_with(const GeneratedTrial& g, LambdaMode mode) {
-  const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, {}, mode, {});
+Errors ja_with(const GeneratedTrial& g, LambdaMode mode, JaBoundary boundary = JaBoundary::corrected) {
+  JaOptions base;
+  base.boundary = boundary;
+  const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, base, mode, {});
   Errors e{};
   for (size_t k = 0; k < 6; ++k) {
-    JaOptions o;
+    JaOptions o = base;
     o.lambda = c.lambda[k];
     e[k] = errors_of(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics)[k];
   }
   return e;
 }
 
-Errors ja_fixed(const GeneratedTrial& g, double lambda) {
+Errors ja_fixed(const GeneratedTrial& g, double lambda, JaBoundary boundary = JaBoundary::corrected) {
   JaOptions o;
   o.lambda = lambda;
+  o.boundary = boundary;
   return errors_of(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics);
 }
 
@@ -86,6 +90,7 @@ struct Table {
 
 void run_case(Table& table, const GeneratedTrial& g, double rate) {
   table.add("JA auto (per-order λ)", ja_with(g, LambdaMode::per_order));
+  table.add("JA auto, natural ends (`--boundary free`)", ja_with(g, LambdaMode::per_order, JaBoundary::free));
   table.add("JA gcv (one λ)", ja_with(g, LambdaMode::gcv));
   table.add("JA ml (one λ)", ja_with(g, LambdaMode::ml));
   table.add("JA λ = 25", ja_fixed(g, 25.0));
@@ -96,7 +101,7 @@ void run_case(Table& table, const GeneratedTrial& g, double rate) {
   lab_sg.poly = 5;
   if (lab_sg.samples(rate) <= 5) lab_sg.window_samples = 7;
   table.add("Savitzky–Golay 0.1 s, poly 5 (lab)", errors_of(g, savitzky_golay(g.trial.t, g.trial.positions, lab_sg)));
-  std::vector<Errors> bw, sg, ja;
+  std::vector<Errors> bw, sg, ja, ja_natural;
   for (double cutoff = 1.0; cutoff < std::min(30.0, 0.45 * rate); cutoff *= 1.1) {
     bw.push_back(errors_of(g, butterworth_smooth(g.trial.t, g.trial.positions, {4, cutoff, false})));
   }
@@ -108,10 +113,14 @@ void run_case(Table& table, const GeneratedTrial& g, double rate) {
       sg.push_back(errors_of(g, savitzky_golay(g.trial.t, g.trial.positions, o)));
     }
   }
-  for (double lambda = 3; lambda < 150; lambda *= 1.1) ja.push_back(ja_fixed(g, lambda));
+  for (double lambda = 3; lambda < 150; lambda *= 1.1) {
+    ja.push_back(ja_fixed(g, lambda));
+    ja_natural.push_back(ja_fixed(g, lambda, JaBoundary::free));
+  }
   table.add("oracle Butterworth (cutoff per order)", best_of(bw));
   table.add("oracle Savitzky–Golay (window, poly per order)", best_of(sg));
   table.add("oracle JA (λ per order)", best_of(ja));
+  table.add("oracle JA, natural ends", best_of(ja_natural));
 }
 
 }  // namespace

@@ -22,23 +22,36 @@ Data data(long n) {
   return d;
 }
 
+// Last argument: 1 = corrected ends (the product's default), 0 = natural ends.
+motionkit::JaBoundary boundary(const benchmark::State& state, int argument) {
+  return state.range(argument) ? motionkit::JaBoundary::corrected : motionkit::JaBoundary::free;
+}
+
 void BM_JaFixedLambda(benchmark::State& state) {
   const Data d = data(state.range(0));
   motionkit::JaOptions o;
   o.lambda = 25;
   o.spline = !state.range(1);  // second argument 1: kinematics only (the target's output), 0: with the spline
+  o.boundary = boundary(state, 2);
   for (auto _ : state) benchmark::DoNotOptimize(motionkit::ja_smooth(d.t, d.y, o).kinematics.value[5].data());
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
-BENCHMARK(BM_JaFixedLambda)->Args({100000, 1})->Args({1000000, 1})->Args({1000000, 0})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_JaFixedLambda)
+    ->Args({100000, 1, 0})
+    ->Args({1000000, 1, 0})
+    ->Args({1000000, 0, 0})
+    ->Args({1000000, 1, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_JaAutoLambda(benchmark::State& state) {
   const Data d = data(state.range(0));
+  motionkit::JaOptions base;
+  base.boundary = boundary(state, 1);
   for (auto _ : state) {
-    benchmark::DoNotOptimize(motionkit::select_lambda(d.t, d.y, {}, motionkit::LambdaMode::per_order, {}).lambda[0]);
+    benchmark::DoNotOptimize(motionkit::select_lambda(d.t, d.y, base, motionkit::LambdaMode::per_order, {}).lambda[0]);
   }
 }
-BENCHMARK(BM_JaAutoLambda)->Arg(100000)->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_JaAutoLambda)->Args({100000, 0})->Args({100000, 1})->Args({1000000, 0})->Args({1000000, 1})->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

@@ -19,6 +19,7 @@ add_library(motionkit_analysis
   src/models/macc.cpp
   src/smoothing/ja_system.cpp
   src/smoothing/ja_banded.cpp
+  src/smoothing/ja_ends.cpp
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp
   src/smoothing/smoother.cpp

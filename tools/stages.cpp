@@ -17,7 +17,7 @@
 
 namespace motionkit::cli {
 
-po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz) {
+po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz, const std::string& boundary) {
   po::options_description options("Smoothing options");
   options.add_options()
     (method_flag.c_str(), po::value<std::string>()->default_value("ja")->value_name("ja|fir|butterworth|savgol"),
@@ -26,8 +26,9 @@ po::options_description smoothing_flags(const std::string& method_flag, double m
      "JA smoothing parameter λ in s⁻¹ (cutoff λ/2π Hz), or how to choose it: auto = one λ per derivative order")
     ("noise-sd", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
      "known per-sample noise SD in the data's unit (needed by --lambda discrepancy); 0 = estimate")
-    ("boundary", po::value<std::string>()->default_value("free")->value_name("free|rest"),
-     "free (natural) ends, or velocity and acceleration zero at both ends")
+    ("boundary", po::value<std::string>()->default_value(boundary)->value_name("corrected|free|rest"),
+     "JA ends: corrected = free ends without the natural spline's end bias (jerk, snap, crackle not pulled to 0); "
+     "free = natural ends (the exact minimiser); rest = velocity and acceleration zero at both ends")
     ("max-cutoff", po::value<double>()->default_value(max_cutoff_hz, format_number(max_cutoff_hz))->value_name("HZ"),
      "automatic λ: the largest cutoff λ/2π searched, Hz (0 = 0.45 × the sample rate)")
     ("bands", po::bool_switch(), "also write posterior SDs <order>_sd (at the sample times)")
@@ -168,7 +169,7 @@ po::options_description analysis_options(const std::string& title, const std::st
       threads);
   options.add(own);
   options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz));
+  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz, kMovementBoundary));
   options.add(reader_options());
   return options;
 }

@@ -25,11 +25,18 @@ namespace po = boost::program_options;
 // artefacts of real recordings (rtgData: λ ≈ 230 s⁻¹, 36 Hz) and segmentation splits reaches.
 inline constexpr double kMovementMaxCutoffHz = 12.0;
 
+// The default of --boundary for movement analysis (segment, fit, invariants, fitts, run): free
+// ends. Its smoothing feeds the segmentation (speed) and the movements' own rest-to-rest fits,
+// which the trial's end bias does not reach, and corrected ends would double its cost
+// (10,000-trial pipeline target); denoise, whose output is the derivatives, corrects them.
+inline constexpr const char* kMovementBoundary = "free";
+
 // --method, --lambda, --noise-sd, --boundary, --bands, --resample and the baselines' flags.
 // `method_flag` is the name of the method flag ("method" for denoise, "smoother" elsewhere);
 // `max_cutoff_hz` the default of --max-cutoff (0 for denoise; movement analysis caps the
-// automatic cutoff at human movement bandwidths, see docs/segmentation.md).
-po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz);
+// automatic cutoff at human movement bandwidths, see docs/segmentation.md); `boundary` the
+// default of --boundary (corrected for denoise, kMovementBoundary elsewhere).
+po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz, const std::string& boundary);
 SmoothingOptions smoothing_from(const po::variables_map& vm, const std::string& method_flag);
 
 // --segment-method, --threshold, --hysteresis, --min-duration, --min-rest, --min-peak-speed,

@@ -236,28 +236,41 @@ TEST(CliDenoise, WritesSmoothGroupWithParameters) {
   ASSERT_EQ(contents.trials.size(), 2u);
   EXPECT_EQ(contents.trials[0].stages, std::vector<std::string>{"smooth"});
   if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "python3-h5py not installed";
-  dir.write("check.py",
-            "import h5py, math\n"
-            "g = h5py.File('fixed.h5')['subjects/S01/trials/via001']\n"
-            "s = g['smooth']\n"
-            "n, d = g['raw'].shape\n"
-            "for name in ['position','velocity','acceleration','jerk','snap','crackle']:\n"
-            "    assert s[name].shape == (n, d), name\n"
-            "    assert s[name + '_sd'].shape == (n, d), name\n"
-            "assert s.attrs['method'] == 'ja' and s.attrs['lambda'] == 25.0\n"
-            "assert abs(s.attrs['cutoff_hz'] - 25 / (2 * math.pi)) < 1e-12\n"
-            "assert 3 < s.attrs['dof'] < n and 0 < s.attrs['noise_sd'] < 0.001\n"
-            "print('ok')\n");
-  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str()), 0);
-  r = run_motionkit("denoise via.csv -o resampled.h5 --lambda gcv --resample 250", dir.path());
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  dir.write("check2.py",
-            "import h5py\n"
-            "s = h5py.File('resampled.h5')['subjects/S01/trials/via001/smooth']\n"
-            "t = s['t'][()]\n"
-            "assert abs((t[1] - t[0]) - 0.004) < 1e-12 and s['jerk'].shape[0] == t.size\n"
-            "assert s.attrs['lambda_mode'] == 'gcv'\n");
-  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check2.py").c_str()), 0);
+  auto python = [&](const std::string& script) {
+    dir.write("check.py", script);
+    return std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str());
+  };
+  EXPECT_EQ(python("import h5py, math\n"
+                   "g = h5py.File('fixed.h5')['subjects/S01/trials/via001']\n"
+                   "s = g['smooth']\n"
+                   "n, d = g['raw'].shape\n"
+                   "for name in ['position','velocity','acceleration','jerk','snap','crackle']:\n"
+                   "    assert s[name].shape == (n, d), name\n"
+                   "    assert s[name + '_sd'].shape == (n, d), name\n"
+                   "assert s.attrs['method'] == 'ja' and s.attrs['lambda'] == 25.0\n"
+                   "assert abs(s.attrs['cutoff_hz'] - 25 / (2 * math.pi)) < 1e-12\n"
+                   "assert 3 < s.attrs['dof'] < n and 0 < s.attrs['noise_sd'] < 0.001\n"
+                   "assert s.attrs['boundary'] == 'corrected'\n"),
+            0);
+  // Resampled; and with --boundary free, the natural fit, whose jerk at the ends differs.
+  for (const char* command : {"denoise via.csv -o resampled.h5 --lambda gcv --resample 250",
+                              "denoise via.csv -o natural.h5 --lambda 25 --boundary free"}) {
+    r = run_motionkit(command, dir.path());
+    ASSERT_EQ(r.exit_code, 0) << command << ": " << r.err;
+  }
+  EXPECT_EQ(python("import h5py\n"
+                   "s = h5py.File('resampled.h5')['subjects/S01/trials/via001/smooth']\n"
+                   "t = s['t'][()]\n"
+                   "assert abs((t[1] - t[0]) - 0.004) < 1e-12 and s['jerk'].shape[0] == t.size\n"
+                   "assert s.attrs['lambda_mode'] == 'gcv'\n"
+                   "s = h5py.File('natural.h5')['subjects/S01/trials/via001/smooth']\n"
+                   "c = h5py.File('fixed.h5')['subjects/S01/trials/via001/smooth']\n"
+                   "assert s.attrs['boundary'] == 'free'\n"
+                   "assert (s['jerk'][0] != c['jerk'][0]).all()\n"),
+            0);
+  r = run_motionkit("denoise via.csv -o x.h5 --boundary loose", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err), "error: boundary = 'loose': must be corrected, free or rest");
 }
 
 TEST(CliDenoise, BadTrialsAreReportedAndTheOthersWritten) {

@@ -99,6 +99,67 @@ TEST(LambdaSelection, PerOrderLambdaFallsWithOrderAndBeatsOneLambdaAtHighOrders)
   EXPECT_LT(median(automatic[1]), 1.05 * median(single[1]));
 }
 
+// With corrected ends, GCV judges the fit that is returned: its criterion is that fit's
+// residuals and degrees of freedom (to the search's truncation of the layers, e⁻¹², ≈ 1e-5
+// relative), not the natural fit's.
+TEST(LambdaSelection, WithCorrectedEndsGcvJudgesTheCorrectedFit) {
+  const GeneratedTrial g = fig5_trial(3);
+  JaOptions base;
+  base.boundary = JaBoundary::corrected;
+  const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, base, LambdaMode::gcv, {});
+  JaOptions o = base;
+  o.lambda = c.lambda[0];
+  const JaSummary s = ja_smooth(g.trial.t, g.trial.positions, o).summary;
+  const double n = static_cast<double>(s.samples), d = 2;
+  const double gcv = (s.rss / (n * d)) / std::pow(1.0 - s.dof / n, 2);
+  EXPECT_NEAR(c.criterion, gcv, 1e-4 * gcv);
+  JaOptions natural;
+  natural.lambda = c.lambda[0];
+  const JaSummary f = ja_smooth(g.trial.t, g.trial.positions, natural).summary;
+  EXPECT_GT(std::abs((f.rss / (n * d)) / std::pow(1.0 - f.dof / n, 2) - gcv), 3e-3 * gcv);  // measured 9e-3
+}
+
+// The default, per-order λ with corrected ends: each order's λ is near the one that minimises
+// that order's error with the truth (measured on the accuracy suite: median ratio 0.96–1.03),
+// and orders 3–5 are far better than with natural ends, whose end bias dominates there.
+TEST(LambdaSelection, PerOrderLambdaWithCorrectedEndsIsNearEachOrdersBest) {
+  std::array<std::vector<double>, 6> ratio, corrected, natural;
+  JaOptions base;
+  base.boundary = JaBoundary::corrected;
+  for (uint64_t seed = 1; seed <= 6; ++seed) {
+    const GeneratedTrial g = fig5_trial(seed);
+    const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, base, LambdaMode::per_order, {});
+    const LambdaChoice n = select_lambda(g.trial.t, g.trial.positions, {}, LambdaMode::per_order, {});
+    std::array<double, 6> best, best_lambda{};
+    best.fill(INFINITY);
+    for (double lambda = 4; lambda < 60; lambda *= 1.04) {
+      JaOptions o = base;
+      o.lambda = lambda;
+      const Kinematics k = ja_smooth(g.trial.t, g.trial.positions, o).kinematics;
+      for (int q = 0; q < 6; ++q) {
+        const double e = relative_error(g, k, q);
+        if (e < best[static_cast<size_t>(q)]) best[static_cast<size_t>(q)] = e, best_lambda[static_cast<size_t>(q)] = lambda;
+      }
+    }
+    for (int q = 0; q < 6; ++q) {
+      const auto k = static_cast<size_t>(q);
+      ratio[k].push_back(c.lambda[k] / best_lambda[k]);
+      JaOptions o = base;
+      o.lambda = c.lambda[k];
+      corrected[k].push_back(relative_error(g, ja_smooth(g.trial.t, g.trial.positions, o).kinematics, q));
+      JaOptions f;
+      f.lambda = n.lambda[k];
+      natural[k].push_back(relative_error(g, ja_smooth(g.trial.t, g.trial.positions, f).kinematics, q));
+    }
+  }
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_GT(median(ratio[k]), 0.8) << "order " << k;
+    EXPECT_LT(median(ratio[k]), 1.25) << "order " << k;
+  }
+  for (size_t k = 3; k < 6; ++k) EXPECT_LT(median(corrected[k]), 0.7 * median(natural[k])) << "order " << k;
+  EXPECT_LE(median(corrected[1]), 1.05 * median(natural[1]));
+}
+
 TEST(LambdaSelection, DiscrepancyMatchesTheKnownNoise) {
   const GeneratedTrial g = fig5_trial(4, 0.001);
   LambdaSearch search;

@@ -17,13 +17,16 @@ Trial via_trial() {
   return generate(o).front().trial;
 }
 
+// The default is --lambda auto with corrected ends.
 TEST(Smoother, EachOrderComesFromTheFitWithItsLambda) {
   const Trial trial = via_trial();
   const SmoothingResult r = smooth(trial, {});
   EXPECT_EQ(r.summary.lambda_mode, "auto");
+  EXPECT_EQ(std::get<std::string>(r.summary.parameters.at("boundary")), "corrected");
   EXPECT_TRUE(r.summary.per_order());
   for (int k = 0; k < 6; ++k) {
     JaOptions o;
+    o.boundary = JaBoundary::corrected;
     o.lambda = r.summary.lambda[static_cast<size_t>(k)];
     const JaResult fit = ja_smooth(trial.t, trial.positions, o);
     EXPECT_EQ(r.kinematics.value[static_cast<size_t>(k)], fit.kinematics.value[static_cast<size_t>(k)]) << "order " << k;
@@ -56,7 +59,12 @@ TEST(Smoother, OptionsAndTrialErrorsAreNamed) {
   EXPECT_THROW(o.validate(), OptionError);
   o = {};
   o.boundary = "sticky";
-  EXPECT_THROW(o.validate(), OptionError);
+  try {
+    o.validate();
+    FAIL();
+  } catch (const OptionError& e) {
+    EXPECT_STREQ(e.what(), "boundary = 'sticky': must be corrected, free or rest");
+  }
   Trial tiny = via_trial();
   tiny.t.conservativeResize(2);
   tiny.positions.conservativeResize(2, 2);

@@ -94,7 +94,8 @@ void state_space_kinematics(const JaSystem& system, const std::array<double, 6>&
 
 }  // namespace
 
-Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline, int last_order) {
+Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline, int last_order,
+                               EndCorrection* correction, EndPrecision precision) {
   const Eigen::Index n = system.knots(), d = system.dims();
   Kinematics out;
   assign_advised(out.t, t);
@@ -108,6 +109,11 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     system.banded_form().kinematics(out, unscale, std::max(last_order, 2));
   } else {
     state_space_kinematics(system, unscale, last_order, out);
+  }
+  if (system.corrected_ends()) {
+    EndCorrection c = fit_end_correction(system, t, precision, correction != nullptr);
+    apply_end_correction(c, out, 0, std::max(last_order, 2));
+    if (correction) *correction = std::move(c);
   }
   if (spline) {
     assign_advised(spline->knots, t);
@@ -176,21 +182,25 @@ void JaOptions::validate(Eigen::Index dims) const {
 
 JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline) {
   JaResult result;
-  result.kinematics = kinematics_at_knots(system, t, with_spline ? &result.spline : nullptr);
+  EndCorrection correction;
+  result.kinematics = kinematics_at_knots(system, t, with_spline ? &result.spline : nullptr, 5, &correction);
   JaSummary& s = result.summary;
   s.lambda = options.lambda;
   s.cutoff_hz = options.lambda / (2 * M_PI);
-  s.dof = system.trace_hat();
+  s.dof = system.trace_hat() + correction.dof;
   s.samples = system.observed();
   s.gaps = system.gaps();
   s.nullity = system.nullity();
   s.log_det = system.log_det();
-  s.rss = system.weighted_rss() / system.mean_weight();
+  s.rss = std::max(0.0, system.weighted_rss() - correction.rss_drop) / system.mean_weight();
   s.penalty = system.penalty_scaled() / std::pow(system.scale(), 5);
   const double dof_left = std::max(1.0, static_cast<double>(s.samples) - s.dof);
   const double estimated_var = s.rss / (static_cast<double>(system.dims()) * dof_left);
   s.noise_sd = options.noise_sd > 0 ? options.noise_sd : std::sqrt(estimated_var);
-  if (options.bands) add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
+  if (options.bands) {
+    add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
+    if (system.corrected_ends()) add_end_correction_bands(correction, s.noise_sd * s.noise_sd, result.kinematics);
+  }
   return result;
 }
 

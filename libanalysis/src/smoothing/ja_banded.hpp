@@ -61,6 +61,10 @@ class BandedJa {
   bool refine();
 
   double weighted_rss() const;  // Σ w̃_i |r_i − y_i|², all coordinates
+  // r_i of one coordinate (as kinematics() gives it).
+  double position_at(Eigen::Index i, Eigen::Index column) const {
+    return static_cast<double>(Wide((*y_)(i, column)) + residual_at(i, column));
+  }
   double penalty() const;       // ∫ |d³r/dτ³|² dτ = Σ γᵀ G γ, all coordinates
   double trace_hat() const { return trace_; }  // 3 + tr(A⁻¹ G), per coordinate
   // log det of the state-space information matrix H (ja_system.hpp):

@@ -193,6 +193,7 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
     fixed_[static_cast<size_t>(end_index)][static_cast<size_t>(order)] = true;
     fixed_value_[static_cast<size_t>(end_index)][static_cast<size_t>(order)] = value.transpose() * std::pow(scale_, order);
   };
+  corrected_ = boundary == JaBoundary::corrected;
   if (boundary == JaBoundary::rest) {
     for (int e = 0; e < 2; ++e) {
       fix(e, 1, Eigen::VectorXd::Zero(d));
@@ -230,6 +231,10 @@ void JaSystem::use_state_space() {
   banded_solution_ = false;
   solved_lambda_ = std::numeric_limits<double>::quiet_NaN();
   refined_ = marginals_ = marginals_kept_ = false;
+}
+
+double JaSystem::position_at(Eigen::Index i, Eigen::Index column) const {
+  return banded_solution_ ? banded_.position_at(i, column) : x_[static_cast<size_t>(i)](0, column);
 }
 
 bool JaSystem::free_ends() const {

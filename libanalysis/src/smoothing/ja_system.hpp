@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "ja_banded.hpp"
+#include "ja_ends.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
 
@@ -66,6 +67,7 @@ class JaSystem {
   const Eigen::VectorXd& tau() const { return tau_; }
 
   double weighted_rss() const;    // Σ w̃_i |x_i,0 − y_i|², all coordinates
+  double position_at(Eigen::Index i, Eigen::Index column) const;  // r_i of the current solution, unit of y
   double penalty_scaled() const;  // ∫ |d³r/dτ³|² dτ, all coordinates
   // log det H; in the banded form less a term that depends only on the sample times (so
   // differences between λ agree).
@@ -76,6 +78,9 @@ class JaSystem {
   Eigen::Index gaps() const { return knots() - observed_; }
   int nullity() const { return nullity_; }
   bool free_ends() const;                             // no entry fixed at either end
+  bool corrected_ends() const { return corrected_; }  // JaBoundary::corrected: kinematics get the end correction
+  double lambda() const { return solved_lambda_; }    // s⁻¹ of the last solve (NaN before)
+  bool even_grid() const { return even_grid_; }       // taken as t_i = t₀ + i·scale() exactly
   const Eigen::VectorXd& weights() const { return w_; }  // w̃_i, 0 at gaps
   const Eigen::MatrixXd& data() const { return y_; }     // y_i, 0 at gaps
   double lambda_scaled6() const { return lambda6_; }
@@ -131,6 +136,7 @@ class JaSystem {
   std::vector<Block> buffer_;  // right-hand sides of solve(), gradients of refine()
   std::vector<Mat3> sigma_, cross_;
   double trace_ = 0.0;
+  bool corrected_ = false;
   bool even_grid_ = false;  // t_i = t₀ + i·scale_ to 1e-8 of a step
   bool use_banded_ = false, banded_solution_ = false;
   BandedJa banded_;
@@ -147,9 +153,12 @@ class JaSystem {
 // inside it taken out. For λΔt ≥ 1 (where the sums cancel and differences do not), from the
 // quintic Hermite pieces.
 // With `spline`, also the fitted spline (the knot states). Orders 3–5 above `last_order` are
-// left empty (last_order ≤ 2 skips them).
+// left empty (last_order ≤ 2 skips them). A system with corrected ends gets the end correction
+// (ja_ends.hpp) at every order returned, at `precision`; `correction` receives it (with its
+// dof, which takes a second fit of each short problem).
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr,
-                               int last_order = 5);
+                               int last_order = 5, EndCorrection* correction = nullptr,
+                               EndPrecision precision = EndPrecision::full);
 
 // Adds posterior standard deviations (needs compute_marginals(true)): the covariance of the
 // scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.

@@ -277,13 +277,23 @@ struct Fit {
 };
 
 // The search needs residuals, dof and log det, not derivatives 3–5: no refinement.
-// The penalty only for ml.
-Fit fit_at(detail::JaSystem& system, double lambda, bool need_dof, bool refined = false, bool need_penalty = false) {
+// The penalty only for ml. With corrected ends, rss and dof are the corrected fit's (what GCV
+// and the discrepancy principle judge is the estimate returned: the natural fit's end bias
+// would raise its residuals and push λ up by ≈ 15%), except for ml (`natural`), whose
+// likelihood is the natural spline's.
+Fit fit_at(detail::JaSystem& system, const Eigen::VectorXd& t, double lambda, bool need_dof, bool refined = false,
+           bool need_penalty = false, bool natural = false) {
   system.solve(lambda, refined);
   Fit f{system.weighted_rss() / system.mean_weight(), 0.0, need_penalty ? system.penalty_scaled() : 0.0, system.log_det()};
   if (need_dof) {
     system.compute_marginals(false);
     f.dof = system.trace_hat();
+  }
+  if (system.corrected_ends() && !natural) {
+    const detail::EndCorrection c =
+        detail::fit_end_correction(system, t, refined ? detail::EndPrecision::full : detail::EndPrecision::search);
+    f.rss = std::max(0.0, f.rss - c.rss_drop / system.mean_weight());
+    f.dof += c.dof;
   }
   return f;
 }
@@ -352,12 +362,12 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
   std::map<double, double> gcv_values;  // by log λ: the searches revisit points (range ends)
   auto gcv = [&](double log_lambda) {
     if (const auto known = gcv_values.find(log_lambda); known != gcv_values.end()) return known->second;
-    const Fit f = fit_at(system, std::exp(log_lambda), true);
+    const Fit f = fit_at(system, t, std::exp(log_lambda), true);
     const double denominator = 1.0 - f.dof / n;
     return gcv_values[log_lambda] = (f.rss / (n * d)) / (denominator * denominator);
   };
   auto ml = [&](double log_lambda) {
-    const Fit f = fit_at(system, std::exp(log_lambda), false, false, true);
+    const Fit f = fit_at(system, t, std::exp(log_lambda), false, false, true, true);
     const double lambda6 = system.lambda_scaled6();
     const double j = f.penalty + lambda6 * f.rss * system.mean_weight();
     const double sigma2 = j / (lambda6 * d * (n - k));
@@ -407,7 +417,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       const double target = search.noise_sd * search.noise_sd;
       auto excess = [&](double log_lambda) {
         ++choice.evaluations;
-        return fit_at(system, std::exp(log_lambda), false).rss / (n * d) - target;
+        return fit_at(system, t, std::exp(log_lambda), false).rss / (n * d) - target;
       };
       double lo = range.lo, hi = range.hi;  // the mean square residual falls as λ grows
       if (excess(hi) > 0) {
@@ -428,7 +438,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
       // Pilot: GCV, for the noise level and the gap filling.
       auto [x, fx] = minimise_gcv();
       const double pilot = std::exp(x);
-      const Fit f = fit_at(system, pilot, true, true);  // its spline fills the periodogram's grid
+      const Fit f = fit_at(system, t, pilot, true, true);  // its spline fills the periodogram's grid
       ++choice.evaluations;
       const double noise_var = search.noise_sd > 0 ? search.noise_sd * search.noise_sd : noise_variance(f, n, d);
       // Data on an even grid of the median step; gaps and uneven samples from the pilot spline.
@@ -531,7 +541,7 @@ LambdaChoice detail::select_lambda(JaSystem& system, const Eigen::VectorXd& t, c
     }
   }
   if (choice.noise_sd == 0.0) {
-    const Fit f = fit_at(system, choice.lambda[0], true, true);
+    const Fit f = fit_at(system, t, choice.lambda[0], true, true);
     ++choice.evaluations;
     choice.noise_sd = search.noise_sd > 0 ? search.noise_sd : std::sqrt(noise_variance(f, n, d));
   }

@@ -41,7 +41,9 @@ void SmoothingOptions::validate() const {
   }
   if (lambda == "discrepancy" && !(noise_sd > 0)) throw OptionError("lambda = discrepancy needs --noise-sd > 0");
   if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) throw OptionError("noise-sd = " + format_number(noise_sd) + ": must be ≥ 0");
-  if (boundary != "free" && boundary != "rest") throw OptionError("boundary = '" + boundary + "': must be free or rest");
+  if (boundary != "corrected" && boundary != "free" && boundary != "rest") {
+    throw OptionError("boundary = '" + boundary + "': must be corrected, free or rest");
+  }
   if (!(resample_hz >= 0) || !std::isfinite(resample_hz)) {
     throw OptionError("resample = " + format_number(resample_hz) + ": must be ≥ 0 Hz (0 = the sample times)");
   }
@@ -95,7 +97,9 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options) {
     }
   }
   JaOptions ja;
-  ja.boundary = options.boundary == "rest" ? JaBoundary::rest : JaBoundary::free;
+  ja.boundary = options.boundary == "rest"   ? JaBoundary::rest
+                : options.boundary == "free" ? JaBoundary::free
+                                             : JaBoundary::corrected;
   ja.bands = options.bands;
   ja.noise_sd = options.noise_sd;
   SmoothingResult result;

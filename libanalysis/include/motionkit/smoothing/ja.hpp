@@ -8,6 +8,15 @@
 // with free ends, in the banded form of its third derivative's B-spline coefficients — see
 // docs/smoothing.md.
 //
+// With JaBoundary::corrected the free-end fit is corrected for its boundary bias: a natural
+// spline's jerk, snap and crackle are pulled to zero over ≈ 2/λ s at each end, whatever the
+// signal does there. The fit's residual near each end is regressed on the natural fit's own
+// errors for cubic, quartic and quintic end terms (six boundary layers, shared by the
+// coordinates) and the fitted layers are added, so that a signal that is a quintic near an end
+// is reproduced there as in the interior. The result is a quintic spline on the same knots
+// (C⁴ to rounding) but no longer the minimiser above; the summary's dof, rss and noise_sd are
+// the corrected fit's, log_det and penalty the natural fit's. docs/smoothing.md "Corrected ends".
+//
 // Interior frequency response λ⁶ / (λ⁶ + ω⁶): a zero-phase low-pass with corner ω = λ, i.e.
 // cutoff λ / 2π Hz. Samples with a NaN coordinate are gaps: weight 0, bridged by the spline.
 
@@ -19,7 +28,8 @@
 namespace motionkit {
 
 enum class JaBoundary {
-  free,   // natural ends
+  free,       // natural ends: the exact minimiser; jerk, snap and crackle pulled to 0 at the ends
+  corrected,  // free ends with that boundary bias removed (see below)
   rest,   // velocity and acceleration zero at both ends
   given,  // the entries of JaOptions::start / end that are set (non-empty vectors) are imposed
 };

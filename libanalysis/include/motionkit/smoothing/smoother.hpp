@@ -17,7 +17,7 @@ struct SmoothingOptions {
   // JA (smoothing/ja.hpp, lambda_selection.hpp)
   std::string lambda = "auto";    // auto | gcv | ml | discrepancy | a number in s⁻¹ (> 0)
   double noise_sd = 0.0;          // known per-sample noise SD in the trial's unit; 0 = estimate
-  std::string boundary = "free";  // free | rest
+  std::string boundary = "corrected";  // corrected (free ends, boundary bias removed) | free (natural) | rest
   bool bands = false;             // posterior SDs for every order
   double resample_hz = 0.0;       // JA only: > 0 evaluates on an even grid at this rate
   double max_cutoff_hz = 0.0;     // JA automatic λ: largest cutoff λ/2π searched, Hz (0 = 0.45 × the rate)

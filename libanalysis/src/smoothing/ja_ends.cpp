@@ -1,0 +1,223 @@
+
+
+#include "ja_ends.hpp"
+
+#include <Eigen/QR>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "ja_system.hpp"
+#include "motionkit/smoothing/ja.hpp"
+
+namespace motionkit::detail {
+namespace {
+
+// The layers decay as e^(−λs/2) (the poles of λ⁶/(λ⁶ + ω⁶) nearest the real axis have
+// imaginary part ±λ sin 30°): kept to s = 40/λ (e⁻²⁰), computed on 80/λ so that the short
+// problem's own far end is as far away. For the λ search, whose criteria need a few digits,
+// 24/λ (e⁻¹²) on 48/λ.
+double kept_lengths(EndPrecision p) { return p == EndPrecision::full ? 40.0 : 24.0; }
+
+// The layers at the start (at_end = false) or the end of the trial with times t and gap mask
+// `observed` (w̃ > 0). An even grid is taken as t_i = t₀ + i Δt exactly, as by the fit itself
+// (otherwise the rounding of the times, e.g. 1e-14 s at t = 100 s, would make the short
+// problem uneven by 1e-12 of a step and move the layers' higher orders by up to 1e-7).
+EndLayers layers_at(const Eigen::VectorXd& t, const Eigen::VectorXd& w, bool at_end, bool even, double lambda,
+                    EndPrecision precision, bool with_dof) {
+  const Eigen::Index n = t.size();
+  const double mean_step = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
+  auto trial_row = [&](Eigen::Index i) { return at_end ? n - 1 - i : i; };
+  auto distance = [&](Eigen::Index i) {
+    return even ? static_cast<double>(i) * mean_step : std::abs(t(trial_row(i)) - t(trial_row(0)));
+  };
+  const double kept = kept_lengths(precision) / lambda, computed = 2 * kept;
+  // Where the layer reaches fewer than 3 samples besides the end one (λΔt above ≈ 15), the fit
+  // is close to interpolating there and its end bias stays within a step: no layers.
+  Eigen::Index reached = 1;
+  while (reached < n && reached < 4 && distance(reached) <= kept) ++reached;
+  if (reached < 4) return {};
+  // Trial samples in the short problem: those within the computed length, at least 16 and
+  // at least 3 observed ones (a sparse or gappy start).
+  Eigen::Index inside = 0, observed = 0;
+  while (inside < n && (distance(inside) <= computed || inside < 16 || observed < 3)) {
+    observed += w(trial_row(inside)) > 0;
+    ++inside;
+  }
+  // Beyond a trial shorter than that, the short problem continues with observed samples of the
+  // monomials (they only keep its far end away; a fit reproduces a quintic away from its ends on
+  // any grid), at least 8, at the trial's mean step or 0.25/λ, whichever is coarser, but no
+  // coarser than an eighth of the computed length.
+  const double step = std::min(std::max(mean_step, 0.25 / lambda), computed / 8);
+  const double last = distance(inside - 1);
+  const Eigen::Index extra =
+      inside < n ? 0 : std::max<Eigen::Index>(8, static_cast<Eigen::Index>(std::ceil((computed - last) / step)));
+  const Eigen::Index m = inside + extra;
+  Eigen::VectorXd s(m);
+  Eigen::MatrixXd p(m, 3);
+  for (Eigen::Index i = 0; i < m; ++i) {
+    s(i) = i < inside ? distance(i) : last + static_cast<double>(i - inside + 1) * step;
+    const double x = lambda * s(i);
+    p.row(i) << x * x * x / 6, x * x * x * x / 24, x * x * x * x * x / 120;  // p_k = (λs)^k / k!
+    if (i < inside && !(w(trial_row(i)) > 0)) p.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  // The natural fit of the monomials; the λ search needs only its positions.
+  const bool derivatives = precision == EndPrecision::full;
+  // The state-space form: the banded form's refinement does not converge on the monomials
+  // (measured: every short problem of 667–1,668 samples at λΔt = 0.06 fell back after trying).
+  JaSystem fit(s, p, JaBoundary::free, {}, {});
+  fit.use_state_space();
+  fit.solve(lambda, derivatives);
+  const Kinematics k = derivatives ? kinematics_at_knots(fit, s, nullptr, 5) : Kinematics{};
+  EndLayers layers;
+  while (layers.rows < inside && s(layers.rows) <= kept) ++layers.rows;
+  Eigen::MatrixXd position(m, 3);  // the layers' positions over the whole short problem, for refit
+  for (int q = 0; q < (derivatives ? 6 : 1); ++q) {
+    auto& v = layers.value[static_cast<size_t>(q)];
+    v.resize(layers.rows, 3);
+    // d^q/dt^q = (∓1)^q d^q/ds^q; d^q p_k/ds^q = λ^q (λs)^(k−q) / (k−q)!.
+    const double sign = at_end && q % 2 ? -1.0 : 1.0;
+    const double scale = std::pow(lambda, q);
+    for (Eigen::Index i = 0; i < (q == 0 ? m : layers.rows); ++i) {
+      const double x = lambda * s(i);
+      for (int kk = 3; kk <= 5; ++kk) {
+        double monomial = 0.0;
+        if (q <= kk) {
+          monomial = scale * std::pow(x, kk - q);
+          for (int j = 2; j <= kk - q; ++j) monomial /= j;
+        }
+        const double fitted = derivatives ? k.value[static_cast<size_t>(q)](i, kk - 3) : fit.position_at(i, kk - 3);
+        const double value = sign * (monomial - fitted);
+        if (q == 0) position(i, kk - 3) = value;
+        if (i < layers.rows) v(i, kk - 3) = value;
+      }
+    }
+  }
+  // The trial's crackle at its far knot is that of the piece inside the trial; in the short
+  // problem that knot is interior (the mean of two pieces). The piece's crackle is its snap's
+  // slope (snap is continuous and linear on a piece).
+  if (derivatives && extra > 0 && layers.rows == n && n >= 2) {
+    const Eigen::Index i = n - 1;
+    const double orientation = at_end ? -1.0 : 1.0;  // d/dt = ∓ d/ds
+    layers.value[5].row(i) = orientation * (layers.value[4].row(i) - layers.value[4].row(i - 1)) / (s(i) - s(i - 1));
+  }
+  for (Eigen::Index i = 0; i < inside; ++i) {
+    if (!(w(trial_row(i)) > 0)) position.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());
+  }
+  // (I − S) of the layers' positions, for the correction's degrees of freedom.
+  if (!with_dof) return layers;
+  JaSystem refit(s, position, JaBoundary::free, {}, {});
+  refit.use_state_space();
+  refit.solve(lambda, false);
+  layers.refit.resize(layers.rows, 3);
+  for (Eigen::Index i = 0; i < layers.rows; ++i) {
+    for (Eigen::Index c = 0; c < 3; ++c) {
+      layers.refit(i, c) = std::isnan(position(i, c)) ? 0.0 : position(i, c) - refit.position_at(i, c);
+    }
+  }
+  return layers;
+}
+
+// The samples either end's layers reach (both ends’, in a trial shorter than 80/λ), in order.
+std::vector<Eigen::Index> covered_rows(const EndCorrection& c, Eigen::Index n) {
+  std::vector<Eigen::Index> rows;
+  const Eigen::Index start = std::min(c.ends[0].rows, n), end = std::max(start, n - c.ends[1].rows);
+  for (Eigen::Index i = 0; i < start; ++i) rows.push_back(i);
+  for (Eigen::Index i = end; i < n; ++i) rows.push_back(i);
+  return rows;
+}
+
+// Row i (of n samples) of the six layers' matrices `of(layers)` (rows × 3, counted from that
+// end), zero where a layer does not reach.
+template <class Of>
+Eigen::Matrix<double, 1, 6> six(const EndCorrection& c, Eigen::Index i, Eigen::Index n, Of of) {
+  Eigen::Matrix<double, 1, 6> row = Eigen::Matrix<double, 1, 6>::Zero();
+  for (int e = 0; e < 2; ++e) {
+    const EndLayers& layers = c.ends[static_cast<size_t>(e)];
+    const Eigen::Index from_end = e == 0 ? i : n - 1 - i;
+    if (from_end < layers.rows) row.segment(3 * e, 3) = of(layers).row(from_end);
+  }
+  return row;
+}
+
+// The six layers' order-q values at sample i.
+Eigen::Matrix<double, 1, 6> layer_row(const EndCorrection& c, int q, Eigen::Index i, Eigen::Index n) {
+  return six(c, i, n, [q](const EndLayers& l) -> const Eigen::MatrixXd& { return l.value[static_cast<size_t>(q)]; });
+}
+
+}  // namespace
+
+EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& t, EndPrecision precision,
+                                 bool with_dof) {
+  const Eigen::Index n = t.size(), d = system.dims();
+  const double lambda = system.lambda();
+  const Eigen::VectorXd& w = system.weights();
+  EndCorrection c;
+  c.ends[0] = layers_at(t, w, false, system.even_grid(), lambda, precision, with_dof);
+  // On an even grid without gaps the end's short problem is the start's: its layers are the
+  // start's, mirrored (odd orders change sign).
+  if (system.even_grid() && system.gaps() == 0) {
+    c.ends[1] = c.ends[0];
+    for (int q = 1; q < 6; q += 2) c.ends[1].value[static_cast<size_t>(q)] *= -1.0;
+  } else {
+    c.ends[1] = layers_at(t, w, true, system.even_grid(), lambda, precision, with_dof);
+  }
+  const std::vector<Eigen::Index> rows = covered_rows(c, n);
+  const auto m = static_cast<Eigen::Index>(rows.size());
+  c.theta = Eigen::MatrixXd::Zero(6, d);
+  c.covariance = Eigen::MatrixXd::Zero(6, 6);
+  if (m == 0) return c;
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(m, 6), z = Eigen::MatrixXd::Zero(m, 6), r(m, d);
+  Eigen::VectorXd root(m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const Eigen::Index i = rows[static_cast<size_t>(j)];
+    x.row(j) = layer_row(c, 0, i, n);
+    if (with_dof) z.row(j) = six(c, i, n, [](const EndLayers& l) -> const Eigen::MatrixXd& { return l.refit; });
+    root(j) = std::sqrt(w(i));
+    for (Eigen::Index col = 0; col < d; ++col) r(j, col) = w(i) > 0 ? system.data()(i, col) - system.position_at(i, col) : 0.0;
+  }
+  // θ = (W^½ X)⁺ W^½ r from a rank-revealing QR, W^½ X P = Q R: the basic solution
+  // P [R₁₁⁻¹ Q₁ᵀ; 0] W^½ r. Layers that the samples cannot tell apart (a trial shorter than a
+  // few 1/λ, where the two ends' layers overlap) drop out of the rank; X θ is the same.
+  const Eigen::MatrixXd xw = root.asDiagonal() * x;
+  Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(xw);
+  qr.setThreshold(1e-10);
+  const Eigen::Index rank = qr.rank();
+  c.rank = static_cast<int>(rank);
+  const Eigen::MatrixXd q1 = qr.householderQ() * Eigen::MatrixXd::Identity(m, rank);  // m × rank
+  Eigen::MatrixXd basic = Eigen::MatrixXd::Zero(6, m);
+  basic.topRows(rank) =
+      qr.matrixR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().solve(q1.transpose());
+  const Eigen::MatrixXd pinv = qr.colsPermutation() * basic;  // 6 × m
+  c.theta = pinv * (root.asDiagonal() * r);
+  // θ = G r with G = pinv W^½ (on these rows) and r = (I − S) y: Cov θ ≈ σ² G Gᵀ (r taken as
+  // white); the correction's hat matrix X G (I − S) has trace tr(G (I − S) X).
+  const Eigen::MatrixXd g = pinv * root.asDiagonal();
+  c.covariance = g * g.transpose();
+  c.dof = with_dof ? (g * z).trace() : 0.0;
+  const Eigen::MatrixXd after = r - x * c.theta;
+  c.rss_drop = (root.asDiagonal() * r).squaredNorm() - (root.asDiagonal() * after).squaredNorm();
+  return c;
+}
+
+void apply_end_correction(const EndCorrection& c, Kinematics& k, int first, int last) {
+  const Eigen::Index n = k.value[0].rows();
+  for (const Eigen::Index i : covered_rows(c, n)) {
+    for (int q = first; q <= last; ++q) k.value[static_cast<size_t>(q)].row(i) += layer_row(c, q, i, n) * c.theta;
+  }
+}
+
+void add_end_correction_bands(const EndCorrection& c, double noise_var, Kinematics& k) {
+  const Eigen::Index n = k.sd[0].rows();
+  for (const Eigen::Index i : covered_rows(c, n)) {
+    for (int q = 0; q < 6; ++q) {
+      const Eigen::Matrix<double, 1, 6> x = layer_row(c, q, i, n);
+      const double var = noise_var * x.dot(c.covariance * x.transpose());
+      auto sd = k.sd[static_cast<size_t>(q)].row(i);
+      sd = (sd.array().square() + var).sqrt();
+    }
+  }
+}
+
+}  // namespace motionkit::detail

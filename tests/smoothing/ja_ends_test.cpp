@@ -1,0 +1,249 @@
+// The corrected ends of the JA fit (JaBoundary::corrected; smoothing/ja_ends.hpp).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <random>
+
+#include "motionkit/datasets/synthetic.hpp"
+#include "motionkit/smoothing/ja.hpp"
+
+namespace motionkit {
+namespace {
+
+// Two coordinates of a quintic in t and its derivatives, at times t.
+std::array<Eigen::MatrixXd, 6> quintic(const Eigen::VectorXd& t) {
+  const double c[2][6] = {{0.1, -0.3, 0.2, 0.5, -0.4, 0.15}, {-0.2, 0.1, 0.4, -0.3, 0.2, -0.05}};
+  std::array<Eigen::MatrixXd, 6> out;
+  for (auto& m : out) m.resize(t.size(), 2);
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    for (int q = 0; q < 6; ++q) {
+      for (int col = 0; col < 2; ++col) {
+        double v = 0.0;
+        for (int j = q; j < 6; ++j) {
+          double f = c[col][j];
+          for (int z = 0; z < q; ++z) f *= j - z;
+          v += f * std::pow(t(i), j - q);
+        }
+        out[static_cast<size_t>(q)](i, col) = v;
+      }
+    }
+  }
+  return out;
+}
+
+double relative_max_error(const Eigen::MatrixXd& fit, const Eigen::MatrixXd& truth) {
+  return (fit - truth).cwiseAbs().maxCoeff() / truth.cwiseAbs().maxCoeff();
+}
+
+JaOptions options(double lambda, JaBoundary boundary = JaBoundary::corrected) {
+  JaOptions o;
+  o.lambda = lambda;
+  o.boundary = boundary;
+  return o;
+}
+
+// A quintic is what the interior of a JA fit reproduces; with corrected ends it is reproduced up
+// to the ends, at every order, to rounding where the layers reach the whole trial (measured
+// ≤ 5e-9) and to their truncation at e⁻²⁰ otherwise (crackle 1.1e-5 at λT = 120), on even grids (banded form), uneven
+// ones and with gaps near an end (state-space form), also where the two ends' layers overlap.
+// Natural ends miss its crackle there by its own size.
+TEST(JaEnds, AQuinticIsReproducedAtEveryOrderUpToTheEnds) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> jitter(-0.3, 0.3);
+  const Eigen::VectorXd even = Eigen::VectorXd::LinSpaced(401, -1.0, 1.0);
+  Eigen::VectorXd uneven = even;
+  for (Eigen::Index i = 1; i + 1 < uneven.size(); ++i) uneven(i) += jitter(rng) * 0.005;
+  for (const bool with_gaps : {false, true}) {
+    for (const Eigen::VectorXd* t : std::array<const Eigen::VectorXd*, 2>{&even, &uneven}) {
+      const auto truth = quintic(*t);
+      Eigen::MatrixXd y = truth[0];
+      if (with_gaps) y.middleRows(3, 4).setConstant(std::numeric_limits<double>::quiet_NaN());
+      for (const double lambda : {1.0, 8.0, 20.0, 60.0}) {  // λT = 2 … 120: the ends' layers overlap below ≈ 60
+        const JaResult r = ja_smooth(*t, y, options(lambda));
+        const std::string where = std::string(t == &even ? "even" : "uneven") + (with_gaps ? " with gaps" : "") +
+                                  ", λ = " + std::to_string(lambda);
+        for (int q = 0; q < 6; ++q) {
+          // The layers are kept to 40/λ s (e⁻²⁰): shorter than this 2-s trial from λ = 20 on.
+          const double tolerance = 40.0 / lambda < 2.0 ? 3e-5 : 1e-7;
+          EXPECT_LT(relative_max_error(r.kinematics.value[static_cast<size_t>(q)], truth[static_cast<size_t>(q)]), tolerance)
+              << where << ", order " << q;
+        }
+        const JaResult natural = ja_smooth(*t, y, options(lambda, JaBoundary::free));
+        EXPECT_GT(relative_max_error(natural.kinematics.value[5], truth[5]), 0.1) << where;
+        // The spline returned holds the corrected states: between the knots it is the quintic
+        // too (orders 3–5 from its pieces cancel digits at the knots, as for any fit).
+        const Kinematics at_knots = evaluate(r.spline, *t);
+        const Eigen::VectorXd between = (t->head(t->size() - 1) + t->tail(t->size() - 1)) / 2;
+        const Kinematics at_middles = evaluate(r.spline, between);
+        const auto truth_between = quintic(between);
+        for (int q = 0; q < 3; ++q) {
+          EXPECT_LT(relative_max_error(at_knots.value[static_cast<size_t>(q)], r.kinematics.value[static_cast<size_t>(q)]), 1e-12)
+              << where << ", order " << q;
+          EXPECT_LT(relative_max_error(at_middles.value[static_cast<size_t>(q)], truth_between[static_cast<size_t>(q)]), 1e-6)
+              << where << ", order " << q << " between knots";
+        }
+      }
+    }
+  }
+}
+
+Eigen::MatrixXd noisy_sines(const Eigen::VectorXd& t, double sd, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, sd);
+  Eigen::MatrixXd y(t.size(), 2);
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    y.row(i) << 0.05 * std::sin(3 * t(i) + 0.4) + noise(rng), 0.03 * std::cos(5 * t(i)) + noise(rng);
+  }
+  return y;
+}
+
+// The correction only reaches 40/λ s into the trial: beyond, the fit is the natural one, bit
+// for bit; and it is affine invariant like the fit itself.
+TEST(JaEnds, TheCorrectionIsLocalAndAffineInvariant) {
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(2001, 0.0, 10.0);
+  const Eigen::MatrixXd y = noisy_sines(t, 0.001, 3);
+  const double lambda = 30;
+  const JaResult corrected = ja_smooth(t, y, options(lambda));
+  const JaResult natural = ja_smooth(t, y, options(lambda, JaBoundary::free));
+  const auto reach = static_cast<Eigen::Index>(std::ceil(40.0 / lambda / 0.005)) + 1;
+  for (int q = 0; q < 6; ++q) {
+    const auto& c = corrected.kinematics.value[static_cast<size_t>(q)];
+    const auto& f = natural.kinematics.value[static_cast<size_t>(q)];
+    EXPECT_EQ(c.middleRows(reach, t.size() - 2 * reach), f.middleRows(reach, t.size() - 2 * reach)) << "order " << q;
+    EXPECT_NE(c.topRows(5), f.topRows(5)) << "order " << q;
+  }
+  Eigen::Matrix2d m;
+  m << 1.5, -0.4, 0.7, 2.0;
+  const Eigen::RowVector2d shift(3.0, -1.0);
+  const JaResult moved = ja_smooth((t.array() + 100.0).matrix(), (y * m.transpose()).rowwise() + shift, options(lambda));
+  for (int q = 0; q < 6; ++q) {
+    Eigen::MatrixXd mapped = corrected.kinematics.value[static_cast<size_t>(q)] * m.transpose();
+    if (q == 0) mapped.rowwise() += shift;
+    // The time shift changes the rounding of the times, ≈ 1e-14 s, differenced once per order.
+    EXPECT_LT(relative_max_error(moved.kinematics.value[static_cast<size_t>(q)], mapped), 1e-9 * std::pow(10.0, q))
+        << "order " << q;
+  }
+}
+
+// dof is the trace of the corrected fit's hat matrix and rss its residuals: checked against the
+// fit of each unit vector on a short trial (where the layers reach past the far end) and a long one.
+TEST(JaEnds, TheSummaryIsTheCorrectedFits) {
+  for (const Eigen::Index n : {Eigen::Index{40}, Eigen::Index{300}}) {
+    const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) / 100.0);
+    const double lambda = 40;
+    double trace = 0.0;
+    Eigen::MatrixXd e = Eigen::MatrixXd::Zero(n, 1);
+    for (Eigen::Index i = 0; i < n; ++i) {
+      e(i, 0) = 1.0;
+      trace += ja_smooth(t, e, options(lambda)).kinematics.value[0](i, 0);
+      e(i, 0) = 0.0;
+    }
+    const Eigen::MatrixXd y = noisy_sines(t, 0.001, 4);
+    const JaResult r = ja_smooth(t, y, options(lambda));
+    const JaResult natural = ja_smooth(t, y, options(lambda, JaBoundary::free));
+    EXPECT_NEAR(r.summary.dof, trace, 1e-6 * trace) << n << " samples";
+    EXPECT_GT(r.summary.dof, natural.summary.dof) << n << " samples";
+    EXPECT_LE(r.summary.dof, natural.summary.dof + 6.0) << n << " samples";
+    // rss: Σ w |r − y|² / mean(w), w the trapezoid weights.
+    Eigen::VectorXd w = Eigen::VectorXd::Constant(n, 1.0);
+    w(0) = w(n - 1) = 0.5;
+    const double rss = (w.asDiagonal() * (r.kinematics.value[0] - y).rowwise().squaredNorm()).sum() / w.mean();
+    EXPECT_NEAR(r.summary.rss, rss, 1e-9 * rss) << n << " samples";
+    EXPECT_LT(r.summary.rss, natural.summary.rss) << n << " samples";
+  }
+}
+
+// Bands include the correction's own variance. The bands are posterior SDs: in the interior the
+// error of a smooth truth over repeated noise is 0.9, 0.7, 0.4 of them at orders 0–2 (and far
+// less at 3, whose prior is white noise). At corrected ends it stays below them (measured
+// 0.71–0.74 at orders 0–2, 0.27–0.37 at 3); without the correction's variance it would exceed
+// them by 1.1–2.5×.
+TEST(JaEnds, BandsCoverTheEnds) {
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(201, 0.0, 2.0);
+  const Eigen::MatrixXd truth = noisy_sines(t, 0.0, 0);
+  const std::array<Eigen::MatrixXd, 6> exact = [&] {
+    std::array<Eigen::MatrixXd, 6> k;
+    for (int q = 0; q < 6; ++q) {
+      k[static_cast<size_t>(q)].resize(t.size(), 2);
+      for (Eigen::Index i = 0; i < t.size(); ++i) {
+        const double a = 3 * t(i) + 0.4 + q * M_PI / 2, b = 5 * t(i) + q * M_PI / 2;
+        k[static_cast<size_t>(q)].row(i) << 0.05 * std::pow(3.0, q) * std::sin(a), 0.03 * std::pow(5.0, q) * std::cos(b);
+      }
+    }
+    return k;
+  }();
+  JaOptions o = options(25);
+  o.bands = true;
+  o.noise_sd = 0.002;
+  const int runs = 200;
+  std::array<double, 4> squared{}, variance{};
+  const Eigen::Index edge = 15;
+  for (int run = 0; run < runs; ++run) {
+    const Eigen::MatrixXd y = truth + noisy_sines(t, 0.002, 100 + static_cast<unsigned>(run)) - noisy_sines(t, 0.0, 0);
+    const JaResult r = ja_smooth(t, y, o);
+    for (int q = 0; q < 4; ++q) {
+      for (const Eigen::Index start : {Eigen::Index{0}, t.size() - edge}) {
+        squared[static_cast<size_t>(q)] +=
+            (r.kinematics.value[static_cast<size_t>(q)] - exact[static_cast<size_t>(q)]).middleRows(start, edge).squaredNorm();
+        variance[static_cast<size_t>(q)] += r.kinematics.sd[static_cast<size_t>(q)].middleRows(start, edge).squaredNorm();
+      }
+    }
+  }
+  for (int q = 0; q < 4; ++q) {
+    const double ratio = std::sqrt(squared[static_cast<size_t>(q)] / variance[static_cast<size_t>(q)]);
+    EXPECT_LT(ratio, 1.0) << "order " << q;
+    if (q < 3) EXPECT_GT(ratio, 0.5) << "order " << q;
+  }
+}
+
+// Tiny and sparse trials (a first step longer than the layers, 3–12 samples, a gap) still get a
+// finite fit that is at least as close to the samples as the natural one.
+TEST(JaEnds, TinyAndSparseTrialsAreHandled) {
+  for (const Eigen::Index n : {Eigen::Index{3}, Eigen::Index{5}, Eigen::Index{8}, Eigen::Index{12}}) {
+    Eigen::VectorXd t(n);
+    for (Eigen::Index i = 0; i < n; ++i) t(i) = i == 0 ? 0.0 : 2.0 + 0.01 * static_cast<double>(i * i);
+    Eigen::MatrixXd y = quintic(t)[0];
+    if (n >= 8) y.row(3).setConstant(std::numeric_limits<double>::quiet_NaN());
+    for (const double lambda : {5.0, 500.0}) {
+      const JaResult r = ja_smooth(t, y, options(lambda));
+      const JaResult natural = ja_smooth(t, y, options(lambda, JaBoundary::free));
+      for (const auto& v : r.kinematics.value) EXPECT_TRUE(v.allFinite()) << n << " samples, λ = " << lambda;
+      EXPECT_LE(r.summary.rss, natural.summary.rss * (1 + 1e-9) + 1e-30) << n << " samples, λ = " << lambda;
+    }
+  }
+}
+
+// What the correction is for: on noisy via-point drawings (λ = 15) the error of every order
+// over the first and last 10% of the trial is lower than with natural ends (measured: 0.87,
+// 0.71, 0.61 of it at orders 0–2, 0.53–0.56 at 3–5).
+TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
+  std::array<double, 6> corrected{}, natural{};
+  for (uint64_t seed = 1; seed <= 8; ++seed) {
+    GenerateOptions g;
+    g.kind = "via";
+    g.seed = seed;
+    g.rate_hz = 200;
+    g.noise_sd = 0.0005;
+    g.rest = 0;
+    g.duration = 2.0;
+    const GeneratedTrial trial = generate(g).front();
+    const Eigen::Index n = trial.trial.t.size(), edge = n / 10;
+    for (const JaBoundary b : {JaBoundary::corrected, JaBoundary::free}) {
+      const Kinematics k = ja_smooth(trial.trial.t, trial.trial.positions, options(15, b)).kinematics;
+      for (int q = 0; q < 6; ++q) {
+        const auto& e = k.value[static_cast<size_t>(q)];
+        const auto& truth = trial.truth[static_cast<size_t>(q)];
+        const double error = (e - truth).topRows(edge).squaredNorm() + (e - truth).bottomRows(edge).squaredNorm();
+        (b == JaBoundary::corrected ? corrected : natural)[static_cast<size_t>(q)] += error / truth.squaredNorm();
+      }
+    }
+  }
+  for (int q = 0; q < 6; ++q) {
+    const double ratio = std::sqrt(corrected[static_cast<size_t>(q)] / natural[static_cast<size_t>(q)]);
+    EXPECT_LT(ratio, q >= 3 ? 0.7 : 0.95) << "order " << q;
+  }
+}
+
+}  // namespace
+}  // namespace motionkit
