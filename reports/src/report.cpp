@@ -747,6 +747,7 @@ class Reporter {
     // JA λ by GCV on this trial, the centre of the trade-off grid and the FIR's cutoff.
     SmoothingOptions gcv;
     gcv.lambda = "gcv";
+    gcv.boundary = "free";  // the trade-off curves below are the natural fit's (its penalty and residuals)
     double lambda = kNaN;
     try {
       lambda = smooth(trial, gcv).summary.lambda[0];

@@ -252,9 +252,11 @@ TEST(CliDenoise, WritesSmoothGroupWithParameters) {
                    "assert 3 < s.attrs['dof'] < n and 0 < s.attrs['noise_sd'] < 0.001\n"
                    "assert s.attrs['boundary'] == 'corrected'\n"),
             0);
-  // Resampled; and with --boundary free, the natural fit, whose jerk at the ends differs.
+  // Resampled; and with --boundary free, the natural fit, whose jerk at the ends differs from
+  // the corrected one's where the smoothing is heavy enough for the end bias to stand out.
   for (const char* command : {"denoise via.csv -o resampled.h5 --lambda gcv --resample 250",
-                              "denoise via.csv -o natural.h5 --lambda 25 --boundary free"}) {
+                              "denoise via.csv -o natural.h5 --lambda 8 --boundary free",
+                              "denoise via.csv -o heavy.h5 --lambda 8"}) {
     r = run_motionkit(command, dir.path());
     ASSERT_EQ(r.exit_code, 0) << command << ": " << r.err;
   }
@@ -264,7 +266,7 @@ TEST(CliDenoise, WritesSmoothGroupWithParameters) {
                    "assert abs((t[1] - t[0]) - 0.004) < 1e-12 and s['jerk'].shape[0] == t.size\n"
                    "assert s.attrs['lambda_mode'] == 'gcv'\n"
                    "s = h5py.File('natural.h5')['subjects/S01/trials/via001/smooth']\n"
-                   "c = h5py.File('fixed.h5')['subjects/S01/trials/via001/smooth']\n"
+                   "c = h5py.File('heavy.h5')['subjects/S01/trials/via001/smooth']\n"
                    "assert s.attrs['boundary'] == 'free'\n"
                    "assert (s['jerk'][0] != c['jerk'][0]).all()\n"),
             0);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <random>
 
+#include "../../libanalysis/src/smoothing/ja_system.hpp"
 #include "motionkit/datasets/synthetic.hpp"
 #include "motionkit/smoothing/ja.hpp"
 
@@ -99,10 +100,12 @@ Eigen::MatrixXd noisy_sines(const Eigen::VectorXd& t, double sd, unsigned seed) 
 }
 
 // The correction only reaches 40/λ s into the trial: beyond, the fit is the natural one, bit
-// for bit; and it is affine invariant like the fit itself.
+// for bit; and it is affine invariant like the fit itself (its shrinkage too: it measures the
+// removed residual in units of the noise covariance). Low noise: the ends' bias dominates, so
+// the correction stands.
 TEST(JaEnds, TheCorrectionIsLocalAndAffineInvariant) {
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(2001, 0.0, 10.0);
-  const Eigen::MatrixXd y = noisy_sines(t, 0.001, 3);
+  const Eigen::MatrixXd y = noisy_sines(t, 1e-5, 3);
   const double lambda = 30;
   const JaResult corrected = ja_smooth(t, y, options(lambda));
   const JaResult natural = ja_smooth(t, y, options(lambda, JaBoundary::free));
@@ -126,39 +129,53 @@ TEST(JaEnds, TheCorrectionIsLocalAndAffineInvariant) {
   }
 }
 
-// dof is the trace of the corrected fit's hat matrix and rss its residuals: checked against the
-// fit of each unit vector on a short trial (where the layers reach past the far end) and a long one.
+// dof is the trace of the correction's hat matrix (the least-squares correction, whose
+// shrinkage factors the summary then applies): checked against the fits of each unit vector on
+// a short trial (where the layers reach past the far end) and a long one. rss is the returned
+// fit's residuals.
 TEST(JaEnds, TheSummaryIsTheCorrectedFits) {
   for (const Eigen::Index n : {Eigen::Index{40}, Eigen::Index{300}}) {
     const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(n, 0.0, static_cast<double>(n - 1) / 100.0);
     const double lambda = 40;
+    auto linear_fit = [&](const Eigen::MatrixXd& y, detail::EndCorrection& c) {
+      detail::JaSystem system(t, y, JaBoundary::corrected, {}, {});
+      system.solve(lambda);
+      system.compute_marginals(false);
+      c = detail::fit_end_correction(system, t, detail::EndPrecision::full, true, false);
+      Kinematics k;
+      k.value[0].resize(n, 1);
+      for (Eigen::Index i = 0; i < n; ++i) k.value[0](i, 0) = system.position_at(i, 0);
+      detail::apply_end_correction(c, k, 0, 0);
+      return std::pair{k.value[0], system.trace_hat() + c.dof};
+    };
     double trace = 0.0;
     Eigen::MatrixXd e = Eigen::MatrixXd::Zero(n, 1);
+    detail::EndCorrection c;
     for (Eigen::Index i = 0; i < n; ++i) {
       e(i, 0) = 1.0;
-      trace += ja_smooth(t, e, options(lambda)).kinematics.value[0](i, 0);
+      trace += linear_fit(e, c).first(i, 0);
       e(i, 0) = 0.0;
     }
     const Eigen::MatrixXd y = noisy_sines(t, 0.001, 4);
+    EXPECT_NEAR(linear_fit(y.leftCols(1), c).second, trace, 1e-6 * trace) << n << " samples";
     const JaResult r = ja_smooth(t, y, options(lambda));
     const JaResult natural = ja_smooth(t, y, options(lambda, JaBoundary::free));
-    EXPECT_NEAR(r.summary.dof, trace, 1e-6 * trace) << n << " samples";
-    EXPECT_GT(r.summary.dof, natural.summary.dof) << n << " samples";
+    EXPECT_GE(r.summary.dof, natural.summary.dof) << n << " samples";
     EXPECT_LE(r.summary.dof, natural.summary.dof + 6.0) << n << " samples";
     // rss: Σ w |r − y|² / mean(w), w the trapezoid weights.
     Eigen::VectorXd w = Eigen::VectorXd::Constant(n, 1.0);
     w(0) = w(n - 1) = 0.5;
     const double rss = (w.asDiagonal() * (r.kinematics.value[0] - y).rowwise().squaredNorm()).sum() / w.mean();
     EXPECT_NEAR(r.summary.rss, rss, 1e-9 * rss) << n << " samples";
-    EXPECT_LT(r.summary.rss, natural.summary.rss) << n << " samples";
+    EXPECT_LE(r.summary.rss, natural.summary.rss * (1 + 1e-12)) << n << " samples";
   }
 }
 
 // Bands include the correction's own variance. The bands are posterior SDs: in the interior the
 // error of a smooth truth over repeated noise is 0.9, 0.7, 0.4 of them at orders 0–2 (and far
 // less at 3, whose prior is white noise). At corrected ends it stays below them (measured
-// 0.71–0.74 at orders 0–2, 0.27–0.37 at 3); without the correction's variance it would exceed
-// them by 1.1–2.5×.
+// 0.47–0.74 at orders 0–2 with the shrinkage, 0.27–0.37 at 3); without the correction's
+// variance it would exceed them by 1.1–2.5×.
 TEST(JaEnds, BandsCoverTheEnds) {
   const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(201, 0.0, 2.0);
   const Eigen::MatrixXd truth = noisy_sines(t, 0.0, 0);
@@ -193,7 +210,7 @@ TEST(JaEnds, BandsCoverTheEnds) {
   for (int q = 0; q < 4; ++q) {
     const double ratio = std::sqrt(squared[static_cast<size_t>(q)] / variance[static_cast<size_t>(q)]);
     EXPECT_LT(ratio, 1.0) << "order " << q;
-    if (q < 3) EXPECT_GT(ratio, 0.5) << "order " << q;
+    if (q < 3) EXPECT_GT(ratio, 0.35) << "order " << q;
   }
 }
 
@@ -215,8 +232,8 @@ TEST(JaEnds, TinyAndSparseTrialsAreHandled) {
 }
 
 // What the correction is for: on noisy via-point drawings (λ = 15) the error of every order
-// over the first and last 10% of the trial is lower than with natural ends (measured: 0.87,
-// 0.71, 0.61 of it at orders 0–2, 0.53–0.56 at 3–5).
+// over the first and last 10% of the trial is lower than with natural ends (measured: 0.79–0.81
+// of it at orders 3–5; without the shrinkage 0.53–0.56, but that made ends 2–7× worse at large λ).
 TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
   std::array<double, 6> corrected{}, natural{};
   for (uint64_t seed = 1; seed <= 8; ++seed) {
@@ -241,7 +258,45 @@ TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
   }
   for (int q = 0; q < 6; ++q) {
     const double ratio = std::sqrt(corrected[static_cast<size_t>(q)] / natural[static_cast<size_t>(q)]);
-    EXPECT_LT(ratio, q >= 3 ? 0.7 : 0.95) << "order " << q;
+    EXPECT_LT(ratio, q >= 3 ? 0.87 : 0.97) << "order " << q;
+  }
+}
+
+// The shrinkage: where λ is above the optimum the ends' bias is small against the noise, and
+// fitting the layers to noise would make the ends worse (without the shrinkage, measured 2–7×
+// at orders 2–4 for λ = 25–400 on these drawings); with it the corrected ends stay within a
+// quarter of the natural error, while heavy smoothing keeps the gain. Error over the first and
+// last 5%, 12 drawings at 100 Hz.
+TEST(JaEnds, TheCorrectionStaysOutOfTheNoise) {
+  for (const double lambda : {10.0, 50.0, 200.0}) {
+    std::array<double, 6> corrected{}, natural{};
+    for (uint64_t seed = 1; seed <= 12; ++seed) {
+      GenerateOptions g;
+      g.kind = "via";
+      g.seed = seed;
+      g.rate_hz = 100;
+      g.noise_sd = 0.0005;
+      g.rest = 0;
+      g.duration = 2.0;
+      const GeneratedTrial trial = generate(g).front();
+      const Eigen::Index n = trial.trial.t.size(), edge = n / 20;
+      for (const JaBoundary b : {JaBoundary::corrected, JaBoundary::free}) {
+        const Kinematics k = ja_smooth(trial.trial.t, trial.trial.positions, options(lambda, b)).kinematics;
+        for (int q = 0; q < 6; ++q) {
+          const Eigen::MatrixXd e = k.value[static_cast<size_t>(q)] - trial.truth[static_cast<size_t>(q)];
+          (b == JaBoundary::corrected ? corrected : natural)[static_cast<size_t>(q)] +=
+              e.topRows(edge).squaredNorm() + e.bottomRows(edge).squaredNorm();
+        }
+      }
+    }
+    for (int q = 0; q < 6; ++q) {
+      const double ratio = std::sqrt(corrected[static_cast<size_t>(q)] / natural[static_cast<size_t>(q)]);
+      if (lambda > 20) {
+        EXPECT_LT(ratio, 1.25) << "λ = " << lambda << ", order " << q;
+      } else if (q >= 2) {
+        EXPECT_LT(ratio, 0.6) << "λ = " << lambda << ", order " << q;
+      }
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "../../libanalysis/src/smoothing/ja_system.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/datasets/synthetic.hpp"
 
@@ -99,24 +100,27 @@ TEST(LambdaSelection, PerOrderLambdaFallsWithOrderAndBeatsOneLambdaAtHighOrders)
   EXPECT_LT(median(automatic[1]), 1.05 * median(single[1]));
 }
 
-// With corrected ends, GCV judges the fit that is returned: its criterion is that fit's
-// residuals and degrees of freedom (to the search's truncation of the layers, e⁻¹², ≈ 1e-5
+// With corrected ends, GCV judges the corrected fit — its least-squares form, whose residuals
+// and degrees of freedom are those of a linear smoother (the returned fit then shrinks it):
+// the criterion is that fit's (to the search's truncation of the layers, e⁻¹², ≈ 1e-5
 // relative), not the natural fit's.
 TEST(LambdaSelection, WithCorrectedEndsGcvJudgesTheCorrectedFit) {
   const GeneratedTrial g = fig5_trial(3);
   JaOptions base;
   base.boundary = JaBoundary::corrected;
   const LambdaChoice c = select_lambda(g.trial.t, g.trial.positions, base, LambdaMode::gcv, {});
-  JaOptions o = base;
-  o.lambda = c.lambda[0];
-  const JaSummary s = ja_smooth(g.trial.t, g.trial.positions, o).summary;
-  const double n = static_cast<double>(s.samples), d = 2;
-  const double gcv = (s.rss / (n * d)) / std::pow(1.0 - s.dof / n, 2);
+  detail::JaSystem system(g.trial.t, g.trial.positions, JaBoundary::corrected, {}, {});
+  system.solve(c.lambda[0]);
+  system.compute_marginals(false);
+  const detail::EndCorrection correction =
+      detail::fit_end_correction(system, g.trial.t, detail::EndPrecision::full, true, false);
+  const double n = static_cast<double>(system.observed()), d = 2;
+  auto gcv_of = [&](double rss, double dof) { return (rss / (n * d)) / std::pow(1.0 - dof / n, 2); };
+  const double gcv = gcv_of((system.weighted_rss() - correction.rss_drop) / system.mean_weight(),
+                            system.trace_hat() + correction.dof);
   EXPECT_NEAR(c.criterion, gcv, 1e-4 * gcv);
-  JaOptions natural;
-  natural.lambda = c.lambda[0];
-  const JaSummary f = ja_smooth(g.trial.t, g.trial.positions, natural).summary;
-  EXPECT_GT(std::abs((f.rss / (n * d)) / std::pow(1.0 - f.dof / n, 2) - gcv), 3e-3 * gcv);  // measured 9e-3
+  const double natural = gcv_of(system.weighted_rss() / system.mean_weight(), system.trace_hat());
+  EXPECT_GT(std::abs(natural - gcv), 3e-3 * gcv);  // measured 9e-3
 }
 
 // The default, per-order λ with corrected ends: each order's λ is near the one that minimises

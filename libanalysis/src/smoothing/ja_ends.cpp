@@ -2,8 +2,10 @@
 
 #include "ja_ends.hpp"
 
+#include <Eigen/Cholesky>
 #include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
@@ -146,10 +148,68 @@ Eigen::Matrix<double, 1, 6> layer_row(const EndCorrection& c, int q, Eigen::Inde
   return six(c, i, n, [q](const EndLayers& l) -> const Eigen::MatrixXd& { return l.value[static_cast<size_t>(q)]; });
 }
 
+// Per-sample noise covariance of the coordinates (d × d) from sixth divided differences of
+// the data over the runs of 7 consecutive observed samples among `rows`: they vanish on
+// quintics on any grid (so a noise-free polynomial end is not taken for noise) and are O(Δt⁶)
+// on smooth signals. Each is D = Σ_k c_k y_k, c_k = 1 / Π_{j≠k} (u_k − u_j) (u: times in mean
+// steps), of covariance Σ Σ_k c_k²: Σ = Σ D Dᵀ / Σ Σ_k c_k². Empty when fewer than 4 differences.
+Eigen::MatrixXd noise_covariance_near_ends(const JaSystem& system, const Eigen::VectorXd& t,
+                                           const std::vector<Eigen::Index>& rows) {
+  const Eigen::VectorXd& w = system.weights();
+  const Eigen::MatrixXd& y = system.data();
+  const Eigen::Index d = system.dims();
+  const double step = (t(t.size() - 1) - t(0)) / static_cast<double>(t.size() - 1);
+  Eigen::MatrixXd squares = Eigen::MatrixXd::Zero(d, d);
+  double variance_units = 0.0;
+  Eigen::Index count = 0;
+  for (size_t j = 0; j + 6 < rows.size(); ++j) {
+    const Eigen::Index i = rows[j];
+    if (rows[j + 6] != i + 6) continue;
+    bool observed = true;
+    for (Eigen::Index k = 0; k < 7; ++k) observed = observed && w(i + k) > 0;
+    if (!observed) continue;
+    Eigen::RowVectorXd difference = Eigen::RowVectorXd::Zero(d);
+    for (Eigen::Index k = 0; k < 7; ++k) {
+      double product = 1.0;
+      for (Eigen::Index l = 0; l < 7; ++l) {
+        if (l != k) product *= (t(i + k) - t(i + l)) / step;
+      }
+      difference += y.row(i + k) / product;
+      variance_units += 1.0 / (product * product);
+    }
+    squares += difference.transpose() * difference;
+    ++count;
+  }
+  return count >= 4 ? Eigen::MatrixXd(squares / variance_units) : Eigen::MatrixXd();
+}
+
+// Shrinks θ (6 × d) in place, one factor per end (see fit_end_correction); returns them.
+std::array<double, 2> shrink_towards_natural(const JaSystem& system, const Eigen::VectorXd& t,
+                                             const std::vector<Eigen::Index>& rows, const Eigen::MatrixXd& x,
+                                             const Eigen::VectorXd& root, Eigen::MatrixXd& theta) {
+  std::array<double, 2> factor{1.0, 1.0};
+  const Eigen::MatrixXd noise = noise_covariance_near_ends(system, t, rows);
+  if (noise.size() == 0 || !(noise.trace() > 0)) return factor;  // no noise seen: nothing to shrink
+  const Eigen::Index d = theta.cols();
+  const double mean_w = system.weights().sum() / static_cast<double>(system.observed());
+  // A ridge of 1e-12 of the mean variance keeps a noise-free coordinate from being singular.
+  const Eigen::LLT<Eigen::MatrixXd> llt(noise + Eigen::MatrixXd::Identity(d, d) * (1e-12 * noise.trace() / d));
+  for (int e = 0; e < 2; ++e) {
+    const Eigen::MatrixXd removed = root.asDiagonal() * (x.middleCols(3 * e, 3) * theta.middleRows(3 * e, 3));
+    // D = Σ_i r_iᵀ Σ⁻¹ r_i over the rows, r_i the removed part's row: invariant to any linear
+    // map of the coordinates.
+    const double mahalanobis = (llt.matrixL().solve(removed.transpose())).squaredNorm() / mean_w;
+    const double f = mahalanobis > 0 ? std::max(0.0, 1.0 - 2.0 * static_cast<double>(d) / mahalanobis) : 0.0;
+    theta.middleRows(3 * e, 3) *= f;
+    factor[static_cast<size_t>(e)] = f;
+  }
+  return factor;
+}
+
 }  // namespace
 
 EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& t, EndPrecision precision,
-                                 bool with_dof) {
+                                 bool with_dof, bool shrink) {
   const Eigen::Index n = t.size(), d = system.dims();
   const double lambda = system.lambda();
   const Eigen::VectorXd& w = system.weights();
@@ -191,11 +251,31 @@ EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& 
       qr.matrixR().topLeftCorner(rank, rank).triangularView<Eigen::Upper>().solve(q1.transpose());
   const Eigen::MatrixXd pinv = qr.colsPermutation() * basic;  // 6 × m
   c.theta = pinv * (root.asDiagonal() * r);
+  // Shrinkage towards the natural fit, per end (positive-part James–Stein):
+  // θ_e ← max(0, 1 − 2d / D_e) θ_e, D_e = Σ w̃ (X_e θ_e)ᵀ Σ⁻¹ (X_e θ_e) / mean(w̃) the residual
+  // sum of squares the end's layers remove, in units of the noise covariance Σ near the ends
+  // (so that the rule is affine invariant). Where the end bias is large against the noise (heavy
+  // smoothing) D_e ≫ σ² and the correction stands; where it is not (λ above the order's optimum)
+  // fitting three terms to noise would add variance, and the shrinkage removes it. Measured on
+  // via-point drawings (first and last 5%): unshrunk, the correction made the ends 2–7× worse
+  // at λ = 25–400 at orders 2–4; with the constant 2 (between James–Stein's p − 2 = 1 and p = 3)
+  // at most 1.2× worse there, and the gains at small λ (0.15–0.6 of the natural error) kept.
+  const std::array<double, 2> kept_fraction = shrink ? shrink_towards_natural(system, t, rows, x, root, c.theta)
+                                                     : std::array<double, 2>{1.0, 1.0};
   // θ = G r with G = pinv W^½ (on these rows) and r = (I − S) y: Cov θ ≈ σ² G Gᵀ (r taken as
   // white); the correction's hat matrix X G (I − S) has trace tr(G (I − S) X).
   const Eigen::MatrixXd g = pinv * root.asDiagonal();
   c.covariance = g * g.transpose();
-  c.dof = with_dof ? (g * z).trace() : 0.0;
+  for (int e = 0; e < 2; ++e) {  // of the shrunk θ, its factors taken as fixed
+    c.covariance.middleRows(3 * e, 3) *= kept_fraction[static_cast<size_t>(e)];
+    c.covariance.middleCols(3 * e, 3) *= kept_fraction[static_cast<size_t>(e)];
+  }
+  // dof: each end's part of the trace, scaled by its shrinkage factor (the shrunk estimator is
+  // not linear; this is the trace with the factors taken as fixed).
+  if (with_dof) {
+    const Eigen::MatrixXd gz = g * z;
+    c.dof = kept_fraction[0] * gz.topLeftCorner(3, 3).trace() + kept_fraction[1] * gz.bottomRightCorner(3, 3).trace();
+  }
   const Eigen::MatrixXd after = r - x * c.theta;
   c.rss_drop = (root.asDiagonal() * r).squaredNorm() - (root.asDiagonal() * after).squaredNorm();
   return c;

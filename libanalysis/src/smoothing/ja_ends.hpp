@@ -11,8 +11,9 @@
 // correction computes those layers (the fit of p_k on the trial's own times near the end,
 // continued beyond the trial so that the far end does not interfere), fits the fit's residual
 // by least squares on the six of them, and adds the fitted combination: f = S y + X θ,
-// θ = argmin Σ w̃_i |(y − S y)_i − (X θ)_i|². A signal that is a quintic near each end is then
-// reproduced there to the interior's accuracy. X is a quintic spline on the same knots within
+// θ = argmin Σ w̃_i |(y − S y)_i − (X θ)_i|², shrunk towards 0 where the layers remove little
+// more than noise. A signal that is a quintic near each end is then reproduced there to the
+// interior's accuracy. X is a quintic spline on the same knots within
 // its rows, so the corrected knot states still define the fit between knots.
 
 #include <Eigen/Core>
@@ -48,9 +49,12 @@ enum class EndPrecision { full, search };
 
 // Fits the correction of the solved free-end `system` (its last solve, at λ = system.lambda())
 // from its residuals near the ends. t: the sample times. Without `with_dof`, dof is left 0
-// and EndLayers::refit empty (one fit of each short problem instead of two).
+// and EndLayers::refit empty (one fit of each short problem instead of two). With `shrink`
+// (the fits returned), each end's θ is shrunk towards 0 by max(0, 1 − 2σ²/D), D the residual
+// sum of squares its layers remove and σ² the noise variance near the ends; without (the λ
+// search, whose criteria assume a linear fit), the least-squares θ.
 EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& t,
-                                 EndPrecision precision = EndPrecision::full, bool with_dof = true);
+                                 EndPrecision precision = EndPrecision::full, bool with_dof = true, bool shrink = true);
 
 // Adds X θ to orders first … last of k (sized N × d at the knots).
 void apply_end_correction(const EndCorrection& c, Kinematics& k, int first, int last);

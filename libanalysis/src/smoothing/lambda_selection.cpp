@@ -290,8 +290,8 @@ Fit fit_at(detail::JaSystem& system, const Eigen::VectorXd& t, double lambda, bo
     f.dof = system.trace_hat();
   }
   if (system.corrected_ends() && !natural) {
-    const detail::EndCorrection c =
-        detail::fit_end_correction(system, t, refined ? detail::EndPrecision::full : detail::EndPrecision::search);
+    const detail::EndCorrection c = detail::fit_end_correction(
+        system, t, refined ? detail::EndPrecision::full : detail::EndPrecision::search, need_dof, false);
     f.rss = std::max(0.0, f.rss - c.rss_drop / system.mean_weight());
     f.dof += c.dof;
   }

@@ -12,8 +12,9 @@
 // spline's jerk, snap and crackle are pulled to zero over ≈ 2/λ s at each end, whatever the
 // signal does there. The fit's residual near each end is regressed on the natural fit's own
 // errors for cubic, quartic and quintic end terms (six boundary layers, shared by the
-// coordinates) and the fitted layers are added, so that a signal that is a quintic near an end
-// is reproduced there as in the interior. The result is a quintic spline on the same knots
+// coordinates) and the fitted layers are added — shrunk towards the natural fit where they
+// remove little more than noise — so that a signal that is a quintic near an end is reproduced
+// there as in the interior. The result is a quintic spline on the same knots
 // (C⁴ to rounding) but no longer the minimiser above; the summary's dof, rss and noise_sd are
 // the corrected fit's, log_det and penalty the natural fit's. docs/smoothing.md "Corrected ends".
 //
