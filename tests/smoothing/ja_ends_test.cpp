@@ -231,35 +231,38 @@ TEST(JaEnds, TinyAndSparseTrialsAreHandled) {
   }
 }
 
-// What the correction is for: on noisy via-point drawings (λ = 15) the error of every order
-// over the first and last 10% of the trial is lower than with natural ends (measured: 0.79–0.81
-// of it at orders 3–5; without the shrinkage 0.53–0.56, but that made ends 2–7× worse at large λ).
-TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
-  std::array<double, 6> corrected{}, natural{};
-  for (uint64_t seed = 1; seed <= 8; ++seed) {
+// Per order, the RMS error of corrected ends over the first and last `fraction` of noisy
+// via-point drawings (2 s, 0.5 mm noise) relative to that of natural ends, at a fixed λ.
+std::array<double, 6> end_error_ratio(double rate_hz, double lambda, int drawings, Eigen::Index fraction) {
+  std::array<double, 6> corrected{}, natural{}, ratio{};
+  for (int seed = 1; seed <= drawings; ++seed) {
     GenerateOptions g;
     g.kind = "via";
-    g.seed = seed;
-    g.rate_hz = 200;
+    g.seed = static_cast<uint64_t>(seed);
+    g.rate_hz = rate_hz;
     g.noise_sd = 0.0005;
     g.rest = 0;
     g.duration = 2.0;
     const GeneratedTrial trial = generate(g).front();
-    const Eigen::Index n = trial.trial.t.size(), edge = n / 10;
+    const Eigen::Index edge = trial.trial.t.size() / fraction;
     for (const JaBoundary b : {JaBoundary::corrected, JaBoundary::free}) {
-      const Kinematics k = ja_smooth(trial.trial.t, trial.trial.positions, options(15, b)).kinematics;
-      for (int q = 0; q < 6; ++q) {
-        const auto& e = k.value[static_cast<size_t>(q)];
-        const auto& truth = trial.truth[static_cast<size_t>(q)];
-        const double error = (e - truth).topRows(edge).squaredNorm() + (e - truth).bottomRows(edge).squaredNorm();
-        (b == JaBoundary::corrected ? corrected : natural)[static_cast<size_t>(q)] += error / truth.squaredNorm();
+      const Kinematics k = ja_smooth(trial.trial.t, trial.trial.positions, options(lambda, b)).kinematics;
+      for (size_t q = 0; q < 6; ++q) {
+        const Eigen::MatrixXd e = k.value[q] - trial.truth[q];
+        (b == JaBoundary::corrected ? corrected : natural)[q] += e.topRows(edge).squaredNorm() + e.bottomRows(edge).squaredNorm();
       }
     }
   }
-  for (int q = 0; q < 6; ++q) {
-    const double ratio = std::sqrt(corrected[static_cast<size_t>(q)] / natural[static_cast<size_t>(q)]);
-    EXPECT_LT(ratio, q >= 3 ? 0.87 : 0.97) << "order " << q;
-  }
+  for (size_t q = 0; q < 6; ++q) ratio[q] = std::sqrt(corrected[q] / natural[q]);
+  return ratio;
+}
+
+// What the correction is for: on noisy via-point drawings (λ = 15, 200 Hz) the error of every
+// order over the first and last 10% of the trial is lower than with natural ends (measured:
+// 0.79–0.81 of it at orders 3–5; without the shrinkage 0.53–0.56, but see the next test).
+TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
+  const std::array<double, 6> ratio = end_error_ratio(200, 15, 8, 10);
+  for (size_t q = 0; q < 6; ++q) EXPECT_LT(ratio[q], q >= 3 ? 0.87 : 0.97) << "order " << q;
 }
 
 // The shrinkage: where λ is above the optimum the ends' bias is small against the noise, and
@@ -269,32 +272,12 @@ TEST(JaEnds, NoisyDrawingsHaveAccurateHigherDerivativesAtTheEnds) {
 // last 5%, 12 drawings at 100 Hz.
 TEST(JaEnds, TheCorrectionStaysOutOfTheNoise) {
   for (const double lambda : {10.0, 50.0, 200.0}) {
-    std::array<double, 6> corrected{}, natural{};
-    for (uint64_t seed = 1; seed <= 12; ++seed) {
-      GenerateOptions g;
-      g.kind = "via";
-      g.seed = seed;
-      g.rate_hz = 100;
-      g.noise_sd = 0.0005;
-      g.rest = 0;
-      g.duration = 2.0;
-      const GeneratedTrial trial = generate(g).front();
-      const Eigen::Index n = trial.trial.t.size(), edge = n / 20;
-      for (const JaBoundary b : {JaBoundary::corrected, JaBoundary::free}) {
-        const Kinematics k = ja_smooth(trial.trial.t, trial.trial.positions, options(lambda, b)).kinematics;
-        for (int q = 0; q < 6; ++q) {
-          const Eigen::MatrixXd e = k.value[static_cast<size_t>(q)] - trial.truth[static_cast<size_t>(q)];
-          (b == JaBoundary::corrected ? corrected : natural)[static_cast<size_t>(q)] +=
-              e.topRows(edge).squaredNorm() + e.bottomRows(edge).squaredNorm();
-        }
-      }
-    }
-    for (int q = 0; q < 6; ++q) {
-      const double ratio = std::sqrt(corrected[static_cast<size_t>(q)] / natural[static_cast<size_t>(q)]);
+    const std::array<double, 6> ratio = end_error_ratio(100, lambda, 12, 20);
+    for (size_t q = 0; q < 6; ++q) {
       if (lambda > 20) {
-        EXPECT_LT(ratio, 1.25) << "λ = " << lambda << ", order " << q;
+        EXPECT_LT(ratio[q], 1.25) << "λ = " << lambda << ", order " << q;
       } else if (q >= 2) {
-        EXPECT_LT(ratio, 0.6) << "λ = " << lambda << ", order " << q;
+        EXPECT_LT(ratio[q], 0.6) << "λ = " << lambda << ", order " << q;
       }
     }
   }
