@@ -13,8 +13,8 @@
 // by least squares on the six of them, and adds the fitted combination: f = S y + X θ,
 // θ = argmin Σ w̃_i |(y − S y)_i − (X θ)_i|², shrunk towards 0 where the layers remove little
 // more than noise. A signal that is a quintic near each end is then reproduced there to the
-// interior's accuracy. X is a quintic spline on the same knots within
-// its rows, so the corrected knot states still define the fit between knots.
+// interior's accuracy. X is a quintic spline on the same knots within its rows, so the
+// corrected knot states still define the fit between knots.
 
 #include <Eigen/Core>
 #include <array>
@@ -35,9 +35,10 @@ struct EndLayers {
 
 struct EndCorrection {
   std::array<EndLayers, 2> ends;  // start, end
-  Eigen::MatrixXd theta;          // 6 × d, unit of the data: start k = 3, 4, 5, then end
-  Eigen::MatrixXd covariance;     // 6 × 6: covariance of θ per unit per-sample noise variance
-  double dof = 0.0;               // added to the hat trace: tr((I − S)-part of the correction)
+  Eigen::MatrixXd theta;          // 6 × d, unit of the data: start k = 3, 4, 5, then end (shrunk)
+  Eigen::MatrixXd covariance;     // 6 × 6: covariance of θ per unit per-sample noise variance,
+                                  // the shrinkage factors taken as fixed
+  double dof = 0.0;               // added to the hat trace: Σ_e f_e tr_e(G (I − S) X), f_e the factors
   double rss_drop = 0.0;          // decrease of Σ w̃ |r − y|² (all coordinates), scaled weights
   int rank = 0;                   // of the six layers on the samples (6 unless the trial is short)
 };
@@ -50,9 +51,9 @@ enum class EndPrecision { full, search };
 // Fits the correction of the solved free-end `system` (its last solve, at λ = system.lambda())
 // from its residuals near the ends. t: the sample times. Without `with_dof`, dof is left 0
 // and EndLayers::refit empty (one fit of each short problem instead of two). With `shrink`
-// (the fits returned), each end's θ is shrunk towards 0 by max(0, 1 − 2σ²/D), D the residual
-// sum of squares its layers remove and σ² the noise variance near the ends; without (the λ
-// search, whose criteria assume a linear fit), the least-squares θ.
+// (the fits returned), each end's θ is shrunk towards 0 by max(0, 1 − 2d/D), D the residual
+// its layers remove measured in units of the noise covariance near the ends (d coordinates);
+// without (the λ search, whose criteria assume a linear fit), the least-squares θ.
 EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& t,
                                  EndPrecision precision = EndPrecision::full, bool with_dof = true, bool shrink = true);
 
