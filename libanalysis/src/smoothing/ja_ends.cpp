@@ -1,5 +1,3 @@
-
-
 #include "ja_ends.hpp"
 
 #include <Eigen/Cholesky>
@@ -74,14 +72,14 @@ EndLayers layers_at(const Eigen::VectorXd& t, const Eigen::VectorXd& w, bool at_
   const Kinematics k = derivatives ? kinematics_at_knots(fit, s, nullptr, 5) : Kinematics{};
   EndLayers layers;
   while (layers.rows < inside && s(layers.rows) <= kept) ++layers.rows;
-  Eigen::MatrixXd position(m, 3);  // the layers' positions over the whole short problem, for refit
+  Eigen::MatrixXd position(with_dof ? m : 0, 3);  // the layers' positions over the short problem, for refit
   for (int q = 0; q < (derivatives ? 6 : 1); ++q) {
     auto& v = layers.value[static_cast<size_t>(q)];
     v.resize(layers.rows, 3);
     // d^q/dt^q = (∓1)^q d^q/ds^q; d^q p_k/ds^q = λ^q (λs)^(k−q) / (k−q)!.
     const double sign = at_end && q % 2 ? -1.0 : 1.0;
     const double scale = std::pow(lambda, q);
-    for (Eigen::Index i = 0; i < (q == 0 ? m : layers.rows); ++i) {
+    for (Eigen::Index i = 0; i < (q == 0 && with_dof ? m : layers.rows); ++i) {
       const double x = lambda * s(i);
       for (int kk = 3; kk <= 5; ++kk) {
         double monomial = 0.0;
@@ -91,7 +89,7 @@ EndLayers layers_at(const Eigen::VectorXd& t, const Eigen::VectorXd& w, bool at_
         }
         const double fitted = derivatives ? k.value[static_cast<size_t>(q)](i, kk - 3) : fit.position_at(i, kk - 3);
         const double value = sign * (monomial - fitted);
-        if (q == 0) position(i, kk - 3) = value;
+        if (q == 0 && with_dof) position(i, kk - 3) = value;
         if (i < layers.rows) v(i, kk - 3) = value;
       }
     }
@@ -104,11 +102,11 @@ EndLayers layers_at(const Eigen::VectorXd& t, const Eigen::VectorXd& w, bool at_
     const double orientation = at_end ? -1.0 : 1.0;  // d/dt = ∓ d/ds
     layers.value[5].row(i) = orientation * (layers.value[4].row(i) - layers.value[4].row(i - 1)) / (s(i) - s(i - 1));
   }
+  // (I − S) of the layers' positions, for the correction's degrees of freedom.
+  if (!with_dof) return layers;
   for (Eigen::Index i = 0; i < inside; ++i) {
     if (!(w(trial_row(i)) > 0)) position.row(i).setConstant(std::numeric_limits<double>::quiet_NaN());
   }
-  // (I − S) of the layers' positions, for the correction's degrees of freedom.
-  if (!with_dof) return layers;
   JaSystem refit(s, position, JaBoundary::free, {}, {});
   refit.use_state_space();
   refit.solve(lambda, false);
@@ -244,7 +242,6 @@ EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& 
   Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(xw);
   qr.setThreshold(1e-10);
   const Eigen::Index rank = qr.rank();
-  c.rank = static_cast<int>(rank);
   const Eigen::MatrixXd q1 = qr.householderQ() * Eigen::MatrixXd::Identity(m, rank);  // m × rank
   Eigen::MatrixXd basic = Eigen::MatrixXd::Zero(6, m);
   basic.topRows(rank) =
@@ -253,13 +250,10 @@ EndCorrection fit_end_correction(const JaSystem& system, const Eigen::VectorXd& 
   c.theta = pinv * (root.asDiagonal() * r);
   // Shrinkage towards the natural fit, per end (positive-part James–Stein):
   // θ_e ← max(0, 1 − 2d / D_e) θ_e, D_e = Σ w̃ (X_e θ_e)ᵀ Σ⁻¹ (X_e θ_e) / mean(w̃) the residual
-  // sum of squares the end's layers remove, in units of the noise covariance Σ near the ends
-  // (so that the rule is affine invariant). Where the end bias is large against the noise (heavy
-  // smoothing) D_e ≫ σ² and the correction stands; where it is not (λ above the order's optimum)
-  // fitting three terms to noise would add variance, and the shrinkage removes it. Measured on
-  // via-point drawings (first and last 5%): unshrunk, the correction made the ends 2–7× worse
-  // at λ = 25–400 at orders 2–4; with the constant 2 (between James–Stein's p − 2 = 1 and p = 3)
-  // at most 1.2× worse there, and the gains at small λ (0.15–0.6 of the natural error) kept.
+  // the end's layers remove in units of the noise covariance Σ near the ends (affine
+  // invariant). Where the end bias dominates the noise D_e ≫ 2d and the correction stands; where
+  // it does not (λ above the order's optimum) it would only add variance: unshrunk it made the
+  // ends of via-point drawings 2–7× worse at λ = 25–400, shrunk at most 1.22× (docs/smoothing.md).
   const std::array<double, 2> kept_fraction = shrink ? shrink_towards_natural(system, t, rows, x, root, c.theta)
                                                      : std::array<double, 2>{1.0, 1.0};
   // θ = G r with G = pinv W^½ (on these rows) and r = (I − S) y: Cov θ ≈ σ² G Gᵀ (r taken as

@@ -40,7 +40,6 @@ struct EndCorrection {
                                   // the shrinkage factors taken as fixed
   double dof = 0.0;               // added to the hat trace: Σ_e f_e tr_e(G (I − S) X), f_e the factors
   double rss_drop = 0.0;          // decrease of Σ w̃ |r − y|² (all coordinates), scaled weights
-  int rank = 0;                   // of the six layers on the samples (6 unless the trial is short)
 };
 
 // How far the layers are followed: `full` to e⁻²⁰ of their size at the end (40/λ s), with

@@ -277,10 +277,10 @@ struct Fit {
 };
 
 // The search needs residuals, dof and log det, not derivatives 3–5: no refinement.
-// The penalty only for ml. With corrected ends, rss and dof are the corrected fit's (what GCV
-// and the discrepancy principle judge is the estimate returned: the natural fit's end bias
-// would raise its residuals and push λ up by ≈ 15%), except for ml (`natural`), whose
-// likelihood is the natural spline's.
+// The penalty only for ml. With corrected ends, rss and dof are those of the corrected fit in its
+// least-squares form (a linear smoother, as the criteria assume; the natural fit's end bias
+// would raise its residuals and push λ up by ≈ 15%), with the layers' positions only, to e⁻¹²;
+// except for ml (`natural`), whose likelihood is the natural spline's.
 Fit fit_at(detail::JaSystem& system, const Eigen::VectorXd& t, double lambda, bool need_dof, bool refined = false,
            bool need_penalty = false, bool natural = false) {
   system.solve(lambda, refined);
@@ -290,8 +290,7 @@ Fit fit_at(detail::JaSystem& system, const Eigen::VectorXd& t, double lambda, bo
     f.dof = system.trace_hat();
   }
   if (system.corrected_ends() && !natural) {
-    const detail::EndCorrection c = detail::fit_end_correction(
-        system, t, refined ? detail::EndPrecision::full : detail::EndPrecision::search, need_dof, false);
+    const detail::EndCorrection c = detail::fit_end_correction(system, t, detail::EndPrecision::search, need_dof, false);
     f.rss = std::max(0.0, f.rss - c.rss_drop / system.mean_weight());
     f.dof += c.dof;
   }

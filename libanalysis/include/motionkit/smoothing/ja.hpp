@@ -14,8 +14,8 @@
 // errors for cubic, quartic and quintic end terms (six boundary layers, shared by the
 // coordinates) and the fitted layers are added — shrunk towards the natural fit where they
 // remove little more than noise — so that a signal that is a quintic near an end is reproduced
-// there as in the interior. The result is a quintic spline on the same knots
-// (C⁴ to rounding) but no longer the minimiser above; the summary's dof, rss and noise_sd are
+// there as in the interior. The result is a quintic spline on the same knots (C⁴ to rounding)
+// but no longer the minimiser above; the summary's dof, rss and noise_sd are
 // the corrected fit's, log_det and penalty the natural fit's. docs/smoothing.md "Corrected ends".
 //
 // Interior frequency response λ⁶ / (λ⁶ + ω⁶): a zero-phase low-pass with corner ω = λ, i.e.
@@ -31,8 +31,8 @@ namespace motionkit {
 enum class JaBoundary {
   free,       // natural ends: the exact minimiser; jerk, snap and crackle pulled to 0 at the ends
   corrected,  // free ends with that boundary bias removed (see below)
-  rest,   // velocity and acceleration zero at both ends
-  given,  // the entries of JaOptions::start / end that are set (non-empty vectors) are imposed
+  rest,       // velocity and acceleration zero at both ends
+  given,      // the entries of JaOptions::start / end that are set (non-empty vectors) are imposed
 };
 
 // Prescribed state at one end; an empty vector leaves that derivative free.
