@@ -43,6 +43,19 @@ BENCHMARK(BM_JaFixedLambda)
     ->Args({1000000, 1, 1})
     ->Unit(benchmark::kMillisecond);
 
+// The same through a JaSmoother, as a batch of equal-length trials runs: buffers kept between calls.
+void BM_JaSmootherFixedLambda(benchmark::State& state) {
+  const Data d = data(state.range(0));
+  motionkit::JaOptions o;
+  o.lambda = 25;
+  o.spline = false;
+  o.boundary = boundary(state, 1);
+  motionkit::JaSmoother smoother;
+  for (auto _ : state) benchmark::DoNotOptimize(smoother.smooth(d.t, d.y, o).kinematics.value[5].data());
+  state.SetItemsProcessed(state.iterations() * state.range(0));
+}
+BENCHMARK(BM_JaSmootherFixedLambda)->Args({100000, 0})->Args({1000000, 0})->Args({1000000, 1})->Unit(benchmark::kMillisecond);
+
 void BM_JaAutoLambda(benchmark::State& state) {
   const Data d = data(state.range(0));
   motionkit::JaOptions base;

@@ -359,6 +359,51 @@ TEST(Ja, TheSplineCanBeLeftOut) {
   EXPECT_EQ(without.summary.dof, with.summary.dof);
 }
 
+// A JaSmoother reused over trials of different lengths, grids, gaps, boundaries and outputs gives
+// ja_smooth's results bit for bit; a refused trial leaves it usable.
+TEST(Ja, AReusedSmootherGivesTheResultsOfFreshCalls) {
+  struct Case {
+    Eigen::Index n;
+    JaBoundary boundary;
+    bool bands, spline, uneven, gap;
+  };
+  JaSmoother smoother;
+  int index = 0;
+  for (const Case& c : {Case{801, JaBoundary::free, false, false, false, false}, Case{801, JaBoundary::free, false, true, false, false},
+                        Case{801, JaBoundary::corrected, true, true, false, false}, Case{801, JaBoundary::free, false, false, false, false},
+                        Case{300, JaBoundary::rest, false, true, true, false}, Case{1200, JaBoundary::free, true, false, false, true},
+                        Case{1200, JaBoundary::free, false, false, false, false}, Case{40, JaBoundary::corrected, false, true, false, false}}) {
+    Eigen::VectorXd t = grid(0, static_cast<double>(c.n - 1) / 200, c.n);
+    if (c.uneven) t += 0.001 * (3.0 * t.array()).sin().matrix();
+    Eigen::MatrixXd y = noisy_sines(t, static_cast<unsigned>(20 + index));
+    if (c.gap) y.middleRows(c.n / 2, 20).setConstant(std::numeric_limits<double>::quiet_NaN());
+    JaOptions o;
+    o.lambda = 15 + index;
+    o.boundary = c.boundary;
+    o.bands = c.bands;
+    o.spline = c.spline;
+    const std::string where = "case " + std::to_string(index++);
+    const JaResult fresh = ja_smooth(t, y, o);
+    const JaResult& reused = smoother.smooth(t, y, o);
+    EXPECT_EQ(reused.kinematics.t, fresh.kinematics.t) << where;
+    for (size_t k = 0; k < 6; ++k) {
+      EXPECT_EQ(reused.kinematics.value[k], fresh.kinematics.value[k]) << where << ", order " << k;
+      EXPECT_EQ(reused.kinematics.sd[k], fresh.kinematics.sd[k]) << where << ", order " << k;
+    }
+    EXPECT_EQ(reused.spline.knots, fresh.spline.knots) << where;
+    for (size_t k = 0; k < 3; ++k) EXPECT_EQ(reused.spline.state[k], fresh.spline.state[k]) << where;
+    EXPECT_EQ(reused.summary.dof, fresh.summary.dof) << where;
+    EXPECT_EQ(reused.summary.rss, fresh.summary.rss) << where;
+    EXPECT_EQ(reused.summary.noise_sd, fresh.summary.noise_sd) << where;
+    EXPECT_EQ(reused.summary.log_det, fresh.summary.log_det) << where;
+    EXPECT_EQ(reused.summary.gaps, fresh.summary.gaps) << where;
+    if (index == 4) {
+      const Eigen::MatrixXd all_nan = Eigen::MatrixXd::Constant(c.n, 2, std::numeric_limits<double>::quiet_NaN());
+      EXPECT_THROW(smoother.smooth(t, all_nan, o), InputError);
+    }
+  }
+}
+
 TEST(Ja, TheFitIsC4AtTheKnots) {
   std::mt19937 rng(5);
   std::normal_distribution<double> noise(0, 0.01);

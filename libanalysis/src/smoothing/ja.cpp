@@ -96,12 +96,23 @@ void state_space_kinematics(const JaSystem& system, const std::array<double, 6>&
 
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline, int last_order,
                                EndCorrection* correction, EndPrecision precision) {
-  const Eigen::Index n = system.knots(), d = system.dims();
   Kinematics out;
+  kinematics_at_knots(system, t, out, spline, last_order, correction, precision);
+  return out;
+}
+
+void kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, Kinematics& out, JaSpline* spline,
+                         int last_order, EndCorrection* correction, EndPrecision precision) {
+  const Eigen::Index n = system.knots(), d = system.dims();
   assign_advised(out.t, t);
-  for (int k = 0; k <= std::max(last_order, 2); ++k) {
-    out.value[static_cast<size_t>(k)].resize(n, d);
-    prefer_huge_pages(out.value[static_cast<size_t>(k)]);
+  for (int k = 0; k < 6; ++k) {
+    Eigen::MatrixXd& m = out.value[static_cast<size_t>(k)];
+    if (k > std::max(last_order, 2)) {
+      m.resize(0, 0);
+    } else if (m.rows() != n || m.cols() != d) {
+      m.resize(n, d);
+      prefer_huge_pages(m);
+    }
   }
   std::array<double, 6> unscale;  // s^−k: scaled derivative → unit/s^k
   for (int k = 0; k < 6; ++k) unscale[static_cast<size_t>(k)] = std::pow(system.scale(), -k);
@@ -119,7 +130,6 @@ Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t,
     assign_advised(spline->knots, t);
     for (size_t k = 0; k < 3; ++k) assign_advised(spline->state[k], out.value[k]);
   }
-  return out;
 }
 
 void add_bands(const JaSystem& system, double noise_var, Kinematics& k) {
@@ -182,9 +192,18 @@ void JaOptions::validate(Eigen::Index dims) const {
 
 JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline) {
   JaResult result;
+  ja_result(system, t, options, with_spline, result);
+  return result;
+}
+
+void detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline,
+                       JaResult& result) {
   EndCorrection correction;
-  result.kinematics = kinematics_at_knots(system, t, with_spline ? &result.spline : nullptr, 5, &correction);
+  kinematics_at_knots(system, t, result.kinematics, with_spline ? &result.spline : nullptr, 5, &correction,
+                      EndPrecision::full);
+  if (!with_spline) result.spline = JaSpline{};
   JaSummary& s = result.summary;
+  s = JaSummary{};
   s.lambda = options.lambda;
   s.cutoff_hz = options.lambda / (2 * M_PI);
   s.dof = system.trace_hat() + correction.dof;
@@ -200,8 +219,9 @@ JaResult detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, con
   if (options.bands) {
     add_bands(system, s.noise_sd * s.noise_sd, result.kinematics);
     if (system.corrected_ends()) add_end_correction_bands(correction, s.noise_sd * s.noise_sd, result.kinematics);
+  } else {
+    for (auto& m : result.kinematics.sd) m.resize(0, 0);
   }
-  return result;
 }
 
 JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
@@ -210,6 +230,21 @@ JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaO
   system.solve(options.lambda);
   system.compute_marginals(options.bands);
   return detail::ja_result(system, t, options, options.spline);
+}
+
+JaSmoother::JaSmoother() = default;
+JaSmoother::~JaSmoother() = default;
+JaSmoother::JaSmoother(JaSmoother&&) noexcept = default;
+JaSmoother& JaSmoother::operator=(JaSmoother&&) noexcept = default;
+
+const JaResult& JaSmoother::smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
+  options.validate(y.cols());
+  auto system = std::make_unique<detail::JaSystem>(t, y, options.boundary, options.start, options.end, system_.get());
+  system->solve(options.lambda);
+  system->compute_marginals(options.bands);
+  detail::ja_result(*system, t, options, options.spline, result_);
+  system_ = std::move(system);
+  return result_;
 }
 
 Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {

@@ -16,12 +16,17 @@ namespace {
 // at the integers).
 constexpr double g0 = 66.0 / 120, g1 = 26.0 / 120, g2 = 1.0 / 120;
 
-// a − 3b + 3c − e, grouped so that nearly equal neighbours cancel first: (Qᵀ y)_j with
-// (a, b, c, e) = (y_{j+3}, …, y_j), (Q γ)_i with (γ_{i−3}, …, γ_i).
-template <class T>
-T third_difference(T a, T b, T c, T e) {
-  return (a - e) + 3 * (c - b);
+// Δ³ of (v₀, v₁, v₂, v₃) = v₃ − 3v₂ + 3v₁ − v₀ as three rounds of first differences: on a
+// finely sampled smooth sequence neighbours are within a factor 2, so each round is exact
+// (Sterbenz) and only the rare round near a zero crossing rounds, by an ulp of a small value.
+// (Grouped as (v₃ − v₀) + 3(v₁ − v₂) the product by 3 rounds at the size of a first difference.)
+inline double third_difference(double v0, double v1, double v2, double v3) {
+  const double f0 = v1 - v0, f1 = v2 - v1, f2 = v3 - v2;
+  return (f2 - f1) - (f1 - f0);
 }
+
+// Central second difference v₋ − 2v₀ + v₊ as a difference of first differences.
+inline double second_difference(double before, double at, double after) { return (after - at) - (at - before); }
 
 // One step of the cascade 1 / ((1 − p z⁻¹)(1 − p₂ z⁻¹)(1 − p₃ z⁻¹)): section 1 x, section 2 in
 // delta form (d, z); returns the output z.
@@ -36,26 +41,94 @@ T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
 // The causal and anticausal passes for D coordinates at once (their recursions interleave, which
 // hides the latency of each): column c of `in` starts at in + c * stride_in, of `out` at
 // out + c * stride_out; m rows. Without Differences the input is the right-hand side itself
-// (out may be in).
+// (out may be in). With warm > 0 (and m ≥ 4 warm) each pass also runs in two halves at once,
+// twice the recursions in flight: the second half starts `warm` rows early from a zero state,
+// writing nothing until its own rows, and the response to what it missed has decayed to
+// 1e-20 of its peak by then (warm = the decay length of F⁻¹'s impulse response).
 template <int D, bool Differences>
 void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index stride_out, Eigen::Index m, double p,
-            double r2, double q, double scale) {
-  double x1[D] = {}, dd[D] = {}, z[D] = {};
-  for (Eigen::Index j = 0; j < m; ++j) {
+            double r2, double q, double scale, Eigen::Index warm) {
+  auto input = [&](int c, Eigen::Index j) {
+    const double* y = in + c * stride_in + j;
+    return Differences ? third_difference(y[0], y[1], y[2], y[3]) : y[0];  // Qᵀ y on the fly
+  };
+  if (warm <= 0 || m < 4 * warm) {
+    double x1[D] = {}, dd[D] = {}, z[D] = {};
+    for (Eigen::Index j = 0; j < m; ++j) {
 #pragma GCC unroll 3
+      for (int c = 0; c < D; ++c) out[c * stride_out + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
+    }
+#pragma GCC unroll 3
+    for (int c = 0; c < D; ++c) x1[c] = dd[c] = z[c] = 0.0;
+    for (Eigen::Index j = m - 1; j >= 0; --j) {
+#pragma GCC unroll 3
+      for (int c = 0; c < D; ++c) {
+        double& v = out[c * stride_out + j];
+        v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
+      }
+    }
+    return;
+  }
+  // Lanes 0 … D−1: the first half of each coordinate, D … 2D−1: the second.
+  double x1[2 * D] = {}, dd[2 * D] = {}, z[2 * D] = {};
+  // Causal: the first half writes rows [0, h); the second runs from h − warm and writes [h, m).
+  // (In place, the second half reads each row before the first half overwrites it.)
+  {
+    const Eigen::Index h = (m + warm) / 2, late = h - warm;
+    for (Eigen::Index k = 0; k < warm; ++k) {
+#pragma GCC unroll 3
+      for (int c = 0; c < D; ++c) {
+        out[c * stride_out + k] = cascade_step(input(c, k), x1[c], dd[c], z[c], p, r2, q);
+        cascade_step(input(c, late + k), x1[D + c], dd[D + c], z[D + c], p, r2, q);
+      }
+    }
+    const Eigen::Index both = std::min(h - warm, m - h);
+    for (Eigen::Index k = 0; k < both; ++k) {
+#pragma GCC unroll 3
+      for (int c = 0; c < D; ++c) {
+        out[c * stride_out + warm + k] = cascade_step(input(c, warm + k), x1[c], dd[c], z[c], p, r2, q);
+        out[c * stride_out + h + k] = cascade_step(input(c, h + k), x1[D + c], dd[D + c], z[D + c], p, r2, q);
+      }
+    }
     for (int c = 0; c < D; ++c) {
-      const double* y = in + c * stride_in + j;
-      const double b = Differences ? third_difference(y[3], y[2], y[1], y[0]) : y[0];  // Qᵀ y on the fly
-      out[c * stride_out + j] = cascade_step(b, x1[c], dd[c], z[c], p, r2, q);
+      for (Eigen::Index j = warm + both; j < h; ++j) out[c * stride_out + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
+      for (Eigen::Index j = h + both; j < m; ++j) {
+        out[c * stride_out + j] = cascade_step(input(c, j), x1[D + c], dd[D + c], z[D + c], p, r2, q);
+      }
     }
   }
+  for (int c = 0; c < 2 * D; ++c) x1[c] = dd[c] = z[c] = 0.0;
+  // Anticausal: the second half writes rows [g, m) from m − 1 down; the first runs from
+  // g + warm − 1 and writes [0, g) (it reads rows [g, g + warm) before the second half writes them).
+  {
+    const Eigen::Index g = (m - warm) / 2;
+    for (Eigen::Index k = 0; k < warm; ++k) {
 #pragma GCC unroll 3
-  for (int c = 0; c < D; ++c) x1[c] = dd[c] = z[c] = 0.0;
-  for (Eigen::Index j = m - 1; j >= 0; --j) {
+      for (int c = 0; c < D; ++c) {
+        double& v = out[c * stride_out + m - 1 - k];
+        v = cascade_step(v, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
+        cascade_step(out[c * stride_out + g + warm - 1 - k], x1[c], dd[c], z[c], p, r2, q);
+      }
+    }
+    const Eigen::Index both = std::min(m - g - warm, g);
+    for (Eigen::Index k = 0; k < both; ++k) {
 #pragma GCC unroll 3
+      for (int c = 0; c < D; ++c) {
+        double& late = out[c * stride_out + m - 1 - warm - k];
+        late = cascade_step(late, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
+        double& early = out[c * stride_out + g - 1 - k];
+        early = cascade_step(early, x1[c], dd[c], z[c], p, r2, q) * scale;
+      }
+    }
     for (int c = 0; c < D; ++c) {
-      double& v = out[c * stride_out + j];
-      v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
+      for (Eigen::Index j = m - 1 - warm - both; j >= g; --j) {
+        double& v = out[c * stride_out + j];
+        v = cascade_step(v, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
+      }
+      for (Eigen::Index j = g - 1 - both; j >= 0; --j) {
+        double& v = out[c * stride_out + j];
+        v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
+      }
     }
   }
 }
@@ -123,15 +196,15 @@ template <bool Differences>
 void BandedJa::apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const {
   const Eigen::Index m = m_, d = out.cols();
   const Eigen::Index stride = Differences ? n_ : m;
-  const double inv_c = 1.0 / c_;
+  const double scale = mu_ / c_;
   const Cascade& s = cascade_;
   for (Eigen::Index c = 0; c < d; c += 3) {
     const auto block = std::min<Eigen::Index>(3, d - c);
     const double* in = rhs + c * stride;
     double* o = out.data() + c * m;
-    if (block == 3) passes<3, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, inv_c);
-    else if (block == 2) passes<2, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, inv_c);
-    else passes<1, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, inv_c);
+    if (block == 3) passes<3, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else if (block == 2) passes<2, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else passes<1, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
   }
   // Woodbury: (c F Fᵀ + U C Uᵀ)⁻¹ = M⁻¹ − V S⁻¹ C Uᵀ M⁻¹, S = I + C Uᵀ V, V = M⁻¹ U. On a
   // leading block of rows (rows < m) the last row's term is left out: it has decayed there.
@@ -149,36 +222,87 @@ void BandedJa::apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Ind
   }
 }
 
-double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale) const {
+void BandedJa::update_errors(Eigen::Index from, Eigen::Index to) {
   const Eigen::Index n = n_, m = m_;
+  for (Eigen::Index c = 0; c < e_.cols(); ++c) {
+    const double* hi = eta_.col(c).data();
+    const double* lo = eta_lo_.col(c).data();
+    double* e = e_.col(c).data();
+    // ∇³η_i needs η_{i−3} … η_i, zero outside [0, m).
+    auto at = [&](const double* v, Eigen::Index j) { return j >= 0 && j < m ? v[j] : 0.0; };
+    auto edge = [&](Eigen::Index i) {
+      double q = third_difference(at(hi, i - 3), at(hi, i - 2), at(hi, i - 1), at(hi, i));
+      if (!lo_zero_) q += third_difference(at(lo, i - 3), at(lo, i - 2), at(lo, i - 1), at(lo, i));
+      e[i] = i == 0 || i == n - 1 ? 2 * q : q;
+    };
+    const Eigen::Index begin = std::max<Eigen::Index>(3, from), end = std::min(to, m);
+    for (Eigen::Index i = from; i < std::min<Eigen::Index>(3, to); ++i) edge(i);
+    if (lo_zero_) {
+      for (Eigen::Index i = begin; i < end; ++i) e[i] = third_difference(hi[i - 3], hi[i - 2], hi[i - 1], hi[i]);
+    } else {
+      for (Eigen::Index i = begin; i < end; ++i) {
+        e[i] = third_difference(hi[i - 3], hi[i - 2], hi[i - 1], hi[i]) + third_difference(lo[i - 3], lo[i - 2], lo[i - 1], lo[i]);
+      }
+    }
+    for (Eigen::Index i = std::max(begin, end); i < to; ++i) edge(i);
+  }
+}
+
+void BandedJa::accumulate(Eigen::Index rows) {
+  const Eigen::Index d = eta_.cols();
+  // In blocks that stay in cache, η += δ (η a pair of doubles: Knuth's two-sum of the high part
+  // and low part + δ), then e on the same rows; e on the three rows after them last.
+  constexpr Eigen::Index chunk = 2048;
+  const bool fresh = lo_zero_;  // the low parts are not written yet: read them as 0
+  if (fresh && rows < m_) eta_lo_.bottomRows(m_ - rows).setZero();
+  lo_zero_ = false;
+  for (Eigen::Index begin = 0; begin < rows; begin += chunk) {
+    const Eigen::Index end = std::min(rows, begin + chunk);
+    for (Eigen::Index c = 0; c < d; ++c) {
+      double* hi = eta_.col(c).data();
+      double* lo = eta_lo_.col(c).data();
+      const double* delta = rho_.col(c).data();
+      for (Eigen::Index j = begin; j < end; ++j) {
+        const double a = hi[j], b = fresh ? delta[j] : lo[j] + delta[j], sum = a + b, b_part = sum - a;
+        hi[j] = sum;
+        lo[j] = (a - (sum - b_part)) + (b - b_part);
+      }
+    }
+    update_errors(begin, end);
+  }
+  update_errors(rows, std::min(n_, rows + 3));
+}
+
+double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale) const {
+  const Eigen::Index m = m_;
   const Eigen::MatrixXd& y = *y_;
   double largest = 0.0, largest_rhs = 0.0;
   for (Eigen::Index c = 0; c < rho.cols(); ++c) {
-    const double* hi = gamma_.col(c).data();
-    const double* lo = gamma_lo_.col(c).data();
+    const double* hi = eta_.col(c).data();
     const double* yc = y.col(c).data();
-    auto g = [&](Eigen::Index j) -> Wide { return j >= 0 && j < m ? Wide(hi[j]) + Wide(lo[j]) : Wide(0); };
-    // Row j needs γ_{j−2} … γ_{j+2} (G γ) and ζ_i = (Q γ)_i / w̃_i for samples i = j … j + 3
-    // ((Q γ)_i = γ_{i−3} − 3γ_{i−2} + 3γ_{i−1} − γ_i): windows slid by one value per row.
-    Wide w[6] = {g(-2), g(-1), g(0), g(1), g(2), g(3)};  // γ_{j−2} … γ_{j+3}
-    auto zeta = [&](Eigen::Index i, Wide a, Wide b, Wide c, Wide e) -> Wide {  // γ_{i−3} … γ_i
-      const Wide q = third_difference(a, b, c, e);
-      return i == 0 || i == n - 1 ? 2 * q : q;
+    const double* e = e_.col(c).data();
+    double* out = rho.col(c).data();
+    // Δ³y and Δ³e nearly cancel (their sum is Δ³r, ≈ 1e-6 of either at λΔt = 0.02): each is
+    // formed exactly enough, then added (exact where they cancel). λ̃⁶ G η is ≈ Δ³r: η's low
+    // part would change it by 1e-16 of that, far below the floor.
+    auto row = [&]<bool Checked>(Eigen::Index j) {
+      auto g = [&](const double* v, Eigen::Index k) {
+        if constexpr (Checked) return k >= 0 && k < m ? v[k] : 0.0;
+        else return v[k];
+      };
+      const double b = third_difference(yc[j], yc[j + 1], yc[j + 2], yc[j + 3]);
+      const double g_eta = g0 * g(hi, j) + g1 * (g(hi, j - 1) + g(hi, j + 1)) + g2 * (g(hi, j - 2) + g(hi, j + 2));
+      out[j] = (b + third_difference(e[j], e[j + 1], e[j + 2], e[j + 3])) - lambda6_ * g_eta;
     };
-    Wide z0 = zeta(0, 0, 0, 0, w[2]), z1 = zeta(1, 0, 0, w[2], w[3]), z2 = zeta(2, 0, w[2], w[3], w[4]);
-    for (Eigen::Index j = 0; j < rows; ++j) {
-      const Wide z3 = zeta(j + 3, w[2], w[3], w[4], w[5]);
-      const Wide b = third_difference<Wide>(yc[j + 3], yc[j + 2], yc[j + 1], yc[j]);
-      const Wide g_gamma = g0 * w[2] + g1 * (w[1] + w[3]) + g2 * (w[0] + w[4]);
-      const Wide qt_zeta = third_difference(z3, z2, z1, z0);
-      rho(j, c) = static_cast<double>(b - g_gamma - Wide(mu_) * qt_zeta);
-      largest = std::max(largest, std::abs(rho(j, c)));
-      largest_rhs = std::max(largest_rhs, static_cast<double>(std::abs(b)));
-      z0 = z1;
-      z1 = z2;
-      z2 = z3;
-      for (int k = 0; k < 5; ++k) w[k] = w[k + 1];
-      w[5] = g(j + 4);
+    const Eigen::Index interior_end = std::min(rows, m - 2);
+    for (Eigen::Index j = 0; j < std::min<Eigen::Index>(2, rows); ++j) row.template operator()<true>(j);
+    for (Eigen::Index j = 2; j < interior_end; ++j) row.template operator()<false>(j);
+    for (Eigen::Index j = std::max<Eigen::Index>(2, interior_end); j < rows; ++j) row.template operator()<true>(j);
+    largest = std::max(largest, rho.col(c).head(rows).cwiseAbs().maxCoeff());
+    if (rhs_scale) {
+      const auto y0 = y.col(c).segment(0, rows), y1 = y.col(c).segment(1, rows), y2 = y.col(c).segment(2, rows),
+                 y3 = y.col(c).segment(3, rows);
+      largest_rhs = std::max(largest_rhs, (((y3 - y2) - (y2 - y1)) - ((y2 - y1) - (y1 - y0))).cwiseAbs().maxCoeff());
     }
   }
   if (rhs_scale) *rhs_scale = largest_rhs;
@@ -191,6 +315,7 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   m_ = n_ - 3;
   const Eigen::Index m = m_, d = y.cols();
   mu_ = 1.0 / lambda6;
+  lambda6_ = lambda6;
   const std::optional<Cascade> factored = factor_symbol(lambda6);
   if (!factored) return false;
   cascade_ = *factored;
@@ -255,17 +380,16 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   const Eigen::FullPivLU<Wide4> s_lu(Wide4(Wide4::Identity() + corner * ut_v));
   s_inv_c_ = s_lu.solve(corner);
 
-  // γ = A⁻¹ Qᵀ y in double (refined below or by refine()).
-  if (gamma_.rows() != m || gamma_.cols() != d) {
-    gamma_.resize(m, d);
-    gamma_lo_.resize(m, d);
+  // η = μ A⁻¹ Qᵀ y in double (refined below or by refine()).
+  if (eta_.rows() != m || eta_.cols() != d) {
+    eta_.resize(m, d);
+    eta_lo_.resize(m, d);
     rho_.resize(m, d);
-    prefer_huge_pages(gamma_);
-    prefer_huge_pages(gamma_lo_);
-    prefer_huge_pages(rho_);
+    e_.resize(n_, d);
+    for (Eigen::MatrixXd* buffer : {&eta_, &eta_lo_, &rho_, &e_}) prefer_huge_pages(*buffer);
   }
-  apply_inverse<true>(y.data(), gamma_, m);
-  gamma_lo_.setZero();
+  apply_inverse<true>(y.data(), eta_, m);
+  lo_zero_ = true;  // eta_lo_ holds no values yet
 
   // dof = tr(hat) = N − μ tr(A⁻¹ Qᵀ W̃⁻¹ Q) = 3 + tr(A⁻¹ G), with
   // tr((c F Fᵀ)⁻¹ G) = (1/c) Σ_ℓ G_ℓ (2 − [ℓ = 0]) Σ_{i ≤ m−1−ℓ} (m − ℓ − i) h_i h_{i+ℓ}
@@ -297,23 +421,17 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   }
   log_det_ = constant_ + static_cast<double>(n_) * std::log(lambda6) + 2.0 * std::log(0.5) +
              static_cast<double>(m) * std::log(c_) + std::log(std::abs(static_cast<double>(s_lu.determinant())));
-  return !refined || refine();
+  if (refined) return refine();
+  update_errors(0, n_);
+  return true;
 }
 
 bool BandedJa::refine() {
-  const Eigen::Index m = m_, d = gamma_.cols();
-  auto accumulate = [&](Eigen::Index rows) {
-    for (Eigen::Index c = 0; c < d; ++c) {
-      for (Eigen::Index j = 0; j < rows; ++j) {
-        const Wide sum = Wide(gamma_(j, c)) + Wide(gamma_lo_(j, c)) + Wide(rho_(j, c));
-        gamma_(j, c) = static_cast<double>(sum);
-        gamma_lo_(j, c) = static_cast<double>(sum - Wide(gamma_(j, c)));
-      }
-    }
-  };
+  const Eigen::Index n = n_, m = m_;
   // One refinement over the whole trial; then the first end, where the corners' correction
   // leaves a residual (measured: ×5e-4 per pass at λΔt = 0.02), on a leading block long enough
   // for a correction there to decay: 3 decay lengths of residual, one more of response.
+  update_errors(0, n);
   double scale = 0.0;  // max |Qᵀ y|
   double last = residual(rho_, m, &scale);
   apply_inverse<false>(rho_.data(), rho_, m);
@@ -322,9 +440,10 @@ bool BandedJa::refine() {
   for (int pass = 0;; ++pass) {
     rho_.middleRows(window, block - window).setZero();
     const double now = residual(rho_, window);
-    // Converged below 1e-13 of the right-hand side (the rounding floor is ≈ 5e-15; at 6e-11 the
-    // first knot's acceleration was still off by 6e-7 of its range), or stalled at the floor.
-    if (now <= 1e-13 * scale) break;
+    // Converged below 1e-14 of the right-hand side, or stalled at the rounding floor (≈ 1e-14;
+    // at 6e-11 the first knot's acceleration was still off by 6e-7 of its range, and stopping at
+    // 1e-13 left it off by 6e-10).
+    if (now <= 1e-14 * scale) break;
     if (!(now < 0.25 * last)) {
       if (now <= 1e-12 * scale) break;
       return false;
@@ -334,7 +453,6 @@ bool BandedJa::refine() {
     accumulate(block);
     last = now;
   }
-
   return true;
 }
 
@@ -389,130 +507,144 @@ double BandedJa::log_det_free_of_lambda(Eigen::Index n) {
   return log_det_h - log_det_g;
 }
 
-BandedJa::Wide BandedJa::residual_at(Eigen::Index i, Eigen::Index c) const {
-  const double* hi = gamma_.col(c).data();
-  const double* lo = gamma_lo_.col(c).data();
-  auto g = [&](Eigen::Index j) -> Wide { return j >= 0 && j < m_ ? Wide(hi[j]) + Wide(lo[j]) : Wide(0); };
-  const Wide q = third_difference(g(i - 3), g(i - 2), g(i - 1), g(i));
-  return -Wide(mu_) * (i == 0 || i == n_ - 1 ? 2 * q : q);
-}
-
 double BandedJa::weighted_rss() const {
-  Wide rss = 0.0;
-  for (Eigen::Index c = 0; c < gamma_.cols(); ++c) {
-    for (Eigen::Index i = 0; i < n_; ++i) {
-      const Wide e = residual_at(i, c);
-      rss += (i == 0 || i == n_ - 1 ? 0.5 : 1.0) * e * e;
-    }
+  double rss = 0.0;
+  for (Eigen::Index c = 0; c < e_.cols(); ++c) {
+    const double* e = e_.col(c).data();
+    double sum = 0.5 * (e[0] * e[0] + e[n_ - 1] * e[n_ - 1]);
+    for (Eigen::Index i = 1; i < n_ - 1; ++i) sum += e[i] * e[i];
+    rss += sum;
   }
-  return static_cast<double>(rss);
+  return rss;
 }
 
 double BandedJa::penalty() const {
   const Eigen::Index m = m_;
   double total = 0.0;
-  for (Eigen::Index c = 0; c < gamma_.cols(); ++c) {
-    const double* g = gamma_.col(c).data();
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const double next = j + 1 < m ? g[j + 1] : 0.0, after = j + 2 < m ? g[j + 2] : 0.0;
-      total += g[j] * (g0 * g[j] + 2 * g1 * next + 2 * g2 * after);
+  for (Eigen::Index c = 0; c < eta_.cols(); ++c) {
+    const double* g = eta_.col(c).data();
+    double sum = 0.0;
+    for (Eigen::Index j = 0; j + 2 < m; ++j) sum += g[j] * (g0 * g[j] + 2 * g1 * g[j + 1] + 2 * g2 * g[j + 2]);
+    for (Eigen::Index j = std::max<Eigen::Index>(0, m - 2); j < m; ++j) {
+      sum += g[j] * (g0 * g[j] + (j + 1 < m ? 2 * g1 * g[j + 1] : 0.0));
     }
+    total += sum;
   }
-  return total;
+  return total * lambda6_ * lambda6_;  // γ = λ̃⁶ η
 }
 
+namespace {
+
+// Velocity and acceleration (and, with High, jerk, snap, crackle) at knots [from, to) of one
+// coordinate, in scaled units times unscale (orders 3–5 in units of η: unscale carries λ̃⁶).
+// With Checked, η_j is 0 outside [0, m). On piece [i, i+1] the fifth derivative is
+// c_i = γ_i − 2γ_{i−1} + γ_{i−2}; at knot i the fourth is γ_{i−1} − γ_{i−2} and the third
+// (γ_{i−1} + γ_{i−2}) / 2 (the quadratic B-splines' values and slopes at the knots). Taylor
+// expansions of r at knot i to i ± 1 give
+//   r_{i+1} + r_{i−1} − 2 r_i = r''_i + r⁽⁴⁾_i / 12 + (c_i − c_{i−1}) / 120,
+//   r_{i+1} − r_{i−1} = 2 r'_i + r⁽³⁾_i / 3 + (c_i + c_{i−1}) / 120,
+// the differences of r taken as differences of y plus differences of e (r itself is rounded
+// to its last bit, far coarser than r'' Δt² at high rates): Δ²y and Δ²e nearly cancel, each is
+// exact enough, and their sum is exact where they cancel.
+struct KnotInputs {
+  const double* eta;  // η, m entries
+  const double* y;
+  const double* e;  // r − y
+  Eigen::Index m;
+  double lambda6;
+};
+
+template <bool Checked>
+double eta_at(const KnotInputs& in, Eigen::Index j) {
+  if constexpr (Checked) return j >= 0 && j < in.m ? in.eta[j] : 0.0;
+  else return in.eta[j];
+}
+
+// r''_i in scaled units (the end formulas need it unrounded by unscale).
+template <bool Checked>
+double second_at(const KnotInputs& in, Eigen::Index i) {
+  const double gm1 = eta_at<Checked>(in, i - 1), gm2 = eta_at<Checked>(in, i - 2);
+  const double left = gm1 - 2.0 * gm2 + eta_at<Checked>(in, i - 3), right = eta_at<Checked>(in, i) - 2.0 * gm1 + gm2;
+  const double differences = second_difference(in.y[i - 1], in.y[i], in.y[i + 1]) + second_difference(in.e[i - 1], in.e[i], in.e[i + 1]);
+  return differences - in.lambda6 * ((gm1 - gm2) / 12 + (right - left) / 120);
+}
+
+template <bool Checked, bool High>
+void knots(const KnotInputs& in, Eigen::Index from, Eigen::Index to, const std::array<double, 6>& unscale,
+           double* __restrict r, double* __restrict vel, double* __restrict acc, double* __restrict jerk,
+           double* __restrict snap, double* __restrict crackle) {
+  const double* __restrict y = in.y;
+  const double* __restrict e = in.e;
+  const double lambda6 = in.lambda6;
+  for (Eigen::Index i = from; i < to; ++i) {
+    r[i] = (y[i] + e[i]) * unscale[0];
+    const double gm1 = eta_at<Checked>(in, i - 1), gm2 = eta_at<Checked>(in, i - 2);
+    const double left = gm1 - 2.0 * gm2 + eta_at<Checked>(in, i - 3), right = eta_at<Checked>(in, i) - 2.0 * gm1 + gm2;
+    const double third = 0.5 * (gm1 + gm2), fourth = gm1 - gm2;
+    const double differences = second_difference(y[i - 1], y[i], y[i + 1]) + second_difference(e[i - 1], e[i], e[i + 1]);
+    acc[i] = (differences - lambda6 * (fourth / 12 + (right - left) / 120)) * unscale[2];
+    vel[i] = (0.5 * ((y[i + 1] - y[i - 1]) + (e[i + 1] - e[i - 1])) - lambda6 * (third / 6 + (right + left) / 240)) * unscale[1];
+    if constexpr (High) {
+      jerk[i] = third * unscale[3];
+      snap[i] = fourth * unscale[4];
+      crackle[i] = 0.5 * (left + right) * unscale[5];
+    }
+  }
+}
+
+template <bool High>
+void all_knots(const KnotInputs& in, Eigen::Index n, const std::array<double, 6>& unscale, double* r, double* vel,
+               double* acc, double* jerk, double* snap, double* crackle) {
+  knots<true, High>(in, 1, 4, unscale, r, vel, acc, jerk, snap, crackle);
+  knots<false, High>(in, 4, in.m, unscale, r, vel, acc, jerk, snap, crackle);
+  knots<true, High>(in, in.m, n - 1, unscale, r, vel, acc, jerk, snap, crackle);
+}
+
+}  // namespace
+
 void BandedJa::kinematics(Kinematics& out, const std::array<double, 6>& unscale, int last_order) const {
-  const Eigen::Index n = n_, m = m_, d = gamma_.cols();
+  const Eigen::Index n = n_, m = m_, d = eta_.cols();
   const Eigen::MatrixXd& y = *y_;
+  // Orders 3–5 from γ = λ̃⁶ η: their unscaling factors take λ̃⁶ along.
+  std::array<double, 6> high = unscale;
+  for (int k = 3; k < 6; ++k) high[static_cast<size_t>(k)] *= lambda6_;
   for (Eigen::Index c = 0; c < d; ++c) {
-    const double* g = gamma_.col(c).data();
-    const double* lo = gamma_lo_.col(c).data();
-    const double* yc = y.col(c).data();
+    const KnotInputs in{eta_.col(c).data(), y.col(c).data(), e_.col(c).data(), m, lambda6_};
+    const double* yc = in.y;
+    const double* e = in.e;
     double* r = out.value[0].col(c).data();
     double* vel = out.value[1].col(c).data();
     double* acc = out.value[2].col(c).data();
-    double* jerk = last_order >= 3 ? out.value[3].col(c).data() : nullptr;
-    double* snap = last_order >= 4 ? out.value[4].col(c).data() : nullptr;
-    double* crackle = last_order >= 5 ? out.value[5].col(c).data() : nullptr;
-    // γ_j (and its low part), 0 outside [0, m): Checked near the ends, direct in the interior.
-    auto gamma_at = [&]<bool Checked>(Eigen::Index j) {
-      if constexpr (Checked) return j >= 0 && j < m ? g[j] : 0.0;
-      else return g[j];
-    };
-    auto wide_at = [&]<bool Checked>(Eigen::Index j) -> Wide {
-      if constexpr (Checked) return j >= 0 && j < m ? Wide(g[j]) + Wide(lo[j]) : Wide(0);
-      else return Wide(g[j]) + Wide(lo[j]);
-    };
-    // Residual e_i = r_i − y_i = −μ (Q γ)_i / w̃_i from the pair of doubles, parked in the
-    // acceleration column until the knot loop reads it; r_i = y_i + e_i.
-    auto residual = [&]<bool Checked>(Eigen::Index i) {
-      const Wide q = third_difference(wide_at.template operator()<Checked>(i - 3), wide_at.template operator()<Checked>(i - 2),
-                                      wide_at.template operator()<Checked>(i - 1), wide_at.template operator()<Checked>(i));
-      const Wide e = -Wide(mu_) * (Checked && (i == 0 || i == n - 1) ? 2 * q : q);
-      acc[i] = static_cast<double>(e);
-      r[i] = static_cast<double>(Wide(yc[i]) + e);
-    };
-    for (Eigen::Index i = 0; i < 3; ++i) residual.template operator()<true>(i);
-    for (Eigen::Index i = 3; i < m; ++i) residual.template operator()<false>(i);
-    for (Eigen::Index i = m; i < n; ++i) residual.template operator()<true>(i);
-
-    // On piece [i, i+1] the fifth derivative is c_i = γ_i − 2γ_{i−1} + γ_{i−2}; at knot i the
-    // fourth is γ_{i−1} − γ_{i−2} and the third (γ_{i−1} + γ_{i−2}) / 2 (the quadratic
-    // B-splines' values and slopes at the knots). Taylor expansions of r at knot i to i ± 1 give
-    //   r_{i+1} + r_{i−1} − 2 r_i = r''_i + r⁽⁴⁾_i / 12 + (c_i − c_{i−1}) / 120,
-    //   r_{i+1} − r_{i−1} = 2 r'_i + r⁽³⁾_i / 3 + (c_i + c_{i−1}) / 120,
-    // the differences of r taken as differences of y plus differences of e (r itself is
-    // rounded to its last bit, far coarser than r'' Δt² at high rates).
-    double first_acc = 0.0, last_acc = 0.0, before_last_jerk = 0.0, before_last_snap = 0.0;
-    const double e0 = acc[0], e1 = acc[1];
-    double e_prev = e0, e_cur = e1;  // e_{i−1}, e_i
-    auto knot = [&]<bool Checked>(Eigen::Index i) {
-      const double e_next = acc[i + 1];  // not yet overwritten
-      const double gm1 = gamma_at.template operator()<Checked>(i - 1), gm2 = gamma_at.template operator()<Checked>(i - 2);
-      const double left = gm1 - 2.0 * gm2 + gamma_at.template operator()<Checked>(i - 3);
-      const double right = gamma_at.template operator()<Checked>(i) - 2.0 * gm1 + gm2;
-      const double third = 0.5 * (gm1 + gm2), fourth = gm1 - gm2;
-      const Wide second_difference =
-          (Wide(yc[i + 1]) - 2 * Wide(yc[i]) + Wide(yc[i - 1])) + (Wide(e_next) - 2 * Wide(e_cur) + Wide(e_prev));
-      const double second = static_cast<double>(second_difference) - fourth / 12 - (right - left) / 120;
-      const double first = 0.5 * ((yc[i + 1] - yc[i - 1]) + (e_next - e_prev)) - third / 6 - (right + left) / 240;
-      vel[i] = first * unscale[1];
-      acc[i] = second * unscale[2];
-      if (jerk) jerk[i] = third * unscale[3];
-      if (snap) snap[i] = fourth * unscale[4];
-      if (crackle) crackle[i] = 0.5 * (left + right) * unscale[5];
-      if (Checked) {
-        if (i == 1) first_acc = second;
-        if (i == n - 2) {
-          last_acc = second;
-          before_last_jerk = third;
-          before_last_snap = fourth;
+    r[0] = (yc[0] + e[0]) * unscale[0];
+    r[n - 1] = (yc[n - 1] + e[n - 1]) * unscale[0];
+    if (last_order >= 5) {
+      all_knots<true>(in, n, high, r, vel, acc, out.value[3].col(c).data(), out.value[4].col(c).data(), out.value[5].col(c).data());
+    } else {
+      all_knots<false>(in, n, high, r, vel, acc, nullptr, nullptr, nullptr);
+      for (int k = 3; k <= last_order; ++k) {  // jerk alone, or jerk and snap
+        double* v = out.value[static_cast<size_t>(k)].col(c).data();
+        for (Eigen::Index i = 1; i < n - 1; ++i) {
+          const double gm1 = i >= 1 && i - 1 < m ? in.eta[i - 1] : 0.0, gm2 = i >= 2 && i - 2 < m ? in.eta[i - 2] : 0.0;
+          v[i] = (k == 3 ? 0.5 * (gm1 + gm2) : gm1 - gm2) * high[static_cast<size_t>(k)];
         }
       }
-      e_prev = e_cur;
-      e_cur = e_next;
-    };
-    for (Eigen::Index i = 1; i < 4; ++i) knot.template operator()<true>(i);
-    for (Eigen::Index i = 4; i < m; ++i) knot.template operator()<false>(i);
-    for (Eigen::Index i = m; i < n - 1; ++i) knot.template operator()<true>(i);
+    }
     // Ends: r⁽³⁾ = r⁽⁴⁾ = 0 (natural), and r'' integrates the third derivative over the end piece.
-    const double c_first = gamma_at.template operator()<true>(0), c_last = gamma_at.template operator()<true>(n - 4);
-    const double a0 = first_acc - c_first / 6;
-    const double v0 = (yc[1] - yc[0]) + (e1 - e0) - a0 / 2 - c_first / 120;
-    const double a_end = last_acc + before_last_jerk + before_last_snap / 2 + c_last / 6;
-    const double v_end = (yc[n - 1] - yc[n - 2]) + (e_cur - e_prev) + a_end / 2 - c_last / 120;
+    const double c_first = lambda6_ * eta_at<true>(in, 0), c_last = lambda6_ * eta_at<true>(in, n - 4);
+    const double before_last_jerk = lambda6_ * 0.5 * (eta_at<true>(in, n - 3) + eta_at<true>(in, n - 4));
+    const double before_last_snap = lambda6_ * (eta_at<true>(in, n - 3) - eta_at<true>(in, n - 4));
+    const double a0 = second_at<true>(in, 1) - c_first / 6;
+    const double v0 = (yc[1] - yc[0]) + (e[1] - e[0]) - a0 / 2 - c_first / 120;
+    const double a_end = second_at<true>(in, n - 2) + before_last_jerk + before_last_snap / 2 + c_last / 6;
+    const double v_end = (yc[n - 1] - yc[n - 2]) + (e[n - 1] - e[n - 2]) + a_end / 2 - c_last / 120;
     vel[0] = v0 * unscale[1];
     acc[0] = a0 * unscale[2];
     vel[n - 1] = v_end * unscale[1];
     acc[n - 1] = a_end * unscale[2];
-    if (jerk) jerk[0] = jerk[n - 1] = 0.0;
-    if (snap) snap[0] = snap[n - 1] = 0.0;
-    if (crackle) {
-      crackle[0] = c_first * unscale[5];
-      crackle[n - 1] = c_last * unscale[5];
-    }
-    if (unscale[0] != 1.0) {
-      for (Eigen::Index i = 0; i < n; ++i) r[i] *= unscale[0];
+    for (int k = 3; k <= std::min(last_order, 4); ++k) out.value[static_cast<size_t>(k)](0, c) = out.value[static_cast<size_t>(k)](n - 1, c) = 0.0;
+    if (last_order >= 5) {
+      out.value[5](0, c) = c_first * unscale[5];
+      out.value[5](n - 1, c) = c_last * unscale[5];
     }
   }
 }

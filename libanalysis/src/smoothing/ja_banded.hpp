@@ -23,10 +23,12 @@
 // entry (the half weight of the last sample). (c F Fᵀ)⁻¹ is a causal and an anticausal cascade
 // of a first-order and a second-order recursion, the latter in delta form so that its poles
 // near z = 1 keep their precision; the corners follow by the Woodbury identity, whose columns
-// (c F Fᵀ)⁻¹ U decay like |p|ⁿ away from their ends. γ is kept as a pair of doubles and refined
-// with residuals in long double: r − y = −μ W̃⁻¹ Q γ lies far below γ's last bit, and the
-// corners' correction cancels near the first end. Everything is O(N); derivatives are local,
-// exact formulas of y, r − y and γ (docs/smoothing.md, "The banded form").
+// (c F Fᵀ)⁻¹ U decay like |p|ⁿ away from their ends. The unknown is held as η = μ γ, a pair of
+// doubles, so that e = r − y = W̃⁻¹ ∇³η (∇ the backward difference) needs no product: r − y
+// lies far below η's last bit, and differences of a finely sampled, smooth sequence taken one
+// at a time are exact in double (Sterbenz: neighbours within a factor 2). η is refined with
+// residuals ρ = Δ³(y + e) − λ̃⁶ G η computed that way, in plain double. Everything is O(N);
+// derivatives are local, exact formulas of y, e and γ (docs/smoothing.md, "The banded form").
 
 #include <Eigen/Core>
 #include <array>
@@ -54,17 +56,15 @@ class BandedJa {
   // Returns false where the refinement does not converge (λΔt below ≈ 0.012) or the symbol's
   // roots are not found; the state-space form then takes over.
   bool solve(const Eigen::MatrixXd& y, double lambda6, bool refined = true);
-  // Refines γ, held as a pair of doubles, with residuals Qᵀ y − A γ in long double: r − y =
-  // −μ W̃⁻¹ Q γ lies far below γ's last bit (|Q γ| / |γ| ≈ 1e-6 at λΔt = 0.02), and the
-  // corners' correction cancels near the first end. One pass over the trial, then passes over
-  // the first decay lengths. False when it does not converge.
+  // Refines η = μ γ, held as a pair of doubles, with residuals Qᵀ y − A γ = Δ³(y + e) −
+  // λ̃⁶ G η: e = W̃⁻¹ ∇³η lies far below η's last bit (|∇³η| / |η| ≈ 1e-6 at λΔt = 0.02), and
+  // the corners' correction cancels near the first end. One pass over the trial, then passes
+  // over the first decay lengths. False when it does not converge.
   bool refine();
 
   double weighted_rss() const;  // Σ w̃_i |r_i − y_i|², all coordinates
   // r_i of one coordinate (as kinematics() gives it).
-  double position_at(Eigen::Index i, Eigen::Index column) const {
-    return static_cast<double>(Wide((*y_)(i, column)) + residual_at(i, column));
-  }
+  double position_at(Eigen::Index i, Eigen::Index column) const { return (*y_)(i, column) + e_(i, column); }
   double penalty() const;       // ∫ |d³r/dτ³|² dτ = Σ γᵀ G γ, all coordinates
   double trace_hat() const { return trace_; }  // 3 + tr(A⁻¹ G), per coordinate
   // log det of the state-space information matrix H (ja_system.hpp):
@@ -95,29 +95,33 @@ class BandedJa {
       return i >= 0 && i < values.size() ? values(i) : Wide(0);
     }
   };
-  // out = A⁻¹ rhs on rows [0, rows), column by column (rows < m: rhs is zero beyond a block whose
-  // response has decayed by `rows`); with Differences, rhs is y and the right-hand side Qᵀ y.
-  // out may be rhs (without Differences).
+  // out = μ A⁻¹ rhs on rows [0, rows), column by column (rows < m: rhs is zero beyond a block
+  // whose response has decayed by `rows`); with Differences, rhs is y and the right-hand side
+  // Qᵀ y. out may be rhs (without Differences).
   template <bool Differences>
   void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
   // log det H_dd − log det G for n samples (both free of λ).
   static double log_det_free_of_lambda(Eigen::Index n);
-  // ρ = Qᵀ y − A γ on rows [0, rows) in long double, γ = gamma_ + gamma_lo_; returns max |ρ|
-  // (and max |Qᵀ y| over those rows in *rhs_scale).
+  // e_i = r_i − y_i = (∇³η)_i / w̃_i on rows [from, to) of e_, η = eta_ + eta_lo_.
+  void update_errors(Eigen::Index from, Eigen::Index to);
+  // η += rho_ on rows [0, rows), and e on the rows that changes ([0, rows + 3)).
+  void accumulate(Eigen::Index rows);
+  // ρ = Qᵀ y − A γ = Δ³(y + e) − λ̃⁶ G η on rows [0, rows) (e_ current on rows + 3);
+  // returns max |ρ| (and max |Qᵀ y| over those rows in *rhs_scale).
   double residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale = nullptr) const;
-  // r_i − y_i = −μ (Q γ)_i / w̃_i in long double.
-  Wide residual_at(Eigen::Index i, Eigen::Index column) const;
 
   const Eigen::MatrixXd* y_ = nullptr;
   Eigen::Index n_ = 0, m_ = 0;
   Eigen::Index decay_ = 0;  // rows over which F⁻¹'s impulse response decays to 1e-20
-  double mu_ = 0.0, c_ = 0.0;
+  double mu_ = 0.0, lambda6_ = 0.0, c_ = 0.0;  // μ = 1 / λ̃⁶
   Cascade cascade_;
   std::array<Piece, 4> pieces_;
   std::array<Eigen::Index, 4> rows_{};  // U's rows: 0, 1, 2, m − 1
   Wide4 s_inv_c_;                        // S⁻¹ C
-  Eigen::MatrixXd gamma_, gamma_lo_;     // m × d: γ = gamma_ + gamma_lo_ (a pair of doubles)
-  Eigen::MatrixXd rho_;                  // residuals and corrections
+  Eigen::MatrixXd eta_, eta_lo_;         // m × d: η = μ γ = eta_ + eta_lo_ (a pair of doubles)
+  Eigen::MatrixXd rho_;                  // m × d: residuals and corrections
+  Eigen::MatrixXd e_;                    // N × d: r − y
+  bool lo_zero_ = true;                  // eta_lo_ is all zero (not yet written since the solve)
   double trace_ = 0.0, log_det_ = 0.0;
   double constant_ = 0.0;              // log_det_free_of_lambda(constant_samples_)
   Eigen::Index constant_samples_ = 0;

@@ -149,7 +149,14 @@ void hermite_high_orders(const Block& a, const Block& b, double h, Block& left, 
 }
 
 JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundary boundary, const EndState& start,
-                   const EndState& end) {
+                   const EndState& end, JaSystem* recycle) {
+  if (recycle) {  // the large buffers only: every other member starts afresh
+    tau_.swap(recycle->tau_);
+    h_.swap(recycle->h_);
+    w_.swap(recycle->w_);
+    y_.swap(recycle->y_);
+    banded_ = std::move(recycle->banded_);
+  }
   const Eigen::Index n = t.size(), d = y.cols();
   if (n < 3) throw InputError("JA smoothing needs at least 3 samples; the trial has " + std::to_string(n));
   // An even grid (every time within 1e-8 of a step of t₀ + i Δt, Δt the mean step) is scaled
@@ -158,8 +165,12 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   // by their median step.
   const double mean_step = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
   even_grid_ = mean_step > 0;
-  for (Eigen::Index i = 0; i < n && even_grid_; ++i) {
-    even_grid_ = std::abs(t(i) - t(0) - static_cast<double>(i) * mean_step) <= 1e-8 * mean_step;
+  if (even_grid_) {
+    const double t0 = t(0), tolerance = 1e-8 * mean_step;
+    const double* times = t.data();
+    bool even = true;  // no early exit: the loop vectorises
+    for (Eigen::Index i = 0; i < n; ++i) even &= std::abs(times[i] - t0 - static_cast<double>(i) * mean_step) <= tolerance;
+    even_grid_ = even;
   }
   if (even_grid_) {
     scale_ = mean_step;
@@ -173,15 +184,21 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   assign_advised(h_, tau_.tail(n - 1) - tau_.head(n - 1));
 
   // Trapezoid weights in scaled time; a sample with any NaN coordinate is a gap.
-  assign_advised(w_, Eigen::VectorXd::Zero(n));
   assign_advised(y_, y);
-  for (Eigen::Index i = 0; i < n; ++i) {
-    if (y.row(i).array().isNaN().any()) {
-      y_.row(i).setZero();
-      continue;
+  w_.resize(n);
+  prefer_huge_pages(w_);
+  w_(0) = 0.5 * h_(0);
+  w_(n - 1) = 0.5 * h_(n - 2);
+  w_.segment(1, n - 2) = 0.5 * (h_.head(n - 2) + h_.tail(n - 2));
+  observed_ = n;
+  if (y.hasNaN()) {
+    for (Eigen::Index i = 0; i < n; ++i) {
+      if (y.row(i).array().isNaN().any()) {
+        y_.row(i).setZero();
+        w_(i) = 0.0;
+        --observed_;
+      }
     }
-    w_(i) = 0.5 * ((i > 0 ? h_(i - 1) : 0.0) + (i + 1 < n ? h_(i) : 0.0));
-    ++observed_;
   }
   if (observed_ < 3) {
     throw InputError("JA smoothing needs at least 3 observed samples; the trial has " + std::to_string(observed_) +

@@ -40,8 +40,9 @@ Mat3 interval_root(double h);       // M(h), upper triangular
 
 class JaSystem {
  public:
+  // `recycle`: an earlier system whose buffers this one takes over (left empty; JaSmoother).
   JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundary boundary, const EndState& start,
-           const EndState& end);
+           const EndState& end, JaSystem* recycle = nullptr);
 
   // Factors and solves for λ (s⁻¹). `refined`: bring the states to working precision (needed
   // for derivatives 3–5; residuals and degrees of freedom do not need it). Throws InputError
@@ -159,6 +160,10 @@ class JaSystem {
 Kinematics kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, JaSpline* spline = nullptr,
                                int last_order = 5, EndCorrection* correction = nullptr,
                                EndPrecision precision = EndPrecision::full);
+// The same into `out`, whose buffers are reused where their sizes fit (orders above
+// max(last_order, 2) are emptied, bands are left to the caller).
+void kinematics_at_knots(const JaSystem& system, const Eigen::VectorXd& t, Kinematics& out, JaSpline* spline,
+                         int last_order, EndCorrection* correction, EndPrecision precision);
 
 // Adds posterior standard deviations (needs compute_marginals(true)): the covariance of the
 // scaled states is noise_var · λ̃⁶ · mean(w̃) · H⁻¹, noise_var the per-sample noise variance.
@@ -170,6 +175,9 @@ void add_bands(const JaSystem& system, double noise_var, Kinematics& k);
 // Without `with_spline` the result's spline is left empty (a copy of the states saved when the
 // caller evaluates only at the knots).
 JaResult ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline = true);
+// The same into `result`, reusing its buffers where their sizes fit.
+void ja_result(const JaSystem& system, const Eigen::VectorXd& t, const JaOptions& options, bool with_spline,
+               JaResult& result);
 
 // select_lambda on a system of the samples (options validated; `fixed` is λ for mode fixed).
 // Leaves the system solved, refined, at the chosen λ[0] with compute_marginals(false) done, so

@@ -22,6 +22,7 @@
 // cutoff λ / 2π Hz. Samples with a NaN coordinate are gaps: weight 0, bridged by the spline.
 
 #include <Eigen/Core>
+#include <memory>
 #include <string>
 
 #include "motionkit/core/kinematics.hpp"
@@ -84,6 +85,31 @@ struct JaResult {
 // Smooths samples y (N × d, NaN rows = gaps) at times t (s, strictly increasing, N ≥ 3) with
 // a fixed λ. Throws InputError for fewer than 3 observed samples, OptionError for bad options.
 JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options);
+
+namespace detail {
+class JaSystem;
+}
+
+// ja_smooth for trial after trial, keeping the buffers of the last call: the system's, and the
+// result's, which the next call overwrites. A fit of 10⁶ × 2 samples writes ≈ 200 MB, and the
+// first write to a fresh page costs a page fault (on this project's VMs the faults took longer
+// than the fit itself: bench/RESULTS.md). Trials of the same length reuse everything; other
+// lengths reallocate what they must. Results are those of ja_smooth, bit for bit.
+class JaSmoother {
+ public:
+  JaSmoother();
+  ~JaSmoother();
+  JaSmoother(JaSmoother&&) noexcept;
+  JaSmoother& operator=(JaSmoother&&) noexcept;
+
+  // The fit of (t, y), as ja_smooth; the reference is valid until the next call or destruction.
+  // Throws as ja_smooth (the previous result is then unspecified).
+  const JaResult& smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options);
+
+ private:
+  std::unique_ptr<detail::JaSystem> system_;  // the last call's, whose buffers the next takes over
+  JaResult result_;
+};
 
 // Position and derivatives 1–5 of the spline at times `at`. Outside [knots.front(),
 // knots.back()] the end piece's polynomial is continued.
