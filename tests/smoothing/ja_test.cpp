@@ -194,7 +194,9 @@ TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
         const Eigen::MatrixXd& reference = ks.value[static_cast<size_t>(order)];
         const double scale = reference.cwiseAbs().maxCoeff();
         // (From λΔt = 1 on, the state-space form takes orders 3–5 from the Hermite pieces.)
-        const double tolerance = order <= 1 ? 1e-12 : order == 3 && c.lambda < c.rate ? 2e-7 : 2e-9;
+        // Positions to a few units in the last place (a double-precision residual near the ends
+        // once left them off by 4e-14, invisible at 1e-12).
+        const double tolerance = order == 0 ? 2e-15 : order == 1 ? 1e-12 : order == 3 && c.lambda < c.rate ? 2e-7 : 2e-9;
         EXPECT_LT((kb.value[static_cast<size_t>(order)] - reference).cwiseAbs().maxCoeff(), tolerance * scale)
             << where << ", order " << order;
       }

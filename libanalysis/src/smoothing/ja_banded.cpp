@@ -25,6 +25,22 @@ inline double third_difference(double v0, double v1, double v2, double v3) {
   return (f2 - f1) - (f1 - f0);
 }
 
+// The same with the first differences exact (Knuth's two-sum: a − b = s + err): where the
+// sequence changes sign its neighbours are not within a factor 2, and a first difference of η
+// rounds at the size of η's change per step (1e-17 at λΔt = 0.025 against e ≈ 5e-4, which
+// stalled the refinement at 1e-14 of the right-hand side); later rounds round at the size of
+// a second or third difference, far smaller.
+inline double third_difference_exact(double v0, double v1, double v2, double v3) {
+  auto two_difference = [](double a, double b, double& err) {
+    const double s = a - b, bb = s - a;
+    err = (a - (s - bb)) - (b + bb);
+    return s;
+  };
+  double e0, e1, e2;
+  const double f0 = two_difference(v1, v0, e0), f1 = two_difference(v2, v1, e1), f2 = two_difference(v3, v2, e2);
+  return ((f2 - f1) - (f1 - f0)) + ((e2 - e1) - (e1 - e0));
+}
+
 // Central second difference v₋ − 2v₀ + v₊ as a difference of first differences.
 inline double second_difference(double before, double at, double after) { return (after - at) - (at - before); }
 
@@ -40,18 +56,14 @@ T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
 
 // The causal and anticausal passes for D coordinates at once (their recursions interleave, which
 // hides the latency of each): column c of `in` starts at in + c * stride_in, of `out` at
-// out + c * stride_out; m rows. Without Differences the input is the right-hand side itself
-// (out may be in). With warm > 0 (and m ≥ 4 warm) each pass also runs in two halves at once,
+// out + c * stride_out; m rows; out may be in. With warm > 0 (and m ≥ 4 warm) each pass also runs in two halves at once,
 // twice the recursions in flight: the second half starts `warm` rows early from a zero state,
 // writing nothing until its own rows, and the response to what it missed has decayed to
 // 1e-20 of its peak by then (warm = the decay length of F⁻¹'s impulse response).
-template <int D, bool Differences>
+template <int D>
 void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index stride_out, Eigen::Index m, double p,
             double r2, double q, double scale, Eigen::Index warm) {
-  auto input = [&](int c, Eigen::Index j) {
-    const double* y = in + c * stride_in + j;
-    return Differences ? third_difference(y[0], y[1], y[2], y[3]) : y[0];  // Qᵀ y on the fly
-  };
+  auto input = [&](int c, Eigen::Index j) { return in[c * stride_in + j]; };
   if (warm <= 0 || m < 4 * warm) {
     double x1[D] = {}, dd[D] = {}, z[D] = {};
     for (Eigen::Index j = 0; j < m; ++j) {
@@ -192,19 +204,18 @@ std::optional<BandedJa::Cascade> BandedJa::factor_symbol(double lambda6) {
   return out;
 }
 
-template <bool Differences>
 void BandedJa::apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const {
   const Eigen::Index m = m_, d = out.cols();
-  const Eigen::Index stride = Differences ? n_ : m;
+  const Eigen::Index stride = m;
   const double scale = mu_ / c_;
   const Cascade& s = cascade_;
   for (Eigen::Index c = 0; c < d; c += 3) {
     const auto block = std::min<Eigen::Index>(3, d - c);
     const double* in = rhs + c * stride;
     double* o = out.data() + c * m;
-    if (block == 3) passes<3, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
-    else if (block == 2) passes<2, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
-    else passes<1, Differences>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    if (block == 3) passes<3>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else if (block == 2) passes<2>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else passes<1>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
   }
   // Woodbury: (c F Fᵀ + U C Uᵀ)⁻¹ = M⁻¹ − V S⁻¹ C Uᵀ M⁻¹, S = I + C Uᵀ V, V = M⁻¹ U. On a
   // leading block of rows (rows < m) the last row's term is left out: it has decayed there.
@@ -231,17 +242,34 @@ void BandedJa::update_errors(Eigen::Index from, Eigen::Index to) {
     // ∇³η_i needs η_{i−3} … η_i, zero outside [0, m).
     auto at = [&](const double* v, Eigen::Index j) { return j >= 0 && j < m ? v[j] : 0.0; };
     auto edge = [&](Eigen::Index i) {
-      double q = third_difference(at(hi, i - 3), at(hi, i - 2), at(hi, i - 1), at(hi, i));
+      double q = third_difference_exact(at(hi, i - 3), at(hi, i - 2), at(hi, i - 1), at(hi, i));
       if (!lo_zero_) q += third_difference(at(lo, i - 3), at(lo, i - 2), at(lo, i - 1), at(lo, i));
       e[i] = i == 0 || i == n - 1 ? 2 * q : q;
     };
     const Eigen::Index begin = std::max<Eigen::Index>(3, from), end = std::min(to, m);
     for (Eigen::Index i = from; i < std::min<Eigen::Index>(3, to); ++i) edge(i);
-    if (lo_zero_) {
-      for (Eigen::Index i = begin; i < end; ++i) e[i] = third_difference(hi[i - 3], hi[i - 2], hi[i - 1], hi[i]);
-    } else {
-      for (Eigen::Index i = begin; i < end; ++i) {
-        e[i] = third_difference(hi[i - 3], hi[i - 2], hi[i - 1], hi[i]) + third_difference(lo[i - 3], lo[i - 2], lo[i - 1], lo[i]);
+    // The interior as third_difference_exact, with each first difference and its rounding
+    // error formed once, in chunks: f[k] + err[k] = η_i − η_{i−1} for i = i0 − 2 + k.
+    constexpr Eigen::Index chunk = 1024;
+    std::array<double, chunk + 2> f, err;
+    for (Eigen::Index i0 = begin; i0 < end; i0 += chunk) {
+      const Eigen::Index i1 = std::min(end, i0 + chunk), count = i1 - i0 + 2;
+      for (Eigen::Index k = 0; k < count; ++k) {
+        const double a = hi[i0 - 2 + k], b = hi[i0 - 3 + k], difference = a - b, part = difference - a;
+        f[static_cast<size_t>(k)] = difference;
+        err[static_cast<size_t>(k)] = (a - (difference - part)) - (b + part);
+      }
+      const double* fk = f.data() + 2 - i0;  // fk[i] = f[i − i0 + 2]
+      const double* ek = err.data() + 2 - i0;
+      if (lo_zero_) {
+        for (Eigen::Index i = i0; i < i1; ++i) {
+          e[i] = ((fk[i] - fk[i - 1]) - (fk[i - 1] - fk[i - 2])) + ((ek[i] - ek[i - 1]) - (ek[i - 1] - ek[i - 2]));
+        }
+      } else {
+        for (Eigen::Index i = i0; i < i1; ++i) {
+          e[i] = (((fk[i] - fk[i - 1]) - (fk[i - 1] - fk[i - 2])) + ((ek[i] - ek[i - 1]) - (ek[i - 1] - ek[i - 2]))) +
+                 third_difference(lo[i - 3], lo[i - 2], lo[i - 1], lo[i]);
+        }
       }
     }
     for (Eigen::Index i = std::max(begin, end); i < to; ++i) edge(i);
@@ -273,10 +301,10 @@ void BandedJa::accumulate(Eigen::Index rows) {
   update_errors(rows, std::min(n_, rows + 3));
 }
 
-double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale) const {
+double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
   const Eigen::Index m = m_;
   const Eigen::MatrixXd& y = *y_;
-  double largest = 0.0, largest_rhs = 0.0;
+  double largest = 0.0;
   for (Eigen::Index c = 0; c < rho.cols(); ++c) {
     const double* hi = eta_.col(c).data();
     const double* yc = y.col(c).data();
@@ -294,19 +322,46 @@ double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_s
       const double g_eta = g0 * g(hi, j) + g1 * (g(hi, j - 1) + g(hi, j + 1)) + g2 * (g(hi, j - 2) + g(hi, j + 2));
       out[j] = (b + third_difference(e[j], e[j + 1], e[j + 2], e[j + 3])) - lambda6_ * g_eta;
     };
-    const Eigen::Index interior_end = std::min(rows, m - 2);
-    for (Eigen::Index j = 0; j < std::min<Eigen::Index>(2, rows); ++j) row.template operator()<true>(j);
-    for (Eigen::Index j = 2; j < interior_end; ++j) row.template operator()<false>(j);
-    for (Eigen::Index j = std::max<Eigen::Index>(2, interior_end); j < rows; ++j) row.template operator()<true>(j);
+    // Near the ends, in long double (below); in between, in double.
+    const Eigen::Index wide = std::min(rows, wide_rows_), tail = std::max(wide, std::min(rows, m - wide_rows_));
+    const Eigen::Index interior_end = std::min(tail, m - 2);
+    for (Eigen::Index j = wide; j < std::min<Eigen::Index>(2, tail); ++j) row.template operator()<true>(j);
+    for (Eigen::Index j = std::max<Eigen::Index>(2, wide); j < interior_end; ++j) row.template operator()<false>(j);
+    for (Eigen::Index j = std::max<Eigen::Index>(2, interior_end); j < tail; ++j) row.template operator()<true>(j);
+    residual_wide(c, 0, wide, out);
+    residual_wide(c, tail, rows, out);
     largest = std::max(largest, rho.col(c).head(rows).cwiseAbs().maxCoeff());
-    if (rhs_scale) {
-      const auto y0 = y.col(c).segment(0, rows), y1 = y.col(c).segment(1, rows), y2 = y.col(c).segment(2, rows),
-                 y3 = y.col(c).segment(3, rows);
-      largest_rhs = std::max(largest_rhs, (((y3 - y2) - (y2 - y1)) - ((y2 - y1) - (y1 - y0))).cwiseAbs().maxCoeff());
-    }
   }
-  if (rhs_scale) *rhs_scale = largest_rhs;
   return largest;
+}
+
+void BandedJa::residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out) const {
+  if (from >= to) return;
+  const Eigen::Index n = n_, m = m_;
+  const double* yc = y_->col(c).data();
+  const double* hi = eta_.col(c).data();
+  const double* lo = eta_lo_.col(c).data();
+  const bool with_lo = !lo_zero_;  // (eta_lo_ is not written before the first accumulate)
+  auto delta3 = [](Wide v0, Wide v1, Wide v2, Wide v3) { return ((v3 - v2) - (v2 - v1)) - ((v2 - v1) - (v1 - v0)); };
+  // η on [from − 3, to + 2] and e = W̃⁻¹ ∇³η on [from, to + 3), each formed once.
+  const Eigen::Index first = from - 3, count = to - from + 6;
+  wide_eta_.resize(count);
+  wide_e_.resize(to - from + 3);
+  for (Eigen::Index k = 0; k < count; ++k) {
+    const Eigen::Index j = first + k;
+    wide_eta_[static_cast<size_t>(k)] = j >= 0 && j < m ? Wide(hi[j]) + (with_lo ? Wide(lo[j]) : Wide(0)) : Wide(0);
+  }
+  auto eta = [&](Eigen::Index j) { return wide_eta_[static_cast<size_t>(j - first)]; };
+  for (Eigen::Index i = from; i < to + 3; ++i) {
+    const Wide q = delta3(eta(i - 3), eta(i - 2), eta(i - 1), eta(i));
+    wide_e_[static_cast<size_t>(i - from)] = i == 0 || i == n - 1 ? 2 * q : q;
+  }
+  for (Eigen::Index j = from; j < to; ++j) {
+    const Wide* e = &wide_e_[static_cast<size_t>(j - from)];
+    const Wide b = delta3(yc[j], yc[j + 1], yc[j + 2], yc[j + 3]);
+    const Wide g_eta = g0 * eta(j) + g1 * (eta(j - 1) + eta(j + 1)) + g2 * (eta(j - 2) + eta(j + 2));
+    out[j] = static_cast<double>((b + delta3(e[0], e[1], e[2], e[3])) - Wide(lambda6_) * g_eta);
+  }
 }
 
 bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
@@ -338,6 +393,7 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
   }
   const auto k_h = static_cast<Eigen::Index>(h.size());
   decay_ = k_h;
+  wide_rows_ = 3 * decay_;
 
   // Corners: A − c F Fᵀ = U C Uᵀ, U = [e₀ e₁ e₂ e_{m−1}]. The top block holds the products of
   // f's coefficients that F's truncation drops, (C)_jk = c Σ_{l=1..3} f_{j+l} f_{k+l}, and the
@@ -388,7 +444,13 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
     e_.resize(n_, d);
     for (Eigen::MatrixXd* buffer : {&eta_, &eta_lo_, &rho_, &e_}) prefer_huge_pages(*buffer);
   }
-  apply_inverse<true>(y.data(), eta_, m);
+  for (Eigen::Index c = 0; c < d; ++c) {  // Qᵀ y, vectorised (inside the recursion it made the pass throughput-bound)
+    const double* yc = y.col(c).data();
+    double* b = eta_.col(c).data();
+    for (Eigen::Index j = 0; j < m; ++j) b[j] = third_difference(yc[j], yc[j + 1], yc[j + 2], yc[j + 3]);
+  }
+  rhs_scale_ = eta_.cwiseAbs().maxCoeff();
+  apply_inverse(eta_.data(), eta_, m);
   lo_zero_ = true;  // eta_lo_ holds no values yet
 
   // dof = tr(hat) = N − μ tr(A⁻¹ Qᵀ W̃⁻¹ Q) = 3 + tr(A⁻¹ G), with
@@ -432,9 +494,9 @@ bool BandedJa::refine() {
   // leaves a residual (measured: ×5e-4 per pass at λΔt = 0.02), on a leading block long enough
   // for a correction there to decay: 3 decay lengths of residual, one more of response.
   update_errors(0, n);
-  double scale = 0.0;  // max |Qᵀ y|
-  double last = residual(rho_, m, &scale);
-  apply_inverse<false>(rho_.data(), rho_, m);
+  const double scale = rhs_scale_;
+  double last = residual(rho_, m);
+  apply_inverse(rho_.data(), rho_, m);
   accumulate(m);
   const Eigen::Index window = std::min(m, 3 * decay_), block = std::min(m, 4 * decay_);
   for (int pass = 0;; ++pass) {
@@ -449,7 +511,7 @@ bool BandedJa::refine() {
       return false;
     }
     if (pass == 8) return false;
-    apply_inverse<false>(rho_.data(), rho_, block);
+    apply_inverse(rho_.data(), rho_, block);
     accumulate(block);
     last = now;
   }

@@ -27,13 +27,15 @@
 // doubles, so that e = r − y = W̃⁻¹ ∇³η (∇ the backward difference) needs no product: r − y
 // lies far below η's last bit, and differences of a finely sampled, smooth sequence taken one
 // at a time are exact in double (Sterbenz: neighbours within a factor 2). η is refined with
-// residuals ρ = Δ³(y + e) − λ̃⁶ G η computed that way, in plain double. Everything is O(N);
+// residuals ρ = Δ³(y + e) − λ̃⁶ G η computed that way in plain double, but for the first and
+// last few decay lengths, where they are taken in long double. Everything is O(N);
 // derivatives are local, exact formulas of y, e and γ (docs/smoothing.md, "The banded form").
 
 #include <Eigen/Core>
 #include <array>
 #include <complex>
 #include <optional>
+#include <vector>
 
 #include "motionkit/core/kinematics.hpp"
 
@@ -96,9 +98,7 @@ class BandedJa {
     }
   };
   // out = μ A⁻¹ rhs on rows [0, rows), column by column (rows < m: rhs is zero beyond a block
-  // whose response has decayed by `rows`); with Differences, rhs is y and the right-hand side
-  // Qᵀ y. out may be rhs (without Differences).
-  template <bool Differences>
+  // whose response has decayed by `rows`); out may be rhs.
   void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
   // log det H_dd − log det G for n samples (both free of λ).
   static double log_det_free_of_lambda(Eigen::Index n);
@@ -107,13 +107,21 @@ class BandedJa {
   // η += rho_ on rows [0, rows), and e on the rows that changes ([0, rows + 3)).
   void accumulate(Eigen::Index rows);
   // ρ = Qᵀ y − A γ = Δ³(y + e) − λ̃⁶ G η on rows [0, rows) (e_ current on rows + 3);
-  // returns max |ρ| (and max |Qᵀ y| over those rows in *rhs_scale).
-  double residual(Eigen::MatrixXd& rho, Eigen::Index rows, double* rhs_scale = nullptr) const;
+  // returns max |ρ|. The first and last wide_rows_ rows are computed by residual_wide.
+  double residual(Eigen::MatrixXd& rho, Eigen::Index rows) const;
+  // ρ on rows [from, to) of coordinate c into out, in long double with e from η directly: near
+  // the ends the natural spline's boundary modes turn a residual's rounding into an error of e
+  // ≈ ρ / λ̃³ that the residual itself barely sees (in double, e at the ends was off by 1e-14
+  // of the range, against 1e-16 in the interior and for the state-space form).
+  void residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out) const;
 
   const Eigen::MatrixXd* y_ = nullptr;
   Eigen::Index n_ = 0, m_ = 0;
   Eigen::Index decay_ = 0;  // rows over which F⁻¹'s impulse response decays to 1e-20
+  Eigen::Index wide_rows_ = 0;  // rows at each end whose residual is taken in long double
+  mutable std::vector<Wide> wide_eta_, wide_e_;  // residual_wide's η and e
   double mu_ = 0.0, lambda6_ = 0.0, c_ = 0.0;  // μ = 1 / λ̃⁶
+  double rhs_scale_ = 0.0;                      // max |Qᵀ y|
   Cascade cascade_;
   std::array<Piece, 4> pieces_;
   std::array<Eigen::Index, 4> rows_{};  // U's rows: 0, 1, 2, m − 1
