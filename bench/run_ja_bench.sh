@@ -8,6 +8,8 @@ ensure_packages
 build_tree build Release -DMOTIONKIT_BUILD_BENCH=ON
 /usr/bin/python3 bench/peer_smoothing.py
 build/bin/motionkit_ja_bench --benchmark_min_time=1
+# Fixed λ against filtfilt, alternated round by round (the VM drifts within minutes).
+/usr/bin/python3 bench/alternate_fixed.py build/bin/motionkit_ja_bench 5
 # End to end: one trial of 10^6 × 2 in a motionkit HDF5 file.
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT

@@ -145,6 +145,35 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
   }
 }
 
+// e_i = ∇³η_i for rows i ∈ [from, to) with η_{i−3} … η_i all inside (3 ≤ from, to ≤ m), as
+// third_difference_exact of the high parts (+ third_difference of the low parts), into
+// out[i − base]; each first difference and its rounding error is formed once, in chunks.
+void interior_errors(const double* hi, const double* lo, bool with_lo, Eigen::Index from, Eigen::Index to, double* out,
+                     Eigen::Index base) {
+  constexpr Eigen::Index chunk = 1024;
+  std::array<double, chunk + 2> f, err;  // f[k] + err[k] = η_i − η_{i−1} exactly, i = i0 − 2 + k
+  for (Eigen::Index i0 = from; i0 < to; i0 += chunk) {
+    const Eigen::Index count = std::min(to, i0 + chunk) - i0 + 2;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const double a = hi[i0 - 2 + k], b = hi[i0 - 3 + k], difference = a - b, part = difference - a;
+      f[static_cast<size_t>(k)] = difference;
+      err[static_cast<size_t>(k)] = (a - (difference - part)) - (b + part);
+    }
+    double* o = out + (i0 - base);  // o[k − 2] ↔ row i0 − 2 + k
+    const double* l = lo + (i0 - 2);
+    if (!with_lo) {
+      for (size_t k = 2; k < static_cast<size_t>(count); ++k) {
+        o[k - 2] = ((f[k] - f[k - 1]) - (f[k - 1] - f[k - 2])) + ((err[k] - err[k - 1]) - (err[k - 1] - err[k - 2]));
+      }
+    } else {
+      for (size_t k = 2; k < static_cast<size_t>(count); ++k) {
+        o[k - 2] = (((f[k] - f[k - 1]) - (f[k - 1] - f[k - 2])) + ((err[k] - err[k - 1]) - (err[k - 1] - err[k - 2]))) +
+               third_difference(l[k - 3], l[k - 2], l[k - 1], l[k]);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 using Wide = BandedJa::Wide;
@@ -248,30 +277,7 @@ void BandedJa::update_errors(Eigen::Index from, Eigen::Index to) {
     };
     const Eigen::Index begin = std::max<Eigen::Index>(3, from), end = std::min(to, m);
     for (Eigen::Index i = from; i < std::min<Eigen::Index>(3, to); ++i) edge(i);
-    // The interior as third_difference_exact, with each first difference and its rounding
-    // error formed once, in chunks: f[k] + err[k] = η_i − η_{i−1} for i = i0 − 2 + k.
-    constexpr Eigen::Index chunk = 1024;
-    std::array<double, chunk + 2> f, err;
-    for (Eigen::Index i0 = begin; i0 < end; i0 += chunk) {
-      const Eigen::Index i1 = std::min(end, i0 + chunk), count = i1 - i0 + 2;
-      for (Eigen::Index k = 0; k < count; ++k) {
-        const double a = hi[i0 - 2 + k], b = hi[i0 - 3 + k], difference = a - b, part = difference - a;
-        f[static_cast<size_t>(k)] = difference;
-        err[static_cast<size_t>(k)] = (a - (difference - part)) - (b + part);
-      }
-      const double* fk = f.data() + 2 - i0;  // fk[i] = f[i − i0 + 2]
-      const double* ek = err.data() + 2 - i0;
-      if (lo_zero_) {
-        for (Eigen::Index i = i0; i < i1; ++i) {
-          e[i] = ((fk[i] - fk[i - 1]) - (fk[i - 1] - fk[i - 2])) + ((ek[i] - ek[i - 1]) - (ek[i - 1] - ek[i - 2]));
-        }
-      } else {
-        for (Eigen::Index i = i0; i < i1; ++i) {
-          e[i] = (((fk[i] - fk[i - 1]) - (fk[i - 1] - fk[i - 2])) + ((ek[i] - ek[i - 1]) - (ek[i - 1] - ek[i - 2]))) +
-                 third_difference(lo[i - 3], lo[i - 2], lo[i - 1], lo[i]);
-        }
-      }
-    }
+    interior_errors(hi, lo, !lo_zero_, begin, end, e, 0);
     for (Eigen::Index i = std::max(begin, end); i < to; ++i) edge(i);
   }
 }
@@ -302,32 +308,32 @@ void BandedJa::accumulate(Eigen::Index rows) {
 }
 
 double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
-  const Eigen::Index m = m_;
   const Eigen::MatrixXd& y = *y_;
+  // Near the ends (wide_rows_ ≥ 3 decay lengths ≥ 96 rows) in long double; in between in double,
+  // where every row and its e_{j…j+3} are interior (no bounds).
+  const Eigen::Index wide = std::min(rows, wide_rows_), tail = std::max(wide, std::min(rows, m_ - wide_rows_));
   double largest = 0.0;
   for (Eigen::Index c = 0; c < rho.cols(); ++c) {
     const double* hi = eta_.col(c).data();
+    const double* lo = eta_lo_.col(c).data();
     const double* yc = y.col(c).data();
-    const double* e = e_.col(c).data();
     double* out = rho.col(c).data();
-    // Δ³y and Δ³e nearly cancel (their sum is Δ³r, ≈ 1e-6 of either at λΔt = 0.02): each is
-    // formed exactly enough, then added (exact where they cancel). λ̃⁶ G η is ≈ Δ³r: η's low
-    // part would change it by 1e-16 of that, far below the floor.
-    auto row = [&]<bool Checked>(Eigen::Index j) {
-      auto g = [&](const double* v, Eigen::Index k) {
-        if constexpr (Checked) return k >= 0 && k < m ? v[k] : 0.0;
-        else return v[k];
-      };
-      const double b = third_difference(yc[j], yc[j + 1], yc[j + 2], yc[j + 3]);
-      const double g_eta = g0 * g(hi, j) + g1 * (g(hi, j - 1) + g(hi, j + 1)) + g2 * (g(hi, j - 2) + g(hi, j + 2));
-      out[j] = (b + third_difference(e[j], e[j + 1], e[j + 2], e[j + 3])) - lambda6_ * g_eta;
-    };
-    // Near the ends, in long double (below); in between, in double.
-    const Eigen::Index wide = std::min(rows, wide_rows_), tail = std::max(wide, std::min(rows, m - wide_rows_));
-    const Eigen::Index interior_end = std::min(tail, m - 2);
-    for (Eigen::Index j = wide; j < std::min<Eigen::Index>(2, tail); ++j) row.template operator()<true>(j);
-    for (Eigen::Index j = std::max<Eigen::Index>(2, wide); j < interior_end; ++j) row.template operator()<false>(j);
-    for (Eigen::Index j = std::max<Eigen::Index>(2, interior_end); j < tail; ++j) row.template operator()<true>(j);
+    // e_j … e_{j+3} from η chunk by chunk (not from e_: one pass less over the trial). Δ³y and
+    // Δ³e nearly cancel (their sum is Δ³r, ≈ 1e-6 of either at λΔt = 0.02): each is formed
+    // exactly enough, then added (exact where they cancel). λ̃⁶ G η is ≈ Δ³r: η's low part
+    // would change it by 1e-16 of that, far below the floor.
+    constexpr Eigen::Index chunk = 2048;
+    std::array<double, chunk + 3> e;
+    for (Eigen::Index j0 = wide; j0 < tail; j0 += chunk) {
+      const Eigen::Index j1 = std::min(tail, j0 + chunk);
+      interior_errors(hi, lo, !lo_zero_, j0, j1 + 3, e.data(), j0);
+      for (Eigen::Index j = j0; j < j1; ++j) {
+        const size_t k = static_cast<size_t>(j - j0);
+        const double b = third_difference(yc[j], yc[j + 1], yc[j + 2], yc[j + 3]);
+        const double g_eta = g0 * hi[j] + g1 * (hi[j - 1] + hi[j + 1]) + g2 * (hi[j - 2] + hi[j + 2]);
+        out[j] = (b + third_difference(e[k], e[k + 1], e[k + 2], e[k + 3])) - lambda6_ * g_eta;
+      }
+    }
     residual_wide(c, 0, wide, out);
     residual_wide(c, tail, rows, out);
     largest = std::max(largest, rho.col(c).head(rows).cwiseAbs().maxCoeff());
@@ -489,11 +495,10 @@ bool BandedJa::solve(const Eigen::MatrixXd& y, double lambda6, bool refined) {
 }
 
 bool BandedJa::refine() {
-  const Eigen::Index n = n_, m = m_;
+  const Eigen::Index m = m_;
   // One refinement over the whole trial; then the first end, where the corners' correction
   // leaves a residual (measured: ×5e-4 per pass at λΔt = 0.02), on a leading block long enough
   // for a correction there to decay: 3 decay lengths of residual, one more of response.
-  update_errors(0, n);
   const double scale = rhs_scale_;
   double last = residual(rho_, m);
   apply_inverse(rho_.data(), rho_, m);
