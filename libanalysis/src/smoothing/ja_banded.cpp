@@ -507,9 +507,8 @@ bool BandedJa::refine() {
   for (int pass = 0;; ++pass) {
     rho_.middleRows(window, block - window).setZero();
     const double now = residual(rho_, window);
-    // Converged below 1e-14 of the right-hand side, or stalled at the rounding floor (≈ 1e-14;
-    // at 6e-11 the first knot's acceleration was still off by 6e-7 of its range, and stopping at
-    // 1e-13 left it off by 6e-10).
+    // Converged below 1e-14 of the right-hand side (the floor measured ≈ 2e-16), or stalled
+    // above it (at 6e-11 the first knot's acceleration was still off by 6e-7 of its range).
     if (now <= 1e-14 * scale) break;
     if (!(now < 0.25 * last)) {
       if (now <= 1e-12 * scale) break;
