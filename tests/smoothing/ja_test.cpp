@@ -158,7 +158,7 @@ TEST(JaSystem, CrackleIsStableToTheLastBitOfLambda) {
 // The banded form (even, gap-free, free ends) and the square-root information smoother solve the
 // same problem by unrelated routes: they agree at every order and in every summary quantity,
 // from short trials (the Woodbury columns span the whole trial) to long ones (they are cut where
-// they have decayed), from heavy smoothing (λΔt = 0.015, near the banded form's limit) to none
+// they have decayed, and from 4 decay lengths the cascades run in two halves), from heavy smoothing (λΔt = 0.015, near the banded form's limit) to none
 // (λΔt = 50). The tolerances are the state-space form's own precision: below λΔt = 1 its jerk,
 // summed from the jumps, drifts by up to ≈ 1e-7 of its range (from λΔt = 1 it takes the Hermite
 // pieces, and the forms agree to 2e-9); its dof, from the marginal covariances, and the banded
@@ -172,7 +172,7 @@ TEST(JaSystem, TheBandedFormAgreesWithTheStateSpaceForm) {
   const EndState none;
   for (const Case& c : {Case{16, 100, 30, 1}, Case{20, 100, 30, 2}, Case{151, 50, 15, 2}, Case{1001, 500, 25, 2},
                         Case{3000, 1000, 25, 3}, Case{5000, 1000, 15, 2}, Case{400, 100, 200, 2}, Case{12000, 1000, 40, 1},
-                        Case{200, 1, 8, 1}, Case{200, 1, 50, 2}}) {
+                        Case{20000, 1000, 60, 2}, Case{200, 1, 8, 1}, Case{200, 1, 50, 2}}) {
     const Eigen::VectorXd t = grid(0, static_cast<double>(c.n - 1) / c.rate, c.n);
     const Eigen::MatrixXd y = noisy_sines(t, 7).leftCols(std::min(c.dims, 2));
     Eigen::MatrixXd data = y;

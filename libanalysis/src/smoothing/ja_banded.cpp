@@ -56,10 +56,11 @@ T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
 
 // The causal and anticausal passes for D coordinates at once (their recursions interleave, which
 // hides the latency of each): column c of `in` starts at in + c * stride_in, of `out` at
-// out + c * stride_out; m rows; out may be in. With warm > 0 (and m ≥ 4 warm) each pass also runs in two halves at once,
-// twice the recursions in flight: the second half starts `warm` rows early from a zero state,
-// writing nothing until its own rows, and the response to what it missed has decayed to
-// 1e-20 of its peak by then (warm = the decay length of F⁻¹'s impulse response).
+// out + c * stride_out; m rows; out may be in. With warm > 0 (and m ≥ 4 warm) each pass also
+// runs in two halves at once, twice the recursions in flight: the second half starts `warm` rows
+// early from a zero state, writing nothing until its own rows, and the response to what it
+// missed has decayed to 1e-20 of its peak by then (warm = the decay length of F⁻¹'s impulse
+// response).
 template <int D>
 void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index stride_out, Eigen::Index m, double p,
             double r2, double q, double scale, Eigen::Index warm) {
