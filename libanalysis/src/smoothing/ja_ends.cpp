@@ -78,15 +78,14 @@ EndLayers layers_at(const Eigen::VectorXd& t, const Eigen::VectorXd& w, bool at_
     v.resize(layers.rows, 3);
     // d^q/dt^q = (∓1)^q d^q/ds^q; d^q p_k/ds^q = λ^q (λs)^(k−q) / (k−q)!.
     const double sign = at_end && q % 2 ? -1.0 : 1.0;
-    const double scale = std::pow(lambda, q);
+    double scale = 1.0;  // λ^q
+    for (int j = 0; j < q; ++j) scale *= lambda;
+    constexpr double factorial[6] = {1, 1, 2, 6, 24, 120};
     for (Eigen::Index i = 0; i < (q == 0 && with_dof ? m : layers.rows); ++i) {
       const double x = lambda * s(i);
+      const double power[6] = {1, x, x * x, x * x * x, x * x * x * x, x * x * x * x * x};
       for (int kk = 3; kk <= 5; ++kk) {
-        double monomial = 0.0;
-        if (q <= kk) {
-          monomial = scale * std::pow(x, kk - q);
-          for (int j = 2; j <= kk - q; ++j) monomial /= j;
-        }
+        const double monomial = q <= kk ? scale * power[kk - q] / factorial[kk - q] : 0.0;
         const double fitted = derivatives ? k.value[static_cast<size_t>(q)](i, kk - 3) : fit.position_at(i, kk - 3);
         const double value = sign * (monomial - fitted);
         if (q == 0 && with_dof) position(i, kk - 3) = value;
