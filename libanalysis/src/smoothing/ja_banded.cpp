@@ -308,7 +308,7 @@ void BandedJa::accumulate(Eigen::Index rows) {
   update_errors(rows, std::min(n_, rows + 3));
 }
 
-double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
+double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) {
   const Eigen::MatrixXd& y = *y_;
   // Near the ends (wide_rows_ ≥ 3 decay lengths ≥ 96 rows) in long double; in between in double,
   // where every row and its e_{j…j+3} are interior (no bounds).
@@ -342,7 +342,7 @@ double BandedJa::residual(Eigen::MatrixXd& rho, Eigen::Index rows) const {
   return largest;
 }
 
-void BandedJa::residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out) const {
+void BandedJa::residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out) {
   if (from >= to) return;
   const Eigen::Index n = n_, m = m_;
   const double* yc = y_->col(c).data();

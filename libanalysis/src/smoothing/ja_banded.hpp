@@ -106,20 +106,20 @@ class BandedJa {
   void update_errors(Eigen::Index from, Eigen::Index to);
   // η += rho_ on rows [0, rows), and e on the rows that changes ([0, rows + 3)).
   void accumulate(Eigen::Index rows);
-  // ρ = Qᵀ y − A γ = Δ³(y + e) − λ̃⁶ G η on rows [0, rows) (e_ current on rows + 3);
+  // ρ = Qᵀ y − A γ = Δ³(y + e) − λ̃⁶ G η on rows [0, rows), e formed from η (e_ is not read);
   // returns max |ρ|. The first and last wide_rows_ rows are computed by residual_wide.
-  double residual(Eigen::MatrixXd& rho, Eigen::Index rows) const;
+  double residual(Eigen::MatrixXd& rho, Eigen::Index rows);
   // ρ on rows [from, to) of coordinate c into out, in long double with e from η directly: near
   // the ends the natural spline's boundary modes turn a residual's rounding into an error of e
-  // ≈ ρ / λ̃³ that the residual itself barely sees (in double, e at the ends was off by 1e-14
-  // of the range, against 1e-16 in the interior and for the state-space form).
-  void residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out) const;
+  // ≈ ρ / λ̃³ that the residual itself barely sees (in double, positions at the ends were off
+  // by 4e-14 of the range, against 2e-16 in the interior and for the state-space form).
+  void residual_wide(Eigen::Index c, Eigen::Index from, Eigen::Index to, double* out);
 
   const Eigen::MatrixXd* y_ = nullptr;
   Eigen::Index n_ = 0, m_ = 0;
   Eigen::Index decay_ = 0;  // rows over which F⁻¹'s impulse response decays to 1e-20
   Eigen::Index wide_rows_ = 0;  // rows at each end whose residual is taken in long double
-  mutable std::vector<Wide> wide_eta_, wide_e_;  // residual_wide's η and e
+  std::vector<Wide> wide_eta_, wide_e_;  // residual_wide's η and e
   double mu_ = 0.0, lambda6_ = 0.0, c_ = 0.0;  // μ = 1 / λ̃⁶
   double rhs_scale_ = 0.0;                      // max |Qᵀ y|
   Cascade cascade_;
