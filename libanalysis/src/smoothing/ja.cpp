@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "../core/memory.hpp"
 #include "ja_system.hpp"
@@ -224,12 +225,23 @@ void detail::ja_result(const JaSystem& system, const Eigen::VectorXd& t, const J
   }
 }
 
-JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
+namespace {
+
+// The system of (t, y) solved at options.lambda with the marginals options.bands needs
+// (options validated); `recycle`: an earlier system whose buffers it takes over.
+std::unique_ptr<detail::JaSystem> solved_system(const Eigen::VectorXd& t, const Eigen::MatrixXd& y,
+                                                const JaOptions& options, detail::JaSystem* recycle) {
   options.validate(y.cols());
-  detail::JaSystem system(t, y, options.boundary, options.start, options.end);
-  system.solve(options.lambda);
-  system.compute_marginals(options.bands);
-  return detail::ja_result(system, t, options, options.spline);
+  auto system = std::make_unique<detail::JaSystem>(t, y, options.boundary, options.start, options.end, recycle);
+  system->solve(options.lambda);
+  system->compute_marginals(options.bands);
+  return system;
+}
+
+}  // namespace
+
+JaResult ja_smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
+  return detail::ja_result(*solved_system(t, y, options, nullptr), t, options, options.spline);
 }
 
 JaSmoother::JaSmoother() = default;
@@ -238,10 +250,7 @@ JaSmoother::JaSmoother(JaSmoother&&) noexcept = default;
 JaSmoother& JaSmoother::operator=(JaSmoother&&) noexcept = default;
 
 const JaResult& JaSmoother::smooth(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const JaOptions& options) {
-  options.validate(y.cols());
-  auto system = std::make_unique<detail::JaSystem>(t, y, options.boundary, options.start, options.end, system_.get());
-  system->solve(options.lambda);
-  system->compute_marginals(options.bands);
+  auto system = solved_system(t, y, options, system_.get());
   detail::ja_result(*system, t, options, options.spline, result_);
   system_ = std::move(system);
   return result_;

@@ -55,28 +55,28 @@ T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
 }
 
 // The causal and anticausal passes for D coordinates at once (their recursions interleave, which
-// hides the latency of each): column c of `in` starts at in + c * stride_in, of `out` at
-// out + c * stride_out; m rows; out may be in. With warm > 0 (and m ≥ 4 warm) each pass also
+// hides the latency of each): column c of `in` and `out` starts at c * stride; m rows; out may
+// be in. With warm > 0 (and m ≥ 4 warm) each pass also
 // runs in two halves at once, twice the recursions in flight: the second half starts `warm` rows
 // early from a zero state, writing nothing until its own rows, and the response to what it
 // missed has decayed to 1e-20 of its peak by then (warm = the decay length of F⁻¹'s impulse
 // response).
 template <int D>
-void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index stride_out, Eigen::Index m, double p,
-            double r2, double q, double scale, Eigen::Index warm) {
-  auto input = [&](int c, Eigen::Index j) { return in[c * stride_in + j]; };
+void passes(const double* in, double* out, Eigen::Index stride, Eigen::Index m, double p, double r2, double q,
+            double scale, Eigen::Index warm) {
+  auto input = [&](int c, Eigen::Index j) { return in[c * stride + j]; };
   if (warm <= 0 || m < 4 * warm) {
     double x1[D] = {}, dd[D] = {}, z[D] = {};
     for (Eigen::Index j = 0; j < m; ++j) {
 #pragma GCC unroll 3
-      for (int c = 0; c < D; ++c) out[c * stride_out + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
+      for (int c = 0; c < D; ++c) out[c * stride + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
     }
 #pragma GCC unroll 3
     for (int c = 0; c < D; ++c) x1[c] = dd[c] = z[c] = 0.0;
     for (Eigen::Index j = m - 1; j >= 0; --j) {
 #pragma GCC unroll 3
       for (int c = 0; c < D; ++c) {
-        double& v = out[c * stride_out + j];
+        double& v = out[c * stride + j];
         v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
       }
     }
@@ -91,7 +91,7 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
     for (Eigen::Index k = 0; k < warm; ++k) {
 #pragma GCC unroll 3
       for (int c = 0; c < D; ++c) {
-        out[c * stride_out + k] = cascade_step(input(c, k), x1[c], dd[c], z[c], p, r2, q);
+        out[c * stride + k] = cascade_step(input(c, k), x1[c], dd[c], z[c], p, r2, q);
         cascade_step(input(c, late + k), x1[D + c], dd[D + c], z[D + c], p, r2, q);
       }
     }
@@ -99,14 +99,14 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
     for (Eigen::Index k = 0; k < both; ++k) {
 #pragma GCC unroll 3
       for (int c = 0; c < D; ++c) {
-        out[c * stride_out + warm + k] = cascade_step(input(c, warm + k), x1[c], dd[c], z[c], p, r2, q);
-        out[c * stride_out + h + k] = cascade_step(input(c, h + k), x1[D + c], dd[D + c], z[D + c], p, r2, q);
+        out[c * stride + warm + k] = cascade_step(input(c, warm + k), x1[c], dd[c], z[c], p, r2, q);
+        out[c * stride + h + k] = cascade_step(input(c, h + k), x1[D + c], dd[D + c], z[D + c], p, r2, q);
       }
     }
     for (int c = 0; c < D; ++c) {
-      for (Eigen::Index j = warm + both; j < h; ++j) out[c * stride_out + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
+      for (Eigen::Index j = warm + both; j < h; ++j) out[c * stride + j] = cascade_step(input(c, j), x1[c], dd[c], z[c], p, r2, q);
       for (Eigen::Index j = h + both; j < m; ++j) {
-        out[c * stride_out + j] = cascade_step(input(c, j), x1[D + c], dd[D + c], z[D + c], p, r2, q);
+        out[c * stride + j] = cascade_step(input(c, j), x1[D + c], dd[D + c], z[D + c], p, r2, q);
       }
     }
   }
@@ -118,28 +118,28 @@ void passes(const double* in, double* out, Eigen::Index stride_in, Eigen::Index 
     for (Eigen::Index k = 0; k < warm; ++k) {
 #pragma GCC unroll 3
       for (int c = 0; c < D; ++c) {
-        double& v = out[c * stride_out + m - 1 - k];
+        double& v = out[c * stride + m - 1 - k];
         v = cascade_step(v, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
-        cascade_step(out[c * stride_out + g + warm - 1 - k], x1[c], dd[c], z[c], p, r2, q);
+        cascade_step(out[c * stride + g + warm - 1 - k], x1[c], dd[c], z[c], p, r2, q);
       }
     }
     const Eigen::Index both = std::min(m - g - warm, g);
     for (Eigen::Index k = 0; k < both; ++k) {
 #pragma GCC unroll 3
       for (int c = 0; c < D; ++c) {
-        double& late = out[c * stride_out + m - 1 - warm - k];
+        double& late = out[c * stride + m - 1 - warm - k];
         late = cascade_step(late, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
-        double& early = out[c * stride_out + g - 1 - k];
+        double& early = out[c * stride + g - 1 - k];
         early = cascade_step(early, x1[c], dd[c], z[c], p, r2, q) * scale;
       }
     }
     for (int c = 0; c < D; ++c) {
       for (Eigen::Index j = m - 1 - warm - both; j >= g; --j) {
-        double& v = out[c * stride_out + j];
+        double& v = out[c * stride + j];
         v = cascade_step(v, x1[D + c], dd[D + c], z[D + c], p, r2, q) * scale;
       }
       for (Eigen::Index j = g - 1 - both; j >= 0; --j) {
-        double& v = out[c * stride_out + j];
+        double& v = out[c * stride + j];
         v = cascade_step(v, x1[c], dd[c], z[c], p, r2, q) * scale;
       }
     }
@@ -236,16 +236,15 @@ std::optional<BandedJa::Cascade> BandedJa::factor_symbol(double lambda6) {
 
 void BandedJa::apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const {
   const Eigen::Index m = m_, d = out.cols();
-  const Eigen::Index stride = m;
   const double scale = mu_ / c_;
   const Cascade& s = cascade_;
   for (Eigen::Index c = 0; c < d; c += 3) {
     const auto block = std::min<Eigen::Index>(3, d - c);
-    const double* in = rhs + c * stride;
+    const double* in = rhs + c * m;
     double* o = out.data() + c * m;
-    if (block == 3) passes<3>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
-    else if (block == 2) passes<2>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
-    else passes<1>(in, o, stride, m, rows, s.p, s.r2, s.q, scale, decay_);
+    if (block == 3) passes<3>(in, o, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else if (block == 2) passes<2>(in, o, m, rows, s.p, s.r2, s.q, scale, decay_);
+    else passes<1>(in, o, m, rows, s.p, s.r2, s.q, scale, decay_);
   }
   // Woodbury: (c F Fᵀ + U C Uᵀ)⁻¹ = M⁻¹ − V S⁻¹ C Uᵀ M⁻¹, S = I + C Uᵀ V, V = M⁻¹ U. On a
   // leading block of rows (rows < m) the last row's term is left out: it has decayed there.
