@@ -50,22 +50,23 @@ int run_fit(const std::vector<std::string>& args) {
         }
         movements += f.prepared.movements.size();
         for (const auto& fit : f.fits.minjerk) {
-          if (!fit.summary.converged) {
+          if (!fit.valid) {
             ++failed_fits;
             std::cerr << "warning: " << trial.label() << " movement " << fit.index
-                      << ": minimum-jerk fit did not converge: " << fit.summary.message << "\n";
+                      << ": minimum-jerk fit not valid: " << fit.reason << "\n";
           }
         }
         for (const auto& fit : f.fits.macc) {
-          if (!fit.summary.converged) {
+          if (!fit.valid) {
             ++failed_fits;
-            std::cerr << "warning: " << trial.label() << " movement " << fit.index
-                      << ": MACC fit did not converge: " << fit.summary.message << "\n";
+            std::cerr << "warning: " << trial.label() << " movement " << fit.index << ": MACC fit not valid: " << fit.reason
+                      << "\n";
           }
         }
       });
   const int code = batch.finish("fitted");
-  std::cout << "fitted " << movements << " movements; " << failed_fits << " fits did not converge (see the tables' message column)\n";
+  std::cout << "fitted " << movements << " movements; " << failed_fits
+            << " fits not valid (see the tables' valid and reason columns)\n";
   return code;
 }
 

@@ -60,14 +60,25 @@ RunTrial run_trial(const Trial& trial, const std::filesystem::path& input, const
   return r;
 }
 
-// Row i of `table` without its index and message columns, under `prefix`.
+// Row i of `table` without its index and message columns, under `prefix`. In a fit table, a
+// row that is not `valid` keeps only its validity columns: its estimates are NaN, so no
+// median, regression or figure downstream takes them.
 void take(RowSet::Row& row, std::vector<std::string>& order, const Table& table, size_t i, const std::string& prefix) {
   Table kept;
+  bool invalid = false;
+  for (size_t c = 0; c < table.names.size(); ++c) {
+    if (table.names[c] != "valid") continue;
+    if (const auto* v = std::get_if<std::vector<int64_t>>(&table.columns[c])) invalid = (*v)[i] == 0;
+  }
   for (size_t c = 0; c < table.names.size(); ++c) {
     const std::string& name = table.names[c];
     if (name == "index" || name == "message") continue;
     kept.names.push_back(name);
     kept.columns.push_back(table.columns[c]);
+    const bool keeps = name == "valid" || name == "reason" || name == "converged" || name == "iterations" ||
+                       name == "samples" || name == "better_model";
+    if (!invalid || keeps) continue;
+    if (auto* v = std::get_if<std::vector<double>>(&kept.columns.back())) (*v)[i] = std::numeric_limits<double>::quiet_NaN();
   }
   RowSet::take(row, order, kept, i, prefix);
 }
@@ -439,6 +450,15 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
         std::vector<double> v;
         for (size_t i : subject_rows[subject]) {
           if (std::isfinite((*values)[i])) v.push_back((*values)[i]);
+        }
+        if (name.size() > 6 && name.compare(name.size() - 6, 6, "_valid") == 0) {
+          // invalid_<model>_fits: the movements whose <model> fit is not valid.
+          double invalid = 0;
+          for (size_t i : subject_rows[subject]) invalid += (*values)[i] == 0.0;
+          const std::string key = "invalid_" + name.substr(0, name.size() - 6) + "_fits";
+          rows_of[subject][key] = invalid;
+          order_of[subject].push_back(key);
+          continue;
         }
         rows_of[subject]["median_" + name] = median(v);
         order_of[subject].push_back("median_" + name);

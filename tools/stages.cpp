@@ -181,6 +181,8 @@ po::options_description fit_flags() {
     ("macc-window", po::value<std::string>()->default_value(d.macc.window)->value_name("half|full"),
      "macc with --macc-data position: fit onset to peak speed (half) or the whole movement (full)")
     ("macc-fit-timing", po::bool_switch(), "macc with --macc-data speed: fit the onset t0 and T too")
+    ("min-r2", po::value<double>()->default_value(d.minjerk.min_r2, format_number(d.minjerk.min_r2))->value_name("R"),
+     "minjerk, macc: a fit is valid only when it explains at least this share of the fitted data's variance")
     ("max-submovements", po::value<int>()->default_value(d.submovements.max_submovements)->value_name("K"),
      "submovements: try K = 1 … this, choose by BIC")
     ("threads", threads_value(), "threads; 0 = all cores");
@@ -199,6 +201,7 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   o.macc.data = vm["macc-data"].as<std::string>();
   o.macc.window = vm["macc-window"].as<std::string>();
   o.macc.fit_timing = vm["macc-fit-timing"].as<bool>();
+  o.minjerk.min_r2 = o.macc.min_r2 = vm["min-r2"].as<double>();
   o.submovements.max_submovements = vm["max-submovements"].as<int>();
   o.threads = vm["threads"].as<unsigned>();
   o.validate();
@@ -505,13 +508,13 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
   }
   const Movement& m = movements[best];
   const MinimumJerkFit& f = a.fits.minjerk[best];
-  const bool fitted = f.summary.converged && std::isfinite(f.T);
+  const bool fitted = f.valid;
   FittsMovement out;
   out.trial = trial.label();
   out.W = W;
   out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
   if (mt == "fit") {
-    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement failed: " + f.summary.message);
+    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement is not valid: " + f.reason);
     out.MT = f.T;
   } else if (mt == "threshold") {
     out.MT = m.duration;

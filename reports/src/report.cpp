@@ -791,9 +791,28 @@ class Reporter {
       Series mc = make_series(Series::Kind::line, "MACC", colours()[1], 1.5, true);
       const Eigen::Index d = trial.dims();
       const char* names[3] = {"x", "y", "z"};
+      // Only valid fits are drawn (a fit that drifted off its movement would set the axes);
+      // the others are listed under the figure with the reason.
+      std::vector<std::string> not_fitted;
+      auto valid_rows = [&](const Table& table, const char* model) {
+        const auto valid = numbers_or_nan(table, "valid");
+        const auto reason = strings_or_empty(table, "reason");
+        const auto index = numbers_or_nan(table, "index");
+        std::vector<bool> out(table.rows());
+        for (size_t m = 0; m < table.rows(); ++m) {
+          out[m] = !table.has("valid") || valid[m] == 1.0;
+          if (!out[m]) {
+            not_fitted.push_back("movement " + format_number(index[m]) + " " + model + ": " +
+                                 (reason[m].empty() ? std::string("not valid") : reason[m]));
+          }
+        }
+        return out;
+      };
+      const std::vector<bool> mj_valid = valid_rows(*minjerk, "minimum jerk");
+      const std::vector<bool> mc_valid = macc ? valid_rows(*macc, "MACC") : std::vector<bool>();
       const auto t0 = numbers_or_nan(*minjerk, "t0"), T = numbers_or_nan(*minjerk, "T");
       for (size_t m = 0; m < minjerk->rows(); ++m) {
-        if (!(T[m] > 0)) continue;
+        if (!mj_valid[m] || !(T[m] > 0)) continue;
         MinimumJerkReach reach{Eigen::VectorXd(d), Eigen::VectorXd(d), t0[m], T[m]};
         for (Eigen::Index c = 0; c < d; ++c) {
           reach.start[c] = numbers_or_nan(*minjerk, std::string("start_") + names[std::min<Eigen::Index>(c, 2)])[m];
@@ -810,6 +829,7 @@ class Reporter {
         const auto L = numbers_or_nan(*macc, "L"), TM = numbers_or_nan(*macc, "T"), t0M = numbers_or_nan(*macc, "t0"),
                    u = numbers_or_nan(*macc, "u_max");
         for (size_t m = 0; m < macc->rows(); ++m) {
+          if (!mc_valid[m]) continue;
           try {
             const MaccProfile profile = macc_profile(L[m], TM[m], u[m]);
             Eigen::VectorXd tau = Eigen::VectorXd::LinSpaced(120, 0.0, TM[m]);
@@ -827,8 +847,14 @@ class Reporter {
       }
       fits.series.push_back(mj);
       if (!mc.x.empty()) fits.series.push_back(mc);
-      local.figure(fits, id + "-fits", "Speed of each movement's minimum-jerk fit and MACC fit (paper 001 Fig. 6) "
-                                       "over the smoothed speed within the movements.");
+      std::string caption = "Speed of each movement's minimum-jerk fit and MACC fit (paper 001 Fig. 6) "
+                            "over the smoothed speed within the movements; only valid fits are drawn.";
+      if (!not_fitted.empty()) {
+        caption += " Not fitted: ";
+        for (size_t i = 0; i < not_fitted.size(); ++i) caption += (i ? "; " : "") + not_fitted[i];
+        caption += ".";
+      }
+      local.figure(fits, id + "-fits", caption);
     }
 
     // D3 over each movement: constant for a minimum-jerk movement (paper 000 §IV).

@@ -134,6 +134,33 @@ TEST(RealRecordings, ReachToGraspHeldValuesAndOcclusionsNeverBecomeMovements) {
     int two = 0;
     for (const auto& [id, count] : per_trial) two += count == 2;
     EXPECT_GE(two, 33) << validity;
+    // Fits stay on their movement (issue 18): a valid fit's T within 2 × the segment's
+    // duration and t0 within the segment ± half its duration; an invalid one leaves no estimate
+    // in the summary, no better model, and is counted per subject.
+    const auto duration = movements->numbers("duration"), onset = movements->numbers("onset_t"),
+               offset = movements->numbers("offset_t");
+    const auto better = movements->strings("macc_better_model");
+    double invalid_minjerk = 0, invalid_macc = 0;
+    for (const char* model : {"minjerk", "macc"}) {
+      const std::string p = std::string(model) + "_";
+      const auto valid = movements->numbers(p + "valid"), T = movements->numbers(p + "T"), t0 = movements->numbers(p + "t0");
+      for (size_t i = 0; i < valid.size(); ++i) {
+        if (valid[i] == 1) {
+          EXPECT_LE(T[i], 2 * duration[i]) << model << " row " << i;
+          EXPECT_GE(t0[i], onset[i] - duration[i] / 2) << model << " row " << i;
+          EXPECT_LE(t0[i], offset[i] + duration[i] / 2) << model << " row " << i;
+        } else {
+          EXPECT_TRUE(std::isnan(T[i]) && std::isnan(t0[i])) << model << " row " << i;
+          if (std::string(model) == "macc") EXPECT_EQ(better[i], "none") << "row " << i;
+          (std::string(model) == "macc" ? invalid_macc : invalid_minjerk) += 1;
+        }
+      }
+    }
+    const auto subjects = read_table(dir / "out.h5", "summary/subjects");
+    ASSERT_TRUE(subjects);
+    EXPECT_EQ(subjects->numbers("invalid_minjerk_fits")[0], invalid_minjerk);
+    EXPECT_EQ(subjects->numbers("invalid_macc_fits")[0], invalid_macc);
+    EXPECT_FALSE(subjects->has("median_minjerk_valid"));
   }
   const auto info = run_motionkit("info '" + rtg.string() + "'" + columns + " --invalid-when fingersOccluded=1", dir.path());
   EXPECT_NE(info.out.find("775 invalid"), std::string::npos) << info.out;

@@ -55,7 +55,54 @@ TEST(MaccFit, RecoversTheJerkLimitOfExactProfiles) {
     EXPECT_NEAR(f.c0, std::get<double>(c.g.parameters.at("c0")), 1e-4 * std::abs(f.c0));
     EXPECT_EQ(f.better_model, "macc");
     EXPECT_EQ(f.outlier, u < 27 || u > 65);
+    EXPECT_TRUE(f.valid) << f.reason;
+    EXPECT_GE(f.u_norm_se, 0.0);
+    EXPECT_LT(f.u_norm_se, 1e-3 * u);
   }
+}
+
+TEST(MaccFit, StandardErrorsDescribeTheErrors) {
+  // Noisy MACC reaches (0.3 mm, 200 Hz): (fitted − true u_norm) / u_norm_se is about a unit
+  // normal when the standard error comes from the information in the positions.
+  double sum = 0;
+  int n = 0;
+  for (uint64_t seed = 30; seed < 54; ++seed) {
+    const double u = 34 + static_cast<double>(seed - 30);
+    const MaccFit f = fit(make_case("macc", u, 0.0003, seed));
+    if (!f.valid) continue;
+    ASSERT_TRUE(std::isfinite(f.u_norm_se) && f.u_norm_se > 0) << "seed " << seed;
+    const double z = (f.u_norm - u) / f.u_norm_se;
+    EXPECT_LT(std::abs(z), 4.0) << "seed " << seed << ": u_norm " << f.u_norm << " ± " << f.u_norm_se << ", true " << u;
+    EXPECT_TRUE(std::isfinite(f.t0_se) && std::isfinite(f.T_se));
+    sum += z * z;
+    ++n;
+  }
+  ASSERT_GE(n, 20);
+  const double rms = std::sqrt(sum / n);
+  EXPECT_GT(rms, 0.5);
+  EXPECT_LT(rms, 1.6);
+}
+
+TEST(MaccFit, UnboundedJerkIsAtTheBoundAndNotValid) {
+  // The minimum-acceleration reach x = L (3τ² − 2τ³) is MACC's u → ∞ limit: the fit ends at
+  // u_norm's upper bound, is not valid, and no model is declared better.
+  const double L = 0.15, T = 0.6, t0 = 0.3;
+  Kinematics k;
+  k.t = Eigen::VectorXd::LinSpaced(241, 0.0, 1.2);
+  for (auto& v : k.value) v = Eigen::MatrixXd::Zero(k.t.size(), 2);
+  for (Eigen::Index i = 0; i < k.t.size(); ++i) {
+    const double tau = std::clamp((k.t(i) - t0) / T, 0.0, 1.0);
+    const bool in = tau > 0 && tau < 1;
+    k.value[0](i, 0) = L * (3 * tau * tau - 2 * tau * tau * tau);
+    k.value[1](i, 0) = in ? L / T * (6 * tau - 6 * tau * tau) : 0.0;
+    k.value[2](i, 0) = in ? L / (T * T) * (6 - 12 * tau) : 0.0;
+  }
+  const auto found = segment(k, SegmentOptions{}).movements;
+  ASSERT_EQ(found.size(), 1u);
+  const MaccFit f = fit_macc(k, k.t, k.value[0], found[0], {k.t(0), k.t(k.t.size() - 1)}, MaccFitOptions{});
+  EXPECT_FALSE(f.valid);
+  EXPECT_NE(f.reason.find("u_norm"), std::string::npos) << f.reason;
+  EXPECT_EQ(f.better_model, "none");
 }
 
 TEST(MaccFit, SpeedProfileFitOnExactData) {
@@ -97,7 +144,8 @@ TEST(MaccFit, MinimumJerkReachesPreferTheMinimumJerkModel) {
 TEST(MaccFit, TableColumns) {
   const Table t = macc_table({fit(make_case("macc", 40.0, 0.0, 3))});
   for (const char* c : {"index", "L", "T", "u_max", "u_norm", "t1", "t2", "c0", "vmax_pred", "vmax_meas", "vel_mse_macc",
-                        "vel_mse_mjc", "outlier", "better_model"}) {
+                        "vel_mse_mjc", "outlier", "better_model", "r2", "u_norm_se", "t0_se", "T_se", "valid",
+                        "reason"}) {
     EXPECT_TRUE(t.has(c)) << c;
   }
   EXPECT_EQ(t.strings("better_model")[0], "macc");

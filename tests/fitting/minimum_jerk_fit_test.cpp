@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -34,6 +35,10 @@ Recording reach(std::mt19937& rng, double noise_sd, int dims = 2) {
   r.movement.onset_t = r.truth.t0 + phase * r.truth.T + 0.004 * (u(rng) - 0.5);  // segmentation jitter
   r.movement.offset_t = r.truth.t0 + (1 - phase) * r.truth.T + 0.004 * (u(rng) - 0.5);
   r.movement.duration = r.movement.offset_t - r.movement.onset_t;
+  Eigen::VectorXd ends(2);
+  ends << r.movement.onset_t, r.movement.offset_t;
+  const Eigen::MatrixXd at = evaluate(r.truth, ends, 0);
+  r.movement.amplitude = (at.row(1) - at.row(0)).norm();
   return r;
 }
 
@@ -51,7 +56,72 @@ TEST(MinimumJerkFit, RecoversExactParametersWithoutNoise) {
     EXPECT_LT((f.end - r.truth.end).norm(), 1e-8);
     EXPECT_NEAR(f.r2, 1.0, 1e-12);
     EXPECT_LT(f.rmse, 1e-8);
+    EXPECT_TRUE(f.valid) << f.reason;
+    EXPECT_EQ(f.reason, "");
   }
+}
+
+TEST(MinimumJerkFit, BoundsComeFromTheMovement) {
+  Movement m;
+  m.onset_t = 1.0;
+  m.offset_t = 1.4;
+  m.amplitude = 0.2;
+  m.method = "speed";
+  const FitBounds b = fit_bounds(m);
+  EXPECT_DOUBLE_EQ(b.t0_min, 0.8);
+  EXPECT_DOUBLE_EQ(b.t0_max, 1.2);
+  EXPECT_DOUBLE_EQ(b.T_min, 0.2);
+  EXPECT_DOUBLE_EQ(b.T_max, 0.8);
+  EXPECT_DOUBLE_EQ(b.L_min, 0.1);
+  EXPECT_DOUBLE_EQ(b.L_max, 0.4);
+  m.method = "trial";  // a window the movement fills in part
+  EXPECT_DOUBLE_EQ(fit_bounds(m).t0_max, 1.4);
+  EXPECT_DOUBLE_EQ(fit_bounds(m).T_min, 0.0);
+  m.amplitude = std::nan("");
+  EXPECT_TRUE(std::isinf(fit_bounds(m).L_max));
+  m.offset_t = 1.0;
+  try {
+    fit_bounds(m);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "movement 0: offset_t 1 s must be after onset_t 1 s");
+  }
+}
+
+TEST(MinimumJerkFit, AFitTheBoundsHoldIsNotValid) {
+  // The segmentation reports only the middle 30% of a reach: the profile that fits the data
+  // (T = 3.3 × the segment) lies beyond the bounds, so the fit stops at one and says so.
+  std::mt19937 rng(7);
+  for (int run = 0; run < 5; ++run) {
+    Recording r = reach(rng, 0.0002);
+    r.movement.onset_t = r.truth.t0 + 0.35 * r.truth.T;
+    r.movement.offset_t = r.truth.t0 + 0.65 * r.truth.T;
+    r.movement.duration = r.movement.offset_t - r.movement.onset_t;
+    const double d = r.movement.duration;
+    const MinimumJerkFit f = fit_minimum_jerk(r.t, r.x, r.movement, whole(r), MinimumJerkFitOptions{});
+    EXPECT_FALSE(f.valid);
+    EXPECT_NE(f.reason.find("at or beyond its"), std::string::npos) << f.reason;
+    EXPECT_LE(f.T, 2 * d + 1e-12);
+    EXPECT_GE(f.t0, r.movement.onset_t - d / 2 - 1e-12);
+  }
+}
+
+TEST(MinimumJerkFit, AThereAndBackMovementIsNotValid) {
+  // Out 10 cm and back in 1 s: a straight rest-to-rest profile explains little of it.
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(301, 0.0, 1.5);
+  Eigen::MatrixXd x = Eigen::MatrixXd::Zero(t.size(), 2);
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    const double s = std::clamp((t(i) - 0.25) / 1.0, 0.0, 1.0);
+    x(i, 0) = 0.1 * std::pow(std::sin(M_PI * s), 2);
+  }
+  Movement m;
+  m.onset_t = 0.3;
+  m.offset_t = 1.2;
+  m.amplitude = 0.1 * std::pow(std::sin(M_PI * 0.95), 2);
+  m.duration = m.offset_t - m.onset_t;
+  const MinimumJerkFit f = fit_minimum_jerk(t, x, m, {t(0), t(t.size() - 1)}, MinimumJerkFitOptions{});
+  EXPECT_FALSE(f.valid);
+  EXPECT_FALSE(f.reason.empty());
 }
 
 TEST(MinimumJerkFit, NoisyFitsAreAccurateAndTheirStandardErrorsHonest) {
@@ -142,6 +212,7 @@ TEST(MinimumJerkFit, TableHasOneRowPerFitAndNamedCoordinates) {
   EXPECT_EQ(t.rows(), 2u);
   EXPECT_EQ(t.numbers("end_z")[1], 6);
   EXPECT_TRUE(t.has("t0_se") && t.has("converged") && t.has("iterations") && t.has("r2"));
+  EXPECT_TRUE(t.has("valid") && t.has("reason"));
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 #include "motionkit/fitting/macc_fit.hpp"
 
+#include <Eigen/Eigenvalues>
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -23,6 +25,7 @@ void MaccFitOptions::validate() const {
   if (max_iterations < 1) throw OptionError("max-iterations = " + std::to_string(max_iterations) + ": must be ≥ 1");
   if (window != "half" && window != "full") throw OptionError("macc-window = '" + window + "': must be half or full");
   if (data != "position" && data != "speed") throw OptionError("macc-data = '" + data + "': must be position or speed");
+  if (!(min_r2 >= 0 && min_r2 < 1)) throw OptionError("min-r2 = " + format_number(min_r2) + ": must be in [0, 1)");
 }
 
 namespace {
@@ -57,10 +60,11 @@ struct SpeedResidual {
 // with |e| = 1 the normal equations are, per sample, a·aᵀ for the model block, e_c a for the
 // coupling to start_c and 1 on start's diagonal (a = ∂x_macc/∂(θ_u, t0, T, L)). L is held
 // (equal bounds) unless `free_L`.
+// Leaves JᵀJ at the solution in `jtj` (the Fisher information times σ²).
 template <int D>
 void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double& L, bool free_L,
-                     const Eigen::VectorXd& direction, double& theta, double& t0, double& T, double min_T,
-                     int max_iterations, FitSummary& summary) {
+                     const Eigen::VectorXd& direction, double& theta, double& t0, double& T, const FitBounds& b,
+                     int max_iterations, FitSummary& summary, Eigen::MatrixXd& jtj) {
   using Jet = ceres::Jet<double, 4>;
   const Eigen::Index n = t.size();
   constexpr int p = 4 + D;
@@ -96,14 +100,20 @@ void solve_positions(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, double&
   detail::LmProblem problem(p, evaluate);
   problem.lower(0) = kThetaLow;
   problem.upper(0) = kThetaHigh;
-  problem.lower(2) = min_T;
-  problem.lower(3) = free_L ? 1e-3 * L : L;
-  if (!free_L) problem.upper(3) = L;
+  problem.lower(1) = b.t0_min;
+  problem.upper(1) = b.t0_max;
+  problem.lower(2) = b.T_min;
+  problem.upper(2) = b.T_max;
+  problem.lower(3) = free_L ? b.L_min : L;
+  problem.upper(3) = free_L ? b.L_max : L;
   Eigen::VectorXd q(p);
   q << theta, t0, T, L, x.row(0).transpose();
   detail::LmOptions lm;
   lm.max_iterations = max_iterations;
   summary = detail::levenberg_marquardt(problem, q, lm);
+  Eigen::VectorXd g(p);
+  jtj.resize(p, p);
+  evaluate(q, &g, &jtj);
   theta = q(0);
   t0 = q(1);
   T = q(2);
@@ -123,9 +133,10 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   const double nan = std::numeric_limits<double>::quiet_NaN();
   auto fail = [&](const std::string& why) {
     fit.T = fit.t0 = fit.u_max = fit.u_norm = fit.t1 = fit.t2 = fit.c0 = fit.vmax_pred = nan;
-    fit.vel_mse_macc = fit.vel_mse_mjc = nan;
+    fit.vel_mse_macc = fit.vel_mse_mjc = fit.r2 = fit.u_norm_se = fit.t0_se = fit.T_se = nan;
     fit.summary.message = why;
-    fit.better_model = "";
+    fit.reason = "not fitted: " + why;
+    fit.better_model = "none";
     return fit;
   };
   const int d = static_cast<int>(x.cols());
@@ -161,6 +172,10 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   double T = 2 * (t_peak - onset);  // paper 001 §4.2
   const double step = (t(last - 1) - t(first)) / static_cast<double>(std::max<Eigen::Index>(1, last - first - 1));
   if (!(T > 4 * step)) return fail("onset to peak speed spans fewer than 2 samples; no MACC window");
+  FitBounds bounds = fit_bounds(m);
+  bounds.T_min = std::max(bounds.T_min, 4 * step);
+  bounds.T_max = std::max(bounds.T_max, 2 * bounds.T_min);
+  T = std::clamp(T, bounds.T_min, bounds.T_max);
 
   // Initial θ from the peak speed: with g = 8 V T / L and w = u T³ / L, the peak speed formula
   // V = (T² u − sqrt(T u (T³ u − 24 L))) / 8 inverts to w = g² / (2g − 24) (g > 12).
@@ -170,7 +185,8 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     return std::log(w / 24 - 1);
   };
   double theta = theta_for(T);
-  double t0 = onset;
+  double t0 = std::clamp(onset, bounds.t0_min, bounds.t0_max);
+  Eigen::MatrixXd information;  // JᵀJ of the position fit at its solution
   ceres::Solver::Summary summary;
   FitSummary position_summary;
   const bool free_timing = o.fit_timing || o.data == "position";
@@ -203,11 +219,35 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     // more time. The u_norm outliers there are ties in the data: a slow, small reach at
     // 0.3 mm noise is fitted as well by a near-constant-acceleration profile with a shorter T.)
     switch (d) {
-      case 1: solve_positions<1>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
-      case 2: solve_positions<2>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
-      default: solve_positions<3>(ts, xs, fit.L, full, direction, theta, t0, T, 4 * step, o.max_iterations, position_summary); break;
+      case 1: solve_positions<1>(ts, xs, fit.L, full, direction, theta, t0, T, bounds, o.max_iterations, position_summary, information); break;
+      case 2: solve_positions<2>(ts, xs, fit.L, full, direction, theta, t0, T, bounds, o.max_iterations, position_summary, information); break;
+      default: solve_positions<3>(ts, xs, fit.L, full, direction, theta, t0, T, bounds, o.max_iterations, position_summary, information); break;
     }
     fit.samples = n;
+    // r² over the fitted samples, and the standard errors (JᵀJ)⁻¹ σ² with σ² = SS_res / (n·d − p)
+    // (p = 4 + d, or 3 + d with L held), the Cramér–Rao bound evaluated at the estimate;
+    // u_norm = 24 (1 + e^θ) so SE(u_norm) = 24 e^θ SE(θ).
+    const double ss_res = 2 * position_summary.cost;
+    const double ss_tot = (xs.rowwise() - xs.colwise().mean()).squaredNorm();
+    fit.r2 = ss_tot > 0 ? 1 - ss_res / ss_tot : nan;
+    std::vector<Eigen::Index> free = {0, 1, 2};
+    if (full) free.push_back(3);
+    for (int c = 0; c < d; ++c) free.push_back(4 + c);
+    const auto p = static_cast<Eigen::Index>(free.size());
+    Eigen::MatrixXd held(p, p);
+    for (Eigen::Index i = 0; i < p; ++i) {
+      for (Eigen::Index j = 0; j < p; ++j) held(i, j) = information(free[static_cast<size_t>(i)], free[static_cast<size_t>(j)]);
+    }
+    const double dof = static_cast<double>(n) * d - static_cast<double>(p);
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(held);
+    const Eigen::VectorXd values = eig.eigenvalues();
+    if (dof > 0 && values(0) > 1e-14 * values(p - 1)) {
+      const Eigen::MatrixXd covariance =
+          eig.eigenvectors() * values.cwiseInverse().asDiagonal() * eig.eigenvectors().transpose() * (ss_res / dof);
+      fit.u_norm_se = 24 * std::exp(theta) * std::sqrt(covariance(0, 0));
+      fit.t0_se = std::sqrt(covariance(1, 1));
+      fit.T_se = std::sqrt(covariance(2, 2));
+    }
   } else {
     const auto [a, b] = detail::sample_range(t, window_start, t_peak);
     const int n = static_cast<int>(b - a);
@@ -220,13 +260,20 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     problem.SetParameterLowerBound(&theta, 0, kThetaLow);
     problem.SetParameterUpperBound(&theta, 0, kThetaHigh);
     if (o.fit_timing) {
-      problem.SetParameterLowerBound(&T, 0, 4 * step);
+      problem.SetParameterLowerBound(&T, 0, bounds.T_min);
+      problem.SetParameterUpperBound(&T, 0, bounds.T_max);
+      problem.SetParameterLowerBound(&t0, 0, bounds.t0_min);
+      problem.SetParameterUpperBound(&t0, 0, bounds.t0_max);
     } else {
       problem.SetParameterBlockConstant(&t0);
       problem.SetParameterBlockConstant(&T);
     }
     ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
     fit.samples = n;
+    // r² of the speed over the window; no standard errors (the smoothed speed's errors are
+    // correlated, so least squares on it has no Fisher information to report).
+    const double ss_tot = (window_speed.array() - window_speed.mean()).square().sum();
+    fit.r2 = ss_tot > 0 ? 1 - 2 * summary.final_cost / ss_tot : nan;
   }
   fit.summary = o.data == "position" ? position_summary : detail::summarize(summary);
   fit.t0 = t0;
@@ -257,7 +304,18 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   fit.vel_mse_mjc = mjc_se / count;
   fit.outlier = fit.u_norm < 27 || fit.u_norm > 65;
   fit.lower_limit_feasible = macc_lower_limit_feasible(profile, fit.u_max);
-  fit.better_model = fit.vel_mse_macc <= fit.vel_mse_mjc ? "macc" : "mjc";
+  std::vector<BoundedValue> checked = {{"u_norm", fit.u_norm, 24 * (1 + std::exp(kThetaLow)), 24 * (1 + std::exp(kThetaHigh))}};
+  if (free_timing) {
+    checked.push_back({"t0", t0, bounds.t0_min, bounds.t0_max});
+    checked.push_back({"T", T, bounds.T_min, bounds.T_max});
+  }
+  if (o.data == "position" && o.window == "full") checked.push_back({"L", fit.L, bounds.L_min, bounds.L_max});
+  fit.reason = fit_invalid_reason(fit.summary, checked, fit.r2, o.min_r2);
+  fit.valid = fit.reason.empty();
+  // The comparison needs a valid MACC fit and a minimum-jerk profile fitted on the same data.
+  fit.better_model = !fit.valid || !std::isfinite(fit.vel_mse_mjc) ? "none"
+                     : fit.vel_mse_macc <= fit.vel_mse_mjc      ? "macc"
+                                                                : "mjc";
   return fit;
 }
 
@@ -280,6 +338,10 @@ Table macc_table(const std::vector<MaccFit>& fits) {
   t.add_column("outlier", fits, [](const F& f) { return f.outlier; });
   t.add_column("lower_limit_feasible", fits, [](const F& f) { return f.lower_limit_feasible; });
   t.add_column("better_model", fits, [](const F& f) { return f.better_model; });
+  t.add_column("r2", fits, [](const F& f) { return f.r2; });
+  t.add_column("u_norm_se", fits, [](const F& f) { return f.u_norm_se; });
+  t.add_column("t0_se", fits, [](const F& f) { return f.t0_se; });
+  t.add_column("T_se", fits, [](const F& f) { return f.T_se; });
   add_fit_columns(t, fits);
   return t;
 }

@@ -23,6 +23,7 @@ void MinimumJerkFitOptions::validate() const {
     throw OptionError("loss-scale = " + format_number(loss_scale) + ": must be ≥ 0 (0 = automatic)");
   }
   if (max_iterations < 1) throw OptionError("max-iterations = " + std::to_string(max_iterations) + ": must be ≥ 1");
+  if (!(min_r2 >= 0 && min_r2 < 1)) throw OptionError("min-r2 = " + format_number(min_r2) + ": must be in [0, 1)");
 }
 
 double minimum_jerk_threshold_phase(double fraction) {
@@ -91,7 +92,7 @@ void residual_statistics(MinimumJerkFit& fit, const Eigen::MatrixXd& data, const
 // σ = 10τ³ − 15τ⁴ + 6τ⁵ of τ = (t − t0)/T clamped to [0, 1]; ∂r/∂t0 = −(e_c − s_c) σ'/T,
 // ∂r/∂T = −(e_c − s_c) σ' τ/T, ∂r/∂s_c = 1 − σ, ∂r/∂e_c = σ, σ' = 30τ²(1−τ)² (0 when clamped).
 MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, const MinimumJerkFit& guess,
-                           const MinimumJerkFitOptions& o, double min_T) {
+                           const MinimumJerkFitOptions& o, const FitBounds& b) {
   const Eigen::Index n = t.size();
   const int d = static_cast<int>(data.cols()), p = 2 + 2 * d;
   Eigen::MatrixXd residuals(n, d);
@@ -121,13 +122,11 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
     if (a) *a = a->selfadjointView<Eigen::Lower>();
     return 0.5 * residuals.squaredNorm();
   };
-  const double span = t(n - 1) - t(0);
-  // Keep the profile on the data: T at most 4 spans, t0 within two spans before the window.
   detail::LmProblem problem(p, evaluate);
-  problem.lower(0) = t(0) - 2 * span;
-  problem.upper(0) = t(n - 1);
-  problem.lower(1) = min_T;
-  problem.upper(1) = std::max(4 * span, 2 * min_T);
+  problem.lower(0) = b.t0_min;
+  problem.upper(0) = b.t0_max;
+  problem.lower(1) = b.T_min;
+  problem.upper(1) = b.T_max;
   Eigen::VectorXd theta(p);
   theta << guess.t0, guess.T, guess.start, guess.end;
   detail::LmOptions lm;
@@ -151,7 +150,7 @@ MinimumJerkFit solve_plain(const Eigen::VectorXd& t, const Eigen::MatrixXd& data
 
 template <int D>
 MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, const MinimumJerkFit& guess,
-                     const MinimumJerkFitOptions& o, double loss_scale, double min_T) {
+                     const MinimumJerkFitOptions& o, double loss_scale, const FitBounds& b) {
   const int n = static_cast<int>(t.size());
   Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor> x = data;
   double t0 = guess.t0, T = guess.T;
@@ -172,12 +171,10 @@ MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, cons
       problem.AddResidualBlock(owned.back().get(), detail::make_loss(o.loss, loss_scale), &t0, &T, start.data(), end.data());
     }
   }
-  // Keep the profile on the data: T at most 4 spans, t0 within two spans before the window.
-  const double span = t(n - 1) - t(0);
-  problem.SetParameterLowerBound(&T, 0, min_T);
-  problem.SetParameterUpperBound(&T, 0, std::max(4 * span, 2 * min_T));
-  problem.SetParameterLowerBound(&t0, 0, t(0) - 2 * span);
-  problem.SetParameterUpperBound(&t0, 0, t(n - 1));
+  problem.SetParameterLowerBound(&T, 0, b.T_min);
+  problem.SetParameterUpperBound(&T, 0, b.T_max);
+  problem.SetParameterLowerBound(&t0, 0, b.t0_min);
+  problem.SetParameterUpperBound(&t0, 0, b.t0_max);
   ceres::Solver::Summary summary;
   ceres::Solve(detail::solver_options(o.max_iterations), &problem, &summary);
 
@@ -225,6 +222,7 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   if (d < 1 || d > 3) throw InputError("minimum-jerk fit: " + std::to_string(d) + " coordinates; 1 to 3 supported");
   MinimumJerkFit guess;
   guess.index = m.index;
+  FitBounds b = fit_bounds(m);
   const auto [first, last] = detail::sample_range(t, std::max(window.start, m.onset_t - o.margin),
                                                   std::min(window.stop, m.offset_t + o.margin));
   const Eigen::Index n = last - first;
@@ -232,6 +230,7 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
     guess.summary.message = "too few samples (" + std::to_string(n) + ") around the movement to fit";
     guess.start = guess.end = Eigen::VectorXd::Constant(d, std::numeric_limits<double>::quiet_NaN());
     guess.t0 = guess.T = guess.t0_se = guess.T_se = guess.rmse = guess.r2 = std::numeric_limits<double>::quiet_NaN();
+    guess.reason = "not fitted: " + guess.summary.message;
     return guess;
   }
   const Eigen::VectorXd ts = t.segment(first, n);
@@ -239,20 +238,33 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   // Initial guess: the segmentation's threshold crossings sit at τ = phase and 1 − phase of a
   // minimum-jerk profile (5% of peak speed → τ ≈ 0.059).
   const double phase = minimum_jerk_threshold_phase(0.05);
-  guess.T = std::max(m.duration / (1 - 2 * phase), 3 * (ts(1) - ts(0)));
-  guess.t0 = m.onset_t - phase * guess.T;
+  // No duration shorter than two sample steps.
+  b.T_min = std::max(b.T_min, 2 * (ts(n - 1) - ts(0)) / static_cast<double>(n - 1));
+  b.T_max = std::max(b.T_max, 2 * b.T_min);
+  guess.T = std::clamp((m.offset_t - m.onset_t) / (1 - 2 * phase), b.T_min, b.T_max);
+  guess.t0 = std::clamp(m.onset_t - phase * guess.T, b.t0_min, b.t0_max);
   guess.start = xs.row(0).transpose();
   guess.end = xs.row(n - 1).transpose();
-  const double min_T = 2 * (ts(n - 1) - ts(0)) / static_cast<double>(n - 1);
   auto run = [&](const MinimumJerkFit& start, const MinimumJerkFitOptions& options, double scale) {
-    if (options.loss == "none") return solve_plain(ts, xs, start, options, min_T);
+    if (options.loss == "none") return solve_plain(ts, xs, start, options, b);
     switch (d) {
-      case 1: return solve<1>(ts, xs, start, options, scale, min_T);
-      case 2: return solve<2>(ts, xs, start, options, scale, min_T);
-      default: return solve<3>(ts, xs, start, options, scale, min_T);
+      case 1: return solve<1>(ts, xs, start, options, scale, b);
+      case 2: return solve<2>(ts, xs, start, options, scale, b);
+      default: return solve<3>(ts, xs, start, options, scale, b);
     }
   };
-  if (o.loss == "none" || o.loss_scale > 0) return run(guess, o, o.loss_scale);
+  // Valid: converged, t0 and T inside their bounds and at neither end, the amplitude within
+  // fit_bounds, r² at least min_r2.
+  auto judged = [&](MinimumJerkFit fit) {
+    const double L = (fit.end - fit.start).norm();
+    fit.reason = fit_invalid_reason(fit.summary,
+                                    {{"t0", fit.t0, b.t0_min, b.t0_max}, {"T", fit.T, b.T_min, b.T_max},
+                                     {"L", L, b.L_min, b.L_max}},
+                                    fit.r2, o.min_r2);
+    fit.valid = fit.reason.empty();
+    return fit;
+  };
+  if (o.loss == "none" || o.loss_scale > 0) return judged(run(guess, o, o.loss_scale));
   // Automatic loss scale: twice the robust SD (1.4826 × median) of the per-sample residual
   // norms of a plain least-squares fit, which also starts the robust one.
   MinimumJerkFitOptions plain = o;
@@ -261,7 +273,7 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   const MinimumJerkReach fitted{first_pass.start, first_pass.end, first_pass.t0, first_pass.T};
   Eigen::VectorXd norms = (evaluate(fitted, ts, 0) - xs).rowwise().norm();
   std::nth_element(norms.data(), norms.data() + n / 2, norms.data() + n);
-  return run(first_pass, o, std::max(2 * 1.4826 * norms(n / 2), 1e-12));
+  return judged(run(first_pass, o, std::max(2 * 1.4826 * norms(n / 2), 1e-12)));
 }
 
 Table minimum_jerk_table(const std::vector<MinimumJerkFit>& fits, int dims) {

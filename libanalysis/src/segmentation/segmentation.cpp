@@ -41,6 +41,8 @@ Eigen::VectorXd interpolate_row(const Eigen::VectorXd& times, const Eigen::Matri
   if (t >= times(n - 1)) return values.row(n - 1).transpose();
   const auto i = static_cast<Eigen::Index>(std::upper_bound(times.data(), times.data() + n, t) - times.data());
   const double w = (t - times(i - 1)) / (times(i) - times(i - 1));
+  // At a sample, that sample: its neighbour may be NaN (the end of a supported stretch).
+  if (w == 0.0) return values.row(i - 1).transpose();
   return ((1 - w) * values.row(i - 1) + w * values.row(i)).transpose();
 }
 

@@ -5,6 +5,7 @@
 // u = 24 L/T³ (1 + e^θ), so every iterate is feasible (u > 24 L/T³). Minimum jerk (peak speed
 // 1.875 L/T) is compared on the same window.
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -27,6 +28,7 @@ struct MaccFitOptions {
   double max_deviation = 0.2;   // onset rule: path-direction bound, rad, in (0, π)
   double timing_margin = 0.15;  // fit_timing: rest before the onset used, as a fraction of T, ≥ 0
   int max_iterations = 100;     // ≥ 1
+  double min_r2 = 0.9;          // validity: share of the fitted data's variance explained, in [0, 1)
   void validate() const;
 };
 
@@ -45,9 +47,17 @@ struct MaccFit {
   double vel_mse_mjc = 0.0;   // same for minimum jerk with this L, T and t0
   bool outlier = false;       // u_norm < 27 or > 65 (paper 001 §4.2)
   bool lower_limit_feasible = true;  // with symmetric limits (u_m1 = u_m2): c0 ≥ −u
-  std::string better_model;   // "macc" or "mjc": the smaller mean squared speed error
+  std::string better_model;   // "macc" or "mjc": the smaller mean squared speed error; "none" unless valid
+  double r2 = 0.0;            // 1 − SS_res / SS_tot of the fitted positions (speed: of the speed)
+  // Standard errors from the Fisher information of the position samples at the estimate
+  // ((JᵀJ)⁻¹ σ², σ² from the residuals); NaN for the speed fit or a singular information.
+  double u_norm_se = std::numeric_limits<double>::quiet_NaN();
+  double t0_se = std::numeric_limits<double>::quiet_NaN();  // s
+  double T_se = std::numeric_limits<double>::quiet_NaN();   // s
   int samples = 0;
   FitSummary summary;
+  bool valid = false;         // converged, t0, T, L inside fit_bounds and u_norm inside its range, at no bound; r² ≥ min_r2
+  std::string reason;         // why not valid ("" when valid)
 };
 
 // Fits the movement `m` of the smoothed trajectory `k`. The onset is the MACC rule's
@@ -59,8 +69,8 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
                  const FitWindow& window, const MaccFitOptions& options);
 
 // The fits/macc table: index, L, T, t0, u_max, u_norm, t1, t2, c0, vmax_pred, vmax_meas,
-// vel_mse_macc, vel_mse_mjc, outlier, lower_limit_feasible, better_model, converged,
-// iterations, message.
+// vel_mse_macc, vel_mse_mjc, outlier, lower_limit_feasible, better_model, r2, u_norm_se,
+// t0_se, T_se, converged, valid, reason, iterations, samples, message.
 Table macc_table(const std::vector<MaccFit>& fits);
 
 }  // namespace motionkit

@@ -18,6 +18,7 @@ struct MinimumJerkFitOptions {
   double loss_scale = 0.0;    // the loss's scale in the data's unit, ≥ 0; 0 = 2 × the robust SD of a plain fit's residuals
   int max_iterations = 100;   // ≥ 1
   bool standard_errors = true;  // t0_se and T_se (their covariance costs about a third of the fit); NaN when off
+  double min_r2 = 0.9;        // validity: the fit explains at least this share of the positions' variance, in [0, 1)
   void validate() const;      // throws OptionError naming the field
 };
 
@@ -30,16 +31,19 @@ struct MinimumJerkFit {
   double r2 = 0.0;               // 1 − SS_res / SS_tot over the fitted samples
   int samples = 0;               // samples fitted
   FitSummary summary;
+  bool valid = false;            // converged, inside fit_bounds and at none of them, r² ≥ min_r2
+  std::string reason;            // why not valid ("" when valid)
 };
 
 // Fits the movement `m` to positions `x` (N × d, d = 1…3) at times `t`, using samples in
-// [onset − margin, offset + margin] ∩ window. A movement with fewer samples than parameters
-// returns converged = false and a message, not an exception.
+// [onset − margin, offset + margin] ∩ window, with t0 and T held to fit_bounds(m) and the
+// amplitude |end − start| checked against them. A movement with fewer samples than
+// parameters returns converged = false and a message, not an exception.
 MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Movement& m,
                                 const FitWindow& window, const MinimumJerkFitOptions& options);
 
 // The fits/minjerk table (docs/hdf5-schema.md): index, t0, T, t0_se, T_se, start_<c>…, end_<c>…,
-// rmse, r2, converged, iterations, samples, message; coordinates named x, y, z.
+// rmse, r2, converged, valid, reason, iterations, samples, message; coordinates named x, y, z.
 Table minimum_jerk_table(const std::vector<MinimumJerkFit>& fits, int dims);
 
 // τ at which a minimum-jerk speed profile crosses `fraction` of its peak (rising side).
