@@ -1,5 +1,6 @@
 add_library(motionkit_datasets src/synthetic.cpp src/random.cpp src/handwriting.cpp)
 add_library(motionkit::datasets ALIAS motionkit_datasets)
-target_include_directories(motionkit_datasets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+set_target_properties(motionkit_datasets PROPERTIES EXPORT_NAME datasets)
+target_include_directories(motionkit_datasets PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_options(motionkit_datasets PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(motionkit_datasets PUBLIC motionkit::analysis PRIVATE PkgConfig::MATIO)

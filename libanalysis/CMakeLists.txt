@@ -50,13 +50,15 @@ add_library(motionkit_analysis
   src/quality/quality.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
+set_target_properties(motionkit_analysis PROPERTIES EXPORT_NAME analysis)
 target_include_directories(motionkit_analysis
-  PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+  PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_compile_definitions(motionkit_analysis PUBLIC MOTIONKIT_VERSION="${PROJECT_VERSION}")
 target_compile_options(motionkit_analysis PRIVATE -Wall -Wextra -Wpedantic)
 target_link_libraries(motionkit_analysis
   PUBLIC Eigen3::Eigen
   PRIVATE ${HDF5_C_LIBRARIES} PkgConfig::MATIO Ceres::ceres Threads::Threads)
+target_compile_features(motionkit_analysis PUBLIC cxx_std_20)
 target_include_directories(motionkit_analysis SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 target_compile_definitions(motionkit_analysis PRIVATE ${HDF5_C_DEFINITIONS})
