@@ -360,18 +360,27 @@ po::options_description invariant_flags() {
     ("series", po::bool_switch(), "also write the time series G5, G3, G1, D3 under invariant_series/")
     ("middle-fraction", po::value<double>()->default_value(d.middle_fraction, format_number(d.middle_fraction))->value_name("F"),
      "statistics of the constants over the middle F of each movement")
-    ("invariants-lambda", po::value<std::string>()->default_value(d.lambda)->value_name("gcv|crackle"),
-     "λ of the rest-to-rest JA fit each movement's invariants use: GCV on the movement, or the trial's crackle λ")
+    ("invariants-ends", po::value<std::string>()->default_value(d.ends)->value_name("corrected|rest"),
+     "each movement's trajectory: the JA smooth of its samples with free (corrected) ends, or the rest-to-rest JA "
+     "fit between the minimum-jerk fit's end states (imposes the model's ends)")
+    ("invariants-lambda", po::value<std::string>()->default_value(d.lambda)->value_name("crackle|gcv"),
+     "λ of that trajectory: the trial's automatic crackle (order-5) λ, or GCV on the movement; capped so that "
+     "rounding stays below 1e-3 of the 5th derivative (docs/invariants.md)")
     ("lambda-factor", po::value<double>()->default_value(d.lambda_factor, format_number(d.lambda_factor))->value_name("F"),
-     "multiplies that λ");
+     "multiplies that λ")
+    ("metrics-smoothing", po::value<std::string>()->default_value(d.metrics_smoothing)->value_name("ja:auto|ja:HZ|butterworth:HZ|trial"),
+     "smoothing behind SPARC and LDLJ: JA at the automatic velocity λ, JA at cutoff HZ, 4th-order zero-phase "
+     "Butterworth at HZ with central differences, or the trial's smooth");
   return options;
 }
 
 InvariantOptions invariant_options_from(const po::variables_map& vm) {
   InvariantOptions o;
   o.middle_fraction = vm["middle-fraction"].as<double>();
+  o.ends = vm["invariants-ends"].as<std::string>();
   o.lambda = vm["invariants-lambda"].as<std::string>();
   o.lambda_factor = vm["lambda-factor"].as<double>();
+  o.metrics_smoothing = vm["metrics-smoothing"].as<std::string>();
   o.validate();
   return o;
 }
@@ -385,7 +394,7 @@ MovementInvariants not_computed(double start, double stop) {
   r.T_measured = stop - start;
   r.L = r.D3_mean = r.D3_sd = r.D3_cv = r.G5_mean = r.G5_cv = r.G3_mean = r.G3_cv = r.G1_mean = r.G1_cv = nan;
   r.A2 = r.A3 = r.T_eq18_jerk = r.T_eq18_r5 = r.T_eq19_A2 = r.T_eq19_A3 = r.T_eq23 = r.T_eq20 = nan;
-  r.power_law_exponent = r.power_law_gain = r.power_law_r2 = r.sparc = r.ldlj = nan;
+  r.power_law_exponent = r.power_law_gain = r.power_law_r2 = r.sparc = r.ldlj = r.ldlj_jerk = r.lambda = nan;
   return r;
 }
 }  // namespace
@@ -416,6 +425,29 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     }
     return *crackle;
   };
+  // The trajectory behind SPARC and LDLJ (--metrics-smoothing), computed once when needed; a
+  // trial it cannot smooth gets NaN metrics.
+  const MetricsSmoothing metrics_smoothing = MetricsSmoothing::parse(options.metrics_smoothing);
+  std::optional<Kinematics> metrics_k;
+  auto metrics = [&]() -> const Kinematics& {
+    if (metrics_smoothing.method == "trial") return a.prepared.kinematics();
+    if (!metrics_k) {
+      try {
+        // The trial smoother's own input (event-driven recordings resampled) and its breaks;
+        // ja:auto takes the velocity λ of the trial's automatic JA smooth when it has one.
+        const auto* s = a.prepared.smoothed ? &a.prepared.smoothed->summary : nullptr;
+        const double velocity_lambda = s && s->method == "ja" && s->lambda_mode == "auto" ? s->lambda[1] : 0.0;
+        const Trial& input = a.prepared.checked ? a.prepared.checked->smoother_input(trial) : trial;
+        metrics_k = metrics_kinematics(input, metrics_smoothing, smoothing.max_gap, smoothing.max_cutoff_hz,
+                                       a.prepared.checked ? a.prepared.checked->breaks : std::vector<Eigen::Index>{},
+                                       velocity_lambda);
+      } catch (const InputError& e) {
+        std::cerr << "warning: " << trial.label() << ": " << metrics_smoothing.str() << " metrics smoothing: " << e.what() << "\n";
+        metrics_k = Kinematics{};
+      }
+    }
+    return *metrics_k;
+  };
   if (!fits.wants("minjerk")) fits.models.push_back("minjerk");
   a.fitted = fits;
   const Trial& samples = a.prepared.samples(trial);
@@ -434,16 +466,15 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     const double stop = fitted ? fit_stop : m.offset_t;
     MovementInvariants inv;
     try {
-      // On a fitted rest-to-rest movement: the JA fit between its rest states (no blur of the
-      // onset's jerk step) at the λ of --invariants-lambda × --lambda-factor; else the trial's
-      // smooth.
-      if (fitted) {
-        const double lambda = options.lambda == "crackle" ? crackle_lambda() : 0.0;  // 0: GCV on the movement
-        const Kinematics local = rest_to_rest_kinematics(samples.t, samples.positions, start, stop, f.start, f.end, lambda,
-                                                         options.lambda_factor);
-        inv = movement_invariants(local, start, stop, options);
+      // The JA smooth of the movement's samples (or, with --invariants-ends rest, the rest-to-rest
+      // fit between the fit's end states) at the λ of --invariants-lambda × --lambda-factor;
+      // without a fitted window and with rest ends, the trial's smooth.
+      const double lambda = options.lambda == "crackle" ? crackle_lambda() : 0.0;
+      if (fitted || options.ends == "corrected") {
+        inv = analyse_movement(samples.t, samples.positions, start, stop, lambda, f.start, f.end, metrics(), options);
       } else {
         inv = movement_invariants(a.prepared.kinematics(), start, stop, options);
+        movement_smoothness(metrics(), start, stop, options, inv);
       }
     } catch (const InputError& e) {
       // Too few samples in this movement (sparse event-driven recordings): a row of NaN, the

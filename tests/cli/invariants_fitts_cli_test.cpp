@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
 
 #include "motionkit/io/results.hpp"
 #include "support/test_support.hpp"
@@ -29,13 +30,65 @@ TEST(CliInvariants, WritesTheTableAndTheSeries) {
   ASSERT_TRUE(table && table->rows() == 1);
   for (const char* c : {"index", "D3_mean", "D3_cv", "G5_cv", "G3_cv", "G1_cv", "A2", "A3", "T_measured", "T_eq18_jerk",
                         "T_eq18_r5", "T_eq19_A2", "T_eq19_A3", "T_eq23", "T_eq20", "power_law_exponent", "power_law_r2",
-                        "sparc", "ldlj"}) {
+                        "sparc", "ldlj", "ldlj_jerk", "lambda"}) {
     EXPECT_TRUE(table->has(c)) << c;
   }
   EXPECT_NEAR(table->numbers("T_eq19_A2")[0] / table->numbers("T_measured")[0], 1.0, 0.03);
   EXPECT_LT(table->numbers("sparc")[0], 0);
   const auto stages = inspect_results(dir / "inv.h5").trials[0].stages;
   EXPECT_NE(std::find(stages.begin(), stages.end(), "invariant_series"), stages.end());
+}
+
+TEST(CliInvariants, MetricsSmoothingIsChosenAndChecked) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate reach -o r.csv --trials 1 --noise-sd 0.0002", dir.path()).exit_code, 0);
+  // A 0.2 mm-noise minimum-jerk reach. SPARC hardly depends on the smoothing; LDLJ does: the
+  // default (JA at the automatic velocity λ) gives the model's −ln(720 / 1.875²) = −5.32 as the
+  // noise allows, a fixed 10 Hz cut-off lets the noise into d²v/dt² and lowers it.
+  std::map<std::string, std::pair<double, double>> metrics;  // choice → (sparc, ldlj)
+  for (const std::string choice : {"", "butterworth:10", "ja:10", "trial"}) {
+    const std::string out = "m" + std::to_string(metrics.size()) + ".h5";
+    const auto r = run_motionkit("invariants r.csv -o " + out + (choice.empty() ? "" : " --metrics-smoothing " + choice),
+                                 dir.path());
+    ASSERT_EQ(r.exit_code, 0) << choice << ": " << r.err;
+    const auto table = read_trial_table(dir / out, trial_named("S01", "reach001"), "invariants");
+    ASSERT_TRUE(table && table->rows() == 1);
+    metrics[choice] = {table->numbers("sparc")[0], table->numbers("ldlj")[0]};
+    EXPECT_LE(table->numbers("lambda")[0], 200.0) << choice;  // λ Δt ≤ 1 at 200 Hz
+  }
+  const double model = -std::log(720 / (1.875 * 1.875));
+  EXPECT_NEAR(metrics[""].second, model, 0.1);
+  EXPECT_LT(metrics["butterworth:10"].second, model - 0.3);
+  EXPECT_LT(metrics["ja:10"].second, model - 0.3);
+  for (const auto& [choice, m] : metrics) EXPECT_NEAR(m.first, metrics[""].first, 0.01) << choice;
+  const auto bad = run_motionkit("invariants r.csv -o x.h5 --metrics-smoothing butterworth:0", dir.path());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(last_line(bad.err), "error: metrics-smoothing = 'butterworth:0': must be trial, ja:auto, ja:HZ or butterworth:HZ "
+                                "(HZ the cutoff in Hz, a number > 0)");
+  const auto ends = run_motionkit("invariants r.csv -o y.h5 --invariants-ends model", dir.path());
+  EXPECT_EQ(last_line(ends.err), "error: invariants-ends = 'model': must be corrected or rest");
+}
+
+TEST(CliInvariants, ReachToGraspSparcAgreesWithAnIndependentButterworthReference) {
+  // Issue 18 item 5: outward reaches of rtgData.txt, the default metrics smoothing against
+  // bench/sparc_reference.py (SciPy butter(4, 10 Hz) + filtfilt, central differences, the
+  // authors' SPARC re-implemented in Python) on the same windows: medians within 0.3.
+  MOTIONKIT_REQUIRE_DATASET(rtg, "kinesis_reach_to_grasp/rtgData.txt");
+  TempDir dir;
+  dir.write("study.ini", "[import]\ninvalid-when = fingersOccluded=1\n");
+  const auto r = run_motionkit("invariants '" + rtg.string() +
+                                   "' --columns t=globalTime,x=indexXraw,y=indexYraw,z=indexZraw,trial=trialN,"
+                                   "subject=subjName --time-unit ms --unit mm --config study.ini -o rtg.h5",
+                               dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string script = std::string(MOTIONKIT_TEST_DATA) + "/../../bench/sparc_reference.py";
+  const std::string check = "cd '" + dir.path().string() + "' && /usr/bin/python3 '" + script + "' '" + rtg.string() +
+                            "' rtg.h5 --max-median-diff 0.3 > ref.log";
+  EXPECT_EQ(std::system(check.c_str()), 0);
+  std::ifstream log(dir / "ref.log");
+  std::string line;
+  std::getline(log, line);
+  EXPECT_EQ(line, "outward reaches: 45");
 }
 
 TEST(CliFitts, SyntheticSquareRootBlocksRecoverTheLaw) {

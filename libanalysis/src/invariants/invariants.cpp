@@ -7,10 +7,14 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <numbers>
+#include <sstream>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
+#include "motionkit/smoothing/baselines.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
+#include "motionkit/smoothing/smoother.hpp"
 #include "smoothing/ja_system.hpp"
 
 namespace motionkit {
@@ -100,8 +104,227 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
   return detail::kinematics_at_knots(system, knots);
 }
 
+double invariant_lambda_cap(double dt, double L, double T, double scale) {
+  // The 5th derivative of the JA spline jumps by λ⁶ w_i (r_i − y_i) at knot i (docs/smoothing.md);
+  // the residual r_i − y_i cannot be resolved below the rounding of the coordinates, ε·scale, so
+  // each jump carries an error of about λ⁶ dt ε scale, i.e. (λ dt)⁶ ε scale / dt⁵ in crackle,
+  // against the signal's 720 L / T⁵ (a rest-to-rest reach, formulas.md §2). Kept below 1e-3 of
+  // it: (λ dt)⁶ ≤ 1e-3 · 720 (L / scale) (dt / T)⁵ / ε. And λ dt ≤ 1 whatever that gives: beyond,
+  // the fit nearly interpolates and the Hermite pieces difference states (docs/smoothing.md).
+  constexpr double eps = std::numeric_limits<double>::epsilon();
+  const double bound = std::pow(1e-3 * 720 * (L / scale) * std::pow(dt / T, 5) / eps, 1.0 / 6);
+  return std::min(1.0, bound) / dt;
+}
+
+Kinematics movement_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
+                               double lambda, double lambda_factor, double* used) {
+  // The samples inside the window (the ends are free: no knot is added there).
+  const Eigen::Index lo = first_at_or_after(t, start_t), hi = last_at_or_before(t, stop_t);
+  std::vector<double> steps;
+  for (Eigen::Index i = lo; i + 1 <= hi; ++i) steps.push_back(t(i + 1) - t(i));
+  double dt = 0;
+  if (!steps.empty()) {
+    std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+    dt = steps[steps.size() / 2];
+  }
+  std::vector<Eigen::Index> inside;
+  Eigen::Index observed = 0;
+  for (Eigen::Index i = lo; i <= hi; ++i) {
+    inside.push_back(i);
+    observed += y.row(i).allFinite();
+  }
+  if (observed < 4 || !(dt > 0)) {
+    throw InputError("movement smooth: " + std::to_string(observed) + " observed samples inside [" + format_number(start_t) +
+                     ", " + format_number(stop_t) + "] s; at least 4 needed");
+  }
+  const auto n = static_cast<Eigen::Index>(inside.size());
+  Eigen::VectorXd knots(n);
+  Eigen::MatrixXd data(n, y.cols());
+  double scale = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    knots(j) = t(inside[static_cast<size_t>(j)]);
+    data.row(j) = y.row(inside[static_cast<size_t>(j)]);
+    if (data.row(j).allFinite()) scale = std::max(scale, data.row(j).cwiseAbs().maxCoeff());
+  }
+  // Extent for the cap: the largest distance from the first observed sample.
+  double L = 0;
+  Eigen::Index first = 0;
+  while (!data.row(first).allFinite()) ++first;
+  for (Eigen::Index j = first; j < n; ++j) {
+    if (data.row(j).allFinite()) L = std::max(L, (data.row(j) - data.row(first)).norm());
+  }
+  JaOptions o;
+  o.boundary = JaBoundary::corrected;
+  o.spline = false;
+  if (!(lambda > 0)) {
+    LambdaSearch search;
+    lambda = select_lambda(knots, data, o, LambdaMode::gcv, search).lambda[0];
+  }
+  o.lambda = lambda * lambda_factor;
+  if (L > 0 && scale > 0) o.lambda = std::min(o.lambda, invariant_lambda_cap(dt, L, stop_t - start_t, scale));
+  if (used) *used = o.lambda;
+  return ja_smooth(knots, data, o).kinematics;
+}
+
+double dimensionless_jerk(const Eigen::VectorXd& speed, double rate_hz) {
+  const Eigen::Index n = speed.size();
+  if (n < 3 || !(rate_hz > 0)) return kNan;
+  const double dt = 1.0 / rate_hz, duration = static_cast<double>(n) * dt;  // N dt, as the reference code
+  const double peak = speed.cwiseAbs().maxCoeff();
+  double sum = 0;
+  for (Eigen::Index i = 1; i + 1 < n; ++i) {
+    const double second = (speed(i + 1) - 2 * speed(i) + speed(i - 1)) / (dt * dt);
+    sum += second * second;
+  }
+  return -std::pow(duration, 3) / (peak * peak) * sum * dt;
+}
+
+double log_dimensionless_jerk(const Eigen::VectorXd& speed, double rate_hz) {
+  return -std::log(std::abs(dimensionless_jerk(speed, rate_hz)));
+}
+
+Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& m, double max_gap, double max_cutoff_hz,
+                              const std::vector<Eigen::Index>& breaks, double velocity_lambda) {
+  if (m.method == "ja") {
+    SmoothingOptions o;
+    o.method = "ja";
+    o.boundary = "corrected";
+    o.max_gap = max_gap;
+    o.max_cutoff_hz = max_cutoff_hz;
+    double lambda = 2 * std::numbers::pi * m.cutoff_hz;
+    if (m.cutoff_hz == 0) {
+      lambda = velocity_lambda;
+      if (!(lambda > 0)) {
+        o.lambda = "auto";
+        lambda = smooth(samples, o, breaks).summary.lambda[1];
+      }
+    }
+    std::ostringstream text;
+    text.precision(17);
+    text << lambda;
+    o.lambda = text.str();
+    return smooth(samples, o, breaks).kinematics;
+  }
+  if (m.method != "butterworth") throw OptionError("metrics smoothing '" + m.str() + "': computed by the caller");
+  // An even grid at the median step over the observed span, positions linear between observed
+  // samples (gaps), then scipy's butter(4, HZ) + filtfilt and central differences.
+  const Eigen::VectorXd& t = samples.t;
+  const Eigen::MatrixXd& y = samples.positions;
+  std::vector<Eigen::Index> obs;
+  for (Eigen::Index i = 0; i < t.size(); ++i) {
+    if (y.row(i).allFinite()) obs.push_back(i);
+  }
+  if (obs.size() < 2) throw InputError("butterworth metrics smoothing: fewer than 2 observed samples");
+  std::vector<double> steps;
+  for (size_t j = 1; j < obs.size(); ++j) {
+    if (obs[j] == obs[j - 1] + 1) steps.push_back(t(obs[j]) - t(obs[j - 1]));
+  }
+  if (steps.empty()) throw InputError("butterworth metrics smoothing: no two consecutive observed samples");
+  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+  const double dt = steps[steps.size() / 2];
+  const double t0 = t(obs.front()), span = t(obs.back()) - t0;
+  const auto n = static_cast<Eigen::Index>(std::floor(span / dt + 1e-9)) + 1;
+  Eigen::VectorXd grid(n);
+  Eigen::MatrixXd positions(n, y.cols());
+  size_t k = 0;
+  for (Eigen::Index j = 0; j < n; ++j) {
+    grid(j) = t0 + static_cast<double>(j) * dt;
+    while (k + 2 < obs.size() && t(obs[k + 1]) <= grid(j)) ++k;
+    const double ta = t(obs[k]), tb = t(obs[k + 1]);
+    const double w = std::clamp((grid(j) - ta) / (tb - ta), 0.0, 1.0);
+    positions.row(j) = (1 - w) * y.row(obs[k]) + w * y.row(obs[k + 1]);
+  }
+  ButterworthOptions b;
+  b.order = 4;
+  b.cutoff_hz = m.cutoff_hz;
+  b.validate(1.0 / dt);
+  if (n <= 3 * (b.order + 1)) {
+    throw InputError("butterworth metrics smoothing: " + std::to_string(n) + " samples; filtfilt needs more than " +
+                     std::to_string(3 * (b.order + 1)));
+  }
+  return butterworth_smooth(grid, positions, b);
+}
+
+void movement_smoothness(const Kinematics& k, double start, double stop, const InvariantOptions& o, MovementInvariants& out) {
+  out.sparc = out.ldlj = out.ldlj_jerk = kNan;
+  const Eigen::VectorXd& t = k.t;
+  Eigen::Index i0 = first_at_or_after(t, start), i1 = last_at_or_before(t, stop);
+  // A window reaching beyond the smooth's support (a movement under way when the recording
+  // starts, samples the quality step removed there) is cut to it.
+  while (i0 <= i1 && !k.value[1].row(i0).allFinite()) ++i0;
+  while (i1 >= i0 && !k.value[1].row(i1).allFinite()) --i1;
+  if (i1 - i0 < 3) return;
+  if (i0 > 0 && !k.value[1].row(i0 - 1).allFinite()) start = std::max(start, t(i0));
+  if (i1 + 1 < t.size() && !k.value[1].row(i1 + 1).allFinite()) stop = std::min(stop, t(i1));
+  std::vector<double> steps;
+  for (Eigen::Index i = i0 + 1; i <= i1; ++i) steps.push_back(t(i) - t(i - 1));
+  const auto [lo, hi] = std::minmax_element(steps.begin(), steps.end());
+  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
+  const double dt = steps[steps.size() / 2];
+  // Evenly sampled (steps within 1e-6 relative): the samples themselves; else an even grid from
+  // `start` at the median step, from the Taylor expansion of the sample at or before each point.
+  const bool even = *hi - *lo <= 1e-6 * dt;
+  const Eigen::Index m = even ? i1 - i0 + 1 : static_cast<Eigen::Index>(std::floor((stop - start) / dt)) + 1;
+  Eigen::VectorXd speed(m), jerk(m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    if (even) {
+      speed(j) = k.value[1].row(i0 + j).norm();
+      jerk(j) = k.value[3].row(i0 + j).norm();
+    } else {
+      const double time = start + static_cast<double>(j) * dt;
+      const Eigen::Index anchor = std::clamp(last_at_or_before(t, time), i0, i1);
+      speed(j) = derivative_at(k, anchor, time, 1).norm();
+      jerk(j) = derivative_at(k, anchor, time, 3).norm();
+    }
+  }
+  if (m < 4 || !speed.allFinite()) return;
+  out.sparc = sparc(speed, 1.0 / dt, o);
+  out.ldlj = log_dimensionless_jerk(speed, 1.0 / dt);
+  // The jerk-vector form on the same points and with the same conventions (T = N dt, Σ dt).
+  const double duration = static_cast<double>(m) * dt, peak = speed.maxCoeff();
+  if (jerk.allFinite()) out.ldlj_jerk = -std::log(std::pow(duration, 3) / (peak * peak) * jerk.squaredNorm() * dt);
+}
+
+MetricsSmoothing MetricsSmoothing::parse(const std::string& text) {
+  const auto bad = [&] {
+    return OptionError("metrics-smoothing = '" + text +
+                       "': must be trial, ja:auto, ja:HZ or butterworth:HZ (HZ the cutoff in Hz, a number > 0)");
+  };
+  MetricsSmoothing m;
+  if (text == "trial") {
+    m.method = "trial";
+    m.cutoff_hz = 0;
+    return m;
+  }
+  const auto colon = text.find(':');
+  if (colon == std::string::npos) throw bad();
+  m.method = text.substr(0, colon);
+  const std::string value = text.substr(colon + 1);
+  if (m.method != "ja" && m.method != "butterworth") throw bad();
+  if (m.method == "ja" && value == "auto") {
+    m.cutoff_hz = 0;
+    return m;
+  }
+  size_t used = 0;
+  try {
+    m.cutoff_hz = std::stod(value, &used);
+  } catch (const std::exception&) {
+    throw bad();
+  }
+  if (used != value.size() || !(m.cutoff_hz > 0) || !std::isfinite(m.cutoff_hz)) throw bad();
+  return m;
+}
+
+std::string MetricsSmoothing::str() const {
+  if (method == "trial") return method;
+  if (method == "ja" && cutoff_hz == 0) return "ja:auto";
+  return method + ":" + format_number(cutoff_hz);
+}
+
 void InvariantOptions::validate() const {
-  if (lambda != "gcv" && lambda != "crackle") throw OptionError("invariants-lambda = '" + lambda + "': must be gcv or crackle");
+  if (lambda != "gcv" && lambda != "crackle") throw OptionError("invariants-lambda = '" + lambda + "': must be crackle or gcv");
+  if (ends != "corrected" && ends != "rest") throw OptionError("invariants-ends = '" + ends + "': must be corrected or rest");
+  MetricsSmoothing::parse(metrics_smoothing);
   if (!(lambda_factor > 0) || !std::isfinite(lambda_factor)) {
     throw OptionError("lambda-factor = " + format_number(lambda_factor) + ": must be > 0");
   }
@@ -153,8 +376,8 @@ CoordinateVector derivative_at(const Kinematics& k, Eigen::Index anchor, double 
 namespace {
 
 // ∫_a^b f(t) dt with f evaluated from the Taylor expansion of a sample inside [a, b] on each
-// sample interval: 6-point Gauss–Legendre, exact to degree 11, so exact for the squares and
-// products of the derivatives of piecewise quintics.
+// sample interval (and of the end samples beyond them): 6-point Gauss–Legendre, exact to
+// degree 11, so exact for the squares and products of the derivatives of piecewise quintics.
 template <class F>
 double integrate(const Kinematics& k, double a, double b, F f) {
   static const std::array<double, 6> x = {-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
@@ -162,14 +385,19 @@ double integrate(const Kinematics& k, double a, double b, F f) {
   static const std::array<double, 6> w = {0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
                                           0.4679139345726910, 0.3607615730481386, 0.1713244923791704};
   const Eigen::VectorXd& t = k.t;
+  const Eigen::Index n = t.size();
   double total = 0;
-  for (Eigen::Index j = 0; j + 1 < t.size(); ++j) {
-    const double lo = std::max(a, t(j)), hi = std::min(b, t(j + 1));
-    if (!(hi > lo)) continue;
-    const Eigen::Index anchor = t(j) >= a ? j : j + 1;
+  auto add = [&](double lo, double hi, Eigen::Index anchor) {
+    if (!(hi > lo)) return;
     const double mid = 0.5 * (lo + hi), half = 0.5 * (hi - lo);
     for (size_t q = 0; q < 6; ++q) total += w[q] * half * f(anchor, mid + half * x[q]);
-  }
+  };
+  if (n == 0) return total;
+  // Before the first and after the last sample (a movement's smooth has knots only at its
+  // samples): the end pieces continued, from the end samples.
+  add(a, std::min(b, t(0)), 0);
+  for (Eigen::Index j = 0; j + 1 < n; ++j) add(std::max(a, t(j)), std::min(b, t(j + 1)), t(j) >= a ? j : j + 1);
+  add(std::max(a, t(n - 1)), b, n - 1);
   return total;
 }
 
@@ -305,23 +533,26 @@ MovementInvariants movement_invariants(const Kinematics& k, double start, double
     }
   }
 
-  // Smoothness: SPARC of the speed over the movement (resampled evenly at the median rate when
-  // the sampling is uneven) and LDLJ on jerk.
-  std::vector<double> steps;
-  for (Eigen::Index i = i0 + 1; i <= i1; ++i) steps.push_back(t(i) - t(i - 1));
-  std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2), steps.end());
-  const double dt = steps[steps.size() / 2];
-  const auto m = static_cast<Eigen::Index>(std::floor(T / dt)) + 1;
-  Eigen::VectorXd speed(m);
-  double v_peak = 0;
-  for (Eigen::Index j = 0; j < m; ++j) {
-    const double time = start + static_cast<double>(j) * dt;
-    const Eigen::Index anchor = std::clamp(last_at_or_before(t, time), i0, i1);
-    speed(j) = derivative_at(k, anchor, time, 1).norm();
-    v_peak = std::max(v_peak, speed(j));
+  // Smoothness of this trajectory (analyse_movement takes it from the metrics smoothing instead).
+  r.lambda = kNan;
+  movement_smoothness(k, start, stop, o, r);
+  return r;
+}
+
+MovementInvariants analyse_movement(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start, double stop,
+                                    double crackle_lambda, const Eigen::VectorXd& start_position,
+                                    const Eigen::VectorXd& end_position, const Kinematics& metrics, const InvariantOptions& o) {
+  const double lambda = o.lambda == "crackle" ? crackle_lambda : 0.0;  // 0: GCV on the movement
+  double used = kNan;
+  Kinematics local;
+  if (o.ends == "rest") {
+    local = rest_to_rest_kinematics(t, y, start, stop, start_position, end_position, lambda, o.lambda_factor);
+  } else {
+    local = movement_kinematics(t, y, start, stop, lambda, o.lambda_factor, &used);
   }
-  r.sparc = sparc(speed, 1.0 / dt, o);
-  r.ldlj = -std::log(T * T * T * r.A3 / (v_peak * v_peak));
+  MovementInvariants r = movement_invariants(local, start, stop, o);
+  r.lambda = used;
+  movement_smoothness(metrics, start, stop, o, r);
   return r;
 }
 
@@ -350,6 +581,8 @@ Table invariants_table(const std::vector<MovementInvariants>& rows) {
   t.add_column("power_law_r2", rows, [](const R& r) { return r.power_law_r2; });
   t.add_column("sparc", rows, [](const R& r) { return r.sparc; });
   t.add_column("ldlj", rows, [](const R& r) { return r.ldlj; });
+  t.add_column("ldlj_jerk", rows, [](const R& r) { return r.ldlj_jerk; });
+  t.add_column("lambda", rows, [](const R& r) { return r.lambda; });
   return t;
 }
 

@@ -7,6 +7,7 @@
 
 #include "motionkit/core/kinematics.hpp"
 #include "motionkit/core/table.hpp"
+#include "motionkit/core/trial.hpp"
 
 namespace motionkit {
 
@@ -43,15 +44,36 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
                                    const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda,
                                    double lambda_factor = 1.0);
 
+// The smoothing behind SPARC and LDLJ (`--metrics-smoothing`), parsed from
+//   trial            the trial's own smooth (`--smoother`, `--lambda`)
+//   ja:HZ            the JA smoother at λ = 2π HZ s⁻¹ (cutoff HZ Hz), corrected ends
+//   ja:auto          the JA smoother at the λ `--lambda auto` chooses for velocity (the default)
+//   butterworth:HZ   scipy.signal.butter(4, HZ, fs) + filtfilt of the positions on an even grid at
+//                    the median step (linear interpolation over gaps), speed by central differences
+// HZ > 0 and finite. Default ja:auto (docs/invariants.md says why).
+struct MetricsSmoothing {
+  std::string method = "ja";  // trial | ja | butterworth
+  double cutoff_hz = 0.0;     // ja, butterworth: Hz; ja: 0 = auto
+  // Throws OptionError naming the value and the rule.
+  static MetricsSmoothing parse(const std::string& text);
+  std::string str() const;
+};
+
 struct InvariantOptions {
   double middle_fraction = 0.8;  // statistics of G5, G3, G1, D3 over the middle part, in (0, 1]
   double sparc_cutoff_hz = 10.0;        // Balasubramanian et al. 2015
   double sparc_amplitude_threshold = 0.05;
   int sparc_padding = 4;                // zero padding level: FFT length 2^(ceil(log2 n) + padding)
-  // The rest-to-rest fit's λ: gcv (chosen for the movement's boundary-value problem) or
-  // crackle (the trial's automatic order-5 λ), times lambda_factor.
-  std::string lambda = "gcv";
+  // The movement's trajectory: `corrected` = the JA smooth of its samples with free ends
+  // corrected for the natural spline's end bias (movement_kinematics; the default), `rest` =
+  // the rest-to-rest JA fit between the minimum-jerk fit's end states (rest_to_rest_kinematics;
+  // it imposes the model's boundary conditions).
+  std::string ends = "corrected";
+  // Its λ: crackle (the trial's automatic order-5 λ) or gcv (chosen for the movement's own
+  // problem), times lambda_factor, then at most invariant_lambda_cap (corrected ends).
+  std::string lambda = "crackle";
   double lambda_factor = 1.0;           // > 0
+  std::string metrics_smoothing = "ja:auto";  // MetricsSmoothing::parse
   void validate() const;
 };
 
@@ -73,15 +95,68 @@ struct MovementInvariants {
   double power_law_gain = 0.0;         // k
   double power_law_r2 = 0.0;           // NaN for 1-D or straight movements
   double sparc = 0.0;                  // spectral arc length of the speed (≤ 0; closer to 0 is smoother)
-  double ldlj = 0.0;                   // −ln( T³ / v_peak² ∫ |r3|² dt )
+  double ldlj = 0.0;                   // −ln( T³ / v_peak² ∫ (d²v/dt²)² dt ), v the speed (2015; log_dimensionless_jerk)
+  double ldlj_jerk = 0.0;              // −ln( T³ / v_peak² ∫ |r3|² dt ), r3 the jerk vector
+  double lambda = 0.0;                 // s⁻¹, λ of the movement's trajectory (NaN: the trial's smooth)
 };
 
 // The invariants of the movement occupying [start_t, stop_t] of `k` (N ≥ 2 samples inside).
 // Throws InputError when the window holds fewer than 2 samples.
 MovementInvariants movement_invariants(const Kinematics& k, double start_t, double stop_t, const InvariantOptions& options);
 
+// The largest λ (s⁻¹) at which the 5th derivative of a JA smooth of a movement (extent L,
+// duration T, coordinates up to `scale` in magnitude, sample interval dt) stays above the
+// rounding floor: (λ dt)⁶ ε scale ≤ 1e-3 · 720 L (dt/T)⁵, and λ dt ≤ 1 (docs/invariants.md,
+// "The λ rule"). All arguments > 0.
+double invariant_lambda_cap(double dt, double L, double T, double scale);
+
+// The movement's trajectory the invariants are computed on by default: the JA smooth (corrected
+// free ends: a quintic is kept up to the ends, nothing is imposed there) of the samples (t, y;
+// NaN rows are gaps) strictly inside (start_t, stop_t) at `lambda` s⁻¹ × lambda_factor, or,
+// with lambda ≤ 0, at the λ GCV chooses for these samples (× lambda_factor), in either case at
+// most invariant_lambda_cap. The λ used is returned in *used when given. Throws InputError for
+// fewer than 4 observed samples inside.
+Kinematics movement_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
+                               double lambda, double lambda_factor = 1.0, double* used = nullptr);
+
 // SPARC of a speed profile sampled evenly at `rate_hz` (Balasubramanian et al. 2015).
 double sparc(const Eigen::VectorXd& speed, double rate_hz, const InvariantOptions& options);
+
+// The dimensionless jerk of a speed profile sampled evenly at `rate_hz`, as the authors'
+// reference code computes it: −(N dt)³ / v_peak² Σ (Δ²v / dt²)² dt (second differences), and
+// its log form LDLJ = −ln |DJ| (Balasubramanian et al. 2012, 2015).
+double dimensionless_jerk(const Eigen::VectorXd& speed, double rate_hz);
+double log_dimensionless_jerk(const Eigen::VectorXd& speed, double rate_hz);
+
+// The trajectory SPARC and LDLJ are computed from, for a trial's samples (NaN rows = gaps):
+// ja and butterworth as MetricsSmoothing says; `trial` is not handled here (the caller has it).
+// max_gap (s): ja bridges gaps up to it; breaks: as for smooth() (ja only). ja:auto fits every
+// order at the automatic velocity λ (order 1 of `--lambda auto`): `velocity_lambda` (s⁻¹) when
+// the caller has it (the trial's own smooth), else chosen here with max_cutoff_hz as the search
+// cap (0 = none). Throws InputError when the samples cannot be smoothed (too few; too short to
+// filter).
+Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& smoothing, double max_gap,
+                              double max_cutoff_hz, const std::vector<Eigen::Index>& breaks = {},
+                              double velocity_lambda = 0.0);
+
+// SPARC, LDLJ (speed) and LDLJ (jerk vector) of the movement occupying [start_t, stop_t] of k:
+// on k's samples inside the window when k is evenly sampled, else on an even grid at k's median
+// step from the Taylor expansion of the nearest sample (exact for the JA spline); a window
+// reaching beyond k's support (NaN: no data there) is cut to it. Sets
+// sparc, ldlj, ldlj_jerk of `out` (NaN with fewer than 4 points or a gap inside).
+void movement_smoothness(const Kinematics& k, double start_t, double stop_t, const InvariantOptions& options,
+                         MovementInvariants& out);
+
+// One movement as `motionkit invariants` computes it (tools/stages.cpp calls this): on the
+// samples (t, y) of the trial, over [start_t, stop_t], the trajectory options.ends and
+// options.lambda say (crackle_lambda: the trial's automatic order-5 λ, s⁻¹, used by
+// lambda = crackle; start, end: the minimum-jerk fit's end positions, used by ends = rest),
+// its constants and predictions (movement_invariants), then SPARC and LDLJ from `metrics`
+// (metrics_kinematics or the trial's smooth; movement_smoothness). Throws InputError as
+// movement_kinematics does.
+MovementInvariants analyse_movement(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
+                                    double crackle_lambda, const Eigen::VectorXd& start, const Eigen::VectorXd& end,
+                                    const Kinematics& metrics, const InvariantOptions& options);
 
 // The `invariants` table of docs/hdf5-schema.md.
 Table invariants_table(const std::vector<MovementInvariants>& rows);
