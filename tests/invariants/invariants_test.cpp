@@ -258,7 +258,7 @@ TEST(Invariants, NoiseFreeReachesWithTheDefaultsMeasureTheData) {
   // between samples; every prediction within 1% of T and D3 within 1% of 3600 L²/T⁶, on the
   // JA smooth of the samples (no model profile) at the defaults.
   std::mt19937_64 rng(18);
-  double worst_prediction = 0, worst_d3 = 0;
+  double worst_prediction = 0, worst_d3 = 0, worst_cv = 0;
   for (double rate : {200.0, 500.0}) {
     for (int k = 0; k < 6; ++k) {
       const RandomReach reach = random_reach(rng, rate, 2 + k % 2, 0.0);
@@ -273,10 +273,11 @@ TEST(Invariants, NoiseFreeReachesWithTheDefaultsMeasureTheData) {
       const double d3 = m[0].D3_mean / (3600 * L * L / std::pow(T, 6));
       EXPECT_NEAR(d3, 1.0, 0.01) << rate << " Hz, reach " << k;
       worst_d3 = std::max(worst_d3, std::abs(d3 - 1));
+      worst_cv = std::max(worst_cv, m[0].D3_cv);
     }
   }
   std::cout << "noise-free: worst |prediction/T - 1| " << worst_prediction << ", worst |D3/(3600 L^2/T^6) - 1| " << worst_d3
-            << "\n";
+            << ", largest D3_cv " << worst_cv << "\n";
 }
 
 TEST(Invariants, NoiseFreeMaccReachesAreMeasuredAsTheyAre) {
@@ -302,6 +303,7 @@ TEST(Invariants, TheLambdaCapKeepsGcvOutOfTheRoundingRegime) {
   std::mt19937_64 rng(5);
   InvariantOptions o;
   o.lambda = "gcv";
+  double worst = 0;
   for (double rate : {200.0, 500.0}) {
     for (int k = 0; k < 3; ++k) {
       const RandomReach reach = random_reach(rng, rate, 2, 0.0);
@@ -309,12 +311,16 @@ TEST(Invariants, TheLambdaCapKeepsGcvOutOfTheRoundingRegime) {
       ASSERT_EQ(m.size(), 1u);
       const double T = reach.r.T, L = (reach.r.end - reach.r.start).norm();
       EXPECT_LE(m[0].lambda / rate, 1.0 + 1e-12);
-      EXPECT_NEAR(m[0].D3_mean / (3600 * L * L / std::pow(T, 6)), 1.0, 0.01) << rate << " Hz, reach " << k;
+      const double d3 = m[0].D3_mean / (3600 * L * L / std::pow(T, 6));
+      EXPECT_NEAR(d3, 1.0, 0.01) << rate << " Hz, reach " << k;
+      worst = std::max(worst, std::abs(d3 - 1));
       for (double predicted : {m[0].T_eq18_jerk, m[0].T_eq18_r5, m[0].T_eq19_A2, m[0].T_eq19_A3, m[0].T_eq23}) {
         EXPECT_NEAR(predicted / T, 1.0, 0.01) << rate << " Hz, reach " << k;
+        worst = std::max(worst, std::abs(predicted / T - 1));
       }
     }
   }
+  std::cout << "gcv, capped: worst |error| of D3 and the predictions " << worst << "\n";
   // The cap itself: λΔt ≤ 1, and lower for long, slow movements far from the origin.
   EXPECT_DOUBLE_EQ(invariant_lambda_cap(0.005, 0.1, 0.5, 0.5) * 0.005, 1.0);
   EXPECT_LT(invariant_lambda_cap(0.001, 0.01, 4.0, 1.0) * 0.001, 0.5);

@@ -112,7 +112,7 @@ double invariant_lambda_cap(double dt, double L, double T, double scale);
 
 // The movement's trajectory the invariants are computed on by default: the JA smooth (corrected
 // free ends: a quintic is kept up to the ends, nothing is imposed there) of the samples (t, y;
-// NaN rows are gaps) strictly inside (start_t, stop_t) at `lambda` s⁻¹ × lambda_factor, or,
+// NaN rows are gaps) in [start_t, stop_t] at `lambda` s⁻¹ × lambda_factor, or,
 // with lambda ≤ 0, at the λ GCV chooses for these samples (× lambda_factor), in either case at
 // most invariant_lambda_cap. The λ used is returned in *used when given. Throws InputError for
 // fewer than 4 observed samples inside.
