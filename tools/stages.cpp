@@ -459,12 +459,12 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
   for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
     const Movement& m = a.prepared.movements[i];
     const MinimumJerkFit& f = a.fits.minjerk[i];
-    // The fit's [t0, t0 + T] when it converged onto the movement (covering at least half of
-    // onset..offset), else the segmentation's onset..offset.
+    // The fit's [t0, t0 + T] when it is valid (fitting.md, "Bounds and validity") and covers at
+    // least half of onset..offset, else the segmentation's onset..offset.
     const auto& t = a.prepared.kinematics().t;
     const double fit_start = std::max(f.t0, t(0)), fit_stop = std::min(f.t0 + f.T, t(t.size() - 1));
     const double overlap = std::min(fit_stop, m.offset_t) - std::max(fit_start, m.onset_t);
-    const bool fitted = f.summary.converged && std::isfinite(f.T) && overlap >= 0.5 * m.duration;
+    const bool fitted = f.valid && overlap >= 0.5 * m.duration;
     const double start = fitted ? fit_start : m.onset_t;
     const double stop = fitted ? fit_stop : m.offset_t;
     MovementInvariants inv;

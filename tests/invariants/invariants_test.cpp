@@ -194,7 +194,7 @@ TEST(Invariants, MetricsSmoothingSyntax) {
 
 // What `motionkit invariants` does with one trial (tools/stages.cpp, analyse_prepared): smooth
 // (JA auto, 12 Hz cap, free ends), segment, fit minimum jerk; the window is the fit's
-// [t0, t0 + T] when it converged onto the movement, else onset..offset; then analyse_movement
+// [t0, t0 + T] when it is valid and covers half the movement, else onset..offset; then analyse_movement
 // with the trial's crackle λ and the metrics smoothing of `o`.
 std::vector<MovementInvariants> pipeline(const Trial& trial, const InvariantOptions& o = {}) {
   SmoothingOptions s;
@@ -211,7 +211,7 @@ std::vector<MovementInvariants> pipeline(const Trial& trial, const InvariantOpti
     const MinimumJerkFit& fit = fits[i];
     const Movement& m = movements[i];
     const double overlap = std::min(fit.t0 + fit.T, m.offset_t) - std::max(fit.t0, m.onset_t);
-    const bool fitted = fit.summary.converged && std::isfinite(fit.T) && overlap >= 0.5 * m.duration;
+    const bool fitted = fit.valid && overlap >= 0.5 * m.duration;
     const double start = fitted ? std::max(fit.t0, trial.t(0)) : m.onset_t;
     const double stop = fitted ? std::min(fit.t0 + fit.T, trial.t(trial.t.size() - 1)) : m.offset_t;
     out.push_back(analyse_movement(trial.t, trial.positions, start, stop, smoothed.summary.lambda[5], fit.start, fit.end,
