@@ -8,8 +8,9 @@ MOTIONKIT_PACKAGES=(
   python3-h5py python3-numpy python3-pandas
 )
 
-# The test suite also renders the report in a browser.
-MOTIONKIT_TEST_PACKAGES=(chromium)
+# The test suite also renders the report in a browser, and compares SPARC with an
+# independent SciPy computation (bench/sparc_reference.py).
+MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy)
 
 # ensure_packages [extra packages...]
 ensure_packages() {

@@ -673,11 +673,18 @@ void ResultsWriter::write_trial(const Trial& trial) {
   });
 }
 
+namespace {
+// "a/b/c" → ("a/b", "c"); "c" → ("", "c").
+std::pair<std::string, std::string> split_path(const std::string& relative) {
+  const size_t slash = relative.rfind('/');
+  if (slash == std::string::npos) return {"", relative};
+  return {relative.substr(0, slash), relative.substr(slash + 1)};
+}
+}  // namespace
+
 void ResultsWriter::write_trial_dataset(const Trial& trial, const std::string& relative, const Eigen::MatrixXd& values) {
   return impl_->named([&] {
-    size_t slash = relative.rfind('/');
-    std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
-    std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
+    const auto [parent, leaf] = split_path(relative);
     Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
     write_dataset(group.get(), leaf, values, values.cols() == 1);
   });
@@ -686,9 +693,7 @@ void ResultsWriter::write_trial_dataset(const Trial& trial, const std::string& r
 void ResultsWriter::write_trial_flags(const Trial& trial, const std::string& relative,
                                       const std::vector<std::uint8_t>& values) {
   return impl_->named([&] {
-    size_t slash = relative.rfind('/');
-    std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
-    std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
+    const auto [parent, leaf] = split_path(relative);
     Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
     write_flags(group.get(), leaf, values);
   });
@@ -713,9 +718,7 @@ void ResultsWriter::write_trial_attribute(const Trial& trial, const std::string&
 void ResultsWriter::write_trial_table(const Trial& trial, const std::string& relative, const Table& table,
                                       const std::map<std::string, MetaValue>& attributes) {
   return impl_->named([&] {
-    size_t slash = relative.rfind('/');
-    std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
-    std::string leaf = slash == std::string::npos ? relative : relative.substr(slash + 1);
+    const auto [parent, leaf] = split_path(relative);
     Handle group = impl_->group_chain(impl_->trial_group(trial), parent);
     write_compound(group.get(), leaf, table);
     if (attributes.empty()) return;
@@ -761,11 +764,9 @@ bool ResultsWriter::copy_trial_object(const std::filesystem::path& source, const
       if (!required) return false;
       throw InputError(source.string() + ": " + trial.label() + " has no '" + relative + "' to copy");
     }
-    size_t slash = relative.rfind('/');
-    std::string parent = slash == std::string::npos ? "" : relative.substr(0, slash);
+    const auto [parent, leaf] = split_path(relative);
     Handle to = impl_->group_chain(impl_->trial_group(trial), parent);
-    check(H5Ocopy(from.get(), relative.c_str(), to.get(), relative.substr(slash == std::string::npos ? 0 : slash + 1).c_str(),
-                  H5P_DEFAULT, H5P_DEFAULT),
+    check(H5Ocopy(from.get(), relative.c_str(), to.get(), leaf.c_str(), H5P_DEFAULT, H5P_DEFAULT),
           "copy " + relative, 0);
     return true;
   });

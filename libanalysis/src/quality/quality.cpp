@@ -358,15 +358,20 @@ CheckedRecording check_recording(const Trial& trial, const QualityOptions& o) {
       ++r.invalid;
     }
   }
+  // The trial's description without its samples (a long recording's are not copied twice).
+  auto described = [&](std::optional<Trial>& slot) -> Trial& {
+    Trial& copy = slot.emplace();
+    copy.subject = trial.subject;
+    copy.id = trial.id;
+    copy.unit = trial.unit;
+    copy.metadata = trial.metadata;
+    copy.source_file = trial.source_file;
+    copy.source_columns = trial.source_columns;
+    return copy;
+  };
   auto keep_cleaned = [&] {
     if (!changed && trial.invalid.empty()) return;
-    Trial& cleaned = out.cleaned.emplace();
-    cleaned.subject = trial.subject;
-    cleaned.id = trial.id;
-    cleaned.unit = trial.unit;
-    cleaned.metadata = trial.metadata;
-    cleaned.source_file = trial.source_file;
-    cleaned.source_columns = trial.source_columns;
+    Trial& cleaned = described(out.cleaned);
     cleaned.t = trial.t;
     cleaned.positions = std::move(x);
   };
@@ -376,13 +381,7 @@ CheckedRecording check_recording(const Trial& trial, const QualityOptions& o) {
     const double rate = o.event_rate_hz > 0 ? o.event_rate_hz : 1.0 / median_step(trial.t);
     r.event_rate_hz = rate;
     const auto m = static_cast<Eigen::Index>(std::floor((trial.t(n - 1) - trial.t(0)) * rate + 1e-9)) + 1;
-    Trial& grid = out.grid.emplace();
-    grid.subject = trial.subject;
-    grid.id = trial.id;
-    grid.unit = trial.unit;
-    grid.metadata = trial.metadata;
-    grid.source_file = trial.source_file;
-    grid.source_columns = trial.source_columns;
+    Trial& grid = described(out.grid);
     grid.t.resize(m);
     grid.positions.resize(m, trial.dims());
     Eigen::Index source = 0;
