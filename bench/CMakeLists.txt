@@ -21,3 +21,6 @@ target_link_libraries(motionkit_generator_tuning PRIVATE motionkit::analysis mot
 
 add_executable(motionkit_quality_bench quality_bench.cpp)
 target_link_libraries(motionkit_quality_bench PRIVATE motionkit::analysis motionkit::datasets)
+
+add_executable(motionkit_submovement_confusion submovement_confusion.cpp)
+target_link_libraries(motionkit_submovement_confusion PRIVATE motionkit::analysis motionkit::datasets)

@@ -66,8 +66,10 @@ BENCHMARK(BM_MaccFit)->Unit(benchmark::kMicrosecond)->Repetitions(5)->ReportAggr
 void BM_SubmovementFit(benchmark::State& state) {
   const Movement1s s = make(false, 3);
   const MinimumJerkFit seed = fit_minimum_jerk(s.t, s.x, s.m, s.window, {});
+  SubmovementOptions o;
+  o.noise_sd = 0.0003;  // the noise SD the smoother would report
   for (auto _ : state) {
-    benchmark::DoNotOptimize(fit_submovements(s.t, s.k.value[1], s.m, s.window, {}, &seed).parts.size());
+    benchmark::DoNotOptimize(fit_submovements(s.t, s.x, s.m, s.window, o, &seed).parts.size());
   }
 }
 BENCHMARK(BM_SubmovementFit)->Unit(benchmark::kMillisecond)->Repetitions(3)->ReportAggregatesOnly(true);

@@ -35,7 +35,9 @@ int run_fit(const std::vector<std::string>& args) {
       [&](const Trial& trial, const std::filesystem::path& input) {
         Fitted f;
         f.prepared = prepare(trial, input, smoothing, vm, true, resegment);
-        f.fits = fit_movements(f.prepared.samples(trial), f.prepared.kinematics(), f.prepared.movements, fitting);
+        FitOptions options = fitting;  // the submovement criterion's σ: this trial's noise SD
+        if (f.prepared.smoothed) options.submovements.noise_sd = f.prepared.smoothed->summary.noise_sd;
+        f.fits = fit_movements(f.prepared.samples(trial), f.prepared.kinematics(), f.prepared.movements, options);
         return f;
       },
       [&](const Trial& trial, Fitted& f) {

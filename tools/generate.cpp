@@ -17,7 +17,7 @@ int run_generate(const std::vector<std::string>& args) {
   const GenerateOptions defaults;
   po::options_description options("Generate options");
   options.add_options()
-    ("kind", po::value<std::string>()->value_name("KIND"), "reach, macc, via, sines, recording, fitts or lasa")
+    ("kind", po::value<std::string>()->value_name("KIND"), "reach, macc, via, sines, recording, fitts, submovements or lasa")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"),
      "tidy CSV to write; ground truth goes to FILE.truth.h5 (and the trial sheet of fitts to FILE.trials.csv)")
     ("seed", po::value<uint64_t>()->default_value(defaults.seed), "random seed")
@@ -38,15 +38,20 @@ int run_generate(const std::vector<std::string>& args) {
     ("movements-max", po::value<int>()->default_value(0)->value_name("N"),
      "recording: reaches per trial drawn from [--movements, N]; 0 = exactly --movements")
     ("duration-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
-     "recording: durations uniform in [--duration, S]; 0 = --duration × 0.8–1.2")
+     "recording, submovements: durations uniform in [--duration, S]; 0 = --duration × 0.8–1.2")
     ("amplitude-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("M"),
-     "recording: extents uniform in [--amplitude, M]; 0 = --amplitude × 0.7–1.3")
+     "recording, submovements: extents uniform in [--amplitude, M]; 0 = --amplitude × 0.7–1.3 (submovements: × 0.8–1.2)")
     ("rest-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("S"),
      "recording: rests between reaches uniform in [--rest, S]; 0 = --rest × 1–2")
     ("jerk-limit-max", po::value<double>()->default_value(0.0, format_number(0.0))->value_name("U"),
      "recording: MACC jerk limits uniform in [--jerk-limit, U] L/T^3; 0 = exactly --jerk-limit")
     ("models", po::value<std::string>()->default_value("minjerk")->value_name("minjerk|macc|mixed"),
      "recording: the reaches' model (mixed = half each, in random order)")
+    ("submovements", po::value<int>()->default_value(defaults.submovements)->value_name("K"),
+     "submovements: overlapping minimum-jerk submovements per trial (1–8)")
+    ("submovement-fraction", po::value<double>()->default_value(defaults.submovement_fraction,
+                                                                format_number(defaults.submovement_fraction))->value_name("F"),
+     "submovements: each one's share of the amplitude ≥ min(F, 0.8/K)")
     ("frequencies", po::value<std::string>()->default_value("0.3,0.7,1.1,1.4")->value_name("LIST"), "sines: frequencies, Hz")
     ("widths", po::value<std::string>()->default_value("0.01,0.02,0.04")->value_name("LIST"), "fitts: target widths, m")
     ("amplitudes", po::value<std::string>()->default_value("0.1,0.2")->value_name("LIST"), "fitts: target distances, m")
@@ -59,7 +64,7 @@ int run_generate(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "kind");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts, lasa");
+  if (!vm.count("kind")) throw OptionError("no KIND given; one of reach, macc, via, sines, recording, fitts, submovements, lasa");
   if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
   if (vm["kind"].as<std::string>() == "lasa") {
     // Handwriting demonstrations of one shape in the LASA .mat layout (no ground-truth file:
@@ -97,6 +102,8 @@ int run_generate(const std::vector<std::string>& args) {
   o.rest_max = vm["rest-max"].as<double>();
   o.jerk_limit_max = vm["jerk-limit-max"].as<double>();
   o.models = vm["models"].as<std::string>();
+  o.submovements = vm["submovements"].as<int>();
+  o.submovement_fraction = vm["submovement-fraction"].as<double>();
   o.frequencies = parse_number_list("frequencies", vm["frequencies"].as<std::string>());
   o.widths = parse_number_list("widths", vm["widths"].as<std::string>());
   o.amplitudes = parse_number_list("amplitudes", vm["amplitudes"].as<std::string>());

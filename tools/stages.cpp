@@ -182,7 +182,10 @@ po::options_description fit_flags() {
      "macc with --macc-data position: fit onset to peak speed (half) or the whole movement (full)")
     ("macc-fit-timing", po::bool_switch(), "macc with --macc-data speed: fit the onset t0 and T too")
     ("max-submovements", po::value<int>()->default_value(d.submovements.max_submovements)->value_name("K"),
-     "submovements: try K = 1 … this, choose by BIC")
+     "submovements: try K = 1 … at most this, chosen by BIC with the smoother's noise SD")
+    ("min-submovement-fraction", po::value<double>()->default_value(d.submovements.min_fraction,
+                                                                     format_number(d.submovements.min_fraction))->value_name("F"),
+     "submovements: a further submovement must move ≥ F × the movement's path length")
     ("threads", threads_value(), "threads; 0 = all cores");
   return options;
 }
@@ -200,6 +203,7 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   o.macc.window = vm["macc-window"].as<std::string>();
   o.macc.fit_timing = vm["macc-fit-timing"].as<bool>();
   o.submovements.max_submovements = vm["max-submovements"].as<int>();
+  o.submovements.min_fraction = vm["min-submovement-fraction"].as<double>();
   o.threads = vm["threads"].as<unsigned>();
   o.validate();
   return o;
@@ -417,6 +421,7 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     return *crackle;
   };
   if (!fits.wants("minjerk")) fits.models.push_back("minjerk");
+  if (a.prepared.smoothed) fits.submovements.noise_sd = a.prepared.smoothed->summary.noise_sd;  // the criterion's σ
   a.fitted = fits;
   const Trial& samples = a.prepared.samples(trial);
   if (a.prepared.progress) fits.progress = [progress = a.prepared.progress](auto&&... x) { (*progress)(x...); };

@@ -16,7 +16,7 @@
 namespace motionkit {
 namespace {
 
-const std::vector<std::string> kKinds = {"reach", "macc", "via", "sines", "recording", "fitts"};
+const std::vector<std::string> kKinds = {"reach", "macc", "via", "sines", "recording", "fitts", "submovements"};
 
 std::string numbered(const char* prefix, int i, int width = 3) {
   char buf[32];
@@ -207,6 +207,75 @@ GeneratedTrial make_recording(const GenerateOptions& o, Random& rng) {
   return g;
 }
 
+// One movement made of K overlapping minimum-jerk submovements (the submovement model of
+// fitting/submovements.hpp, exactly): the amplitude L and each duration T_k drawn as for a
+// recording's reaches; shares w_k ≥ f = min(submovement_fraction, 0.8 / K) of the amplitude,
+// w = f + (1 − K f) × a uniform draw on the simplex; the first direction random, each further
+// one within ±30° of it (never opposed, so the speed does not fall to rest between them); the
+// displacements w_k u_k scaled so that their sum has length L (|D_k| ≥ f L then holds);
+// onsets t0_{k+1} − t0_k uniform in [0.1, max(0.1, 0.6 T_k)] s, so that every submovement
+// starts while the previous one still moves and segmentation sees one movement.
+GeneratedTrial make_submovements(const GenerateOptions& o, Random& rng) {
+  auto draw = [&](double lo, double hi, double spread_lo, double spread_hi) {
+    return hi > 0 ? rng.uniform(lo, hi) : lo * rng.uniform(spread_lo, spread_hi);
+  };
+  const int K = o.submovements;
+  const double L = draw(o.amplitude, o.amplitude_max, 0.8, 1.2);
+  const double f = std::min(o.submovement_fraction, 0.8 / K);
+  std::vector<double> w(static_cast<size_t>(K));
+  double total = 0.0;
+  for (double& x : w) total += x = -std::log(1.0 - rng.uniform(0, 1));
+  for (double& x : w) x = f + (1 - K * f) * x / total;
+  const Eigen::VectorXd u1 = random_direction(rng, o.dims);
+  std::vector<GeneratedSubmovement> parts(static_cast<size_t>(K));
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(o.dims);
+  double t0 = o.rest;
+  for (int k = 0; k < K; ++k) {
+    GeneratedSubmovement& p = parts[static_cast<size_t>(k)];
+    Eigen::VectorXd u = u1;
+    if (k > 0 && o.dims > 1) {
+      Eigen::VectorXd across = random_direction(rng, o.dims);
+      across -= across.dot(u1) * u1;
+      if (across.norm() > 1e-6) {
+        const double angle = rng.uniform(-M_PI / 6, M_PI / 6);
+        u = std::cos(angle) * u1 + std::sin(angle) * across / across.norm();
+      }
+    }
+    p.displacement = w[static_cast<size_t>(k)] * u;
+    sum += p.displacement;
+    p.T = draw(o.movement_duration(), o.duration_max, 0.8, 1.2);
+    if (k > 0) {
+      const GeneratedSubmovement& before = parts[static_cast<size_t>(k - 1)];
+      t0 += rng.uniform(0.1, std::max(0.1, 0.6 * before.T));
+    }
+    p.t0 = t0;
+  }
+  double stop = 0.0;
+  for (auto& p : parts) {
+    p.displacement *= L / sum.norm();
+    stop = std::max(stop, p.t0 + p.T);
+  }
+  GeneratedTrial g;
+  g.trial.t = sample_times(stop + o.rest, o.rate_hz);
+  const Eigen::VectorXd start = Eigen::VectorXd::NullaryExpr(o.dims, [&] { return rng.uniform(-0.05, 0.05); });
+  for (auto& truth : g.truth) truth = Eigen::MatrixXd::Zero(g.trial.t.size(), o.dims);
+  g.truth[0].rowwise() += start.transpose();
+  for (const auto& p : parts) {
+    const MinimumJerkReach reach{Eigen::VectorXd::Zero(o.dims), p.displacement, p.t0, p.T};
+    for (int k = 0; k < 6; ++k) g.truth[static_cast<size_t>(k)] += evaluate(reach, g.trial.t, k);
+    g.breakpoints.push_back(p.t0);
+    g.breakpoints.push_back(p.t0 + p.T);
+  }
+  std::sort(g.breakpoints.begin(), g.breakpoints.end());
+  g.movements.push_back({parts.front().t0, stop, L, "submovements"});
+  g.submovements = std::move(parts);
+  g.parameters["submovements"] = static_cast<double>(K);
+  g.parameters["t0"] = o.rest;
+  g.parameters["L"] = L;
+  add_noise(g, rng, o.noise_sd);
+  return g;
+}
+
 double index_of_difficulty(const std::string& law, double A, double W) {
   if (law == "shannon") return std::log2(A / W + 1);
   if (law == "fitts") return std::log2(2 * A / W);
@@ -247,7 +316,7 @@ void make_fitts(const GenerateOptions& o, Random& rng, const std::string& subjec
 
 void GenerateOptions::validate() const {
   if (std::find(kKinds.begin(), kKinds.end(), kind) == kKinds.end()) {
-    throw OptionError("kind = '" + kind + "': must be one of reach, macc, via, sines, recording, fitts");
+    throw OptionError("kind = '" + kind + "': must be one of reach, macc, via, sines, recording, fitts, submovements");
   }
   auto positive = [](const char* field, double v) {
     if (!(v > 0) || !std::isfinite(v)) throw OptionError(std::string(field) + " = " + format_number(v) + ": must be > 0");
@@ -280,6 +349,20 @@ void GenerateOptions::validate() const {
   if (!(mt_noise >= 0) || !std::isfinite(mt_noise)) throw OptionError("mt-noise = " + format_number(mt_noise) + ": must be ≥ 0");
   if (models != "minjerk" && models != "macc" && models != "mixed") {
     throw OptionError("models = '" + models + "': must be minjerk, macc or mixed");
+  }
+  if (submovements < 1 || submovements > 8) {
+    throw OptionError("submovements = " + std::to_string(submovements) + ": must be in [1, 8]");
+  }
+  if (!(submovement_fraction >= 0 && submovement_fraction <= 0.5)) {
+    throw OptionError("submovement-fraction = " + format_number(submovement_fraction) + ": must be in [0, 0.5]");
+  }
+  if (kind == "submovements") {
+    // Each submovement starts ≥ 0.1 s after the previous one and must still overlap it.
+    const double shortest = duration_max > 0 ? movement_duration() : 0.8 * movement_duration();
+    if (!(shortest >= 0.2)) {
+      throw OptionError("duration = " + format_number(movement_duration()) +
+                        ": submovements need durations ≥ 0.2 s (onsets are ≥ 0.1 s apart and overlap)");
+    }
   }
   if (frequencies.empty()) throw OptionError("frequencies: needs at least one frequency");
   for (double f : frequencies) positive("frequencies", f);
@@ -338,6 +421,7 @@ std::vector<GeneratedTrial> generate(const GenerateOptions& options) {
       else if (options.kind == "macc") g = make_macc(options, rng);
       else if (options.kind == "via") g = make_via(options, rng);
       else if (options.kind == "sines") g = make_sines(options, rng);
+      else if (options.kind == "submovements") g = make_submovements(options, rng);
       else g = make_recording(options, rng);
       g.trial.subject = subject;
       g.trial.id = numbered(options.kind.c_str(), i);
@@ -394,6 +478,27 @@ void write_truth(ResultsWriter& writer, const std::vector<GeneratedTrial>& trial
     const Eigen::VectorXd breakpoints =
         Eigen::Map<const Eigen::VectorXd>(g.breakpoints.data(), static_cast<Eigen::Index>(g.breakpoints.size()));
     writer.write_trial_dataset(g.trial, "truth/breakpoints", breakpoints);
+    if (!g.submovements.empty()) {
+      Table parts;
+      std::vector<int64_t> index;
+      std::vector<double> t0, T;
+      std::vector<std::vector<double>> displacement(static_cast<size_t>(g.trial.dims()));
+      for (size_t k = 0; k < g.submovements.size(); ++k) {
+        index.push_back(static_cast<int64_t>(k));
+        t0.push_back(g.submovements[k].t0);
+        T.push_back(g.submovements[k].T);
+        for (size_t c = 0; c < displacement.size(); ++c) {
+          displacement[c].push_back(g.submovements[k].displacement(static_cast<Eigen::Index>(c)));
+        }
+      }
+      parts.add("submovement", index);
+      parts.add("t0", t0);
+      parts.add("T", T);
+      for (size_t c = 0; c < displacement.size(); ++c) {
+        parts.add(std::string("displacement_") + static_cast<char>('x' + c), displacement[c]);
+      }
+      writer.write_trial_table(g.trial, "truth/submovements", parts);
+    }
     for (const auto& [key, value] : g.parameters) writer.write_trial_attribute(g.trial, "truth", key, value);
     for (const auto& [key, value] : g.sheet) writer.write_trial_attribute(g.trial, "truth", key, value);
   }

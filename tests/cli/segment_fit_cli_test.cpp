@@ -65,7 +65,7 @@ TEST(CliFit, OutputIsIdenticalWhateverTheThreadCount) {
       const auto b = read_trial_table(dir / "two.h5", trial_named("S01", id), table);
       ASSERT_TRUE(a && b) << table;
       for (const auto& name : a->names) {
-        if (name == "method" || name == "better_model" || name == "message") {
+        if (name == "method" || name == "better_model" || name == "message" || name == "stopped_by") {
           EXPECT_EQ(a->strings(name), b->strings(name)) << table << "." << name;
         } else {
           const auto x = a->numbers(name), y = b->numbers(name);

@@ -56,10 +56,11 @@ MovementFits fit_movements(const Trial& trial, const Kinematics& k, const std::v
   Eigen::Index done = 0;
   parallel_for(n, o.threads, [&](size_t i) {
     // The data the fits see: the smoothed positions, or the observed samples of the window
-    // (copied per movement: a long trial has many).
+    // (copied per movement: a long trial has many). The submovement fit always takes the
+    // observed samples: its criterion needs independent residuals of the smoother's noise SD.
     Eigen::VectorXd window_t;
     Eigen::MatrixXd window_x;
-    if (raw) {
+    if (raw || !out.submovements.empty()) {
       const auto [a, b] = detail::sample_range(trial.t, windows[i].start, windows[i].stop);
       std::vector<Eigen::Index> keep;
       for (Eigen::Index j = a; j < b; ++j) {
@@ -77,7 +78,7 @@ MovementFits fit_movements(const Trial& trial, const Kinematics& k, const std::v
     if (!out.minjerk.empty()) out.minjerk[i] = fit_minimum_jerk(t, x, movements[i], windows[i], o.minjerk);
     if (!out.macc.empty()) out.macc[i] = fit_macc(k, t, x, movements[i], windows[i], o.macc);
     if (!out.submovements.empty()) {
-      out.submovements[i] = fit_submovements(k.t, k.value[1], movements[i], windows[i], o.submovements, &out.minjerk[i]);
+      out.submovements[i] = fit_submovements(window_t, window_x, movements[i], windows[i], o.submovements, &out.minjerk[i]);
     }
     if (o.progress) {
       std::lock_guard<std::mutex> lock(progress_mutex);

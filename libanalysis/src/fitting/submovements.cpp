@@ -1,13 +1,14 @@
 #include "motionkit/fitting/submovements.hpp"
 
+#include <Eigen/Cholesky>
+#include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <memory>
+#include <optional>
 
 #include "ceres_support.hpp"
 #include "levenberg_marquardt.hpp"
-#include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -20,246 +21,501 @@ void SubmovementOptions::validate() const {
   if (!(min_duration > 0) || !std::isfinite(min_duration)) {
     throw OptionError("min-submovement-duration = " + format_number(min_duration) + ": must be > 0 s");
   }
+  if (!(min_fraction >= 0 && min_fraction < 1)) {
+    throw OptionError("min-submovement-fraction = " + format_number(min_fraction) + ": must be in [0, 1)");
+  }
+  if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) {
+    throw OptionError("submovement noise-sd = " + format_number(noise_sd) + ": must be ≥ 0 (0 = estimate)");
+  }
+  if (!(noise_floor > 0 && noise_floor <= 0.01)) {
+    throw OptionError("submovement noise-floor = " + format_number(noise_floor) + ": must be in (0, 0.01]");
+  }
   if (max_iterations < 1) throw OptionError("max-iterations = " + std::to_string(max_iterations) + ": must be ≥ 1");
 }
 
 namespace {
 
-// Velocity of one minimum-jerk submovement per unit displacement: 30 τ²(1−τ)² / T.
-double unit_speed(double t0, double T, double t) { return detail::minimum_jerk_shape_rate((t - t0) / T) / T; }
+// s(τ) = 10τ³ − 15τ⁴ + 6τ⁵ on (0, 1), 0 before, 1 after; ds/dτ = 30 τ²(1 − τ)² (formulas.md §2).
+inline void shape(double tau, double& s, double& ds) {
+  if (tau <= 0.0) {
+    s = ds = 0.0;
+  } else if (tau >= 1.0) {
+    s = 1.0;
+    ds = 0.0;
+  } else {
+    const double q = tau * (1.0 - tau);
+    s = tau * tau * tau * (10.0 + tau * (-15.0 + 6.0 * tau));
+    ds = 30.0 * q * q;
+  }
+}
 
-// The decomposition's residuals r_ic = Σ_k D_kc u_k(t_i) − v_ic over parameters θ, block k =
-// [t0_k, T_k, D_k (d)], and its normal equations for the Levenberg–Marquardt solver. With
-// τ = (t − t0)/T and f(τ) = 30 τ²(1−τ)² on (0, 1), 0 outside, u = f(τ)/T and
-//   ∂u/∂t0 = −f'(τ)/T²,  ∂u/∂T = −(τ f'(τ) + f(τ))/T²,  f' = 60 τ(1−τ)(1−2τ);
-// ∂r_ic/∂t0_k = D_kc ∂u_k/∂t0, ∂r_ic/∂T_k = D_kc ∂u_k/∂T, ∂r_ic/∂D_kc = u_k. So JᵀJ needs only,
-// for each pair of overlapping supports, the 9 sums of products of (∂u/∂t0, ∂u/∂T, u).
-class SubmovementModel {
+struct Timing {
+  double t0 = 0.0, T = 0.0;  // s
+};
+
+// Parameters θ = [x0 (d) | t0_k, T_k, D_k (d) for each k]: width 2 + d per submovement.
+struct Layout {
+  int d = 1, K = 1;
+  int width() const { return 2 + d; }
+  int size() const { return d + K * width(); }
+  int base(int k) const { return d + k * width(); }
+};
+
+// The residuals r_ic = x0_c + Σ_k D_kc s_k(t_i) − x_ic and the normal equations for the
+// Levenberg–Marquardt solver. With τ = (t − t0)/T and the features per sample
+//   a_k = s(τ_k),  b_k = ∂s_k/∂t0 = −s'(τ_k)/T_k,  c_k = ∂s_k/∂T = −τ_k s'(τ_k)/T_k,
+// the Jacobian is ∂r_ic/∂x0_c = 1, ∂r_ic/∂t0_k = D_kc b_k, ∂r_ic/∂T_k = D_kc c_k,
+// ∂r_ic/∂D_kc = a_k, so JᵀJ and Jᵀr follow from G = FᵀF and H = FᵀR with F = [1, a, b, c]
+// (n × (1 + 3K)) and R the residuals (n × d). a_k is zero before submovement k's support
+// [first_k, last_k) and one after it, b_k and c_k are zero outside it: each entry of G and H
+// is a dot product over the samples where both of its features can be non-zero.
+class PositionModel {
  public:
-  SubmovementModel(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, int K) : t_(t), v_(v), K_(K), parts_(static_cast<size_t>(K)) {}
+  PositionModel(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, int K)
+      : t_(t), x_(x), layout_{static_cast<int>(x.cols()), K}, first_(static_cast<size_t>(K)), last_(static_cast<size_t>(K)) {}
 
-  // ½ |r|² and, with g and a, the normal equations (LmProblem::Evaluate).
-  double cost(const Eigen::VectorXd& theta, Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj) {
-    evaluate(theta, gradient != nullptr);
-    if (!gradient) return 0.5 * residual_.squaredNorm();
-    Eigen::VectorXd& g = *gradient;
-    Eigen::MatrixXd& a = *jtj;
-    const int d = static_cast<int>(v_.cols()), width = 2 + d;
-    g.setZero();
-    a.setZero();
-    for (int k = 0; k < K_; ++k) {
-      const Part& pk = parts_[static_cast<size_t>(k)];
-      const auto dk = theta.segment(k * width + 2, d);
-      const auto r = residual_.middleRows(pk.first, pk.u.size());
-      const Eigen::VectorXd along = r * dk;  // r_i · D_k per sample of the support
-      g(k * width) = pk.dt0.dot(along);
-      g(k * width + 1) = pk.dT.dot(along);
-      g.segment(k * width + 2, d) = r.transpose() * pk.u;
-      for (int l = k; l < K_; ++l) {
-        const Part& pl = parts_[static_cast<size_t>(l)];
-        const Eigen::Index lo = std::max(pk.first, pl.first), hi = std::min(pk.first + pk.u.size(), pl.first + pl.u.size());
-        if (hi <= lo) continue;
-        // s(x, y) = Σ x_k y_l over the overlap, x, y ∈ {∂u/∂t0, ∂u/∂T, u}.
-        const Eigen::Index m = hi - lo, ok = lo - pk.first, ol = lo - pl.first;
-        const Eigen::VectorXd* xk[3] = {&pk.dt0, &pk.dT, &pk.u};
-        const Eigen::VectorXd* xl[3] = {&pl.dt0, &pl.dT, &pl.u};
-        double sum[3][3];
-        for (int x = 0; x < 3; ++x) {
-          for (int y = 0; y < 3; ++y) sum[x][y] = xk[x]->segment(ok, m).dot(xl[y]->segment(ol, m));
-        }
-        const auto dl = theta.segment(l * width + 2, d);
-        const double dd = dk.dot(dl);
-        Eigen::MatrixXd block = Eigen::MatrixXd::Zero(width, width);
-        for (int x = 0; x < 2; ++x) {
-          for (int y = 0; y < 2; ++y) block(x, y) = dd * sum[x][y];
-          for (int c = 0; c < d; ++c) {
-            block(x, 2 + c) = dk(c) * sum[x][2];
-            block(2 + c, x) = dl(c) * sum[2][x];
-          }
-        }
-        for (int c = 0; c < d; ++c) block(2 + c, 2 + c) = sum[2][2];
-        a.block(k * width, l * width, width, width) = block;
-        if (l != k) a.block(l * width, k * width, width, width) = block.transpose();
+  double operator()(const Eigen::VectorXd& theta, Eigen::VectorXd* gradient, Eigen::MatrixXd* jtj) {
+    const Eigen::Index n = t_.size();
+    const int d = layout_.d, K = layout_.K, m = 1 + 3 * K;
+    features_.resize(n, m);
+    features_.col(0).setOnes();
+    residual_ = -x_;
+    residual_.rowwise() += theta.head(d).transpose();
+    for (int k = 0; k < K; ++k) {
+      const int b = layout_.base(k);
+      const double t0 = theta(b), T = theta(b + 1), inv_T = 1.0 / T;
+      const Eigen::Index first = std::upper_bound(t_.data(), t_.data() + n, t0) - t_.data();
+      const Eigen::Index last = std::max(first, static_cast<Eigen::Index>(std::lower_bound(t_.data(), t_.data() + n, t0 + T) - t_.data()));
+      first_[static_cast<size_t>(k)] = first;
+      last_[static_cast<size_t>(k)] = last;
+      auto a = features_.col(1 + 3 * k);
+      a.head(first).setZero();
+      a.tail(n - last).setOnes();
+      for (Eigen::Index i = first; i < last; ++i) {
+        const double tau = (t_(i) - t0) * inv_T;
+        double s, ds;
+        shape(tau, s, ds);
+        a(i) = s;
+        features_(i, 2 + 3 * k) = -ds * inv_T;
+        features_(i, 3 + 3 * k) = -tau * ds * inv_T;
+      }
+      for (int c = 0; c < d; ++c) residual_.col(c).tail(n - first) += theta(b + 2 + c) * a.tail(n - first);
+    }
+    const double cost = 0.5 * residual_.squaredNorm();
+    if (!gradient) return cost;
+    // Each feature's sample range [lo, hi): the constant [0, n), a_k [first_k, n), b_k and c_k
+    // [first_k, last_k).
+    lo_.resize(m);
+    hi_.resize(m);
+    lo_[0] = 0;
+    hi_[0] = n;
+    for (int k = 0; k < K; ++k) {
+      lo_[1 + 3 * k] = lo_[2 + 3 * k] = lo_[3 + 3 * k] = first_[static_cast<size_t>(k)];
+      hi_[1 + 3 * k] = n;
+      hi_[2 + 3 * k] = hi_[3 + 3 * k] = last_[static_cast<size_t>(k)];
+    }
+    G_.resize(m, m);
+    H_.resize(m, d);
+    for (int p = 0; p < m; ++p) {
+      for (int q = p; q < m; ++q) {
+        const Eigen::Index from = std::max(lo_[p], lo_[q]), to = std::min(hi_[p], hi_[q]);
+        G_(p, q) = G_(q, p) = to > from ? features_.col(p).segment(from, to - from).dot(features_.col(q).segment(from, to - from)) : 0.0;
+      }
+      for (int c = 0; c < d; ++c) {
+        H_(p, c) = hi_[p] > lo_[p] ? features_.col(p).segment(lo_[p], hi_[p] - lo_[p]).dot(residual_.col(c).segment(lo_[p], hi_[p] - lo_[p])) : 0.0;
       }
     }
-    return 0.5 * residual_.squaredNorm();
+    const Eigen::MatrixXd& G = G_;
+    const Eigen::MatrixXd& H = H_;
+    Eigen::VectorXd& g = *gradient;
+    Eigen::MatrixXd& a = *jtj;
+    g.setZero();
+    a.setZero();
+    for (int c = 0; c < d; ++c) {
+      g(c) = H(0, c);
+      a(c, c) = G(0, 0);
+    }
+    for (int k = 0; k < K; ++k) {
+      const int bk = layout_.base(k), fa = 1 + 3 * k, fb = fa + 1, fc = fa + 2;
+      const Eigen::VectorXd Dk = theta.segment(bk + 2, d);
+      g(bk) = H.row(fb).dot(Dk);
+      g(bk + 1) = H.row(fc).dot(Dk);
+      for (int c = 0; c < d; ++c) {
+        g(bk + 2 + c) = H(fa, c);
+        a(c, bk) = Dk(c) * G(0, fb);
+        a(c, bk + 1) = Dk(c) * G(0, fc);
+        a(c, bk + 2 + c) = G(0, fa);
+      }
+      for (int l = k; l < K; ++l) {
+        const int bl = layout_.base(l), ga = 1 + 3 * l, gb = ga + 1, gc = ga + 2;
+        const Eigen::VectorXd Dl = theta.segment(bl + 2, d);
+        const double dd = Dk.dot(Dl);
+        a(bk, bl) = dd * G(fb, gb);
+        a(bk, bl + 1) = dd * G(fb, gc);
+        a(bk + 1, bl) = dd * G(fc, gb);
+        a(bk + 1, bl + 1) = dd * G(fc, gc);
+        for (int c = 0; c < d; ++c) {
+          a(bk, bl + 2 + c) = Dk(c) * G(fb, ga);
+          a(bk + 1, bl + 2 + c) = Dk(c) * G(fc, ga);
+          a(bk + 2 + c, bl + 2 + c) = G(fa, ga);
+          if (l != k) {
+            a(bk + 2 + c, bl) = Dl(c) * G(fa, gb);
+            a(bk + 2 + c, bl + 1) = Dl(c) * G(fa, gc);
+          }
+        }
+      }
+    }
+    a.triangularView<Eigen::StrictlyLower>() = a.transpose();
+    return cost;
   }
 
  private:
-  struct Part {
-    Eigen::Index first = 0;      // first sample of the support
-    Eigen::VectorXd u, dt0, dT;  // over the support
-  };
-
-  void evaluate(const Eigen::VectorXd& theta, bool derivatives) {
-    const Eigen::Index n = t_.size();
-    const int d = static_cast<int>(v_.cols()), width = 2 + d;
-    residual_ = -v_;
-    for (int k = 0; k < K_; ++k) {
-      const double t0 = theta(k * width), T = theta(k * width + 1);
-      Part& part = parts_[static_cast<size_t>(k)];
-      const auto first = std::upper_bound(t_.data(), t_.data() + n, t0) - t_.data();
-      const auto last = std::lower_bound(t_.data(), t_.data() + n, t0 + T) - t_.data();
-      part.first = first;
-      const Eigen::Index m = std::max<Eigen::Index>(0, last - first);
-      part.u.resize(m);
-      if (derivatives) {
-        part.dt0.resize(m);
-        part.dT.resize(m);
-      }
-      const double inv_T = 1.0 / T, inv_T2 = inv_T * inv_T;
-      for (Eigen::Index j = 0; j < m; ++j) {
-        const double tau = (t_(first + j) - t0) * inv_T;
-        const bool inside = tau > 0.0 && tau < 1.0;
-        const double q = tau * (1.0 - tau);
-        const double f = inside ? 30.0 * q * q : 0.0, df = inside ? 60.0 * q * (1.0 - 2.0 * tau) : 0.0;
-        part.u(j) = f * inv_T;
-        if (derivatives) {
-          part.dt0(j) = -df * inv_T2;
-          part.dT(j) = -(tau * df + f) * inv_T2;
-        }
-      }
-      for (int c = 0; c < d; ++c) residual_.col(c).segment(first, m) += theta(k * width + 2 + c) * part.u;
-    }
-  }
-
   const Eigen::VectorXd& t_;
-  const Eigen::MatrixXd& v_;
-  int K_;
-  std::vector<Part> parts_;
-  Eigen::MatrixXd residual_;
+  const Eigen::MatrixXd& x_;
+  Layout layout_;
+  std::vector<Eigen::Index> first_, last_, lo_, hi_;
+  Eigen::MatrixXd features_, residual_, G_, H_;
 };
 
-using Params = std::vector<std::vector<double>>;  // K blocks of 2 + d
-
-Eigen::MatrixXd model_velocity(const Eigen::VectorXd& t, const Params& p, int d) {
-  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(t.size(), d);
-  for (const auto& b : p) {
+// The shapes s_k(t_i) of the given timings with a leading column of ones: n × (1 + K).
+Eigen::MatrixXd shapes(const Eigen::VectorXd& t, const std::vector<Timing>& timings) {
+  Eigen::MatrixXd B(t.size(), 1 + static_cast<Eigen::Index>(timings.size()));
+  B.col(0).setOnes();
+  for (size_t k = 0; k < timings.size(); ++k) {
     for (Eigen::Index i = 0; i < t.size(); ++i) {
-      const double w = unit_speed(b[0], b[1], t(i));
-      for (int c = 0; c < d; ++c) out(i, c) += b[2 + static_cast<size_t>(c)] * w;
+      double s, ds;
+      shape((t(i) - timings[k].t0) / timings[k].T, s, ds);
+      B(i, 1 + static_cast<Eigen::Index>(k)) = s;
     }
   }
-  return out;
+  return B;
 }
 
-struct Solved {
-  Params params;
-  double rss = 0.0;
+struct Candidate {
+  Eigen::VectorXd theta;
+  double rss = std::numeric_limits<double>::infinity();
   FitSummary summary;
 };
 
-Solved solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, Params p, const SubmovementOptions& o) {
-  const Eigen::Index n = t.size();
-  const int d = static_cast<int>(v.cols()), K = static_cast<int>(p.size()), width = 2 + d;
-  const double span = t(n - 1) - t(0), reach = std::max(2 * span, 2 * o.min_duration);
-  SubmovementModel model(t, v, K);
-  detail::LmProblem problem(K * width, [&](const Eigen::VectorXd& x, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
-    return model.cost(x, g, a);
-  });
-  Eigen::VectorXd theta(K * width);
-  for (int k = 0; k < K; ++k) {
-    for (int j = 0; j < width; ++j) theta(k * width + j) = p[static_cast<size_t>(k)][static_cast<size_t>(j)];
-    problem.lower(k * width) = t(0) - reach;  // t0
-    problem.upper(k * width) = t(n - 1);
-    problem.lower(k * width + 1) = o.min_duration;  // T
-    problem.upper(k * width + 1) = reach;
+// θ for the given timings with x0 and the displacements by linear least squares (the model is
+// linear in them): every start of the nonlinear fit is the best one for its timings.
+Eigen::VectorXd linear_start(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const std::vector<Timing>& timings) {
+  const Layout layout{static_cast<int>(x.cols()), static_cast<int>(timings.size())};
+  const Eigen::MatrixXd C = shapes(t, timings).colPivHouseholderQr().solve(x);  // (1 + K) × d
+  Eigen::VectorXd theta(layout.size());
+  theta.head(layout.d) = C.row(0).transpose();
+  for (int k = 0; k < layout.K; ++k) {
+    theta(layout.base(k)) = timings[static_cast<size_t>(k)].t0;
+    theta(layout.base(k) + 1) = timings[static_cast<size_t>(k)].T;
+    theta.segment(layout.base(k) + 2, layout.d) = C.row(1 + k).transpose();
   }
-  detail::LmOptions lm;
-  lm.max_iterations = o.max_iterations;
-  Solved out;
-  out.summary = detail::levenberg_marquardt(problem, theta, lm);
-  for (int k = 0; k < K; ++k) {
-    for (int j = 0; j < width; ++j) p[static_cast<size_t>(k)][static_cast<size_t>(j)] = theta(k * width + j);
-  }
-  out.params = std::move(p);
-  out.rss = 2 * model.cost(theta, nullptr, nullptr);
+  return theta;
+}
+
+std::vector<Timing> timings_of(const Eigen::VectorXd& theta, const Layout& layout) {
+  std::vector<Timing> out;
+  for (int k = 0; k < layout.K; ++k) out.push_back({theta(layout.base(k)), theta(layout.base(k) + 1)});
   return out;
 }
 
-// A new submovement where the residual speed peaks: T from the residual's width at half its
-// height (a minimum-jerk speed profile is above half its peak for 0.538 T), displacement from
-// the residual velocity at the peak (peak speed = 1.875 |D| / T).
-std::vector<double> next_submovement(const Eigen::VectorXd& t, const Eigen::MatrixXd& residual,
-                                     const SubmovementOptions& o) {
-  const Eigen::VectorXd r = residual.rowwise().norm();
-  Eigen::Index peak = 0;
-  r.maxCoeff(&peak);
-  Eigen::Index lo = peak, hi = peak;
-  while (lo > 0 && r(lo - 1) >= 0.5 * r(peak)) --lo;
-  while (hi < r.size() - 1 && r(hi + 1) >= 0.5 * r(peak)) ++hi;
-  const double span = t(t.size() - 1) - t(0);
-  const double T = std::clamp((t(hi) - t(lo)) / 0.538, o.min_duration, std::max(span, o.min_duration));
-  std::vector<double> b = {t(peak) - T / 2, T};
-  for (Eigen::Index c = 0; c < residual.cols(); ++c) b.push_back(residual(peak, c) * T / 1.875);
-  return b;
+// Bounds of every submovement: T_k in [min_duration, 2 × span], t0_k from one span before the
+// data to their end (a submovement must reach into the data).
+struct Bounds {
+  double t0_lo, t0_hi, T_lo, T_hi;
+};
+
+Candidate solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, Eigen::VectorXd theta, const Bounds& bounds,
+                int max_iterations) {
+  const Layout layout{static_cast<int>(x.cols()), static_cast<int>((theta.size() - x.cols()) / (2 + x.cols()))};
+  PositionModel model(t, x, layout.K);
+  detail::LmProblem problem(layout.size(), [&](const Eigen::VectorXd& p, Eigen::VectorXd* g, Eigen::MatrixXd* a) {
+    return model(p, g, a);
+  });
+  for (int k = 0; k < layout.K; ++k) {
+    problem.lower(layout.base(k)) = bounds.t0_lo;
+    problem.upper(layout.base(k)) = bounds.t0_hi;
+    problem.lower(layout.base(k) + 1) = bounds.T_lo;
+    problem.upper(layout.base(k) + 1) = bounds.T_hi;
+  }
+  detail::LmOptions lm;
+  lm.max_iterations = max_iterations;
+  // The criterion needs RSS to a small fraction of σ², i.e. ≈ 1/n of RSS: 1e-7 is ample.
+  lm.function_tolerance = 1e-7;
+  lm.parameter_tolerance = 1e-8;
+
+  Candidate out;
+  out.summary = detail::levenberg_marquardt(problem, theta, lm);
+  out.rss = 2 * model(theta, nullptr, nullptr);
+  out.theta = std::move(theta);
+  return out;
+}
+
+// Where a further submovement would explain most of the residual of the current fit: a grid
+// of timings (durations 0.2–0.9 × the movement's duration, onsets every eighth of the duration
+// across the data), each scored by the drop in RSS when its shape joins the linear part of the
+// model (x0 and every D re-solved with the current timings held). With B the current shapes,
+// s the candidate's and r the residual: drop = |s̃ᵀ r|² / s̃ᵀs̃, s̃ = s − B (BᵀB)⁻¹ Bᵀ s.
+// Returns the `count` best timings that differ from each other (onsets ≥ 0.05 s or durations
+// ≥ 30% apart), best first.
+std::vector<Timing> best_new_timings(const Eigen::VectorXd& t, const Eigen::MatrixXd& residual,
+                                     const std::vector<Timing>& timings, double duration, const Bounds& bounds,
+                                     size_t count) {
+  const Eigen::MatrixXd B = shapes(t, timings);
+  const Eigen::LDLT<Eigen::MatrixXd> btb(B.transpose() * B);
+  const Eigen::MatrixXd btr = B.transpose() * residual;
+  std::vector<std::pair<double, Timing>> scored;
+  Eigen::VectorXd s(t.size());
+  for (const double fraction : {0.2, 0.3, 0.45, 0.65, 0.9}) {
+    const double T = std::clamp(fraction * duration, 2 * bounds.T_lo, bounds.T_hi);
+    for (double t0 = t(0) - 0.5 * T; t0 < t(t.size() - 1) - 0.25 * T; t0 += T / 8) {
+      for (Eigen::Index i = 0; i < t.size(); ++i) {
+        double ds;
+        shape((t(i) - t0) / T, s(i), ds);
+      }
+      const Eigen::VectorXd bts = B.transpose() * s;
+      const Eigen::VectorXd solved = btb.solve(bts);
+      const double norm = s.squaredNorm() - bts.dot(solved);
+      if (!(norm > 1e-9 * s.squaredNorm())) continue;
+      const Eigen::RowVectorXd projection = s.transpose() * residual - solved.transpose() * btr;
+      scored.push_back({projection.squaredNorm() / norm, Timing{t0, T}});
+    }
+  }
+  std::stable_sort(scored.begin(), scored.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::vector<Timing> out;
+  for (const auto& [drop, timing] : scored) {
+    if (out.size() == count) break;
+    const bool distinct = std::all_of(out.begin(), out.end(), [&](const Timing& o) {
+      return std::abs(o.t0 - timing.t0) >= 0.05 || std::abs(o.T - timing.T) >= 0.3 * std::max(o.T, timing.T);
+    });
+    if (distinct) out.push_back(timing);
+  }
+  if (out.empty()) out.push_back({t(0), std::clamp(duration, 2 * bounds.T_lo, bounds.T_hi)});
+  return out;
+}
+
+// Third differences of white noise of SD σ have variance 20 σ²; the median absolute deviation
+// keeps the movement itself (and outliers) out. RMS over coordinates; 0 with fewer than 8 samples.
+double difference_noise_sd(const Eigen::MatrixXd& x) {
+  const Eigen::Index n = x.rows();
+  if (n < 8) return 0.0;
+  double sum = 0.0;
+  std::vector<double> e(static_cast<size_t>(n - 3));
+  for (Eigen::Index c = 0; c < x.cols(); ++c) {
+    for (Eigen::Index i = 0; i + 3 < n; ++i) {
+      e[static_cast<size_t>(i)] = x(i + 3, c) - 3 * x(i + 2, c) + 3 * x(i + 1, c) - x(i, c);
+    }
+    auto middle = e.begin() + static_cast<std::ptrdiff_t>(e.size() / 2);
+    std::nth_element(e.begin(), middle, e.end());
+    const double med = *middle;
+    for (double& v : e) v = std::abs(v - med);
+    std::nth_element(e.begin(), middle, e.end());
+    const double sd = 1.4826 * *middle / std::sqrt(20.0);
+    sum += sd * sd;
+  }
+  return std::sqrt(sum / static_cast<double>(x.cols()));
+}
+
+// θ with K − 1 submovements when two of the K have the same timing (onsets and durations within
+// 1e-3 × the data's span): their displacements summed into one. nullopt when none do.
+std::optional<Eigen::VectorXd> merge_duplicates(const Eigen::VectorXd& theta, const Layout& layout, double span) {
+  for (int k = 0; k < layout.K; ++k) {
+    for (int l = k + 1; l < layout.K; ++l) {
+      const int bk = layout.base(k), bl = layout.base(l);
+      if (std::abs(theta(bk) - theta(bl)) > 1e-3 * span || std::abs(theta(bk + 1) - theta(bl + 1)) > 1e-3 * span) continue;
+      const Layout fewer{layout.d, layout.K - 1};
+      Eigen::VectorXd out(fewer.size());
+      out.head(layout.d) = theta.head(layout.d);
+      int j = 0;
+      for (int m = 0; m < layout.K; ++m) {
+        if (m == l) continue;
+        out.segment(fewer.base(j), layout.width()) = theta.segment(layout.base(m), layout.width());
+        if (m == k) out.segment(fewer.base(j) + 2, layout.d) += theta.segment(bl + 2, layout.d);
+        ++j;
+      }
+      return out;
+    }
+  }
+  return std::nullopt;
 }
 
 }  // namespace
 
-SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd& v, const Movement& m,
+SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Movement& m,
                                 const FitWindow& window, const SubmovementOptions& o, const MinimumJerkFit* seed) {
   o.validate();
   SubmovementFit fit;
   fit.index = m.index;
-  const int d = static_cast<int>(v.cols());
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  fit.rmse = fit.noise_sd = fit.reduced_chi2 = nan;
+  const int d = static_cast<int>(x.cols());
   const auto [first, last] = detail::sample_range(t, std::max(window.start, m.onset_t - o.margin),
                                                   std::min(window.stop, m.offset_t + o.margin));
   const int n = static_cast<int>(last - first);
-  if (n < 2 * (2 + d)) {
+  fit.samples = n;
+  if (n < 2 * (2 * d + 2)) {
     fit.summary.message = "too few samples (" + std::to_string(n) + ") around the movement to fit";
-    fit.rmse = std::numeric_limits<double>::quiet_NaN();
+    fit.stopped_by = "samples";
     return fit;
   }
   const Eigen::VectorXd ts = t.segment(first, n);
-  const Eigen::MatrixXd vs = v.middleRows(first, n);
-  // K = 1 starts from the minimum-jerk fit, or from the segmentation with the displacement
-  // as the integral of the velocity.
-  std::vector<double> one;
-  if (seed && seed->summary.converged && std::isfinite(seed->T)) {
+  // The fit works on (x − x_first) / A, A the movement's path length (else the window's largest
+  // excursion from its first sample), so that no tolerance or bound of the solver depends on the
+  // position unit or origin: the chosen K is the same in mm and in m.
+  const Eigen::RowVectorXd origin = x.row(first);
+  double A = std::isfinite(m.path_length) && m.path_length > 0 ? m.path_length : 0.0;
+  if (!(A > 0)) A = (x.middleRows(first, n).rowwise() - origin).rowwise().norm().maxCoeff();
+  if (!(A > 0)) A = 1.0;  // constant data: one submovement of zero size
+  const Eigen::MatrixXd xs = (x.middleRows(first, n).rowwise() - origin) / A;
+  fit.noise_sd = std::max(o.noise_sd > 0 ? o.noise_sd : A * difference_noise_sd(xs), o.noise_floor * A);
+  const double sigma = fit.noise_sd / A;
+
+  const double span = ts(n - 1) - ts(0);
+  const Bounds bounds{ts(0) - span, ts(n - 1), o.min_duration, std::max(2 * span, 2 * o.min_duration)};
+  const double duration = std::max(m.duration, 4 * o.min_duration);
+  // K = 1 starts from the minimum-jerk fit, or from the segmentation's threshold crossings.
+  Timing one;
+  if (seed && seed->summary.converged && std::isfinite(seed->T) && std::isfinite(seed->t0)) {
     one = {seed->t0, seed->T};
-    for (int c = 0; c < d; ++c) one.push_back(seed->end(c) - seed->start(c));
   } else {
     const double phase = minimum_jerk_threshold_phase(0.05);
-    const double T = std::max(m.duration / (1 - 2 * phase), o.min_duration);
-    one = {m.onset_t - phase * T, T};
-    Eigen::VectorXd displacement = Eigen::VectorXd::Zero(d);
-    for (int i = 1; i < n; ++i) displacement += 0.5 * (ts(i) - ts(i - 1)) * (vs.row(i) + vs.row(i - 1)).transpose();
-    for (int c = 0; c < d; ++c) one.push_back(displacement(c));
+    one.T = std::max(m.duration / (1 - 2 * phase), o.min_duration);
+    one.t0 = m.onset_t - phase * one.T;
   }
-  const double samples = static_cast<double>(n) * d;
-  Params params = {one};
-  std::vector<Solved> solved;
-  size_t best = 0;
-  for (int K = 1; K <= o.max_submovements; ++K) {
-    if (K > 1) params.push_back(next_submovement(ts, vs - model_velocity(ts, solved.back().params, d), o));
-    if (n * d <= K * (2 + d)) break;  // more parameters than data
-    solved.push_back(solve(ts, vs, params, o));
-    const Solved& s = solved.back();
-    // BIC = n ln(RSS / n) + p ln n, p = K (2 + d) parameters.
-    const double bic = samples * std::log(std::max(s.rss, 1e-300) / samples) + K * (2 + d) * std::log(samples);
-    fit.bic.push_back(bic);
-    if (bic < fit.bic[best]) best = solved.size() - 1;
-    params = s.params;
+  one.T = std::clamp(one.T, bounds.T_lo, bounds.T_hi);
+  one.t0 = std::clamp(one.t0, bounds.t0_lo, bounds.t0_hi);
+
+  const double observations = static_cast<double>(n) * d;
+  auto bic = [&](const Candidate& c, int K) {
+    return c.rss / (sigma * sigma) + (d + K * (2.0 + d)) * std::log(observations);
+  };
+  auto at_bound = [&](const Eigen::VectorXd& theta, const Layout& layout) {
+    const double tolerance = 1e-7 * std::max(span, 1e-3);
+    for (int k = 0; k < layout.K; ++k) {
+      const double t0 = theta(layout.base(k)), T = theta(layout.base(k) + 1);
+      if (t0 - bounds.t0_lo <= tolerance || bounds.t0_hi - t0 <= tolerance) return true;
+      if (T - bounds.T_lo <= tolerance || bounds.T_hi - T <= tolerance) return true;
+    }
+    return false;
+  };
+  auto smallest = [&](const Eigen::VectorXd& theta, const Layout& layout) {
+    double out = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < layout.K; ++k) out = std::min(out, theta.segment(layout.base(k) + 2, d).norm());
+    return out;  // unit: A
+  };
+
+  Candidate chosen = solve(ts, xs, linear_start(ts, xs, {one}), bounds, o.max_iterations);
+  int K = 1, merges = 0;
+  fit.bic.push_back(bic(chosen, 1));
+  fit.stopped_by = "max";
+  while (K < o.max_submovements) {
+    const Layout next{d, K + 1};
+    if (observations <= next.size()) {
+      fit.stopped_by = "samples";
+      break;
+    }
+    // Starts for K + 1: the K fit with a submovement where the residual is worst explained,
+    // and the K fit with each of its submovements split in two (an early and a late part,
+    // overlapping). The lowest RSS wins.
+    const std::vector<Timing> current = timings_of(chosen.theta, Layout{d, K});
+    Eigen::MatrixXd C(1 + K, d);  // x0 and the displacements, as rows
+    C.row(0) = chosen.theta.head(d).transpose();
+    for (int k = 0; k < K; ++k) C.row(1 + k) = chosen.theta.segment(Layout{d, K}.base(k) + 2, d).transpose();
+    const Eigen::MatrixXd residual = xs - shapes(ts, current) * C;
+    std::vector<std::vector<Timing>> starts;
+    for (const Timing& timing : best_new_timings(ts, residual, current, duration, bounds, 3)) {
+      starts.push_back(current);
+      starts.back().push_back(timing);
+    }
+    for (int j = 0; j < K; ++j) {
+      std::vector<Timing> split = current;
+      const Timing p = current[static_cast<size_t>(j)];
+      split[static_cast<size_t>(j)] = {p.t0, std::max(0.6 * p.T, 2 * bounds.T_lo)};
+      split.push_back({p.t0 + 0.4 * p.T, std::max(0.6 * p.T, 2 * bounds.T_lo)});
+      starts.push_back(split);
+    }
+    // Every start runs to convergence; the K + 1 fit is the lowest RSS among those whose
+    // submovements are all large enough and inside the bounds (else the lowest, which then
+    // ends the search).
+    Candidate best, best_feasible;
+    for (const auto& start : starts) {
+      Candidate c = solve(ts, xs, linear_start(ts, xs, start), bounds, o.max_iterations);
+      const bool feasible = smallest(c.theta, next) >= o.min_fraction && !at_bound(c.theta, next);
+      if (feasible && c.rss < best_feasible.rss) best_feasible = c;
+      if (c.rss < best.rss) best = std::move(c);
+    }
+    if (std::isfinite(best_feasible.rss)) best = std::move(best_feasible);
+    // Two submovements with the same timing are one: the K + 1 fit then holds a better K fit
+    // (merged), which replaces the current one before K + 1 is tried again.
+    if (merges < 2) {
+      if (auto merged = merge_duplicates(best.theta, next, span)) {
+        Candidate c = solve(ts, xs, *merged, bounds, o.max_iterations);
+        if (c.rss < chosen.rss) {
+          ++merges;
+          chosen = std::move(c);
+          fit.bic.back() = bic(chosen, K);
+          continue;
+        }
+      }
+    }
+    const double score = bic(best, K + 1);
+    fit.bic.push_back(score);
+    if (!(score < fit.bic[static_cast<size_t>(K - 1)])) {
+      fit.stopped_by = "criterion";
+      break;
+    }
+    if (smallest(best.theta, next) < o.min_fraction) {
+      fit.stopped_by = "size";
+      break;
+    }
+    if (at_bound(best.theta, next)) {
+      fit.stopped_by = "bound";
+      break;
+    }
+    // Before K + 1 is taken: a better K fit hidden in it (one submovement left out, the rest
+    // refitted) means the K fit was a local minimum; it replaces the current one and K + 1
+    // is tried again from it.
+    if (merges < 3) {
+      Candidate reduced;
+      for (int j = 0; j < K + 1; ++j) {
+        Eigen::VectorXd theta(Layout{d, K}.size());
+        theta.head(d) = best.theta.head(d);
+        for (int k = 0, m = 0; k < K + 1; ++k) {
+          if (k != j) theta.segment(Layout{d, K}.base(m++), 2 + d) = best.theta.segment(next.base(k), 2 + d);
+        }
+        Candidate c = solve(ts, xs, theta, bounds, o.max_iterations);
+        if (c.rss < reduced.rss) reduced = std::move(c);
+      }
+      if (reduced.rss < chosen.rss * (1 - 1e-6)) {
+        ++merges;
+        chosen = std::move(reduced);
+        fit.bic.pop_back();
+        fit.bic.back() = bic(chosen, K);
+        continue;
+      }
+    }
+    chosen = std::move(best);
+    ++K;
   }
-  const Solved& chosen = solved[best];
-  for (const auto& b : chosen.params) {
+  const Layout layout{d, K};
+  for (int k = 0; k < K; ++k) {
     Submovement part;
-    part.t0 = b[0];
-    part.T = b[1];
-    part.displacement = Eigen::Map<const Eigen::VectorXd>(b.data() + 2, d);
+    part.t0 = chosen.theta(layout.base(k));
+    part.T = chosen.theta(layout.base(k) + 1);
+    part.displacement = A * chosen.theta.segment(layout.base(k) + 2, d);
     fit.parts.push_back(part);
   }
   std::sort(fit.parts.begin(), fit.parts.end(), [](const Submovement& a, const Submovement& b) { return a.t0 < b.t0; });
-  fit.rmse = std::sqrt(chosen.rss / n);
-  fit.samples = n;
+  fit.rmse = A * std::sqrt(chosen.rss / observations);
+  fit.reduced_chi2 = chosen.rss / (sigma * sigma) / std::max(1.0, observations - layout.size());
   fit.summary = chosen.summary;
+  fit.summary.cost *= A * A;
   return fit;
 }
 
 Table submovements_table(const std::vector<SubmovementFit>& fits, int dims) {
   std::vector<int64_t> movement, part, count;
-  std::vector<double> t0, T, bic;
+  std::vector<double> t0, T, bic, reduced_chi2, noise_sd;
+  std::vector<std::string> stopped_by;
   std::vector<std::vector<double>> displacement(static_cast<size_t>(dims));
   for (const auto& f : fits) {
     for (size_t k = 0; k < f.parts.size(); ++k) {
@@ -269,7 +525,10 @@ Table submovements_table(const std::vector<SubmovementFit>& fits, int dims) {
       t0.push_back(f.parts[k].t0);
       T.push_back(f.parts[k].T);
       for (int c = 0; c < dims; ++c) displacement[static_cast<size_t>(c)].push_back(f.parts[k].displacement(c));
-      bic.push_back(f.bic.empty() ? std::nan("") : f.bic[f.parts.size() - 1]);
+      bic.push_back(f.bic.size() >= f.parts.size() ? f.bic[f.parts.size() - 1] : std::nan(""));
+      reduced_chi2.push_back(f.reduced_chi2);
+      noise_sd.push_back(f.noise_sd);
+      stopped_by.push_back(f.stopped_by);
     }
   }
   Table table;
@@ -280,6 +539,9 @@ Table submovements_table(const std::vector<SubmovementFit>& fits, int dims) {
   for (int c = 0; c < dims; ++c) table.add("displacement_" + detail::coordinate_name(c), displacement[static_cast<size_t>(c)]);
   table.add("K", count);
   table.add("bic", bic);
+  table.add("reduced_chi2", reduced_chi2);
+  table.add("noise_sd", noise_sd);
+  table.add("stopped_by", stopped_by);
   return table;
 }
 

@@ -20,7 +20,8 @@ class ResultsWriter;  // motionkit/io/results.hpp
 struct GenerateOptions {
   // reach: rest-to-rest minimum jerk; macc: MACC profile; via: minimum jerk through via
   // points; sines: sums of sinusoids; recording: rests and several reaches in one trial;
-  // fitts: blocks of reaches whose movement times follow `law`.
+  // fitts: blocks of reaches whose movement times follow `law`; submovements: one movement of
+  // `submovements` overlapping minimum-jerk submovements (make_submovements says how drawn).
   std::string kind = "reach";
   uint64_t seed = 1;
   double rate_hz = 200.0;      // sample rate, Hz, > 0
@@ -44,6 +45,11 @@ struct GenerateOptions {
   double rest_max = 0.0;       // s, rests between reaches in [rest, rest_max]
   double jerk_limit_max = 0.0; // recording: MACC u_norm in [jerk_limit, jerk_limit_max]
   std::string models = "minjerk";  // recording: minjerk, macc or mixed (half each, in random order)
+  // submovements: K per trial, in [1, 8]; each submovement's share of the amplitude is at least
+  // min(submovement_fraction, 0.8 / K), submovement_fraction in [0, 0.5]. Durations and the
+  // amplitude are drawn as for recording (duration_max, amplitude_max).
+  int submovements = 2;
+  double submovement_fraction = 0.3;
   std::vector<double> frequencies = {0.3, 0.7, 1.1, 1.4};     // sines: Hz, > 0
   std::vector<double> widths = {0.01, 0.02, 0.04};            // fitts: target widths, m
   std::vector<double> amplitudes = {0.1, 0.2};                // fitts: target distances, m
@@ -65,10 +71,18 @@ struct GeneratedMovement {
   double u_norm = std::numeric_limits<double>::quiet_NaN();  // macc: u_m2 in units of L/T³
 };
 
+// One minimum-jerk submovement of a `submovements` trial: x(t) += D s((t − t0) / T).
+struct GeneratedSubmovement {
+  double t0 = 0.0;               // s
+  double T = 0.0;                // s
+  Eigen::VectorXd displacement;  // m, d
+};
+
 struct GeneratedTrial {
   Trial trial;                            // noisy samples, unit m
   std::array<Eigen::MatrixXd, 6> truth;   // noise-free position and derivatives 1–5, N × d
   std::vector<GeneratedMovement> movements;
+  std::vector<GeneratedSubmovement> submovements;  // kind submovements, in onset order; else empty
   // Times (s) where a derivative of order ≤ 5 of the truth jumps: movement onsets and
   // offsets, MACC switching times, via points. Finite differences are not valid across them.
   std::vector<double> breakpoints;
@@ -89,7 +103,8 @@ std::filesystem::path sheet_path_for(const std::filesystem::path& csv);   // FIL
 
 // Writes FILE.truth.h5: each trial's raw samples as in a results file, plus a `truth` group
 // (position … crackle, N × d; movements, a table with onset_t, offset_t, amplitude, model,
-// u_norm; breakpoints [B]; the parameters as attributes). `config` is the JSON stored as the root attribute.
+// u_norm; breakpoints [B]; submovements (kind submovements), a table with submovement, t0, T,
+// displacement_<c>; the parameters as attributes). `config` is the JSON stored as the root attribute.
 void write_truth(const std::filesystem::path& path, const std::vector<GeneratedTrial>& trials,
                  const std::string& command_line, const std::string& config);
 // The same into a writer the caller commits (format "motionkit-truth").

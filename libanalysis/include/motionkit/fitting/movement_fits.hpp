@@ -35,9 +35,10 @@ struct MovementFits {
   std::vector<SubmovementFit> submovements;
 };
 
-// Fits `movements` of the trial; `k` is its smoothed trajectory (velocity and speed for MACC
-// and submovements; positions unless options.data = raw). Raw samples with a NaN coordinate
-// are left out of a raw fit.
+// Fits `movements` of the trial; `k` is its smoothed trajectory (velocity and speed for MACC;
+// positions unless options.data = raw). Raw samples with a NaN coordinate are left out of a
+// raw fit; the submovement fit always uses the raw samples (options.submovements.noise_sd: the
+// smoother's noise SD).
 MovementFits fit_movements(const Trial& trial, const Kinematics& k, const std::vector<Movement>& movements,
                            const FitOptions& options);
 
