@@ -315,6 +315,9 @@ double difference_noise_sd(const Eigen::MatrixXd& x) {
   return std::sqrt(sum / static_cast<double>(x.cols()));
 }
 
+// Largest Σ_k |D_k| of an admissible decomposition, in units of the movement's path length.
+constexpr double kMaxTravel = 1.5;
+
 // θ with K − 1 submovements when two of the K have the same timing (onsets and durations within
 // 1e-3 × the data's span): their displacements summed into one. nullopt when none do.
 std::optional<Eigen::VectorXd> merge_duplicates(const Eigen::VectorXd& theta, const Layout& layout, double span) {
@@ -397,10 +400,23 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
     }
     return false;
   };
-  auto smallest = [&](const Eigen::VectorXd& theta, const Layout& layout) {
-    double out = std::numeric_limits<double>::infinity();
-    for (int k = 0; k < layout.K; ++k) out = std::min(out, theta.segment(layout.base(k) + 2, d).norm());
-    return out;  // unit: A
+  // Why a decomposition with more than one submovement is not admissible ("" when it is): a
+  // submovement smaller than min_fraction of the path length (unit A), submovements that
+  // travel more than kMaxTravel × the path length in all (opposed ones cancelling each other:
+  // the data's path is at most Σ |D_k|, with equality for aligned successive submovements), or
+  // a parameter at its bound.
+  auto rejection = [&](const Eigen::VectorXd& theta, const Layout& layout) -> std::string {
+    if (layout.K == 1) return "";
+    double smallest = std::numeric_limits<double>::infinity(), travel = 0.0;
+    for (int k = 0; k < layout.K; ++k) {
+      const double size = theta.segment(layout.base(k) + 2, d).norm();
+      smallest = std::min(smallest, size);
+      travel += size;
+    }
+    if (smallest < o.min_fraction) return "size";
+    if (travel > kMaxTravel) return "cancelling";
+    if (at_bound(theta, layout)) return "bound";
+    return "";
   };
 
   Candidate chosen = solve(ts, xs, linear_start(ts, xs, {one}), bounds, o.max_iterations);
@@ -439,7 +455,7 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
     Candidate best, best_feasible;
     for (const auto& start : starts) {
       Candidate c = solve(ts, xs, linear_start(ts, xs, start), bounds, o.max_iterations);
-      const bool feasible = smallest(c.theta, next) >= o.min_fraction && !at_bound(c.theta, next);
+      const bool feasible = rejection(c.theta, next).empty();
       if (feasible && c.rss < best_feasible.rss) best_feasible = c;
       if (c.rss < best.rss) best = std::move(c);
     }
@@ -449,7 +465,7 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
     if (merges < 2) {
       if (auto merged = merge_duplicates(best.theta, next, span)) {
         Candidate c = solve(ts, xs, *merged, bounds, o.max_iterations);
-        if (c.rss < chosen.rss) {
+        if (c.rss < chosen.rss && rejection(c.theta, Layout{d, K}).empty()) {
           ++merges;
           chosen = std::move(c);
           fit.bic.back() = bic(chosen, K);
@@ -463,12 +479,8 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
       fit.stopped_by = "criterion";
       break;
     }
-    if (smallest(best.theta, next) < o.min_fraction) {
-      fit.stopped_by = "size";
-      break;
-    }
-    if (at_bound(best.theta, next)) {
-      fit.stopped_by = "bound";
+    if (const std::string why = rejection(best.theta, next); !why.empty()) {
+      fit.stopped_by = why;
       break;
     }
     // Before K + 1 is taken: a better K fit hidden in it (one submovement left out, the rest
@@ -483,7 +495,7 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
           if (k != j) theta.segment(Layout{d, K}.base(m++), 2 + d) = best.theta.segment(next.base(k), 2 + d);
         }
         Candidate c = solve(ts, xs, theta, bounds, o.max_iterations);
-        if (c.rss < reduced.rss) reduced = std::move(c);
+        if (c.rss < reduced.rss && rejection(c.theta, Layout{d, K}).empty()) reduced = std::move(c);
       }
       if (reduced.rss < chosen.rss * (1 - 1e-6)) {
         ++merges;
