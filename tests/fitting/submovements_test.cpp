@@ -7,6 +7,7 @@
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/datasets/synthetic.hpp"
+#include "motionkit/models/macc.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
 #include "motionkit/quality/quality.hpp"
 #include "motionkit/smoothing/smoother.hpp"
@@ -145,6 +146,40 @@ TEST(Submovements, SmallerSubmovementsThanTheMinimumAreNotCounted) {
   f = fit(r, 1e-5, o);
   ASSERT_EQ(f.parts.size(), 2u);
   EXPECT_NEAR(f.parts[1].t0, 0.45, 0.01);
+}
+
+TEST(Submovements, MovementsOfAnotherShapeGetOnlyAdmissibleDecompositions) {
+  // MACC reaches (u_norm 30–50: not minimum jerk) under 0.05 mm noise: more submovements
+  // lower the BIC, but every decomposition kept has submovements of ≥ 5% of the path, a total
+  // travel ≤ 1.5 × the path, no parameter at a bound, and says why it stopped.
+  for (const double u_norm : {30.0, 40.0, 50.0}) {
+    const double L = 0.15, T = 0.7;
+    const MaccProfile profile = macc_profile(L, T, u_norm * L / (T * T * T));
+    Recording r = record({{Eigen::Vector2d(0, 0), Eigen::Vector2d(0.1, 0), 0.3, 0.5}}, 200, 1.3, 0.0, 4);
+    const Eigen::VectorXd along = evaluate(profile, (r.t.array() - 0.3).matrix(), 0);
+    std::mt19937 rng(static_cast<unsigned>(u_norm));
+    std::normal_distribution<double> noise(0, 5e-5);
+    for (Eigen::Index i = 0; i < r.t.size(); ++i) r.x.row(i) = Eigen::RowVector2d(0.6, 0.8) * along(i) + Eigen::RowVector2d(noise(rng), noise(rng));
+    r.movement.onset_t = 0.3 + 0.03;
+    r.movement.offset_t = 0.3 + T - 0.03;
+    r.movement.duration = r.movement.offset_t - r.movement.onset_t;
+    r.movement.path_length = L;
+    SubmovementOptions o;
+    o.max_submovements = 8;
+    const SubmovementFit f = fit(r, 5e-5, o);
+    ASSERT_FALSE(f.parts.empty());
+    EXPECT_NE(f.stopped_by, "");
+    double travel = 0;
+    for (const auto& p : f.parts) {
+      travel += p.displacement.norm();
+      if (f.parts.size() > 1) {
+        EXPECT_GE(p.displacement.norm(), 0.05 * L) << "u_norm " << u_norm;
+        EXPECT_GT(p.T, o.min_duration * (1 + 1e-6));
+      }
+    }
+    EXPECT_LE(travel, 1.5 * L + 1e-12);
+    EXPECT_GE(f.reduced_chi2, 0.5);
+  }
 }
 
 TEST(Submovements, TheChoiceDoesNotDependOnThePositionUnitOrOrigin) {
