@@ -438,7 +438,7 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
     for (int k = 0; k < K; ++k) C.row(1 + k) = chosen.theta.segment(Layout{d, K}.base(k) + 2, d).transpose();
     const Eigen::MatrixXd residual = xs - shapes(ts, current) * C;
     std::vector<std::vector<Timing>> starts;
-    for (const Timing& timing : best_new_timings(ts, residual, current, duration, bounds, 3)) {
+    for (const Timing& timing : best_new_timings(ts, residual, current, duration, bounds, 2)) {
       starts.push_back(current);
       starts.back().push_back(timing);
     }
