@@ -242,7 +242,6 @@ Candidate solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, Eigen::Vecto
   // The criterion needs RSS to a small fraction of σ², i.e. ≈ 1/n of RSS: 1e-7 is ample.
   lm.function_tolerance = 1e-7;
   lm.parameter_tolerance = 1e-8;
-
   Candidate out;
   out.summary = detail::levenberg_marquardt(problem, theta, lm);
   out.rss = 2 * model(theta, nullptr, nullptr);
@@ -429,9 +428,9 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
       fit.stopped_by = "samples";
       break;
     }
-    // Starts for K + 1: the K fit with a submovement where the residual is worst explained,
-    // and the K fit with each of its submovements split in two (an early and a late part,
-    // overlapping). The lowest RSS wins.
+    // Starts for K + 1: the K fit with a submovement where the residual is worst explained
+    // (two timings), and the K fit with each of its submovements split in two (an early and
+    // a late part, overlapping).
     const std::vector<Timing> current = timings_of(chosen.theta, Layout{d, K});
     Eigen::MatrixXd C(1 + K, d);  // x0 and the displacements, as rows
     C.row(0) = chosen.theta.head(d).transpose();

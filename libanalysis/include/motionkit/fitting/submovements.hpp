@@ -7,8 +7,9 @@
 //   BIC_K = RSS_K / σ² + p_K ln(n d),  p_K = d + K (2 + d),
 // where σ is the measurement noise (the smoother's per-sample noise SD), never the fit's own
 // residual. K + 1 is kept only when it lowers the BIC, every one of its submovements moves at
-// least min_fraction of the movement's path length, and none of its parameters sits at a
-// bound; the first K + 1 that fails ends the search. docs/fitting.md gives the reasons and the
+// least min_fraction of the movement's path length, all together travel at most 1.5 × the
+// path length (no opposed submovements cancelling each other), and none of its parameters sits
+// at a bound; the first K + 1 that fails ends the search. docs/fitting.md gives the reasons and the
 // starts that keep a local minimum from passing for a further submovement.
 
 #include <Eigen/Core>
@@ -46,11 +47,11 @@ struct Submovement {
 struct SubmovementFit {
   int index = 0;                       // the movement's index
   std::vector<Submovement> parts;      // the chosen K, sorted by t0
-  std::vector<double> bic;             // BIC_K for each K fitted, K = 1, 2, … (the last one rejected)
+  std::vector<double> bic;             // BIC_K for each K fitted, K = 1, 2, … (the last one the rejected K + 1, unless max)
   double rmse = 0.0;                   // data unit, of the chosen K (RMS over samples and coordinates)
   double noise_sd = 0.0;               // σ the criterion used, data unit
   double reduced_chi2 = 0.0;           // RSS_K / σ² / (n d − p_K) of the chosen K (≈ 1 when the model explains the data)
-  std::string stopped_by;              // why not K + 1: criterion, size, bound, max, samples
+  std::string stopped_by;              // why not K + 1: criterion, size, cancelling, bound, max, samples
   int samples = 0;
   FitSummary summary;                  // of the chosen K's fit
 };
