@@ -299,8 +299,11 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
     take(row, order, mj, i, "minjerk_");
     if (!a.fits.macc.empty()) take(row, order, mc, i, "macc_");
     if (!a.fits.submovements.empty()) {
-      row["submovements_K"] = static_cast<double>(a.fits.submovements[i].parts.size());
+      const SubmovementFit& sub = a.fits.submovements[i];
+      row["submovements_K"] = sub.valid ? static_cast<double>(sub.parts.size()) : std::numeric_limits<double>::quiet_NaN();
+      row["submovements_valid"] = sub.valid ? 1.0 : 0.0;
       order.push_back("submovements_K");
+      order.push_back("submovements_valid");
     }
     take(row, order, inv, i, "inv_");
     for (const auto& [key, value] : trial.metadata) {

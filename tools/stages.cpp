@@ -184,7 +184,10 @@ po::options_description fit_flags() {
     ("min-r2", po::value<double>()->default_value(d.minjerk.min_r2, format_number(d.minjerk.min_r2))->value_name("R"),
      "minjerk, macc: a fit is valid only when it explains at least this share of the fitted data's variance")
     ("max-submovements", po::value<int>()->default_value(d.submovements.max_submovements)->value_name("K"),
-     "submovements: try K = 1 … this, choose by BIC")
+     "submovements: try K = 1 … at most this, chosen by BIC with the smoother's noise SD")
+    ("min-submovement-fraction", po::value<double>()->default_value(d.submovements.min_fraction,
+                                                                     format_number(d.submovements.min_fraction))->value_name("F"),
+     "submovements: a further submovement must move ≥ F × the movement's path length")
     ("threads", threads_value(), "threads; 0 = all cores");
   return options;
 }
@@ -203,6 +206,7 @@ FitOptions fit_options_from(const po::variables_map& vm) {
   o.macc.fit_timing = vm["macc-fit-timing"].as<bool>();
   o.minjerk.min_r2 = o.macc.min_r2 = vm["min-r2"].as<double>();
   o.submovements.max_submovements = vm["max-submovements"].as<int>();
+  o.submovements.min_fraction = vm["min-submovement-fraction"].as<double>();
   o.threads = vm["threads"].as<unsigned>();
   o.validate();
   return o;
@@ -452,6 +456,7 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     return *metrics_k;
   };
   if (!fits.wants("minjerk")) fits.models.push_back("minjerk");
+  if (a.prepared.smoothed) fits.submovements.noise_sd = a.prepared.smoothed->summary.noise_sd;  // the criterion's σ
   a.fitted = fits;
   const Trial& samples = a.prepared.samples(trial);
   if (a.prepared.progress) fits.progress = [progress = a.prepared.progress](auto&&... x) { (*progress)(x...); };
