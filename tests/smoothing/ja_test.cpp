@@ -544,5 +544,35 @@ TEST(Ja, BadInputIsRefusedClearly) {
   EXPECT_THROW(ja_smooth(t, y, o), OptionError);
 }
 
+// Every argument's shape is checked and named (issue 20): no read past an array, no segfault.
+TEST(JaSmooth, ShapesAreCheckedAndNamed) {
+  auto message = [](auto&& call) {
+    try {
+      call();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(100, 0.0, 0.99);
+  JaOptions o;
+  EXPECT_EQ(message([&] { ja_smooth(t, Eigen::MatrixXd::Zero(50, 1), o); }),
+            "JA smoothing: t has 100 times but y has 50 rows; one row per time");
+  Eigen::VectorXd uneven = t;
+  uneven(50) += 0.003;
+  EXPECT_EQ(message([&] { ja_smooth(uneven, Eigen::MatrixXd::Zero(100, 4), o); }),
+            "JA smoothing: y has 4 columns; 1 to 3 coordinates are supported");
+  EXPECT_EQ(message([&] { ja_smooth(t, Eigen::MatrixXd::Zero(100, 4), o); }),
+            "JA smoothing: y has 4 columns; 1 to 3 coordinates are supported");
+  Eigen::VectorXd backwards = t;
+  backwards(10) = backwards(9);
+  EXPECT_EQ(message([&] { ja_smooth(backwards, Eigen::MatrixXd::Zero(100, 1), o); }),
+            "JA smoothing: t[10] = 0.09: times must be finite and strictly increasing");
+  o.spline = false;
+  const JaResult r = ja_smooth(t, Eigen::MatrixXd::Zero(100, 2), o);
+  EXPECT_EQ(message([&] { evaluate(r.spline, t); }),
+            "evaluate: the spline is empty (JaOptions::spline was false, or no fit made it)");
+}
+
 }  // namespace
 }  // namespace motionkit

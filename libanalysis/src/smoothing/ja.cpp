@@ -259,6 +259,12 @@ const JaResult& JaSmoother::smooth(const Eigen::VectorXd& t, const Eigen::Matrix
 Kinematics evaluate(const JaSpline& spline, const Eigen::VectorXd& at) {
   const Eigen::VectorXd& knots = spline.knots;
   const Eigen::Index n = knots.size(), d = spline.state[0].cols();
+  if (n < 2) throw InputError("evaluate: the spline is empty (JaOptions::spline was false, or no fit made it)");
+  for (const auto& s : spline.state) {
+    if (s.rows() != n || s.cols() != d || d < 1 || d > 3) {
+      throw InputError("evaluate: the spline's states do not match its " + std::to_string(n) + " knots");
+    }
+  }
   Kinematics out;
   out.t = at;
   for (auto& m : out.value) m.resize(at.size(), d);

@@ -158,7 +158,20 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
     banded_ = std::move(recycle->banded_);
   }
   const Eigen::Index n = t.size(), d = y.cols();
+  if (y.rows() != n) {
+    throw InputError("JA smoothing: t has " + std::to_string(n) + " times but y has " + std::to_string(y.rows()) +
+                     " rows; one row per time");
+  }
+  if (d < 1 || d > 3) {
+    throw InputError("JA smoothing: y has " + std::to_string(d) + " columns; 1 to 3 coordinates are supported");
+  }
   if (n < 3) throw InputError("JA smoothing needs at least 3 samples; the trial has " + std::to_string(n));
+  for (Eigen::Index i = 0; i < n; ++i) {
+    if (!std::isfinite(t(i)) || (i > 0 && !(t(i) > t(i - 1)))) {
+      throw InputError("JA smoothing: t[" + std::to_string(i) + "] = " + format_number(t(i)) +
+                       ": times must be finite and strictly increasing");
+    }
+  }
   // An even grid (every time within 1e-8 of a step of t₀ + i Δt, Δt the mean step) is scaled
   // by Δt, so that τ_i = i to rounding (a median step can differ from Δt by the rounding of the
   // times, ≈ 1e-10 relative at 10⁶ samples, which would shift the last τ by 1e-4); other grids
