@@ -1,6 +1,7 @@
 // motionkit: the command line. Dispatches to one command; maps errors to exit codes:
 // 0 success, 2 bad input or options (one line on stderr), 1 any other failure.
 
+#include <glog/logging.h>
 #include <malloc.h>
 
 #include <algorithm>
@@ -89,6 +90,10 @@ int main(int argc, char** argv) {
   // batch (workers, read-ahead, a long trial's fits) leave freed blocks in theirs: a 10⁷-sample
   // run peaked 200 MB higher with the default. Four arenas keep 2-core batches unlocked.
   mallopt(M_ARENA_MAX, 4);
+  // Ceres logs through glog to stderr (e.g. "covariance matrix is near rank deficient"); the
+  // fits report such cases in their own results, so only fatal messages are let through.
+  google::InitGoogleLogging("motionkit");
+  FLAGS_minloglevel = google::GLOG_FATAL;
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_overview();

@@ -2,29 +2,18 @@
 // Shared Ceres settings and helpers of the fits (Ceres stays out of the public headers).
 
 #include <ceres/ceres.h>
-#include <glog/logging.h>
 
 #include <Eigen/Core>
-#include <mutex>
 #include <string>
 
 #include "motionkit/fitting/fitting.hpp"
 
 namespace motionkit::detail {
 
-// Ceres logs through glog to stderr (e.g. "covariance matrix is near rank deficient"); the fits
-// report such cases in their own results, so only fatal messages are let through.
-inline void quiet_solver_logging() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("motionkit");
-    FLAGS_minloglevel = google::GLOG_FATAL;
-  });
-}
-
 // Small dense problems, one thread each (the caller parallelises over movements), silent.
+// glog is the host's: the library neither initialises it nor changes its flags (the motionkit
+// command line, as a host, quiets Ceres's messages in tools/main.cpp).
 inline ceres::Solver::Options solver_options(int max_iterations) {
-  quiet_solver_logging();
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_QR;
   o.max_num_iterations = max_iterations;
