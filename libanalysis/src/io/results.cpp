@@ -59,7 +59,24 @@ class Handle {
   Closer closer_ = nullptr;
 };
 
-void silence_hdf5() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+// HDF5 prints its error stack on every failed call unless told not to; motionkit reports the
+// failure itself. Each entry point of this file keeps HDF5 quiet while it runs and gives the
+// calling thread its own setting back (the library is thread-safe, so the setting is per
+// thread), so a host's HDF5 error printing is left as it was.
+class QuietHdf5 {
+ public:
+  QuietHdf5() {
+    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
+  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  QuietHdf5(const QuietHdf5&) = delete;
+  QuietHdf5& operator=(const QuietHdf5&) = delete;
+
+ private:
+  H5E_auto2_t function_ = nullptr;
+  void* data_ = nullptr;
+};
 
 // The OS error behind the HDF5 call that just failed, as ": <strerror>" (HDF5's file drivers
 // record "errno = N" in the error stack), or "" when there is none.
@@ -311,7 +328,6 @@ std::vector<std::string> child_links(hid_t group) {
 }
 
 Handle open_file_for_reading(const std::filesystem::path& path, hid_t access = H5P_DEFAULT) {
-  silence_hdf5();
   hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access);
   if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
   Handle handle(file, H5Fclose);
@@ -601,6 +617,7 @@ struct ResultsWriter::Impl {
   // Runs `step`, then stops at a failed write; an IoError names this file.
   template <class Step>
   auto named(Step&& step) -> decltype(step()) {
+    const QuietHdf5 quiet;
     check_writes();
     try {
       if constexpr (std::is_void_v<decltype(step())>) {
@@ -620,7 +637,7 @@ struct ResultsWriter::Impl {
 
 ResultsWriter::ResultsWriter(const std::filesystem::path& path, const ResultsHeader& header)
     : impl_(std::make_unique<Impl>()) {
-  silence_hdf5();
+  const QuietHdf5 quiet;
   impl_->final_path = path;
   impl_->output.emplace(path, command_of(header.command_line));
   impl_->temp_path = impl_->output->temp_path();
@@ -642,9 +659,12 @@ ResultsWriter::ResultsWriter(const std::filesystem::path& path, const ResultsHea
 // Uncommitted: the handles are closed (a failing close, e.g. on a full disk, is ignored) and
 // the OutputFile removes the temporary.
 ResultsWriter::~ResultsWriter() {
-  if (!impl_ || impl_->committed) return;
-  impl_->subjects.reset();
-  impl_->file.reset();
+  const QuietHdf5 quiet;
+  if (impl_ && !impl_->committed) {
+    impl_->subjects.reset();
+    impl_->file.reset();
+  }
+  impl_.reset();  // its HDF5 objects close while HDF5 is quiet
 }
 
 void ResultsWriter::write_trial(const Trial& trial) {
@@ -773,6 +793,7 @@ bool ResultsWriter::copy_trial_object(const std::filesystem::path& source, const
 }
 
 size_t ResultsWriter::copy_trials(const std::filesystem::path& source) {
+  const QuietHdf5 quiet;
   return impl_->named([&] {
     Handle file = open_file_for_reading(source);
     const auto links = trial_links(file.get());
@@ -831,6 +852,7 @@ Table ResultsWriter::read_columns(const std::string& path, const std::vector<std
 }
 
 void ResultsWriter::close() {
+  const QuietHdf5 quiet;
   impl_->subjects.reset();
   // Closing flushes HDF5's caches, so a full disk often shows here first (in write_error: the
   // driver keeps the close itself from failing). The handle is given up before the close,
@@ -843,6 +865,7 @@ void ResultsWriter::close() {
 }
 
 void ResultsWriter::commit() {
+  const QuietHdf5 quiet;
   close();
   impl_->output->commit();
   impl_->committed = true;
@@ -855,6 +878,7 @@ std::string duplicate_trial_message(const Trial& trial) {
 }
 
 bool is_hdf5_file(const std::filesystem::path& path) {
+  const QuietHdf5 quiet;
   std::ifstream in(path, std::ios::binary);
   if (!in) return false;
   static const char signature[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
@@ -869,6 +893,7 @@ bool is_hdf5_file(const std::filesystem::path& path) {
 
 
 size_t results_trial_count(const std::filesystem::path& path) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   return trial_links(file.get()).size();
 }
@@ -878,6 +903,7 @@ ReadResult read_results(const std::filesystem::path& path, const ReadOptions& op
 }
 
 ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options, size_t first, size_t count) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   const std::string label = path.string();
   ReadResult result;
@@ -929,6 +955,7 @@ ReadResult read_results(const std::filesystem::path& path, const ReadOptions& op
 
 std::optional<Table> read_trial_table(const std::filesystem::path& path, const Trial& trial,
                                       const std::string& relative) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   Handle group = open_trial_group(file.get(), trial.subject, trial.id);
   if (!group.valid() || !chain_exists(group.get(), relative)) return std::nullopt;
@@ -937,6 +964,7 @@ std::optional<Table> read_trial_table(const std::filesystem::path& path, const T
 
 std::optional<std::vector<std::uint8_t>> read_trial_flags(const std::filesystem::path& path, const Trial& trial,
                                                            const std::string& relative) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   Handle group = open_trial_group(file.get(), trial.subject, trial.id);
   if (!group.valid() || !chain_exists(group.get(), relative)) return std::nullopt;
@@ -944,6 +972,7 @@ std::optional<std::vector<std::uint8_t>> read_trial_flags(const std::filesystem:
 }
 
 std::optional<Table> read_table(const std::filesystem::path& file, const std::string& path) {
+  const QuietHdf5 quiet;
   Handle f = open_file_for_reading(file);
   if (!chain_exists(f.get(), path)) return std::nullopt;
   return read_compound(f.get(), path, file.string());
@@ -951,6 +980,7 @@ std::optional<Table> read_table(const std::filesystem::path& file, const std::st
 
 std::optional<Table> read_subject_table(const std::filesystem::path& path, const std::string& subject,
                                         const std::string& relative) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   const std::string link = "/subjects/" + escape_link_name(subject);
   if (H5Lexists(file.get(), "subjects", H5P_DEFAULT) <= 0 || H5Lexists(file.get(), link.c_str(), H5P_DEFAULT) <= 0) {
@@ -963,6 +993,7 @@ std::optional<Table> read_subject_table(const std::filesystem::path& path, const
 
 std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,
                                                 const std::string& group_name) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   Handle group = open_trial_group(file.get(), trial.subject, trial.id);
   if (!group.valid() || H5Lexists(group.get(), group_name.c_str(), H5P_DEFAULT) <= 0) return std::nullopt;
@@ -989,6 +1020,7 @@ std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& pat
 }
 
 bool results_have_stage(const std::filesystem::path& path, const std::string& stage) {
+  const QuietHdf5 quiet;
   // A walk over every trial group: with HDF5's default metadata cache (growing to 32 MB) and
   // free lists, the memory it touched stayed resident (≈ 4 KB per trial of the input); a
   // 1 MB cache and a garbage collection afterwards keep it small.
@@ -1012,6 +1044,7 @@ bool results_have_stage(const std::filesystem::path& path, const std::string& st
 }
 
 ResultsContents inspect_results(const std::filesystem::path& path) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   ResultsContents contents;
   contents.format = read_string_attribute(file.get(), "format");
@@ -1041,6 +1074,7 @@ ResultsContents inspect_results(const std::filesystem::path& path) {
 }
 
 std::string results_command_line(const std::filesystem::path& path) {
+  const QuietHdf5 quiet;
   Handle file = open_file_for_reading(path);
   return read_string_attribute(file.get(), "command_line");
 }
