@@ -91,11 +91,10 @@ class JaSystem;
 }
 
 // ja_smooth for trial after trial, keeping the buffers of the last call: the system's, and the
-// result's, which the next call overwrites. A fit of 10⁶ × 2 samples writes ≈ 200 MB, and the
-// first write to a fresh page costs a page fault (on virtual machines the faults can take longer
-// than the fit itself: bench/RESULTS.md). Trials of the same length reuse everything; other
-// lengths reallocate what they must. Results are those of ja_smooth, bit for bit. Not
-// thread-safe: one smoother per thread.
+// result's, which the next call overwrites (a fit of 10⁶ × 2 samples writes ≈ 200 MB, so reuse
+// saves the allocation and first touch of that memory). Trials of the same length reuse
+// everything; other lengths reallocate what they must. Results are those of ja_smooth, bit for
+// bit. Not thread-safe: one smoother per thread.
 class JaSmoother {
  public:
   JaSmoother();
