@@ -78,7 +78,11 @@ void take(RowSet::Row& row, std::vector<std::string>& order, const Table& table,
     const bool keeps = name == "valid" || name == "reason" || name == "converged" || name == "iterations" ||
                        name == "samples" || name == "better_model";
     if (!invalid || keeps) continue;
-    if (auto* v = std::get_if<std::vector<double>>(&kept.columns.back())) (*v)[i] = std::numeric_limits<double>::quiet_NaN();
+    Table::Column& column = kept.columns.back();
+    if (const auto* flags = std::get_if<std::vector<int64_t>>(&column)) {  // e.g. outlier: as numbers, to hold NaN
+      column = std::vector<double>(flags->begin(), flags->end());
+    }
+    if (auto* v = std::get_if<std::vector<double>>(&column)) (*v)[i] = std::numeric_limits<double>::quiet_NaN();
   }
   RowSet::take(row, order, kept, i, prefix);
 }

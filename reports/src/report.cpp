@@ -850,8 +850,10 @@ class Reporter {
       std::string caption = "Speed of each movement's minimum-jerk fit and MACC fit (paper 001 Fig. 6) "
                             "over the smoothed speed within the movements; only valid fits are drawn.";
       if (!not_fitted.empty()) {
+        constexpr size_t kListed = 10;  // a long trial can have thousands
         caption += " Not fitted: ";
-        for (size_t i = 0; i < not_fitted.size(); ++i) caption += (i ? "; " : "") + not_fitted[i];
+        for (size_t i = 0; i < std::min(kListed, not_fitted.size()); ++i) caption += (i ? "; " : "") + not_fitted[i];
+        if (not_fitted.size() > kListed) caption += "; and " + std::to_string(not_fitted.size() - kListed) + " more";
         caption += ".";
       }
       local.figure(fits, id + "-fits", caption);

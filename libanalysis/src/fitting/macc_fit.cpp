@@ -144,6 +144,7 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   const Eigen::VectorXd& t = k.t;
   // The speed at sample i (computed where needed: a long trial has many movements).
   auto speed = [&](Eigen::Index i) { return k.value[1].row(i).norm(); };
+  if (!(m.offset_t > m.onset_t)) return fail("the movement has no duration (offset ≤ onset)");
   const auto [first, last] = detail::sample_range(t, m.onset_t, m.offset_t);
   if (last - first < 4) return fail("too few samples in the movement");
   Eigen::Index peak = first;
@@ -175,7 +176,11 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   FitBounds bounds = fit_bounds(m);
   bounds.T_min = std::max(bounds.T_min, 4 * step);
   bounds.T_max = std::max(bounds.T_max, 2 * bounds.T_min);
-  T = std::clamp(T, bounds.T_min, bounds.T_max);
+  bounds.L_min = std::max(bounds.L_min, 1e-3 * fit.L);  // an unknown amplitude leaves L_min 0
+  const bool free_timing = o.fit_timing || o.data == "position";
+  // Fitted timing starts inside its bounds; the paper's fixed timing is kept as it is and
+  // judged against them below.
+  if (free_timing) T = std::clamp(T, bounds.T_min, bounds.T_max);
 
   // Initial θ from the peak speed: with g = 8 V T / L and w = u T³ / L, the peak speed formula
   // V = (T² u − sqrt(T u (T³ u − 24 L))) / 8 inverts to w = g² / (2g − 24) (g > 12).
@@ -185,11 +190,10 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
     return std::log(w / 24 - 1);
   };
   double theta = theta_for(T);
-  double t0 = std::clamp(onset, bounds.t0_min, bounds.t0_max);
+  double t0 = free_timing ? std::clamp(onset, bounds.t0_min, bounds.t0_max) : onset;
   Eigen::MatrixXd information;  // JᵀJ of the position fit at its solution
   ceres::Solver::Summary summary;
   FitSummary position_summary;
-  const bool free_timing = o.fit_timing || o.data == "position";
   const double window_start = free_timing ? std::max(window.start, onset - o.timing_margin * T) : onset;
   FitWindow fit_range{window_start, t_peak};  // the data the fit uses
   // The minimum-jerk comparison profile (peak speed 1.875 L/T), fitted to the same positions.
@@ -305,11 +309,9 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   fit.outlier = fit.u_norm < 27 || fit.u_norm > 65;
   fit.lower_limit_feasible = macc_lower_limit_feasible(profile, fit.u_max);
   std::vector<BoundedValue> checked = {{"u_norm", fit.u_norm, 24 * (1 + std::exp(kThetaLow)), 24 * (1 + std::exp(kThetaHigh))}};
-  if (free_timing) {
-    checked.push_back({"t0", t0, bounds.t0_min, bounds.t0_max});
-    checked.push_back({"T", T, bounds.T_min, bounds.T_max});
-  }
-  if (o.data == "position" && o.window == "full") checked.push_back({"L", fit.L, bounds.L_min, bounds.L_max});
+  checked.push_back({"t0", t0, bounds.t0_min, bounds.t0_max});
+  checked.push_back({"T", T, bounds.T_min, bounds.T_max});
+  checked.push_back({"L", fit.L, bounds.L_min, bounds.L_max});
   fit.reason = fit_invalid_reason(fit.summary, checked, fit.r2, o.min_r2);
   fit.valid = fit.reason.empty();
   // The comparison needs a valid MACC fit and a minimum-jerk profile fitted on the same data.

@@ -222,17 +222,19 @@ MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   if (d < 1 || d > 3) throw InputError("minimum-jerk fit: " + std::to_string(d) + " coordinates; 1 to 3 supported");
   MinimumJerkFit guess;
   guess.index = m.index;
-  FitBounds b = fit_bounds(m);
   const auto [first, last] = detail::sample_range(t, std::max(window.start, m.onset_t - o.margin),
                                                   std::min(window.stop, m.offset_t + o.margin));
   const Eigen::Index n = last - first;
-  if (n < 2 * (2 + 2 * d)) {
-    guess.summary.message = "too few samples (" + std::to_string(n) + ") around the movement to fit";
+  if (n < 2 * (2 + 2 * d) || !(m.offset_t > m.onset_t)) {
+    guess.summary.message = m.offset_t > m.onset_t
+                                ? "too few samples (" + std::to_string(n) + ") around the movement to fit"
+                                : std::string("the movement has no duration (offset ≤ onset)");
     guess.start = guess.end = Eigen::VectorXd::Constant(d, std::numeric_limits<double>::quiet_NaN());
     guess.t0 = guess.T = guess.t0_se = guess.T_se = guess.rmse = guess.r2 = std::numeric_limits<double>::quiet_NaN();
     guess.reason = "not fitted: " + guess.summary.message;
     return guess;
   }
+  FitBounds b = fit_bounds(m);
   const Eigen::VectorXd ts = t.segment(first, n);
   const Eigen::MatrixXd xs = x.middleRows(first, n);
   // Initial guess: the segmentation's threshold crossings sit at τ = phase and 1 − phase of a

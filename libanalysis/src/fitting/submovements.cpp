@@ -521,8 +521,14 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
   fit.reduced_chi2 = chosen.rss / (sigma * sigma) / std::max(1.0, observations - layout.size());
   fit.summary = chosen.summary;
   fit.summary.cost *= A * A;
-  fit.valid = fit.summary.converged && !fit.parts.empty();
-  if (!fit.valid) fit.reason = "not converged: " + fit.summary.message;
+  // Valid: converged with no onset or duration at its bound (the K search admits K > 1 only
+  // so; this holds K = 1 to it too).
+  if (!fit.summary.converged) {
+    fit.reason = "not converged: " + fit.summary.message;
+  } else if (at_bound(chosen.theta, layout)) {
+    fit.reason = "a submovement's t0 or T at its bound";
+  }
+  fit.valid = fit.reason.empty() && !fit.parts.empty();
   return fit;
 }
 

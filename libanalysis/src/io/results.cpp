@@ -65,17 +65,19 @@ class Handle {
 // thread), so a host's HDF5 error printing is left as it was.
 class QuietHdf5 {
  public:
-  QuietHdf5() {
-    H5Eget_auto2(H5E_DEFAULT, &function_, &data_);
-    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  QuietHdf5() : saved_(H5Eget_auto2(H5E_DEFAULT, &function_, &data_) >= 0) {
+    if (saved_) H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);  // a host's v1 handler cannot be saved: left alone
   }
-  ~QuietHdf5() { H5Eset_auto2(H5E_DEFAULT, function_, data_); }
+  ~QuietHdf5() {
+    if (saved_) H5Eset_auto2(H5E_DEFAULT, function_, data_);
+  }
   QuietHdf5(const QuietHdf5&) = delete;
   QuietHdf5& operator=(const QuietHdf5&) = delete;
 
  private:
   H5E_auto2_t function_ = nullptr;
   void* data_ = nullptr;
+  bool saved_;
 };
 
 // The OS error behind the HDF5 call that just failed, as ": <strerror>" (HDF5's file drivers
@@ -638,6 +640,15 @@ struct ResultsWriter::Impl {
 ResultsWriter::ResultsWriter(const std::filesystem::path& path, const ResultsHeader& header)
     : impl_(std::make_unique<Impl>()) {
   const QuietHdf5 quiet;
+  try {
+    create(path, header);
+  } catch (...) {
+    impl_.reset();  // its HDF5 objects close while HDF5 is quiet
+    throw;
+  }
+}
+
+void ResultsWriter::create(const std::filesystem::path& path, const ResultsHeader& header) {
   impl_->final_path = path;
   impl_->output.emplace(path, command_of(header.command_line));
   impl_->temp_path = impl_->output->temp_path();

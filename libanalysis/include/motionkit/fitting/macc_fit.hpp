@@ -56,7 +56,7 @@ struct MaccFit {
   double T_se = std::numeric_limits<double>::quiet_NaN();   // s
   int samples = 0;
   FitSummary summary;
-  bool valid = false;         // converged, t0, T, L inside fit_bounds and u_norm inside its range, at no bound; r² ≥ min_r2
+  bool valid = false;         // converged; t0, T, L inside fit_bounds and u_norm inside its range, at no bound; r² ≥ min_r2
   std::string reason;         // why not valid ("" when valid)
 };
 

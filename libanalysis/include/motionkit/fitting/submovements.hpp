@@ -54,7 +54,7 @@ struct SubmovementFit {
   std::string stopped_by;              // why not K + 1: criterion, size, cancelling, bound, max, samples
   int samples = 0;
   FitSummary summary;                  // of the chosen K's fit
-  bool valid = false;                  // the chosen K's fit converged (its parts are held to bounds by the K search)
+  bool valid = false;                  // the chosen K's fit converged with no part's t0 or T at its bound
   std::string reason;                  // why not valid ("" when valid)
 };
 

@@ -91,6 +91,7 @@ class ResultsWriter {
 
  private:
   struct Impl;
+  void create(const std::filesystem::path& path, const ResultsHeader& header);  // the constructor's work
   std::unique_ptr<Impl> impl_;
 };
 
