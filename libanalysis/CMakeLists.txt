@@ -47,6 +47,7 @@ add_library(motionkit_analysis
   src/generators/dmp.cpp
   src/invariants/invariants.cpp
   src/fitts/fitts.cpp
+  src/io/fitts_table.cpp
   src/quality/quality.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)

@@ -22,8 +22,8 @@ int run_export(const std::vector<std::string>& args) {
   const Command& command = command_named("export");
   po::options_description options("Export options");
   options.add_options()
-    ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"), "a results file written by motionkit run")
-    ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|trials|failures"),
+    ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"), "a results file written by motionkit run or fitts")
+    ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|trials|failures|fitts|fitts_conditions"),
      "which /summary table")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"), "CSV file to write")
     ("force", po::bool_switch(), "overwrite an existing output");
@@ -35,14 +35,16 @@ int run_export(const std::vector<std::string>& args) {
   }
   if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
   const std::string name = vm["table"].as<std::string>();
-  if (name != "movements" && name != "subjects" && name != "trials" && name != "failures") {
-    throw OptionError("table = '" + name + "': must be movements, subjects, trials or failures");
+  if (name != "movements" && name != "subjects" && name != "trials" && name != "failures" && name != "fitts" &&
+      name != "fitts_conditions") {
+    throw OptionError("table = '" + name + "': must be movements, subjects, trials, failures, fitts or fitts_conditions");
   }
   const std::filesystem::path input = vm["input"].as<std::vector<std::string>>()[0];
   const std::filesystem::path output = vm["output"].as<std::string>();
   check_output_path(output, {input}, vm["force"].as<bool>(), command.name);
   const auto table = read_table(input, "summary/" + name);
-  if (!table) throw InputError(input.string() + ": no /summary/" + name + " (written by motionkit run)");
+  if (!table) throw InputError(input.string() + ": no /summary/" + name + " (written by motionkit run" +
+                                (name.rfind("fitts", 0) == 0 ? std::string(" and motionkit fitts)") : std::string(")")));
   OutputFile file(output, command.name);
   {
     std::ostream& out = file.stream();

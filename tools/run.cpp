@@ -217,7 +217,11 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
 }
 
 // The columns of a part's Fitts movements (FittsMovement and its subject).
-const std::vector<std::string> kFittsColumns = {"subject", "trial", "MT", "A", "W", "condition", "A2", "A3", "D3"};
+const std::vector<std::string> kFittsColumns = {
+    "subject", "trial",    "MT",       "A",        "A_nominal", "W",     "condition", "group", "endpoint",
+    "hit",     "start_x",  "start_y",  "start_z",  "target_x",  "target_y", "target_z", "end_x", "end_y",
+    "end_z",   "A2",       "A3",       "D3"};
+const std::vector<std::string> kFittsText = {"subject", "trial", "condition", "group", "endpoint"};
 
 // The columns of /summary/trials: what the data quality step and the smoother did to each
 // trial (docs/hdf5-schema.md).
@@ -240,7 +244,7 @@ struct Part {
     writer.write_table("part/failures", failures.table({"subject", "trial", "stage", "message"},
                                                        {"subject", "trial", "stage", "message"}));
     writer.write_table("part/trials", trials.table(kTrialColumns, {"subject", "trial"}));
-    writer.write_table("part/fitts", fitts.table(kFittsColumns, {"subject", "trial", "condition"}));
+    writer.write_table("part/fitts", fitts.table(kFittsColumns, kFittsText));
     writer.commit();
   }
 };
@@ -280,7 +284,7 @@ RowSet::Row trial_row(const Trial& trial, const RunTrial& r, bool failed) {
 }
 
 // The summary rows of one written trial go to `part`.
-void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r, const std::string& mt) {
+void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r, const FittsSettings& mt) {
   auto& failed = part.trials;
   if (!r.complete) {
     failed.add(trial_row(trial, r, true), kTrialColumns);
@@ -314,9 +318,18 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
     try {
       // The Fitts stage of one trial: its main movement (as motionkit fitts takes it).
       if (const auto fm = fitts_main_movement(trial, a, mt)) {
-        part.fitts.add({{"subject", trial.subject}, {"trial", fm->trial}, {"MT", fm->MT}, {"A", fm->A}, {"W", fm->W},
-                        {"condition", fm->condition}, {"A2", fm->A2}, {"A3", fm->A3}, {"D3", fm->D3}},
-                       kFittsColumns);
+        RowSet::Row row{{"subject", trial.subject}, {"trial", fm->trial},       {"MT", fm->MT},
+                        {"A", fm->A},               {"A_nominal", fm->A_nominal}, {"W", fm->W},
+                        {"condition", fm->condition}, {"group", fm->group},     {"endpoint", fm->endpoint},
+                        {"hit", static_cast<double>(fm->hit)}, {"A2", fm->A2}, {"A3", fm->A3},
+                        {"D3", fm->D3}};
+        const char* axes[] = {"_x", "_y", "_z"};
+        for (size_t k = 0; k < fm->target.size(); ++k) {
+          row[std::string("start") + axes[k]] = fm->start[k];
+          row[std::string("target") + axes[k]] = fm->target[k];
+          row[std::string("end") + axes[k]] = fm->end[k];
+        }
+        part.fitts.add(row, kFittsColumns);
       }
     } catch (const InputError& e) {
       fitts_failed = true;
@@ -343,7 +356,7 @@ struct Assembled {
 // `parts` by index; the trials of those in `earlier` (a resumed run's) are copied here, the
 // others were copied as they completed.
 Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const std::set<size_t>& earlier,
-                   const std::string& mt) {
+                   const FittsSettings& mt) {
   ResultsWriter& w = batch.writer();
   // Two passes over the parts: the tables' layout (columns, string widths) and the Fitts
   // movements first, then the rows.
@@ -361,16 +374,33 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
     trials.add(*read_table(part, "part/trials"));
     const Table fitts = *read_table(part, "part/fitts");
     const auto &subject = fitts.strings("subject"), &trial = fitts.strings("trial"),
-               &condition = fitts.strings("condition");
-    const auto MT = fitts.numbers("MT"), A = fitts.numbers("A"), W = fitts.numbers("W"), A2 = fitts.numbers("A2"),
-               A3 = fitts.numbers("A3"), D3 = fitts.numbers("D3");
+               &condition = fitts.strings("condition"), &group = fitts.strings("group"),
+               &endpoint = fitts.strings("endpoint");
+    const auto MT = fitts.numbers("MT"), A = fitts.numbers("A"), A_nominal = fitts.numbers("A_nominal"),
+               W = fitts.numbers("W"), hit = fitts.numbers("hit"), A2 = fitts.numbers("A2"), A3 = fitts.numbers("A3"),
+               D3 = fitts.numbers("D3");
+    std::vector<std::vector<double>> start, target, end;
+    for (const char* axis : {"_x", "_y", "_z"}) {
+      start.push_back(fitts.numbers(std::string("start") + axis));
+      target.push_back(fitts.numbers(std::string("target") + axis));
+      end.push_back(fitts.numbers(std::string("end") + axis));
+    }
     for (size_t i = 0; i < fitts.rows(); ++i) {
       FittsMovement fm;
       fm.trial = trial[i];
       fm.MT = MT[i];
       fm.A = A[i];
+      fm.A_nominal = A_nominal[i];
       fm.W = W[i];
       fm.condition = condition[i];
+      fm.group = group[i];
+      fm.endpoint = endpoint[i];
+      fm.hit = static_cast<int>(hit[i]);
+      for (size_t k = 0; k < 3 && std::isfinite(target[k][i]); ++k) {
+        fm.start.push_back(start[k][i]);
+        fm.target.push_back(target[k][i]);
+        fm.end.push_back(end[k][i]);
+      }
       fm.A2 = A2[i];
       fm.A3 = A3[i];
       fm.D3 = D3[i];
@@ -383,7 +413,7 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   RowSet other_failures;
   for (const auto& [subject, list] : fitts_movements) {
     try {
-      fitts_results[subject] = fitts_statistics(list);
+      fitts_results[subject] = fitts_statistics(list, mt.statistics);
     } catch (const InputError& e) {
       add_failure(other_failures, subject, "", "fitts", std::string("no Fitts statistics: ") + e.what());
       batch.fail_other("subject " + subject + ": no Fitts statistics: " + e.what());
@@ -466,28 +496,19 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
     }
   }
   RowSet subjects;
+  Table fitts_summary, conditions_summary;
   for (const auto& [subject, counts] : trial_counts) {
     RowSet::Row& row = rows_of[subject];
     std::vector<std::string>& order = order_of[subject];
     const auto f = fitts_results.find(subject);
     if (f != fitts_results.end()) {
-      const FittsResult& r = f->second;
-      write_fitts(w, subject, r, mt);
-      for (const auto& fit : r.fits) {
-        if (fit.model != "shannon" && fit.model != "fitts" && fit.model != "sqrt") continue;
-        for (const auto& [name, value] : {std::pair<std::string, double>{"a", fit.a}, {"b", fit.b}, {"r2", fit.r2}}) {
-          row["fitts_" + fit.model + "_" + name] = value;
-          order.push_back("fitts_" + fit.model + "_" + name);
-        }
-      }
-      row["fitts_We"] = r.We;
-      row["fitts_throughput"] = r.throughput;
-      order.push_back("fitts_We");
-      order.push_back("fitts_throughput");
+      write_fitts(w, subject, f->second, mt, fitts_summary, conditions_summary);
+      add_fitts_columns(row, order, f->second);
     }
     subjects.add(row, order);
   }
   w.write_table("summary/subjects", subjects.table({"subject", "trials", "failed_trials", "movements"}, {"subject"}));
+  write_fitts_summary(w, fitts_summary, conditions_summary);
   out.subjects = subjects.size();
   return out;
 }
@@ -496,7 +517,7 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
 // exit code (130 when interrupted).
 int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<size_t>& done_parts,
               const po::variables_map& vm, const SmoothingOptions& smoothing, const InvariantOptions& invariants,
-              const FitOptions& fits, unsigned threads, size_t part_size, const std::string& mt, const Command& command,
+              const FitOptions& fits, unsigned threads, size_t part_size, const FittsSettings& mt, const Command& command,
               const std::vector<std::string>& args) {
   const ResultsHeader part_header{"motionkit-part", command_line(command.name, args), config_json(vm).dump()};
   std::optional<Part> part;
@@ -595,7 +616,7 @@ int run_run(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const std::string mt = fitts_mt_from(vm);
+  const FittsSettings mt = fitts_settings_from(vm);
   const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   FitOptions fits = fit_options_from(vm);

@@ -492,9 +492,37 @@ double metadata_number(const Trial& trial, const std::string& key) {
 }
 }  // namespace
 
-// The trial's main movement (largest amplitude) as a Fitts movement, with MT by `mt`: fit (the
-// minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, − onset).
-std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const std::string& mt) {
+namespace {
+// A metadata number, or NaN when the trial has no such key.
+double metadata_or_nan(const Trial& trial, const std::string& key) {
+  return trial.metadata.count(key) ? metadata_number(trial, key) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The metadata coordinates <what>_x[, _y[, _z]] (those present, in order; empty when no _x).
+std::vector<double> metadata_point(const Trial& trial, const std::string& what) {
+  std::vector<double> out;
+  for (const char* axis : {"_x", "_y", "_z"}) {
+    if (!trial.metadata.count(what + axis)) break;
+    out.push_back(metadata_number(trial, what + axis));
+  }
+  return out;
+}
+
+// The first `dims` coordinates of the smoothed position nearest to time t.
+std::vector<double> position_at(const Kinematics& k, double t, size_t dims) {
+  const Eigen::VectorXd& times = k.t;
+  const auto it = std::lower_bound(times.data(), times.data() + times.size(), t);
+  Eigen::Index i = std::min<Eigen::Index>(it - times.data(), times.size() - 1);
+  if (i > 0 && std::abs(times(i - 1) - t) < std::abs(times(i) - t)) --i;
+  std::vector<double> out;
+  for (size_t c = 0; c < dims && c < static_cast<size_t>(k.value[0].cols()); ++c) {
+    out.push_back(k.value[0](i, static_cast<Eigen::Index>(c)));
+  }
+  return out;
+}
+}  // namespace
+
+std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings) {
   const double W = metadata_number(trial, "target_width");
   if (!std::isfinite(W) || !(W > 0)) {
     throw InputError(trial.label() + ": target_width = " + format_number(W) + ": must be a finite width > 0 (in " +
@@ -513,19 +541,64 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
   out.trial = trial.label();
   out.W = W;
   out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
+  out.A_nominal = metadata_or_nan(trial, "amplitude");
+  const std::string& mt = settings.mt;
   if (mt == "fit") {
     if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement is not valid: " + f.reason);
     out.MT = f.T;
   } else if (mt == "threshold") {
     out.MT = m.duration;
   } else {
-    out.MT = metadata_number(trial, mt.substr(7)) - m.onset_t;
+    const std::string& from = settings.mt_from;
+    const double origin = from == "movement" ? m.onset_t
+                          : from == "trial"  ? 0.0
+                                             : metadata_number(trial, from.substr(7));
+    out.MT = metadata_number(trial, mt.substr(7)) - origin;
+    if (!(out.MT > 0)) {
+      throw InputError(trial.label() + ": movement time " + format_number(out.MT) + " s (" + settings.mt_definition() +
+                       "): must be > 0");
+    }
   }
   const auto condition = trial.metadata.find("condition");
   if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
     out.condition = std::get<std::string>(condition->second);
-  } else if (trial.metadata.count("amplitude")) {
-    out.condition = std::string("A") + format_number(metadata_number(trial, "amplitude")) + "_W" + format_number(out.W);
+  } else if (std::isfinite(out.A_nominal)) {
+    out.condition = std::string("A") + format_number(out.A_nominal) + "_W" + format_number(out.W);
+  }
+  for (size_t k = 0; k < settings.by.size(); ++k) {
+    const auto it = trial.metadata.find(settings.by[k]);
+    if (it == trial.metadata.end()) {
+      throw InputError(trial.label() + ": no metadata '" + settings.by[k] + "' (--by; see --trials)");
+    }
+    out.group += (k ? "," : "") + to_string(it->second);
+  }
+  // The task space: the target's coordinates; start and endpoint from the sheet (the selection,
+  // e.g. the click) or the movement's own start and end.
+  out.target = metadata_point(trial, "target");
+  if (!out.target.empty()) {
+    const size_t d = out.target.size();
+    const Kinematics& k = a.prepared.kinematics();
+    out.start = metadata_point(trial, "start");
+    if (out.start.empty()) {
+      out.start = fitted ? std::vector<double>(f.start.data(), f.start.data() + std::min<Eigen::Index>(f.start.size(), d))
+                         : position_at(k, m.onset_t, d);
+    }
+    out.end = metadata_point(trial, "end");
+    out.endpoint = "selection";
+    if (out.end.empty()) {
+      out.end = fitted ? std::vector<double>(f.end.data(), f.end.data() + std::min<Eigen::Index>(f.end.size(), d))
+                       : position_at(k, m.offset_t, d);
+      out.endpoint = "movement end";
+    }
+    if (out.start.size() != d || out.end.size() != d) {
+      throw InputError(trial.label() + ": target has " + std::to_string(d) + " coordinates but start or end has " +
+                       std::to_string(std::min(out.start.size(), out.end.size())));
+    }
+  }
+  if (trial.metadata.count("hit")) {
+    const double hit = metadata_number(trial, "hit");
+    if (hit != 0 && hit != 1) throw InputError(trial.label() + ": metadata hit = " + format_number(hit) + ": must be 1 or 0");
+    out.hit = static_cast<int>(hit);
   }
   out.A2 = a.invariants[best].A2;
   out.A3 = a.invariants[best].A3;
@@ -533,31 +606,142 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
   return out;
 }
 
-
 po::options_description fitts_flags() {
   po::options_description options("Fitts options");
   options.add_options()
     ("mt", po::value<std::string>()->default_value("fit")->value_name("fit|threshold|column:NAME"),
-     "Fitts movement time: the minimum-jerk fit's T, offset − onset, or metadata NAME (s) − onset");
+     "Fitts movement time: the minimum-jerk fit's T, offset − onset, or metadata time NAME (s) − --mt-from")
+    ("mt-from", po::value<std::string>()->default_value("movement")->value_name("movement|trial|column:NAME"),
+     "with --mt column:NAME, MT is measured from the main movement's onset, the trial's t = 0 (the target's "
+     "appearance when the trial starts with it) or metadata time NAME (s)")
+    ("id", po::value<std::string>()->default_value("effective")->value_name("effective|nominal"),
+     "index of difficulty of the regressions: effective log2(Ae/We + 1) (ISO 9241-9) or nominal log2(A/W + 1)")
+    ("fit-on", po::value<std::string>()->default_value("means")->value_name("means|trials"),
+     "regress the condition means (one point per condition) or every trial")
+    ("deviation", po::value<std::string>()->default_value("univariate")->value_name("univariate|bivariate"),
+     "effective width from the endpoints' spread along the task axis (ISO) or around their centroid")
+    ("by", po::value<std::string>()->value_name("COLUMN[,COLUMN]"),
+     "fit per subject × group of these sheet columns (e.g. an instruction), and pooled");
   return options;
 }
 
-std::string fitts_mt_from(const po::variables_map& vm) {
-  const std::string mt = vm["mt"].as<std::string>();
-  if (mt != "fit" && mt != "threshold" && !(mt.rfind("column:", 0) == 0 && mt.size() > 7)) {
-    throw OptionError("mt = '" + mt + "': must be fit, threshold or column:NAME");
-  }
-  return mt;
+std::string FittsSettings::mt_definition() const {
+  if (mt == "fit") return "fit: minimum-jerk T";
+  if (mt == "threshold") return "threshold: movement offset - onset";
+  if (mt_from == "table") return "table: the MT column";
+  const std::string from = mt_from == "movement" ? "movement onset" : mt_from == "trial" ? "trial start (t = 0)" : mt_from;
+  return mt + " - " + from;
 }
 
-void write_fitts(ResultsWriter& writer, const std::string& subject, const FittsResult& r, const std::string& mt) {
-  writer.write_subject_table(subject, "fitts", fitts_table(r),
-                             {{"We", MetaValue(r.We)}, {"throughput", MetaValue(r.throughput)}, {"mt", MetaValue(mt)}});
-  writer.write_subject_table(subject, "fitts_conditions", fitts_conditions_table(r));
-  const LinearFit& shannon = r.fits[0];
-  std::cout << subject << ": MT = " << format_number(shannon.a) << " + " << format_number(shannon.b)
-            << " log2(A/W + 1) s (R² " << format_number(shannon.r2) << ", n " << shannon.n << "), throughput "
-            << format_number(r.throughput) << " bits/s\n";
+FittsSettings fitts_settings_from(const po::variables_map& vm) {
+  FittsSettings s;
+  s.mt = vm["mt"].as<std::string>();
+  if (s.mt != "fit" && s.mt != "threshold" && !(s.mt.rfind("column:", 0) == 0 && s.mt.size() > 7)) {
+    throw OptionError("mt = '" + s.mt + "': must be fit, threshold or column:NAME");
+  }
+  s.mt_from = vm["mt-from"].as<std::string>();
+  if (s.mt_from != "movement" && s.mt_from != "trial" && !(s.mt_from.rfind("column:", 0) == 0 && s.mt_from.size() > 7)) {
+    throw OptionError("mt-from = '" + s.mt_from + "': must be movement, trial or column:NAME");
+  }
+  if (s.mt_from != "movement" && s.mt.rfind("column:", 0) != 0) {
+    throw OptionError("mt-from = '" + s.mt_from + "': applies to --mt column:NAME only (--mt " + s.mt +
+                      " is a duration of the movement)");
+  }
+  if (vm.count("by")) {
+    std::stringstream list(vm["by"].as<std::string>());
+    for (std::string name; std::getline(list, name, ',');) {
+      if (name.empty()) throw OptionError("by = '" + vm["by"].as<std::string>() + "': an empty column name");
+      s.by.push_back(name);
+    }
+    if (s.by.empty()) throw OptionError("by = '': must name columns, e.g. --by instruction");
+  }
+  s.statistics.id = vm["id"].as<std::string>();
+  s.statistics.fit_on = vm["fit-on"].as<std::string>();
+  s.statistics.deviation = vm["deviation"].as<std::string>();
+  s.statistics.validate();
+  return s;
+}
+
+namespace {
+// `table` with a first column `subject`.
+Table with_subject(const std::string& subject, const Table& table) {
+  Table out;
+  out.add("subject", std::vector<std::string>(table.rows(), subject));
+  for (size_t c = 0; c < table.names.size(); ++c) out.add(table.names[c], table.columns[c]);
+  return out;
+}
+
+// Appends the rows of `piece` (the same columns) to `into`.
+void append_rows(Table& into, const Table& piece) {
+  if (into.names.empty()) {
+    into = piece;
+    return;
+  }
+  for (size_t c = 0; c < piece.columns.size(); ++c) {
+    std::visit(
+        [&](auto& to) {
+          using V = std::decay_t<decltype(to)>;
+          const auto& from = std::get<V>(piece.columns[c]);
+          to.insert(to.end(), from.begin(), from.end());
+        },
+        into.columns[c]);
+  }
+}
+}  // namespace
+
+void write_fitts(ResultsWriter& writer, const std::string& subject, const FittsResult& r, const FittsSettings& settings,
+                 Table& fitts, Table& conditions) {
+  std::string by;
+  for (size_t k = 0; k < settings.by.size(); ++k) by += (k ? "," : "") + settings.by[k];
+  const Table fits = fitts_table(r), per_condition = fitts_conditions_table(r);
+  writer.write_subject_table(subject, "fitts", fits,
+                             {{"We", MetaValue(r.We)},
+                              {"throughput", MetaValue(r.throughput)},
+                              {"mt", MetaValue(settings.mt_definition())},
+                              {"id", MetaValue(r.options.id)},
+                              {"fit_on", MetaValue(r.options.fit_on)},
+                              {"deviation", MetaValue(r.options.deviation)},
+                              {"by", MetaValue(by)}});
+  writer.write_subject_table(subject, "fitts_conditions", per_condition);
+  Table summary = with_subject(subject, fits);
+  summary.add("mt", std::vector<std::string>(fits.rows(), settings.mt_definition()));
+  append_rows(fitts, summary);
+  append_rows(conditions, with_subject(subject, per_condition));
+  for (const LinearFit& f : r.fits) {
+    if (f.model != "shannon" || f.group != "all") continue;
+    std::cout << subject << ": MT = " << format_number(f.a) << " + " << format_number(f.b) << " log2("
+              << (f.id == "effective" ? "Ae/We" : "A/W") << " + 1) s (" << f.on << ", R² " << format_number(f.r2)
+              << ", n " << f.n << "), We " << format_number(r.We) << ", throughput " << format_number(r.throughput)
+              << " bits/s\n";
+  }
+}
+
+void add_fitts_columns(std::map<std::string, MetaValue>& row, std::vector<std::string>& order, const FittsResult& r) {
+  for (const auto& fit : r.fits) {
+    if ((fit.model != "shannon" && fit.model != "fitts" && fit.model != "sqrt") || fit.group != "all") continue;
+    for (const auto& [name, value] : {std::pair<std::string, double>{"a", fit.a}, {"b", fit.b}, {"r2", fit.r2}}) {
+      row["fitts_" + fit.model + "_" + name] = value;
+      order.push_back("fitts_" + fit.model + "_" + name);
+    }
+  }
+  row["fitts_We"] = r.We;
+  row["fitts_throughput"] = r.throughput;
+  order.push_back("fitts_We");
+  order.push_back("fitts_throughput");
+}
+
+void write_fitts_summary(ResultsWriter& writer, const Table& fitts, const Table& conditions) {
+  Table f = fitts, c = conditions;
+  if (f.names.empty()) {
+    // The columns without rows: the layout does not depend on whether a subject had statistics.
+    const Table empty = with_subject("", fitts_table(FittsResult{}));
+    for (size_t i = 0; i < empty.names.size(); ++i) f.add(empty.names[i], empty.columns[i]);
+    f.add("mt", std::vector<std::string>());
+    const Table none = with_subject("", fitts_conditions_table(FittsResult{}));
+    for (size_t i = 0; i < none.names.size(); ++i) c.add(none.names[i], none.columns[i]);
+  }
+  writer.write_table("summary/fitts", f);
+  writer.write_table("summary/fitts_conditions", c);
 }
 
 FitOptions minimum_jerk_only() {

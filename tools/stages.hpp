@@ -131,19 +131,42 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
 // Writes smooth/, movements, the fits/ tables and invariants (and invariant_series/ with --series).
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& analysed, bool series);
 
-// --mt, and its value checked (fit, threshold or column:NAME).
+// The Fitts flags of `fitts` and `run` (docs/cli.md): --mt, --mt-from, --id, --fit-on,
+// --deviation, --by.
 po::options_description fitts_flags();
-std::string fitts_mt_from(const po::variables_map& vm);
+
+// The Fitts settings the flags give, each checked (OptionError naming flag, value and rule).
+struct FittsSettings {
+  std::string mt = "fit";            // fit (minimum-jerk T) | threshold (offset − onset) | column:NAME
+  std::string mt_from = "movement";  // for --mt column:NAME: movement (onset) | trial (its t = 0) | column:NAME
+  std::vector<std::string> by;       // metadata columns grouping the trials (values joined by ",")
+  FittsOptions statistics;
+  // The MT definition as written in the output, e.g. "column:hit_t - movement onset".
+  std::string mt_definition() const;
+};
+FittsSettings fitts_settings_from(const po::variables_map& vm);
 
 // One subject's Fitts statistics (fitts_statistics), written as /subjects/<s>/fitts (with
-// attributes We, throughput, mt) and fitts_conditions, and the subject's Shannon line printed.
-void write_fitts(ResultsWriter& writer, const std::string& subject, const FittsResult& r, const std::string& mt);
+// attributes We, throughput, mt, id, fit_on, deviation, by) and fitts_conditions, their rows
+// added (with a subject column) to `fitts` and `conditions` for /summary/fitts and
+// /summary/fitts_conditions, and the subject's Shannon line printed.
+void write_fitts(ResultsWriter& writer, const std::string& subject, const FittsResult& r, const FittsSettings& settings,
+                 Table& fitts, Table& conditions);
+// The Fitts columns of a /summary/subjects row: fitts_<model>_a, _b, _r2 of the pooled
+// regressions, fitts_We, fitts_throughput.
+void add_fitts_columns(std::map<std::string, MetaValue>& row, std::vector<std::string>& order, const FittsResult& r);
+// Writes /summary/fitts and /summary/fitts_conditions (the rows write_fitts gathered; their
+// columns even when no subject had statistics).
+void write_fitts_summary(ResultsWriter& writer, const Table& fitts, const Table& conditions);
 
-// The trial's main movement (the largest amplitude) for the Fitts statistics, with MT by `mt`:
-// fit (the minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME, s, −
-// onset); W from metadata target_width. nullopt when the trial has no movement; InputError
-// when a needed metadata value is missing, target_width is not a finite width > 0, or the fit
-// failed.
-std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const std::string& mt);
+// The trial's main movement (the largest amplitude) for the Fitts statistics, with MT by the
+// settings: fit (the minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME,
+// s, − the movement's onset, the trial's t = 0 or metadata time); W from metadata target_width,
+// the nominal amplitude from metadata amplitude; target centre from target_x[, target_y,
+// target_z], start from start_x… (else the movement's start), endpoint from end_x… (the
+// selection; else the movement's end), hit from metadata hit. nullopt when the trial has no
+// movement; InputError when a needed metadata value is missing, target_width is not a finite
+// width > 0, or the fit failed under --mt fit.
+std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings);
 
 }  // namespace motionkit::cli

@@ -225,12 +225,19 @@ void make_fitts(const GenerateOptions& o, Random& rng, const std::string& subjec
         Eigen::VectorXd to = Eigen::VectorXd::Zero(o.dims);
         to(0) = target_x + rng.normal() * W / 4.133;  // endpoint spread: We = 4.133 SD = W
         for (int k = 1; k < o.dims; ++k) to(k) = rng.normal() * W / 8.0;
-        const double drawn = o.mt_noise > 0 ? MT * std::max(0.2, 1 + o.mt_noise * rng.normal()) : MT;
+        // The law at the reach's own distance |to − from| (the endpoints scatter around the
+        // targets): the amplitude the Table 1 rules (formulas.md §4) relate to the movement's
+        // A2, A3 and D3. MT_law is the law at the nominal amplitude A.
+        const double distance = (to - from).norm();
+        const double law = o.fitts_a + o.fitts_b * index_of_difficulty(o.law, distance, W);
+        const double drawn = o.mt_noise > 0 ? law * std::max(0.2, 1 + o.mt_noise * rng.normal()) : law;
         GeneratedTrial g = reach_trial(o, rng, from, to, drawn);
         g.trial.subject = subject;
         g.trial.id = numbered("t", ++index);
         g.parameters["MT"] = drawn;
         g.parameters["MT_law"] = MT;
+        g.parameters["MT_distance"] = law;
+        g.parameters["distance"] = distance;
         g.parameters["ID"] = index_of_difficulty(o.law, A, W);
         g.sheet["target_width"] = W;
         g.sheet["target_x"] = target_x;

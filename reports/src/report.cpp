@@ -221,6 +221,8 @@ class Reporter {
     movements_ = read_table(path_, "summary/movements").value_or(Table());
     subjects_ = read_table(path_, "summary/subjects").value_or(Table());
     failures_ = read_table(path_, "summary/failures").value_or(Table());
+    fitts_ = read_table(path_, "summary/fitts").value_or(Table());
+    fitts_conditions_ = read_table(path_, "summary/fitts_conditions").value_or(Table());
     for (size_t i = 0; i < contents_.trials.size(); ++i) {
       const auto& tc = contents_.trials[i];
       if (!trials_of_.count(tc.subject)) subject_order_.push_back(tc.subject);
@@ -259,7 +261,22 @@ class Reporter {
   std::filesystem::path path_;
   ReportOptions options_;
   ResultsContents contents_;
-  Table movements_, subjects_, failures_;
+  Table movements_, subjects_, failures_, fitts_, fitts_conditions_;
+  // The index page draws one Fitts panel per subject above this many subjects.
+  static constexpr size_t kFittsPanelsFrom = 4;
+  // The subjects with Fitts statistics: in the file's order, then those without trials
+  // (motionkit fitts --table).
+  std::vector<std::string> fitts_subjects() const {
+    std::vector<std::string> out;
+    const auto names = strings_or_empty(fitts_conditions_, "subject");
+    for (const auto& s : subject_order_) {
+      if (std::find(names.begin(), names.end(), s) != names.end()) out.push_back(s);
+    }
+    for (const auto& s : names) {
+      if (std::find(out.begin(), out.end(), s) == out.end()) out.push_back(s);
+    }
+    return out;
+  }
   std::vector<std::pair<std::string, Table>> benchmark_;  // scenario → runs
   std::optional<Table> tradeoff_, benchmark_summary_, benchmark_tests_;
   std::map<std::string, std::vector<TrialRef>> trials_of_;
@@ -312,51 +329,101 @@ class Reporter {
     page.figures += local.figures;
   }
 
-  // Fitts: per condition (mean MT against the nominal index of difficulty log2(Ae/W + 1)
-  // and against the effective IDe) and the Shannon line of the per-movement fit.
-  std::optional<Plot> fitts_plot(const std::vector<std::string>& subjects) const {
-    Plot p;
-    p.title = "Fitts' law (Shannon form)";
-    p.x.label = "index of difficulty (bits)";
-    p.y.label = "movement time (s)";
-    bool any = false;
+  // Fitts: per condition the mean MT ± 1 SE (MT_sd / sqrt(n)) against the ID the regressions
+  // used (the `id` of /summary/fitts: effective IDe = log2(Ae/We + 1) or nominal log2(A/W + 1)),
+  // with the Shannon fit; with --by groups, one colour per group. Subjects: one colour each in
+  // one plot, or (`panels`) one plot per subject.
+  std::vector<Plot> fitts_plots(const std::vector<std::string>& subjects, bool panels) const {
+    std::vector<Plot> out;
+    if (!fitts_conditions_.rows()) return out;
+    const auto c_subject = strings_or_empty(fitts_conditions_, "subject"),
+               c_group = strings_or_empty(fitts_conditions_, "group");
+    const auto ID = numbers_or_nan(fitts_conditions_, "ID"), IDe = numbers_or_nan(fitts_conditions_, "IDe"),
+               MT = numbers_or_nan(fitts_conditions_, "MT"), MT_sd = numbers_or_nan(fitts_conditions_, "MT_sd"),
+               n = numbers_or_nan(fitts_conditions_, "n");
+    const auto f_subject = strings_or_empty(fitts_, "subject"), f_model = strings_or_empty(fitts_, "model"),
+               f_group = strings_or_empty(fitts_, "group");
+    const auto a = numbers_or_nan(fitts_, "a"), b = numbers_or_nan(fitts_, "b");
+    const bool effective = fitts_id() != "nominal";
+    auto new_plot = [&](const std::string& title) {
+      Plot p;
+      p.title = title;
+      p.x.label = effective ? "effective IDe = log2(Ae/We + 1) (bits)" : "nominal ID = log2(A/W + 1) (bits)";
+      p.y.label = "movement time (s)";
+      return p;
+    };
+    Plot shared = new_plot("Fitts' law (Shannon form, " + fitts_id() + " ID)");
     for (size_t i = 0; i < subjects.size(); ++i) {
-      const auto conditions = read_subject_table(path_, subjects[i], "fitts_conditions");
-      const auto fits = read_subject_table(path_, subjects[i], "fitts");
-      if (!conditions || !fits || conditions->rows() == 0) continue;
-      any = true;
-      const std::string colour = colours()[i % colours().size()];
-      const auto W = numbers_or_nan(*conditions, "W"), Ae = numbers_or_nan(*conditions, "Ae"),
-                 IDe = numbers_or_nan(*conditions, "IDe"), MT = numbers_or_nan(*conditions, "MT");
-      Series nominal = make_series(Series::Kind::points, subjects[i] + " (ID)", colour, 2.0);
-      Series effective = make_series(Series::Kind::points, subjects.size() == 1 ? "effective IDe" : "", colour, 1.0);
-      effective.opacity = 0.45;
-      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (size_t c = 0; c < W.size(); ++c) {
-        const double id = std::log2(Ae[c] / W[c] + 1.0);
-        nominal.x.push_back(id);
-        nominal.y.push_back(MT[c]);
-        effective.x.push_back(IDe[c]);
-        effective.y.push_back(MT[c]);
-        if (std::isfinite(id)) {
-          lo = std::min(lo, id);
-          hi = std::max(hi, id);
+      Plot own = new_plot(subjects[i] + ": Fitts' law (" + fitts_id() + " ID)");
+      Plot& p = panels ? own : shared;
+      std::vector<std::string> groups;
+      for (size_t r = 0; r < c_subject.size(); ++r) {
+        if (c_subject[r] == subjects[i] && std::find(groups.begin(), groups.end(), c_group[r]) == groups.end()) {
+          groups.push_back(c_group[r]);
         }
       }
-      p.series.push_back(nominal);
-      p.series.push_back(effective);
-      const auto models = strings_or_empty(*fits, "model");
-      const auto a = numbers_or_nan(*fits, "a"), b = numbers_or_nan(*fits, "b");
-      for (size_t r = 0; r < models.size(); ++r) {
-        if (models[r] != "shannon" || !(hi >= lo)) continue;
-        Series line = make_series(Series::Kind::line, "", colour, 1.5);
-        line.x = {lo, hi};
-        line.y = {a[r] + b[r] * lo, a[r] + b[r] * hi};
-        p.series.push_back(line);
+      for (size_t g = 0; g < groups.size(); ++g) {
+        const bool by_group = panels || subjects.size() == 1;
+        const std::string colour = colours()[(by_group ? g : i) % colours().size()];
+        std::string label = by_group ? groups[g] : subjects[i];
+        if (groups.size() > 1 && !by_group) label = subjects[i] + " " + groups[g];
+        if (label.empty()) label = "condition means ± 1 SE";
+        Series points = make_series(Series::Kind::points, label, colour, 2.0);
+        Series bars = make_series(Series::Kind::line, "", colour, 1.0);
+        double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+        for (size_t r = 0; r < c_subject.size(); ++r) {
+          if (c_subject[r] != subjects[i] || c_group[r] != groups[g]) continue;
+          const double x = effective ? IDe[r] : ID[r];
+          if (!std::isfinite(x) || !std::isfinite(MT[r])) continue;
+          points.x.push_back(x);
+          points.y.push_back(MT[r]);
+          const double se = n[r] > 1 ? MT_sd[r] / std::sqrt(n[r]) : 0.0;
+          if (std::isfinite(se)) {
+            bars.x.insert(bars.x.end(), {x, x, kNaN});
+            bars.y.insert(bars.y.end(), {MT[r] - se, MT[r] + se, kNaN});
+          }
+          lo = std::min(lo, x);
+          hi = std::max(hi, x);
+        }
+        if (points.x.empty()) continue;
+        p.series.push_back(points);
+        p.series.push_back(bars);
+        // The group's Shannon fit (its own group; "all" without groups).
+        const std::string fit_group = groups.size() == 1 ? "all" : groups[g];
+        for (size_t r = 0; r < f_model.size(); ++r) {
+          if (f_subject[r] != subjects[i] || f_model[r] != "shannon" || f_group[r] != fit_group || !(hi > lo)) continue;
+          Series line = make_series(Series::Kind::line, "", colour, 1.5);
+          line.x = {lo, hi};
+          line.y = {a[r] + b[r] * lo, a[r] + b[r] * hi};
+          p.series.push_back(line);
+        }
       }
+      if (panels && !own.series.empty()) out.push_back(own);
     }
-    if (!any) return std::nullopt;
-    return p;
+    if (!panels && !shared.series.empty()) out.push_back(shared);
+    return out;
+  }
+
+  // The ID of the file's Shannon regressions (the `id` column of /summary/fitts).
+  std::string fitts_id() const {
+    const auto model = strings_or_empty(fitts_, "model"), id = strings_or_empty(fitts_, "id");
+    for (size_t r = 0; r < model.size(); ++r) {
+      if (model[r] == "shannon" && !id[r].empty()) return id[r];
+    }
+    return "effective";
+  }
+
+  std::string fitts_caption(bool panels) const {
+    const bool nominal = fitts_id() == "nominal";
+    std::string on = "condition means";
+    const auto model = strings_or_empty(fitts_, "model"), fit_on = strings_or_empty(fitts_, "on");
+    for (size_t r = 0; r < model.size(); ++r) {
+      if (model[r] == "shannon" && fit_on[r] == "trials") on = "trials";
+    }
+    return std::string("Mean movement time per condition (± 1 SE over its trials) against the ") +
+           (nominal ? "nominal ID = log2(A/W + 1)" : "effective IDe = log2(Ae/We + 1) (ISO 9241-9)") +
+           ", the ID of the regressions, with the Shannon fit over the " + on +
+           (panels ? "; one panel per subject." : ".");
   }
 
   // Paper 000 Fig. 8: per metric, every method's per-draw medians over the demonstrations
@@ -604,12 +671,17 @@ class Reporter {
     page.body += table;
     page.body += "<h2>Distributions</h2>\n";
     distributions(page, subject_order_, "all-");
-    if (auto p = fitts_plot(subject_order_)) {
-      page.body += "<h2>Fitts' law</h2>\n<div class=\"figures\">";
-      page.figure(*p, "fitts-all", "Mean movement time per A × W condition against the nominal ID = log2(A/W + 1) "
-                                   "(filled) and the effective IDe (pale), with each subject's Shannon fit over its "
-                                   "movements.");
-      page.body += "</div>\n";
+    {
+      const std::vector<std::string> subjects = fitts_subjects();
+      const bool many = subjects.size() > kFittsPanelsFrom;
+      const auto plots = fitts_plots(subjects, many);
+      if (!plots.empty()) {
+        page.body += "<h2>Fitts' law</h2>\n<div class=\"figures\">";
+        for (size_t k = 0; k < plots.size(); ++k) {
+          page.figure(plots[k], "fitts-all" + (k ? "-" + std::to_string(k) : std::string()), fitts_caption(many));
+        }
+        page.body += "</div>\n";
+      }
     }
     benchmark_section(page);
     if (failures_.rows()) {
@@ -637,10 +709,9 @@ class Reporter {
                               cell(subject_value(subject, "median_macc_u_norm")),
                               cell(subject_value(subject, "median_inv_D3_cv"))}});
     distributions(page, {subject}, "subject-");
-    if (auto p = fitts_plot({subject})) {
+    for (const Plot& p : fitts_plots({subject}, false)) {
       page.body += "<div class=\"figures\">";
-      page.figure(*p, "fitts", "Mean movement time per A × W condition against the nominal ID (filled) and the "
-                               "effective IDe (pale), with the Shannon fit over the subject's movements.");
+      page.figure(p, "fitts", fitts_caption(false));
       page.body += "</div>\n";
     }
 

@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <map>
+#include <random>
+#include <sstream>
 
 #include "motionkit/io/results.hpp"
 #include "support/test_support.hpp"
@@ -18,6 +21,7 @@ using test::last_line;
 using test::run_motionkit;
 using test::TempDir;
 using test::trial_named;
+namespace fs = std::filesystem;
 
 TEST(CliInvariants, WritesTheTableAndTheSeries) {
   TempDir dir;
@@ -46,14 +50,17 @@ TEST(CliFitts, SyntheticSquareRootBlocksRecoverTheLaw) {
                           dir.path())
                 .exit_code,
             0);
-  const auto r = run_motionkit("fitts f.csv --trials f.trials.csv -o fitts.h5", dir.path());
+  const auto r = run_motionkit("fitts f.csv --trials f.trials.csv -o fitts.h5 --id nominal --fit-on trials", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::vector<double> ratio;
   for (const char* subject : {"S01", "S02", "S03"}) {
     const auto t = read_subject_table(dir / "fitts.h5", subject, "fitts");
     ASSERT_TRUE(t.has_value()) << subject;
     const auto& model = t->strings("model");
     const auto a = t->numbers("a"), b = t->numbers("b"), r2 = t->numbers("r2"), n = t->numbers("n");
     ASSERT_EQ(model[2], "sqrt");
+    EXPECT_EQ(t->strings("id")[2], "nominal");
+    EXPECT_EQ(t->strings("on")[2], "trials");
     // The 3% MT noise alone moves a by up to ≈ 4 SE (S02: a = 0.221 regressing the drawn MTs
     // themselves; 0.224 from the fitted movements), so a is checked against its SE.
     EXPECT_NEAR(a[2], 0.2, 4 * t->numbers("a_se")[2]) << subject;
@@ -62,8 +69,170 @@ TEST(CliFitts, SyntheticSquareRootBlocksRecoverTheLaw) {
     EXPECT_GT(r2[2], r2[1]) << subject;
     EXPECT_EQ(n[2], 48);
     EXPECT_EQ(t->numbers("theory")[3], 720);
-    EXPECT_TRUE(read_subject_table(dir / "fitts.h5", subject, "fitts_conditions").has_value());
+    const auto c = read_subject_table(dir / "fitts.h5", subject, "fitts_conditions");
+    ASSERT_TRUE(c.has_value());
+    EXPECT_EQ(c->strings("endpoint")[0], "movement end");
+    for (size_t i = 0; i < c->rows(); ++i) ratio.push_back(c->numbers("We")[i] / c->numbers("W")[i]);
   }
+  // The generator scatters the endpoints with SD W / 4.133 along the task axis, so We / W is
+  // s / σ of 4 trials (the movement's end against the sheet's target_x): mean 0.921 (c4), SD
+  // 0.39 per condition, ± 0.065 over the 36.
+  double mean = 0;
+  for (double x : ratio) mean += x / static_cast<double>(ratio.size());
+  EXPECT_NEAR(mean, 0.921, 0.2);
+  // /summary/fitts: every subject's rows with the MT definition.
+  const auto summary = read_table(dir / "fitts.h5", "summary/fitts");
+  ASSERT_TRUE(summary.has_value());
+  EXPECT_EQ(summary->rows(), 3u * 7);
+  EXPECT_EQ(summary->strings("mt")[0], "fit: minimum-jerk T");
+  ASSERT_EQ(run_motionkit("export fitts.h5 --table fitts_conditions -o c.csv", dir.path()).exit_code, 0);
+  std::ifstream csv(dir / "c.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header, "subject,group,condition,A,W,ID,Ae,We,IDe,MT,MT_sd,throughput,n,misses,error_rate,endpoint");
+}
+
+TEST(CliFitts, TableOneRulesOnGeneratedSquareRootLawBlocks) {
+  // MT = sqrt(L/W) exactly (a = 0, b = 1, L the reach's own distance), 0.1 mm position noise:
+  // the four Table 1 slopes within 10% of 720, 120/7, 3600 and 42 (bench/RESULTS.md: within 0.3%).
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate fitts -o f.csv --subjects 1 --trials 4 --amplitudes 0.08,0.16,0.32 "
+                          "--widths 0.005,0.01,0.02,0.04 --law sqrt --fitts-a 0 --fitts-b 1 --noise-sd 0.0001",
+                          dir.path())
+                .exit_code,
+            0);
+  ASSERT_EQ(run_motionkit("fitts f.csv --trials f.trials.csv -o f.h5", dir.path()).exit_code, 0);
+  const auto t = read_subject_table(dir / "f.h5", "S01", "fitts");
+  ASSERT_TRUE(t.has_value());
+  int rules = 0;
+  for (size_t i = 0; i < t->rows(); ++i) {
+    const double theory = t->numbers("theory")[i];
+    if (!std::isfinite(theory)) continue;
+    ++rules;
+    EXPECT_NEAR(t->numbers("b")[i] / theory, 1.0, 0.10) << t->strings("model")[i];
+    EXPECT_GT(t->numbers("r2")[i], 0.95) << t->strings("model")[i];
+  }
+  EXPECT_EQ(rules, 4);
+}
+
+// Writes a trial-level table: 2 subjects × 2 instructions × 3 A × 2 W × 4 trials, 1-D
+// coordinates, one miss per cell of subject S2's "fast" trials.
+std::string trial_level_table() {
+  std::string csv = "participant\tinstruction\tD\tW\tMT\tstart_x\ttarget_x\tend_x\thit\n";
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n01(0, 1);
+  for (const std::string subject : {"S1", "S2"}) {
+    for (const std::string instruction : {"fast", "accurate"}) {
+      for (double D : {100.0, 200.0, 400.0}) {
+        for (double W : {10.0, 30.0}) {
+          for (int r = 0; r < 4; ++r) {
+            const double sign = r % 2 ? -1.0 : 1.0;
+            const double start = 500 - sign * D / 2, target = 500 + sign * D / 2;
+            const double spread = instruction == "fast" ? W / 3 : W / 5;
+            double dx = spread * n01(rng);
+            if (subject == "S2" && instruction == "fast" && r == 3) dx = W;  // a miss
+            const double id = std::log2(D / W + 1);
+            const double mt = (instruction == "fast" ? 0.2 : 0.35) + 0.15 * id + 0.03 * n01(rng);
+            char line[256];
+            std::snprintf(line, sizeof line, "%s\t%s\t%g\t%g\t%.6f\t%g\t%g\t%.4f\t%d\n", subject.c_str(),
+                          instruction.c_str(), D, W, mt, start, target, target + sign * dx, std::abs(dx) <= W / 2);
+            csv += line;
+          }
+        }
+      }
+    }
+  }
+  return csv;
+}
+
+TEST(CliFitts, TrialLevelTableRegressionsEqualNumpyLeastSquares) {
+  TempDir dir;
+  dir.write("trials.tsv", trial_level_table());
+  const std::string columns = " --columns subject=participant,A=D --by instruction";
+  for (const std::string mode : {"--id effective --fit-on means", "--id nominal --fit-on trials"}) {
+    const auto r = run_motionkit("fitts --table trials.tsv -o f.h5 --force " + mode + columns, dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    ASSERT_EQ(run_motionkit("export f.h5 --table fitts -o fits.csv --force", dir.path()).exit_code, 0);
+    // The same statistics from the table by numpy (ISO 9241-9 per condition; np.linalg.lstsq).
+    const std::string script =
+        "import numpy as np, pandas as pd, sys\n"
+        "t = pd.read_csv('trials.tsv', sep='\\t')\n"
+        "mode = sys.argv[1]\n"
+        "fits = pd.read_csv('fits.csv')\n"
+        "worst = 0\n"
+        "for (s, g), d in list(t.groupby(['participant', 'instruction'])) + "
+        "[((s, 'all'), d) for s, d in t.groupby('participant')]:\n"
+        "  rows = []\n"
+        "  for (D, W, i), c in d.groupby(['D', 'W', 'instruction']):\n"
+        "    sign = np.sign(c.target_x - c.start_x)\n"
+        "    dx = (c.end_x - c.target_x) * sign\n"
+        "    ae = (abs(c.target_x - c.start_x) + dx).mean(); we = 4.133 * dx.std(ddof=1)\n"
+        "    rows.append((np.log2(ae / we + 1), c.MT.mean(), c))\n"
+        "  if mode == 'means':\n"
+        "    x = np.array([r[0] for r in rows]); y = np.array([r[1] for r in rows])\n"
+        "  else:\n"
+        "    x = np.log2(d.D / d.W + 1).to_numpy(); y = d.MT.to_numpy()\n"
+        "  X = np.column_stack([np.ones_like(x), x])\n"
+        "  (a, b), rss, _, _ = np.linalg.lstsq(X, y, rcond=None)\n"
+        "  r2 = 1 - rss[0] / ((y - y.mean())**2).sum()\n"
+        "  row = fits[(fits.subject == s) & (fits.group == g) & (fits.model == 'shannon')]\n"
+        "  assert len(row) == 1, (s, g)\n"
+        "  assert int(row.n.iloc[0]) == len(x), (s, g)\n"
+        "  worst = max(worst, abs(row.a.iloc[0] - a), abs(row.b.iloc[0] - b), abs(row.r2.iloc[0] - r2))\n"
+        "print(worst)\n"
+        "assert worst < 1e-9, worst\n";
+    dir.write("check.py", script);
+    const std::string command = "cd '" + dir.path().string() + "' && /usr/bin/python3 check.py " +
+                                (mode.find("means") != std::string::npos ? "means" : "trials") + " > check.log 2>&1";
+    const int status = std::system(command.c_str());
+    std::ifstream check(dir / "check.log");
+    EXPECT_EQ(status, 0) << std::string(std::istreambuf_iterator<char>(check), {});
+  }
+  // Misses: S2's fast trials have one per condition (2 of them inside W/2 by chance are not).
+  const auto c = read_subject_table(dir / "f.h5", "S2", "fitts_conditions");
+  ASSERT_TRUE(c.has_value());
+  for (size_t i = 0; i < c->rows(); ++i) {
+    if (c->strings("group")[i] != "fast") continue;
+    EXPECT_GE(c->numbers("misses")[i], 1) << c->strings("condition")[i];
+    EXPECT_NEAR(c->numbers("error_rate")[i], c->numbers("misses")[i] / 4, 1e-12);
+  }
+  const auto summary = read_table(dir / "f.h5", "summary/fitts_conditions");
+  ASSERT_TRUE(summary.has_value());
+  EXPECT_EQ(summary->rows(), 2u * 2 * 6);
+}
+
+TEST(CliFitts, TrialLevelTableErrorsNameTheFileLineAndRule) {
+  TempDir dir;
+  dir.write("a.csv", "subject,A,W,time\nS1,100,10,0.5\n");
+  auto r = run_motionkit("fitts --table a.csv -o f.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(last_line(r.err).find("a.csv: no MT column (name it MT or mt, or map it with --columns MT=NAME); columns "
+                                  "are: subject, A, W, time"),
+            std::string::npos)
+      << r.err;
+  dir.write("b.csv", "subject,A,W,MT,hit\nS1,100,10,0.5,1\nS1,100,-10,0.5,1\n");
+  r = run_motionkit("fitts --table b.csv -o f.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(last_line(r.err).find("b.csv:3: W = -10: W must be a finite number > 0"), std::string::npos) << r.err;
+  dir.write("c.csv", "subject,A,W,MT,hit\nS1,100,10,0.5,2\n");
+  r = run_motionkit("fitts --table c.csv -o f.h5", dir.path());
+  EXPECT_NE(last_line(r.err).find("c.csv:2: hit = 2: hit must be 1 (hit) or 0 (miss)"), std::string::npos) << r.err;
+  r = run_motionkit("fitts --table c.csv -o f.h5 --columns size=W", dir.path());
+  EXPECT_NE(last_line(r.err).find("columns: role 'size': must be one of subject, trial, A, W, MT"), std::string::npos)
+      << r.err;
+  r = run_motionkit("fitts --table c.csv -o f.h5 --by block", dir.path());
+  EXPECT_NE(last_line(r.err).find("no column 'block' (--by)"), std::string::npos) << r.err;
+  r = run_motionkit("fitts --table c.csv -o f.h5 --id iso", dir.path());
+  EXPECT_EQ(last_line(r.err), "error: id = 'iso': must be nominal or effective");
+  // Only A, W and MT: the effective measures need endpoints.
+  dir.write("d.csv", "A,W,MT\n100,10,0.5\n200,10,0.6\n400,10,0.7\n");
+  r = run_motionkit("fitts --table d.csv -o f.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("pass --id nominal"), std::string::npos) << r.err;
+  r = run_motionkit("fitts --table d.csv -o f.h5 --id nominal", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  const auto bad = run_motionkit("fitts d.csv -o g.h5 --mt threshold --mt-from trial", dir.path());
+  EXPECT_NE(last_line(bad.err).find("mt-from = 'trial': applies to --mt column:NAME only"), std::string::npos) << bad.err;
 }
 
 TEST(CliFitts, TrialsWithoutATargetWidthAreNamed) {
@@ -74,6 +243,27 @@ TEST(CliFitts, TrialsWithoutATargetWidthAreNamed) {
   EXPECT_NE(r.err.find("S01/reach001: no metadata 'target_width' (see --trials)"), std::string::npos) << r.err;
   const auto bad = run_motionkit("fitts r.csv -o g.h5 --mt click", dir.path());
   EXPECT_EQ(last_line(bad.err), "error: mt = 'click': must be fit, threshold or column:NAME");
+}
+
+// The independent ISO 9241-9 computation from the raw logs (bench/aif_fitts_iso.py): per
+// participant, We and throughput.
+std::map<std::string, std::pair<double, double>> iso_reference(const test::TempDir& dir, const fs::path& logs) {
+  const std::string command = "cd '" + dir.path().string() + "' && /usr/bin/python3 '" MOTIONKIT_SOURCE_DIR
+                              "/bench/aif_fitts_iso.py' '" + logs.string() + "' --csv > reference.csv";
+  EXPECT_EQ(std::system(command.c_str()), 0);
+  std::map<std::string, std::pair<double, double>> out;
+  std::ifstream in(dir / "reference.csv");
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::stringstream fields(line);
+    std::string subject, we, tp;
+    std::getline(fields, subject, ',');
+    std::getline(fields, we, ',');
+    std::getline(fields, tp, ',');
+    out[subject] = {std::stod(we), std::stod(tp)};
+  }
+  return out;
 }
 
 TEST(CliFitts, RealMousePointingPerParticipant) {
@@ -88,14 +278,34 @@ TEST(CliFitts, RealMousePointingPerParticipant) {
   std::getline(log, summary);
   EXPECT_NE(summary.find("1080 trials from 6 logs"), std::string::npos) << summary;
   EXPECT_TRUE(std::filesystem::exists(dir / "mouse.dropped.csv"));
-  const auto r = run_motionkit("fitts mouse.csv --trials mouse.trials.csv --unit px --mt column:hit_t -o m.h5", dir.path());
+  // ISO 9241-9: the click endpoints (end_x) projected on the task axis, MT from the target's
+  // appearance (the trial's t = 0) to the click.
+  const auto r = run_motionkit(
+      "fitts mouse.csv --trials mouse.trials.csv --unit px --mt column:hit_t --mt-from trial -o m.h5", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto reference = iso_reference(dir, logs);
+  ASSERT_EQ(reference.size(), 6u);
   for (const char* p : {"P1", "P2", "P3", "P4", "P5", "P6"}) {
     const auto t = read_subject_table(dir / "m.h5", p, "fitts");
     ASSERT_TRUE(t.has_value()) << p;
     EXPECT_EQ(t->strings("model")[0], "shannon");
+    EXPECT_EQ(t->strings("id")[0], "effective");
     EXPECT_GT(t->numbers("b")[0], 0) << p;
-    EXPECT_GE(t->numbers("n")[0], 170) << p;
+    EXPECT_EQ(t->numbers("n")[0], 9) << p;  // the 9 condition means
+    const auto c = read_subject_table(dir / "m.h5", p, "fitts_conditions");
+    ASSERT_TRUE(c.has_value());
+    double we = 0, tp = 0, n = 0;
+    for (size_t i = 0; i < c->rows(); ++i) {
+      we += c->numbers("We")[i] / 9;
+      tp += c->numbers("throughput")[i] / 9;
+      n += c->numbers("n")[i];
+      EXPECT_EQ(c->strings("endpoint")[i], "selection");
+    }
+    EXPECT_GE(n, 178) << p;  // a trial without a movement is left out
+    EXPECT_NEAR(we, reference.at(p).first, 3.0) << p;
+    EXPECT_NEAR(tp, reference.at(p).second, 0.1) << p;
+    EXPECT_GT(tp, 2.0) << p;
+    EXPECT_LT(tp, 5.0) << p;
     EXPECT_NE(r.out.find(std::string(p) + ": MT = "), std::string::npos) << r.out;
   }
 }

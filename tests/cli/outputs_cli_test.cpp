@@ -212,7 +212,8 @@ TEST(CliOutputs, EveryOutputIsSyncedBeforeItsRenameAndItsFolderAfter) {
   auto lines = run("generate fitts -o g.csv --trials 1 --seed 3");
   for (const char* name : {"g.csv", "g.truth.h5", "g.trials.csv"}) expect_durable(lines, here, name);
   expect_durable(run("import g.csv -o i.h5"), here, "i.h5");
-  lines = run("run g.csv --trials g.trials.csv -o r.h5 --part-size 4");
+  // One trial per condition: no effective width, so the nominal ID.
+  lines = run("run g.csv --trials g.trials.csv -o r.h5 --part-size 4 --id nominal");
   expect_durable(lines, here / "r.h5.parts", "run.manifest");
   expect_durable(lines, here / "r.h5.parts", "part-000000.h5");
   expect_durable(lines, here, "r.h5");

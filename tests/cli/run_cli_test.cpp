@@ -216,8 +216,10 @@ TEST(CliExport, TidyCsvThatPandasReads) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ASSERT_EQ(run_motionkit("export results.h5 --table subjects -o subjects.csv", dir.path()).exit_code, 0);
   ASSERT_EQ(run_motionkit("export results.h5 --table failures -o failures.csv", dir.path()).exit_code, 0);
+  ASSERT_EQ(run_motionkit("export results.h5 --table fitts -o fitts_table.csv", dir.path()).exit_code, 0);
+  ASSERT_EQ(run_motionkit("export results.h5 --table fitts_conditions -o conditions.csv", dir.path()).exit_code, 0);
   r = run_motionkit("export results.h5 --table fits -o x.csv", dir.path());
-  EXPECT_EQ(last_line(r.err), "error: table = 'fits': must be movements, subjects, trials or failures");
+  EXPECT_EQ(last_line(r.err), "error: table = 'fits': must be movements, subjects, trials, failures, fitts or fitts_conditions");
   r = run_motionkit("export results.h5 --table movements -o results.h5 --force", dir.path());
   EXPECT_EQ(r.exit_code, 2);
   if (std::system("/usr/bin/python3 -c 'import pandas, h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no pandas";
@@ -232,6 +234,14 @@ TEST(CliExport, TidyCsvThatPandasReads) {
             "assert list(f['stage']) == ['denoise'] and 'at least 3 samples' in f['message'][0]\n"
             "s = pandas.read_csv('subjects.csv')\n"
             "assert list(s['subject']) == ['S01', 'S02'] and (s['fitts_shannon_b'] > 0).all()\n"
+            "t = pandas.read_csv('fitts_table.csv')\n"
+            "assert sorted(set(t['subject'])) == ['S01', 'S02'] and len(t) == 14, t\n"
+            "sh = t[t['model'] == 'shannon']\n"
+            "assert list(sh['id']) == ['effective'] * 2 and list(sh['on']) == ['means'] * 2\n"
+            "assert (sh['b'].to_numpy() == s['fitts_shannon_b'].to_numpy()).all()\n"
+            "assert list(t['mt'].unique()) == ['fit: minimum-jerk T']\n"
+            "c = pandas.read_csv('conditions.csv')\n"
+            "assert len(c) > 0 and (c['We'] > 0).all() and set(c['endpoint']) == {'movement end'}, c\n"
             "print('ok')\n");
   EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str()), 0);
 }

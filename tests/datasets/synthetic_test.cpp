@@ -97,7 +97,11 @@ TEST(Synthetic, FittsBlocksFollowTheLawAndFillTheSheet) {
   ASSERT_EQ(trials.size(), 2u * 2u * 3u * 4u);
   for (const auto& g : trials) {
     const double A = std::get<double>(g.sheet.at("amplitude")), W = std::get<double>(g.sheet.at("target_width"));
-    EXPECT_NEAR(std::get<double>(g.parameters.at("T")), 0.2 + 0.15 * std::log2(A / W + 1), 1e-12);
+    // The law at the reach's own distance (the endpoints scatter around the targets), and at A.
+    const double L = std::get<double>(g.parameters.at("distance"));
+    EXPECT_NEAR(std::get<double>(g.parameters.at("T")), 0.2 + 0.15 * std::log2(L / W + 1), 1e-12);
+    EXPECT_NEAR(std::get<double>(g.parameters.at("MT_law")), 0.2 + 0.15 * std::log2(A / W + 1), 1e-12);
+    EXPECT_NEAR(L, A, A / 2);
     ASSERT_EQ(g.movements.size(), 1u);
   }
 }

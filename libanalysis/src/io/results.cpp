@@ -724,6 +724,10 @@ void ResultsWriter::write_trial_table(const Trial& trial, const std::string& rel
   });
 }
 
+void ResultsWriter::add_subject(const std::string& subject) {
+  return impl_->named([&] { open_or_create_group(impl_->subjects.get(), escape_link_name(subject), subject); });
+}
+
 void ResultsWriter::write_subject_table(const std::string& subject, const std::string& relative, const Table& table,
                                         const std::map<std::string, MetaValue>& attributes) {
   return impl_->named([&] {

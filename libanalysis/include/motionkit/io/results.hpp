@@ -60,8 +60,11 @@ class ResultsWriter {
   // `attributes` are set on the table's dataset.
   void write_trial_table(const Trial& trial, const std::string& relative, const Table& table,
                          const std::map<std::string, MetaValue>& attributes = {});
+  // Creates /subjects/<subject> (with its `name` attribute) when absent: for the subject tables
+  // of a subject without trials (motionkit fitts --table).
+  void add_subject(const std::string& subject);
   // Writes `table` at /subjects/<subject>/<relative> (e.g. "fitts"), with `attributes` on it.
-  // Throws InputError when no trial of the subject was written.
+  // Throws InputError when the subject has no group (no trial written, no add_subject).
   void write_subject_table(const std::string& subject, const std::string& relative, const Table& table,
                            const std::map<std::string, MetaValue>& attributes = {});
   // Writes `table` at the file path `path` ("summary/movements"), creating the groups on the
