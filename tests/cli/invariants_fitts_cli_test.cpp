@@ -201,6 +201,39 @@ TEST(CliFitts, TrialLevelTableRegressionsEqualNumpyLeastSquares) {
   EXPECT_EQ(summary->rows(), 2u * 2 * 6);
 }
 
+TEST(CliFitts, TheReportDrawsATableOnlyFileWithTheIdItsRegressionsUsed) {
+  // Six subjects (the table's two, four copies): one panel per subject; the axis names the ID.
+  TempDir dir;
+  std::string table = trial_level_table();
+  std::string more;
+  std::stringstream lines(table);
+  std::string line;
+  std::getline(lines, line);
+  while (std::getline(lines, line)) {
+    for (const char* copy : {"c", "d"}) more += line.substr(0, 2) + copy + line.substr(2) + "\n";
+  }
+  dir.write("trials.tsv", table + more);
+  ASSERT_EQ(run_motionkit("fitts --table trials.tsv -o f.h5 --columns subject=participant,A=D", dir.path()).exit_code, 0);
+  auto r = run_motionkit("report f.h5 -o report", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(dir / "report" / "index.html");
+  const std::string html((std::istreambuf_iterator<char>(in)), {});
+  size_t panels = 0;
+  const std::string figure = "data-figure=\"fitts-all";
+  for (size_t at = html.find(figure); at != std::string::npos; at = html.find(figure, at + 1)) ++panels;
+  EXPECT_EQ(panels, 6u);
+  EXPECT_NE(html.find("effective IDe = log2(Ae/We + 1) (bits)"), std::string::npos);
+  EXPECT_NE(html.find("one panel per subject"), std::string::npos);
+  EXPECT_EQ(html.find("nominal ID = log2(A/W + 1) (bits)"), std::string::npos);
+  ASSERT_EQ(run_motionkit("fitts --table trials.tsv -o g.h5 --id nominal --columns subject=participant,A=D", dir.path())
+                .exit_code,
+            0);
+  ASSERT_EQ(run_motionkit("report g.h5 -o report2", dir.path()).exit_code, 0);
+  std::ifstream in2(dir / "report2" / "index.html");
+  const std::string nominal((std::istreambuf_iterator<char>(in2)), {});
+  EXPECT_NE(nominal.find("nominal ID = log2(A/W + 1) (bits)"), std::string::npos);
+}
+
 TEST(CliFitts, TrialLevelTableErrorsNameTheFileLineAndRule) {
   TempDir dir;
   dir.write("a.csv", "subject,A,W,time\nS1,100,10,0.5\n");

@@ -229,12 +229,12 @@ FittsResult fitts_statistics(const std::vector<FittsMovement>& movements, const 
   }
 
   // The regressions per group, then pooled over the groups ("all").
-  std::vector<std::string> names;
-  for (const auto& [group, conditions] : groups) names.push_back(group);
-  if (names.size() > 1) names.push_back("\x01all");
+  // (group, pooled): each group, then every trial when there are several groups.
+  std::vector<std::pair<std::string, bool>> fitted;
+  for (const auto& [group, conditions] : groups) fitted.emplace_back(group, groups.size() == 1);
+  if (groups.size() > 1) fitted.emplace_back("all", true);
   for (const std::string model : {"shannon", "fitts", "sqrt"}) {
-    for (const auto& group : names) {
-      const bool pooled = group == "\x01all" || names.size() == 1;
+    for (const auto& [group, pooled] : fitted) {
       std::vector<double> x, y;
       if (options.fit_on == "means") {
         for (const auto& c : r.conditions) {

@@ -137,9 +137,7 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
       m.hit = static_cast<int>(hit);
     }
     for (int i : start) m.start.push_back(number(i));
-    for (int i : target) {
-      if (!start.empty()) m.target.push_back(number(i));
-    }
+    for (int i : target) m.target.push_back(number(i));
     for (int i : end) m.end.push_back(number(i));
     if (!m.end.empty()) m.endpoint = "selection";
     m.condition = column["condition"] >= 0 ? text(column["condition"]) : std::string();
