@@ -520,6 +520,28 @@ std::vector<double> position_at(const Kinematics& k, double t, size_t dims) {
   }
   return out;
 }
+// The condition (metadata `condition`, else A<amplitude>_W<width>) and the --by group of `out`
+// from the trial's metadata, and its hit (metadata `hit`, 1 or 0).
+void fill_fitts_labels(FittsMovement& out, const Trial& trial, const FittsSettings& settings) {
+  const auto condition = trial.metadata.find("condition");
+  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
+    out.condition = std::get<std::string>(condition->second);
+  } else if (std::isfinite(out.A_nominal)) {
+    out.condition = std::string("A") + format_number(out.A_nominal) + "_W" + format_number(out.W);
+  }
+  for (size_t k = 0; k < settings.by.size(); ++k) {
+    const auto it = trial.metadata.find(settings.by[k]);
+    if (it == trial.metadata.end()) {
+      throw InputError(trial.label() + ": no metadata '" + settings.by[k] + "' (--by; see --trials)");
+    }
+    out.group += (k ? "," : "") + to_string(it->second);
+  }
+  if (trial.metadata.count("hit")) {
+    const double hit = metadata_number(trial, "hit");
+    if (hit != 0 && hit != 1) throw InputError(trial.label() + ": metadata hit = " + format_number(hit) + ": must be 1 or 0");
+    out.hit = static_cast<int>(hit);
+  }
+}
 }  // namespace
 
 std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings) {
@@ -529,7 +551,30 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
                      trial.unit + ")");
   }
   const auto& movements = a.prepared.movements;
-  if (movements.empty()) return std::nullopt;
+  if (movements.empty()) {
+    // Without a movement the trial still counts when the sheet gives its MT (from the trial's
+    // start or a metadata time) and its selection: the effective measures need no trajectory.
+    if (settings.mt.rfind("column:", 0) != 0 || settings.mt_from == "movement") return std::nullopt;
+    FittsMovement out;
+    out.trial = trial.label();
+    out.W = W;
+    out.A_nominal = metadata_or_nan(trial, "amplitude");
+    out.target = metadata_point(trial, "target");
+    out.start = metadata_point(trial, "start");
+    out.end = metadata_point(trial, "end");
+    if (out.target.empty() || out.start.size() != out.target.size() || out.end.size() != out.target.size()) {
+      return std::nullopt;
+    }
+    out.endpoint = "selection";
+    const double origin = settings.mt_from == "trial" ? 0.0 : metadata_number(trial, settings.mt_from.substr(7));
+    out.MT = metadata_number(trial, settings.mt.substr(7)) - origin;
+    if (!(out.MT > 0)) {
+      throw InputError(trial.label() + ": movement time " + format_number(out.MT) + " s (" + settings.mt_definition() +
+                       "): must be > 0");
+    }
+    fill_fitts_labels(out, trial, settings);
+    return out;
+  }
   size_t best = 0;
   for (size_t i = 1; i < movements.size(); ++i) {
     if (movements[i].amplitude > movements[best].amplitude) best = i;
@@ -559,19 +604,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
                        "): must be > 0");
     }
   }
-  const auto condition = trial.metadata.find("condition");
-  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
-    out.condition = std::get<std::string>(condition->second);
-  } else if (std::isfinite(out.A_nominal)) {
-    out.condition = std::string("A") + format_number(out.A_nominal) + "_W" + format_number(out.W);
-  }
-  for (size_t k = 0; k < settings.by.size(); ++k) {
-    const auto it = trial.metadata.find(settings.by[k]);
-    if (it == trial.metadata.end()) {
-      throw InputError(trial.label() + ": no metadata '" + settings.by[k] + "' (--by; see --trials)");
-    }
-    out.group += (k ? "," : "") + to_string(it->second);
-  }
+  fill_fitts_labels(out, trial, settings);
   // The task space: the target's coordinates; start and endpoint from the sheet (the selection,
   // e.g. the click) or the movement's own start and end.
   out.target = metadata_point(trial, "target");
@@ -594,11 +627,6 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
       throw InputError(trial.label() + ": target has " + std::to_string(d) + " coordinates but start or end has " +
                        std::to_string(std::min(out.start.size(), out.end.size())));
     }
-  }
-  if (trial.metadata.count("hit")) {
-    const double hit = metadata_number(trial, "hit");
-    if (hit != 0 && hit != 1) throw InputError(trial.label() + ": metadata hit = " + format_number(hit) + ": must be 1 or 0");
-    out.hit = static_cast<int>(hit);
   }
   out.A2 = a.invariants[best].A2;
   out.A3 = a.invariants[best].A3;

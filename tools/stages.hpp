@@ -164,8 +164,9 @@ void write_fitts_summary(ResultsWriter& writer, const Table& fitts, const Table&
 // s, − the movement's onset, the trial's t = 0 or metadata time); W from metadata target_width,
 // the nominal amplitude from metadata amplitude; target centre from target_x[, target_y,
 // target_z], start from start_x… (else the movement's start), endpoint from end_x… (the
-// selection; else the movement's end), hit from metadata hit. nullopt when the trial has no
-// movement; InputError when a needed metadata value is missing, target_width is not a finite
+// selection; else the movement's end), hit from metadata hit. A trial without a movement still
+// gives one (no measured amplitude, no invariants) when the sheet gives its MT (--mt
+// column:NAME not from the movement's onset) and its start, target and end; else nullopt; InputError when a needed metadata value is missing, target_width is not a finite
 // width > 0, or the fit failed under --mt fit.
 std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings);
 

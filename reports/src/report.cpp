@@ -364,7 +364,9 @@ class Reporter {
       }
       for (size_t g = 0; g < groups.size(); ++g) {
         const bool by_group = panels || subjects.size() == 1;
-        const std::string colour = colours()[(by_group ? g : i) % colours().size()];
+        // One colour per group on a subject's own plot, else per subject (× group).
+        const size_t colour_index = by_group ? g : groups.size() > 1 ? i * groups.size() + g : i;
+        const std::string colour = colours()[colour_index % colours().size()];
         std::string label = by_group ? groups[g] : subjects[i];
         if (groups.size() > 1 && !by_group) label = subjects[i] + " " + groups[g];
         if (label.empty()) label = "condition means ± 1 SE";

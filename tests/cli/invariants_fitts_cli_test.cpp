@@ -201,6 +201,47 @@ TEST(CliFitts, TrialLevelTableRegressionsEqualNumpyLeastSquares) {
   EXPECT_EQ(summary->rows(), 2u * 2 * 6);
 }
 
+TEST(CliFitts, RunAndFittsGroupTheSameWay) {
+  // A sheet column `instruction` (the first two repetitions of a condition "a", the others "b"):
+  // --by gives per subject one fit per instruction and one pooled, identical from run and fitts.
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate fitts -o f.csv --trials 4 --noise-sd 0.0003 --seed 6", dir.path()).exit_code, 0);
+  std::ifstream in(dir / "f.trials.csv");
+  std::string line, sheet;
+  std::getline(in, line);
+  sheet = line + ",instruction\n";
+  for (int i = 0; std::getline(in, line); ++i) sheet += line + (i % 4 < 2 ? ",a\n" : ",b\n");
+  dir.write("g.trials.csv", sheet);
+  const std::string flags = " --trials g.trials.csv --by instruction";
+  ASSERT_EQ(run_motionkit("fitts f.csv -o f.h5" + flags, dir.path()).exit_code, 0);
+  const auto r = run_motionkit("run f.csv -o r.h5" + flags, dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto from_fitts = read_table(dir / "f.h5", "summary/fitts");
+  const auto from_run = read_table(dir / "r.h5", "summary/fitts");
+  ASSERT_TRUE(from_fitts && from_run);
+  ASSERT_EQ(from_fitts->rows(), from_run->rows());
+  std::map<std::string, double> n;
+  for (size_t i = 0; i < from_fitts->rows(); ++i) {
+    EXPECT_EQ(from_fitts->strings("group")[i], from_run->strings("group")[i]);
+    const double b = from_fitts->numbers("b")[i], b_run = from_run->numbers("b")[i];
+    if (std::isfinite(b)) EXPECT_DOUBLE_EQ(b, b_run) << from_fitts->strings("model")[i];
+    if (from_fitts->strings("model")[i] == "shannon") n[from_fitts->strings("group")[i]] = from_fitts->numbers("n")[i];
+  }
+  EXPECT_EQ(n, (std::map<std::string, double>{{"a", 6}, {"b", 6}, {"all", 12}}));
+  const auto conditions = read_table(dir / "r.h5", "summary/fitts_conditions");
+  ASSERT_TRUE(conditions.has_value());
+  EXPECT_EQ(conditions->rows(), 12u);
+  // The choices are attributes of each subject's table (read as h5py would).
+  dir.write("attrs.py",
+            "import h5py\n"
+            "a = h5py.File('r.h5')['subjects/S01/fitts'].attrs\n"
+            "got = {k: (a[k].decode() if isinstance(a[k], bytes) else str(a[k])) for k in "
+            "('by', 'id', 'fit_on', 'deviation', 'mt')}\n"
+            "assert got == {'by': 'instruction', 'id': 'effective', 'fit_on': 'means', 'deviation': 'univariate', "
+            "'mt': 'fit: minimum-jerk T'}, got\n");
+  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 attrs.py").c_str()), 0);
+}
+
 TEST(CliFitts, TheReportDrawsATableOnlyFileWithTheIdItsRegressionsUsed) {
   // Six subjects (the table's two, four copies): one panel per subject; the axis names the ID.
   TempDir dir;
@@ -334,7 +375,7 @@ TEST(CliFitts, RealMousePointingPerParticipant) {
       n += c->numbers("n")[i];
       EXPECT_EQ(c->strings("endpoint")[i], "selection");
     }
-    EXPECT_GE(n, 178) << p;  // a trial without a movement is left out
+    EXPECT_EQ(n, 180) << p;  // a trial without a movement counts: MT and click come from the sheet
     EXPECT_NEAR(we, reference.at(p).first, 3.0) << p;
     EXPECT_NEAR(tp, reference.at(p).second, 0.1) << p;
     EXPECT_GT(tp, 2.0) << p;
