@@ -648,6 +648,8 @@ po::options_description fitts_flags() {
      "regress the condition means (one point per condition) or every trial")
     ("deviation", po::value<std::string>()->default_value("univariate")->value_name("univariate|bivariate"),
      "effective width from the endpoints' spread along the task axis (ISO) or around their centroid")
+    ("misses", po::value<std::string>()->default_value("include")->value_name("include|exclude"),
+     "misses (hit = 0) in the effective measures (ISO 9241-9) or left out of them (still counted)")
     ("by", po::value<std::string>()->value_name("COLUMN[,COLUMN]"),
      "fit per subject × group of these sheet columns (e.g. an instruction), and pooled");
   return options;
@@ -686,6 +688,7 @@ FittsSettings fitts_settings_from(const po::variables_map& vm) {
   s.statistics.id = vm["id"].as<std::string>();
   s.statistics.fit_on = vm["fit-on"].as<std::string>();
   s.statistics.deviation = vm["deviation"].as<std::string>();
+  s.statistics.misses = vm["misses"].as<std::string>();
   s.statistics.validate();
   return s;
 }
@@ -729,6 +732,7 @@ void write_fitts(ResultsWriter& writer, const std::string& subject, const FittsR
                               {"id", MetaValue(r.options.id)},
                               {"fit_on", MetaValue(r.options.fit_on)},
                               {"deviation", MetaValue(r.options.deviation)},
+                              {"misses", MetaValue(r.options.misses)},
                               {"by", MetaValue(by)}});
   writer.write_subject_table(subject, "fitts_conditions", per_condition);
   Table summary = with_subject(subject, fits);

@@ -185,6 +185,15 @@ TEST(Fitts, GivenMissesAreCountedAndStayInTheEffectiveWidth) {
   EXPECT_EQ(c.misses, 2);
   EXPECT_NEAR(c.error_rate, 2.0 / 6, 1e-12);
   EXPECT_NEAR(c.We, 4.133 * sample_sd(along), 1e-12);
+  // Left out of the measures on request, still counted.
+  FittsOptions o;
+  o.misses = "exclude";
+  const FittsCondition hits = fitts_statistics(m, o).conditions[0];
+  EXPECT_EQ(hits.n, 4);
+  EXPECT_EQ(hits.misses, 2);
+  EXPECT_NEAR(hits.error_rate, 2.0 / 6, 1e-12);
+  EXPECT_NEAR(hits.We, 4.133 * sample_sd({0.0, -0.001, 0.002, -0.002}), 1e-12);
+  EXPECT_NEAR(hits.MT, (0.6 + 0.62 + 0.64 + 0.65) / 4, 1e-12);
 }
 
 TEST(Fitts, GroupsAreFittedApartAndPooled) {
@@ -257,6 +266,9 @@ TEST(Fitts, OptionsNameTheFieldAndTheRule) {
   EXPECT_THROW(o.validate(), OptionError);
   o = FittsOptions{};
   o.deviation = "2d";
+  EXPECT_THROW(o.validate(), OptionError);
+  o = FittsOptions{};
+  o.misses = "drop";
   EXPECT_THROW(o.validate(), OptionError);
 }
 

@@ -69,6 +69,9 @@ void FittsOptions::validate() const {
   if (deviation != "univariate" && deviation != "bivariate") {
     throw OptionError("deviation = '" + deviation + "': must be univariate or bivariate");
   }
+  if (misses != "include" && misses != "exclude") {
+    throw OptionError("misses = '" + misses + "': must be include or exclude");
+  }
 }
 
 namespace {
@@ -134,9 +137,19 @@ FittsCondition condition_measures(const std::string& group, const std::string& n
       ++known;
       c.misses += hit == 0;
     }
+    if (hit == 0 && o.misses == "exclude") {
+      mt.pop_back();
+      nominal.pop_back();
+      distance.pop_back();
+      if (endpoints) {
+        along.pop_back();
+        across.pop_back();
+      }
+    }
   }
+  c.n = static_cast<int>(mt.size());
   double sum_mt = 0, sum_a = 0, sum_nominal = 0;
-  for (size_t i = 0; i < trials.size(); ++i) {
+  for (size_t i = 0; i < mt.size(); ++i) {
     sum_mt += mt[i];
     sum_a += distance[i];
     sum_nominal += nominal[i];

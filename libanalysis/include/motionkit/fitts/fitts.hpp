@@ -62,6 +62,9 @@ struct FittsOptions {
   // univariate (default, ISO 9241-9: SD of the endpoints projected on the task axis) or
   // bivariate (SD of the endpoints' distance from their centroid, Wobbrock et al. 2011).
   std::string deviation = "univariate";
+  // include (default, ISO 9241-9: a miss's endpoint is part of the spread produced) or
+  // exclude (misses left out of Ae, We, MT and n; still counted in misses and error_rate).
+  std::string misses = "include";
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
 };
@@ -81,9 +84,9 @@ struct FittsCondition {
   double MT = 0.0;      // mean movement time, s
   double MT_sd = 0.0;   // its SD over the trials (n − 1), s
   double throughput = 0.0;  // IDe / MT, bits/s
-  int n = 0;
+  int n = 0;                // trials in Ae, We, MT (all, or the hits under misses = exclude)
   int misses = 0;           // trials with hit = 0 (given, or the endpoint outside W/2 on the axis)
-  double error_rate = 0.0;  // misses / trials whose hit is known (NaN when none is)
+  double error_rate = 0.0;  // misses / trials whose hit is known, misses included (NaN when none is)
   std::string endpoint;     // selection, movement end, or amplitude (no endpoints: measured amplitudes)
 };
 
