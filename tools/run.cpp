@@ -284,7 +284,8 @@ RowSet::Row trial_row(const Trial& trial, const RunTrial& r, bool failed) {
 }
 
 // The summary rows of one written trial go to `part`.
-void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r, const FittsSettings& mt) {
+void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r,
+                     const FittsSettings& fitts_settings) {
   auto& failed = part.trials;
   if (!r.complete) {
     failed.add(trial_row(trial, r, true), kTrialColumns);
@@ -317,7 +318,7 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
   if (trial.metadata.count("target_width")) {
     try {
       // The Fitts stage of one trial: its main movement (as motionkit fitts takes it).
-      if (const auto fm = fitts_main_movement(trial, a, mt)) {
+      if (const auto fm = fitts_main_movement(trial, a, fitts_settings)) {
         RowSet::Row row{{"subject", trial.subject}, {"trial", fm->trial},       {"MT", fm->MT},
                         {"A", fm->A},               {"A_nominal", fm->A_nominal}, {"W", fm->W},
                         {"condition", fm->condition}, {"group", fm->group},     {"endpoint", fm->endpoint},
@@ -356,7 +357,7 @@ struct Assembled {
 // `parts` by index; the trials of those in `earlier` (a resumed run's) are copied here, the
 // others were copied as they completed.
 Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const std::set<size_t>& earlier,
-                   const FittsSettings& mt) {
+                   const FittsSettings& fitts_settings) {
   ResultsWriter& w = batch.writer();
   // Two passes over the parts: the tables' layout (columns, string widths) and the Fitts
   // movements first, then the rows.
@@ -413,7 +414,7 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   RowSet other_failures;
   for (const auto& [subject, list] : fitts_movements) {
     try {
-      fitts_results[subject] = fitts_statistics(list, mt.statistics);
+      fitts_results[subject] = fitts_statistics(list, fitts_settings.statistics);
     } catch (const InputError& e) {
       add_failure(other_failures, subject, "", "fitts", std::string("no Fitts statistics: ") + e.what());
       batch.fail_other("subject " + subject + ": no Fitts statistics: " + e.what());
@@ -502,7 +503,7 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
     std::vector<std::string>& order = order_of[subject];
     const auto f = fitts_results.find(subject);
     if (f != fitts_results.end()) {
-      write_fitts(w, subject, f->second, mt, fitts_summary, conditions_summary);
+      write_fitts(w, subject, f->second, fitts_settings, fitts_summary, conditions_summary);
       add_fitts_columns(row, order, f->second);
     }
     subjects.add(row, order);
@@ -517,8 +518,8 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
 // exit code (130 when interrupted).
 int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<size_t>& done_parts,
               const po::variables_map& vm, const SmoothingOptions& smoothing, const InvariantOptions& invariants,
-              const FitOptions& fits, unsigned threads, size_t part_size, const FittsSettings& mt, const Command& command,
-              const std::vector<std::string>& args) {
+              const FitOptions& fits, unsigned threads, size_t part_size, const FittsSettings& fitts_settings,
+              const Command& command, const std::vector<std::string>& args) {
   const ResultsHeader part_header{"motionkit-part", command_line(command.name, args), config_json(vm).dump()};
   std::optional<Part> part;
   std::set<std::pair<std::string, std::string>> seen;  // trial ids must be unique per subject
@@ -568,7 +569,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
             write_quality(part->writer, trial, *r.analysed.prepared.checked);
           }
           batch.count_done();
-          summarise_trial(*part, batch, trial, r, mt);
+          summarise_trial(*part, batch, trial, r, fitts_settings);
         });
     if (interrupted) throw Interrupted{};
     if (part) commit_part();
@@ -585,7 +586,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
   const std::map<size_t, std::filesystem::path> parts = complete_parts(dir);
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
-  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, done_parts, mt);
+  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, done_parts, fitts_settings);
   const int code = batch.finish("analysed");
   if (!remove_parts(dir)) {
     std::cerr << "warning: " << dir.string() << " holds files that motionkit run did not write; it is kept\n";
@@ -616,7 +617,7 @@ int run_run(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const FittsSettings mt = fitts_settings_from(vm);
+  const FittsSettings fitts_settings = fitts_settings_from(vm);
   const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
   FitOptions fits = fit_options_from(vm);
@@ -635,7 +636,8 @@ int run_run(const std::vector<std::string>& args) {
   // A write that fails (a full disk): the parts already complete stay for --resume, an empty
   // parts directory goes, and the error says which.
   try {
-    return run_parts(batch, dir, done_parts, vm, smoothing, invariants, fits, threads, part_size, mt, command, args);
+    return run_parts(batch, dir, done_parts, vm, smoothing, invariants, fits, threads, part_size, fitts_settings, command,
+                     args);
   } catch (const IoError& e) {
     const size_t kept = complete_parts(dir).size();
     if (kept == 0) {
