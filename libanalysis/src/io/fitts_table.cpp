@@ -32,13 +32,10 @@ void FittsTableOptions::validate() const {
 std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path, const FittsTableOptions& options) {
   options.validate();
   const std::string label = path.string();
-  const std::string bytes = detail::read_file(path);
-  detail::require_text(bytes, label);
-  const auto lines = detail::split_lines(bytes);
-  if (lines.empty()) throw InputError(label + ": file is empty; expected a header line");
-  const char delimiter = detail::detect_delimiter(lines[0]);
-  std::vector<std::string> header;
-  for (auto f : detail::split_fields(lines[0], delimiter)) header.emplace_back(f);
+  const detail::DelimitedText text = detail::read_delimited(path);
+  const auto& lines = text.lines;
+  const char delimiter = text.delimiter;
+  const std::vector<std::string>& header = text.header;
   auto index_of = [&](const std::string& name) -> int {
     const auto it = std::find(header.begin(), header.end(), name);
     return it == header.end() ? -1 : static_cast<int>(it - header.begin());

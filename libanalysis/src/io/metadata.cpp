@@ -22,13 +22,10 @@ const std::vector<std::string>& reserved_metadata_keys() {
 
 TrialSheet read_trial_sheet(const std::filesystem::path& path) {
   const std::string label = path.string();
-  const std::string bytes = detail::read_file(path);
-  detail::require_text(bytes, label);
-  const auto lines = detail::split_lines(bytes);
-  if (lines.empty()) throw InputError(label + ": file is empty; expected a header line");
-  const char delimiter = detail::detect_delimiter(lines[0]);
-  std::vector<std::string> header;
-  for (auto f : detail::split_fields(lines[0], delimiter)) header.emplace_back(f);
+  const detail::DelimitedText text = detail::read_delimited(path);
+  const auto& lines = text.lines;
+  const char delimiter = text.delimiter;
+  const std::vector<std::string>& header = text.header;
 
   int subject_col = -1, trial_col = -1;
   TrialSheet sheet;

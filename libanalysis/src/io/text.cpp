@@ -115,6 +115,18 @@ char detect_delimiter(std::string_view header) {
   return split_fields(header, ' ').size() > 1 ? ' ' : ',';
 }
 
+DelimitedText read_delimited(const std::filesystem::path& path) {
+  const std::string label = path.string();
+  DelimitedText text;
+  text.bytes = read_file(path);
+  require_text(text.bytes, label);
+  text.lines = split_lines(text.bytes);
+  if (text.lines.empty()) throw InputError(label + ": file is empty; expected a header line");
+  text.delimiter = detect_delimiter(text.lines[0]);
+  for (auto f : split_fields(text.lines[0], text.delimiter)) text.header.emplace_back(f);
+  return text;
+}
+
 ParseStatus parse_double(std::string_view field, double& value) {
   field = trim(field);
   if (field.empty()) return ParseStatus::empty;

@@ -38,6 +38,17 @@ std::string_view trim(std::string_view text);
 // occurs but blanks separate several names; ',' for a single name.
 char detect_delimiter(std::string_view header);
 
+// A delimited text file with a header line (trial sheets, Fitts tables): its bytes, lines
+// (views into bytes), delimiter and header fields. Throws InputError naming the file when it is
+// not text or is empty.
+struct DelimitedText {
+  std::string bytes;
+  std::vector<std::string_view> lines;
+  char delimiter = ',';
+  std::vector<std::string> header;
+};
+DelimitedText read_delimited(const std::filesystem::path& path);
+
 enum class ParseStatus { ok, empty, not_a_number, out_of_range, not_finite };
 
 // Parses a whole field (blanks around it ignored) as a double. "nan"/"NaN"/"NA" give NaN
