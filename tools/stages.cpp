@@ -432,26 +432,33 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     }
     return *crackle;
   };
-  // The trajectory behind SPARC and LDLJ (--metrics-smoothing), computed once when needed; a
-  // trial it cannot smooth gets NaN metrics.
+  // The trajectory behind SPARC and LDLJ (--metrics-smoothing) of the movement in [start, stop]:
+  // the trial's smooth; a Butterworth smooth of the whole trial, computed once; or the JA smooth
+  // of the movement's window with margins (metrics_kinematics_around: equal to the whole trial's
+  // to rounding, in memory of the window). A trajectory that cannot be made gives NaN metrics.
   const MetricsSmoothing metrics_smoothing = MetricsSmoothing::parse(options.metrics_smoothing);
   std::optional<Kinematics> metrics_k;
-  auto metrics = [&]() -> const Kinematics& {
+  bool metrics_whole = false;
+  auto metrics = [&](double start, double stop) -> const Kinematics& {
     if (metrics_smoothing.method == "trial") return a.prepared.kinematics();
-    if (!metrics_k) {
-      try {
-        // The trial smoother's own input (event-driven recordings resampled) and its breaks;
-        // ja:auto takes the velocity λ of the trial's automatic JA smooth when it has one.
-        const auto* s = a.prepared.smoothed ? &a.prepared.smoothed->summary : nullptr;
-        const double velocity_lambda = s && s->method == "ja" && s->lambda_mode == "auto" ? s->lambda[1] : 0.0;
-        const Trial& input = a.prepared.checked ? a.prepared.checked->smoother_input(trial) : trial;
-        metrics_k = metrics_kinematics(input, metrics_smoothing, smoothing.max_gap, smoothing.max_cutoff_hz,
-                                       a.prepared.checked ? a.prepared.checked->breaks : std::vector<Eigen::Index>{},
-                                       velocity_lambda);
-      } catch (const InputError& e) {
-        std::cerr << "warning: " << trial.label() << ": " << metrics_smoothing.str() << " metrics smoothing: " << e.what() << "\n";
-        metrics_k = Kinematics{};
-      }
+    if (metrics_whole) return *metrics_k;
+    try {
+      // The trial smoother's own input (event-driven recordings resampled) and its breaks;
+      // ja:auto takes the velocity λ of the trial's automatic JA smooth when it has one.
+      const auto* s = a.prepared.smoothed ? &a.prepared.smoothed->summary : nullptr;
+      const double velocity_lambda = s && s->method == "ja" && s->lambda_mode == "auto" ? s->lambda[1] : 0.0;
+      const Trial& input = a.prepared.checked ? a.prepared.checked->smoother_input(trial) : trial;
+      const std::vector<Eigen::Index> none;
+      const std::vector<Eigen::Index>& breaks = a.prepared.checked ? a.prepared.checked->breaks : none;
+      // Without a known λ (ja:auto on a trial smoothed otherwise) λ is chosen on the whole trial, once.
+      metrics_whole = metrics_smoothing.method != "ja" || (metrics_smoothing.cutoff_hz == 0 && !(velocity_lambda > 0));
+      metrics_k = metrics_whole ? metrics_kinematics(input, metrics_smoothing, smoothing.max_gap, smoothing.max_cutoff_hz,
+                                                     breaks, velocity_lambda)
+                                : metrics_kinematics_around(input, metrics_smoothing, smoothing.max_gap,
+                                                            smoothing.max_cutoff_hz, breaks, velocity_lambda, start, stop);
+    } catch (const InputError& e) {
+      std::cerr << "warning: " << trial.label() << ": " << metrics_smoothing.str() << " metrics smoothing: " << e.what() << "\n";
+      metrics_k = Kinematics{};
     }
     return *metrics_k;
   };
@@ -479,10 +486,11 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
       // without a fitted window and with rest ends, the trial's smooth.
       const double lambda = options.lambda == "crackle" ? crackle_lambda() : 0.0;
       if (fitted || options.ends == "corrected") {
-        inv = analyse_movement(samples.t, samples.positions, start, stop, lambda, f.start, f.end, metrics(), options);
+        inv = analyse_movement(samples.t, samples.positions, start, stop, lambda, f.start, f.end, metrics(start, stop),
+                               options);
       } else {
         inv = movement_invariants(a.prepared.kinematics(), start, stop, options);
-        movement_smoothness(metrics(), start, stop, options, inv);
+        movement_smoothness(metrics(start, stop), start, stop, options, inv);
       }
     } catch (const InputError& e) {
       // Too few samples in this movement (sparse event-driven recordings): a row of NaN, the

@@ -168,6 +168,37 @@ TEST(Invariants, SparcAndLdljMatchTheAuthorsTestVectors) {
   EXPECT_NEAR(log_dimensionless_jerk(speed, 100), -5.81636, 5e-6);
 }
 
+TEST(Invariants, MetricsOfAMovementsWindowEqualThoseOfTheWholeTrial) {
+  // A recording of 8 reaches with a gap and a break: each movement's SPARC and LDLJ from the
+  // JA smooth of its window ± 80/λ equal those from the smooth of the whole trial.
+  GenerateOptions g;
+  g.kind = "recording";
+  g.movements = 8;
+  g.noise_sd = 0.0003;
+  g.seed = 5;
+  Trial trial = generate(g).front().trial;
+  const Eigen::Index n = trial.samples();
+  trial.positions.middleRows(n / 3, 20).setConstant(std::nan(""));  // a 0.1 s gap, bridged
+  const std::vector<Eigen::Index> breaks = {2 * n / 3};
+  const auto movements = segment(smooth(trial, SmoothingOptions{}).kinematics, {}).movements;
+  ASSERT_GE(movements.size(), 6u);
+  for (const char* name : {"ja:10", "ja:4"}) {
+    const MetricsSmoothing m = MetricsSmoothing::parse(name);
+    const Kinematics whole = metrics_kinematics(trial, m, 0.2, 12, breaks);
+    for (const Movement& mv : movements) {
+      MovementInvariants a, b;
+      movement_smoothness(whole, mv.onset_t, mv.offset_t, InvariantOptions{}, a);
+      const Kinematics window = metrics_kinematics_around(trial, m, 0.2, 12, breaks, 0.0, mv.onset_t, mv.offset_t);
+      EXPECT_LT(window.t.size(), n) << name;
+      movement_smoothness(window, mv.onset_t, mv.offset_t, InvariantOptions{}, b);
+      ASSERT_TRUE(std::isfinite(a.sparc) && std::isfinite(a.ldlj)) << name << " movement " << mv.index;
+      EXPECT_NEAR(b.sparc, a.sparc, 1e-9 * std::abs(a.sparc)) << name << " movement " << mv.index;
+      EXPECT_NEAR(b.ldlj, a.ldlj, 1e-9 * std::abs(a.ldlj)) << name << " movement " << mv.index;
+      EXPECT_NEAR(b.ldlj_jerk, a.ldlj_jerk, 1e-9 * std::abs(a.ldlj_jerk)) << name << " movement " << mv.index;
+    }
+  }
+}
+
 TEST(Invariants, MetricsSmoothingSyntax) {
   EXPECT_EQ(MetricsSmoothing::parse("trial").method, "trial");
   const MetricsSmoothing ja = MetricsSmoothing::parse("ja:7.5"), automatic = MetricsSmoothing::parse("ja:auto"),

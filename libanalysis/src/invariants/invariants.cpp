@@ -245,6 +245,30 @@ Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& m, d
   return butterworth_smooth(grid, positions, b);
 }
 
+Kinematics metrics_kinematics_around(const Trial& samples, const MetricsSmoothing& m, double max_gap,
+                                     double max_cutoff_hz, const std::vector<Eigen::Index>& breaks,
+                                     double velocity_lambda, double start_t, double stop_t) {
+  const double lambda = m.cutoff_hz > 0 ? 2 * std::numbers::pi * m.cutoff_hz : velocity_lambda;
+  if (m.method != "ja" || !(lambda > 0)) return metrics_kinematics(samples, m, max_gap, max_cutoff_hz, breaks, velocity_lambda);
+  const double margin = 80 / lambda;
+  const Eigen::VectorXd& t = samples.t;
+  const double* begin = t.data();
+  const auto first = static_cast<Eigen::Index>(std::lower_bound(begin, begin + t.size(), start_t - margin) - begin);
+  const auto last = static_cast<Eigen::Index>(std::upper_bound(begin, begin + t.size(), stop_t + margin) - begin);
+  if (first == 0 && last == t.size()) return metrics_kinematics(samples, m, max_gap, max_cutoff_hz, breaks, lambda);
+  Trial window;
+  window.subject = samples.subject;
+  window.id = samples.id;
+  window.unit = samples.unit;
+  window.t = t.segment(first, last - first);
+  window.positions = samples.positions.middleRows(first, last - first);
+  std::vector<Eigen::Index> inside;
+  for (Eigen::Index b : breaks) {
+    if (b > first && b < last) inside.push_back(b - first);
+  }
+  return metrics_kinematics(window, m, max_gap, max_cutoff_hz, inside, lambda);
+}
+
 void movement_smoothness(const Kinematics& k, double start, double stop, const InvariantOptions& o, MovementInvariants& out) {
   out.sparc = out.ldlj = out.ldlj_jerk = kNan;
   const Eigen::VectorXd& t = k.t;

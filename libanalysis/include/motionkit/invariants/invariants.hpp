@@ -139,6 +139,18 @@ Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& smoo
                               double max_cutoff_hz, const std::vector<Eigen::Index>& breaks = {},
                               double velocity_lambda = 0.0);
 
+// metrics_kinematics of the samples within [start_t − 80/λ, stop_t + 80/λ] only, for the ja
+// methods when λ is known (a fixed cutoff, or velocity_lambda > 0), in memory proportional to
+// the window. Inside [start_t, stop_t] the values equal those of the whole trial's smooth to
+// rounding (the JA fit's influence decays as e^{−λ|t|/2}, so the cut ends change them by
+// < e^{−40}: docs/smoothing.md, "Long trials"; tested to 1e-9 in SPARC and LDLJ), except for a
+// movement whose window reaches the recording's last sample: there the corrected end differs
+// (measured: LDLJ 2e-3 relative, SPARC 1e-6, on the last of 4,007 movements; not explained
+// yet). Falls back to metrics_kinematics of all samples otherwise.
+Kinematics metrics_kinematics_around(const Trial& samples, const MetricsSmoothing& smoothing, double max_gap,
+                                     double max_cutoff_hz, const std::vector<Eigen::Index>& breaks,
+                                     double velocity_lambda, double start_t, double stop_t);
+
 // SPARC, LDLJ (speed) and LDLJ (jerk vector) of the movement occupying [start_t, stop_t] of k:
 // on k's samples inside the window when k is evenly sampled, else on an even grid at k's median
 // step from the Taylor expansion of the nearest sample (exact for the JA spline); a window
