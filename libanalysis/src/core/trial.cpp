@@ -23,6 +23,17 @@ double Trial::duration() const { return t.size() < 2 ? 0.0 : t(t.size() - 1) - t
 
 std::string Trial::label() const { return subject + "/" + id; }
 
+Trial Trial::description() const {
+  Trial d;
+  d.subject = subject;
+  d.id = id;
+  d.unit = unit;
+  d.metadata = metadata;
+  d.source_file = source_file;
+  d.source_columns = source_columns;
+  return d;
+}
+
 void Trial::validate() const {
   auto fail = [&](const std::string& rule) {
     std::string where = source_file.empty() ? std::string() : source_file + ": ";

@@ -256,10 +256,7 @@ Kinematics metrics_kinematics_around(const Trial& samples, const MetricsSmoothin
   const auto first = static_cast<Eigen::Index>(std::lower_bound(begin, begin + t.size(), start_t - margin) - begin);
   const auto last = static_cast<Eigen::Index>(std::upper_bound(begin, begin + t.size(), stop_t + margin) - begin);
   if (first == 0 && last == t.size()) return metrics_kinematics(samples, m, max_gap, max_cutoff_hz, breaks, lambda);
-  Trial window;
-  window.subject = samples.subject;
-  window.id = samples.id;
-  window.unit = samples.unit;
+  Trial window = samples.description();
   window.t = t.segment(first, last - first);
   window.positions = samples.positions.middleRows(first, last - first);
   std::vector<Eigen::Index> inside;

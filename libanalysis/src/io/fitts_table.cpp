@@ -34,7 +34,6 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
   const std::string label = path.string();
   const detail::DelimitedText text = detail::read_delimited(path);
   const auto& lines = text.lines;
-  const char delimiter = text.delimiter;
   const std::vector<std::string>& header = text.header;
   auto index_of = [&](const std::string& name) -> int {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -91,12 +90,8 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
   std::set<std::pair<std::string, std::string>> seen;
   for (size_t li = 1; li < lines.size(); ++li) {
     if (detail::trim(lines[li]).empty()) continue;
-    const auto fields = detail::split_fields(lines[li], delimiter, detail::Blanks::keep);
+    const auto fields = detail::row_fields(text, li, label);
     const std::string where = label + ":" + std::to_string(li + 1) + ": ";
-    if (fields.size() != header.size()) {
-      throw InputError(where + "has " + std::to_string(fields.size()) + " fields but the header has " +
-                       std::to_string(header.size()));
-    }
     const auto text = [&](int i) { return std::string(detail::trim(fields[static_cast<size_t>(i)])); };
     const auto number = [&](int i) {
       double v = std::numeric_limits<double>::quiet_NaN();

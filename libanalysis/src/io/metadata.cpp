@@ -24,7 +24,6 @@ TrialSheet read_trial_sheet(const std::filesystem::path& path) {
   const std::string label = path.string();
   const detail::DelimitedText text = detail::read_delimited(path);
   const auto& lines = text.lines;
-  const char delimiter = text.delimiter;
   const std::vector<std::string>& header = text.header;
 
   int subject_col = -1, trial_col = -1;
@@ -52,12 +51,8 @@ TrialSheet read_trial_sheet(const std::filesystem::path& path) {
   std::set<std::pair<std::string, std::string>> seen;
   for (size_t li = 1; li < lines.size(); ++li) {
     if (detail::trim(lines[li]).empty()) continue;
-    const auto fields = detail::split_fields(lines[li], delimiter, detail::Blanks::keep);
+    const auto fields = detail::row_fields(text, li, label);
     const std::string where = label + ":" + std::to_string(li + 1) + ": ";
-    if (fields.size() != header.size()) {
-      throw InputError(where + "has " + std::to_string(fields.size()) + " fields but the header has " +
-                       std::to_string(header.size()));
-    }
     TrialSheetRow row;
     row.line = li + 1;
     row.trial = std::string(fields[static_cast<size_t>(trial_col)]);

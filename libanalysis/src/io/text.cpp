@@ -115,6 +115,15 @@ char detect_delimiter(std::string_view header) {
   return split_fields(header, ' ').size() > 1 ? ' ' : ',';
 }
 
+std::vector<std::string_view> row_fields(const DelimitedText& text, size_t index, const std::string& label) {
+  auto fields = split_fields(text.lines[index], text.delimiter, Blanks::keep);
+  if (fields.size() != text.header.size()) {
+    throw InputError(label + ":" + std::to_string(index + 1) + ": has " + std::to_string(fields.size()) +
+                     " fields but the header has " + std::to_string(text.header.size()));
+  }
+  return fields;
+}
+
 DelimitedText read_delimited(const std::filesystem::path& path) {
   const std::string label = path.string();
   DelimitedText text;

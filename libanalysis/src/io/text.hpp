@@ -48,6 +48,9 @@ struct DelimitedText {
   std::vector<std::string> header;
 };
 DelimitedText read_delimited(const std::filesystem::path& path);
+// The fields of line `index` (0-based; 0 is the header) with their blanks kept; throws
+// InputError "<label>:<line>: has K fields but the header has H" when the counts differ.
+std::vector<std::string_view> row_fields(const DelimitedText& text, size_t index, const std::string& label);
 
 enum class ParseStatus { ok, empty, not_a_number, out_of_range, not_finite };
 

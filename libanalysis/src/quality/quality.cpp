@@ -359,16 +359,7 @@ CheckedRecording check_recording(const Trial& trial, const QualityOptions& o) {
     }
   }
   // The trial's description without its samples (a long recording's are not copied twice).
-  auto described = [&](std::optional<Trial>& slot) -> Trial& {
-    Trial& copy = slot.emplace();
-    copy.subject = trial.subject;
-    copy.id = trial.id;
-    copy.unit = trial.unit;
-    copy.metadata = trial.metadata;
-    copy.source_file = trial.source_file;
-    copy.source_columns = trial.source_columns;
-    return copy;
-  };
+  auto described = [&](std::optional<Trial>& slot) -> Trial& { return slot.emplace(trial.description()); };
   auto keep_cleaned = [&] {
     if (!changed && trial.invalid.empty()) return;
     Trial& cleaned = described(out.cleaned);

@@ -49,6 +49,9 @@ struct Trial {
   void validate() const;
   // "<subject>/<id>", how messages name the trial.
   std::string label() const;
+  // The trial without its samples (t, positions and invalid empty): subject, id, unit,
+  // metadata and source, for a derived trial (a cleaned copy, a window, a resampled grid).
+  Trial description() const;
 };
 
 // Summary of the sampling of a trial: the median, smallest and largest sample rate (Hz)
