@@ -7,6 +7,7 @@ add_library(motionkit_analysis
   src/core/parallel.cpp
   src/core/statistics.cpp
   src/core/memory.cpp
+  src/core/shapes.cpp
   src/io/text.cpp
   src/io/csv.cpp
   src/io/metadata.cpp

@@ -1,5 +1,6 @@
 #include "motionkit/io/mat.hpp"
 
+#include <H5Epublic.h>
 #include <gtest/gtest.h>
 #include <matio.h>
 
@@ -119,6 +120,40 @@ TEST(Mat, ErrorsNameFileAndChoice) {
   write_mat(wide, {matrix_var("w", Eigen::MatrixXd::Random(10, 7))});
   EXPECT_THROW(read_mat(wide, {}), InputError);
   EXPECT_THROW(read_mat(dir.write("junk.mat", "MATLAB 5.0 MAT-file, but then garbage"), {}), InputError);
+}
+
+herr_t host_hdf5_handler(hid_t, void*) { return 0; }
+int host_hdf5_data = 0;
+
+// matio's log function and HDF5's automatic error handler are process-wide: reading a .mat
+// file, good or broken, leaves the host's HDF5 handler in place and matio silent (its state
+// at start; matio cannot report a host's log function, so none is kept).
+TEST(Mat, ReadingLeavesTheHostsLoggingAlone) {
+  TempDir dir;
+  H5E_auto2_t before = nullptr;
+  void* before_data = nullptr;
+  H5Eget_auto2(H5E_DEFAULT, &before, &before_data);
+  H5Eset_auto2(H5E_DEFAULT, host_hdf5_handler, &host_hdf5_data);
+  const auto good = dir / "good.mat";
+  write_mat(good, {matrix_var("a", Eigen::MatrixXd::Random(5, 3))});
+  const auto v73 = dir / "good73.mat";
+  write_mat(v73, {matrix_var("a", Eigen::MatrixXd::Random(5, 3))}, MAT_FT_MAT73);
+  for (const auto& path : {good, v73, dir.write("junk.mat", "MATLAB 5.0 MAT-file, but then garbage")}) {
+    try {
+      read_mat(path, {});
+    } catch (const InputError&) {
+    }
+    H5E_auto2_t handler = nullptr;
+    void* data = nullptr;
+    H5Eget_auto2(H5E_DEFAULT, &handler, &data);
+    EXPECT_EQ(handler, &host_hdf5_handler) << path;
+    EXPECT_EQ(data, &host_hdf5_data) << path;
+    testing::internal::CaptureStderr();
+    testing::internal::CaptureStdout();
+    Mat_Critical("from the host");
+    EXPECT_EQ(testing::internal::GetCapturedStdout() + testing::internal::GetCapturedStderr(), "") << path;
+  }
+  H5Eset_auto2(H5E_DEFAULT, before, before_data);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "levenberg_marquardt.hpp"
 #include "models/macc_closed_form.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/fitting/minimum_jerk_fit.hpp"
 #include "motionkit/models/macc.hpp"
@@ -128,6 +129,8 @@ double minimum_jerk_speed(double L, double T, double s) { return L / T * detail:
 MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::MatrixXd& x, const Movement& m,
                  const FitWindow& window, const MaccFitOptions& o) {
   o.validate();
+  detail::check_kinematics("fit_macc", "k", k, 2);
+  detail::check_rows("fit_macc", "t_x", t_x.size(), "x", x.rows());
   MaccFit fit;
   fit.index = m.index;
   const double nan = std::numeric_limits<double>::quiet_NaN();

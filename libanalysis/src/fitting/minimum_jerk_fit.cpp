@@ -8,6 +8,7 @@
 
 #include "ceres_support.hpp"
 #include "levenberg_marquardt.hpp"
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
@@ -218,6 +219,7 @@ MinimumJerkFit solve(const Eigen::VectorXd& t, const Eigen::MatrixXd& data, cons
 MinimumJerkFit fit_minimum_jerk(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Movement& m,
                                 const FitWindow& window, const MinimumJerkFitOptions& o) {
   o.validate();
+  detail::check_rows("fit_minimum_jerk", "t", t.size(), "x", x.rows());
   const int d = static_cast<int>(x.cols());
   if (d < 1 || d > 3) throw InputError("minimum-jerk fit: " + std::to_string(d) + " coordinates; 1 to 3 supported");
   MinimumJerkFit guess;

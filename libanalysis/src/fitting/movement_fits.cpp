@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <mutex>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/parallel.hpp"
 #include "ceres_support.hpp"
@@ -28,8 +29,12 @@ bool FitOptions::wants(const std::string& model) const {
 MovementFits fit_movements(const Trial& trial, const Kinematics& k, const std::vector<Movement>& movements,
                            const FitOptions& o) {
   o.validate();
+  detail::check_trial_shape("fit_movements", "trial", trial);
+  detail::check_kinematics("fit_movements", "k", k, 2);
   MovementFits out;
   if (movements.empty()) return out;
+  detail::check_at_least("fit_movements", "k.t", k.t.size(), 1);
+  detail::check_size("fit_movements", "k.value[0]", k.value[0].cols(), trial.dims(), "columns (one per coordinate of trial)");
   const bool raw = o.data == "raw";
   std::vector<FitWindow> windows = fit_windows(movements, k.t(0), k.t(k.t.size() - 1));
   // No window reaches beyond the stretch of trajectory its movement lies in (the smoother

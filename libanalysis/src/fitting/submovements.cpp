@@ -9,6 +9,7 @@
 
 #include "ceres_support.hpp"
 #include "levenberg_marquardt.hpp"
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -345,6 +346,8 @@ std::optional<Eigen::VectorXd> merge_duplicates(const Eigen::VectorXd& theta, co
 SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd& x, const Movement& m,
                                 const FitWindow& window, const SubmovementOptions& o, const MinimumJerkFit* seed) {
   o.validate();
+  detail::check_rows("fit_submovements", "t", t.size(), "x", x.rows());
+  detail::check_coordinates("fit_submovements", "x", x.cols(), 1, 3);
   SubmovementFit fit;
   fit.index = m.index;
   const double nan = std::numeric_limits<double>::quiet_NaN();

@@ -4,6 +4,7 @@
 #include <limits>
 #include <map>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -13,6 +14,8 @@ constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
 }
 
 LinearFit linear_fit(const std::vector<double>& x, const std::vector<double>& y) {
+  detail::check_size("linear_fit", "y", static_cast<Eigen::Index>(y.size()), static_cast<Eigen::Index>(x.size()),
+                     "entries (one per x)");
   LinearFit f;
   std::vector<double> xs, ys;
   for (size_t i = 0; i < x.size(); ++i) {

@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "generators/wsaqf_objective.hpp"
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -48,6 +49,8 @@ Eigen::VectorXd Wsaqf::gradient(const Eigen::VectorXd& xi) const {
 }
 
 Eigen::VectorXd clf_stabilise(const Wsaqf& lyapunov, const Eigen::VectorXd& xi, const Eigen::VectorXd& f, double rho) {
+  detail::check_size("clf_stabilise", "xi", xi.size(), lyapunov.P0.rows(), "coordinates (as lyapunov.P0)");
+  detail::check_size("clf_stabilise", "f", f.size(), xi.size(), "coordinates (as xi)");
   const Eigen::VectorXd g = lyapunov.gradient(xi);
   const double gg = g.squaredNorm();
   if (!(gg > 0)) return Eigen::VectorXd::Zero(xi.size());  // at the target: ξ̇ = 0
@@ -221,6 +224,11 @@ class WsaqfCost final : public ceres::FirstOrderFunction {
 }  // namespace
 
 Wsaqf learn_wsaqf(const Eigen::MatrixXd& xi, const Eigen::MatrixXd& velocity, const ClfdmOptions& options) {
+  if (velocity.rows() != xi.rows() || velocity.cols() != xi.cols()) {
+    throw InputError("learn_wsaqf: velocity is " + std::to_string(velocity.rows()) + " × " +
+                     std::to_string(velocity.cols()) + " but xi is " + std::to_string(xi.rows()) + " × " +
+                     std::to_string(xi.cols()) + "; one velocity per position");
+  }
   options.validate();
   const Eigen::Index d = xi.cols();
   // Points at the target or at rest carry no direction.
@@ -318,7 +326,10 @@ std::vector<Eigen::Index> range(Eigen::Index from, Eigen::Index count) {
 ClfdmGenerator::ClfdmGenerator(ClfdmModel model)
     : model_(std::move(model)), gmr_(model_.mixture, range(0, model_.dims), range(model_.dims, model_.dims)) {}
 
-void ClfdmGenerator::reset(const Eigen::VectorXd&, const Eigen::VectorXd&, double, double step) { step_ = step; }
+void ClfdmGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double duration, double step) {
+  detail::check_generator_reset("ClfdmGenerator::reset", model_.dims, start, target, duration, step);
+  step_ = step;
+}
 
 Eigen::VectorXd ClfdmGenerator::velocity(const Eigen::VectorXd& position, const Eigen::VectorXd& target, bool stabilised) const {
   const Eigen::VectorXd xi = (position - target) / model_.scale;
@@ -333,8 +344,9 @@ double ClfdmGenerator::lyapunov(const Eigen::VectorXd& position, const Eigen::Ve
   return model_.lyapunov.value((position - target) / model_.scale);
 }
 
-Eigen::VectorXd ClfdmGenerator::command(double, const Eigen::VectorXd& position, const Eigen::VectorXd&,
+Eigen::VectorXd ClfdmGenerator::command(double, const Eigen::VectorXd& position, const Eigen::VectorXd& velocity_state,
                                         const Eigen::VectorXd& target) {
+  detail::check_generator_command("ClfdmGenerator::command", model_.dims, position, velocity_state, target);
   // An autonomous system: time and the velocity state do not enter. Its flow over the step in
   // Euler steps of at most step/substeps, each moving at most 5% of the distance to the target
   // (or of 1% of the extent, nearer) and halved (up to 20 times) until V decreases: a step

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -68,7 +69,8 @@ DmpModel learn_dmp(const std::vector<DemoTrajectory>& demos, const DmpOptions& o
 
 DmpGenerator::DmpGenerator(DmpModel model) : model_(std::move(model)) {}
 
-void DmpGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd&, double duration, double step) {
+void DmpGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double duration, double step) {
+  detail::check_generator_reset("DmpGenerator::reset", model_.dims, start, target, duration, step);
   tau_ = duration;
   step_ = step;
   phase_ = 1.0;
@@ -76,8 +78,9 @@ void DmpGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd&, d
   z_ = Eigen::VectorXd::Zero(model_.dims);  // starts at rest
 }
 
-Eigen::VectorXd DmpGenerator::command(double, const Eigen::VectorXd& position, const Eigen::VectorXd&,
+Eigen::VectorXd DmpGenerator::command(double, const Eigen::VectorXd& position, const Eigen::VectorXd& velocity,
                                       const Eigen::VectorXd& target) {
+  detail::check_generator_command("DmpGenerator::command", model_.dims, position, velocity, target);
   const DmpOptions& o = model_.options;
   // τ ż = α_z (β_z (g − y) − z) + f(x), f = forcing · (g − y0); semi-implicit Euler over the step.
   const Eigen::VectorXd f = dmp_forcing(model_, phase_).cwiseProduct(target - start_);

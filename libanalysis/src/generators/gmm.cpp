@@ -5,6 +5,7 @@
 #include <limits>
 #include <numeric>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -49,6 +50,12 @@ void GmmOptions::validate() const {
 }
 
 Eigen::VectorXd gmm_log_density(const GaussianMixture& mixture, const Eigen::MatrixXd& points) {
+  detail::check_at_least("gmm_log_density", "mixture.priors", mixture.components(), 1);
+  detail::check_size("gmm_log_density", "mixture.means", static_cast<Eigen::Index>(mixture.means.size()),
+                     mixture.components(), "entries (one per prior)");
+  detail::check_size("gmm_log_density", "mixture.covariances", static_cast<Eigen::Index>(mixture.covariances.size()),
+                     mixture.components(), "entries (one per prior)");
+  detail::check_size("gmm_log_density", "points", points.cols(), mixture.dims(), "columns (the mixture's dimensions)");
   Eigen::MatrixXd log_joint(points.rows(), mixture.components());
   for (Eigen::Index k = 0; k < mixture.components(); ++k) {
     log_joint.col(k) = log_normal(points, mixture.means[static_cast<size_t>(k)],
@@ -59,6 +66,7 @@ Eigen::VectorXd gmm_log_density(const GaussianMixture& mixture, const Eigen::Mat
 }
 
 GmmFit fit_gmm(const Eigen::MatrixXd& data, const Eigen::VectorXd& order, const GmmOptions& options) {
+  detail::check_size("fit_gmm", "order", order.size(), data.rows(), "entries (one per row of data)");
   options.validate();
   const Eigen::Index n = data.rows(), D = data.cols(), K = options.components;
   if (n < K) {
@@ -175,6 +183,7 @@ Gmr::Gmr(const GaussianMixture& mixture, std::vector<Eigen::Index> inputs, std::
 }
 
 Eigen::VectorXd Gmr::log_weights(const Eigen::VectorXd& input) const {
+  detail::check_size("Gmr", "input", input.size(), components_.front().mean_in.size(), "coordinates (the inputs)");
   Eigen::VectorXd lw(static_cast<Eigen::Index>(components_.size()));
   for (size_t k = 0; k < components_.size(); ++k) {
     const Component& c = components_[k];

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -98,6 +99,7 @@ void PrompGenerator::condition() {
 }
 
 void PrompGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double duration, double step) {
+  detail::check_generator_reset("PrompGenerator::reset", model_.dims, start, target, duration, step);
   duration_ = duration;
   step_ = step;
   target_ = target;
@@ -118,8 +120,9 @@ Eigen::VectorXd PrompGenerator::mean_state(double t, int order) const {
   return order == 1 ? Eigen::VectorXd(out / duration_) : out;  // dz/dt = 1/T
 }
 
-Eigen::VectorXd PrompGenerator::command(double t, const Eigen::VectorXd& position, const Eigen::VectorXd&,
+Eigen::VectorXd PrompGenerator::command(double t, const Eigen::VectorXd& position, const Eigen::VectorXd& velocity,
                                         const Eigen::VectorXd& target) {
+  detail::check_generator_command("PrompGenerator::command", model_.dims, position, velocity, target);
   const double z = std::clamp(t / duration_, 0.0, 1.0);
   unexplained_ += position - predicted_;  // what the plant did beyond the last command: a perturbation
   bool again = false;

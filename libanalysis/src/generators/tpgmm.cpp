@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -83,6 +84,7 @@ GaussianMixture tpgmm_mixture(const TpgmmModel& model, const Eigen::VectorXd& st
 TpgmmGenerator::TpgmmGenerator(TpgmmModel model) : model_(std::move(model)) {}
 
 void TpgmmGenerator::reset(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double duration, double step) {
+  detail::check_generator_reset("TpgmmGenerator::reset", model_.dims, start, target, duration, step);
   duration_ = duration;
   step_ = step;
   start_ = start;
@@ -98,6 +100,7 @@ Eigen::VectorXd TpgmmGenerator::attractor(double t) const {
 
 Eigen::VectorXd TpgmmGenerator::command(double t, const Eigen::VectorXd& position, const Eigen::VectorXd& velocity,
                                         const Eigen::VectorXd& target) {
+  detail::check_generator_command("TpgmmGenerator::command", model_.dims, position, velocity, target);
   if (target != target_) reset(start_, target, duration_, step_);  // the target frame moved
   // The virtual spring–damper ẍ = K_P (ŷ − x) − K_V ẋ over one step (semi-implicit Euler: the
   // command is the velocity it reaches).

@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/baselines.hpp"
@@ -55,6 +56,10 @@ Kinematics rest_to_rest_kinematics(const Eigen::VectorXd& t, const Eigen::Matrix
                                    const Eigen::VectorXd& start, const Eigen::VectorXd& end, double lambda,
                                    double lambda_factor) {
   const Eigen::Index d = y.cols();
+  detail::check_rows("rest_to_rest_kinematics", "t", t.size(), "y", y.rows());
+  detail::check_coordinates("rest_to_rest_kinematics", "y", d, 1, 3);
+  detail::check_size("rest_to_rest_kinematics", "start", start.size(), d, "coordinates (one per column of y)");
+  detail::check_size("rest_to_rest_kinematics", "end", end.size(), d, "coordinates (one per column of y)");
   // Samples closer than half the median step to an end are left out: a piece much shorter than
   // the others makes derivatives 3–5 near that end differences of nearly equal states (rounding
   // amplified by h⁻³…h⁻⁵; a first piece of 9 µs at 500 Hz gave jerk 10⁴ × too large).
@@ -118,6 +123,8 @@ double invariant_lambda_cap(double dt, double L, double T, double scale) {
 
 Kinematics movement_kinematics(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start_t, double stop_t,
                                double lambda, double lambda_factor, double* used) {
+  detail::check_rows("movement_kinematics", "t", t.size(), "y", y.rows());
+  detail::check_coordinates("movement_kinematics", "y", y.cols(), 1, 3);
   // The samples inside the window (the ends are free: no knot is added there).
   const Eigen::Index lo = first_at_or_after(t, start_t), hi = last_at_or_before(t, stop_t);
   std::vector<double> steps;
@@ -185,6 +192,7 @@ double log_dimensionless_jerk(const Eigen::VectorXd& speed, double rate_hz) {
 
 Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& m, double max_gap, double max_cutoff_hz,
                               const std::vector<Eigen::Index>& breaks, double velocity_lambda) {
+  detail::check_trial_shape("metrics_kinematics", "samples", samples);
   if (m.method == "ja") {
     SmoothingOptions o;
     o.method = "ja";
@@ -248,6 +256,7 @@ Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& m, d
 Kinematics metrics_kinematics_around(const Trial& samples, const MetricsSmoothing& m, double max_gap,
                                      double max_cutoff_hz, const std::vector<Eigen::Index>& breaks,
                                      double velocity_lambda, double start_t, double stop_t) {
+  detail::check_trial_shape("metrics_kinematics_around", "samples", samples);
   const double lambda = m.cutoff_hz > 0 ? 2 * std::numbers::pi * m.cutoff_hz : velocity_lambda;
   if (m.method != "ja" || !(lambda > 0)) return metrics_kinematics(samples, m, max_gap, max_cutoff_hz, breaks, velocity_lambda);
   const double margin = 80 / lambda;
@@ -267,6 +276,7 @@ Kinematics metrics_kinematics_around(const Trial& samples, const MetricsSmoothin
 }
 
 void movement_smoothness(const Kinematics& k, double start, double stop, const InvariantOptions& o, MovementInvariants& out) {
+  detail::check_kinematics("movement_smoothness", "k", k, 3);
   out.sparc = out.ldlj = out.ldlj_jerk = kNan;
   const Eigen::VectorXd& t = k.t;
   Eigen::Index i0 = first_at_or_after(t, start), i1 = last_at_or_before(t, stop);
@@ -364,6 +374,7 @@ void InvariantOptions::validate() const {
 }
 
 InvariantSeries invariant_series(const Kinematics& k) {
+  detail::check_kinematics("invariant_series", "k", k, 5);
   const Eigen::Index n = k.t.size();
   InvariantSeries s;
   s.G5.resize(n);
@@ -383,6 +394,15 @@ InvariantSeries invariant_series(const Kinematics& k) {
 CoordinateVector derivative_at(const Kinematics& k, Eigen::Index anchor, double t, int order) {
   if (k.value[0].cols() > 3) {
     throw InputError("derivative_at: " + std::to_string(k.value[0].cols()) + " coordinates; at most 3 are supported");
+  }
+  if (order < 0 || order > 5) throw OptionError("derivative_at: order = " + std::to_string(order) + ": must be 0–5");
+  if (anchor < 0 || anchor >= k.t.size()) {
+    throw InputError("derivative_at: anchor = " + std::to_string(anchor) + " is outside the " +
+                     std::to_string(k.t.size()) + " samples of k");
+  }
+  for (int j = order; j <= 5; ++j) {
+    const Eigen::MatrixXd& v = k.value[static_cast<size_t>(j)];
+    if (v.rows() <= anchor || v.cols() != k.value[0].cols()) detail::check_kinematics("derivative_at", "k", k, 5);
   }
   const double h = t - k.t(anchor);
   CoordinateVector out = CoordinateVector::Zero(k.value[0].cols());
@@ -426,10 +446,12 @@ double integrate(const Kinematics& k, double a, double b, F f) {
 
 double mean_squared_derivative_cost(const Kinematics& k, double a, double b, int n) {
   if (n < 1 || n > 5) throw OptionError("A_n: n = " + std::to_string(n) + ": must be 1–5");
+  detail::check_kinematics("mean_squared_derivative_cost", "k", k, 5);
   return integrate(k, a, b, [&](Eigen::Index anchor, double t) { return derivative_at(k, anchor, t, n).squaredNorm(); });
 }
 
 double d3_time_average(const Kinematics& k, double a, double b) {
+  detail::check_kinematics("d3_time_average", "k", k, 5);
   const double total = integrate(k, a, b, [&](Eigen::Index anchor, double t) {
     const auto r = [&](int order) { return derivative_at(k, anchor, t, order); };
     return 2 * r(1).dot(r(5)) - 2 * r(2).dot(r(4)) + r(3).squaredNorm();
@@ -476,6 +498,7 @@ double sparc(const Eigen::VectorXd& speed, double rate_hz, const InvariantOption
 
 MovementInvariants movement_invariants(const Kinematics& k, double start, double stop, const InvariantOptions& o) {
   o.validate();
+  detail::check_kinematics("movement_invariants", "k", k, 5);
   const Eigen::VectorXd& t = k.t;
   const Eigen::Index i0 = first_at_or_after(t, start), i1 = last_at_or_before(t, stop);
   if (i1 - i0 < 1) {
@@ -563,6 +586,7 @@ MovementInvariants movement_invariants(const Kinematics& k, double start, double
 MovementInvariants analyse_movement(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, double start, double stop,
                                     double crackle_lambda, const Eigen::VectorXd& start_position,
                                     const Eigen::VectorXd& end_position, const Kinematics& metrics, const InvariantOptions& o) {
+  detail::check_rows("analyse_movement", "t", t.size(), "y", y.rows());
   const double lambda = o.lambda == "crackle" ? crackle_lambda : 0.0;  // 0: GCV on the movement
   double used = kNan;
   Kinematics local;

@@ -1,10 +1,12 @@
 #include "motionkit/io/mat.hpp"
 
+#include <H5Epublic.h>
 #include <matio.h>
 
 #include <algorithm>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
@@ -13,11 +15,41 @@
 namespace motionkit {
 namespace {
 
-thread_local std::string g_matio_message;
+std::string g_matio_message;
 
 void capture_matio_log(int, char* message) {
   if (message) g_matio_message = message;
 }
+
+// matio's logging is process-wide: Mat_LogInitFunc sets its one log function and, in builds
+// with MAT 7.3 (HDF5) support such as Debian's, HDF5's automatic error handler of the default
+// stack. For one read this scope holds a lock (so that concurrent reads share the captured
+// message), routes matio's messages into g_matio_message, and on exit leaves matio silent as it
+// starts (Mat_LogClose: no log function; matio offers no way to read a host's) and puts back
+// the HDF5 error handler the host had.
+class MatioLogScope {
+ public:
+  MatioLogScope() : lock_(mutex()) {
+    H5Eget_auto2(H5E_DEFAULT, &hdf5_handler_, &hdf5_data_);
+    Mat_LogInitFunc("motionkit", capture_matio_log);
+    g_matio_message.clear();
+  }
+  ~MatioLogScope() {
+    Mat_LogClose();
+    H5Eset_auto2(H5E_DEFAULT, hdf5_handler_, hdf5_data_);
+  }
+  MatioLogScope(const MatioLogScope&) = delete;
+  MatioLogScope& operator=(const MatioLogScope&) = delete;
+
+ private:
+  static std::mutex& mutex() {
+    static std::mutex m;
+    return m;
+  }
+  std::lock_guard<std::mutex> lock_;
+  H5E_auto2_t hdf5_handler_ = nullptr;
+  void* hdf5_data_ = nullptr;
+};
 
 struct MatCloser {
   void operator()(mat_t* m) const { Mat_Close(m); }
@@ -82,8 +114,7 @@ Trial make_trial(const Eigen::VectorXd& t, const Eigen::MatrixXd& samples_by_coo
 
 ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& options) {
   const std::string label = path.string();
-  Mat_LogInitFunc("motionkit", capture_matio_log);
-  g_matio_message.clear();
+  const MatioLogScope logging;
   MatPtr mat(Mat_Open(label.c_str(), MAT_ACC_RDONLY));
   if (!mat) {
     throw InputError(label + ": not a readable MATLAB file" +

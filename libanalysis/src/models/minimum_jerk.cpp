@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "models/minimum_jerk_closed_form.hpp"
 
@@ -39,6 +40,8 @@ double power_derivative(int k, int order, double h) {
 
 Eigen::MatrixXd evaluate(const MinimumJerkReach& reach, const Eigen::VectorXd& t, int order) {
   if (!(reach.T > 0)) throw OptionError("MinimumJerkReach.T = " + format_number(reach.T) + ": must be > 0");
+  detail::check_at_least("evaluate", "reach.start", reach.start.size(), 1);
+  detail::check_size("evaluate", "reach.end", reach.end.size(), reach.start.size(), "coordinates (as reach.start)");
   if (order < 0 || order > 5) throw OptionError("order = " + std::to_string(order) + ": must be 0–5");
   const Eigen::VectorXd delta = reach.end - reach.start;
   Eigen::MatrixXd out(t.size(), delta.size());
@@ -59,7 +62,17 @@ Eigen::MatrixXd evaluate(const MinimumJerkReach& reach, const Eigen::VectorXd& t
 Eigen::MatrixXd evaluate(const PiecewiseQuintic& path, const Eigen::VectorXd& t, int order) {
   if (order < 0 || order > 5) throw OptionError("order = " + std::to_string(order) + ": must be 0–5");
   const auto& knots = path.knots;
+  detail::check_at_least("evaluate", "path.coefficients", static_cast<Eigen::Index>(path.coefficients.size()), 1);
+  detail::check_size("evaluate", "path.knots", static_cast<Eigen::Index>(knots.size()),
+                     static_cast<Eigen::Index>(path.coefficients.size()) + 1, "entries (one more than segments)");
   const Eigen::Index d = path.coefficients.front().cols();
+  for (size_t i = 0; i < path.coefficients.size(); ++i) {
+    if (path.coefficients[i].cols() != d) {
+      throw InputError("evaluate: path.coefficients[" + std::to_string(i) + "] has " +
+                       std::to_string(path.coefficients[i].cols()) + " columns but path.coefficients[0] has " +
+                       std::to_string(d) + "; every segment has the same coordinates");
+    }
+  }
   Eigen::MatrixXd out(t.size(), d);
   for (Eigen::Index i = 0; i < t.size(); ++i) {
     double ti = t(i);

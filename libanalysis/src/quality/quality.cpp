@@ -6,6 +6,7 @@
 #include <limits>
 #include <optional>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
 
@@ -305,6 +306,7 @@ class ArtefactSearch {
 }  // namespace
 
 bool looks_event_driven(const Eigen::VectorXd& t, const Eigen::MatrixXd& x) {
+  detail::check_rows("looks_event_driven", "t", t.size(), "x", x.rows());
   if (t.size() < 5) return false;
   const double step = median_step(t);
   if (!(step > 0)) return false;
@@ -337,6 +339,7 @@ bool looks_event_driven(const std::vector<Trial>& trials) {
 
 CheckedRecording check_recording(const Trial& trial, const QualityOptions& o) {
   o.validate();
+  detail::check_trial_shape("check_recording", "trial", trial);
   CheckedRecording out;
   const Eigen::Index n = trial.samples();
   QualityReport& r = out.report;

@@ -10,6 +10,7 @@
 #include <set>
 #include <tuple>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/parallel.hpp"
 #include "motionkit/core/statistics.hpp"
@@ -276,6 +277,12 @@ std::vector<BenchmarkRun> benchmark_shape(const std::vector<BenchmarkDemonstrati
                                           const BenchmarkOptions& options, unsigned threads) {
   options.validate();
   if (demonstrations.empty()) throw InputError("benchmark: a shape without demonstrations");
+  for (size_t i = 0; i < demonstrations.size(); ++i) {
+    const std::string name = "demonstrations[" + std::to_string(i) + "]";
+    detail::check_rows("benchmark", name + ".t", demonstrations[i].t.size(), name + ".positions",
+                       demonstrations[i].positions.rows());
+    detail::check_coordinates("benchmark", name + ".positions", demonstrations[i].positions.cols(), 1, 3);
+  }
   std::vector<std::string> methods;
   for (const auto& m : options.methods) methods.push_back(benchmark_method(m));
   const size_t n = demonstrations.size();

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <complex>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -150,6 +151,8 @@ JaClosedForm ja_closed_form(const PolynomialTemplate& r0, double T, double lambd
 }
 
 JaClosedForm ja_reach(const Eigen::VectorXd& start, const Eigen::VectorXd& target, double T, double lambda) {
+  detail::check_at_least("ja_reach", "start", start.size(), 1);
+  detail::check_size("ja_reach", "target", target.size(), start.size(), "coordinates (as start)");
   const Eigen::VectorXd zero = Eigen::VectorXd::Zero(start.size());
   PolynomialTemplate r0;
   r0.coefficients = target.transpose();
@@ -189,6 +192,7 @@ Eigen::MatrixXd AffineOrbits::evaluate(const Eigen::VectorXd& t, int order) cons
 }
 
 Eigen::MatrixXd AffineOrbits::orbit(int k, const Eigen::VectorXd& t) const {
+  if (k < 1 || k > 6) throw OptionError("AffineOrbits::orbit: k = " + std::to_string(k) + ": must be 1–6");
   const size_t i = static_cast<size_t>(k - 1);
   Eigen::MatrixXd out(t.size(), 2);
   for (Eigen::Index n = 0; n < t.size(); ++n) {

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/regeneration/closed_form.hpp"
 
@@ -27,6 +28,7 @@ void RegenerateOptions::validate(Eigen::Index dims) const {
 }
 
 EndState template_end_state(const Eigen::VectorXd& t, const Eigen::MatrixXd& r0, bool at_end) {
+  detail::check_rows("template_end_state", "t", t.size(), "r0", r0.rows());
   std::vector<Eigen::Index> rows;
   const Eigen::Index n = t.size();
   for (Eigen::Index k = 0; k < n && rows.size() < 11; ++k) {
@@ -56,6 +58,8 @@ EndState template_end_state(const Eigen::VectorXd& t, const Eigen::MatrixXd& r0,
 }
 
 Regeneration regenerate(const Eigen::VectorXd& t, const Eigen::MatrixXd& r0, const RegenerateOptions& options) {
+  detail::check_rows("regenerate", "t", t.size(), "r0", r0.rows());
+  detail::check_at_least("regenerate", "t", t.size(), 2);
   options.validate(r0.cols());
   Regeneration out;
   const EndState own_start = template_end_state(t, r0, false), own_end = template_end_state(t, r0, true);
@@ -79,6 +83,8 @@ Regeneration regenerate(const Eigen::VectorXd& t, const Eigen::MatrixXd& r0, con
 Tradeoff regeneration_tradeoff(const Eigen::VectorXd& t, const Eigen::MatrixXd& demonstration,
                                const std::vector<double>& lambdas) {
   Tradeoff out;
+  detail::check_rows("regeneration_tradeoff", "t", t.size(), "demonstration", demonstration.rows());
+  detail::check_at_least("regeneration_tradeoff", "t", t.size(), 2);
   const EndState a = template_end_state(t, demonstration, false), b = template_end_state(t, demonstration, true);
   const double T = t[t.size() - 1] - t[0];
   // λ → 0: the quintic between the end states; ∫ |p'''|² by 6-point Gauss–Legendre (exact for

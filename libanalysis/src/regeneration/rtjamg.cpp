@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -25,6 +26,8 @@ namespace {
 
 JaSpline filtered(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const RtjamgOptions& options) {
   options.validate();
+  detail::check_rows("Rtjamg", "t", t.size(), "demonstration", y.rows());
+  detail::check_at_least("Rtjamg", "t", t.size(), 3);
   JaOptions o;
   o.lambda = options.template_lambda;
   return ja_smooth(t, y, o).spline;
@@ -62,6 +65,9 @@ EndState Rtjamg::template_state(double s) const {
 
 Eigen::VectorXd Rtjamg::command(double t, const Eigen::VectorXd& position, const Eigen::VectorXd& velocity,
                                 const Eigen::VectorXd& shift) {
+  detail::check_size("Rtjamg::command", "position", position.size(), dims_, "coordinates (as the demonstration)");
+  detail::check_size("Rtjamg::command", "velocity", velocity.size(), dims_, "coordinates (as the demonstration)");
+  if (shift.size()) detail::check_size("Rtjamg::command", "shift", shift.size(), dims_, "coordinates (as the demonstration, or none)");
   const double W = options_.window, dt = 1.0 / options_.rate_hz;
   EndState from = template_state(t), to = template_state(t + W);
   if (shift.size()) {

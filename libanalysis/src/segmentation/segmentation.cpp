@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numeric>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
@@ -36,6 +37,8 @@ void SegmentOptions::validate() const {
 }
 
 Eigen::VectorXd interpolate_row(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, double t) {
+  detail::check_rows("interpolate_row", "times", times.size(), "values", values.rows());
+  detail::check_at_least("interpolate_row", "times", times.size(), 1);
   const Eigen::Index n = times.size();
   if (t <= times(0)) return values.row(0).transpose();
   if (t >= times(n - 1)) return values.row(n - 1).transpose();
@@ -169,6 +172,11 @@ std::vector<Candidate> speed_candidates(const Kinematics& k, const Eigen::Vector
 }  // namespace
 
 double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) {
+  detail::check_kinematics("macc_onset", "k", k, 1);
+  if (peak < 0 || peak >= k.t.size()) {
+    throw InputError("macc_onset: peak_index = " + std::to_string(peak) + " is outside the " +
+                     std::to_string(k.t.size()) + " samples of k");
+  }
   const Eigen::VectorXd& t = k.t;
   const Eigen::VectorXd v_peak = k.value[1].row(peak).transpose();
   const double norm = v_peak.norm();
@@ -201,6 +209,7 @@ double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) 
 SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
                            const std::vector<std::pair<double, double>>& holds) {
   o.validate();
+  detail::check_kinematics("segment", "k", k, 1);
   const Eigen::Index n = k.t.size();
   if (n < 2) throw InputError("segmentation needs at least 2 samples, got " + std::to_string(n));
   const Eigen::VectorXd speed = k.value[1].rowwise().norm();

@@ -6,6 +6,7 @@
 #include <limits>
 #include <vector>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/filtering.hpp"
 
@@ -47,6 +48,8 @@ Kinematics differentiate(const Eigen::VectorXd& t, const Eigen::MatrixXd& filter
 }  // namespace
 
 double even_rate(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, const std::string& method) {
+  detail::check_rows(method, "t", t.size(), "y", y.rows());
+  detail::check_at_least(method, "y columns", y.cols(), 1);
   if (t.size() < 2) throw InputError(method + " needs at least 2 samples");
   const double step = (t(t.size() - 1) - t(0)) / static_cast<double>(t.size() - 1);
   for (Eigen::Index i = 1; i < t.size(); ++i) {

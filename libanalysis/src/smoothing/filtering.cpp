@@ -1,13 +1,34 @@
 #include "motionkit/smoothing/filtering.hpp"
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <string>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit {
 
+namespace {
+
+// b and a non-empty, a[0] finite and non-zero (it normalises the filter).
+void check_filter(const std::string& where, const Eigen::VectorXd& b, const Eigen::VectorXd& a) {
+  detail::check_at_least(where, "b", b.size(), 1);
+  detail::check_at_least(where, "a", a.size(), 1);
+  if (!(std::isfinite(a(0)) && a(0) != 0)) {
+    throw InputError(where + ": a[0] = " + format_number(a(0)) + ": must be finite and non-zero");
+  }
+}
+
+}  // namespace
+
 Eigen::VectorXd lfilter(const Eigen::VectorXd& b_in, const Eigen::VectorXd& a_in, const Eigen::VectorXd& x,
                         const Eigen::VectorXd& zi) {
+  check_filter("lfilter", b_in, a_in);
+  if (zi.size() != 0) {
+    detail::check_size("lfilter", "zi", zi.size(), std::max(a_in.size(), b_in.size()) - 1,
+                       "entries (max(len(a), len(b)) − 1, or none)");
+  }
   const Eigen::Index n = std::max(a_in.size(), b_in.size());
   Eigen::VectorXd a = Eigen::VectorXd::Zero(n), b = Eigen::VectorXd::Zero(n);
   a.head(a_in.size()) = a_in / a_in(0);
@@ -25,6 +46,7 @@ Eigen::VectorXd lfilter(const Eigen::VectorXd& b_in, const Eigen::VectorXd& a_in
 }
 
 Eigen::VectorXd lfilter_zi(const Eigen::VectorXd& b_in, const Eigen::VectorXd& a_in) {
+  check_filter("lfilter_zi", b_in, a_in);
   const Eigen::Index n = std::max(a_in.size(), b_in.size());
   Eigen::VectorXd a = Eigen::VectorXd::Zero(n), b = Eigen::VectorXd::Zero(n);
   a.head(a_in.size()) = a_in / a_in(0);
@@ -40,6 +62,7 @@ Eigen::VectorXd lfilter_zi(const Eigen::VectorXd& b_in, const Eigen::VectorXd& a
 }
 
 Eigen::MatrixXd filtfilt(const Eigen::VectorXd& b, const Eigen::VectorXd& a, const Eigen::MatrixXd& x) {
+  check_filter("filtfilt", b, a);
   const Eigen::Index edge = 3 * std::max(a.size(), b.size());
   const Eigen::Index n = x.rows();
   if (n <= edge) {
@@ -66,6 +89,7 @@ Eigen::MatrixXd filtfilt(const Eigen::VectorXd& b, const Eigen::VectorXd& a, con
 }
 
 Eigen::MatrixXd gradient(const Eigen::MatrixXd& x, const Eigen::VectorXd& t) {
+  detail::check_rows("gradient", "t", t.size(), "x", x.rows());
   const Eigen::Index n = x.rows();
   Eigen::MatrixXd g(n, x.cols());
   if (n < 2) return Eigen::MatrixXd::Zero(n, x.cols());

@@ -8,6 +8,7 @@
 #include <optional>
 #include <tuple>
 
+#include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
@@ -199,6 +200,7 @@ std::vector<SmoothedSegment> data_segments(const Eigen::VectorXd& t, const Eigen
 
 SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, const std::vector<Eigen::Index>& breaks) {
   options.validate();
+  detail::check_trial_shape("smooth", "trial", trial);
   if (options.method != "ja") {
     try {
       SmoothingResult result = smooth_baseline(trial, options);
