@@ -25,6 +25,8 @@ add_library(motionkit_analysis
   src/smoothing/ja_ends.cpp
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp
+  src/smoothing/lambda_tradeoff.cpp
+  src/smoothing/comparison_fir.cpp
   src/smoothing/smoother.cpp
   src/smoothing/filtering.cpp
   src/smoothing/baselines.cpp
