@@ -23,6 +23,7 @@ td.n { text-align: right; font-variant-numeric: tabular-nums; }
 figure.figure { margin: 0; }
 figure.figure figcaption { font-size: 12px; color: #555; max-width: 440px; }
 p.note { font-size: 13px; color: #555; }
+p.missing { max-width: 440px; margin: 0; padding: 8px; border: 1px dashed #bbb; }
 code { background: #f3f3f3; padding: 0 3px; }
 )";
 
@@ -43,6 +44,10 @@ std::string html_page(const std::string& title, const std::string& body) {
 std::string html_figure(const Plot& plot, const std::string& id, const std::string& caption) {
   return "<figure class=\"figure\" data-figure=\"" + escape_xml(id) + "\">" + plot.svg(id) + "<figcaption>" +
          escape_xml(caption) + "</figcaption></figure>\n";
+}
+
+std::string html_missing_figure(const std::string& id, const std::string& reason) {
+  return "<p class=\"note missing\" data-figure-missing=\"" + escape_xml(id) + "\">" + escape_xml(reason) + "</p>\n";
 }
 
 std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {

@@ -1,6 +1,7 @@
 // motionkit report end to end: pages and figures from a run, atomic output, and the errors
-// (a file without /summary, an existing directory, a --trial that names no trial). That the
-// figures are drawn is checked in Chromium by check_report.py.
+// (a file without /summary, an existing directory, a --trial that names no trial), and a
+// figure that cannot be drawn giving its reason on the page. That the figures are drawn is
+// checked in Chromium by check_report.py; how they are built, in figures_test.cpp.
 
 #include <gtest/gtest.h>
 
@@ -68,6 +69,32 @@ TEST(Report, PagesFiguresAndErrors) {
   EXPECT_EQ(last_line(r.err), "error: trial = 'S01': must be SUBJECT/TRIAL");
   r = run_motionkit("report results.h5 -o report3 --max-trials 0", dir.path());
   EXPECT_EQ(last_line(r.err), "error: max_trials = 0: must be at least 1");
+}
+
+// One time step of S01's first trial made uneven: the FIR (which needs even sampling) cannot be
+// computed, and the page says so where the comparison would be; the JA panels are drawn.
+TEST(Report, AFigureThatCannotBeDrawnSaysWhy) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 1 --trials 1 --noise-sd 0.0003 --seed 8", dir.path())
+                .exit_code,
+            0);
+  std::string csv = read(dir / "rec.csv");
+  const std::string second = "\nS01,recording001,0.005,";
+  const size_t at = csv.find(second);
+  ASSERT_NE(at, std::string::npos);
+  csv.replace(at, second.size(), "\nS01,recording001,0.006,");
+  std::ofstream(dir / "uneven.csv") << csv;
+  ASSERT_EQ(run_motionkit("run uneven.csv -o results.h5", dir.path()).exit_code, 0);
+  const auto r = run_motionkit("report results.h5 -o report", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string page = read(dir / "report" / "subject-S01.html");
+  EXPECT_NE(page.find("<p class=\"note missing\" data-figure-missing=\"fir\">No FIR comparison: fir needs even "
+                      "sampling; step 0.006 s at sample 1 differs from the mean step"),
+            std::string::npos);
+  for (const char* id : {"order1", "order5", "lambda-jerk", "lambda-error", "t0-path", "t0-d3"}) {
+    EXPECT_NE(page.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
+  }
+  EXPECT_EQ(page.find("windowed-sinc FIR ("), std::string::npos);  // no caption names a FIR drawn
 }
 
 TEST(ReportOptions, ValidateNamesTheField) {

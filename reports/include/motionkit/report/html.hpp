@@ -15,6 +15,10 @@ std::string html_page(const std::string& title, const std::string& body);
 // `plot` as <figure class="figure" data-figure="id"> with its caption (escaped).
 std::string html_figure(const Plot& plot, const std::string& id, const std::string& caption);
 
+// In place of a figure that could not be drawn: <p class="note missing" data-figure-missing="id">
+// with the reason (escaped), e.g. "No FIR comparison: … uneven step …".
+std::string html_missing_figure(const std::string& id, const std::string& reason);
+
 // A table; cells are escaped, so pass text. Cells that read as numbers are right-aligned.
 std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows);
 

@@ -6,7 +6,8 @@
 // offsets (and bands when the file has them), the minimum-jerk and MACC fits over the
 // measured speed and D3 over each movement; and for one trial per subject the derivative
 // panels (finite differences, FIR, JA; paper 000 Fig. 5) and the JA jerk-vs-error trade-off
-// over λ (paper 000 Fig. 7).
+// over λ (paper 000 Fig. 7). A figure that cannot be drawn (a trial sampled unevenly has no
+// FIR; a trial without movements no D3) is replaced by a note on the page naming the reason.
 
 #include <filesystem>
 #include <string>
@@ -27,7 +28,7 @@ struct ReportOptions {
 
 struct ReportSummary {
   std::vector<std::filesystem::path> pages;  // written, index.html first
-  size_t figures = 0;
+  size_t figures = 0;  // drawn (the notes of figures not drawn are not counted)
 };
 
 // Writes the report for `results` into `directory` through an OutputDirectory

@@ -1,0 +1,726 @@
+#include "figures.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/invariants/invariants.hpp"
+#include "motionkit/models/macc.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
+#include "motionkit/regeneration/benchmark.hpp"
+#include "motionkit/report/html.hpp"
+#include "motionkit/smoothing/filtering.hpp"
+
+namespace motionkit::report {
+
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+const char* kGrey = "#a0a0a0";
+
+const std::vector<std::string>& colours() { return palette(); }
+
+Series make_series(Series::Kind kind, const std::string& label, const std::string& colour, double width = 1.5,
+                   bool dashed = false) {
+  Series s;
+  s.kind = kind;
+  s.label = label;
+  s.color = colour;
+  s.width = width;
+  s.dashed = dashed;
+  return s;
+}
+
+std::vector<double> to_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+Eigen::VectorXd row_norms(const Eigen::MatrixXd& m) { return m.rowwise().norm(); }
+
+std::vector<double> finite(const std::vector<double>& v) {
+  std::vector<double> out;
+  for (double x : v) {
+    if (std::isfinite(x)) out.push_back(x);
+  }
+  return out;
+}
+
+// Shared bin edges over every group's finite values: about sqrt(n) bins, 6 to 30.
+std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups, double cap) {
+  std::vector<double> all;
+  for (const auto& g : groups) {
+    for (double v : finite(g)) all.push_back(v);
+  }
+  if (all.empty()) return {};
+  // The 1st–99th percentile, so that a few wild values do not squeeze the rest into one bin;
+  // no further than `cap`.
+  double lo = quantile(all, 0.01), hi = std::min(quantile(all, 0.99), cap);
+  lo = std::min(lo, hi);
+  if (!(hi > lo)) {
+    lo -= 0.5;
+    hi += 0.5;
+  }
+  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(all.size()))), 6, 30);
+  std::vector<double> edges;
+  for (int i = 0; i <= bins; ++i) edges.push_back(lo + (hi - lo) * i / bins);
+  return edges;
+}
+
+std::vector<double> histogram(const std::vector<double>& values, const std::vector<double>& edges) {
+  std::vector<double> counts(edges.size() - 1, 0.0);
+  for (double v : finite(values)) {
+    const double clamped = std::clamp(v, edges.front(), edges.back());
+    size_t i = static_cast<size_t>(std::upper_bound(edges.begin(), edges.end(), clamped) - edges.begin());
+    i = std::clamp<size_t>(i, 1, counts.size()) - 1;
+    counts[i] += 1;
+  }
+  return counts;
+}
+
+// A histogram figure of `groups` (one colour each; the legend names them) on shared bins that
+// end at `cap` at the latest (larger values are counted in the last bin); nullopt without a
+// finite value.
+std::optional<Plot> distribution(const std::string& title, const std::string& x_label,
+                                 const std::vector<std::pair<std::string, std::vector<double>>>& groups,
+                                 double cap = std::numeric_limits<double>::infinity()) {
+  std::vector<std::vector<double>> values;
+  for (const auto& g : groups) values.push_back(g.second);
+  const auto edges = bin_edges(values, cap);
+  if (edges.empty()) return std::nullopt;
+  Plot p;
+  p.title = title;
+  p.x.label = x_label;
+  p.y.label = "movements";
+  const bool many = groups.size() > colours().size();
+  if (many) {
+    std::vector<double> all;
+    for (const auto& g : groups) all.insert(all.end(), g.second.begin(), g.second.end());
+    Series s = make_series(Series::Kind::bars, "all subjects", colours()[0]);
+    s.opacity = 0.7;
+    s.x = edges;
+    s.y = histogram(all, edges);
+    p.series.push_back(s);
+    return p;
+  }
+  for (size_t i = 0; i < groups.size(); ++i) {
+    Series s = make_series(Series::Kind::bars, groups[i].first, colours()[i % colours().size()]);
+    s.opacity = groups.size() > 1 ? 0.45 : 0.75;
+    s.x = edges;
+    s.y = histogram(groups[i].second, edges);
+    p.series.push_back(s);
+  }
+  return p;
+}
+
+// Rows of /summary/movements of `subject` ("" = all) for column `name`.
+std::vector<double> movement_column(const StudyData& study, const std::string& subject, const std::string& name) {
+  const auto values = numbers_or_nan(study.movements, name);
+  if (subject.empty()) return values;
+  const auto subjects = strings_or_empty(study.movements, "subject");
+  std::vector<double> out;
+  for (size_t i = 0; i < values.size(); ++i) {
+    if (subjects[i] == subject) out.push_back(values[i]);
+  }
+  return out;
+}
+
+// The ID of the file's Shannon regressions (the `id` column of /summary/fitts).
+std::string fitts_id(const StudyData& study) {
+  const auto model = strings_or_empty(study.fitts, "model"), id = strings_or_empty(study.fitts, "id");
+  for (size_t r = 0; r < model.size(); ++r) {
+    if (model[r] == "shannon" && !id[r].empty()) return id[r];
+  }
+  return "effective";
+}
+
+std::string fitts_caption(const StudyData& study, bool panels) {
+  const bool nominal = fitts_id(study) == "nominal";
+  std::string on = "condition means";
+  const auto model = strings_or_empty(study.fitts, "model"), fit_on = strings_or_empty(study.fitts, "on");
+  for (size_t r = 0; r < model.size(); ++r) {
+    if (model[r] == "shannon" && fit_on[r] == "trials") on = "trials";
+  }
+  return std::string("Mean movement time per condition (± 1 SE over its trials) against the ") +
+         (nominal ? "nominal ID = log2(A/W + 1)" : "effective IDe = log2(Ae/We + 1) (ISO 9241-9)") +
+         ", the ID of the regressions, with the Shannon fit over the " + on + (panels ? "; one panel per subject." : ".");
+}
+
+// Speed and its posterior SD (delta method: sd|v| = sqrt(Σ (v_c / |v|)² sd_c²)).
+std::pair<Eigen::VectorXd, Eigen::VectorXd> speed_with_sd(const Kinematics& k) {
+  const Eigen::MatrixXd& v = k.value[1];
+  Eigen::VectorXd speed = row_norms(v), sd;
+  if (k.has_bands() && k.sd[1].size() == v.size()) {
+    sd.resize(speed.size());
+    for (Eigen::Index i = 0; i < v.rows(); ++i) {
+      double s2 = 0;
+      for (Eigen::Index c = 0; c < v.cols(); ++c) {
+        const double share = speed[i] > 0 ? v(i, c) / speed[i] : 1.0 / std::sqrt(static_cast<double>(v.cols()));
+        s2 += share * share * k.sd[1](i, c) * k.sd[1](i, c);
+      }
+      sd[i] = std::sqrt(s2);
+    }
+  }
+  return {speed, sd};
+}
+
+// `values` at `t`, NaN outside the movements [onset, offset].
+std::vector<double> within(const Eigen::VectorXd& t, const Eigen::VectorXd& values, const std::vector<double>& onsets,
+                           const std::vector<double>& offsets) {
+  std::vector<double> out(static_cast<size_t>(t.size()), kNaN);
+  for (size_t m = 0; m < onsets.size(); ++m) {
+    for (Eigen::Index i = 0; i < t.size(); ++i) {
+      if (t[i] >= onsets[m] && t[i] <= offsets[m]) out[static_cast<size_t>(i)] = values[i];
+    }
+  }
+  return out;
+}
+
+std::string unit_per(const std::string& unit, int order) {
+  if (order == 0) return unit;
+  return unit + "/s" + (order > 1 ? "^" + std::to_string(order) : "");
+}
+
+// The minimum-jerk and MACC fits over the measured speed (paper 001 Fig. 6), or why not.
+Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::VectorXd& speed,
+                   const std::vector<double>& onsets, const std::vector<double>& offsets, const std::string& unit,
+                   const std::string& id) {
+  if (!data.minjerk || data.minjerk->rows() == 0) {
+    return missing_figure(id, data.minjerk ? "No model fits: the trial's fits/minjerk table has no rows."
+                                           : "No model fits: the trial has no fits/minjerk table (the fit stage did "
+                                             "not run or failed; see the failures table).");
+  }
+  const Table& minjerk = *data.minjerk;
+  const std::optional<Table>& macc = data.macc;
+  Plot fits;
+  fits.title = "Model fits over the speed";
+  fits.x.label = "time (s)";
+  fits.y.label = "speed (" + unit_per(unit, 1) + ")";
+  Series measured = make_series(Series::Kind::line, "measured (smoothed)", kGrey, 2.0);
+  measured.x = to_vector(k.t);
+  measured.y = within(k.t, speed, onsets, offsets);
+  fits.series.push_back(measured);
+  Series mj = make_series(Series::Kind::line, "minimum jerk", colours()[0], 1.5);
+  Series mc = make_series(Series::Kind::line, "MACC", colours()[1], 1.5, true);
+  const Eigen::Index d = data.trial.dims();
+  const char* names[3] = {"x", "y", "z"};
+  // Only valid fits are drawn (a fit that drifted off its movement would set the axes);
+  // the others are listed under the figure with the reason.
+  std::vector<std::string> not_fitted;
+  auto valid_rows = [&](const Table& table, const char* model) {
+    const auto valid = numbers_or_nan(table, "valid");
+    const auto reason = strings_or_empty(table, "reason");
+    const auto index = numbers_or_nan(table, "index");
+    std::vector<bool> out(table.rows());
+    for (size_t m = 0; m < table.rows(); ++m) {
+      out[m] = !table.has("valid") || valid[m] == 1.0;
+      if (!out[m]) {
+        not_fitted.push_back("movement " + format_number(index[m]) + " " + model + ": " +
+                             (reason[m].empty() ? std::string("not valid") : reason[m]));
+      }
+    }
+    return out;
+  };
+  const std::vector<bool> mj_valid = valid_rows(minjerk, "minimum jerk");
+  const std::vector<bool> mc_valid = macc ? valid_rows(*macc, "MACC") : std::vector<bool>();
+  const auto t0 = numbers_or_nan(minjerk, "t0"), T = numbers_or_nan(minjerk, "T");
+  for (size_t m = 0; m < minjerk.rows(); ++m) {
+    if (!mj_valid[m] || !(T[m] > 0)) continue;
+    MinimumJerkReach reach{Eigen::VectorXd(d), Eigen::VectorXd(d), t0[m], T[m]};
+    for (Eigen::Index c = 0; c < d; ++c) {
+      reach.start[c] = numbers_or_nan(minjerk, std::string("start_") + names[std::min<Eigen::Index>(c, 2)])[m];
+      reach.end[c] = numbers_or_nan(minjerk, std::string("end_") + names[std::min<Eigen::Index>(c, 2)])[m];
+    }
+    Eigen::VectorXd tt = Eigen::VectorXd::LinSpaced(120, t0[m], t0[m] + T[m]);
+    const Eigen::VectorXd v = row_norms(evaluate(reach, tt, 1));
+    mj.x.insert(mj.x.end(), tt.data(), tt.data() + tt.size());
+    mj.y.insert(mj.y.end(), v.data(), v.data() + v.size());
+    mj.x.push_back(kNaN);
+    mj.y.push_back(kNaN);
+  }
+  if (macc) {
+    const auto L = numbers_or_nan(*macc, "L"), TM = numbers_or_nan(*macc, "T"), t0M = numbers_or_nan(*macc, "t0"),
+               u = numbers_or_nan(*macc, "u_max"), index = numbers_or_nan(*macc, "index");
+    for (size_t m = 0; m < macc->rows(); ++m) {
+      if (!mc_valid[m]) continue;
+      MaccProfile profile;
+      try {
+        profile = macc_profile(L[m], TM[m], u[m]);
+      } catch (const Error& e) {
+        // A valid row without a feasible profile: listed with the others not drawn.
+        not_fitted.push_back("movement " + format_number(index[m]) + " MACC: " + e.what());
+        continue;
+      }
+      Eigen::VectorXd tau = Eigen::VectorXd::LinSpaced(120, 0.0, TM[m]);
+      const Eigen::VectorXd v = evaluate(profile, tau, 1);
+      for (Eigen::Index i = 0; i < tau.size(); ++i) {
+        mc.x.push_back(t0M[m] + tau[i]);
+        mc.y.push_back(v[i]);
+      }
+      mc.x.push_back(kNaN);
+      mc.y.push_back(kNaN);
+    }
+  }
+  fits.series.push_back(mj);
+  if (!mc.x.empty()) fits.series.push_back(mc);
+  std::string caption = "Speed of each movement's minimum-jerk fit and MACC fit (paper 001 Fig. 6) "
+                        "over the smoothed speed within the movements; only valid fits are drawn.";
+  if (!not_fitted.empty()) {
+    constexpr size_t kListed = 10;  // a long trial can have thousands
+    caption += " Not fitted: ";
+    for (size_t i = 0; i < std::min(kListed, not_fitted.size()); ++i) caption += (i ? "; " : "") + not_fitted[i];
+    if (not_fitted.size() > kListed) caption += "; and " + std::to_string(not_fitted.size() - kListed) + " more";
+    caption += ".";
+  }
+  return drawn_figure(fits, id, caption);
+}
+
+}  // namespace
+
+Figure drawn_figure(Plot plot, std::string id, std::string caption) {
+  Figure f;
+  f.id = std::move(id);
+  f.plot = std::move(plot);
+  f.text = std::move(caption);
+  return f;
+}
+
+Figure missing_figure(std::string id, std::string reason) {
+  Figure f;
+  f.id = std::move(id);
+  f.text = std::move(reason);
+  return f;
+}
+
+std::vector<double> numbers_or_nan(const Table& table, const std::string& name) {
+  if (!table.has(name)) return std::vector<double>(table.rows(), kNaN);
+  return table.numbers(name);
+}
+
+std::vector<std::string> strings_or_empty(const Table& table, const std::string& name) {
+  if (!table.has(name)) return std::vector<std::string>(table.rows());
+  return table.strings(name);
+}
+
+double quantile(std::vector<double> v, double q) {
+  v = finite(v);
+  if (v.empty()) return kNaN;
+  std::sort(v.begin(), v.end());
+  const double at = q * static_cast<double>(v.size() - 1);
+  const size_t i = static_cast<size_t>(at);
+  return i + 1 < v.size() ? v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
+}
+
+std::vector<Figure> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
+                                         const std::string& prefix) {
+  std::vector<std::pair<std::string, std::vector<double>>> u, d3;
+  for (const auto& s : subjects) {
+    u.emplace_back(s, movement_column(study, s, "macc_u_norm"));
+    d3.emplace_back(s, movement_column(study, s, "inv_D3_cv"));
+  }
+  const auto pu = distribution("MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)", u, 100.0);
+  const auto pd = distribution("Coefficient of variation of D3", "D3_cv (1)", d3);
+  std::vector<Figure> out;
+  if (!pu && !pd) return out;
+  if (pu) {
+    out.push_back(drawn_figure(*pu, prefix + "u-norm",
+                               "u_norm of every movement's MACC fit (paper 001): at least 24 (the feasibility limit, u = "
+                               "24 L/T³); the fit flags values below 27 or above 65 as outliers. Bins span the 1st–99th "
+                               "percentile, up to 100; values outside fall in the end bins."));
+  } else {
+    out.push_back(missing_figure(prefix + "u-norm", "No u_norm distribution: no movement has a MACC fit."));
+  }
+  if (pd) {
+    out.push_back(drawn_figure(*pd, prefix + "d3-cv",
+                               "D3_cv over the middle of each movement (paper 000): near 0 when D3 is constant, as for "
+                               "minimum-jerk movements. Bins span the 1st–99th percentile."));
+  } else {
+    out.push_back(missing_figure(prefix + "d3-cv", "No D3_cv distribution: no movement has D3."));
+  }
+  return out;
+}
+
+std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
+                                  const std::string& id) {
+  const Table& conditions = study.fitts_conditions;
+  std::vector<Plot> plots;
+  const auto c_subject = strings_or_empty(conditions, "subject"), c_group = strings_or_empty(conditions, "group");
+  const auto ID = numbers_or_nan(conditions, "ID"), IDe = numbers_or_nan(conditions, "IDe"),
+             MT = numbers_or_nan(conditions, "MT"), MT_sd = numbers_or_nan(conditions, "MT_sd"),
+             n = numbers_or_nan(conditions, "n");
+  const auto f_subject = strings_or_empty(study.fitts, "subject"), f_model = strings_or_empty(study.fitts, "model"),
+             f_group = strings_or_empty(study.fitts, "group");
+  const auto a = numbers_or_nan(study.fitts, "a"), b = numbers_or_nan(study.fitts, "b");
+  const std::string id_kind = fitts_id(study);
+  const bool effective = id_kind != "nominal";
+  auto new_plot = [&](const std::string& title) {
+    Plot p;
+    p.title = title;
+    p.x.label = effective ? "effective IDe = log2(Ae/We + 1) (bits)" : "nominal ID = log2(A/W + 1) (bits)";
+    p.y.label = "movement time (s)";
+    return p;
+  };
+  Plot shared = new_plot("Fitts' law (Shannon form, " + id_kind + " ID)");
+  for (size_t i = 0; i < subjects.size(); ++i) {
+    Plot own = new_plot(subjects[i] + ": Fitts' law (" + id_kind + " ID)");
+    Plot& p = panels ? own : shared;
+    std::vector<std::string> groups;
+    for (size_t r = 0; r < c_subject.size(); ++r) {
+      if (c_subject[r] == subjects[i] && std::find(groups.begin(), groups.end(), c_group[r]) == groups.end()) {
+        groups.push_back(c_group[r]);
+      }
+    }
+    for (size_t g = 0; g < groups.size(); ++g) {
+      const bool by_group = panels || subjects.size() == 1;
+      // One colour per group on a subject's own plot, else per subject (× group).
+      const size_t colour_index = by_group ? g : groups.size() > 1 ? i * groups.size() + g : i;
+      const std::string colour = colours()[colour_index % colours().size()];
+      std::string label = by_group ? groups[g] : subjects[i];
+      if (groups.size() > 1 && !by_group) label = subjects[i] + " " + groups[g];
+      if (label.empty()) label = "condition means ± 1 SE";
+      Series points = make_series(Series::Kind::points, label, colour, 2.0);
+      Series bars = make_series(Series::Kind::line, "", colour, 1.0);
+      double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+      for (size_t r = 0; r < c_subject.size(); ++r) {
+        if (c_subject[r] != subjects[i] || c_group[r] != groups[g]) continue;
+        const double x = effective ? IDe[r] : ID[r];
+        if (!std::isfinite(x) || !std::isfinite(MT[r])) continue;
+        points.x.push_back(x);
+        points.y.push_back(MT[r]);
+        const double se = n[r] > 1 ? MT_sd[r] / std::sqrt(n[r]) : 0.0;
+        if (std::isfinite(se)) {
+          bars.x.insert(bars.x.end(), {x, x, kNaN});
+          bars.y.insert(bars.y.end(), {MT[r] - se, MT[r] + se, kNaN});
+        }
+        lo = std::min(lo, x);
+        hi = std::max(hi, x);
+      }
+      if (points.x.empty()) continue;
+      p.series.push_back(points);
+      p.series.push_back(bars);
+      // The group's Shannon fit (its own group; "all" without groups).
+      const std::string fit_group = groups.size() == 1 ? "all" : groups[g];
+      for (size_t r = 0; r < f_model.size(); ++r) {
+        if (f_subject[r] != subjects[i] || f_model[r] != "shannon" || f_group[r] != fit_group || !(hi > lo)) continue;
+        Series line = make_series(Series::Kind::line, "", colour, 1.5);
+        line.x = {lo, hi};
+        line.y = {a[r] + b[r] * lo, a[r] + b[r] * hi};
+        p.series.push_back(line);
+      }
+    }
+    if (panels && !own.series.empty()) plots.push_back(own);
+  }
+  if (!panels && !shared.series.empty()) plots.push_back(shared);
+  std::vector<Figure> out;
+  if (plots.empty()) {
+    out.push_back(missing_figure(id, conditions.rows() ? "No Fitts' law figure: no condition of /summary/fitts_conditions "
+                                                         "has a finite ID and movement time for this selection."
+                                                       : "No Fitts' law figure: the file has no Fitts conditions "
+                                                         "(/summary/fitts_conditions; motionkit run without Fitts "
+                                                         "targets)."));
+    return out;
+  }
+  for (size_t k = 0; k < plots.size(); ++k) {
+    out.push_back(drawn_figure(plots[k], id + (k ? "-" + std::to_string(k) : std::string()), fitts_caption(study, panels)));
+  }
+  return out;
+}
+
+std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) {
+  std::vector<Figure> out;
+  const Trial& trial = data.trial;
+  if (!data.smooth) {
+    out.push_back(missing_figure(id + "-path", "No smoothed trajectory (the trial failed before the denoise stage "
+                                               "finished; see the failures table)."));
+    return out;
+  }
+  const Kinematics& k = *data.smooth;
+  std::vector<double> onsets, offsets;
+  if (data.movements) {
+    onsets = numbers_or_nan(*data.movements, "onset_t");
+    offsets = numbers_or_nan(*data.movements, "offset_t");
+  }
+  const std::string unit = trial.unit.empty() ? "unit" : trial.unit;
+
+  // Path: raw samples and the smoothed trajectory (x–y; position against time for 1-D).
+  Plot path;
+  path.title = "Path";
+  Series raw = make_series(Series::Kind::line, "raw", kGrey, 1.0);
+  Series smooth = make_series(Series::Kind::line, "smoothed", colours()[0], 1.5);
+  if (trial.dims() >= 2) {
+    path.equal_aspect = true;
+    path.x.label = "x (" + unit + ")";
+    path.y.label = "y (" + unit + ")";
+    raw.x = to_vector(trial.positions.col(0));
+    raw.y = to_vector(trial.positions.col(1));
+    smooth.x = to_vector(k.value[0].col(0));
+    smooth.y = to_vector(k.value[0].col(1));
+  } else {
+    path.x.label = "time (s)";
+    path.y.label = "position (" + unit + ")";
+    raw.x = to_vector(trial.t);
+    raw.y = to_vector(trial.positions.col(0));
+    smooth.x = to_vector(k.t);
+    smooth.y = to_vector(k.value[0].col(0));
+  }
+  path.series = {raw, smooth};
+  out.push_back(drawn_figure(path, id + "-path",
+                             trial.dims() > 2 ? "Raw and smoothed path, x–y projection." : "Raw and smoothed path."));
+
+  // Speed: finite differences of the raw samples, the smoothed speed (± 2 SD when the file
+  // has bands), movement onsets and offsets.
+  const auto [speed, speed_sd] = speed_with_sd(k);
+  Plot sp;
+  sp.title = "Speed";
+  sp.x.label = "time (s)";
+  sp.y.label = "speed (" + unit_per(unit, 1) + ")";
+  Series raw_speed = make_series(Series::Kind::line, "raw (differences)", kGrey, 1.0);
+  raw_speed.sets_range = false;
+  raw_speed.x = to_vector(trial.t);
+  raw_speed.y = to_vector(row_norms(gradient(trial.positions, trial.t)));
+  sp.series.push_back(raw_speed);
+  if (speed_sd.size() == speed.size()) {
+    Series band = make_series(Series::Kind::band, "± 2 SD", colours()[0]);
+    band.opacity = 0.25;
+    band.x = to_vector(k.t);
+    band.y = to_vector((speed - 2 * speed_sd).cwiseMax(0.0));
+    band.y2 = to_vector(speed + 2 * speed_sd);
+    sp.series.push_back(band);
+  }
+  // Stretches the data do not support (a long gap, before the first or after the last
+  // observed sample): shaded, and the smoothed speed is not drawn through them.
+  const double top = speed.array().isFinite().any() ? speed.array().isFinite().select(speed.array(), 0.0).maxCoeff() : 0.0;
+  if (!speed.array().isFinite().all() && top > 0) {
+    Series none = make_series(Series::Kind::band, "no data support", kGrey);
+    none.opacity = 0.2;
+    none.sets_range = false;
+    none.x = to_vector(k.t);
+    for (Eigen::Index i = 0; i < speed.size(); ++i) {
+      const bool unsupported = !std::isfinite(speed(i));
+      none.y.push_back(unsupported ? 0.0 : kNaN);
+      none.y2.push_back(unsupported ? top : kNaN);
+    }
+    sp.series.push_back(none);
+  }
+  Series smooth_speed = make_series(Series::Kind::line, "smoothed", colours()[0], 1.5);
+  smooth_speed.x = to_vector(k.t);
+  smooth_speed.y = to_vector(speed);
+  sp.series.push_back(smooth_speed);
+  Series on = make_series(Series::Kind::vlines, "onset", colours()[2], 1.2);
+  on.x = onsets;
+  Series off = make_series(Series::Kind::vlines, "offset", colours()[1], 1.2, true);
+  off.x = offsets;
+  if (!onsets.empty()) sp.series.push_back(on);
+  if (!offsets.empty()) sp.series.push_back(off);
+  out.push_back(drawn_figure(sp, id + "-speed",
+                             std::to_string(onsets.size()) + " movement" + (onsets.size() == 1 ? "" : "s") +
+                                 " segmented; the raw speed is the central difference of the samples."));
+
+  out.push_back(fits_figure(data, k, speed, onsets, offsets, unit, id + "-fits"));
+
+  // D3 over each movement: constant for a minimum-jerk movement (paper 000 §IV).
+  if (onsets.empty()) {
+    out.push_back(missing_figure(id + "-d3", "No D3 figure: no movement was segmented in this trial."));
+    return out;
+  }
+  const InvariantSeries s = invariant_series(k);
+  Plot d3;
+  d3.title = "D3 over each movement";
+  d3.x.label = "time (s)";
+  d3.y.label = "D3 (" + unit + "²/s^6)";
+  Series line = make_series(Series::Kind::line, "", colours()[3], 1.5);
+  line.x = to_vector(k.t);
+  line.y = within(k.t, s.D3, onsets, offsets);
+  // The ends of a movement, where speed and jerk vanish, can make D3 swing: the axis covers
+  // the 5th–95th percentile, widened by half its span.
+  const double lo = quantile(line.y, 0.05), hi = quantile(line.y, 0.95);
+  if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
+    d3.y.min = lo - 0.5 * (hi - lo);
+    d3.y.max = hi + 0.5 * (hi - lo);
+  }
+  d3.series.push_back(line);
+  out.push_back(drawn_figure(d3, id + "-d3", "D3 within each movement (paper 000): flat for minimum-jerk movements."));
+  return out;
+}
+
+std::vector<Figure> derivative_figures(const DerivativeData& data) {
+  std::vector<Figure> out;
+  const std::string& unit = data.unit;
+  const bool fir = data.fir.has_value();
+  for (int order = 1; order <= 5; ++order) {
+    const auto o = static_cast<size_t>(order);
+    Plot p;
+    p.title = std::string(kDerivativeNames[o]) + " (x)";
+    p.x.label = "time (s)";
+    p.y.label = std::string(kDerivativeNames[o]) + " (" + unit_per(unit, order) + ")";
+    Series f = make_series(Series::Kind::line, "finite differences", kGrey, 0.8);
+    f.opacity = 0.6;
+    f.sets_range = false;
+    f.x = to_vector(data.t);
+    f.y = to_vector(data.differences[o].col(0));
+    p.series.push_back(f);
+    if (fir) {
+      Series s = make_series(Series::Kind::line, "FIR " + std::to_string(data.fir_options.taps) + " taps", colours()[1], 1.2);
+      s.x = to_vector(data.fir->t);
+      s.y = to_vector(data.fir->value[o].col(0));
+      p.series.push_back(s);
+    }
+    Series ja = make_series(Series::Kind::line, "JA", colours()[0], 1.5);
+    ja.x = to_vector(data.ja.t);
+    ja.y = to_vector(data.ja.value[o].col(0));
+    p.series.push_back(ja);
+    out.push_back(drawn_figure(
+        p, "order" + std::to_string(order),
+        std::string(kDerivativeNames[o]) + " of x: finite differences of the raw samples (clipped), " +
+            (fir ? "windowed-sinc FIR (" + std::to_string(data.fir_options.taps) + " taps, " +
+                       cell(data.fir_options.cutoff_hz) + " Hz, zero phase) with central differences, "
+                 : std::string()) +
+            "and the JA spline's analytic derivative (as paper 000 Fig. 5)."));
+  }
+  if (!fir) out.push_back(missing_figure("fir", "No FIR comparison: " + data.fir_missing + "."));
+  if (!data.tradeoff_missing.empty()) {
+    out.push_back(missing_figure("lambda-tradeoff", "No λ trade-off: " + data.tradeoff_missing + "."));
+    return out;
+  }
+  Plot jerk, error;
+  jerk.title = "Total jerk against λ";
+  jerk.x.label = "λ (1/s)";
+  jerk.x.log = jerk.y.log = true;
+  jerk.y.label = "∫|r'''|² dt (" + unit + "²/s^5)";
+  error.title = "Error against λ";
+  error.x.label = "λ (1/s)";
+  error.x.log = error.y.log = true;
+  error.y.label = "RMS distance to the samples (" + unit + ")";
+  Series js = make_series(Series::Kind::line, "JA", colours()[0], 1.5);
+  Series es = make_series(Series::Kind::line, "JA", colours()[1], 1.5);
+  js.x = es.x = data.tradeoff.lambda;
+  js.y = data.tradeoff.total_jerk;
+  es.y = data.tradeoff.rms_error;
+  Series mark = make_series(Series::Kind::vlines, "GCV λ", kGrey, 1.0, true);
+  mark.x = {data.gcv_lambda};
+  jerk.series = {js, mark};
+  error.series = {es, mark};
+  out.push_back(drawn_figure(jerk, "lambda-jerk",
+                             "Total squared jerk of the JA fit over λ (paper 000 Fig. 7): it rises with λ from the "
+                             "smoothest fit towards the jerk of the noisy samples."));
+  out.push_back(drawn_figure(error, "lambda-error",
+                             "RMS distance of the JA fit to the samples over λ: it falls as λ grows. The dashed line is "
+                             "the GCV λ = " + cell(data.gcv_lambda) + " 1/s."));
+  return out;
+}
+
+std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<std::string>& methods,
+                                    const std::string& pooled) {
+  std::vector<BenchmarkRun> runs;
+  for (const auto& [scenario, t] : study.benchmark) {
+    if (scenario == "none") continue;
+    const auto method = strings_or_empty(t, "method"), shape = strings_or_empty(t, "shape");
+    const auto draw = numbers_or_nan(t, "draw");
+    std::vector<std::vector<double>> metric;
+    for (const auto& name : kBenchmarkMetrics) metric.push_back(numbers_or_nan(t, name));
+    for (size_t i = 0; i < t.rows(); ++i) {
+      BenchmarkRun r;
+      r.scenario = scenario;
+      r.method = method[i];
+      r.shape = shape[i];
+      r.draw = std::isfinite(draw[i]) ? static_cast<int>(draw[i]) : 0;
+      r.spatial_error = metric[0][i];
+      r.speed_error = metric[1][i];
+      r.mean_jerk = metric[2][i];
+      r.max_jerk = metric[3][i];
+      runs.push_back(r);
+    }
+  }
+  const auto units = benchmark_units(runs);
+  const Table& st = *study.benchmark_summary;
+  const auto scenario = strings_or_empty(st, "scenario"), metric = strings_or_empty(st, "metric"),
+             method = strings_or_empty(st, "method");
+  const auto mean = numbers_or_nan(st, "mean"), se = numbers_or_nan(st, "se");
+  const std::vector<std::string> titles = {"Spatial error", "Speed error", "Mean jerk", "Max jerk"};
+  const std::vector<std::string> units_of = {"unit", "unit/s", "unit/s³", "unit/s³"};
+  std::vector<Figure> out;
+  for (size_t k = 0; k < kBenchmarkMetrics.size(); ++k) {
+    Plot p;
+    p.title = titles[k];
+    p.x.label = "method (legend)";
+    p.y.label = titles[k] + " (" + units_of[k] + ")";
+    p.y.log = true;
+    p.x.min = 0.3;
+    p.x.max = static_cast<double>(methods.size()) + 0.7;
+    for (size_t m = 0; m < methods.size(); ++m) {
+      const std::string& colour = colours()[m % colours().size()];
+      Series dots = make_series(Series::Kind::points, methods[m], colour, 1.0);
+      dots.opacity = 0.35;
+      std::vector<double> v;
+      for (const auto& u : units) {
+        if (u.method == methods[m] && u.scenario != "none") v.push_back(u.metrics[k]);
+      }
+      const size_t stride = std::max<size_t>(1, v.size() / 300);  // at most about 300 dots per method
+      for (size_t i = 0; i < v.size(); i += stride) {
+        dots.x.push_back(static_cast<double>(m + 1) + 0.3 * (static_cast<double>((i * 7919) % 101) / 100.0 - 0.5));
+        dots.y.push_back(v[i]);
+      }
+      p.series.push_back(dots);
+      for (size_t i = 0; i < st.rows(); ++i) {
+        if (scenario[i] != pooled || metric[i] != kBenchmarkMetrics[k] || method[i] != methods[m]) continue;
+        Series bar = make_series(Series::Kind::line, "", "#000000", 2.0);
+        const double x = static_cast<double>(m + 1);
+        bar.x = {x - 0.25, x + 0.25, kNaN, x, x};
+        bar.y = {mean[i], mean[i], kNaN, mean[i] - se[i], mean[i] + se[i]};
+        p.series.push_back(bar);
+      }
+    }
+    out.push_back(drawn_figure(p, "figure8-" + kBenchmarkMetrics[k], titles[k] + " per method: per-draw medians and mean ± SE."));
+  }
+  return out;
+}
+
+Figure benchmark_spread_figure(const std::string& scenario,
+                               const std::vector<std::pair<std::string, std::vector<double>>>& spread) {
+  const std::string id = "benchmark-" + scenario;
+  auto p = distribution("Spatial error: " + scenario, "mean distance to the demonstration (% of extent)", spread);
+  if (!p) return missing_figure(id, "No spatial error distribution: no run of scenario " + scenario + " has a finite spatial error.");
+  p->y.label = "runs";
+  return drawn_figure(*p, id, "Spatial error of every run (paper 000 §V-C), per method.");
+}
+
+std::vector<Figure> benchmark_tradeoff_figures(const Table& t) {
+  const auto subject = strings_or_empty(t, "subject"), trial = strings_or_empty(t, "trial");
+  const auto lambda = numbers_or_nan(t, "lambda"), jerk = numbers_or_nan(t, "total_jerk"), error = numbers_or_nan(t, "error"),
+             own = numbers_or_nan(t, "demonstration_jerk"), minimum = numbers_or_nan(t, "minimum_jerk");
+  Plot j, e;
+  j.title = "Total jerk against λ";
+  j.x.label = e.x.label = "λ (1/s)";
+  j.x.log = e.x.log = e.y.log = true;
+  j.y.label = "total jerk / the demonstration's (1)";
+  e.title = "Error against λ";
+  e.y.label = "RMS distance to the demonstration (unit)";
+  std::map<std::string, size_t> index;
+  for (size_t i = 0; i < t.rows(); ++i) {
+    const std::string key = subject[i] + "/" + trial[i];
+    if (!index.count(key)) {
+      if (index.size() >= 24) continue;  // 24 demonstrations are enough to see the shape
+      index[key] = index.size();
+      j.series.push_back(make_series(Series::Kind::line, "", colours()[index[key] % colours().size()], 1.0));
+      e.series.push_back(make_series(Series::Kind::line, "", colours()[index[key] % colours().size()], 1.0));
+      Series floor = make_series(Series::Kind::points, "", colours()[index[key] % colours().size()], 1.0);
+      j.series.push_back(floor);
+    }
+    const size_t k = index[key];
+    j.series[2 * k].x.push_back(lambda[i]);
+    j.series[2 * k].y.push_back(jerk[i] / own[i]);
+    if (j.series[2 * k + 1].x.empty() || lambda[i] < j.series[2 * k + 1].x[0]) {
+      j.series[2 * k + 1].x = {lambda[i]};  // the minimum-jerk limit, drawn at the smallest λ
+      j.series[2 * k + 1].y = {minimum[i] / own[i]};
+    }
+    e.series[k].x.push_back(lambda[i]);
+    e.series[k].y.push_back(error[i]);
+  }
+  return {drawn_figure(j, "tradeoff-jerk",
+                       "Each demonstration regenerated with its own endpoint kinematics over λ: total jerk relative to "
+                       "the demonstration's own, rising from the point-to-point minimum-jerk value (dots, drawn at the "
+                       "smallest λ) towards 1."),
+          drawn_figure(e, "tradeoff-error", "RMS distance between the regeneration and the demonstration over λ: it falls "
+                                            "towards 0.")};
+}
+
+}  // namespace motionkit::report

@@ -1,0 +1,69 @@
+#pragma once
+// The report's figures, built from the plain structs of report_data.hpp into plots
+// (plot.hpp): no file is read and no HTML written here. A figure that cannot be drawn comes
+// back with the reason instead of a plot, for the page to show in its place.
+
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "motionkit/core/table.hpp"
+#include "motionkit/report/plot.hpp"
+#include "report_data.hpp"
+
+namespace motionkit::report {
+
+struct Figure {
+  std::string id;           // data-figure, unique in its page
+  std::optional<Plot> plot; // nullopt: not drawn, and `text` says why
+  std::string text;         // the caption of a drawn figure; the reason of one not drawn ("No FIR comparison: …")
+  bool drawn() const { return plot.has_value(); }
+};
+Figure drawn_figure(Plot plot, std::string id, std::string caption);
+Figure missing_figure(std::string id, std::string reason);
+
+// The column `name` of `table` as numbers, or NaN for every row when the table has no such
+// column. Throws InputError naming the column when it holds text.
+std::vector<double> numbers_or_nan(const Table& table, const std::string& name);
+// The column as text, or "" for every row when absent. Throws InputError when it is numeric.
+std::vector<std::string> strings_or_empty(const Table& table, const std::string& name);
+// The q-quantile (linear interpolation) of the finite values; NaN when there are none.
+double quantile(std::vector<double> values, double q);
+
+// Histograms of u_norm (`prefix` + "u-norm") and D3_cv (`prefix` + "d3-cv") of the movements
+// of `subjects` in /summary/movements, one colour per subject on shared bins (pooled above the
+// palette's size). Empty when neither has a value (the page then says so once).
+std::vector<Figure> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
+                                         const std::string& prefix);
+
+// Fitts' law: per condition the mean MT ± 1 SE against the ID of the regressions, with the
+// Shannon fit; one plot for all `subjects`, or one per subject (`panels`). Ids: `id`, then
+// `id`-1, `id`-2, …. One missing figure when no subject has Fitts conditions.
+std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
+                                  const std::string& id);
+
+// A trial's path, speed, model fits and D3 (ids `id`-path, -speed, -fits, -d3); a missing
+// figure for the smoothed path when the trial has no smooth, for fits without a fits table,
+// for D3 without movements.
+std::vector<Figure> trial_figures(const TrialData& data, const std::string& id);
+
+// Velocity … crackle of x (ids order1 … order5; paper 000 Fig. 5), a missing figure "fir"
+// when the FIR could not be computed, and the trade-off over λ ("lambda-jerk",
+// "lambda-error"; Fig. 7) or the reason it is missing.
+std::vector<Figure> derivative_figures(const DerivativeData& data);
+
+// Paper 000 Fig. 8: per metric, every method's per-draw medians pooled over the perturbation
+// scenarios with the means ± SE of /benchmark/summary ("figure8-<metric>"). `pooled` is the
+// scenario of the summary rows drawn.
+std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<std::string>& methods,
+                                    const std::string& pooled);
+
+// The spatial error of every run of one scenario, per method ("benchmark-<scenario>").
+Figure benchmark_spread_figure(const std::string& scenario,
+                               const std::vector<std::pair<std::string, std::vector<double>>>& spread);
+
+// The benchmark's Fig. 7 trade-off from /benchmark/tradeoff ("tradeoff-jerk", "tradeoff-error").
+std::vector<Figure> benchmark_tradeoff_figures(const Table& tradeoff);
+
+}  // namespace motionkit::report
