@@ -1,7 +1,8 @@
 #!/usr/bin/python3
 """Renders a motionkit report in headless Chromium and checks that every figure is drawn.
 
-Makes a small study (2 subjects: continuous recordings and a Fitts block, JA bands on), runs
+Makes a small study (2 subjects: continuous recordings, one with a single uneven time step so
+that its FIR comparison cannot be drawn, and a Fitts block, JA bands on), runs
 `motionkit run` and `motionkit report`, and a movement-generation benchmark (`generate lasa`,
 `benchmark-mg`, `report`), then for every page:
   1. loads a copy of the page with a script that records each figure's plot-area rectangle
@@ -9,7 +10,8 @@ Makes a small study (2 subjects: continuous recordings and a Fitts block, JA ban
   2. screenshots the page itself (chromium --screenshot) at the page's full height,
 and requires, inside every figure's plot area, at least MIN_INK coloured pixels (the data are
 drawn in colour; axes, grid and text are grey). As a control it blanks the data of one page's
-figures and requires the check to flag every one of them.
+figures and requires the check to flag every one of them. A figure the report could not draw
+is a note naming the reason (data-figure-missing): each must be laid out visibly, with text.
 
 usage: check_report.py MOTIONKIT_BINARY WORK_DIR
 exit 0 when all figures are drawn, 1 otherwise, 77 (skipped) when Chromium is not installed.
@@ -37,9 +39,13 @@ const figures = [...document.querySelectorAll('figure.figure')].map(f => {
   return Object.assign({id: f.dataset.figure, legend: legend ? box(legend.getBoundingClientRect()) : null},
                        box(f.querySelector('svg rect.plot-area').getBoundingClientRect()));
 });
+const missing = [...document.querySelectorAll('[data-figure-missing]')].map(m => {
+  const r = m.getBoundingClientRect();
+  return {id: m.dataset.figureMissing, text: m.textContent.trim(), w: r.width, h: r.height};
+});
 const pre = document.createElement('pre');
 pre.id = 'layout';
-pre.textContent = JSON.stringify({figures: figures, height: document.documentElement.scrollHeight});
+pre.textContent = JSON.stringify({figures: figures, missing: missing, height: document.documentElement.scrollHeight});
 document.body.appendChild(pre);
 </script>"""
 
@@ -120,7 +126,7 @@ def ink(image, box):
 
 
 def check_page(page, profile):
-    """(figures, the ids of blank ones) of one report page."""
+    """(figures, the ids of blank ones, the notes of figures not drawn) of one report page."""
     directory, name = os.path.split(page)
     layout_page = os.path.join(directory, "layout-" + name)
     html = open(page, encoding="utf-8").read()
@@ -137,7 +143,7 @@ def check_page(page, profile):
     image = read_png(shot)
     os.remove(shot)
     blank = [f["id"] for f in layout["figures"] if f["y"] + f["h"] <= height and ink(image, f) < MIN_INK]
-    return layout["figures"], blank
+    return layout["figures"], blank, layout["missing"]
 
 
 def main():
@@ -151,6 +157,13 @@ def main():
     os.makedirs(work)
     run([motionkit, "generate", "recording", "-o", "rec.csv", "--subjects", "2", "--trials", "3", "--noise-sd",
          "0.0003", "--seed", "21"], work)
+    # S01's first recording with one time step of 6 ms among 5 ms ones: no FIR for its panels.
+    rec = os.path.join(work, "rec.csv")
+    text = open(rec, encoding="utf-8").read()
+    uneven = text.replace("\nS01,recording001,0.005,", "\nS01,recording001,0.006,", 1)
+    if uneven == text:
+        sys.exit("rec.csv: no sample of S01/recording001 at t = 0.005 s to move")
+    open(rec, "w", encoding="utf-8").write(uneven)
     run([motionkit, "generate", "fitts", "-o", "fitts.csv", "--subjects", "2", "--trials", "4", "--noise-sd",
          "0.0003", "--seed", "22"], work)
     run([motionkit, "run", "rec.csv", "fitts.csv", "--trials", "fitts.trials.csv", "--bands", "-o", "results.h5"],
@@ -168,10 +181,17 @@ def main():
     pages = sorted(os.path.join(work, "report", p) for p in os.listdir(os.path.join(work, "report"))
                    if p.endswith(".html"))
     pages.append(os.path.join(work, "report", "benchmark", "index.html"))
-    failed, total, ids = False, 0, {}
+    failed, total, ids, notes = False, 0, {}, {}
     for page in pages:
-        figures, blank = check_page(page, profile)
+        figures, blank, missing = check_page(page, profile)
         total += len(figures)
+        notes[os.path.relpath(page, os.path.join(work, "report"))] = {m["id"] for m in missing}
+        hidden = [m["id"] for m in missing if not m["text"] or m["w"] <= 0 or m["h"] <= 0]
+        if missing:
+            print(f"{os.path.relpath(page, os.path.join(work, 'report'))}: not drawn, with the reason: "
+                  f"{', '.join(m['id'] for m in missing)}; hidden or empty: {hidden or 'none'}")
+        if hidden:
+            failed = True
         ids[os.path.relpath(page, os.path.join(work, "report"))] = {f["id"] for f in figures}
         kinds = sorted({re.sub(r"^t\d+-|^(all|subject)-", "", f["id"]) for f in figures})
         print(f"{os.path.relpath(page, os.path.join(work, 'report'))}: {len(figures)} figures ({', '.join(kinds)}); blank: {blank or 'none'}")
@@ -187,12 +207,16 @@ def main():
         if not figures <= ids.get(page, set()):
             print(f"{page} lacks {sorted(figures - ids.get(page, set()))}")
             failed = True
+    # The figure that cannot be drawn says so.
+    if "fir" not in notes.get("subject-S01.html", set()):
+        print("subject-S01.html lacks the note in place of its FIR comparison (uneven sampling)")
+        failed = True
     # Control: with the data removed, the check must flag every figure as blank.
     control = os.path.join(work, "report", "control.html")
     html = open(os.path.join(work, "report", "index.html"), encoding="utf-8").read()
     open(control, "w", encoding="utf-8").write(
         re.sub(r'(<g clip-path="url\(#[^"]*\)">).*?(</g>(?=<g class="legend">|</svg>))', r"\1\2", html, flags=re.S))
-    figures, blank = check_page(control, profile)
+    figures, blank, _ = check_page(control, profile)
     os.remove(control)
     if len(blank) != len(figures):
         print(f"control: only {len(blank)} of {len(figures)} figures without data were flagged blank")
