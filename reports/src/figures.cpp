@@ -415,8 +415,8 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
     out.push_back(missing_figure(id, conditions.rows() ? "No Fitts' law figure: no condition of /summary/fitts_conditions "
                                                          "has a finite ID and movement time for this selection."
                                                        : "No Fitts' law figure: the file has no Fitts conditions "
-                                                         "(/summary/fitts_conditions; motionkit run without Fitts "
-                                                         "targets)."));
+                                                         "(/summary/fitts_conditions, written by motionkit fitts, or "
+                                                         "run with a trial sheet giving target_width)."));
     return out;
   }
   for (size_t k = 0; k < plots.size(); ++k) {
