@@ -44,7 +44,6 @@ Movement1s make(bool macc, uint64_t seed) {
   s.x = s.k.value[0].unaryExpr([&](double v) { return v + noise(rng); });
   s.m.onset_t = 0.159;
   s.m.offset_t = 1.041;
-  s.m.duration = s.m.offset_t - s.m.onset_t;
   s.m.amplitude = 0.2;
   s.m.method = "speed";
   s.window = {0.0, 1.2};

@@ -136,7 +136,7 @@ void bridging(int trials) {
         SmoothingOptions s;
         s.max_gap = gap + 1;
         s.max_cutoff_hz = 12;
-        s.boundary = "free";
+        s.boundary = JaBoundary::free;
         const SmoothingResult r = smooth(t, s);
         const Eigen::VectorXd speed = r.kinematics.value[1].rowwise().norm();
         double pe = 0, se = 0;

@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
           const CheckedRecording checked = check_recording(g.trial, QualityOptions{});
           SmoothingOptions s;
           s.max_cutoff_hz = 12;  // as segment and fit do
-          s.boundary = "free";
+          s.boundary = JaBoundary::free;
           const SmoothingResult smoothed = smooth(checked.smoother_input(g.trial), s, checked.breaks);
           const auto movements = segment(smoothed.kinematics, SegmentOptions{}, checked.holds).movements;
           if (movements.size() != 1) continue;

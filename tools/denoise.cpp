@@ -26,7 +26,7 @@ int run_denoise(const std::vector<std::string>& args) {
     std::stringstream list(vm["compare"].as<std::string>());
     for (std::string name; std::getline(list, name, ',');) {
       SmoothingOptions other = smoothing;
-      other.method = name;
+      other.method = parse_smoothing_method(name);
       other.validate();
       compared.push_back(other);
     }

@@ -90,10 +90,10 @@ QualityOptions quality_from(const po::variables_map& vm) {
 SmoothingOptions smoothing_from(const po::variables_map& vm, const std::string& method_flag) {
   SmoothingOptions s;
   s.max_gap = vm["max-gap"].as<double>();
-  s.method = vm[method_flag].as<std::string>();
-  s.lambda = vm["lambda"].as<std::string>();
+  s.method = parse_smoothing_method(vm[method_flag].as<std::string>());
+  s.lambda = parse_lambda(vm["lambda"].as<std::string>());
   s.noise_sd = vm["noise-sd"].as<double>();
-  s.boundary = vm["boundary"].as<std::string>();
+  s.boundary = parse_boundary(vm["boundary"].as<std::string>());
   s.bands = vm["bands"].as<bool>();
   s.resample_hz = vm["resample"].as<double>();
   s.max_cutoff_hz = vm["max-cutoff"].as<double>();
@@ -476,7 +476,7 @@ void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& s
     const auto& t = a.prepared.kinematics().t;
     const double fit_start = std::max(f.t0, t(0)), fit_stop = std::min(f.t0 + f.T, t(t.size() - 1));
     const double overlap = std::min(fit_stop, m.offset_t) - std::max(fit_start, m.onset_t);
-    const bool fitted = f.valid && overlap >= 0.5 * m.duration;
+    const bool fitted = f.valid && overlap >= 0.5 * m.duration();
     const double start = fitted ? fit_start : m.onset_t;
     const double stop = fitted ? fit_stop : m.offset_t;
     MovementInvariants inv;
@@ -636,7 +636,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
     if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement is not valid: " + f.reason);
     out.MT = f.T;
   } else if (mt == "threshold") {
-    out.MT = m.duration;
+    out.MT = m.duration();
   } else {
     const std::string& from = settings.mt_from;
     const double origin = from == "movement" ? m.onset_t

@@ -971,8 +971,8 @@ class Reporter {
     const Eigen::VectorXd& t = trial.t;
     // JA λ by GCV on this trial, the centre of the trade-off grid and the FIR's cutoff.
     SmoothingOptions gcv;
-    gcv.lambda = "gcv";
-    gcv.boundary = "free";  // the trade-off curves below are the natural fit's (its penalty and residuals)
+    gcv.lambda = Lambda::automatic(LambdaMode::gcv);
+    gcv.boundary = JaBoundary::free;  // the trade-off curves below are the natural fit's (its penalty and residuals)
     double lambda = kNaN;
     try {
       lambda = smooth(trial, gcv).summary.lambda[0];

@@ -20,7 +20,6 @@ MinimumJerkFit robust_fit() {
   Movement m;
   m.onset_t = 0.24;
   m.offset_t = 0.76;
-  m.duration = m.offset_t - m.onset_t;
   m.amplitude = 0.19;
   MinimumJerkFitOptions o;
   o.loss = "huber";

@@ -34,7 +34,6 @@ Recording reach(std::mt19937& rng, double noise_sd, int dims = 2) {
   const double phase = minimum_jerk_threshold_phase(0.05);
   r.movement.onset_t = r.truth.t0 + phase * r.truth.T + 0.004 * (u(rng) - 0.5);  // segmentation jitter
   r.movement.offset_t = r.truth.t0 + (1 - phase) * r.truth.T + 0.004 * (u(rng) - 0.5);
-  r.movement.duration = r.movement.offset_t - r.movement.onset_t;
   Eigen::VectorXd ends(2);
   ends << r.movement.onset_t, r.movement.offset_t;
   const Eigen::MatrixXd at = evaluate(r.truth, ends, 0);
@@ -96,8 +95,7 @@ TEST(MinimumJerkFit, AFitTheBoundsHoldIsNotValid) {
     Recording r = reach(rng, 0.0002);
     r.movement.onset_t = r.truth.t0 + 0.35 * r.truth.T;
     r.movement.offset_t = r.truth.t0 + 0.65 * r.truth.T;
-    r.movement.duration = r.movement.offset_t - r.movement.onset_t;
-    const double d = r.movement.duration;
+    const double d = r.movement.duration();
     const MinimumJerkFit f = fit_minimum_jerk(r.t, r.x, r.movement, whole(r), MinimumJerkFitOptions{});
     EXPECT_FALSE(f.valid);
     EXPECT_NE(f.reason.find("at or beyond its"), std::string::npos) << f.reason;
@@ -118,7 +116,6 @@ TEST(MinimumJerkFit, AThereAndBackMovementIsNotValid) {
   m.onset_t = 0.3;
   m.offset_t = 1.2;
   m.amplitude = 0.1 * std::pow(std::sin(M_PI * 0.95), 2);
-  m.duration = m.offset_t - m.onset_t;
   const MinimumJerkFit f = fit_minimum_jerk(t, x, m, {t(0), t(t.size() - 1)}, MinimumJerkFitOptions{});
   EXPECT_FALSE(f.valid);
   EXPECT_FALSE(f.reason.empty());

@@ -45,7 +45,6 @@ Recording record(const std::vector<MinimumJerkReach>& parts, double rate, double
   while (off < n - 1 && speed(off + 1) >= 0.05 * speed(peak)) ++off;
   r.movement.onset_t = r.t(on);
   r.movement.offset_t = r.t(off);
-  r.movement.duration = r.t(off) - r.t(on);
   r.movement.amplitude = (r.x.row(off) - r.x.row(on)).norm();
   for (Eigen::Index i = on; i < off; ++i) r.movement.path_length += (r.x.row(i + 1) - r.x.row(i)).norm();
   return r;
@@ -162,7 +161,6 @@ TEST(Submovements, MovementsOfAnotherShapeGetOnlyAdmissibleDecompositions) {
     for (Eigen::Index i = 0; i < r.t.size(); ++i) r.x.row(i) = Eigen::RowVector2d(0.6, 0.8) * along(i) + Eigen::RowVector2d(noise(rng), noise(rng));
     r.movement.onset_t = 0.3 + 0.03;
     r.movement.offset_t = 0.3 + T - 0.03;
-    r.movement.duration = r.movement.offset_t - r.movement.onset_t;
     r.movement.path_length = L;
     SubmovementOptions o;
     o.max_submovements = 8;
@@ -245,7 +243,7 @@ TEST(Submovements, GeneratedSubmovementsAreOneMovementWithTheirTruth) {
       const CheckedRecording checked = check_recording(g.trial, QualityOptions{});
       SmoothingOptions s;
       s.max_cutoff_hz = 12;
-      s.boundary = "free";
+      s.boundary = JaBoundary::free;
       const SmoothingResult smoothed = smooth(checked.smoother_input(g.trial), s, checked.breaks);
       EXPECT_EQ(segment(smoothed.kinematics, SegmentOptions{}, checked.holds).movements.size(), 1u);
     }

@@ -230,7 +230,7 @@ TEST(Invariants, MetricsSmoothingSyntax) {
 std::vector<MovementInvariants> pipeline(const Trial& trial, const InvariantOptions& o = {}) {
   SmoothingOptions s;
   s.max_cutoff_hz = 12;
-  s.boundary = "free";
+  s.boundary = JaBoundary::free;
   const SmoothingResult smoothed = smooth(trial, s);
   const auto movements = segment(smoothed.kinematics, {}).movements;
   FitOptions f;
@@ -242,7 +242,7 @@ std::vector<MovementInvariants> pipeline(const Trial& trial, const InvariantOpti
     const MinimumJerkFit& fit = fits[i];
     const Movement& m = movements[i];
     const double overlap = std::min(fit.t0 + fit.T, m.offset_t) - std::max(fit.t0, m.onset_t);
-    const bool fitted = fit.valid && overlap >= 0.5 * m.duration;
+    const bool fitted = fit.valid && overlap >= 0.5 * m.duration();
     const double start = fitted ? std::max(fit.t0, trial.t(0)) : m.onset_t;
     const double stop = fitted ? std::min(fit.t0 + fit.T, trial.t(trial.t.size() - 1)) : m.offset_t;
     out.push_back(analyse_movement(trial.t, trial.positions, start, stop, smoothed.summary.lambda[5], fit.start, fit.end,

@@ -109,8 +109,8 @@ TEST(Segmentation, MaccRuleGivesTwiceOnsetToPeak) {
   ASSERT_EQ(m.size(), 1u);
   const double T = std::get<double>(g.parameters.at("T")), t0 = std::get<double>(g.parameters.at("t0"));
   EXPECT_NEAR(m[0].onset_t, t0, 1.01 / o.rate_hz);  // the first sample moving with u t ≥ 0
-  EXPECT_NEAR(m[0].duration, T, 2.0 / o.rate_hz);
-  EXPECT_NEAR(m[0].duration, 2 * (m[0].peak_speed_t - m[0].onset_t), 1e-12);
+  EXPECT_NEAR(m[0].duration(), T, 2.0 / o.rate_hz);
+  EXPECT_NEAR(m[0].duration(), 2 * (m[0].peak_speed_t - m[0].onset_t), 1e-12);
   EXPECT_EQ(m[0].method, "macc");
 }
 
@@ -153,10 +153,14 @@ TEST(Segmentation, OptionsNameTheFieldAndRule) {
 }
 
 TEST(Segmentation, TableRoundTrip) {
-  std::vector<Movement> m = {{0, 0.1, 0.6, 0.35, 1.2, 0.3, 0.31, 0.5, "speed", false},
-                             {1, 1.0, 1.4, 1.2, 0.8, 0.2, 0.2, 0.4, "speed", true}};
-  const auto back = movements_from_table(movements_table(m));
+  std::vector<Movement> m = {{0, 0.1, 0.6, 0.35, 1.2, 0.3, 0.31, "speed", false},
+                             {1, 1.0, 1.4, 1.2, 0.8, 0.2, 0.2, "speed", true}};
+  const Table table = movements_table(m);
+  // The duration column is offset − onset, and reading derives it again from them.
+  EXPECT_EQ(table.numbers("duration"), (std::vector<double>{0.6 - 0.1, 1.4 - 1.0}));
+  const auto back = movements_from_table(table);
   ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].duration(), 0.6 - 0.1);
   EXPECT_EQ(back[1].offset_t, 1.4);
   EXPECT_EQ(back[1].method, "speed");
   EXPECT_TRUE(back[1].truncated);

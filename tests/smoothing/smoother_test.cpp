@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+
 #include "motionkit/core/error.hpp"
 #include "motionkit/datasets/synthetic.hpp"
 #include "motionkit/smoothing/ja.hpp"
@@ -37,7 +39,7 @@ TEST(Smoother, EachOrderComesFromTheFitWithItsLambda) {
 TEST(Smoother, FixedLambdaResampleAndBands) {
   const Trial trial = via_trial();
   SmoothingOptions o;
-  o.lambda = "25";
+  o.lambda = Lambda::fixed(25);
   o.resample_hz = 250;
   const SmoothingResult r = smooth(trial, o);
   EXPECT_FALSE(r.summary.per_order());
@@ -49,18 +51,60 @@ TEST(Smoother, FixedLambdaResampleAndBands) {
   EXPECT_TRUE(smooth(trial, o).kinematics.has_bands());
 }
 
+TEST(Smoother, TypedOptionsRoundTripTheirNames) {
+  for (const char* name : {"ja", "fir", "butterworth", "savgol"}) {
+    EXPECT_STREQ(smoothing_method_name(parse_smoothing_method(name)), name);
+  }
+  for (const char* name : {"corrected", "free", "rest"}) EXPECT_STREQ(boundary_name(parse_boundary(name)), name);
+  for (const char* name : {"auto", "gcv", "ml", "discrepancy", "25", "0.5", "1e+03"}) {
+    EXPECT_EQ(parse_lambda(lambda_name(parse_lambda(name))), parse_lambda(name)) << name;
+  }
+  EXPECT_EQ(parse_lambda("auto"), Lambda::automatic(LambdaMode::per_order));
+  EXPECT_EQ(parse_lambda("gcv"), Lambda::automatic(LambdaMode::gcv));
+  EXPECT_EQ(parse_lambda("25"), Lambda::fixed(25));
+  EXPECT_EQ(lambda_name(Lambda::fixed(25)), "25");
+  EXPECT_EQ(lambda_name(Lambda{}), "auto");
+  // The default: one automatic λ per derivative order, without strings.
+  EXPECT_EQ(SmoothingOptions{}.lambda, Lambda::automatic());
+  EXPECT_FALSE(SmoothingOptions{}.lambda.is_fixed());
+}
+
+TEST(Smoother, TypedOptionErrorsNameTheValue) {
+  const auto message = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const OptionError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_EQ(message([] { parse_smoothing_method("spline"); }),
+            "method = 'spline': must be ja, fir, butterworth or savgol");
+  EXPECT_EQ(message([] { parse_boundary("given"); }), "boundary = 'given': must be corrected, free or rest");
+  EXPECT_EQ(message([] { parse_lambda("often"); }),
+            "lambda = 'often': must be auto, gcv, ml, discrepancy or a number (s⁻¹)");
+  EXPECT_EQ(message([] { parse_lambda("-3"); }),
+            "lambda = -3: must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
+  EXPECT_EQ(message([] { parse_lambda("fixed"); }),
+            "lambda = 'fixed': must be auto, gcv, ml, discrepancy or a number (s⁻¹)");
+  SmoothingOptions o;
+  o.lambda = Lambda::fixed(0);
+  EXPECT_EQ(message([&] { o.validate(); }), "lambda = 0: must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
+  o = {};
+  o.boundary = JaBoundary::given;
+  EXPECT_EQ(message([&] { o.validate(); }), "boundary = given: must be corrected, free or rest");
+}
+
 TEST(Smoother, OptionsAndTrialErrorsAreNamed) {
   SmoothingOptions o;
-  o.lambda = "-3";
+  o.lambda = Lambda::fixed(-3);
   EXPECT_THROW(o.validate(), OptionError);
-  o.lambda = "0";
+  o.lambda = Lambda::fixed(0);
   EXPECT_THROW(o.validate(), OptionError);
-  o.lambda = "discrepancy";
+  o.lambda = Lambda::automatic(LambdaMode::discrepancy);
   EXPECT_THROW(o.validate(), OptionError);
-  o = {};
-  o.boundary = "sticky";
   try {
-    o.validate();
+    parse_boundary("sticky");
     FAIL();
   } catch (const OptionError& e) {
     EXPECT_STREQ(e.what(), "boundary = 'sticky': must be corrected, free or rest");
@@ -94,7 +138,7 @@ TEST(Smoother, NothingIsExtrapolatedBeforeTheFirstOrAfterTheLastObservedSample) 
   for (Eigen::Index i = n - 25; i < n; ++i) trial.positions.row(i).setConstant(NAN);
   for (const char* lambda : {"auto", "25"}) {
     SmoothingOptions o;
-    o.lambda = lambda;
+    o.lambda = parse_lambda(lambda);
     o.bands = true;
     const SmoothingResult r = smooth(trial, o);
     ASSERT_EQ(r.segments.size(), 1u);
@@ -129,7 +173,7 @@ TEST(Smoother, ShortGapsAreBridgedAndLongOnesSplitTheTrial) {
   for (Eigen::Index i = a; i < a + 20; ++i) trial.positions.row(i).setConstant(NAN);
   for (Eigen::Index i = b; i < b + 100; ++i) trial.positions.row(i).setConstant(NAN);
   SmoothingOptions o;
-  o.lambda = "40";
+  o.lambda = Lambda::fixed(40);
   const SmoothingResult r = smooth(trial, o);
   ASSERT_EQ(r.segments.size(), 2u);
   EXPECT_EQ(r.segments[0].first, 0);
@@ -181,7 +225,7 @@ TEST(Smoother, LongTrialsAreFittedInPiecesThatJoinToRounding) {
   const SmoothingResult r = smooth(trial, pieces);
   EXPECT_EQ(calls, (trial.samples() + 1499) / 1500);
   SmoothingOptions whole;
-  whole.lambda = "auto";
+  whole.lambda = Lambda::automatic();
   whole.bands = true;
   // The λ of the middle 3,000 samples.
   Trial middle = trial;

@@ -154,7 +154,7 @@ MaccFit fit_macc(const Kinematics& k, const Eigen::VectorXd& t_x, const Eigen::M
   // L: the displacement between the rests around the movement (the threshold crossings miss
   // the slow start and end, ≈0.4% of L at 5%).
   {
-    const double rest = 0.5 * m.duration * o.timing_margin;
+    const double rest = 0.5 * m.duration() * o.timing_margin;
     fit.L = (interpolate_row(k.t, k.value[0], std::min(window.stop, m.offset_t + rest)) -
              interpolate_row(k.t, k.value[0], std::max(window.start, m.onset_t - rest)))
                 .norm();

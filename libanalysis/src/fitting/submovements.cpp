@@ -374,14 +374,14 @@ SubmovementFit fit_submovements(const Eigen::VectorXd& t, const Eigen::MatrixXd&
 
   const double span = ts(n - 1) - ts(0);
   const Bounds bounds{ts(0) - span, ts(n - 1), o.min_duration, std::max(2 * span, 2 * o.min_duration)};
-  const double duration = std::max(m.duration, 4 * o.min_duration);
+  const double duration = std::max(m.duration(), 4 * o.min_duration);
   // K = 1 starts from the minimum-jerk fit, or from the segmentation's threshold crossings.
   Timing one;
   if (seed && seed->summary.converged && std::isfinite(seed->T) && std::isfinite(seed->t0)) {
     one = {seed->t0, seed->T};
   } else {
     const double phase = minimum_jerk_threshold_phase(0.05);
-    one.T = std::max(m.duration / (1 - 2 * phase), o.min_duration);
+    one.T = std::max(m.duration() / (1 - 2 * phase), o.min_duration);
     one.t0 = m.onset_t - phase * one.T;
   }
   one.T = std::clamp(one.T, bounds.T_lo, bounds.T_hi);

@@ -187,22 +187,19 @@ Kinematics metrics_kinematics(const Trial& samples, const MetricsSmoothing& m, d
                               const std::vector<Eigen::Index>& breaks, double velocity_lambda) {
   if (m.method == "ja") {
     SmoothingOptions o;
-    o.method = "ja";
-    o.boundary = "corrected";
+    o.method = SmoothingMethod::ja;
+    o.boundary = JaBoundary::corrected;
     o.max_gap = max_gap;
     o.max_cutoff_hz = max_cutoff_hz;
     double lambda = 2 * std::numbers::pi * m.cutoff_hz;
     if (m.cutoff_hz == 0) {
       lambda = velocity_lambda;
       if (!(lambda > 0)) {
-        o.lambda = "auto";
+        o.lambda = Lambda::automatic();
         lambda = smooth(samples, o, breaks).summary.lambda[1];
       }
     }
-    std::ostringstream text;
-    text.precision(17);
-    text << lambda;
-    o.lambda = text.str();
+    o.lambda = Lambda::fixed(lambda);
     return smooth(samples, o, breaks).kinematics;
   }
   if (m.method != "butterworth") throw OptionError("metrics smoothing '" + m.str() + "': computed by the caller");

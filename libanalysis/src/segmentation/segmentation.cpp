@@ -67,7 +67,6 @@ Movement describe(const Kinematics& k, const Eigen::VectorXd& speed, double onse
   Movement m;
   m.onset_t = onset;
   m.offset_t = offset;
-  m.duration = offset - onset;
   m.method = method;
   m.truncated = truncated;
   const Eigen::VectorXd& t = k.t;
@@ -270,7 +269,7 @@ SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
         continue;
       }
       previous_offset = std::max(previous_offset, m.offset_t);
-      if (m.duration < o.min_duration) {
+      if (m.duration() < o.min_duration) {
         ++result.rejected_short;
         continue;
       }
@@ -295,7 +294,7 @@ Table movements_table(const std::vector<Movement>& movements) {
   t.add_column("peak_speed", movements, [](const M& m) { return m.peak_speed; });
   t.add_column("amplitude", movements, [](const M& m) { return m.amplitude; });
   t.add_column("path_length", movements, [](const M& m) { return m.path_length; });
-  t.add_column("duration", movements, [](const M& m) { return m.duration; });
+  t.add_column("duration", movements, [](const M& m) { return m.duration(); });
   t.add_column("method", movements, [](const M& m) { return m.method; });
   t.add_column("truncated", movements, [](const M& m) { return m.truncated; });
   return t;
@@ -304,14 +303,13 @@ Table movements_table(const std::vector<Movement>& movements) {
 std::vector<Movement> movements_from_table(const Table& table) {
   const auto index = table.numbers("index"), onset = table.numbers("onset_t"), offset = table.numbers("offset_t"),
              peak_t = table.numbers("peak_speed_t"), peak = table.numbers("peak_speed"),
-             amplitude = table.numbers("amplitude"), path = table.numbers("path_length"),
-             duration = table.numbers("duration");
+             amplitude = table.numbers("amplitude"), path = table.numbers("path_length");
   const auto& method = table.strings("method");
   const std::vector<double> truncated = table.has("truncated") ? table.numbers("truncated") : std::vector<double>(index.size());
   std::vector<Movement> out;
   for (size_t i = 0; i < index.size(); ++i) {
-    out.push_back({static_cast<int>(index[i]), onset[i], offset[i], peak_t[i], peak[i], amplitude[i], path[i],
-                   duration[i], method[i], truncated[i] != 0});
+    out.push_back({static_cast<int>(index[i]), onset[i], offset[i], peak_t[i], peak[i], amplitude[i], path[i], method[i],
+                   truncated[i] != 0});
   }
   return out;
 }

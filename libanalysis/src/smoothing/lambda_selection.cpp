@@ -3,6 +3,7 @@
 #include <Eigen/QR>
 #include <unsupported/Eigen/FFT>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <complex>
 #include <functional>
@@ -320,6 +321,32 @@ const char* lambda_mode_name(LambdaMode mode) {
     case LambdaMode::per_order: return "auto";
   }
   return "unknown";
+}
+
+void Lambda::validate() const {
+  if (mode == LambdaMode::fixed && (!(value > 0) || !std::isfinite(value))) {
+    throw OptionError("lambda = " + format_number(value) + ": must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
+  }
+}
+
+Lambda parse_lambda(const std::string& text) {
+  double value = 0;
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
+  if (ec == std::errc() && ptr == text.data() + text.size()) {
+    if (!(value > 0) || !std::isfinite(value)) {
+      throw OptionError("lambda = " + text + ": must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
+    }
+    return Lambda::fixed(value);
+  }
+  const LambdaMode mode = parse_lambda_mode(text);
+  if (mode == LambdaMode::fixed) {
+    throw OptionError("lambda = 'fixed': must be auto, gcv, ml, discrepancy or a number (s⁻¹)");
+  }
+  return Lambda::automatic(mode);
+}
+
+std::string lambda_name(const Lambda& lambda) {
+  return lambda.is_fixed() ? format_number(lambda.value) : std::string(lambda_mode_name(lambda.mode));
 }
 
 void LambdaSearch::validate() const {

@@ -1,7 +1,6 @@
 #include "motionkit/smoothing/smoother.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <memory>
@@ -16,14 +15,6 @@
 namespace motionkit {
 namespace {
 
-// A fixed λ when `text` is a number, else nullopt.
-std::optional<double> fixed_lambda(const std::string& text) {
-  double value = 0;
-  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-  if (ec != std::errc() || ptr != text.data() + text.size()) return std::nullopt;
-  return value;
-}
-
 Eigen::VectorXd resampling_grid(const Eigen::VectorXd& t, double rate_hz) {
   const double span = t(t.size() - 1) - t(0);
   const auto m = static_cast<Eigen::Index>(std::floor(span * rate_hz + 1e-9)) + 1;
@@ -32,21 +23,47 @@ Eigen::VectorXd resampling_grid(const Eigen::VectorXd& t, double rate_hz) {
 
 }  // namespace
 
+SmoothingMethod parse_smoothing_method(const std::string& text) {
+  if (text == "ja") return SmoothingMethod::ja;
+  if (text == "fir") return SmoothingMethod::fir;
+  if (text == "butterworth") return SmoothingMethod::butterworth;
+  if (text == "savgol") return SmoothingMethod::savgol;
+  throw OptionError("method = '" + text + "': must be ja, fir, butterworth or savgol");
+}
+
+const char* smoothing_method_name(SmoothingMethod method) {
+  switch (method) {
+    case SmoothingMethod::ja: return "ja";
+    case SmoothingMethod::fir: return "fir";
+    case SmoothingMethod::butterworth: return "butterworth";
+    case SmoothingMethod::savgol: return "savgol";
+  }
+  return "unknown";
+}
+
+JaBoundary parse_boundary(const std::string& text) {
+  if (text == "corrected") return JaBoundary::corrected;
+  if (text == "free") return JaBoundary::free;
+  if (text == "rest") return JaBoundary::rest;
+  throw OptionError("boundary = '" + text + "': must be corrected, free or rest");
+}
+
+const char* boundary_name(JaBoundary boundary) {
+  switch (boundary) {
+    case JaBoundary::corrected: return "corrected";
+    case JaBoundary::free: return "free";
+    case JaBoundary::rest: return "rest";
+    case JaBoundary::given: return "given";
+  }
+  return "unknown";
+}
+
 void SmoothingOptions::validate() const {
-  if (method != "ja" && method != "fir" && method != "butterworth" && method != "savgol") {
-    throw OptionError("method = '" + method + "': must be ja, fir, butterworth or savgol");
-  }
-  if (auto value = fixed_lambda(lambda)) {
-    if (!(*value > 0) || !std::isfinite(*value)) {
-      throw OptionError("lambda = " + lambda + ": must be a finite number > 0 (s⁻¹), or auto, gcv, ml, discrepancy");
-    }
-  } else {
-    parse_lambda_mode(lambda);
-  }
-  if (lambda == "discrepancy" && !(noise_sd > 0)) throw OptionError("lambda = discrepancy needs --noise-sd > 0");
+  lambda.validate();
+  if (lambda.mode == LambdaMode::discrepancy && !(noise_sd > 0)) throw OptionError("lambda = discrepancy needs --noise-sd > 0");
   if (!(noise_sd >= 0) || !std::isfinite(noise_sd)) throw OptionError("noise-sd = " + format_number(noise_sd) + ": must be ≥ 0");
-  if (boundary != "corrected" && boundary != "free" && boundary != "rest") {
-    throw OptionError("boundary = '" + boundary + "': must be corrected, free or rest");
+  if (boundary != JaBoundary::corrected && boundary != JaBoundary::free && boundary != JaBoundary::rest) {
+    throw OptionError(std::string("boundary = ") + boundary_name(boundary) + ": must be corrected, free or rest");
   }
   if (!(resample_hz >= 0) || !std::isfinite(resample_hz)) {
     throw OptionError("resample = " + format_number(resample_hz) + ": must be ≥ 0 Hz (0 = the sample times)");
@@ -68,17 +85,17 @@ namespace {
 SmoothingResult smooth_baseline(const Trial& trial, const SmoothingOptions& options) {
   SmoothingResult result;
   SmoothingSummary& s = result.summary;
-  s.method = options.method;
+  s.method = smoothing_method_name(options.method);
   auto& p = s.parameters;
-  p["method"] = options.method;
-  if (options.method == "fir") {
+  p["method"] = s.method;
+  if (options.method == SmoothingMethod::fir) {
     result.kinematics = fir_smooth(trial.t, trial.positions, options.fir);
     s.cutoff_hz.fill(options.fir.cutoff_hz);
     p["taps"] = static_cast<double>(options.fir.taps);
     p["cutoff_hz"] = options.fir.cutoff_hz;
     p["window"] = options.fir.window;
     p["derivatives"] = std::string("central differences");
-  } else if (options.method == "butterworth") {
+  } else if (options.method == SmoothingMethod::butterworth) {
     result.kinematics = butterworth_smooth(trial.t, trial.positions, options.butterworth);
     s.cutoff_hz.fill(options.butterworth.cutoff_hz);
     p["order"] = static_cast<double>(options.butterworth.order);
@@ -199,7 +216,7 @@ std::vector<SmoothedSegment> data_segments(const Eigen::VectorXd& t, const Eigen
 
 SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, const std::vector<Eigen::Index>& breaks) {
   options.validate();
-  if (options.method != "ja") {
+  if (options.method != SmoothingMethod::ja) {
     try {
       SmoothingResult result = smooth_baseline(trial, options);
       result.support.assign(static_cast<size_t>(result.kinematics.t.size()), kSupportObserved);
@@ -210,9 +227,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
     }
   }
   JaOptions ja;
-  ja.boundary = options.boundary == "rest"   ? JaBoundary::rest
-                : options.boundary == "free" ? JaBoundary::free
-                                             : JaBoundary::corrected;
+  ja.boundary = options.boundary;
   ja.bands = options.bands;
   ja.noise_sd = options.noise_sd;
   SmoothingResult result;
@@ -260,8 +275,8 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
       const Eigen::VectorXd& tsel = whole ? t : ts;
       const Eigen::MatrixXd& ysel = whole ? y : ys;
       selection = std::make_unique<detail::JaSystem>(tsel, ysel, ja.boundary, ja.start, ja.end);
-      if (auto value = fixed_lambda(options.lambda)) {
-        s.lambda.fill(*value);
+      if (options.lambda.is_fixed()) {
+        s.lambda.fill(options.lambda.value);
         s.lambda_mode = "fixed";
       } else {
         LambdaSearch search;
@@ -269,7 +284,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
         search.max_cutoff_hz = options.max_cutoff_hz;
         search.validate();
         const LambdaChoice choice =
-            detail::select_lambda(*selection, tsel, ysel, parse_lambda_mode(options.lambda), search, 0.0);
+            detail::select_lambda(*selection, tsel, ysel, options.lambda.mode, search, 0.0);
         s.lambda = choice.lambda;
         s.lambda_mode = lambda_mode_name(choice.mode);
         if (!one_piece && options.bands && !(ja.noise_sd > 0)) ja.noise_sd = choice.noise_sd;
@@ -363,7 +378,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
   for (int k = 0; k < 6; ++k) s.cutoff_hz[static_cast<size_t>(k)] = s.lambda[static_cast<size_t>(k)] / (2 * M_PI);
   s.parameters["method"] = std::string("ja");
   s.parameters["lambda_mode"] = s.lambda_mode;
-  s.parameters["boundary"] = options.boundary;
+  s.parameters["boundary"] = std::string(boundary_name(options.boundary));
   s.parameters["bands"] = options.bands ? 1.0 : 0.0;
   s.parameters["resample_hz"] = options.resample_hz;
   s.parameters["max_gap"] = options.max_gap;

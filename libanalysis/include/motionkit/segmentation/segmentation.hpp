@@ -41,9 +41,9 @@ struct Movement {
   double peak_speed = 0.0;    // unit/s
   double amplitude = 0.0;     // unit: distance between the positions at onset and offset
   double path_length = 0.0;   // unit
-  double duration = 0.0;      // s, offset_t − onset_t
   std::string method;         // the rule that found it
   bool truncated = false;     // cut by the start or the end of the recording
+  double duration() const { return offset_t - onset_t; }  // s
 };
 
 struct SegmentationResult {
@@ -70,7 +70,8 @@ double macc_onset(const Kinematics& k, Eigen::Index peak_index, double max_devia
 // Linear interpolation of row-wise samples `values` (N × d) at time `t` within `times`.
 Eigen::VectorXd interpolate_row(const Eigen::VectorXd& times, const Eigen::MatrixXd& values, double t);
 
-// The `movements` table of docs/hdf5-schema.md, and back.
+// The `movements` table of docs/hdf5-schema.md (its duration column is offset_t − onset_t),
+// and back.
 Table movements_table(const std::vector<Movement>& movements);
 std::vector<Movement> movements_from_table(const Table& table);
 

@@ -23,6 +23,26 @@ enum class LambdaMode { fixed, gcv, ml, discrepancy, per_order };
 LambdaMode parse_lambda_mode(const std::string& text);
 const char* lambda_mode_name(LambdaMode mode);
 
+// The smoothing parameter λ a smoother is asked for: a fixed value, or a rule that chooses it
+// from the data (select_lambda). The default is the per-order automatic choice.
+struct Lambda {
+  LambdaMode mode = LambdaMode::per_order;
+  double value = 0.0;  // s⁻¹, with mode = fixed: finite, > 0 (cutoff λ/2π Hz)
+
+  static Lambda fixed(double per_second) { return {LambdaMode::fixed, per_second}; }
+  static Lambda automatic(LambdaMode rule = LambdaMode::per_order) { return {rule, 0.0}; }
+  bool is_fixed() const { return mode == LambdaMode::fixed; }
+  // Throws OptionError naming the value and the rule (a fixed λ that is not finite and > 0).
+  void validate() const;
+  friend bool operator==(const Lambda&, const Lambda&) = default;
+};
+
+// "auto", "gcv", "ml", "discrepancy" or a number of s⁻¹ (finite, > 0), as --lambda takes it.
+// Throws OptionError naming the text and the rule.
+Lambda parse_lambda(const std::string& text);
+// The inverse of parse_lambda: the rule's name, or the fixed value (format_number).
+std::string lambda_name(const Lambda& lambda);
+
 struct LambdaSearch {
   double min_cutoff_hz = 0.1;     // search range of the equivalent cutoff λ/2π, Hz, > 0
   double max_cutoff_fraction = 0.45;  // upper end as a fraction of the median sample rate, (0, 0.5]

@@ -13,15 +13,35 @@
 #include "motionkit/core/kinematics.hpp"
 #include "motionkit/core/trial.hpp"
 #include "motionkit/smoothing/baselines.hpp"
+#include "motionkit/smoothing/ja.hpp"
+#include "motionkit/smoothing/lambda_selection.hpp"
 
 namespace motionkit {
 
+enum class SmoothingMethod {
+  ja,           // the jerk-accuracy smoother (smoothing/ja.hpp)
+  fir,          // baselines (smoothing/baselines.hpp)
+  butterworth,
+  savgol,
+};
+
+// "ja", "fir", "butterworth", "savgol" (the names --method takes and smooth/ records). Throws
+// OptionError naming the text and the rule.
+SmoothingMethod parse_smoothing_method(const std::string& text);
+const char* smoothing_method_name(SmoothingMethod method);
+
+// "corrected", "free", "rest" (the names --boundary takes and smooth/ records; JaBoundary::given
+// needs end states and has no name here). Throws OptionError naming the text and the rule.
+JaBoundary parse_boundary(const std::string& text);
+const char* boundary_name(JaBoundary boundary);
+
 struct SmoothingOptions {
-  std::string method = "ja";      // ja, fir, butterworth or savgol
+  SmoothingMethod method = SmoothingMethod::ja;
   // JA (smoothing/ja.hpp, lambda_selection.hpp)
-  std::string lambda = "auto";    // auto | gcv | ml | discrepancy | a number in s⁻¹ (> 0)
+  Lambda lambda;                  // fixed (s⁻¹) or a rule; default: automatic, one λ per derivative order
   double noise_sd = 0.0;          // known per-sample noise SD in the trial's unit; 0 = estimate
-  std::string boundary = "corrected";  // corrected (free ends, boundary bias removed) | free (natural) | rest
+  // corrected (free ends, boundary bias removed), free (natural) or rest; not given.
+  JaBoundary boundary = JaBoundary::corrected;
   bool bands = false;             // posterior SDs for every order
   double resample_hz = 0.0;       // JA only: > 0 evaluates on an even grid at this rate
   double max_cutoff_hz = 0.0;     // JA automatic λ: largest cutoff λ/2π searched, Hz (0 = 0.45 × the rate)
