@@ -49,6 +49,7 @@ add_library(motionkit_analysis
   src/fitts/fitts.cpp
   src/io/fitts_table.cpp
   src/quality/quality.cpp
+  src/pipeline/pipeline.cpp
 )
 add_library(motionkit::analysis ALIAS motionkit_analysis)
 set_target_properties(motionkit_analysis PROPERTIES EXPORT_NAME analysis)

@@ -120,8 +120,8 @@ class Progress {
   size_t last_done_ = 0;
 };
 
-// Progress of one long trial's stages on stderr (the stage callbacks of SmoothingOptions and
-// FitOptions): once the trial has run for 2 s, a line per stage change and then every 2 s on a
+// Progress of one long trial's stages on stderr (PipelineOptions::progress; denoise's
+// SmoothingOptions::progress): once the trial has run for 2 s, a line per stage change and then every 2 s on a
 // terminal (updating) or every 10 s otherwise: "<trial>: <stage> <done>/<total> (<%>)".
 // Thread-safe. Trials shorter than kLongTrial samples report nothing (Progress counts them).
 inline constexpr Eigen::Index kLongTrial = Eigen::Index{1} << 20;

@@ -13,7 +13,7 @@ int run_denoise(const std::vector<std::string>& args) {
       batch_options("Denoise options", "input files or directories", "trial sheet, as for import", true);
   options.add_options()
     ("compare", po::value<std::string>()->value_name("M1,M2,..."), "also write smooth_<method>/ for each listed method");
-  options.add(smoothing_flags("method", 0.0, "corrected"));
+  options.add(smoothing_flags("method", SmoothingOptions{}));
   options.add(quality_flags());
   options.add(reader_options());
   const auto parsed = parse(command, args, options, "input");

@@ -8,13 +8,6 @@
 
 namespace motionkit::cli {
 
-namespace {
-struct Fitted {
-  Prepared prepared;
-  MovementFits fits;
-};
-}  // namespace
-
 int run_fit(const std::vector<std::string>& args) {
   const Command& command = command_named("fit");
   // --threads is among the fit flags.
@@ -30,35 +23,37 @@ int run_fit(const std::vector<std::string>& args) {
   const bool resegment = vm["resegment"].as<bool>();
   Batch batch(command, args, vm);
   size_t movements = 0, failed_fits = 0;
-  batch.for_each_trial<Fitted>(
+  const PipelineOptions pipeline = pipeline_options(smoothing, fitting);
+  batch.for_each_trial<Analysed>(
       threads,
       [&](const Trial& trial, const std::filesystem::path& input) {
-        Fitted f;
-        f.prepared = prepare(trial, input, smoothing, vm, true, resegment);
-        FitOptions options = fitting;  // the submovement criterion's σ: this trial's noise SD
-        if (f.prepared.smoothed) options.submovements.noise_sd = f.prepared.smoothed->summary.noise_sd;
-        f.fits = fit_movements(f.prepared.samples(trial), f.prepared.kinematics(), f.prepared.movements, options);
-        return f;
+        PipelineOptions o = pipeline;
+        Analysed a;
+        prepare(a, trial, input, o, vm, true, resegment);
+        // Only the models asked for; the submovement criterion's σ: this trial's noise SD.
+        fit_stage(trial, o, a.result);
+        return a;
       },
-      [&](const Trial& trial, Fitted& f) {
+      [&](const Trial& trial, Analysed& a) {
         ResultsWriter& w = batch.writer();
         w.write_trial(trial);
-        write_prepared(w, trial, f.prepared, true);
+        write_prepared(w, trial, a, true);
+        const MovementFits& fits = a.result.fits;
         const int dims = static_cast<int>(trial.dims());
-        if (fitting.wants("minjerk")) w.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(f.fits.minjerk, dims));
-        if (fitting.wants("macc")) w.write_trial_table(trial, "fits/macc", macc_table(f.fits.macc));
+        if (fitting.wants("minjerk")) w.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(fits.minjerk, dims));
+        if (fitting.wants("macc")) w.write_trial_table(trial, "fits/macc", macc_table(fits.macc));
         if (fitting.wants("submovements")) {
-          w.write_trial_table(trial, "fits/submovements", submovements_table(f.fits.submovements, dims));
+          w.write_trial_table(trial, "fits/submovements", submovements_table(fits.submovements, dims));
         }
-        movements += f.prepared.movements.size();
-        for (const auto& fit : f.fits.minjerk) {
+        movements += a.result.movements.size();
+        for (const auto& fit : fits.minjerk) {
           if (!fit.valid) {
             ++failed_fits;
             std::cerr << "warning: " << trial.label() << " movement " << fit.index
                       << ": minimum-jerk fit not valid: " << fit.reason << "\n";
           }
         }
-        for (const auto& fit : f.fits.macc) {
+        for (const auto& fit : fits.macc) {
           if (!fit.valid) {
             ++failed_fits;
             std::cerr << "warning: " << trial.label() << " movement " << fit.index << ": MACC fit not valid: " << fit.reason

@@ -105,8 +105,8 @@ int run_fitts(const std::vector<std::string>& args) {
     return failed.empty() ? 0 : 2;
   }
 
-  const SmoothingOptions smoothing = analysis_smoothing(vm);
-  const InvariantOptions invariants = invariant_options_from(vm);
+  const PipelineOptions pipeline =
+      pipeline_options(analysis_smoothing(vm), minimum_jerk_only(), invariant_options_from(vm));
   Batch batch(command, args, vm);
   std::map<std::string, std::vector<FittsMovement>> subjects;
   std::vector<std::string> without_movement;
@@ -114,7 +114,7 @@ int run_fitts(const std::vector<std::string>& args) {
       vm["threads"].as<unsigned>(),
       [&](const Trial& trial, const std::filesystem::path& input) {
         FittsTrial f;
-        f.analysed = analyse(trial, input, smoothing, vm, invariants);
+        f.analysed = analyse(trial, input, pipeline, vm);
         f.movement = fitts_main_movement(trial, f.analysed, settings);
         return f;
       },

@@ -15,20 +15,20 @@ int run_invariants(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const SmoothingOptions smoothing = analysis_smoothing(vm);
-  const InvariantOptions invariants = invariant_options_from(vm);
+  const PipelineOptions pipeline =
+      pipeline_options(analysis_smoothing(vm), minimum_jerk_only(), invariant_options_from(vm));
   const bool series = vm["series"].as<bool>();
   Batch batch(command, args, vm);
   size_t movements = 0;
   batch.for_each_trial<Analysed>(
       vm["threads"].as<unsigned>(),
       [&](const Trial& trial, const std::filesystem::path& input) {
-        return analyse(trial, input, smoothing, vm, invariants);
+        return analyse(trial, input, pipeline, vm);
       },
       [&](const Trial& trial, Analysed& a) {
         batch.writer().write_trial(trial);
         write_analysed(batch.writer(), trial, a, series);
-        movements += a.invariants.size();
+        movements += a.result.invariants.size();
       });
   const int code = batch.finish("analysed");
   std::cout << "invariants of " << movements << " movements\n";

@@ -37,21 +37,18 @@ struct RunTrial {
   std::string failed_stage, message;
 };
 
-RunTrial run_trial(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                   const po::variables_map& vm, const InvariantOptions& invariants, const FitOptions& fits) {
+RunTrial run_trial(const Trial& trial, const std::filesystem::path& input, PipelineOptions options,
+                   const po::variables_map& vm) {
   RunTrial r;
-  Prepared& p = r.analysed.prepared;
   std::string stage = "denoise";
   try {
-    prepare(p, trial, input, smoothing, vm, false, false);
+    prepare(r.analysed, trial, input, options, vm, false, false);
     r.smoothed = true;
     stage = "segment";
-    p.segmented = segment(p.kinematics(), segmentation_from(vm, trial),
-                          p.checked ? p.checked->holds : std::vector<std::pair<double, double>>{});
-    p.movements = p.segmented->movements;
+    segment_trial(r.analysed, trial, options, vm);
     r.segmented = true;
     stage = "fit";
-    analyse_prepared(r.analysed, trial, smoothing, invariants, fits);
+    analyse_prepared(r.analysed, trial, std::move(options));
     r.complete = true;
   } catch (const InputError& e) {
     r.failed_stage = stage;
@@ -264,7 +261,7 @@ RowSet::Row trial_row(const Trial& trial, const RunTrial& r, bool failed) {
   const double nan = std::numeric_limits<double>::quiet_NaN();
   RowSet::Row row{{"subject", trial.subject}, {"trial", trial.id}, {"failed", failed ? 1.0 : 0.0},
                   {"samples", static_cast<double>(trial.samples())}};
-  const Prepared& p = r.analysed.prepared;
+  const PipelineResult& p = r.analysed.result;
   const auto number = [](auto v) { return static_cast<double>(v); };
   if (p.checked) {
     const QualityReport& q = p.checked->report;
@@ -299,16 +296,17 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
   }
   const Analysed& a = r.analysed;
   const int dims = static_cast<int>(trial.dims());
-  const Table m = movements_table(a.prepared.movements), mj = minimum_jerk_table(a.fits.minjerk, dims),
-              mc = macc_table(a.fits.macc), inv = invariants_table(a.invariants);
-  for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
+  const PipelineResult& p = a.result;
+  const Table m = movements_table(p.movements), mj = minimum_jerk_table(p.fits.minjerk, dims),
+              mc = macc_table(p.fits.macc), inv = invariants_table(p.invariants);
+  for (size_t i = 0; i < p.movements.size(); ++i) {
     RowSet::Row row{{"subject", trial.subject}, {"trial", trial.id}, {"movement", static_cast<double>(i)}};
     std::vector<std::string> order = {"subject", "trial", "movement"};
     take(row, order, m, i, "");
     take(row, order, mj, i, "minjerk_");
-    if (!a.fits.macc.empty()) take(row, order, mc, i, "macc_");
-    if (!a.fits.submovements.empty()) {
-      const SubmovementFit& sub = a.fits.submovements[i];
+    if (!p.fits.macc.empty()) take(row, order, mc, i, "macc_");
+    if (!p.fits.submovements.empty()) {
+      const SubmovementFit& sub = p.fits.submovements[i];
       row["submovements_K"] = sub.valid ? static_cast<double>(sub.parts.size()) : std::numeric_limits<double>::quiet_NaN();
       row["submovements_valid"] = sub.valid ? 1.0 : 0.0;
       order.push_back("submovements_K");
@@ -524,9 +522,8 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
 // Computes every trial into parts, assembles the output and removes the parts; returns the
 // exit code (130 when interrupted).
 int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<size_t>& done_parts,
-              const po::variables_map& vm, const SmoothingOptions& smoothing, const InvariantOptions& invariants,
-              const FitOptions& fits, unsigned threads, size_t part_size, const FittsSettings& fitts_settings,
-              const Command& command, const std::vector<std::string>& args) {
+              const po::variables_map& vm, const PipelineOptions& options, unsigned threads, size_t part_size,
+              const FittsSettings& fitts_settings, const Command& command, const std::vector<std::string>& args) {
   const ResultsHeader part_header{"motionkit-part", command_line(command.name, args), config_json(vm).dump()};
   std::optional<Part> part;
   std::set<std::pair<std::string, std::string>> seen;  // trial ids must be unique per subject
@@ -553,9 +550,9 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
           }
           // A long trial (one continuous session) fits its many movements on the batch's
           // threads; others fit theirs on their own, the batch parallel over trials.
-          FitOptions trial_fits = fits;
-          if (trial.samples() >= kLongTrial) trial_fits.threads = threads;
-          return run_trial(trial, input, smoothing, vm, invariants, trial_fits);
+          PipelineOptions trial_options = options;
+          if (trial.samples() >= kLongTrial) trial_options.fits.threads = threads;
+          return run_trial(trial, input, std::move(trial_options), vm);
         },
         [&](const Trial& trial, RunTrial& r, size_t sequence) {
           if (interrupted) throw Interrupted{};
@@ -571,9 +568,9 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
           if (r.complete) {
             write_analysed(part->writer, trial, r.analysed, vm["series"].as<bool>());
           } else if (r.smoothed) {
-            write_prepared(part->writer, trial, r.analysed.prepared, r.segmented);
-          } else if (r.analysed.prepared.checked) {
-            write_quality(part->writer, trial, *r.analysed.prepared.checked);
+            write_prepared(part->writer, trial, r.analysed, r.segmented);
+          } else if (r.analysed.result.checked) {
+            write_quality(part->writer, trial, *r.analysed.result.checked);
           }
           batch.count_done();
           summarise_trial(*part, batch, trial, r, fitts_settings);
@@ -643,8 +640,8 @@ int run_run(const std::vector<std::string>& args) {
   // A write that fails (a full disk): the parts already complete stay for --resume, an empty
   // parts directory goes, and the error says which.
   try {
-    return run_parts(batch, dir, done_parts, vm, smoothing, invariants, fits, threads, part_size, fitts_settings, command,
-                     args);
+    return run_parts(batch, dir, done_parts, vm, pipeline_options(smoothing, fits, invariants), threads, part_size,
+                     fitts_settings, command, args);
   } catch (const IoError& e) {
     const size_t kept = complete_parts(dir).size();
     if (kept == 0) {

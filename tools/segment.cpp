@@ -14,18 +14,18 @@ int run_segment(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
-  const SmoothingOptions smoothing = analysis_smoothing(vm);
+  const PipelineOptions pipeline = pipeline_options(analysis_smoothing(vm));
   Batch batch(command, args, vm);
   size_t movements = 0;
-  batch.for_each_trial<Prepared>(
+  batch.for_each_trial<Analysed>(
       vm["threads"].as<unsigned>(),
       [&](const Trial& trial, const std::filesystem::path& input) {
-        return prepare(trial, input, smoothing, vm, true, true);
+        return prepare(trial, input, pipeline, vm, true, true);
       },
-      [&](const Trial& trial, Prepared& prepared) {
+      [&](const Trial& trial, Analysed& a) {
         batch.writer().write_trial(trial);
-        write_prepared(batch.writer(), trial, prepared, true);
-        movements += prepared.movements.size();
+        write_prepared(batch.writer(), trial, a, true);
+        movements += a.result.movements.size();
       });
   const int code = batch.finish("segmented");
   std::cout << "found " << movements << " movements\n";

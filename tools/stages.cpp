@@ -17,7 +17,9 @@
 
 namespace motionkit::cli {
 
-po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz, const std::string& boundary) {
+po::options_description smoothing_flags(const std::string& method_flag, const SmoothingOptions& defaults) {
+  const double max_cutoff_hz = defaults.max_cutoff_hz;
+  const std::string boundary = boundary_name(defaults.boundary);
   po::options_description options("Smoothing options");
   options.add_options()
     (method_flag.c_str(), po::value<std::string>()->default_value("ja")->value_name("ja|fir|butterworth|savgol"),
@@ -219,7 +221,7 @@ po::options_description analysis_options(const std::string& title, const std::st
       threads);
   options.add(own);
   options.add(segmentation_flags());
-  options.add(smoothing_flags("smoother", kMovementMaxCutoffHz, kMovementBoundary));
+  options.add(smoothing_flags("smoother", movement_smoothing()));
   options.add(quality_flags());
   options.add(reader_options());
   return options;
@@ -307,54 +309,67 @@ bool stores_smooth(const std::filesystem::path& input) {
 
 }  // namespace
 
-Prepared prepare(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, bool segment_trial, bool resegment) {
-  Prepared p;
-  prepare(p, trial, input, smoothing, vm, segment_trial, resegment);
-  return p;
+PipelineOptions pipeline_options(const SmoothingOptions& smoothing, const FitOptions& fits,
+                                 const InvariantOptions& invariants) {
+  PipelineOptions o;
+  o.smoothing = smoothing;
+  o.fits = fits;
+  o.invariants = invariants;
+  return o;
 }
 
-void prepare(Prepared& p, const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-             const po::variables_map& vm, bool segment_trial, bool resegment) {
-  p.input = input;
+void prepare(Analysed& a, const Trial& trial, const std::filesystem::path& input, PipelineOptions& options,
+             const po::variables_map& vm, bool segment_movements, bool resegment) {
+  a.input = input;
+  PipelineResult& r = a.result;
   const bool stored_smooth = !input.empty() && stores_smooth(input);
   std::optional<Kinematics> stored;
   if (stored_smooth) stored = read_trial_kinematics(input, trial);
   if (stored) {
-    p.stored = std::move(*stored);
+    r.given = std::move(*stored);
   } else {
-    if (trial.samples() >= kLongTrial) p.progress = std::make_shared<StageProgress>(trial.label());
-    SmoothingOptions options = smoothing;
-    if (p.progress) options.progress = [progress = p.progress](auto&&... a) { (*progress)(a...); };
-    if (p.progress) (*p.progress)("data quality", 0, trial.samples());
-    p.checked = check_recording(trial, quality_for(vm, input));
-    p.smoothed = smooth(p.checked->smoother_input(trial), options, p.checked->breaks);
+    if (trial.samples() >= kLongTrial) {
+      options.progress = [progress = std::make_shared<StageProgress>(trial.label())](auto&&... x) { (*progress)(x...); };
+    }
+    options.quality = quality_for(vm, input);
+    smooth_stage(trial, options, r);
   }
-  if (!segment_trial) return;
+  if (!segment_movements) return;
   std::optional<Table> movements;
   if (stored && !resegment) movements = read_trial_table(input, trial, "movements");
   if (movements) {
-    p.movements = movements_from_table(*movements);
+    r.movements = movements_from_table(*movements);
   } else {
-    p.segmented = segment(p.kinematics(), segmentation_from(vm, trial),
-                          p.checked ? p.checked->holds : std::vector<std::pair<double, double>>{});
-    p.movements = p.segmented->movements;
+    segment_trial(a, trial, options, vm);
   }
 }
 
-void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& prepared, bool with_movements) {
-  const std::filesystem::path& input = prepared.input;
-  if (prepared.checked) write_quality(writer, trial, *prepared.checked);
+Analysed prepare(const Trial& trial, const std::filesystem::path& input, PipelineOptions options,
+                 const po::variables_map& vm, bool segment_movements, bool resegment) {
+  Analysed a;
+  prepare(a, trial, input, options, vm, segment_movements, resegment);
+  return a;
+}
+
+void segment_trial(Analysed& a, const Trial& trial, PipelineOptions& options, const po::variables_map& vm) {
+  options.segmentation = segmentation_from(vm, trial);
+  segment_stage(trial, options, a.result);
+}
+
+void write_prepared(ResultsWriter& writer, const Trial& trial, const Analysed& a, bool with_movements) {
+  const std::filesystem::path& input = a.input;
+  const PipelineResult& r = a.result;
+  if (r.checked) write_quality(writer, trial, *r.checked);
   else writer.copy_trial_object(input, trial, "quality", false);
-  if (prepared.smoothed) write_smoothing(writer, trial, *prepared.smoothed, "smooth");
+  if (r.smoothed) write_smoothing(writer, trial, *r.smoothed, "smooth");
   else writer.copy_trial_object(input, trial, "smooth");
   if (!with_movements) return;
-  if (prepared.segmented) {
-    writer.write_trial_table(trial, "movements", movements_table(prepared.movements),
-                             {{"rejected_short", MetaValue(static_cast<double>(prepared.segmented->rejected_short))},
-                              {"rejected_small", MetaValue(static_cast<double>(prepared.segmented->rejected_small))},
-                              {"merged", MetaValue(static_cast<double>(prepared.segmented->merged))},
-                              {"rejected_held", MetaValue(static_cast<double>(prepared.segmented->rejected_held))}});
+  if (r.segmented) {
+    writer.write_trial_table(trial, "movements", movements_table(r.movements),
+                             {{"rejected_short", MetaValue(static_cast<double>(r.segmented->rejected_short))},
+                              {"rejected_small", MetaValue(static_cast<double>(r.segmented->rejected_small))},
+                              {"merged", MetaValue(static_cast<double>(r.segmented->merged))},
+                              {"rejected_held", MetaValue(static_cast<double>(r.segmented->rejected_held))}});
   } else {
     writer.copy_trial_object(input, trial, "movements");
   }
@@ -392,134 +407,44 @@ InvariantOptions invariant_options_from(const po::variables_map& vm) {
   return o;
 }
 
-namespace {
-MovementInvariants not_computed(double start, double stop) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  MovementInvariants r;
-  r.start_t = start;
-  r.stop_t = stop;
-  r.T_measured = stop - start;
-  r.L = r.D3_mean = r.D3_sd = r.D3_cv = r.G5_mean = r.G5_cv = r.G3_mean = r.G3_cv = r.G1_mean = r.G1_cv = nan;
-  r.A2 = r.A3 = r.T_eq18_jerk = r.T_eq18_r5 = r.T_eq19_A2 = r.T_eq19_A3 = r.T_eq23 = r.T_eq20 = nan;
-  r.power_law_exponent = r.power_law_gain = r.power_law_r2 = r.sparc = r.ldlj = r.ldlj_jerk = r.lambda = nan;
-  return r;
-}
-}  // namespace
-
-Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, const InvariantOptions& options, FitOptions fits) {
+Analysed analyse(const Trial& trial, const std::filesystem::path& input, PipelineOptions options,
+                 const po::variables_map& vm) {
   Analysed a;
-  a.prepared = prepare(trial, input, smoothing, vm, true, vm.count("resegment") && vm["resegment"].as<bool>());
-  analyse_prepared(a, trial, smoothing, options, std::move(fits));
+  prepare(a, trial, input, options, vm, true, vm.count("resegment") && vm["resegment"].as<bool>());
+  analyse_prepared(a, trial, std::move(options));
   return a;
 }
 
-void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& smoothing, const InvariantOptions& options,
-                      FitOptions fits) {
-  // The crackle λ of the trial's automatic smoothing (chosen here when smooth/ came from the
-  // input or used another method), computed once when needed.
-  std::optional<double> crackle;
-  auto crackle_lambda = [&] {
-    if (!crackle) {
-      if (a.prepared.smoothed && a.prepared.smoothed->summary.method == "ja") {
-        crackle = a.prepared.smoothed->summary.lambda[5];
-      } else {
-        LambdaSearch search;
-        search.max_cutoff_hz = smoothing.max_cutoff_hz;
-        crackle = select_lambda(a.prepared.samples(trial).t, a.prepared.samples(trial).positions, JaOptions{},
-                                LambdaMode::per_order, search).lambda[5];
-      }
-    }
-    return *crackle;
+void analyse_prepared(Analysed& a, const Trial& trial, PipelineOptions options) {
+  if (!options.fits.wants("minjerk")) options.fits.models.push_back("minjerk");
+  fit_stage(trial, options, a.result);
+  // The warnings as they were found, also when a later movement throws.
+  const auto print_warnings = [&] {
+    for (const std::string& w : a.result.warnings) std::cerr << "warning: " << w << "\n";
+    a.result.warnings.clear();
   };
-  // The trajectory behind SPARC and LDLJ (--metrics-smoothing) of the movement in [start, stop]:
-  // the trial's smooth; a Butterworth smooth of the whole trial, computed once; or the JA smooth
-  // of the movement's window with margins (metrics_kinematics_around: equal to the whole trial's
-  // to rounding, in memory of the window). A trajectory that cannot be made gives NaN metrics.
-  const MetricsSmoothing metrics_smoothing = MetricsSmoothing::parse(options.metrics_smoothing);
-  std::optional<Kinematics> metrics_k;
-  bool metrics_whole = false;
-  auto metrics = [&](double start, double stop) -> const Kinematics& {
-    if (metrics_smoothing.method == "trial") return a.prepared.kinematics();
-    if (metrics_whole) return *metrics_k;
-    try {
-      // The trial smoother's own input (event-driven recordings resampled) and its breaks;
-      // ja:auto takes the velocity λ of the trial's automatic JA smooth when it has one.
-      const auto* s = a.prepared.smoothed ? &a.prepared.smoothed->summary : nullptr;
-      const double velocity_lambda = s && s->method == "ja" && s->lambda_mode == "auto" ? s->lambda[1] : 0.0;
-      const Trial& input = a.prepared.checked ? a.prepared.checked->smoother_input(trial) : trial;
-      const std::vector<Eigen::Index> none;
-      const std::vector<Eigen::Index>& breaks = a.prepared.checked ? a.prepared.checked->breaks : none;
-      // Without a known λ (ja:auto on a trial smoothed otherwise) λ is chosen on the whole trial, once.
-      metrics_whole = metrics_smoothing.method != "ja" || (metrics_smoothing.cutoff_hz == 0 && !(velocity_lambda > 0));
-      metrics_k = metrics_whole ? metrics_kinematics(input, metrics_smoothing, smoothing.max_gap, smoothing.max_cutoff_hz,
-                                                     breaks, velocity_lambda)
-                                : metrics_kinematics_around(input, metrics_smoothing, smoothing.max_gap,
-                                                            smoothing.max_cutoff_hz, breaks, velocity_lambda, start, stop);
-    } catch (const InputError& e) {
-      std::cerr << "warning: " << trial.label() << ": " << metrics_smoothing.str() << " metrics smoothing: " << e.what() << "\n";
-      metrics_k = Kinematics{};
-    }
-    return *metrics_k;
-  };
-  if (!fits.wants("minjerk")) fits.models.push_back("minjerk");
-  if (a.prepared.smoothed) fits.submovements.noise_sd = a.prepared.smoothed->summary.noise_sd;  // the criterion's σ
-  a.fitted = fits;
-  const Trial& samples = a.prepared.samples(trial);
-  if (a.prepared.progress) fits.progress = [progress = a.prepared.progress](auto&&... x) { (*progress)(x...); };
-  a.fits = fit_movements(samples, a.prepared.kinematics(), a.prepared.movements, fits);
-  for (size_t i = 0; i < a.prepared.movements.size(); ++i) {
-    const Movement& m = a.prepared.movements[i];
-    const MinimumJerkFit& f = a.fits.minjerk[i];
-    // The fit's [t0, t0 + T] when it is valid (fitting.md, "Bounds and validity") and covers at
-    // least half of onset..offset, else the segmentation's onset..offset.
-    const auto& t = a.prepared.kinematics().t;
-    const double fit_start = std::max(f.t0, t(0)), fit_stop = std::min(f.t0 + f.T, t(t.size() - 1));
-    const double overlap = std::min(fit_stop, m.offset_t) - std::max(fit_start, m.onset_t);
-    const bool fitted = f.valid && overlap >= 0.5 * m.duration();
-    const double start = fitted ? fit_start : m.onset_t;
-    const double stop = fitted ? fit_stop : m.offset_t;
-    MovementInvariants inv;
-    try {
-      // The JA smooth of the movement's samples (or, with --invariants-ends rest, the rest-to-rest
-      // fit between the fit's end states) at the λ of --invariants-lambda × --lambda-factor;
-      // without a fitted window and with rest ends, the trial's smooth.
-      const double lambda = options.lambda == "crackle" ? crackle_lambda() : 0.0;
-      if (fitted || options.ends == "corrected") {
-        inv = analyse_movement(samples.t, samples.positions, start, stop, lambda, f.start, f.end, metrics(start, stop),
-                               options);
-      } else {
-        inv = movement_invariants(a.prepared.kinematics(), start, stop, options);
-        movement_smoothness(metrics(start, stop), start, stop, options, inv);
-      }
-    } catch (const InputError& e) {
-      // Too few samples in this movement (sparse event-driven recordings): a row of NaN, the
-      // trial's other movements and stages stand.
-      inv = not_computed(start, stop);
-      std::cerr << "warning: " << trial.label() << " movement " << m.index << ": " << e.what() << "\n";
-    }
-    inv.index = m.index;
-    a.invariants.push_back(inv);
-    if (a.prepared.progress) {
-      (*a.prepared.progress)("invariants", static_cast<Eigen::Index>(i + 1),
-                             static_cast<Eigen::Index>(a.prepared.movements.size()));
-    }
+  try {
+    invariants_stage(trial, options, a.result);
+  } catch (...) {
+    print_warnings();
+    throw;
   }
+  print_warnings();
 }
 
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a, bool series) {
-  write_prepared(writer, trial, a.prepared, true);
+  write_prepared(writer, trial, a, true);
   const int dims = static_cast<int>(trial.dims());
-  writer.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(a.fits.minjerk, dims));
-  if (a.fitted.wants("macc")) writer.write_trial_table(trial, "fits/macc", macc_table(a.fits.macc));
-  if (a.fitted.wants("submovements")) {
-    writer.write_trial_table(trial, "fits/submovements", submovements_table(a.fits.submovements, dims));
+  writer.write_trial_table(trial, "fits/minjerk", minimum_jerk_table(a.result.fits.minjerk, dims));
+  if (a.result.fitted.wants("macc")) writer.write_trial_table(trial, "fits/macc", macc_table(a.result.fits.macc));
+  if (a.result.fitted.wants("submovements")) {
+    writer.write_trial_table(trial, "fits/submovements", submovements_table(a.result.fits.submovements, dims));
   }
-  writer.write_trial_table(trial, "invariants", invariants_table(a.invariants));
+  writer.write_trial_table(trial, "invariants", invariants_table(a.result.invariants));
   if (!series) return;
-  const InvariantSeries s = invariant_series(a.prepared.kinematics());
-  if (a.prepared.kinematics().t.size() != trial.t.size() || a.prepared.kinematics().t != trial.t) {
-    writer.write_trial_dataset(trial, "invariant_series/t", a.prepared.kinematics().t);
+  const InvariantSeries s = invariant_series(a.result.kinematics());
+  if (a.result.kinematics().t.size() != trial.t.size() || a.result.kinematics().t != trial.t) {
+    writer.write_trial_dataset(trial, "invariant_series/t", a.result.kinematics().t);
   }
   writer.write_trial_dataset(trial, "invariant_series/G5", s.G5);
   writer.write_trial_dataset(trial, "invariant_series/G3", s.G3);
@@ -594,7 +519,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
     throw InputError(trial.label() + ": target_width = " + format_number(W) + ": must be a finite width > 0 (in " +
                      trial.unit + ")");
   }
-  const auto& movements = a.prepared.movements;
+  const auto& movements = a.result.movements;
   if (movements.empty()) {
     // Without a movement the trial still counts when the sheet gives its MT (from the trial's
     // start or a metadata time) and its selection: the effective measures need no trajectory.
@@ -624,7 +549,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
     if (movements[i].amplitude > movements[best].amplitude) best = i;
   }
   const Movement& m = movements[best];
-  const MinimumJerkFit& f = a.fits.minjerk[best];
+  const MinimumJerkFit& f = a.result.fits.minjerk[best];
   const bool fitted = f.valid;
   FittsMovement out;
   out.trial = trial.label();
@@ -654,7 +579,7 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
   out.target = metadata_point(trial, "target");
   if (!out.target.empty()) {
     const size_t d = out.target.size();
-    const Kinematics& k = a.prepared.kinematics();
+    const Kinematics& k = a.result.kinematics();
     out.start = metadata_point(trial, "start");
     if (out.start.empty()) {
       out.start = fitted ? std::vector<double>(f.start.data(), f.start.data() + std::min<Eigen::Index>(f.start.size(), d))
@@ -672,9 +597,9 @@ std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analy
                        std::to_string(std::min(out.start.size(), out.end.size())));
     }
   }
-  out.A2 = a.invariants[best].A2;
-  out.A3 = a.invariants[best].A3;
-  out.D3 = a.invariants[best].D3_mean;
+  out.A2 = a.result.invariants[best].A2;
+  out.A3 = a.result.invariants[best].A3;
+  out.D3 = a.result.invariants[best].D3_mean;
   return out;
 }
 

@@ -1,7 +1,8 @@
 #pragma once
-// The analysis stages a command may run on a trial, with their flags: smoothing (denoise,
-// segment, fit), segmentation (segment, fit) and fits (fit). Each stage reuses what an HDF5
-// input already holds (smooth/, movements) unless told to recompute.
+// The flags of the analysis stages (motionkit/pipeline.hpp) and their mapping onto the
+// stages' options: smoothing (denoise, segment, fit), segmentation (segment, fit), fits (fit),
+// invariants and Fitts; running the stages on a trial, reusing what an HDF5 input already
+// holds (smooth/, movements) unless told to recompute; writing their results.
 
 #include <boost/program_options.hpp>
 #include <filesystem>
@@ -14,6 +15,7 @@
 #include "motionkit/fitts/fitts.hpp"
 #include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
+#include "motionkit/pipeline.hpp"
 #include "motionkit/quality/quality.hpp"
 #include "motionkit/segmentation/segmentation.hpp"
 #include "motionkit/smoothing/smoother.hpp"
@@ -23,23 +25,14 @@ namespace motionkit::cli {
 
 namespace po = boost::program_options;
 
-// segment and fit: the default --max-cutoff, Hz. Voluntary arm and hand movements carry
-// little power above 10 Hz; without a cap, GCV follows timing jitter and dropped-frame
-// artefacts of real recordings (rtgData: λ ≈ 230 s⁻¹, 36 Hz) and segmentation splits reaches.
-inline constexpr double kMovementMaxCutoffHz = 12.0;
-
-// The default of --boundary for movement analysis (segment, fit, invariants, fitts, run): free
-// ends. Its smoothing feeds the segmentation (speed) and the movements' own rest-to-rest fits,
-// which the trial's end bias does not reach, and corrected ends would double its cost
-// (10,000-trial pipeline target); denoise, whose output is the derivatives, corrects them.
-inline constexpr const char* kMovementBoundary = "free";
-
 // --method, --lambda, --noise-sd, --boundary, --bands, --resample and the baselines' flags.
 // `method_flag` is the name of the method flag ("method" for denoise, "smoother" elsewhere);
-// `max_cutoff_hz` the default of --max-cutoff (0 for denoise; movement analysis caps the
-// automatic cutoff at human movement bandwidths, see docs/segmentation.md); `boundary` the
-// default of --boundary (corrected for denoise, kMovementBoundary elsewhere).
-po::options_description smoothing_flags(const std::string& method_flag, double max_cutoff_hz, const std::string& boundary);
+// `defaults` gives the defaults of --max-cutoff and --boundary (SmoothingOptions{} for denoise;
+// movement_smoothing() elsewhere: movement analysis caps the automatic cutoff at human movement
+// bandwidths, see docs/segmentation.md, and smooths with free ends).
+po::options_description smoothing_flags(const std::string& method_flag, const SmoothingOptions& defaults);
+// The options the flags give; --lambda, --boundary and the method parsed here (OptionError
+// naming the flag's value).
 SmoothingOptions smoothing_from(const po::variables_map& vm, const std::string& method_flag);
 
 // The data quality step before smoothing (docs/data-quality.md): --max-gap (read by
@@ -79,54 +72,47 @@ void write_quality(ResultsWriter& writer, const Trial& trial, const CheckedRecor
 // Fit options with only the minimum-jerk model (what the invariants stage needs).
 FitOptions minimum_jerk_only();
 
-// One trial's smoothed trajectory and movements, computed or taken from the input file.
-struct Prepared {
-  std::filesystem::path input;                     // where the trial was read from
-  std::optional<CheckedRecording> checked;         // the data quality step (when smoothed here)
-  std::optional<SmoothingResult> smoothed;         // computed here (else read from the input)
-  Kinematics stored;                               // smooth/ of the input, when not smoothed here
-  std::vector<Movement> movements;
-  std::optional<SegmentationResult> segmented;     // computed here (else read from the input)
-  std::shared_ptr<StageProgress> progress;         // for a trial of at least kLongTrial samples
-  const Kinematics& kinematics() const { return smoothed ? smoothed->kinematics : stored; }
-  // The samples the fits see: the recording without the samples the quality step removed.
-  const Trial& samples(const Trial& trial) const { return checked ? checked->samples(trial) : trial; }
+// One trial's stages as a command ran them (motionkit/pipeline.hpp), with smooth/ and the
+// movements taken from the input file when it holds them (result.given, result.movements;
+// result.checked, .smoothed and .segmented then empty).
+struct Analysed {
+  std::filesystem::path input;  // where the trial was read from
+  PipelineResult result;
 };
 
-// Checks the recording and smooths it (unless `input` is a results file whose trial has
-// smooth/) and, when `segment` is set, segments (unless the input trial has a movements table
-// and `resegment` is false).
-Prepared prepare(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, bool segment, bool resegment);
-// The same into `p`, which keeps what was done (the quality check) when a later step throws.
-void prepare(Prepared& p, const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-             const po::variables_map& vm, bool segment, bool resegment);
+// The pipeline options of an analysis command before the trial is known: `smoothing`, `fits`
+// and `invariants` (prepare and segment_trial add the trial's quality and segmentation options).
+PipelineOptions pipeline_options(const SmoothingOptions& smoothing, const FitOptions& fits = minimum_jerk_only(),
+                                 const InvariantOptions& invariants = InvariantOptions{});
 
-// Writes what `prepare` produced: smooth/ (computed or copied) and the movements table.
-void write_prepared(ResultsWriter& writer, const Trial& trial, const Prepared& prepared, bool with_movements);
+// Checks the recording and smooths it (unless `input` is a results file whose trial has
+// smooth/: then that is result.given) and, when `segment` is set, segments (unless the input
+// trial has a movements table and `resegment` is false) into `a`, which keeps what was done
+// (the quality check) when a later step throws. Adds to `options` the trial's quality options
+// (quality_for) and, for a trial smoothed here of at least kLongTrial samples, a progress line.
+void prepare(Analysed& a, const Trial& trial, const std::filesystem::path& input, PipelineOptions& options,
+             const po::variables_map& vm, bool segment, bool resegment);
+Analysed prepare(const Trial& trial, const std::filesystem::path& input, PipelineOptions options,
+                 const po::variables_map& vm, bool segment, bool resegment);
+// The segmentation stage with the trial's options (segmentation_from) into `options` and `a`.
+void segment_trial(Analysed& a, const Trial& trial, PipelineOptions& options, const po::variables_map& vm);
+
+// Writes what `prepare` produced: quality/ and smooth/ (computed or copied) and the movements table.
+void write_prepared(ResultsWriter& writer, const Trial& trial, const Analysed& a, bool with_movements);
 
 // --series, --middle-fraction.
 po::options_description invariant_flags();
 InvariantOptions invariant_options_from(const po::variables_map& vm);
 
 // A trial through the invariants stage: prepared (smoothed, segmented), each movement's
-// minimum-jerk fit (its [t0, t0 + T] is the invariants' window; the movement's onset and
-// offset when the fit failed) and its invariants.
-struct Analysed {
-  Prepared prepared;
-  FitOptions fitted;  // what was fitted (minimum jerk always)
-  MovementFits fits;
-  std::vector<MovementInvariants> invariants;
-};
-// `fits`: the models to fit (minimum jerk is added when missing).
-Analysed analyse(const Trial& trial, const std::filesystem::path& input, const SmoothingOptions& smoothing,
-                 const po::variables_map& vm, const InvariantOptions& options,
-                 FitOptions fits = minimum_jerk_only());
+// minimum-jerk fit and its invariants (analyse_trial's stages). `options.fits`: the models to
+// fit (minimum jerk is added when missing).
+Analysed analyse(const Trial& trial, const std::filesystem::path& input, PipelineOptions options,
+                 const po::variables_map& vm);
 
-// The fit and invariants part of `analyse`, on a trial already prepared (smoothed and
-// segmented) in `a.prepared`.
-void analyse_prepared(Analysed& a, const Trial& trial, const SmoothingOptions& smoothing, const InvariantOptions& options,
-                      FitOptions fits);
+// The fit and invariants stages (minimum jerk added to options.fits) on a trial already
+// prepared (smoothed and segmented) in `a`; prints the stages' warnings.
+void analyse_prepared(Analysed& a, const Trial& trial, PipelineOptions options);
 
 // Writes smooth/, movements, the fits/ tables and invariants (and invariant_series/ with --series).
 void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& analysed, bool series);

@@ -10,6 +10,7 @@
 #include "motionkit/models/macc.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
 #include "motionkit/quality/quality.hpp"
+#include "motionkit/pipeline.hpp"
 #include "motionkit/smoothing/smoother.hpp"
 
 namespace motionkit {
@@ -241,9 +242,7 @@ TEST(Submovements, GeneratedSubmovementsAreOneMovementWithTheirTruth) {
       EXPECT_LT((moved - sum).norm(), 1e-12);
       // Segmentation sees one movement.
       const CheckedRecording checked = check_recording(g.trial, QualityOptions{});
-      SmoothingOptions s;
-      s.max_cutoff_hz = 12;
-      s.boundary = JaBoundary::free;
+      const SmoothingOptions s = movement_smoothing();
       const SmoothingResult smoothed = smooth(checked.smoother_input(g.trial), s, checked.breaks);
       EXPECT_EQ(segment(smoothed.kinematics, SegmentOptions{}, checked.holds).movements.size(), 1u);
     }

@@ -13,6 +13,7 @@
 #include "motionkit/fitting/movement_fits.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
 #include "motionkit/segmentation/segmentation.hpp"
+#include "motionkit/pipeline.hpp"
 #include "motionkit/smoothing/smoother.hpp"
 #include "support/test_support.hpp"
 
@@ -228,15 +229,13 @@ TEST(Invariants, MetricsSmoothingSyntax) {
 // [t0, t0 + T] when it is valid and covers half the movement, else onset..offset; then analyse_movement
 // with the trial's crackle λ and the metrics smoothing of `o`.
 std::vector<MovementInvariants> pipeline(const Trial& trial, const InvariantOptions& o = {}) {
-  SmoothingOptions s;
-  s.max_cutoff_hz = 12;
-  s.boundary = JaBoundary::free;
+  const SmoothingOptions s = movement_smoothing();
   const SmoothingResult smoothed = smooth(trial, s);
   const auto movements = segment(smoothed.kinematics, {}).movements;
   FitOptions f;
   f.models = {"minjerk"};
   const auto fits = fit_movements(trial, smoothed.kinematics, movements, f).minjerk;
-  const Kinematics metrics = metrics_kinematics(trial, MetricsSmoothing::parse(o.metrics_smoothing), s.max_gap, 12);
+  const Kinematics metrics = metrics_kinematics(trial, MetricsSmoothing::parse(o.metrics_smoothing), s.max_gap, s.max_cutoff_hz);
   std::vector<MovementInvariants> out;
   for (size_t i = 0; i < movements.size(); ++i) {
     const MinimumJerkFit& fit = fits[i];

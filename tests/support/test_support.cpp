@@ -8,6 +8,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "motionkit/pipeline.hpp"
 #include "motionkit/smoothing/smoother.hpp"
 
 namespace motionkit::test {
@@ -74,9 +75,7 @@ Trial trial_named(const std::string& subject, const std::string& id) {
 }
 
 Kinematics movement_kinematics(const Trial& trial) {
-  SmoothingOptions s;
-  s.max_cutoff_hz = 12;
-  return smooth(trial, s).kinematics;
+  return smooth(trial, movement_smoothing()).kinematics;
 }
 
 std::string last_line(const std::string& text) {

@@ -50,7 +50,7 @@ CommandResult run_motionkit(const std::string& arguments, const std::filesystem:
 // A trial with only its subject and id set (to address a trial in a results file).
 Trial trial_named(const std::string& subject, const std::string& id);
 
-// The smoothed trajectory segment and fit use by default: JA auto with the 12 Hz cap.
+// The smoothed trajectory segment and fit use by default (movement_smoothing(), pipeline.hpp).
 Kinematics movement_kinematics(const Trial& trial);
 
 // The last non-empty line of `text`.
