@@ -16,7 +16,11 @@ add_library(motionkit_analysis
   src/io/names.cpp
   src/io/hdf5_driver.cpp
   src/io/output.cpp
+  src/io/hdf5_handle.cpp
+  src/io/compound_table.cpp
   src/io/results.cpp
+  src/io/results_reader.cpp
+  src/io/results_writer.cpp
   src/io/reader.cpp
   src/models/minimum_jerk.cpp
   src/models/macc.cpp

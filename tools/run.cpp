@@ -457,7 +457,9 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   w.append_table("summary/failures", failures, other_table);
 
   // Per subject: counts, medians of the numeric movement columns, Fitts results.
-  const auto subject_of_row = std::get<std::vector<std::string>>(w.read_column("summary/movements", "subject"));
+  const ResultsReader written = w.reader();
+  const Table subject_column = *written.table("summary/movements", {"subject"});
+  const auto& subject_of_row = subject_column.strings("subject");
   std::map<std::string, std::vector<size_t>> subject_rows;
   for (size_t i = 0; i < subject_of_row.size(); ++i) subject_rows[subject_of_row[i]].push_back(i);
   std::map<std::string, RowSet::Row> rows_of;
@@ -479,7 +481,7 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   for (size_t begin = 0; begin < numeric.size(); begin += 16) {
     const std::vector<std::string> batch_names(numeric.begin() + static_cast<long>(begin),
                                                numeric.begin() + static_cast<long>(std::min(begin + 16, numeric.size())));
-    const Table columns = w.read_columns("summary/movements", batch_names);
+    const Table columns = *written.table("summary/movements", batch_names);
     for (size_t c = 0; c < columns.names.size(); ++c) {
       const std::string& name = columns.names[c];
       const auto* values = std::get_if<std::vector<double>>(&columns.columns[c]);

@@ -181,5 +181,190 @@ TEST(Results, CopiedStageKeepsDatasetsAndAttributes) {
   EXPECT_FALSE(read_trial_kinematics(dir / "b.h5", trial, "smooth_fir").has_value());
 }
 
+
+// A results file with something at every place a reader looks: trials (one with invalid
+// samples), a stage, flags, tables of a trial, of a subject and of the file.
+struct StockedFile {
+  std::filesystem::path path;
+  std::vector<Trial> trials;
+  Table movements, summary;
+};
+
+StockedFile stocked_file(const TempDir& dir) {
+  std::mt19937 rng(11);
+  StockedFile f;
+  f.path = dir / "stocked.h5";
+  f.trials = {make_trial(rng, "S1", "t1", 2), make_trial(rng, "S1", "t2", 3), make_trial(rng, "S2", "t1", 1)};
+  f.trials[1].invalid.assign(static_cast<size_t>(f.trials[1].t.size()), 0);
+  f.trials[1].invalid[3] = 1;
+  f.movements.add("index", std::vector<int64_t>{0, 1});
+  f.movements.add("MT", std::vector<double>{0.4, 0.55});
+  f.summary.add("subject", std::vector<std::string>{"S1", "S1", "S2"});
+  f.summary.add("MT", std::vector<double>{0.4, 0.55, 0.6});
+  f.summary.add("method", std::vector<std::string>{"speed", "speed", "macc"});
+  Table fitts;
+  fitts.add("a", std::vector<double>{0.1});
+  ResultsWriter w(f.path, {"motionkit", "motionkit run in.h5 -o stocked.h5", "{}"});
+  for (const Trial& t : f.trials) w.write_trial(t);
+  const Trial& t = f.trials[0];
+  for (size_t k = 0; k < 6; ++k) w.write_trial_dataset(t, std::string("smooth/") + kDerivativeNames[k], t.positions * double(k));
+  w.write_trial_flags(t, "smooth/support", std::vector<std::uint8_t>(static_cast<size_t>(t.t.size()), 1));
+  w.write_trial_table(t, "movements", f.movements);
+  w.write_subject_table("S1", "fitts", fitts);
+  w.write_table("summary/movements", f.summary);
+  w.commit();
+  return f;
+}
+
+TEST(ResultsReader, OpensTheFileOnceForEveryRead) {
+  TempDir dir;
+  const StockedFile f = stocked_file(dir);
+  const ResultsReader reader(f.path);
+  // Once open, the file's name is no longer needed: every read below goes through the one
+  // open file.
+  std::filesystem::remove(f.path);
+  EXPECT_EQ(reader.label(), f.path.string());
+  EXPECT_EQ(reader.trial_count(), 3u);
+  const ReadResult all = reader.trials({});
+  ASSERT_TRUE(all.failures.empty()) << all.failures.front().message;
+  ASSERT_EQ(all.trials.size(), 3u);
+  EXPECT_EQ(all.trials[1].invalid, f.trials[1].invalid);
+  const ReadResult part = reader.trials({}, 1, 5);
+  ASSERT_EQ(part.trials.size(), 2u);
+  EXPECT_EQ(part.trials[0].label(), all.trials[1].label());
+  EXPECT_TRUE(reader.trials({}, 7, 2).trials.empty());
+
+  const Trial& t = f.trials[0];
+  const auto movements = reader.trial_table(t, "movements");
+  ASSERT_TRUE(movements.has_value());
+  EXPECT_EQ(movements->numbers("MT"), f.movements.numbers("MT"));
+  EXPECT_FALSE(reader.trial_table(t, "fits/macc").has_value());
+  EXPECT_FALSE(reader.trial_table(f.trials[2], "movements").has_value());
+  const auto support = reader.trial_flags(t, "smooth/support");
+  ASSERT_TRUE(support.has_value());
+  EXPECT_EQ(support->size(), static_cast<size_t>(t.t.size()));
+  EXPECT_FALSE(reader.trial_flags(t, "quality/flags").has_value());
+  const auto k = reader.trial_kinematics(t);
+  ASSERT_TRUE(k.has_value());
+  EXPECT_EQ(k->t, t.t);
+  EXPECT_EQ(k->value[2].cols(), t.positions.cols());
+  EXPECT_FALSE(reader.trial_kinematics(f.trials[1]).has_value());
+  EXPECT_TRUE(reader.subject_table("S1", "fitts").has_value());
+  EXPECT_FALSE(reader.subject_table("S2", "fitts").has_value());
+  EXPECT_FALSE(reader.subject_table("nobody", "fitts").has_value());
+  const auto summary = reader.table("summary/movements");
+  ASSERT_TRUE(summary.has_value());
+  EXPECT_EQ(summary->names, f.summary.names);
+  const auto two = reader.table("summary/movements", {"method", "subject"});
+  ASSERT_TRUE(two.has_value());
+  EXPECT_EQ(two->names, (std::vector<std::string>{"subject", "method"}));
+  EXPECT_EQ(two->strings("method"), f.summary.strings("method"));
+  EXPECT_FALSE(reader.table("summary/subjects").has_value());
+  EXPECT_FALSE(reader.table("summary/subjects", {"subject"}).has_value());
+  const ResultsContents contents = reader.contents();
+  EXPECT_TRUE(contents.has_summary);
+  ASSERT_EQ(contents.trials.size(), 3u);
+  EXPECT_EQ(contents.trials[0].stages, (std::vector<std::string>{"movements", "smooth"}));
+  EXPECT_TRUE(reader.has_stage("smooth"));
+  EXPECT_FALSE(reader.has_stage("quality"));
+  EXPECT_EQ(reader.command_line(), "motionkit run in.h5 -o stocked.h5");
+}
+
+TEST(ResultsReader, FreeFunctionsReadWhatTheReaderReads) {
+  TempDir dir;
+  const StockedFile f = stocked_file(dir);
+  const ResultsReader reader(f.path);
+  const ResultsReader small(f.path, ResultsReader::Cache::small);
+  const Trial& t = f.trials[0];
+  EXPECT_EQ(results_trial_count(f.path), reader.trial_count());
+  EXPECT_EQ(read_results(f.path, {}).trials.size(), reader.trials({}).trials.size());
+  EXPECT_EQ(read_results(f.path, {}, 2, 1).trials.front().label(), reader.trials({}, 2, 1).trials.front().label());
+  EXPECT_EQ(read_trial_table(f.path, t, "movements")->names, reader.trial_table(t, "movements")->names);
+  EXPECT_EQ(*read_trial_flags(f.path, t, "smooth/support"), *reader.trial_flags(t, "smooth/support"));
+  const Eigen::ArrayXXd a = read_trial_kinematics(f.path, t)->value[1].array(), b = reader.trial_kinematics(t)->value[1].array();
+  ASSERT_EQ(a.rows(), b.rows());
+  ASSERT_EQ(a.cols(), b.cols());
+  EXPECT_TRUE((a == b || (a.isNaN() && b.isNaN())).all());
+  EXPECT_EQ(read_subject_table(f.path, "S1", "fitts")->numbers("a"), reader.subject_table("S1", "fitts")->numbers("a"));
+  EXPECT_EQ(read_table(f.path, "summary/movements")->strings("subject"),
+            reader.table("summary/movements")->strings("subject"));
+  EXPECT_EQ(inspect_results(f.path).trials.size(), reader.contents().trials.size());
+  EXPECT_EQ(results_have_stage(f.path, "movements"), small.has_stage("movements"));
+  EXPECT_TRUE(small.has_stage("movements"));
+  EXPECT_EQ(results_command_line(f.path), reader.command_line());
+}
+
+// The start of the message of the InputError `read` throws, or "" when it throws none.
+template <class Read>
+std::string input_error(Read&& read) {
+  try {
+    read();
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(ResultsReader, ErrorsNameTheFile) {
+  TempDir dir;
+  const auto missing = dir / "missing.h5";
+  EXPECT_EQ(input_error([&] { ResultsReader r(missing); }), missing.string() + ": not a readable HDF5 file");
+  const auto text = dir.write("text.h5", "not hdf5");
+  EXPECT_EQ(input_error([&] { ResultsReader r(text, ResultsReader::Cache::small); }),
+            text.string() + ": not a readable HDF5 file");
+  const auto foreign = dir / "foreign.h5";
+  {
+    ResultsWriter w(foreign, {"other", "", "{}"});
+    w.commit();
+  }
+  EXPECT_EQ(input_error([&] { ResultsReader r(foreign); }),
+            foreign.string() + ": HDF5 file without format = \"motionkit\"; not a motionkit results file");
+
+  std::mt19937 rng(5);
+  const Trial t = make_trial(rng, "S", "t", 2);
+  const auto odd = dir / "odd.h5";
+  {
+    ResultsWriter w(odd, {});
+    w.write_trial(t);
+    w.write_trial_dataset(t, "movements", t.positions);  // a matrix where a table belongs
+    w.write_trial_dataset(t, "smooth/position", t.positions.topRows(3));
+    w.write_table("summary/movements", [] {
+      Table table;
+      table.add("a", std::vector<double>{1});
+      return table;
+    }());
+    w.write_trial_flags(t, "quality/flags", {1, 0});
+    w.commit();
+  }
+  const ResultsReader reader(odd);
+  EXPECT_EQ(input_error([&] { reader.trial_table(t, "movements"); }),
+            odd.string() + ": " + t.label() + "/movements: not a compound table");
+  EXPECT_EQ(input_error([&] { reader.trial_kinematics(t); }).rfind(odd.string() + ": " + t.label() + "/smooth", 0), 0u);
+  EXPECT_EQ(input_error([&] { reader.table("subjects/S/trials/t/raw"); }),
+            odd.string() + "/subjects/S/trials/t/raw: not a compound table");
+}
+
+TEST(ResultsReader, WritersReaderSeesWhatWasAppended) {
+  TempDir dir;
+  Table piece;
+  piece.add("subject", std::vector<std::string>{"S1", "S2"});
+  piece.add("MT", std::vector<double>{0.5, 0.7});
+  TableLayout layout;
+  layout.add(piece);
+  ResultsWriter w(dir / "out.h5", {});
+  w.append_table("summary/movements", layout, piece);
+  {
+    const ResultsReader written = w.reader();
+    EXPECT_EQ(written.label(), (dir / "out.h5").string());
+    w.append_table("summary/movements", layout, piece);
+    const auto back = written.table("summary/movements", {"MT"});
+    ASSERT_TRUE(back.has_value());
+    EXPECT_EQ(back->numbers("MT"), (std::vector<double>{0.5, 0.7, 0.5, 0.7}));
+    EXPECT_THROW(w.close(), Error);
+  }
+  w.commit();
+  EXPECT_EQ(read_table(dir / "out.h5", "summary/movements")->rows(), 4u);
+}
+
 }  // namespace
 }  // namespace motionkit

@@ -5,6 +5,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <optional>
@@ -25,6 +26,82 @@ struct ResultsHeader {
   std::string format = "motionkit";  // "motionkit"; ground-truth companions use "motionkit-truth"
   std::string command_line;
   std::string config = "{}";         // JSON of every effective option
+};
+
+// What a results file holds, for `motionkit info`.
+struct TrialContents {
+  std::string subject;
+  std::string trial;
+  std::vector<std::string> stages;  // child links of the trial group other than t and raw
+};
+struct ResultsContents {
+  std::string format;
+  long format_version = 0;
+  std::string software_version;
+  std::string created;
+  std::string command_line;
+  std::vector<TrialContents> trials;
+  bool has_summary = false;
+};
+
+namespace detail {
+struct ResultsReaderAccess;
+}
+
+// A motionkit results file opened once (read-only) for many reads: what the free functions
+// below each open the file for. Every InputError names the file (and the trial or subject
+// where one is concerned); an IoError from HDF5 is prefixed with the file's name. A moved-from
+// reader may only be destroyed or assigned to.
+class ResultsReader {
+ public:
+  // How much of the file's metadata HDF5 keeps cached: `standard` is HDF5's default (growing to
+  // 32 MB); `small` is 1 MB, with HDF5's free lists collected when the reader closes, for a walk
+  // over every trial of a large file that should leave little memory resident (≈ 4 KB per trial
+  // with `standard`).
+  enum class Cache { standard, small };
+
+  // Throws InputError when `path` is not a readable HDF5 file or not a motionkit file.
+  explicit ResultsReader(const std::filesystem::path& path, Cache cache = Cache::standard);
+  ~ResultsReader();
+  ResultsReader(ResultsReader&&) noexcept;
+  ResultsReader& operator=(ResultsReader&&) noexcept;
+
+  // The file's name, as every message gives it.
+  const std::string& label() const;
+
+  // How many trials the file holds.
+  size_t trial_count() const;
+  // Trials (t, raw, invalid, unit, metadata) [first, first + count) in file order (subjects,
+  // then trials, by link name). A trial that breaks the schema becomes a failure naming it.
+  ReadResult trials(const ReadOptions& options, size_t first = 0,
+                    size_t count = std::numeric_limits<size_t>::max()) const;
+  // The compound table at `relative` under the trial's group, or nullopt when the trial or
+  // the table is absent. Throws InputError for a malformed table.
+  std::optional<Table> trial_table(const Trial& trial, const std::string& relative) const;
+  // The uint8 [N] dataset at `relative` under the trial's group, or nullopt when absent.
+  std::optional<std::vector<std::uint8_t>> trial_flags(const Trial& trial, const std::string& relative) const;
+  // The smoothed trajectory in group `group` of the trial (t from the group's `t` when
+  // resampled, else the trial's), or nullopt when absent.
+  std::optional<Kinematics> trial_kinematics(const Trial& trial, const std::string& group = "smooth") const;
+  // The table at /subjects/<subject>/<relative>, or nullopt when absent.
+  std::optional<Table> subject_table(const std::string& subject, const std::string& relative) const;
+  // The table at the file path `path` ("summary/movements"), or nullopt when absent.
+  std::optional<Table> table(const std::string& path) const;
+  // Only the columns of it named in `columns`, in the table's order, in one read (names it
+  // lacks are skipped): a few columns of a large table without the whole of it in memory.
+  std::optional<Table> table(const std::string& path, const std::vector<std::string>& columns) const;
+  // The root attributes, the trials and their stages.
+  ResultsContents contents() const;
+  // Whether any trial has a child `stage` (smooth, movements, …); stops at the first.
+  bool has_stage(const std::string& stage) const;
+  // The root `command_line` attribute ("motionkit <command> …").
+  std::string command_line() const;
+
+ private:
+  friend struct detail::ResultsReaderAccess;
+  struct Impl;
+  explicit ResultsReader(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
 };
 
 // Writes a results file atomically through an OutputFile (motionkit/io/output.hpp): everything
@@ -82,10 +159,11 @@ class ResultsWriter {
   // with `layout`'s columns at the first call (an extendable dataset, so a large table is
   // written part by part). Columns of the layout that the piece lacks get NaN, 0 or "".
   void append_table(const std::string& path, const TableLayout& layout, const Table& piece);
-  // One column of a table already written to this file, read back.
-  Table::Column read_column(const std::string& path, const std::string& name);
-  // Those columns of it, in one read (in the table's order).
-  Table read_columns(const std::string& path, const std::vector<std::string>& names);
+  // A reader of this file as written so far (the open file itself: every write is visible to
+  // it), for a command that reads back what it appended (run's per-subject medians). Messages
+  // name the final path. Destroy it before close(), commit() or copy_trials(), which throw Error
+  // while a reader is open.
+  ResultsReader reader() const;
   // Closes the HDF5 file, leaving the temporary in place for commit() (so that a command
   // writing several files can finish them all before it places any). Only commit() may follow.
   void close();
@@ -133,21 +211,7 @@ std::optional<Table> read_subject_table(const std::filesystem::path& path, const
 std::optional<Kinematics> read_trial_kinematics(const std::filesystem::path& path, const Trial& trial,
                                                 const std::string& group = "smooth");
 
-// What a results file holds, for `motionkit info`.
-struct TrialContents {
-  std::string subject;
-  std::string trial;
-  std::vector<std::string> stages;  // child links of the trial group other than t and raw
-};
-struct ResultsContents {
-  std::string format;
-  long format_version = 0;
-  std::string software_version;
-  std::string created;
-  std::string command_line;
-  std::vector<TrialContents> trials;
-  bool has_summary = false;
-};
+// What a results file holds (ResultsReader::contents).
 ResultsContents inspect_results(const std::filesystem::path& path);
 // Whether any trial of a motionkit results file has a child `stage` (smooth, movements, …);
 // stops at the first. Cheaper than inspect_results: no stage lists, and a small metadata cache.
