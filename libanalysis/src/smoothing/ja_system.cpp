@@ -100,6 +100,9 @@ void reserve_advised(std::vector<T>& v, Eigen::Index n) {
   prefer_huge_pages(static_cast<void*>(v.data()), count * sizeof(T));
 }
 
+// Equal step lengths or weights (JaSolveThresholds::equal_step).
+inline bool same_step(double u, double v) { return std::abs(u - v) <= ja_solve_thresholds.equal_step * std::abs(v); }
+
 // The inverse of an invertible upper-triangular 3 × 3 matrix, by back substitution.
 Mat3 upper_inverse(const Mat3& r) {
   Mat3 inv = Mat3::Zero();
@@ -172,14 +175,15 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
                        ": times must be finite and strictly increasing");
     }
   }
-  // An even grid (every time within 1e-8 of a step of t₀ + i Δt, Δt the mean step) is scaled
+  // An even grid (every time within JaSolveThresholds::even_grid of a step of t₀ + i Δt, Δt the
+  // mean step) is scaled
   // by Δt, so that τ_i = i to rounding (a median step can differ from Δt by the rounding of the
   // times, ≈ 1e-10 relative at 10⁶ samples, which would shift the last τ by 1e-4); other grids
   // by their median step.
   const double mean_step = (t(n - 1) - t(0)) / static_cast<double>(n - 1);
   even_grid_ = mean_step > 0;
   if (even_grid_) {
-    const double t0 = t(0), tolerance = 1e-8 * mean_step;
+    const double t0 = t(0), tolerance = ja_solve_thresholds.even_grid * mean_step;
     const double* times = t.data();
     bool even = true;  // no early exit: the loop vectorises
     for (Eigen::Index i = 0; i < n; ++i) even &= std::abs(times[i] - t0 - static_cast<double>(i) * mean_step) <= tolerance;
@@ -250,8 +254,8 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
   }
   nullity_ = 3 - static_cast<int>(Eigen::FullPivLU<Eigen::MatrixXd>(constraints).rank());
 
-  // The banded form needs an even grid (taken as τ_i = i: a time error of 1e-8 of a step moves
-  // the fit by ≈ 1e-8 of its change over a step), no gaps and free ends.
+  // The banded form needs an even grid (taken as τ_i = i, JaSolveThresholds::even_grid), no gaps
+  // and free ends.
   use_banded_ = n >= BandedJa::min_samples && even_grid_ && observed_ == n && free_ends();
 }
 
@@ -345,35 +349,55 @@ Block JaSystem::clear_fixed(Block g, Eigen::Index knot) const {
 
 void JaSystem::solve(double lambda, bool refined) {
   if (lambda == solved_lambda_) {
-    if (refined && !refined_) {
-      if (!banded_solution_) {
-        refine_to_precision();
-      } else if (banded_.refine()) {
-        refined_ = true;
-      } else {
-        banded_solution_ = false;  // the refinement did not converge: the state-space form
-        solved_lambda_ = std::numeric_limits<double>::quiet_NaN();
-        solve(lambda, true);
-      }
-    }
+    if (refined && !refined_) refine_current();
     return;
   }
   banded_solution_ = false;
-  if (use_banded_) {
-    // The banded form where its refinement converges (λΔt ≳ 0.012 measured); the state-space
-    // form below for smaller λΔt. Both give log det H in full, so a λ search may cross.
-    lambda6_ = std::pow(lambda * scale_, 6);
-    if (lambda * scale_ >= BandedJa::min_lambda_step && banded_.solve(y_, lambda6_, refined)) {
-      banded_solution_ = true;
-      log_det_ = banded_.log_det();
-      trace_ = banded_.trace_hat();
-      solved_lambda_ = lambda;
-      refined_ = refined;
-      marginals_ = true;  // the trace comes with the solve
-      marginals_kept_ = false;
-      return;
-    }
+  if (use_banded_ && solve_banded(lambda, refined)) return;
+  solve_state_space(lambda, refined);
+}
+
+void JaSystem::refine_current() {
+  if (!banded_solution_) {
+    refine_to_precision();
+  } else if (banded_.refine()) {
+    refined_ = true;
+  } else {
+    // The banded refinement does not converge at this λΔt: the state-space form solves instead.
+    // (The banded form is not tried again: its solve is deterministic and would fail the same way.)
+    banded_solution_ = false;
+    solve_state_space(solved_lambda_, true);
   }
+}
+
+bool JaSystem::solve_banded(double lambda, bool refined) {
+  // The banded form where its refinement converges (λΔt ≥ BandedJa::min_lambda_step); the
+  // state-space form for smaller λΔt. Both give log det H in full, so a λ search may cross.
+  lambda6_ = std::pow(lambda * scale_, 6);
+  if (!(lambda * scale_ >= BandedJa::min_lambda_step && banded_.solve(y_, lambda6_, refined))) return false;
+  banded_solution_ = true;
+  log_det_ = banded_.log_det();
+  trace_ = banded_.trace_hat();
+  solved_lambda_ = lambda;
+  refined_ = refined;
+  marginals_ = true;  // the trace comes with the solve
+  marginals_kept_ = false;
+  return true;
+}
+
+void JaSystem::solve_state_space(double lambda, bool refined) {
+  const Eigen::Index n = knots();
+  factor_state_space(lambda);
+  reserve_advised(x_, n);
+  x_.resize(static_cast<size_t>(n));
+  back_substitute(buffer_, x_);
+  x_.front() += fixed_part(0);
+  x_.back() += fixed_part(n - 1);
+  solved_lambda_ = lambda;
+  if (refined) refine_to_precision();
+}
+
+void JaSystem::factor_state_space(double lambda) {
   const Eigen::Index n = knots(), d = dims();
   solved_lambda_ = std::numeric_limits<double>::quiet_NaN();  // until the factors are complete
   refined_ = marginals_ = marginals_kept_ = false;
@@ -386,209 +410,210 @@ void JaSystem::solve(double lambda, bool refined) {
   std::vector<Block>& z = buffer_;  // R x = z, full coordinates
   reserve_advised(z, n);
   z.resize(static_cast<size_t>(n));
-  const Eigen::Vector3d e1(1, 0, 0);
-  auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
 
-  Small prior_r(0, 0), prior_z(0, d);  // information carried to the next knot (compact)
-  // Steady state (even steps, no gaps): the same orthogonal transform every step.
-  bool steady = false;
-  int steady_factor = -1;
-  double steady_log_det = 0.0, steady_h = 0.0, steady_w = 0.0;
-  Eigen::Matrix<double, 6, 4> steady_map;
-  Block carried = Block::Zero();  // prior_z padded, in the steady loop
-  double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
-  double smallest_change = std::numeric_limits<double>::infinity();  // of R on this even stretch
-  int stalled = 0;  // steps since the change last reached a new low (below 1e-11)
-  Mat3 m_phi, m_root;  // M(h) Φ(h) and M(h) of the last step length seen
-  auto update_interval = [&](Eigen::Index i) {
-    if (same(h_(i), root_h)) return;
-    root_h = h_(i);
-    m_root = interval_root(root_h);
-    m_phi = m_root * transition(root_h);
-  };
-
+  Sweep sweep;
+  sweep.prior_r = Small(0, 0);
+  sweep.prior_z = Small(0, d);
   for (Eigen::Index i = 0; i < n; ++i) {
-    const auto k = static_cast<size_t>(i);
+    if (sweep.steady) {
+      i = steady_stretch(sweep, z, i);
+      sweep.prior_z = sweep.carried.leftCols(d);
+      sweep.steady = false;
+    }
     const bool last = i == n - 1;
-    const bool position_fixed = (i == 0 && fixed_[0][0]) || (last && fixed_[1][0]);
-    const double a = (w_(i) > 0 && !position_fixed) ? std::sqrt(lambda6_ * w_(i)) : 0.0;
-
-    // Steps of an evenly sampled trial differ in the last bits only (t0 + i·Δt rounded); 1e-10
-    // relative counts as equal, far below any timing precision.
-    if (steady && i + 1 < n - 1 && same(h_(i), steady_h) && same(w_(i), steady_w) && a > 0) {
-      // [z_i; carried] = steady_map [carried; a y_i], column by coordinate (padding stays 0).
-      Block& zk = z[k];
-      for (Eigen::Index c = 0; c < d; ++c) {
-        const double c0 = carried(0, c), c1 = carried(1, c), c2 = carried(2, c), ay = a * y_(i, c);
-        double out[6];
-        for (int r = 0; r < 6; ++r) {
-          out[r] = steady_map(r, 0) * c0 + steady_map(r, 1) * c1 + steady_map(r, 2) * c2 + steady_map(r, 3) * ay;
-        }
-        zk(0, c) = out[0], zk(1, c) = out[1], zk(2, c) = out[2];
-        carried(0, c) = out[3], carried(1, c) = out[4], carried(2, c) = out[5];
-      }
-      for (Eigen::Index c = d; c < 3; ++c) zk.col(c).setZero();
-      factor_of_[k] = steady_factor;
-      log_det_ += steady_log_det;
-      continue;
+    const double a = data_root(i);
+    if (!last && width(i) == 3 && width(i + 1) == 3 && sweep.prior_r.rows() == 3) {
+      interior_knot(sweep, z, i, a);
+    } else {
+      end_knot(sweep, z, i, a);
     }
-    if (steady) {
-      prior_z = carried.leftCols(d);
-      steady = false;
-    }
-    const int m = width(i), mn = last ? 0 : width(i + 1);
-    if (!last && m == 3 && mn == 3 && prior_r.rows() == 3) {
-      // An interior knot (no fixed entries): rows prior (0–2), interval (3–5), sample (6, zero
-      // in a gap); columns x_i, x_{i+1}, right-hand side.
-      Eigen::Matrix<double, 7, 9> q = Eigen::Matrix<double, 7, 9>::Zero();
-      q.topLeftCorner<3, 3>() = prior_r;
-      q.block(0, 6, 3, d) = prior_z;
-      update_interval(i);
-      q.block<3, 3>(3, 0) = -m_phi;
-      q.block<3, 3>(3, 3) = m_root;
-      if (a > 0) {
-        q(6, 0) = a;
-        q.block(6, 6, 1, d) = a * y_.row(i);
-      }
-      std::array<double, 6> tau;
-      switch (d) {  // the right-hand side's columns: one per coordinate
-        case 1: householder_in_place<7, 9, 6, 3, 7>(q, tau); break;
-        case 2: householder_in_place<7, 9, 6, 3, 8>(q, tau); break;
-        default: householder_in_place<7, 9, 6, 3, 9>(q, tau); break;
-      }
-      // R_ii is never singular here: it contains the interval's full-rank M Φ.
-      const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
-      const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));
-      log_det_ += step_log_det;
-      factors_.push_back({upper_inverse(rii), q.block<3, 3>(0, 3)});
-      factor_of_[k] = static_cast<int>(factors_.size() - 1);
-      z[k] = q.block<3, 3>(0, 6);
-      const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();
-      // Steady state: on even, gap-free steps the carried information converges to a fixed
-      // point; once its change is at the rounding floor the transform is frozen. The floor is
-      // usually ≈ 3e-13 relative, but at small λΔt it can sit above 1e-12 (a 10⁵-sample trial
-      // then never froze): a change below 1e-11 that has stopped shrinking for 16 steps counts
-      // as the floor too. The long-double refinement in refine() uses the exact system and
-      // removes what freezing leaves.
-      const bool even_step = a > 0 && same(h_(i), prev_h) && same(w_(i), prev_w);
-      const double change = (next_r - prior_r).cwiseAbs().maxCoeff() / prior_r.cwiseAbs().maxCoeff();
-      if (even_step && change <= 1e-11) {
-        stalled = change >= smallest_change ? stalled + 1 : 0;
-        smallest_change = std::min(smallest_change, change);
-      } else {
-        stalled = 0;
-        smallest_change = std::numeric_limits<double>::infinity();
-      }
-      if (even_step && (change <= 1e-12 || stalled >= 16)) {
-        const Eigen::Matrix<double, 7, 7> qt = householder_qt<7, 9, 6>(q, tau);
-        steady_map << qt.block<6, 3>(0, 0), qt.block<6, 1>(0, 6);
-        steady = true;
-        steady_factor = factor_of_[k];
-        steady_log_det = step_log_det;
-        steady_h = h_(i);
-        steady_w = w_(i);
-        carried = Block::Zero();
-        carried.leftCols(d) = q.block(3, 6, 3, d);
-      }
-      prev_h = h_(i);
-      prev_w = w_(i);
-      prior_r = next_r;
-      prior_z = q.block(3, 6, 3, d);
-      continue;
-    }
-    if (last && m == 0) {
-      // Every entry of the last knot is fixed (given position, velocity and acceleration): its
-      // state is known; an identity factor keeps the back substitution uniform. (A fully fixed
-      // first knot still goes through the QR: its interval rows inform the next knot.)
-      factors_.push_back({Mat3::Identity(), Mat3::Zero()});
-      factor_of_[k] = static_cast<int>(factors_.size() - 1);
-      z[k] = Block::Zero();
-      break;
-    }
-    // The other knots (the first, those next to an end with fixed entries, the last): the
-    // augmented block at its own size, in compact coordinates of the free entries.
-    const Eigen::Index prior_rows = prior_r.rows();
-    const Eigen::Index rows = prior_rows + (a > 0 ? 1 : 0) + (last ? 0 : 3);
-    const Eigen::Index cols = m + mn;
-    Augmented aug = Augmented::Zero(std::max(rows, cols), cols + d);
-    Eigen::Index r = 0;
-    if (prior_rows) {
-      aug.block(0, 0, prior_rows, m) = prior_r;
-      aug.block(0, cols, prior_rows, d) = prior_z;
-      r = prior_rows;
-    }
-    const Block v = fixed_part(i);
-    if (a > 0) {
-      aug.block(r, 0, 1, m) = a * free_columns(Mat3(e1 * e1.transpose()), i).row(0);
-      aug.block(r, cols, 1, d) = a * (y_.row(i) - v.row(0).head(d));
-      ++r;
-    }
-    if (!last) {
-      update_interval(i);
-      aug.block(r, 0, 3, m) = -free_columns(m_phi, i);
-      aug.block(r, m, 3, mn) = free_columns(m_root, i + 1);
-      aug.block(r, cols, 3, d) = -(m_root * fixed_part(i + 1) - m_phi * v).leftCols(d);
-    }
-    // Householder QR of the whole augmented block, unblocked: at these sizes (≤ 8 × 9) Eigen's
-    // blocked HouseholderQR spends more on its block reflectors than on the reflections.
-    Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1> h_coeffs(std::min(aug.rows(), aug.cols()));
-    for (Eigen::Index j = 0; j < h_coeffs.size(); ++j) {
-      const Eigen::Index below = aug.rows() - j;
-      double beta = 0.0;
-      aug.col(j).tail(below).makeHouseholderInPlace(h_coeffs(j), beta);
-      aug(j, j) = beta;
-      double workspace[9];
-      aug.bottomRightCorner(below, aug.cols() - j - 1)
-          .applyHouseholderOnTheLeft(aug.col(j).tail(below - 1), h_coeffs(j), workspace);
-    }
-    const Augmented rmat = aug.triangularView<Eigen::Upper>();
-    const Small rii = rmat.block(0, 0, m, m);
-    double step_log_det = 0.0;
-    const double largest = rmat.cwiseAbs().maxCoeff();
-    for (int j = 0; j < m; ++j) {
-      if (!(std::abs(rii(j, j)) > 1e-13 * largest)) {
-        throw InputError("the observed samples do not determine the JA fit (" + std::to_string(observed_) +
-                         " observed, boundary conditions included)");
-      }
-      step_log_det += 2.0 * std::log(std::abs(rii(j, j)));
-    }
-    log_det_ += step_log_det;
-    Factor f;
-    f.r_inv = embed(Small(rii.triangularView<Eigen::Upper>().solve(Small::Identity(m, m))), i, i, true);
-    f.r_next = last ? Mat3::Zero() : embed(Small(rmat.block(0, m, m, mn)), i, i + 1, false);
-    factors_.push_back(f);
-    factor_of_[k] = static_cast<int>(factors_.size() - 1);
-    Small padded = Small::Zero(m, 3);
-    padded.leftCols(d) = rmat.block(0, cols, m, d);
-    const Block zk = embed(padded, i, -1, false);
-    z[k] = zk;
-    if (last) break;
-    prev_h = h_(i);
-    prev_w = w_(i);
-    prior_r = rmat.block(m, m, mn, mn);
-    prior_z = rmat.block(m, cols, mn, d);
   }
+}
 
-  reserve_advised(x_, n);
-  x_.resize(static_cast<size_t>(n));
-  back_substitute(z, x_);
-  x_.front() += fixed_part(0);
-  x_.back() += fixed_part(n - 1);
-  solved_lambda_ = lambda;
-  if (refined) refine_to_precision();
+double JaSystem::data_root(Eigen::Index i) const {
+  const bool position_fixed = (i == 0 && fixed_[0][0]) || (i == knots() - 1 && fixed_[1][0]);
+  return (w_(i) > 0 && !position_fixed) ? std::sqrt(lambda6_ * w_(i)) : 0.0;
+}
+
+void JaSystem::update_interval(Sweep& sweep, Eigen::Index i) const {
+  if (same_step(h_(i), sweep.root_h)) return;
+  sweep.root_h = h_(i);
+  sweep.m_root = interval_root(sweep.root_h);
+  sweep.m_phi = sweep.m_root * transition(sweep.root_h);
+}
+
+Eigen::Index JaSystem::steady_stretch(Sweep& sweep, std::vector<Block>& z, Eigen::Index i) {
+  const Eigen::Index n = knots(), d = dims();
+  // Locals, so that the stores into z cannot alias them.
+  const Eigen::Matrix<double, 6, 4> map = sweep.steady_map;
+  Block carried = sweep.carried;
+  const int factor = sweep.steady_factor;
+  const double step_log_det = sweep.steady_log_det, steady_h = sweep.steady_h, steady_w = sweep.steady_w;
+  for (; i + 1 < n - 1; ++i) {
+    const double a = data_root(i);
+    if (!(same_step(h_(i), steady_h) && same_step(w_(i), steady_w) && a > 0)) break;
+    // [z_i; carried] = map [carried; a y_i], column by coordinate (padding stays 0).
+    const auto k = static_cast<size_t>(i);
+    Block& zk = z[k];
+    for (Eigen::Index c = 0; c < d; ++c) {
+      const double c0 = carried(0, c), c1 = carried(1, c), c2 = carried(2, c), ay = a * y_(i, c);
+      double out[6];
+      for (int r = 0; r < 6; ++r) out[r] = map(r, 0) * c0 + map(r, 1) * c1 + map(r, 2) * c2 + map(r, 3) * ay;
+      zk(0, c) = out[0], zk(1, c) = out[1], zk(2, c) = out[2];
+      carried(0, c) = out[3], carried(1, c) = out[4], carried(2, c) = out[5];
+    }
+    for (Eigen::Index c = d; c < 3; ++c) zk.col(c).setZero();
+    factor_of_[k] = factor;
+    log_det_ += step_log_det;
+  }
+  sweep.carried = carried;
+  return i;
+}
+
+void JaSystem::interior_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a) {
+  const Eigen::Index d = dims();
+  const auto k = static_cast<size_t>(i);
+  const JaSolveThresholds& limits = ja_solve_thresholds;
+  // Rows prior (0–2), interval (3–5), sample (6, zero in a gap); columns x_i, x_{i+1},
+  // right-hand side.
+  Eigen::Matrix<double, 7, 9> q = Eigen::Matrix<double, 7, 9>::Zero();
+  q.topLeftCorner<3, 3>() = sweep.prior_r;
+  q.block(0, 6, 3, d) = sweep.prior_z;
+  update_interval(sweep, i);
+  q.block<3, 3>(3, 0) = -sweep.m_phi;
+  q.block<3, 3>(3, 3) = sweep.m_root;
+  if (a > 0) {
+    q(6, 0) = a;
+    q.block(6, 6, 1, d) = a * y_.row(i);
+  }
+  std::array<double, 6> tau;
+  switch (d) {  // the right-hand side's columns: one per coordinate
+    case 1: householder_in_place<7, 9, 6, 3, 7>(q, tau); break;
+    case 2: householder_in_place<7, 9, 6, 3, 8>(q, tau); break;
+    default: householder_in_place<7, 9, 6, 3, 9>(q, tau); break;
+  }
+  // R_ii is never singular here: it contains the interval's full-rank M Φ.
+  const Mat3 rii = q.topLeftCorner<3, 3>().triangularView<Eigen::Upper>();
+  const double step_log_det = 2.0 * std::log(std::abs(rii(0, 0) * rii(1, 1) * rii(2, 2)));
+  log_det_ += step_log_det;
+  factors_.push_back({upper_inverse(rii), q.block<3, 3>(0, 3)});
+  factor_of_[k] = static_cast<int>(factors_.size() - 1);
+  z[k] = q.block<3, 3>(0, 6);
+  const Mat3 next_r = q.block<3, 3>(3, 3).triangularView<Eigen::Upper>();
+  // Steady state: on even, gap-free steps the carried information converges to a fixed point;
+  // once its change is at the rounding floor the transform is frozen (the thresholds'
+  // steady_* fields say when). The long-double refinement in refine() uses the exact system
+  // and removes what freezing leaves.
+  const bool even_step = a > 0 && same_step(h_(i), sweep.prev_h) && same_step(w_(i), sweep.prev_w);
+  const double change = (next_r - sweep.prior_r).cwiseAbs().maxCoeff() / sweep.prior_r.cwiseAbs().maxCoeff();
+  if (even_step && change <= limits.steady_floor) {
+    sweep.stalled = change >= sweep.smallest_change ? sweep.stalled + 1 : 0;
+    sweep.smallest_change = std::min(sweep.smallest_change, change);
+  } else {
+    sweep.stalled = 0;
+    sweep.smallest_change = std::numeric_limits<double>::infinity();
+  }
+  if (even_step && (change <= limits.steady_change || sweep.stalled >= limits.steady_stalled)) {
+    const Eigen::Matrix<double, 7, 7> qt = householder_qt<7, 9, 6>(q, tau);
+    sweep.steady_map << qt.block<6, 3>(0, 0), qt.block<6, 1>(0, 6);
+    sweep.steady = true;
+    sweep.steady_factor = factor_of_[k];
+    sweep.steady_log_det = step_log_det;
+    sweep.steady_h = h_(i);
+    sweep.steady_w = w_(i);
+    sweep.carried = Block::Zero();
+    sweep.carried.leftCols(d) = q.block(3, 6, 3, d);
+  }
+  sweep.prev_h = h_(i);
+  sweep.prev_w = w_(i);
+  sweep.prior_r = next_r;
+  sweep.prior_z = q.block(3, 6, 3, d);
+}
+
+void JaSystem::end_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a) {
+  const Eigen::Index n = knots(), d = dims();
+  const auto k = static_cast<size_t>(i);
+  const bool last = i == n - 1;
+  const int m = width(i), mn = last ? 0 : width(i + 1);
+  if (last && m == 0) {
+    // Every entry of the last knot is fixed (given position, velocity and acceleration): its
+    // state is known; an identity factor keeps the back substitution uniform. (A fully fixed
+    // first knot still goes through the QR: its interval rows inform the next knot.)
+    factors_.push_back({Mat3::Identity(), Mat3::Zero()});
+    factor_of_[k] = static_cast<int>(factors_.size() - 1);
+    z[k] = Block::Zero();
+    return;
+  }
+  // The augmented block at its own size, in compact coordinates of the free entries.
+  const Eigen::Index prior_rows = sweep.prior_r.rows();
+  const Eigen::Index rows = prior_rows + (a > 0 ? 1 : 0) + (last ? 0 : 3);
+  const Eigen::Index cols = m + mn;
+  Augmented aug = Augmented::Zero(std::max(rows, cols), cols + d);
+  Eigen::Index r = 0;
+  if (prior_rows) {
+    aug.block(0, 0, prior_rows, m) = sweep.prior_r;
+    aug.block(0, cols, prior_rows, d) = sweep.prior_z;
+    r = prior_rows;
+  }
+  const Block v = fixed_part(i);
+  if (a > 0) {
+    const Eigen::Vector3d e1(1, 0, 0);
+    aug.block(r, 0, 1, m) = a * free_columns(Mat3(e1 * e1.transpose()), i).row(0);
+    aug.block(r, cols, 1, d) = a * (y_.row(i) - v.row(0).head(d));
+    ++r;
+  }
+  if (!last) {
+    update_interval(sweep, i);
+    aug.block(r, 0, 3, m) = -free_columns(sweep.m_phi, i);
+    aug.block(r, m, 3, mn) = free_columns(sweep.m_root, i + 1);
+    aug.block(r, cols, 3, d) = -(sweep.m_root * fixed_part(i + 1) - sweep.m_phi * v).leftCols(d);
+  }
+  // Householder QR of the whole augmented block, unblocked: at these sizes (≤ 8 × 9) Eigen's
+  // blocked HouseholderQR spends more on its block reflectors than on the reflections.
+  Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 9, 1> h_coeffs(std::min(aug.rows(), aug.cols()));
+  for (Eigen::Index j = 0; j < h_coeffs.size(); ++j) {
+    const Eigen::Index below = aug.rows() - j;
+    double beta = 0.0;
+    aug.col(j).tail(below).makeHouseholderInPlace(h_coeffs(j), beta);
+    aug(j, j) = beta;
+    double workspace[9];
+    aug.bottomRightCorner(below, aug.cols() - j - 1).applyHouseholderOnTheLeft(aug.col(j).tail(below - 1), h_coeffs(j), workspace);
+  }
+  const Augmented rmat = aug.triangularView<Eigen::Upper>();
+  const Small rii = rmat.block(0, 0, m, m);
+  double step_log_det = 0.0;
+  const double largest = rmat.cwiseAbs().maxCoeff();
+  for (int j = 0; j < m; ++j) {
+    if (!(std::abs(rii(j, j)) > ja_solve_thresholds.pivot * largest)) {
+      throw InputError("the observed samples do not determine the JA fit (" + std::to_string(observed_) +
+                       " observed, boundary conditions included)");
+    }
+    step_log_det += 2.0 * std::log(std::abs(rii(j, j)));
+  }
+  log_det_ += step_log_det;
+  Factor f;
+  f.r_inv = embed(Small(rii.triangularView<Eigen::Upper>().solve(Small::Identity(m, m))), i, i, true);
+  f.r_next = last ? Mat3::Zero() : embed(Small(rmat.block(0, m, m, mn)), i, i + 1, false);
+  factors_.push_back(f);
+  factor_of_[k] = static_cast<int>(factors_.size() - 1);
+  Small padded = Small::Zero(m, 3);
+  padded.leftCols(d) = rmat.block(0, cols, m, d);
+  z[k] = embed(padded, i, -1, false);
+  if (last) return;
+  sweep.prev_h = h_(i);
+  sweep.prev_w = w_(i);
+  sweep.prior_r = rmat.block(m, m, mn, mn);
+  sweep.prior_z = rmat.block(m, cols, mn, d);
 }
 
 void JaSystem::refine_to_precision() {
   // Derivatives 3–5 are differences of the states far below their magnitude (crackle · s⁵
   // against position): bring the states to working precision.
-  // Each pass shrinks the error by about cond(H)·ε (measured: a first correction of 3e-9
-  // relative is followed by 8e-17, at λΔt = 0.025 and 0.125), so a further pass is needed only
-  // when a correction was large.
-  for (int pass = 0; pass < 3 && refine() > 1e-7; ++pass) {
+  const JaSolveThresholds& limits = ja_solve_thresholds;
+  for (int pass = 0; pass < limits.refine_passes && refine() > limits.refine_step; ++pass) {
   }
   refined_ = true;
 }
-
 void JaSystem::back_substitute(const std::vector<Block>& v, std::vector<Block>& u) const {
   const Eigen::Index n = knots(), d = dims();
   double next[3][3] = {};  // u_{i+1}, [row][column]
@@ -612,7 +637,6 @@ void JaSystem::back_substitute(const std::vector<Block>& v, std::vector<Block>& 
 double JaSystem::refine() {
   using Long = long double;
   const Eigen::Index n = knots(), d = dims();
-  auto same = [](double u, double v) { return std::abs(u - v) <= 1e-10 * std::abs(v); };
   // Gradient / 2 of Σ |M (x_{i+1} − Φ x_i)|² + λ̃⁶ Σ w̃_i (x_i,0 − y_i)², in long double, column
   // by column (the padding columns of a block are zero).
   std::vector<Block>& grad = buffer_;
@@ -626,7 +650,7 @@ double JaSystem::refine() {
     Block g = Block::Zero();
     const bool position_fixed = (i == 0 && fixed_[0][0]) || (i == n - 1 && fixed_[1][0]);
     const Long data_weight = (w_(i) > 0 && !position_fixed) ? static_cast<Long>(lambda6_ * w_(i)) : 0;
-    if (i + 1 < n && !same(h_(i), cached_h)) {
+    if (i + 1 < n && !same_step(h_(i), cached_h)) {
       cached_h = h_(i);
       // P = Q(h)⁻¹ = MᵀM (interval_precision), in long double.
       h = cached_h;
@@ -717,7 +741,7 @@ void JaSystem::compute_marginals(bool keep) {
     if (i == n - 1) {
       cov = clear_fixed(f.r_inv * f.r_inv.transpose(), i);
     } else if (index == previous_factor && i + 1 < n - 1 &&
-               (cov - two_back).cwiseAbs().maxCoeff() <= 1e-11 * cov.cwiseAbs().maxCoeff()) {
+               (cov - two_back).cwiseAbs().maxCoeff() <= ja_solve_thresholds.steady_covariance * cov.cwiseAbs().maxCoeff()) {
       // Steady stretch and converged covariance: the recursion is at its fixed point.
       cross_k = previous_cross;
     } else {
@@ -754,7 +778,7 @@ double JaSystem::penalty_scaled() const {
   Mat3 root = Mat3::Zero(), phi = Mat3::Zero();
   for (Eigen::Index i = 0; i + 1 < knots(); ++i) {
     const auto k = static_cast<size_t>(i);
-    if (std::abs(h_(i) - cached_h) > 1e-10 * cached_h) {
+    if (std::abs(h_(i) - cached_h) > ja_solve_thresholds.equal_step * cached_h) {
       cached_h = h_(i);
       root = interval_root(cached_h);
       phi = transition(cached_h);

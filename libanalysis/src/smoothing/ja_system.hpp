@@ -38,6 +38,42 @@ Mat3 transition(double h);
 Mat3 interval_precision(double h);  // Q(h)⁻¹
 Mat3 interval_root(double h);       // M(h), upper triangular
 
+// Every numeric threshold of JaSystem's solve (the state-space factorisation, the refinement,
+// the covariance recursion) and of its grid test. All are relative, dimensionless; the banded
+// form's own limits are BandedJa::min_samples and BandedJa::min_lambda_step (ja_banded.hpp).
+struct JaSolveThresholds {
+  // An even grid: every time within this fraction of a step of t₀ + i·Δt. Taking such a grid
+  // as τ_i = i moves the fit by about this fraction of its change over a step.
+  double even_grid = 1e-8;
+  // Two step lengths (or two trapezoid weights) are equal when they differ by at most this,
+  // relative: steps of an evenly sampled trial differ in their last bits only (t₀ + i·Δt
+  // rounded), and 1e-10 lies far below any timing precision.
+  double equal_step = 1e-10;
+  // Freezing the steady-state transform on even, gap-free stretches: the relative change of the
+  // carried factor R from one knot to the next. At or below `steady_change` it is at the
+  // rounding floor (usually ≈ 3e-13). At small λΔt the floor can sit above that, so a change
+  // at or below `steady_floor` that has not reached a new low for `steady_stalled` knots counts
+  // as the floor too (a 10⁵-sample trial at λΔt ≈ 0.01 otherwise never froze).
+  double steady_change = 1e-12;
+  double steady_floor = 1e-11;
+  int steady_stalled = 16;
+  // A pivot of R (the end knots' factor) smaller than this times the block's largest entry
+  // means the observed samples and boundary conditions do not determine the fit (InputError).
+  // The interior pivots are never tested: R_ii there contains the interval's full-rank M Φ.
+  double pivot = 1e-13;
+  // Iterative refinement of the state-space solution: a further pass follows while the last
+  // one moved the positions by more than `refine_step` of their largest value, up to
+  // `refine_passes` passes in all. Each pass shrinks the error by ≈ cond(H)·ε (measured: a first
+  // correction of 3e-9 relative is followed by 8e-17 at λΔt = 0.025 and 0.125), so a second
+  // pass runs only after a large first correction.
+  double refine_step = 1e-7;
+  int refine_passes = 3;
+  // The covariance recursion of compute_marginals() reuses the last cross block on a steady
+  // stretch once Σ differs from Σ two knots back by at most this, relative to its largest entry.
+  double steady_covariance = 1e-11;
+};
+inline constexpr JaSolveThresholds ja_solve_thresholds{};
+
 class JaSystem {
  public:
   // `recycle`: an earlier system whose buffers this one takes over (left empty; JaSmoother).
@@ -100,6 +136,47 @@ class JaSystem {
     Mat3 r_next;  // R_i,i+1
   };
 
+  // The state-space factorisation's forward sweep over the knots: what one knot's QR step
+  // carries to the next.
+  struct Sweep {
+    Small prior_r, prior_z;  // information carried to the next knot (compact coordinates)
+    // The steady-state transform of an even, gap-free stretch (its map [z_i; carried] =
+    // steady_map [carried; a y_i], the factor and log det it repeats, the step and weight).
+    bool steady = false;
+    int steady_factor = -1;
+    double steady_log_det = 0.0, steady_h = 0.0, steady_w = 0.0;
+    Eigen::Matrix<double, 6, 4> steady_map;
+    Block carried = Block::Zero();  // prior_z padded, in the steady stretch
+    double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
+    double smallest_change = std::numeric_limits<double>::infinity();  // of R on this even stretch
+    int stalled = 0;     // steps since the change last reached a new low (below steady_floor)
+    Mat3 m_phi, m_root;  // M(h) Φ(h) and M(h) of the last step length seen (root_h)
+  };
+
+  // solve() at the λ already solved: refines the solution if asked and not yet refined. Where
+  // the banded form's refinement does not converge, the state-space form solves again.
+  void refine_current();
+  // The banded form at λ; false where it does not apply at this λΔt or does not converge.
+  bool solve_banded(double lambda, bool refined);
+  // The state-space form at λ: factor_state_space(), back substitution, refinement if asked.
+  void solve_state_space(double lambda, bool refined);
+  // R and z with R x = z (buffer_), knot by knot: steady_stretch where the transform is
+  // frozen, interior_knot for the other knots with three free entries on both sides,
+  // end_knot for the first and last knots and their neighbours. Sets log_det_.
+  void factor_state_space(double lambda);
+  // The square root of a knot's data weight λ̃⁶ w̃_i (0 at gaps and fixed positions).
+  double data_root(Eigen::Index i) const;
+  // Knots from i on that repeat the frozen steady-state transform; returns the first that
+  // does not (always before the last two knots).
+  Eigen::Index steady_stretch(Sweep& sweep, std::vector<Block>& z, Eigen::Index i);
+  // An interior knot: the 7 × 9 QR unrolled at compile time; freezes the transform once R has
+  // converged (JaSolveThresholds::steady_*).
+  void interior_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a);
+  // Any other knot, at its own size in compact coordinates of the free entries. Throws
+  // InputError on a pivot below JaSolveThresholds::pivot.
+  void end_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a);
+  void update_interval(Sweep& sweep, Eigen::Index i) const;  // m_root, m_phi for h_(i)
+
   int width(Eigen::Index knot) const;                 // free entries at a knot
   Small free_columns(const Mat3& a, Eigen::Index knot) const;  // a · E_knot
   Block fixed_part(Eigen::Index knot) const;           // v_knot: fixed values, 0 elsewhere
@@ -114,7 +191,8 @@ class JaSystem {
   double refine();
   // u = R⁻¹ v by back substitution (u may be v), over the coordinate columns; padding 0.
   void back_substitute(const std::vector<Block>& v, std::vector<Block>& u) const;
-  void refine_to_precision();  // refine() until a pass corrects by ≤ 1e-7 relative (≤ 3 passes)
+  // refine() until a pass corrects by ≤ JaSolveThresholds::refine_step (≤ refine_passes).
+  void refine_to_precision();
 
   double scale_ = 1.0;
   Eigen::VectorXd tau_, h_, w_;
@@ -138,7 +216,7 @@ class JaSystem {
   std::vector<Mat3> sigma_, cross_;
   double trace_ = 0.0;
   bool corrected_ = false;
-  bool even_grid_ = false;  // t_i = t₀ + i·scale_ to 1e-8 of a step
+  bool even_grid_ = false;  // t_i = t₀ + i·scale_ to JaSolveThresholds::even_grid of a step
   bool use_banded_ = false, banded_solution_ = false;
   BandedJa banded_;
 };
