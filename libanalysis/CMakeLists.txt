@@ -22,6 +22,11 @@ add_library(motionkit_analysis
   src/models/macc.cpp
   src/smoothing/ja_system.cpp
   src/smoothing/ja_banded.cpp
+  src/smoothing/ja_banded_symbol.cpp
+  src/smoothing/ja_banded_cascade.cpp
+  src/smoothing/ja_banded_corner.cpp
+  src/smoothing/ja_banded_refine.cpp
+  src/smoothing/ja_banded_kinematics.cpp
   src/smoothing/ja_ends.cpp
   src/smoothing/ja.cpp
   src/smoothing/lambda_selection.cpp

@@ -30,13 +30,14 @@
 // residuals ρ = Δ³(y + e) − λ̃⁶ G η computed that way in plain double, but for the first and
 // last few decay lengths, where they are taken in long double. Everything is O(N);
 // derivatives are local, exact formulas of y, e and γ (docs/smoothing.md, "The banded form").
+// The steps (symbol, cascades, corners, refinement, kinematics) each have their own source file
+// (ja_banded_steps.hpp).
 
 #include <Eigen/Core>
 #include <array>
-#include <complex>
-#include <optional>
 #include <vector>
 
+#include "ja_banded_steps.hpp"
 #include "motionkit/core/kinematics.hpp"
 
 namespace motionkit::detail {
@@ -78,16 +79,15 @@ class BandedJa {
   // the caller), scaled-time derivative k multiplied by unscale[k].
   void kinematics(Kinematics& out, const std::array<double, 6>& unscale, int last_order) const;
 
+  // After solve(): out = μ A⁻¹ rhs on rows [0, rows), column by column (rhs m × out.cols(),
+  // column-major; rows < m: rhs is zero beyond a block whose response has decayed by `rows`);
+  // out may be rhs. The cascades give (c F Fᵀ)⁻¹, the corners' Woodbury term the rest.
+  void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
+  Eigen::Index unknowns() const { return m_; }  // m = N − 3
+  Eigen::Index decay_length() const { return decay_; }  // rows over which F⁻¹'s impulse response decays to 1e-20
+
  private:
-  // Recursion coefficients: section 1 is x_n = b_n + p x_{n−1}; section 2, the other two
-  // roots, in delta form d_n = x_n + r2 d_{n−1} − q z_{n−1}, z_n = z_{n−1} + d_n, with
-  // r2 = p₂ p₃ and q = (1 − p₂)(1 − p₃).
-  struct Cascade {
-    double p = 0.0, r2 = 0.0, q = 0.0;
-    double one_minus_p = 0.0;                     // −u₁, kept apart from p for precision
-    std::array<std::complex<double>, 3> roots{};  // p_k, |p_k| < 1
-  };
-  static std::optional<Cascade> factor_symbol(double lambda6);
+  using Cascade = banded::Cascade;
   // A column of V = (c F Fᵀ)⁻¹ U: values on rows [offset, offset + size), 0 elsewhere.
   struct Piece {
     Eigen::Index offset = 0;
@@ -97,9 +97,11 @@ class BandedJa {
       return i >= 0 && i < values.size() ? values(i) : Wide(0);
     }
   };
-  // out = μ A⁻¹ rhs on rows [0, rows), column by column (rows < m: rhs is zero beyond a block
-  // whose response has decayed by `rows`); out may be rhs.
-  void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
+  // The corners A − c F Fᵀ = U C Uᵀ and what the Woodbury identity needs of them: V's columns
+  // (pieces_), S⁻¹ C (s_inv_c_) and det S, from F⁻¹'s impulse response h.
+  void factor_corners(const std::vector<Wide>& h);
+  // dof (trace_) and log det H (log_det_) of the factored system, from h as above.
+  void summarise(const std::vector<Wide>& h);
   // log det H_dd − log det G for n samples (both free of λ).
   static double log_det_free_of_lambda(Eigen::Index n);
   // e_i = r_i − y_i = (∇³η)_i / w̃_i on rows [from, to) of e_, η = eta_ + eta_lo_.
@@ -126,6 +128,7 @@ class BandedJa {
   std::array<Piece, 4> pieces_;
   std::array<Eigen::Index, 4> rows_{};  // U's rows: 0, 1, 2, m − 1
   Wide4 s_inv_c_;                        // S⁻¹ C
+  Wide s_det_ = 1;                       // det S
   Eigen::MatrixXd eta_, eta_lo_;         // m × d: η = μ γ = eta_ + eta_lo_ (a pair of doubles)
   Eigen::MatrixXd rho_;                  // m × d: residuals and corrections
   Eigen::MatrixXd e_;                    // N × d: r − y
