@@ -38,6 +38,7 @@
 #include <vector>
 
 #include "ja_banded_steps.hpp"
+#include "ja_thresholds.hpp"
 #include "motionkit/core/kinematics.hpp"
 
 namespace motionkit::detail {
@@ -48,15 +49,11 @@ class BandedJa {
   using WideVector = Eigen::Matrix<Wide, Eigen::Dynamic, 1>;
   using Wide4 = Eigen::Matrix<Wide, 4, 4>;
 
-  // The smallest trial the banded form takes (shorter ones gain nothing).
-  static constexpr Eigen::Index min_samples = 16;
-  // Below this λΔt the refinement stops converging (measured: converges at 0.015, not at 0.01).
-  static constexpr double min_lambda_step = 0.012;
-
-  // Solves for y (N × d, N ≥ min_samples, no NaN) at unit steps with λ̃⁶ = (λ · step)⁶ > 0.
+  // Solves for y (N × d, N ≥ 8 (JaSystem passes N ≥ JaSolveThresholds::banded_min_samples), no NaN) at unit steps with λ̃⁶ = (λ · step)⁶ > 0.
   // y must outlive the solution. `refined`: refine() too (positions to their last bit and
   // derivatives to working precision; RSS, dof, log det and the penalty do not need it).
-  // Returns false where the refinement does not converge (λΔt below ≈ 0.012) or the symbol's
+  // Returns false where the refinement does not converge (λΔt below ≈ 0.012,
+  // JaSolveThresholds::banded_*) or the symbol's
   // roots are not found; the state-space form then takes over.
   bool solve(const Eigen::MatrixXd& y, double lambda6, bool refined = true);
   // Refines η = μ γ, held as a pair of doubles, with residuals Qᵀ y − A γ = Δ³(y + e) −

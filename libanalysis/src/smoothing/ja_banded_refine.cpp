@@ -162,6 +162,7 @@ bool BandedJa::refine() {
   // leaves a residual (measured: ×5e-4 per pass at λΔt = 0.02), on a leading block long enough
   // for a correction there to decay: 3 decay lengths of residual, one more of response.
   const double scale = rhs_scale_;
+  const JaSolveThresholds& limits = ja_solve_thresholds;
   double last = residual(rho_, m);
   apply_inverse(rho_.data(), rho_, m);
   accumulate(m);
@@ -169,14 +170,14 @@ bool BandedJa::refine() {
   for (int pass = 0;; ++pass) {
     rho_.middleRows(window, block - window).setZero();
     const double now = residual(rho_, window);
-    // Converged below 1e-14 of the right-hand side (the floor measured ≈ 2e-16), or stalled
-    // above it (at 6e-11 the first knot's acceleration was still off by 6e-7 of its range).
-    if (now <= 1e-14 * scale) break;
-    if (!(now < 0.25 * last)) {
-      if (now <= 1e-12 * scale) break;
+    // Converged, or stalled at the rounding floor; otherwise not converging
+    // (JaSolveThresholds::banded_*).
+    if (now <= limits.banded_converged * scale) break;
+    if (!(now < limits.banded_shrink * last)) {
+      if (now <= limits.banded_stalled * scale) break;
       return false;
     }
-    if (pass == 8) return false;
+    if (pass == limits.banded_passes) return false;
     apply_inverse(rho_.data(), rho_, block);
     accumulate(block);
     last = now;

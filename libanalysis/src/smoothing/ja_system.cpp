@@ -256,7 +256,7 @@ JaSystem::JaSystem(const Eigen::VectorXd& t, const Eigen::MatrixXd& y, JaBoundar
 
   // The banded form needs an even grid (taken as τ_i = i, JaSolveThresholds::even_grid), no gaps
   // and free ends.
-  use_banded_ = n >= BandedJa::min_samples && even_grid_ && observed_ == n && free_ends();
+  use_banded_ = n >= ja_solve_thresholds.banded_min_samples && even_grid_ && observed_ == n && free_ends();
 }
 
 void JaSystem::use_state_space() {
@@ -371,10 +371,10 @@ void JaSystem::refine_current() {
 }
 
 bool JaSystem::solve_banded(double lambda, bool refined) {
-  // The banded form where its refinement converges (λΔt ≥ BandedJa::min_lambda_step); the
+  // The banded form where its refinement converges (JaSolveThresholds::banded_min_lambda_step); the
   // state-space form for smaller λΔt. Both give log det H in full, so a λ search may cross.
   lambda6_ = std::pow(lambda * scale_, 6);
-  if (!(lambda * scale_ >= BandedJa::min_lambda_step && banded_.solve(y_, lambda6_, refined))) return false;
+  if (!(lambda * scale_ >= ja_solve_thresholds.banded_min_lambda_step && banded_.solve(y_, lambda6_, refined))) return false;
   banded_solution_ = true;
   log_det_ = banded_.log_det();
   trace_ = banded_.trace_hat();

@@ -13,8 +13,9 @@
 // Boundary conditions fix state entries at the first or last knot; they are eliminated.
 //
 // Evenly sampled, gap-free trials with free ends are solved in the banded form instead
-// (ja_banded.hpp) wherever λΔt ≥ 0.012: exact too, ≈ 4× faster to solve, without the states'
-// covariances. Bands switch such a system to the state-space form.
+// (ja_banded.hpp) wherever λΔt ≥ JaSolveThresholds::banded_min_lambda_step (ja_thresholds.hpp):
+// exact too, ≈ 4× faster to solve, without the states' covariances. Bands switch such a system
+// to the state-space form.
 
 #include <Eigen/Core>
 #include <array>
@@ -23,6 +24,7 @@
 
 #include "ja_banded.hpp"
 #include "ja_ends.hpp"
+#include "ja_thresholds.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
 
@@ -38,41 +40,6 @@ Mat3 transition(double h);
 Mat3 interval_precision(double h);  // Q(h)⁻¹
 Mat3 interval_root(double h);       // M(h), upper triangular
 
-// Every numeric threshold of JaSystem's solve (the state-space factorisation, the refinement,
-// the covariance recursion) and of its grid test. All are relative, dimensionless; the banded
-// form's own limits are BandedJa::min_samples and BandedJa::min_lambda_step (ja_banded.hpp).
-struct JaSolveThresholds {
-  // An even grid: every time within this fraction of a step of t₀ + i·Δt. Taking such a grid
-  // as τ_i = i moves the fit by about this fraction of its change over a step.
-  double even_grid = 1e-8;
-  // Two step lengths (or two trapezoid weights) are equal when they differ by at most this,
-  // relative: steps of an evenly sampled trial differ in their last bits only (t₀ + i·Δt
-  // rounded), and 1e-10 lies far below any timing precision.
-  double equal_step = 1e-10;
-  // Freezing the steady-state transform on even, gap-free stretches: the relative change of the
-  // carried factor R from one knot to the next. At or below `steady_change` it is at the
-  // rounding floor (usually ≈ 3e-13). At small λΔt the floor can sit above that, so a change
-  // at or below `steady_floor` that has not reached a new low for `steady_stalled` knots counts
-  // as the floor too (a 10⁵-sample trial at λΔt ≈ 0.01 otherwise never froze).
-  double steady_change = 1e-12;
-  double steady_floor = 1e-11;
-  int steady_stalled = 16;
-  // A pivot of R (the end knots' factor) smaller than this times the block's largest entry
-  // means the observed samples and boundary conditions do not determine the fit (InputError).
-  // The interior pivots are never tested: R_ii there contains the interval's full-rank M Φ.
-  double pivot = 1e-13;
-  // Iterative refinement of the state-space solution: a further pass follows while the last
-  // one moved the positions by more than `refine_step` of their largest value, up to
-  // `refine_passes` passes in all. Each pass shrinks the error by ≈ cond(H)·ε (measured: a first
-  // correction of 3e-9 relative is followed by 8e-17 at λΔt = 0.025 and 0.125), so a second
-  // pass runs only after a large first correction.
-  double refine_step = 1e-7;
-  int refine_passes = 3;
-  // The covariance recursion of compute_marginals() reuses the last cross block on a steady
-  // stretch once Σ differs from Σ two knots back by at most this, relative to its largest entry.
-  double steady_covariance = 1e-11;
-};
-inline constexpr JaSolveThresholds ja_solve_thresholds{};
 
 class JaSystem {
  public:
