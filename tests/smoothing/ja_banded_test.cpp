@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "smoothing/ja_banded.hpp"
+#include "smoothing/ja_banded_cascade.hpp"
 #include "smoothing/ja_system.hpp"
 
 namespace motionkit::detail {

@@ -5,6 +5,7 @@
 #include <complex>
 
 #include "ja_banded.hpp"
+#include "ja_banded_cascade.hpp"
 
 namespace motionkit::detail {
 

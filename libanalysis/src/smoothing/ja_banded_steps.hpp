@@ -2,8 +2,8 @@
 // Internal: the steps of the banded JA solve (ja_banded.hpp), one source file each:
 //
 //   ja_banded_symbol.cpp      factor_symbol: a(z) = c f(z) f(1/z), the three roots inside
-//   ja_banded_cascade.cpp     impulse_response, apply_cascades: (c F Fᵀ)⁻¹ as a causal and an
-//                             anticausal recursion
+//   ja_banded_cascade.hpp/.cpp  apply_cascades, impulse_response: (c F Fᵀ)⁻¹ as a causal and
+//                             an anticausal recursion
 //   ja_banded_corner.cpp      BandedJa::factor_corners, apply_inverse: the corners U C Uᵀ by
 //                             the Woodbury identity, giving μ A⁻¹
 //   ja_banded_refine.cpp      BandedJa::refine and its residuals: η to its last bit
@@ -60,13 +60,7 @@ T cascade_step(T in, T& x1, T& dd, T& z, double p, double r2, double q) {
 // decayed to 1e-20 of its peak (at least 33 rows). Its length is the decay length.
 std::vector<Wide> impulse_response(const Cascade& cascade, Eigen::Index m);
 
-// out = scale · F⁻ᵀ F⁻¹ in on rows [0, rows) of d columns (column c at c · stride), the causal
-// pass then the anticausal one; out may be in. With warm > 0 and rows ≥ 4 warm each pass runs
-// in two halves at once (twice the recursions in flight): the second half starts `warm` rows
-// early from a zero state, and the response to what it missed has decayed to 1e-20 of its
-// peak by its own rows when warm is the decay length of F⁻¹.
-void apply_cascades(const Cascade& cascade, const double* in, double* out, Eigen::Index stride, Eigen::Index rows,
-                    Eigen::Index d, double scale, Eigen::Index warm);
+// apply_cascades (ja_banded_cascade.hpp): F⁻ᵀ F⁻¹ by the two recursions.
 
 // Δ³ of (v₀, v₁, v₂, v₃) = v₃ − 3v₂ + 3v₁ − v₀ as three rounds of first differences: on a
 // finely sampled smooth sequence neighbours are within a factor 2, so each round is exact
