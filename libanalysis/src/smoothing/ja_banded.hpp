@@ -49,12 +49,12 @@ class BandedJa {
   using WideVector = Eigen::Matrix<Wide, Eigen::Dynamic, 1>;
   using Wide4 = Eigen::Matrix<Wide, 4, 4>;
 
-  // Solves for y (N × d, N ≥ 8 (JaSystem passes N ≥ JaSolveThresholds::banded_min_samples), no NaN) at unit steps with λ̃⁶ = (λ · step)⁶ > 0.
-  // y must outlive the solution. `refined`: refine() too (positions to their last bit and
-  // derivatives to working precision; RSS, dof, log det and the penalty do not need it).
-  // Returns false where the refinement does not converge (λΔt below ≈ 0.012,
-  // JaSolveThresholds::banded_*) or the symbol's
-  // roots are not found; the state-space form then takes over.
+  // Solves for y (N × d, N ≥ 8, no NaN; JaSystem passes N ≥ JaSolveThresholds::
+  // banded_min_samples) at unit steps with λ̃⁶ = (λ · step)⁶ > 0. y must outlive the solution.
+  // `refined`: refine() too (positions to their last bit and derivatives to working precision;
+  // RSS, dof, log det and the penalty do not need it). Returns false where the refinement does
+  // not converge (λΔt below ≈ 0.012; JaSolveThresholds::banded_*) or the symbol's roots are not
+  // found; the state-space form then takes over.
   bool solve(const Eigen::MatrixXd& y, double lambda6, bool refined = true);
   // Refines η = μ γ, held as a pair of doubles, with residuals Qᵀ y − A γ = Δ³(y + e) −
   // λ̃⁶ G η: e = W̃⁻¹ ∇³η lies far below η's last bit (|∇³η| / |η| ≈ 1e-6 at λΔt = 0.02), and
@@ -81,7 +81,6 @@ class BandedJa {
   // out may be rhs. The cascades give (c F Fᵀ)⁻¹, the corners' Woodbury term the rest.
   void apply_inverse(const double* rhs, Eigen::MatrixXd& out, Eigen::Index rows) const;
   Eigen::Index unknowns() const { return m_; }  // m = N − 3
-  Eigen::Index decay_length() const { return decay_; }  // rows over which F⁻¹'s impulse response decays to 1e-20
 
  private:
   using Cascade = banded::Cascade;
