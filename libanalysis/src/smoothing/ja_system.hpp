@@ -13,8 +13,9 @@
 // Boundary conditions fix state entries at the first or last knot; they are eliminated.
 //
 // Evenly sampled, gap-free trials with free ends are solved in the banded form instead
-// (ja_banded.hpp) wherever λΔt ≥ 0.012: exact too, ≈ 4× faster to solve, without the states'
-// covariances. Bands switch such a system to the state-space form.
+// (ja_banded.hpp) wherever λΔt ≥ JaSolveThresholds::banded_min_lambda_step (ja_thresholds.hpp):
+// exact too, ≈ 4× faster to solve, without the states' covariances. Bands switch such a system
+// to the state-space form.
 
 #include <Eigen/Core>
 #include <array>
@@ -23,6 +24,7 @@
 
 #include "ja_banded.hpp"
 #include "ja_ends.hpp"
+#include "ja_thresholds.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_selection.hpp"
 
@@ -37,6 +39,7 @@ using Block = Eigen::Matrix3d;
 Mat3 transition(double h);
 Mat3 interval_precision(double h);  // Q(h)⁻¹
 Mat3 interval_root(double h);       // M(h), upper triangular
+
 
 class JaSystem {
  public:
@@ -100,6 +103,47 @@ class JaSystem {
     Mat3 r_next;  // R_i,i+1
   };
 
+  // The state-space factorisation's forward sweep over the knots: what one knot's QR step
+  // carries to the next.
+  struct Sweep {
+    Small prior_r, prior_z;  // information carried to the next knot (compact coordinates)
+    // The steady-state transform of an even, gap-free stretch (its map [z_i; carried] =
+    // steady_map [carried; a y_i], the factor and log det it repeats, the step and weight).
+    bool steady = false;
+    int steady_factor = -1;
+    double steady_log_det = 0.0, steady_h = 0.0, steady_w = 0.0;
+    Eigen::Matrix<double, 6, 4> steady_map;
+    Block carried = Block::Zero();  // prior_z padded, in the steady stretch
+    double root_h = -1.0, prev_h = -1.0, prev_w = -1.0;
+    double smallest_change = std::numeric_limits<double>::infinity();  // of R on this even stretch
+    int stalled = 0;     // steps since the change last reached a new low (below steady_floor)
+    Mat3 m_phi, m_root;  // M(h) Φ(h) and M(h) of the last step length seen (root_h)
+  };
+
+  // solve() at the λ already solved: refines the solution if asked and not yet refined. Where
+  // the banded form's refinement does not converge, the state-space form solves again.
+  void refine_current();
+  // The banded form at λ; false where it does not apply at this λΔt or does not converge.
+  bool solve_banded(double lambda, bool refined);
+  // The state-space form at λ: factor_state_space(), back substitution, refinement if asked.
+  void solve_state_space(double lambda, bool refined);
+  // R and z with R x = z (buffer_), knot by knot: steady_stretch where the transform is
+  // frozen, interior_knot for the other knots with three free entries on both sides,
+  // end_knot for the first and last knots and their neighbours. Sets log_det_.
+  void factor_state_space(double lambda);
+  // The square root of a knot's data weight λ̃⁶ w̃_i (0 at gaps and fixed positions).
+  double data_root(Eigen::Index i) const;
+  // Knots from i on that repeat the frozen steady-state transform; returns the first that
+  // does not (always before the last two knots).
+  Eigen::Index steady_stretch(Sweep& sweep, std::vector<Block>& z, Eigen::Index i);
+  // An interior knot: the 7 × 9 QR unrolled at compile time; freezes the transform once R has
+  // converged (JaSolveThresholds::steady_*).
+  void interior_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a);
+  // Any other knot, at its own size in compact coordinates of the free entries. Throws
+  // InputError on a pivot below JaSolveThresholds::pivot.
+  void end_knot(Sweep& sweep, std::vector<Block>& z, Eigen::Index i, double a);
+  void update_interval(Sweep& sweep, Eigen::Index i) const;  // m_root, m_phi for h_(i)
+
   int width(Eigen::Index knot) const;                 // free entries at a knot
   Small free_columns(const Mat3& a, Eigen::Index knot) const;  // a · E_knot
   Block fixed_part(Eigen::Index knot) const;           // v_knot: fixed values, 0 elsewhere
@@ -114,7 +158,8 @@ class JaSystem {
   double refine();
   // u = R⁻¹ v by back substitution (u may be v), over the coordinate columns; padding 0.
   void back_substitute(const std::vector<Block>& v, std::vector<Block>& u) const;
-  void refine_to_precision();  // refine() until a pass corrects by ≤ 1e-7 relative (≤ 3 passes)
+  // refine() until a pass corrects by ≤ JaSolveThresholds::refine_step (≤ refine_passes).
+  void refine_to_precision();
 
   double scale_ = 1.0;
   Eigen::VectorXd tau_, h_, w_;
@@ -138,7 +183,7 @@ class JaSystem {
   std::vector<Mat3> sigma_, cross_;
   double trace_ = 0.0;
   bool corrected_ = false;
-  bool even_grid_ = false;  // t_i = t₀ + i·scale_ to 1e-8 of a step
+  bool even_grid_ = false;  // t_i = t₀ + i·scale_ to JaSolveThresholds::even_grid of a step
   bool use_banded_ = false, banded_solution_ = false;
   BandedJa banded_;
 };
