@@ -49,7 +49,7 @@ struct Page {
 class Reporter {
  public:
   Reporter(std::filesystem::path results, const ReportOptions& options)
-      : options_(options), study_(read_study(results)) {
+      : options_(options), file_(results), study_(read_study(file_)) {
     if (!options_.trial.empty()) {
       const size_t slash = options_.trial.find('/');
       chosen_subject_ = options_.trial.substr(0, slash);
@@ -85,6 +85,7 @@ class Reporter {
 
  private:
   ReportOptions options_;
+  ResultsReader file_;  // the results file, open for the whole report
   StudyData study_;
   std::string chosen_subject_, chosen_trial_;
   // The index page draws one Fitts panel per subject above this many subjects.
@@ -312,7 +313,7 @@ class Reporter {
     for (size_t i = 0; i < refs.size() && !chosen; ++i) {
       if (!chosen_subject_.empty()) {
         if (subject == chosen_subject_ && refs[i].trial == chosen_trial_) chosen = i;
-      } else if (has_movements(study_.path, refs[i])) {
+      } else if (has_movements(file_, refs[i])) {
         chosen = i;
       }
     }
@@ -340,7 +341,7 @@ class Reporter {
     page.body += "<h3>" + escape_xml(ref.trial) + "</h3>\n";
     TrialData data;
     try {
-      data = read_trial_data(study_.path, ref);
+      data = read_trial_data(file_, ref);
     } catch (const InputError& e) {
       page.add(missing_figure(id, std::string("Not drawn: ") + e.what()));
       return;
@@ -357,7 +358,7 @@ class Reporter {
     page.body += "<h2>Derivatives and the λ trade-off: trial " + escape_xml(ref.trial) + "</h2>\n";
     DerivativeData data;
     try {
-      data = derivative_data(read_trial_data(study_.path, ref), options_.lambda_points);
+      data = derivative_data(read_trial_data(file_, ref), options_.lambda_points);
     } catch (const InputError& e) {
       page.add(missing_figure("derivatives", std::string("No derivative or λ panels: ") + e.what() + "."));
       return;

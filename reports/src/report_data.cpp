@@ -9,27 +9,25 @@
 
 namespace motionkit::report {
 
-// The results API opens the file once per call (io/results.hpp has no reader object), so
-// each table below is one open.
-StudyData read_study(const std::filesystem::path& path) {
+StudyData read_study(const ResultsReader& file) {
   StudyData s;
-  s.path = path;
-  s.contents = inspect_results(path);
+  s.path = file.label();
+  s.contents = file.contents();
   for (const char* scenario : {"none", "push", "target", "generalization", "continuous"}) {
-    if (auto t = read_table(path, std::string("benchmark/") + scenario)) s.benchmark.emplace_back(scenario, std::move(*t));
+    if (auto t = file.table(std::string("benchmark/") + scenario)) s.benchmark.emplace_back(scenario, std::move(*t));
   }
-  s.tradeoff = read_table(path, "benchmark/tradeoff");
-  s.benchmark_summary = read_table(path, "benchmark/summary");
-  s.benchmark_tests = read_table(path, "benchmark/wilcoxon");
+  s.tradeoff = file.table("benchmark/tradeoff");
+  s.benchmark_summary = file.table("benchmark/summary");
+  s.benchmark_tests = file.table("benchmark/wilcoxon");
   if (!s.contents.has_summary && s.benchmark.empty()) {
-    throw InputError(path.string() + ": no /summary tables (motionkit run) and no /benchmark tables "
+    throw InputError(s.path.string() + ": no /summary tables (motionkit run) and no /benchmark tables "
                      "(motionkit benchmark-mg): nothing to report");
   }
-  s.movements = read_table(path, "summary/movements").value_or(Table());
-  s.subjects = read_table(path, "summary/subjects").value_or(Table());
-  s.failures = read_table(path, "summary/failures").value_or(Table());
-  s.fitts = read_table(path, "summary/fitts").value_or(Table());
-  s.fitts_conditions = read_table(path, "summary/fitts_conditions").value_or(Table());
+  s.movements = file.table("summary/movements").value_or(Table());
+  s.subjects = file.table("summary/subjects").value_or(Table());
+  s.failures = file.table("summary/failures").value_or(Table());
+  s.fitts = file.table("summary/fitts").value_or(Table());
+  s.fitts_conditions = file.table("summary/fitts_conditions").value_or(Table());
   for (size_t i = 0; i < s.contents.trials.size(); ++i) {
     const auto& tc = s.contents.trials[i];
     if (!s.trials_of.count(tc.subject)) s.subject_order.push_back(tc.subject);
@@ -38,24 +36,24 @@ StudyData read_study(const std::filesystem::path& path) {
   return s;
 }
 
-TrialData read_trial_data(const std::filesystem::path& path, const TrialRef& ref) {
-  ReadResult r = read_results(path, {}, ref.index, 1);
-  if (r.trials.empty()) throw InputError(path.string() + ": trial " + ref.subject + "/" + ref.trial + " cannot be read");
+TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref) {
+  ReadResult r = file.trials({}, ref.index, 1);
+  if (r.trials.empty()) throw InputError(file.label() + ": trial " + ref.subject + "/" + ref.trial + " cannot be read");
   TrialData d;
   d.ref = ref;
   d.trial = std::move(r.trials.front());
-  d.smooth = read_trial_kinematics(path, d.trial, "smooth");
-  d.movements = read_trial_table(path, d.trial, "movements");
-  d.minjerk = read_trial_table(path, d.trial, "fits/minjerk");
-  d.macc = read_trial_table(path, d.trial, "fits/macc");
+  d.smooth = file.trial_kinematics(d.trial, "smooth");
+  d.movements = file.trial_table(d.trial, "movements");
+  d.minjerk = file.trial_table(d.trial, "fits/minjerk");
+  d.macc = file.trial_table(d.trial, "fits/macc");
   return d;
 }
 
-bool has_movements(const std::filesystem::path& path, const TrialRef& ref) {
-  Trial named;  // read_trial_table needs the subject and id only
+bool has_movements(const ResultsReader& file, const TrialRef& ref) {
+  Trial named;  // trial_table needs the subject and id only
   named.subject = ref.subject;
   named.id = ref.trial;
-  const auto m = read_trial_table(path, named, "movements");
+  const auto m = file.trial_table(named, "movements");
   return m && m->rows() > 0;
 }
 

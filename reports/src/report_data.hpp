@@ -35,9 +35,9 @@ struct StudyData {
   std::map<std::string, std::vector<TrialRef>> trials_of;        // subject → its trials in file order
 };
 
-// Reads `path`'s contents and tables. Throws InputError for a file that is not a motionkit
-// results file, or has neither /summary nor /benchmark tables.
-StudyData read_study(const std::filesystem::path& path);
+// Reads the contents and tables of the file `file` has open (its label is StudyData::path).
+// Throws InputError for a file that has neither /summary nor /benchmark tables.
+StudyData read_study(const ResultsReader& file);
 
 // One trial's samples and what `run` stored for it; an absent stage is nullopt.
 struct TrialData {
@@ -48,10 +48,10 @@ struct TrialData {
 };
 
 // Throws InputError when the trial cannot be read.
-TrialData read_trial_data(const std::filesystem::path& path, const TrialRef& ref);
+TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref);
 
 // Whether the trial has a movements table with at least one row (read_trial_table; cheap).
-bool has_movements(const std::filesystem::path& path, const TrialRef& ref);
+bool has_movements(const ResultsReader& file, const TrialRef& ref);
 
 // The derivative comparison (paper 000 Fig. 5) and the λ trade-off (Fig. 7) of one trial: the
 // stored JA smooth beside repeated finite differences and a FIR at the JA's cutoff, and the
