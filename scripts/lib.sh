@@ -6,11 +6,12 @@ MOTIONKIT_PACKAGES=(
   libeigen3-dev libceres-dev libboost-program-options-dev libhdf5-dev libmatio-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-pandas
+  python3-dev pybind11-dev
 )
 
-# The test suite also renders the report in a browser, and compares SPARC with an
-# independent SciPy computation (bench/sparc_reference.py).
-MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy)
+# The test suite also renders the report in a browser, compares SPARC with an independent
+# SciPy computation (bench/sparc_reference.py) and runs the Python package's tests (pytest).
+MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest)
 
 # ensure_packages [extra packages...]
 ensure_packages() {

@@ -1,0 +1,302 @@
+"""motionkit: movement recordings into smoothed derivatives, model fits, invariants and
+Fitts' law statistics (docs/python.md).
+
+The same C++ library as the ``motionkit`` command line: the numbers are the command's to the
+last bit. Arrays are numpy float64 (N samples × d coordinates, times in s, positions in the
+trial's unit); tables are pandas DataFrames. Errors are ``motionkit.Error`` and its
+subclasses: ``InputError`` and ``OptionError`` (both ``ValueError``) and ``IoError``
+(``OSError``), with the library's message.
+"""
+
+import os
+import shutil
+import subprocess
+
+import numpy as np
+
+from . import _motionkit
+from ._motionkit import Error, InputError, IoError, OptionError, Trial
+from ._tables import to_frame
+
+__version__ = _motionkit.__version__
+
+__all__ = [
+    "Error", "InputError", "OptionError", "IoError", "Trial", "Study", "Smoothed", "Results",
+    "Analysis", "read", "from_arrays", "smooth", "analyse", "run", "open_results",
+]
+
+
+class Study(list):
+    """The trials read from one or more inputs (a list of ``Trial``), with ``failures``: the
+    trials that could not be read, each a dict (source_file, subject, trial, message)."""
+
+    def __init__(self, trials, failures):
+        super().__init__(trials)
+        self.failures = failures
+
+    def subjects(self):
+        """Subject ids in first-seen order."""
+        return list(dict.fromkeys(t.subject for t in self))
+
+    def __repr__(self):
+        return f"<motionkit.Study: {len(self)} trials of {len(self.subjects())} subjects, {len(self.failures)} failed>"
+
+
+def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="s", markers=None,
+         mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None):
+    """Read trials from files or folders, in any format the command line reads: CSV/TSV, TRC,
+    C3D, MATLAB .mat and motionkit HDF5 results (the format from the file's first bytes, else
+    its extension). A folder stands for the files in it.
+
+    columns: role → column name for CSV (roles t, x, y, z, trial, subject), a dict or the
+        command line's "t=time,x=px,y=py".
+    subject: the subject id of trials whose file names none.
+    unit: the position unit of CSV/.mat (which state none; default m); for TRC/C3D it
+        overrides the file's. to_unit: convert lengths to m, cm or mm.
+    time_unit: "s" or "ms" (CSV/.mat time columns).
+    markers: TRC/C3D markers to read (default all, one trial each).
+    mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
+    rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
+    invalid_when: "COLUMN[=VALUE]" (or a list of them): CSV samples marked unreliable.
+
+    Returns a Study (a list of Trial, with .failures). Raises InputError for a file that
+    cannot be read at all; a bad trial is listed in .failures and the others are kept.
+    """
+    if not paths:
+        raise TypeError("read() needs at least one path")
+    options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
+                   markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
+                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
+    trials, failures = _motionkit._read([os.fspath(p) for p in paths], options)
+    return Study(trials, failures)
+
+
+def from_arrays(t, positions, *, subject="subject", id="1", unit="m", metadata=None, invalid=None):
+    """A Trial from arrays: t (s, [N], strictly increasing) and positions (N × d, d = 1–3, or
+    [N] for one coordinate; NaN marks a missing sample). Raises InputError naming the rule an
+    array breaks."""
+    trial = Trial()
+    trial.subject = subject
+    trial.id = str(id)
+    trial.unit = unit
+    trial.t = np.asarray(t, dtype=float)
+    trial.positions = np.asarray(positions, dtype=float)
+    if invalid is not None:
+        trial.invalid = np.asarray(invalid, dtype=np.uint8)
+    if metadata:
+        trial.metadata = dict(metadata)
+    trial.source_file = "<arrays>"
+    trial.validate()
+    return trial
+
+
+_DERIVATIVES = ("position", "velocity", "acceleration", "jerk", "snap", "crackle")
+
+
+class Smoothed:
+    """A smoothed trajectory: ``t`` (s) and ``position`` … ``crackle`` (N × d, unit/s^k), their
+    posterior SDs ``position_sd`` … (with bands=True; None otherwise), ``support`` (per sample:
+    0 none — the outputs are NaN —, 1 observed, 2 a bridged gap), ``lam`` and ``cutoff_hz`` per
+    derivative order (JA: λ in 1/s and λ/2π in Hz), ``method``, ``lambda_mode``, ``dof``,
+    ``noise_sd`` (the trial's unit), ``segments`` ((first, last, start_t, stop_t, observed)
+    of each stretch fitted on its own) and ``parameters`` (every option that shaped it)."""
+
+    def __init__(self, result):
+        for name in _DERIVATIVES:
+            setattr(self, name, result[name])
+            setattr(self, name + "_sd", result.get(name + "_sd"))
+        for name in ("t", "support", "method", "lambda_mode", "lam", "cutoff_hz", "dof", "noise_sd",
+                     "gaps", "unsupported", "segments", "parameters"):
+            setattr(self, name, result[name])
+
+    def derivative(self, order):
+        """Derivative `order` (0 = position … 5 = crackle), N × d."""
+        return getattr(self, _DERIVATIVES[order])
+
+    def __repr__(self):
+        lam = ", ".join(f"{v:.4g}" for v in self.lam)
+        return f"<motionkit.Smoothed {self.method}: {self.position.shape[0]} samples, λ per order [{lam}] 1/s>"
+
+
+def _trial_of(t, x, unit="m"):
+    if isinstance(t, Trial):
+        if x is not None:
+            raise TypeError("give a Trial or (t, x), not both")
+        return t
+    if x is None:
+        raise TypeError("give a Trial or the arrays t and x")
+    return from_arrays(t, x, unit=unit)
+
+
+def smooth(t, x=None, *, method="ja", lam="auto", boundary="corrected", bands=False, noise_sd=0.0,
+           resample_hz=0.0, max_cutoff_hz=0.0, max_gap=0.2, fir_taps=25, fir_cutoff_hz=2.0,
+           fir_window="hamming", butterworth_order=4, butterworth_cutoff_hz=6.0, dual_pass_correction=False,
+           savgol_window_s=0.1, savgol_window_samples=0, savgol_poly=5):
+    """Smooth a trajectory and differentiate it to the 5th order, as ``motionkit denoise``.
+
+    t, x: sample times (s, [N]) and positions (N × d or [N]); or a Trial as t.
+    method: "ja" (the jerk-accuracy smoother, docs/smoothing.md), "fir", "butterworth" or
+        "savgol" (the baselines; they need even sampling and no gaps).
+    lam: JA's λ in 1/s, or a rule: "auto" (one λ per derivative order), "gcv", "ml",
+        "discrepancy".
+    boundary: "corrected" (free ends without their bias), "free" or "rest".
+    bands: posterior standard deviations for every order.
+    noise_sd: the per-sample noise SD in the trial's unit (0: estimated).
+    resample_hz: > 0 evaluates on an even grid at this rate.
+    max_cutoff_hz: the largest cutoff λ/2π (Hz) the automatic λ may choose (0: 0.45 × rate).
+    max_gap: gaps up to this many seconds are bridged; a longer gap starts a new segment.
+    fir_*, butterworth_*, dual_pass_correction, savgol_*: the baselines' settings.
+
+    Returns a Smoothed. Raises InputError (bad arrays) or OptionError (bad options).
+    """
+    options = dict(method=method, lam=lam, boundary=boundary, bands=bands, noise_sd=noise_sd,
+                   resample_hz=resample_hz, max_cutoff_hz=max_cutoff_hz, max_gap=max_gap, fir_taps=fir_taps,
+                   fir_cutoff_hz=fir_cutoff_hz, fir_window=fir_window, butterworth_order=butterworth_order,
+                   butterworth_cutoff_hz=butterworth_cutoff_hz, dual_pass_correction=dual_pass_correction,
+                   savgol_window_s=savgol_window_s, savgol_window_samples=savgol_window_samples,
+                   savgol_poly=savgol_poly)
+    return Smoothed(_motionkit._smooth(_trial_of(t, x), options))
+
+
+class Results:
+    """A motionkit HDF5 results file (docs/hdf5-schema.md), read on demand.
+
+    ``trials`` (a Study of the trials' raw samples), ``table("summary/movements")``,
+    ``trial_table(trial, "fits/minjerk")``, ``kinematics(trial)`` (the smooth/ group as a dict
+    of arrays), ``flags(trial, "quality/flags")``, ``contents`` (what each trial holds) and
+    ``command_line``. Tables are DataFrames; a missing table is None.
+    """
+
+    def __init__(self, path):
+        self.path = os.fspath(path)
+        self.contents = _motionkit._inspect_results(self.path)
+        self.command_line = self.contents["command_line"]
+        self._trials = None
+
+    @property
+    def trials(self):
+        if self._trials is None:
+            trials, failures = _motionkit._read([self.path], {})
+            self._trials = Study(trials, failures)
+        return self._trials
+
+    def trial(self, subject, id):
+        """The trial `id` of `subject`. Raises KeyError when absent."""
+        for t in self.trials:
+            if t.subject == subject and t.id == str(id):
+                return t
+        raise KeyError(f"{self.path}: no trial {subject}/{id}")
+
+    def table(self, path="summary/movements"):
+        return to_frame(_motionkit._read_table(self.path, path))
+
+    def subject_table(self, subject, relative="fitts"):
+        return to_frame(_motionkit._read_subject_table(self.path, subject, relative))
+
+    def trial_table(self, trial, relative="movements"):
+        return to_frame(_motionkit._read_trial_table(self.path, trial, relative))
+
+    def kinematics(self, trial, group="smooth"):
+        return _motionkit._read_trial_kinematics(self.path, trial, group)
+
+    def flags(self, trial, relative="quality/flags"):
+        return _motionkit._read_trial_flags(self.path, trial, relative)
+
+    def __repr__(self):
+        return f"<motionkit.Results {self.path}: {len(self.contents['trials'])} trials>"
+
+
+def open_results(path):
+    """Open a motionkit results file (``motionkit run`` / ``denoise`` / … output) for reading."""
+    return Results(path)
+
+
+class Analysis:
+    """One trial through every stage, as ``motionkit run`` analyses it: ``quality`` (the data
+    quality step's counts), ``smoothed`` (a Smoothed), ``movements``, ``minjerk``, ``macc``,
+    ``submovements`` and ``invariants`` (DataFrames, one row per movement, or per
+    submovement; the columns of docs/hdf5-schema.md), ``segmentation`` (rejected and merged
+    candidates) and ``warnings`` (what a stage could not compute for a movement)."""
+
+    def __init__(self, result):
+        self.quality = result.get("quality")
+        self.smoothed = Smoothed(result["smoothed"]) if "smoothed" in result else None
+        self.segmentation = result.get("segmentation")
+        for name in ("movements", "minjerk", "macc", "submovements", "invariants"):
+            setattr(self, name, to_frame(result.get(name)))
+        self.warnings = result["warnings"]
+
+    def __repr__(self):
+        return f"<motionkit.Analysis: {len(self.movements)} movements>"
+
+
+def _describe(defaults):
+    return "\n".join(f"        {k} = {v!r}" for k, v in defaults.items())
+
+
+def analyse(trial, **options):
+    """Analyse one trial: data quality step, smoothing, segmentation, the minimum-jerk, MACC
+    and submovement fits of every movement and its invariants (motionkit/pipeline.hpp).
+
+    trial: a Trial (read(), from_arrays()).
+    options (keywords; their defaults are the library's, listed below):
+      smoothing: those of smooth(), with movement analysis' defaults (free ends, automatic λ
+        capped at max_cutoff_hz = 12 Hz);
+      data quality: artefacts, max_acceleration (m/s²), noise_factor, max_burst, sampling
+        ("auto", "even", "events"), event_rate_hz;
+      segmentation: segment_method ("speed", "macc", "trial"), threshold (fraction of the
+        peak speed), hysteresis, min_duration (s), min_rest (s), min_peak_speed (the
+        trial's unit per s), min_amplitude (the trial's unit), max_deviation (rad);
+      fits: models (a list of "minjerk", "macc", "submovements"), fit_data ("raw" or
+        "smooth"), margin (s), loss, loss_scale, macc_fit_timing, max_submovements,
+        min_submovement_fraction, threads;
+      invariants: middle_fraction, invariants_ends, invariants_lambda, metrics_smoothing.
+
+    Returns an Analysis. Raises OptionError for an unknown or bad option, InputError for data
+    a stage cannot use.
+
+    Defaults:
+"""
+    if not isinstance(trial, Trial):
+        raise TypeError("analyse() takes a Trial (see read() and from_arrays())")
+    return Analysis(_motionkit._analyse(trial, options))
+
+
+analyse.__doc__ += _describe(_motionkit._pipeline_defaults())
+
+
+def _binary():
+    candidates = [os.environ.get("MOTIONKIT_BINARY"),
+                  os.path.join(os.path.dirname(__file__), "..", "..", "bin", "motionkit"),
+                  os.path.join(os.path.dirname(__file__), "..", "..", "..", "..", "bin", "motionkit"),
+                  shutil.which("motionkit")]
+    for c in candidates:
+        if c and os.path.isfile(c) and os.access(c, os.X_OK):
+            return os.path.abspath(c)
+    raise Error("the motionkit command was not found (set MOTIONKIT_BINARY, or put it on PATH)")
+
+
+def run(inputs, output, **flags):
+    """Run ``motionkit run INPUTS -o OUTPUT`` with the command line's flags as keywords
+    (``max_cutoff=8`` → ``--max-cutoff 8``; True → a bare flag; a list → the flag repeated).
+    The output file is the command's; returns it opened (a Results). Raises InputError
+    (exit status 2) or Error (any other failure) with the command's message."""
+    if isinstance(inputs, (str, os.PathLike)):
+        inputs = [inputs]
+    args = [_binary(), "run", *[os.fspath(p) for p in inputs], "-o", os.fspath(output)]
+    for key, value in flags.items():
+        flag = "--" + key.replace("_", "-")
+        if value is True:
+            args.append(flag)
+        elif value is False or value is None:
+            continue
+        elif isinstance(value, (list, tuple)):
+            for v in value:
+                args += [flag, str(v)]
+        else:
+            args += [flag, str(value)]
+    r = subprocess.run(args, capture_output=True, text=True)
+    if r.returncode != 0:
+        message = (r.stderr.strip().splitlines() or ["motionkit run failed"])[-1]
+        raise (InputError if r.returncode == 2 else Error)(message)
+    return Results(output)

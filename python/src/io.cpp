@@ -1,0 +1,216 @@
+// Trial, reading inputs (every format the command line reads) and results files.
+
+#include <pybind11/stl.h>
+#include <pybind11/stl/filesystem.h>
+
+#include "bindings.hpp"
+#include "convert.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/reader.hpp"
+#include "motionkit/io/results.hpp"
+
+namespace motionkit::python {
+
+namespace {
+
+// Views of a Trial's arrays (owned by the Python object `owner`, which they keep alive): no copy.
+py::array_t<double> view(const Eigen::MatrixXd& m, py::handle owner) {
+  constexpr auto item = static_cast<py::ssize_t>(sizeof(double));
+  const auto rows = static_cast<py::ssize_t>(m.rows()), cols = static_cast<py::ssize_t>(m.cols());
+  return py::array_t<double>({rows, cols}, {item, item * rows}, m.data(), owner);
+}
+py::array_t<double> view(const Eigen::VectorXd& v, py::handle owner) {
+  return py::array_t<double>({static_cast<py::ssize_t>(v.size())}, {static_cast<py::ssize_t>(sizeof(double))}, v.data(),
+                             owner);
+}
+
+// The keyword options of read() (docs/python.md) as ReadOptions; unknown keys are refused.
+ReadOptions read_options(const py::dict& kw) {
+  ReadOptions o;
+  for (const auto& [key_handle, value] : kw) {
+    const std::string key = key_handle.cast<std::string>();
+    if (value.is_none()) continue;
+    if (key == "subject") o.subject = value.cast<std::string>();
+    else if (key == "unit") o.unit = value.cast<std::string>();
+    else if (key == "to_unit") o.to_unit = value.cast<std::string>();
+    else if (key == "time_unit") o.time_unit = value.cast<std::string>();
+    else if (key == "columns") {
+      if (py::isinstance<py::str>(value)) o.columns = parse_column_map(value.cast<std::string>());
+      else o.columns = value.cast<std::map<std::string, std::string>>();
+    } else if (key == "markers") o.markers = value.cast<std::vector<std::string>>();
+    else if (key == "mat_variable") o.mat_variable = value.cast<std::string>();
+    else if (key == "mat_orientation") o.mat_orientation = value.cast<std::string>();
+    else if (key == "rate_hz") o.rate_hz = value.cast<double>();
+    else if (key == "start_time") o.start_time = value.cast<double>();
+    else if (key == "invalid_when") {
+      if (py::isinstance<py::str>(value)) o.invalid_when.push_back(parse_validity(value.cast<std::string>()));
+      else for (const auto& v : value) o.invalid_when.push_back(parse_validity(v.cast<std::string>()));
+    } else {
+      throw OptionError("read: unknown option '" + key + "'");
+    }
+  }
+  o.validate();
+  return o;
+}
+
+py::list failures_to_python(const std::vector<TrialFailure>& failures) {
+  py::list out;
+  for (const auto& f : failures) {
+    py::dict d;
+    d["source_file"] = f.source_file;
+    d["subject"] = f.subject;
+    d["trial"] = f.trial;
+    d["message"] = f.message;
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict kinematics_to_python(Kinematics&& k) {
+  py::dict out;
+  out["t"] = to_numpy(std::move(k.t));
+  for (size_t order = 0; order < kDerivativeNames.size(); ++order) {
+    out[kDerivativeNames[order]] = to_numpy(std::move(k.value[order]));
+    if (k.sd[order].size() > 0) out[py::str(std::string(kDerivativeNames[order]) + "_sd")] = to_numpy(std::move(k.sd[order]));
+  }
+  return out;
+}
+
+}  // namespace
+
+void bind_io(py::module_& m) {
+  py::class_<Trial>(m, "Trial", R"doc(One recorded trial: sample times t (s, strictly increasing), positions
+(N × d, d = 1–3, in `unit`; NaN marks a missing sample), per-sample invalid flags, metadata
+(numbers and strings) and where the samples came from. The arrays are views of the trial's own
+memory; assigning replaces them (copied).)doc")
+      .def(py::init<>())
+      .def_readwrite("subject", &Trial::subject)
+      .def_readwrite("id", &Trial::id)
+      .def_readwrite("unit", &Trial::unit, "position unit: m, cm, mm, px or a device unit")
+      .def_readwrite("source_file", &Trial::source_file)
+      .def_readwrite("source_columns", &Trial::source_columns)
+      .def_property(
+          "t", [](py::object self) { return view(self.cast<Trial&>().t, self); },
+          [](Trial& trial, const py::array& a) { trial.t = to_vector(a, "t"); }, "sample times, s [N]")
+      .def_property(
+          "positions", [](py::object self) { return view(self.cast<Trial&>().positions, self); },
+          [](Trial& trial, const py::array& a) { trial.positions = to_matrix(a, "positions"); },
+          "positions, N × d in `unit` (NaN = missing)")
+      .def_property(
+          "invalid",
+          [](const Trial& trial) {
+            return py::array_t<std::uint8_t>(static_cast<py::ssize_t>(trial.invalid.size()), trial.invalid.data());
+          },
+          [](Trial& trial, const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& a) {
+            trial.invalid.assign(a.data(), a.data() + a.size());
+          },
+          "1 where the source marks a sample unreliable ([N] uint8, or empty)")
+      .def_property(
+          "metadata", [](const Trial& trial) { return metadata_to_python(trial.metadata); },
+          [](Trial& trial, const py::dict& d) {
+            trial.metadata.clear();
+            for (const auto& [k, v] : d) {
+              const std::string key = py::str(k).cast<std::string>();
+              trial.metadata[key] = to_meta(v, key);
+            }
+          },
+          "metadata values (float or str) by name (a copy: assign a whole dict to change it)")
+      .def_property_readonly("samples", &Trial::samples)
+      .def_property_readonly("dims", &Trial::dims)
+      .def_property_readonly("duration", &Trial::duration, "t[-1] − t[0], s")
+      .def_property_readonly("label", &Trial::label, "\"<subject>/<id>\"")
+      .def("validate", &Trial::validate, "Raises InputError naming the rule a trial breaks.")
+      .def("__repr__", [](const Trial& t) {
+        return "<motionkit.Trial " + t.label() + ": " + std::to_string(t.samples()) + " samples × " +
+               std::to_string(t.dims()) + ", " + t.unit + ">";
+      });
+
+  m.def(
+      "_read",
+      [](const std::vector<std::string>& paths, const py::dict& kw) {
+        const ReadOptions options = read_options(kw);
+        std::vector<Trial> trials;
+        std::vector<TrialFailure> failures;
+        {
+          py::gil_scoped_release release;
+          for (const auto& path : expand_inputs(paths)) {
+            ReadResult r = read_input(path, options);
+            for (auto& t : r.trials) trials.push_back(std::move(t));
+            for (auto& f : r.failures) failures.push_back(std::move(f));
+          }
+        }
+        return py::make_tuple(py::cast(std::move(trials)), failures_to_python(failures));
+      },
+      py::arg("paths"), py::arg("options"));
+
+  m.def("_detect_format", [](const std::filesystem::path& p) { return std::string(format_name(detect_format(p))); });
+
+  m.def(
+      "_read_table",
+      [](const std::filesystem::path& file, const std::string& path) -> py::object {
+        std::optional<Table> t;
+        {
+          py::gil_scoped_release release;
+          t = read_table(file, path);
+        }
+        if (!t) return py::none();
+        return table_to_python(std::move(*t));
+      },
+      py::arg("file"), py::arg("path"));
+  m.def(
+      "_read_trial_table",
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) -> py::object {
+        std::optional<Table> t;
+        {
+          py::gil_scoped_release release;
+          t = read_trial_table(file, trial, relative);
+        }
+        if (!t) return py::none();
+        return table_to_python(std::move(*t));
+      },
+      py::arg("file"), py::arg("trial"), py::arg("relative"));
+  m.def(
+      "_read_subject_table",
+      [](const std::filesystem::path& file, const std::string& subject, const std::string& relative) -> py::object {
+        std::optional<Table> t = read_subject_table(file, subject, relative);
+        if (!t) return py::none();
+        return table_to_python(std::move(*t));
+      },
+      py::arg("file"), py::arg("subject"), py::arg("relative"));
+  m.def(
+      "_read_trial_kinematics",
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& group) -> py::object {
+        std::optional<Kinematics> k;
+        {
+          py::gil_scoped_release release;
+          k = read_trial_kinematics(file, trial, group);
+        }
+        if (!k) return py::none();
+        return kinematics_to_python(std::move(*k));
+      },
+      py::arg("file"), py::arg("trial"), py::arg("group"));
+  m.def(
+      "_read_trial_flags",
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) -> py::object {
+        auto f = read_trial_flags(file, trial, relative);
+        if (!f) return py::none();
+        return to_numpy(std::move(*f));
+      },
+      py::arg("file"), py::arg("trial"), py::arg("relative"));
+  m.def("_inspect_results", [](const std::filesystem::path& file) {
+    const ResultsContents c = inspect_results(file);
+    py::dict out;
+    out["format"] = c.format;
+    out["format_version"] = c.format_version;
+    out["software_version"] = c.software_version;
+    out["created"] = c.created;
+    out["command_line"] = c.command_line;
+    out["has_summary"] = c.has_summary;
+    py::list trials;
+    for (const auto& t : c.trials) trials.append(py::make_tuple(t.subject, t.trial, t.stages));
+    out["trials"] = trials;
+    return out;
+  });
+}
+
+}  // namespace motionkit::python

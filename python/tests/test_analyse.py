@@ -1,0 +1,66 @@
+"""analyse() and run(): the pipeline's numbers, as motionkit run computes them."""
+
+import inspect
+
+import numpy as np
+import pandas as pd
+import pytest
+
+import motionkit as mk
+
+
+@pytest.fixture(scope="module")
+def study(tmp_path_factory, cli):
+    folder = tmp_path_factory.mktemp("reach")
+    csv = folder / "reach.csv"
+    cli("generate", "reach", "--trials", 3, "--seed", 11, "-o", csv)
+    out = folder / "reach.h5"
+    cli("run", csv, "-o", out)
+    return csv, mk.open_results(out)
+
+
+def test_analyse_equals_run(study):
+    csv, results = study
+    summary = results.table("summary/movements")
+    for trial in mk.read(csv):
+        a = mk.analyse(trial)
+        assert isinstance(a.movements, pd.DataFrame) and len(a.movements) >= 1
+        stored = results.trial_table(trial, "movements")
+        pd.testing.assert_frame_equal(a.movements, stored, check_exact=True)
+        for name in ("minjerk", "macc", "invariants"):
+            mine, theirs = getattr(a, name), results.trial_table(trial, "fits/" + name if name != "invariants" else name)
+            for column in theirs.columns:
+                if theirs[column].dtype == np.float64:
+                    np.testing.assert_array_equal(mine[column].to_numpy(), theirs[column].to_numpy(), err_msg=f"{name}.{column}")
+                else:
+                    assert list(mine[column]) == list(theirs[column]), f"{name}.{column}"
+        assert a.quality["samples"] == trial.samples
+        assert a.smoothed.lambda_mode == "auto"
+    assert summary["subject"].map(type).eq(str).all()
+
+
+def test_analyse_options_and_errors(study):
+    csv, _ = study
+    trial = mk.read(csv)[0]
+    only = mk.analyse(trial, models=["minjerk"], threshold=0.1)
+    assert only.macc is None and only.minjerk is not None
+    with pytest.raises(mk.OptionError, match="unknown option 'treshold'"):
+        mk.analyse(trial, treshold=0.1)
+    with pytest.raises(mk.OptionError, match="threshold"):
+        mk.analyse(trial, threshold=1.5)
+    with pytest.raises(TypeError):
+        mk.analyse(trial.positions)
+    defaults = mk._motionkit._pipeline_defaults()
+    assert defaults["max_cutoff_hz"] == 12.0 and defaults["boundary"] == "free"
+    for key in defaults:
+        assert key in inspect.getdoc(mk.analyse), key
+
+
+def test_run_is_the_command(study, tmp_path, motionkit_binary, monkeypatch):
+    csv, results = study
+    monkeypatch.setenv("MOTIONKIT_BINARY", motionkit_binary)
+    mine = mk.run(csv, tmp_path / "again.h5")
+    a, b = mine.table("summary/movements"), results.table("summary/movements")
+    pd.testing.assert_frame_equal(a, b, check_exact=True)
+    with pytest.raises(mk.InputError, match="threshold"):
+        mk.run(csv, tmp_path / "bad.h5", threshold=2)

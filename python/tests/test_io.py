@@ -1,0 +1,78 @@
+"""Trials from arrays and files, results files, errors."""
+
+import numpy as np
+import pytest
+
+import motionkit as mk
+
+
+def test_from_arrays_round_trip_and_views():
+    t = np.linspace(0, 1, 101)
+    x = np.column_stack([np.sin(t), np.cos(t)])
+    trial = mk.from_arrays(t, x, subject="s1", id=3, unit="cm", metadata={"target_width": 2.5, "hand": "left"})
+    assert trial.label == "s1/3" and trial.unit == "cm"
+    assert trial.samples == 101 and trial.dims == 2
+    np.testing.assert_array_equal(trial.t, t)
+    np.testing.assert_array_equal(trial.positions, x)
+    assert trial.positions.dtype == np.float64 and trial.positions.shape == (101, 2)
+    assert trial.metadata == {"target_width": 2.5, "hand": "left"}
+    view = trial.positions
+    assert not view.flags.owndata  # a view of the trial's memory, no copy
+    del trial
+    assert view[3, 1] == x[3, 1]  # the view keeps the trial alive
+    one = mk.from_arrays(t, np.sin(t))
+    assert one.positions.shape == (101, 1)
+
+
+def test_errors_are_python_exceptions_with_the_library_message():
+    t = np.linspace(0, 1, 10)
+    with pytest.raises(mk.InputError, match="strictly increasing") as e:
+        mk.from_arrays(t[::-1], t)
+    assert isinstance(e.value, ValueError) and isinstance(e.value, mk.Error)
+    with pytest.raises(mk.InputError, match="4 coordinates; must be 1, 2 or 3"):
+        mk.from_arrays(t, np.zeros((10, 4)))
+    with pytest.raises(mk.InputError, match="3 dimensions"):
+        mk.from_arrays(t, np.zeros((10, 1, 1)))
+    with pytest.raises(mk.InputError, match="does not exist|no such|not found"):
+        mk.read("/nonexistent/file.csv")
+    assert issubclass(mk.OptionError, ValueError) and issubclass(mk.IoError, OSError)
+    with pytest.raises(mk.OptionError, match="time.unit = 'hours'"):
+        mk.read(__file__, time_unit="hours")
+
+
+def test_read_csv_with_columns_and_failures(tmp_path):
+    csv = tmp_path / "pointing.csv"
+    rows = ["time,px,py,trial"]
+    for trial in (1, 2):
+        for i in range(20):
+            rows.append(f"{i * 0.01:.2f},{i * trial},{2 * i},{trial}")
+    csv.write_text("\n".join(rows) + "\n")
+    study = mk.read(csv, columns="t=time,x=px,y=py", unit="mm", subject="p07")
+    assert [t.id for t in study] == ["1", "2"] and study.subjects() == ["p07"]
+    assert study[1].unit == "mm"
+    np.testing.assert_array_equal(study[1].positions[:, 0], np.arange(20) * 2.0)
+    same = mk.read(csv, columns={"t": "time", "x": "px", "y": "py"}, unit="mm", subject="p07")
+    np.testing.assert_array_equal(same[0].positions, study[0].positions)
+    assert study.failures == []
+    with pytest.raises(mk.OptionError, match="unknown option"):
+        mk._motionkit._read([str(csv)], {"colums": "t=time"})
+
+
+def test_results_file_tables_are_dataframes(tmp_path, cli):
+    csv = tmp_path / "reach.csv"
+    out = tmp_path / "reach.h5"
+    cli("generate", "reach", "--trials", 3, "-o", csv)
+    cli("run", csv, "-o", out)
+    results = mk.open_results(out)
+    assert len(results.trials) == 3
+    movements = results.table("summary/movements")
+    assert len(movements) >= 3
+    assert movements["subject"].map(type).eq(str).all()  # str, not bytes
+    assert movements["onset_t"].dtype == np.float64
+    trial = results.trials[0]
+    assert results.trial_table(trial, "movements")["index"].dtype == np.int64
+    k = results.kinematics(trial)
+    assert k["velocity"].shape == (trial.samples, trial.dims)
+    assert results.trial_table(trial, "fits/minjerk") is not None
+    assert results.table("summary/none") is None
+    assert results.command_line.startswith("motionkit run")
