@@ -2,6 +2,7 @@
 
 #include <pybind11/stl.h>
 
+#include <chrono>
 #include <functional>
 
 #include "bindings.hpp"
@@ -242,11 +243,15 @@ void bind_analysis(py::module_& m) {
         SmoothingOptions o;
         apply(o, kw, smoothing_setters(), "smooth");
         SmoothingResult r;
+        const auto start = std::chrono::steady_clock::now();
         {
           py::gil_scoped_release release;
           r = smooth(trial, o);
         }
-        return smoothing_to_python(std::move(r));
+        const std::chrono::duration<double> library = std::chrono::steady_clock::now() - start;
+        py::dict out = smoothing_to_python(std::move(r));
+        out["library_seconds"] = library.count();  // the C++ call alone (bench/python_bench.py)
+        return out;
       },
       py::arg("trial"), py::arg("options"));
 }
