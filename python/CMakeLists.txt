@@ -26,7 +26,7 @@ if(MOTIONKIT_INSTALL)
       COMMAND ${Python3_EXECUTABLE} -c "import sys, os, sysconfig; print(os.path.relpath(sysconfig.get_path('platlib'), sys.prefix))"
       OUTPUT_VARIABLE site OUTPUT_STRIP_TRAILING_WHITESPACE)
     if(Python3_SITEARCH MATCHES "/dist-packages$")
-      set(site "${CMAKE_INSTALL_LIBDIR}/python3/dist-packages")
+      set(site "lib/python3/dist-packages")
     endif()
     set(MOTIONKIT_PYTHON_INSTALL_DIR "${site}" CACHE STRING "Where cmake --install puts the Python package, relative to the prefix")
   endif()
