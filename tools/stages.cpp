@@ -144,24 +144,9 @@ SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial
   o.min_duration = vm["min-duration"].as<double>();
   o.min_rest = vm["min-rest"].as<double>();
   o.max_deviation = vm["max-deviation"].as<double>();
-  const double speed = vm["min-peak-speed"].as<double>();
-  const auto metres = metres_per_unit(trial.unit);
-  o.min_peak_speed = metres ? speed / *metres : speed;
-  const double amplitude = vm["min-amplitude"].as<double>();
-  o.min_amplitude = metres ? amplitude / *metres : amplitude;
-  auto window = [&](const char* key) {
-    const auto it = trial.metadata.find(key);
-    if (it == trial.metadata.end()) return std::numeric_limits<double>::quiet_NaN();
-    if (const double* v = std::get_if<double>(&it->second)) return *v;
-    throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) +
-                     "' is not a number of seconds");
-  };
-  if (o.method == "trial") {
-    o.window_start = window("start_t");
-    o.window_stop = window("stop_t");
-  }
-  o.validate();
-  return o;
+  o.min_peak_speed = vm["min-peak-speed"].as<double>();  // m/s
+  o.min_amplitude = vm["min-amplitude"].as<double>();    // m
+  return segmentation_for_trial(o, trial);
 }
 
 po::options_description fit_flags() {

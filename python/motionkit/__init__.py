@@ -67,7 +67,9 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
     options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
                    markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
                    rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
-    trials, failures = _motionkit._read([os.fspath(p) for p in paths], options)
+    trials, sampling, failures = _motionkit._read([os.fspath(p) for p in paths], options)
+    for trial, decided in zip(trials, sampling):
+        trial.file_sampling = decided  # the file's sampling, as the commands decide it (see smooth)
     return Study(trials, failures)
 
 
@@ -108,6 +110,7 @@ class Smoothed:
         for name in ("t", "support", "method", "lambda_mode", "lam", "cutoff_hz", "dof", "noise_sd",
                      "gaps", "unsupported", "segments", "parameters"):
             setattr(self, name, result[name])
+        self.quality = result.get("quality")
 
     def derivative(self, order):
         """Derivative `order` (0 = position … 5 = crackle), N × d."""
@@ -128,11 +131,21 @@ def _trial_of(t, x, unit="m"):
     return from_arrays(t, x, unit=unit)
 
 
+def _sampling(trial, sampling):
+    """"auto" resolved as the commands resolve it: by the trial's file (read()), else per trial."""
+    if sampling == "auto":
+        return getattr(trial, "file_sampling", "auto")
+    return sampling
+
+
 def smooth(t, x=None, *, method="ja", lam="auto", boundary="corrected", bands=False, noise_sd=0.0,
            resample_hz=0.0, max_cutoff_hz=0.0, max_gap=0.2, fir_taps=25, fir_cutoff_hz=2.0,
            fir_window="hamming", butterworth_order=4, butterworth_cutoff_hz=6.0, dual_pass_correction=False,
-           savgol_window_s=0.1, savgol_window_samples=0, savgol_poly=5):
-    """Smooth a trajectory and differentiate it to the 5th order, as ``motionkit denoise``.
+           savgol_window_s=0.1, savgol_window_samples=0, savgol_poly=5, artefacts=True, max_acceleration=200.0,
+           noise_factor=8.0, max_burst=3, sampling="auto", event_rate_hz=0.0):
+    """Smooth a trajectory and differentiate it to the 5th order, as ``motionkit denoise``:
+    first the data quality step (docs/data-quality.md: invalid and held samples, spikes and
+    jumps removed; an event-driven recording resampled), then the smoother.
 
     t, x: sample times (s, [N]) and positions (N × d or [N]); or a Trial as t.
     method: "ja" (the jerk-accuracy smoother, docs/smoothing.md), "fir", "butterworth" or
@@ -146,16 +159,24 @@ def smooth(t, x=None, *, method="ja", lam="auto", boundary="corrected", bands=Fa
     max_cutoff_hz: the largest cutoff λ/2π (Hz) the automatic λ may choose (0: 0.45 × rate).
     max_gap: gaps up to this many seconds are bridged; a longer gap starts a new segment.
     fir_*, butterworth_*, dual_pass_correction, savgol_*: the baselines' settings.
+    artefacts, max_acceleration (m/s²), noise_factor, max_burst: the artefact test;
+    sampling: "auto" (as the file's trials look, for a trial from read(); else as this
+        trial looks), "regular" or "events"; event_rate_hz: the events' grid (0: 1 / the
+        median step).
 
-    Returns a Smoothed. Raises InputError (bad arrays) or OptionError (bad options).
+    Returns a Smoothed (with .quality, the quality step's counts). Raises InputError (bad
+    arrays) or OptionError (bad options).
     """
+    trial = _trial_of(t, x)
     options = dict(method=method, lam=lam, boundary=boundary, bands=bands, noise_sd=noise_sd,
                    resample_hz=resample_hz, max_cutoff_hz=max_cutoff_hz, max_gap=max_gap, fir_taps=fir_taps,
                    fir_cutoff_hz=fir_cutoff_hz, fir_window=fir_window, butterworth_order=butterworth_order,
                    butterworth_cutoff_hz=butterworth_cutoff_hz, dual_pass_correction=dual_pass_correction,
                    savgol_window_s=savgol_window_s, savgol_window_samples=savgol_window_samples,
-                   savgol_poly=savgol_poly)
-    return Smoothed(_motionkit._smooth(_trial_of(t, x), options))
+                   savgol_poly=savgol_poly, artefacts=artefacts, max_acceleration=max_acceleration,
+                   noise_factor=noise_factor, max_burst=max_burst, sampling=_sampling(trial, sampling),
+                   event_rate_hz=event_rate_hz)
+    return Smoothed(_motionkit._smooth(trial, options))
 
 
 class Results:
@@ -176,8 +197,7 @@ class Results:
     @property
     def trials(self):
         if self._trials is None:
-            trials, failures = _motionkit._read([self.path], {})
-            self._trials = Study(trials, failures)
+            self._trials = read(self.path)
         return self._trials
 
     def trial(self, subject, id):
@@ -243,14 +263,18 @@ def analyse(trial, **options):
       smoothing: those of smooth(), with movement analysis' defaults (free ends, automatic λ
         capped at max_cutoff_hz = 12 Hz);
       data quality: artefacts, max_acceleration (m/s²), noise_factor, max_burst, sampling
-        ("auto", "even", "events"), event_rate_hz;
-      segmentation: segment_method ("speed", "macc", "trial"), threshold (fraction of the
-        peak speed), hysteresis, min_duration (s), min_rest (s), min_peak_speed (the
-        trial's unit per s), min_amplitude (the trial's unit), max_deviation (rad);
+        ("auto": as the file's trials look, for a trial from read(); "regular"; "events"),
+        event_rate_hz;
+      segmentation: segment_method ("speed", "macc", "trial": the window from the trial's
+        metadata start_t, stop_t), threshold (fraction of the peak speed), hysteresis,
+        min_duration (s), min_rest (s), min_peak_speed (m/s) and min_amplitude (m) —
+        converted to the trial's unit as on the command line —, max_deviation (rad);
       fits: models (a list of "minjerk", "macc", "submovements"), fit_data ("raw" or
-        "smooth"), margin (s), loss, loss_scale, macc_fit_timing, max_submovements,
+        "smooth"), margin (s), loss, loss_scale, macc_data ("position", "speed"),
+        macc_window ("half", "full"), macc_fit_timing, min_r2, max_submovements,
         min_submovement_fraction, threads;
-      invariants: middle_fraction, invariants_ends, invariants_lambda, metrics_smoothing.
+      invariants: middle_fraction, invariants_ends, invariants_lambda, lambda_factor,
+        metrics_smoothing.
 
     Returns an Analysis. Raises OptionError for an unknown or bad option, InputError for data
     a stage cannot use.
@@ -259,10 +283,12 @@ def analyse(trial, **options):
 """
     if not isinstance(trial, Trial):
         raise TypeError("analyse() takes a Trial (see read() and from_arrays())")
+    options["sampling"] = _sampling(trial, options.get("sampling", "auto"))
     return Analysis(_motionkit._analyse(trial, options))
 
 
-analyse.__doc__ += _describe(_motionkit._pipeline_defaults())
+if analyse.__doc__:  # None under python -OO
+    analyse.__doc__ += _describe(_motionkit._pipeline_defaults())
 
 
 def _binary():
@@ -280,7 +306,8 @@ def run(inputs, output, **flags):
     """Run ``motionkit run INPUTS -o OUTPUT`` with the command line's flags as keywords
     (``max_cutoff=8`` → ``--max-cutoff 8``; True → a bare flag; a list → the flag repeated).
     The output file is the command's; returns it opened (a Results). Raises InputError
-    (exit status 2) or Error (any other failure) with the command's message."""
+    (exit status 2: bad input or options) or Error (any other failure) with the command's
+    message."""
     if isinstance(inputs, (str, os.PathLike)):
         inputs = [inputs]
     args = [_binary(), "run", *[os.fspath(p) for p in inputs], "-o", os.fspath(output)]
@@ -290,6 +317,8 @@ def run(inputs, output, **flags):
             args.append(flag)
         elif value is False or value is None:
             continue
+        elif isinstance(value, dict):
+            args += [flag, ",".join(f"{k}={v}" for k, v in value.items())]
         elif isinstance(value, (list, tuple)):
             for v in value:
                 args += [flag, str(v)]
@@ -297,6 +326,7 @@ def run(inputs, output, **flags):
             args += [flag, str(value)]
     r = subprocess.run(args, capture_output=True, text=True)
     if r.returncode != 0:
-        message = (r.stderr.strip().splitlines() or ["motionkit run failed"])[-1]
+        lines = [line for line in r.stderr.strip().splitlines() if line.strip()]
+        message = lines[-1] if lines else f"motionkit run exited with status {r.returncode}"
         raise (InputError if r.returncode == 2 else Error)(message)
     return Results(output)

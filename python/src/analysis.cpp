@@ -22,14 +22,24 @@ template <class Options>
 using Setters = std::map<std::string, std::function<void(Options&, const py::handle&)>>;
 
 // Applies the keyword options `kw` through `setters`; a key without a setter is refused,
-// naming `who`. None leaves the default.
+// naming `who`, and a value of the wrong type names the type of its default in `defaults`.
+// None leaves the default.
 template <class Options>
-void apply(Options& o, const py::dict& kw, const Setters<Options>& setters, const char* who) {
+void apply(Options& o, const py::dict& kw, const Setters<Options>& setters, const char* who, const py::dict& defaults) {
   for (const auto& [key_handle, value] : kw) {
     const auto key = py::cast<std::string>(key_handle);
     const auto it = setters.find(key);
     if (it == setters.end()) throw OptionError(std::string(who) + ": unknown option '" + key + "'");
-    if (!value.is_none()) it->second(o, value);
+    if (value.is_none()) continue;
+    try {
+      it->second(o, value);
+    } catch (const py::cast_error&) {
+      const std::string type = defaults.contains(key)
+                                   ? py::cast<std::string>(py::type::of(defaults[py::str(key)]).attr("__name__"))
+                                   : std::string("?");
+      throw OptionError(std::string(who) + ": " + key + " = " + py::cast<std::string>(py::repr(value)) + ": must be of type " +
+                        (key == "lam" ? std::string("float or str") : type));
+    }
   }
 }
 
@@ -108,7 +118,58 @@ py::dict smoothing_to_python(SmoothingResult&& r) {
   return out;
 }
 
-// analyse()'s keywords: the smoothing ones (smooth()), then the other stages' (docs/python.md).
+// The data quality step's keywords (smooth() and analyse()).
+const Setters<QualityOptions>& quality_setters() {
+  using Q = QualityOptions;
+  using H = const py::handle&;
+  static const Setters<Q> s = {
+      {"artefacts", [](Q& q, H v) { q.artefacts = v.cast<bool>(); }},
+      {"max_acceleration", [](Q& q, H v) { q.max_acceleration = v.cast<double>(); }},
+      {"noise_factor", [](Q& q, H v) { q.noise_factor = v.cast<double>(); }},
+      {"max_burst", [](Q& q, H v) { q.max_burst = v.cast<int>(); }},
+      {"sampling", [](Q& q, H v) { q.sampling = v.cast<std::string>(); }},
+      {"event_rate_hz", [](Q& q, H v) { q.event_rate_hz = v.cast<double>(); }},
+  };
+  return s;
+}
+
+py::dict quality_defaults(const QualityOptions& q) {
+  py::dict d;
+  d["artefacts"] = q.artefacts;
+  d["max_acceleration"] = q.max_acceleration;
+  d["noise_factor"] = q.noise_factor;
+  d["max_burst"] = q.max_burst;
+  d["sampling"] = q.sampling;
+  d["event_rate_hz"] = q.event_rate_hz;
+  return d;
+}
+
+// smooth(): the data quality step and the smoothing, as `motionkit denoise` runs them.
+struct Denoise {
+  QualityOptions quality;
+  SmoothingOptions smoothing;
+};
+
+const Setters<Denoise>& denoise_setters() {
+  using D = Denoise;
+  using H = const py::handle&;
+  static const Setters<D> s = [] {
+    Setters<D> s;
+    for (const auto& [key, set] : smoothing_setters()) s[key] = [set](D& d, H v) { set(d.smoothing, v); };
+    for (const auto& [key, set] : quality_setters()) s[key] = [set](D& d, H v) { set(d.quality, v); };
+    return s;
+  }();
+  return s;
+}
+
+py::dict denoise_defaults() {
+  py::dict d = smoothing_defaults(SmoothingOptions{});
+  for (const auto& [k, v] : quality_defaults(QualityOptions{})) d[k] = v;
+  return d;
+}
+
+// analyse()'s keywords: the smoothing and quality ones (smooth()), then the other stages'
+// (docs/python.md). Segmentation lengths are in metres, as on the command line.
 const Setters<PipelineOptions>& pipeline_setters() {
   using P = PipelineOptions;
   using H = const py::handle&;
@@ -117,12 +178,7 @@ const Setters<PipelineOptions>& pipeline_setters() {
     for (const auto& [key, set] : smoothing_setters()) {
       s[key] = [set](P& p, H v) { set(p.smoothing, v); };
     }
-    s["artefacts"] = [](P& p, H v) { p.quality.artefacts = v.cast<bool>(); };
-    s["max_acceleration"] = [](P& p, H v) { p.quality.max_acceleration = v.cast<double>(); };
-    s["noise_factor"] = [](P& p, H v) { p.quality.noise_factor = v.cast<double>(); };
-    s["max_burst"] = [](P& p, H v) { p.quality.max_burst = v.cast<int>(); };
-    s["sampling"] = [](P& p, H v) { p.quality.sampling = v.cast<std::string>(); };
-    s["event_rate_hz"] = [](P& p, H v) { p.quality.event_rate_hz = v.cast<double>(); };
+    for (const auto& [key, set] : quality_setters()) s[key] = [set](P& p, H v) { set(p.quality, v); };
     s["segment_method"] = [](P& p, H v) { p.segmentation.method = v.cast<std::string>(); };
     s["threshold"] = [](P& p, H v) { p.segmentation.threshold = v.cast<double>(); };
     s["hysteresis"] = [](P& p, H v) { p.segmentation.hysteresis = v.cast<double>(); };
@@ -136,6 +192,9 @@ const Setters<PipelineOptions>& pipeline_setters() {
     s["margin"] = [](P& p, H v) { p.fits.minjerk.margin = p.fits.submovements.margin = v.cast<double>(); };
     s["loss"] = [](P& p, H v) { p.fits.minjerk.loss = v.cast<std::string>(); };
     s["loss_scale"] = [](P& p, H v) { p.fits.minjerk.loss_scale = v.cast<double>(); };
+    s["macc_data"] = [](P& p, H v) { p.fits.macc.data = v.cast<std::string>(); };
+    s["macc_window"] = [](P& p, H v) { p.fits.macc.window = v.cast<std::string>(); };
+    s["min_r2"] = [](P& p, H v) { p.fits.minjerk.min_r2 = p.fits.macc.min_r2 = v.cast<double>(); };
     s["macc_fit_timing"] = [](P& p, H v) { p.fits.macc.fit_timing = v.cast<bool>(); };
     s["max_submovements"] = [](P& p, H v) { p.fits.submovements.max_submovements = v.cast<int>(); };
     s["min_submovement_fraction"] = [](P& p, H v) { p.fits.submovements.min_fraction = v.cast<double>(); };
@@ -143,6 +202,7 @@ const Setters<PipelineOptions>& pipeline_setters() {
     s["middle_fraction"] = [](P& p, H v) { p.invariants.middle_fraction = v.cast<double>(); };
     s["invariants_ends"] = [](P& p, H v) { p.invariants.ends = v.cast<std::string>(); };
     s["invariants_lambda"] = [](P& p, H v) { p.invariants.lambda = v.cast<std::string>(); };
+    s["lambda_factor"] = [](P& p, H v) { p.invariants.lambda_factor = v.cast<double>(); };
     s["metrics_smoothing"] = [](P& p, H v) { p.invariants.metrics_smoothing = v.cast<std::string>(); };
     return s;
   }();
@@ -152,25 +212,23 @@ const Setters<PipelineOptions>& pipeline_setters() {
 py::dict pipeline_defaults() {
   const PipelineOptions o;
   py::dict d = smoothing_defaults(o.smoothing);
-  d["artefacts"] = o.quality.artefacts;
-  d["max_acceleration"] = o.quality.max_acceleration;
-  d["noise_factor"] = o.quality.noise_factor;
-  d["max_burst"] = o.quality.max_burst;
-  d["sampling"] = o.quality.sampling;
-  d["event_rate_hz"] = o.quality.event_rate_hz;
+  for (const auto& [k, v] : quality_defaults(o.quality)) d[k] = v;
   d["segment_method"] = o.segmentation.method;
   d["threshold"] = o.segmentation.threshold;
   d["hysteresis"] = o.segmentation.hysteresis;
   d["min_duration"] = o.segmentation.min_duration;
   d["min_rest"] = o.segmentation.min_rest;
-  d["min_peak_speed"] = o.segmentation.min_peak_speed;
-  d["min_amplitude"] = o.segmentation.min_amplitude;
+  d["min_peak_speed"] = o.segmentation.min_peak_speed;  // m/s (segmentation_for_trial)
+  d["min_amplitude"] = o.segmentation.min_amplitude;    // m
   d["max_deviation"] = o.segmentation.max_deviation;
   d["models"] = o.fits.models;
   d["fit_data"] = o.fits.data;
   d["margin"] = o.fits.minjerk.margin;
   d["loss"] = o.fits.minjerk.loss;
   d["loss_scale"] = o.fits.minjerk.loss_scale;
+  d["macc_data"] = o.fits.macc.data;
+  d["macc_window"] = o.fits.macc.window;
+  d["min_r2"] = o.fits.minjerk.min_r2;
   d["macc_fit_timing"] = o.fits.macc.fit_timing;
   d["max_submovements"] = o.fits.submovements.max_submovements;
   d["min_submovement_fraction"] = o.fits.submovements.min_fraction;
@@ -178,6 +236,7 @@ py::dict pipeline_defaults() {
   d["middle_fraction"] = o.invariants.middle_fraction;
   d["invariants_ends"] = o.invariants.ends;
   d["invariants_lambda"] = o.invariants.lambda;
+  d["lambda_factor"] = o.invariants.lambda_factor;
   d["metrics_smoothing"] = o.invariants.metrics_smoothing;
   return d;
 }
@@ -222,36 +281,44 @@ py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims) {
 }  // namespace
 
 void bind_analysis(py::module_& m) {
-  m.def("_smoothing_defaults", [] { return smoothing_defaults(SmoothingOptions{}); });
+  m.def("_smoothing_defaults", &denoise_defaults);
   m.def("_pipeline_defaults", &pipeline_defaults);
+  // The trial is copied while the GIL is held: another thread may replace its arrays while the
+  // library works on the copy.
+  m.def(
+      "_smooth",
+      [](const Trial& given, const py::dict& kw) {
+        Denoise o;
+        apply(o, kw, denoise_setters(), "smooth", denoise_defaults());
+        const Trial trial = given;
+        CheckedRecording checked;
+        SmoothingResult r;
+        const auto start = std::chrono::steady_clock::now();
+        {
+          py::gil_scoped_release release;
+          checked = check_recording(trial, o.quality);
+          r = smooth(checked.smoother_input(trial), o.smoothing, checked.breaks);
+        }
+        const std::chrono::duration<double> library = std::chrono::steady_clock::now() - start;
+        py::dict out = smoothing_to_python(std::move(r));
+        out["quality"] = quality_to_python(checked.report);
+        out["library_seconds"] = library.count();  // the C++ calls alone (bench/python_bench.py)
+        return out;
+      },
+      py::arg("trial"), py::arg("options"));
   m.def(
       "_analyse",
-      [](const Trial& trial, const py::dict& kw) {
+      [](const Trial& given, const py::dict& kw) {
         PipelineOptions o;
-        apply(o, kw, pipeline_setters(), "analyse");
+        apply(o, kw, pipeline_setters(), "analyse", pipeline_defaults());
+        const Trial trial = given;
+        o.segmentation = segmentation_for_trial(o.segmentation, trial);
         PipelineResult r;
         {
           py::gil_scoped_release release;
           analyse_trial(trial, o, r);
         }
         return pipeline_to_python(std::move(r), trial.dims());
-      },
-      py::arg("trial"), py::arg("options"));
-  m.def(
-      "_smooth",
-      [](const Trial& trial, const py::dict& kw) {
-        SmoothingOptions o;
-        apply(o, kw, smoothing_setters(), "smooth");
-        SmoothingResult r;
-        const auto start = std::chrono::steady_clock::now();
-        {
-          py::gil_scoped_release release;
-          r = smooth(trial, o);
-        }
-        const std::chrono::duration<double> library = std::chrono::steady_clock::now() - start;
-        py::dict out = smoothing_to_python(std::move(r));
-        out["library_seconds"] = library.count();  // the C++ call alone (bench/python_bench.py)
-        return out;
       },
       py::arg("trial"), py::arg("options"));
 }

@@ -35,13 +35,20 @@ py::array_t<std::uint8_t> to_numpy(std::vector<std::uint8_t>&& v) {
 }
 
 Eigen::MatrixXd to_matrix(const py::array& a, const char* name) {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  if (a.ndim() != 1 && a.ndim() != 2) {
+    throw InputError(std::string(name) + ": an array of " + std::to_string(a.ndim()) +
+                     " dimensions; one row per sample (N × d) or one value per sample (N)");
+  }
+  // One copy into the matrix: a C-ordered float64 array (numpy's default) is read row by
+  // row, anything else is first made a Fortran-ordered float64 array.
+  if (a.ndim() == 2 && py::isinstance<py::array_t<double, py::array::c_style>>(a)) {
+    const auto c = py::array_t<double, py::array::c_style>::ensure(a);
+    return Eigen::Map<const RowMajor>(c.data(), c.shape(0), c.shape(1));
+  }
   const auto f = py::array_t<double, py::array::f_style | py::array::forcecast>::ensure(a);
   if (!f) throw InputError(std::string(name) + ": not convertible to a float64 array");
   if (f.ndim() == 1) return Eigen::Map<const Eigen::VectorXd>(f.data(), f.shape(0));
-  if (f.ndim() != 2) {
-    throw InputError(std::string(name) + ": an array of " + std::to_string(f.ndim()) +
-                     " dimensions; one row per sample (N × d) or one value per sample (N)");
-  }
   return Eigen::Map<const Eigen::MatrixXd>(f.data(), f.shape(0), f.shape(1));
 }
 

@@ -8,20 +8,18 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/reader.hpp"
 #include "motionkit/io/results.hpp"
+#include "motionkit/quality/quality.hpp"
 
 namespace motionkit::python {
 
 namespace {
 
-// Views of a Trial's arrays (owned by the Python object `owner`, which they keep alive): no copy.
-py::array_t<double> view(const Eigen::MatrixXd& m, py::handle owner) {
-  constexpr auto item = static_cast<py::ssize_t>(sizeof(double));
-  const auto rows = static_cast<py::ssize_t>(m.rows()), cols = static_cast<py::ssize_t>(m.cols());
-  return py::array_t<double>({rows, cols}, {item, item * rows}, m.data(), owner);
-}
-py::array_t<double> view(const Eigen::VectorXd& v, py::handle owner) {
-  return py::array_t<double>({static_cast<py::ssize_t>(v.size())}, {static_cast<py::ssize_t>(sizeof(double))}, v.data(),
-                             owner);
+// Read-only copies of a Trial's arrays: assigning a new array to the trial cannot leave them
+// dangling, and writing into them fails loudly instead of changing nothing.
+template <class Array>
+py::array read_only(Array&& a) {
+  a.attr("flags").attr("writeable") = false;
+  return std::forward<Array>(a);
 }
 
 // The keyword options of read() (docs/python.md) as ReadOptions; unknown keys are refused.
@@ -79,32 +77,41 @@ py::dict kinematics_to_python(Kinematics&& k) {
 }  // namespace
 
 void bind_io(py::module_& m) {
-  py::class_<Trial>(m, "Trial", R"doc(One recorded trial: sample times t (s, strictly increasing), positions
+  py::class_<Trial>(m, "Trial", py::dynamic_attr(), R"doc(One recorded trial: sample times t (s, strictly increasing), positions
 (N × d, d = 1–3, in `unit`; NaN marks a missing sample), per-sample invalid flags, metadata
-(numbers and strings) and where the samples came from. The arrays are views of the trial's own
-memory; assigning replaces them (copied).)doc")
+(numbers and strings) and where the samples came from. Reading an array gives a read-only
+copy; assigning one replaces the trial's (copied in).)doc")
       .def(py::init<>())
-      .def_readwrite("subject", &Trial::subject)
-      .def_readwrite("id", &Trial::id)
+      .def_readwrite("subject", &Trial::subject, "subject id")
+      .def_readwrite("id", &Trial::id, "trial id (unique within the subject)")
       .def_readwrite("unit", &Trial::unit, "position unit: m, cm, mm, px or a device unit")
-      .def_readwrite("source_file", &Trial::source_file)
-      .def_readwrite("source_columns", &Trial::source_columns)
+      .def_readwrite("source_file", &Trial::source_file, "the file the samples came from")
+      .def_readwrite("source_columns", &Trial::source_columns, "which columns, markers or variables, e.g. t=time,x=px")
       .def_property(
-          "t", [](py::object self) { return view(self.cast<Trial&>().t, self); },
-          [](Trial& trial, const py::array& a) { trial.t = to_vector(a, "t"); }, "sample times, s [N]")
+          "t", [](const Trial& trial) { return read_only(to_numpy(Eigen::VectorXd(trial.t))); },
+          [](Trial& trial, const py::array& a) { trial.t = to_vector(a, "t"); },
+          "sample times, s [N] (a read-only copy; assign an array to change them)")
       .def_property(
-          "positions", [](py::object self) { return view(self.cast<Trial&>().positions, self); },
+          "positions", [](const Trial& trial) { return read_only(to_numpy(Eigen::MatrixXd(trial.positions))); },
           [](Trial& trial, const py::array& a) { trial.positions = to_matrix(a, "positions"); },
-          "positions, N × d in `unit` (NaN = missing)")
+          "positions, N × d in `unit`, NaN = missing (a read-only copy; assign an array to change them)")
       .def_property(
           "invalid",
-          [](const Trial& trial) {
-            return py::array_t<std::uint8_t>(static_cast<py::ssize_t>(trial.invalid.size()), trial.invalid.data());
+          [](const Trial& trial) { return read_only(to_numpy(std::vector<std::uint8_t>(trial.invalid))); },
+          [](Trial& trial, const py::array& a) {
+            const auto flags = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(a);
+            if (!flags || flags.ndim() != 1) throw InputError("invalid: one flag per sample ([N] of 0 and 1)");
+            std::vector<std::uint8_t> out(static_cast<size_t>(flags.size()));
+            for (py::ssize_t i = 0; i < flags.size(); ++i) {
+              const double v = flags.data()[i];
+              if (v != 0 && v != 1) {
+                throw InputError("invalid[" + std::to_string(i) + "] = " + format_number(v) + ": flags are 0 or 1");
+              }
+              out[static_cast<size_t>(i)] = static_cast<std::uint8_t>(v);
+            }
+            trial.invalid = std::move(out);
           },
-          [](Trial& trial, const py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>& a) {
-            trial.invalid.assign(a.data(), a.data() + a.size());
-          },
-          "1 where the source marks a sample unreliable ([N] uint8, or empty)")
+          "1 where the source marks a sample unreliable ([N] uint8 of 0 and 1, or empty; a read-only copy)")
       .def_property(
           "metadata", [](const Trial& trial) { return metadata_to_python(trial.metadata); },
           [](Trial& trial, const py::dict& d) {
@@ -130,16 +137,28 @@ memory; assigning replaces them (copied).)doc")
       [](const std::vector<std::string>& paths, const py::dict& kw) {
         const ReadOptions options = read_options(kw);
         std::vector<Trial> trials;
+        std::vector<std::string> sampling;  // per trial: its file's sampling ("events" or "regular")
         std::vector<TrialFailure> failures;
         {
           py::gil_scoped_release release;
           for (const auto& path : expand_inputs(paths)) {
-            ReadResult r = read_input(path, options);
-            for (auto& t : r.trials) trials.push_back(std::move(t));
+            // As the commands: a file that cannot be read is a failure, and the others are read.
+            ReadResult r;
+            try {
+              r = read_input(path, options);
+            } catch (const InputError& e) {
+              failures.push_back({path.string(), "", "", e.what()});
+              continue;
+            }
+            const std::string decided = looks_event_driven(r.trials) ? "events" : "regular";
+            for (auto& t : r.trials) {
+              trials.push_back(std::move(t));
+              sampling.push_back(decided);
+            }
             for (auto& f : r.failures) failures.push_back(std::move(f));
           }
         }
-        return py::make_tuple(py::cast(std::move(trials)), failures_to_python(failures));
+        return py::make_tuple(py::cast(std::move(trials)), sampling, failures_to_python(failures));
       },
       py::arg("paths"), py::arg("options"));
 

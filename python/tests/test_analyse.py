@@ -39,6 +39,26 @@ def test_analyse_equals_run(study):
     assert summary["subject"].map(type).eq(str).all()
 
 
+def test_analyse_equals_run_on_a_real_recording(tmp_path, cli, datasets):
+    # Trials 9 and 18 of rtgData look event-driven on their own; the file as a whole does not,
+    # and the commands decide per file (read() records it). Lengths of the segmentation are
+    # in metres and converted to the trial's mm.
+    from test_smooth import RTG, RTG_FLAGS
+    path = f"{datasets}/kinesis_reach_to_grasp/rtgData.txt"
+    out = tmp_path / "rtg.h5"
+    cli("run", path, *RTG_FLAGS, "-o", out)
+    results = mk.open_results(out)
+    study = {t.id: t for t in mk.read(path, **RTG)}
+    for id in ("0", "9", "18"):
+        trial = study[id]
+        assert trial.file_sampling == "regular"
+        a = mk.analyse(trial)
+        for name, relative in (("movements", "movements"), ("minjerk", "fits/minjerk"), ("macc", "fits/macc"),
+                               ("invariants", "invariants")):
+            pd.testing.assert_frame_equal(getattr(a, name), results.trial_table(trial, relative), check_exact=True,
+                                          obj=f"{trial.label} {name}")
+
+
 def test_analyse_options_and_errors(study):
     csv, _ = study
     trial = mk.read(csv)[0]
@@ -52,6 +72,8 @@ def test_analyse_options_and_errors(study):
         mk.analyse(trial.positions)
     defaults = mk._motionkit._pipeline_defaults()
     assert defaults["max_cutoff_hz"] == 12.0 and defaults["boundary"] == "free"
+    with pytest.raises(mk.OptionError, match="models = 'minjerk': must be of type list"):
+        mk.analyse(trial, models="minjerk")
     for key in defaults:
         assert key in inspect.getdoc(mk.analyse), key
 

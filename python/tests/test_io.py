@@ -16,10 +16,16 @@ def test_from_arrays_round_trip_and_views():
     np.testing.assert_array_equal(trial.positions, x)
     assert trial.positions.dtype == np.float64 and trial.positions.shape == (101, 2)
     assert trial.metadata == {"target_width": 2.5, "hand": "left"}
-    view = trial.positions
-    assert not view.flags.owndata  # a view of the trial's memory, no copy
-    del trial
-    assert view[3, 1] == x[3, 1]  # the view keeps the trial alive
+    copy = trial.positions
+    with pytest.raises(ValueError, match="read-only"):
+        copy[0, 0] = 1.0  # a read-only copy: writing into it would change nothing
+    trial.positions = 2 * x  # assigning replaces the trial's array; the earlier copy stays valid
+    np.testing.assert_array_equal(copy, x)
+    np.testing.assert_array_equal(trial.positions, 2 * x)
+    np.testing.assert_array_equal(mk.from_arrays(t, np.asfortranarray(x)).positions, x)
+    trial.invalid = np.zeros(101)
+    with pytest.raises(mk.InputError, match=r"invalid\[0\] = 0.7: flags are 0 or 1"):
+        trial.invalid = np.full(101, 0.7)
     one = mk.from_arrays(t, np.sin(t))
     assert one.positions.shape == (101, 1)
 
@@ -54,6 +60,10 @@ def test_read_csv_with_columns_and_failures(tmp_path):
     same = mk.read(csv, columns={"t": "time", "x": "px", "y": "py"}, unit="mm", subject="p07")
     np.testing.assert_array_equal(same[0].positions, study[0].positions)
     assert study.failures == []
+    (tmp_path / "notes.txt").write_text("not a recording\n")
+    mixed = mk.read(tmp_path, columns="t=time,x=px,y=py", unit="mm")
+    assert len(mixed) == 2 and len(mixed.failures) == 1  # as the commands: the bad file is a failure
+    assert "notes.txt" in mixed.failures[0]["source_file"]
     with pytest.raises(mk.OptionError, match="unknown option"):
         mk._motionkit._read([str(csv)], {"colums": "t=time"})
 

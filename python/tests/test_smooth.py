@@ -60,6 +60,28 @@ def test_equal_to_the_command_line(tmp_path, cli):
             np.testing.assert_array_equal(mine.derivative(mk._DERIVATIVES.index(name)), stored[name], err_msg=name)
 
 
+RTG = dict(columns="t=globalTime,x=indexXraw,y=indexYraw,z=indexZraw,trial=trialN,subject=subjName",
+           time_unit="ms", unit="mm", invalid_when="fingersOccluded=1")
+RTG_FLAGS = ["--columns", RTG["columns"], "--time-unit", "ms", "--unit", "mm", "--invalid-when", "fingersOccluded=1"]
+
+
+def test_equal_to_the_command_line_on_a_real_recording(tmp_path, cli, datasets):
+    # Occluded, held and jumping samples: the quality step runs before the smoother, as in denoise.
+    path = f"{datasets}/kinesis_reach_to_grasp/rtgData.txt"
+    out = tmp_path / "rtg.h5"
+    cli("denoise", path, *RTG_FLAGS, "-o", out)
+    results = mk.open_results(out)
+    study = mk.read(path, **RTG)
+    cleaned = 0
+    for trial in study[:12]:
+        stored = results.kinematics(trial)
+        mine = mk.smooth(trial)
+        cleaned += mine.quality["held"] + mine.quality["invalid"] + mine.quality["spikes"] > 0
+        for order, name in enumerate(mk._DERIVATIVES):
+            np.testing.assert_array_equal(mine.derivative(order), stored[name], err_msg=f"{trial.label} {name}")
+    assert cleaned > 0  # the comparison covers trials the quality step changed
+
+
 def test_baselines_and_option_errors():
     t, x = reach()
     for method in ("fir", "butterworth", "savgol"):
@@ -69,6 +91,10 @@ def test_baselines_and_option_errors():
         mk.smooth(t, x, boundary="sideways")
     with pytest.raises(mk.InputError, match="rows"):
         mk.smooth(t, x[:-1])
+    with pytest.raises(mk.OptionError, match=r"smooth: bands = 'yes': must be of type bool"):
+        mk.smooth(t, x, bands="yes")
+    with pytest.raises(mk.OptionError, match=r"lam = \[1, 2\]: must be of type float or str"):
+        mk.smooth(t, x, lam=[1, 2])
     uneven = t.copy()
     uneven[10] += 0.002
     with pytest.raises(mk.InputError, match="even"):

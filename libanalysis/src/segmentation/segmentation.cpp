@@ -6,6 +6,7 @@
 
 #include "core/shapes.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/core/units.hpp"
 
 namespace motionkit {
 
@@ -307,6 +308,26 @@ Table movements_table(const std::vector<Movement>& movements) {
   t.add_column("method", movements, [](const M& m) { return m.method; });
   t.add_column("truncated", movements, [](const M& m) { return m.truncated; });
   return t;
+}
+
+SegmentOptions segmentation_for_trial(SegmentOptions o, const Trial& trial) {
+  if (const auto metres = metres_per_unit(trial.unit)) {
+    o.min_peak_speed /= *metres;
+    o.min_amplitude /= *metres;
+  }
+  auto window = [&](const char* key) {
+    const auto it = trial.metadata.find(key);
+    if (it == trial.metadata.end()) return std::numeric_limits<double>::quiet_NaN();
+    if (const double* v = std::get_if<double>(&it->second)) return *v;
+    throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) +
+                     "' is not a number of seconds");
+  };
+  if (o.method == "trial") {
+    o.window_start = window("start_t");
+    o.window_stop = window("stop_t");
+  }
+  o.validate();
+  return o;
 }
 
 std::vector<Movement> movements_from_table(const Table& table) {

@@ -10,6 +10,7 @@
 
 #include "motionkit/core/kinematics.hpp"
 #include "motionkit/core/table.hpp"
+#include "motionkit/core/trial.hpp"
 
 namespace motionkit {
 
@@ -53,6 +54,13 @@ struct SegmentationResult {
   int merged = 0;             // candidates merged into a neighbour (touching it, or the rest between too short or shallow)
   int rejected_held = 0;      // candidates inside a hold of an event-driven recording
 };
+
+// `options` with its lengths given in metres (min_peak_speed in m/s, min_amplitude in m)
+// converted to the trial's unit (kept as given when the unit is not a length: unit/s, unit),
+// and for method trial its window from the trial's metadata start_t and stop_t (s; NaN when
+// absent), validated. What the commands (and the Python package) give segment(). Throws
+// InputError naming the trial for a window value that is not a number.
+SegmentOptions segmentation_for_trial(SegmentOptions options, const Trial& trial);
 
 // Segments `k` (position, velocity, acceleration used; N ≥ 2 samples). Samples with NaN (no
 // support from the data) separate runs that are segmented on their own: no movement spans
