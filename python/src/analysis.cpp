@@ -2,6 +2,7 @@
 
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <functional>
 
@@ -18,79 +19,169 @@ namespace motionkit::python {
 
 namespace {
 
-template <class Options>
-using Setters = std::map<std::string, std::function<void(Options&, const py::handle&)>>;
+// One keyword of a Python function and the options field behind it: how a value is set and
+// how the field reads back (for the defaults, and the type named when a value is wrong).
+template <class O>
+struct Field {
+  std::string name;
+  std::function<void(O&, const py::handle&)> set;
+  std::function<py::object(const O&)> get;
+};
+template <class O>
+using Fields = std::vector<Field<O>>;
 
-// Applies the keyword options `kw` through `setters`; a key without a setter is refused,
-// naming `who`, and a value of the wrong type names the type of its default in `defaults`.
-// None leaves the default.
-template <class Options>
-void apply(Options& o, const py::dict& kw, const Setters<Options>& setters, const char* who, const py::dict& defaults) {
+// A field `access(o)` returns (a reference), set and read as its own C++ type.
+template <class O, class Access>
+Field<O> plain(std::string name, Access access) {
+  return {std::move(name),
+          [access](O& o, const py::handle& v) {
+            auto& field = access(o);
+            field = v.cast<std::decay_t<decltype(field)>>();
+          },
+          [access](const O& o) { return py::cast(access(o)); }};
+}
+
+// The fields of `inner`, reached through `access` from an outer options struct.
+template <class O, class I, class Access>
+void nest(Fields<O>& out, const Fields<I>& inner, Access access) {
+  for (const Field<I>& f : inner) {
+    out.push_back({f.name, [set = f.set, access](O& o, const py::handle& v) { set(access(o), v); },
+                   [get = f.get, access](const O& o) { return get(access(o)); }});
+  }
+}
+
+// The keyword → value dict of `fields` on default options `o`.
+template <class O>
+py::dict defaults(const Fields<O>& fields, const O& o) {
+  py::dict d;
+  for (const Field<O>& f : fields) d[py::str(f.name)] = f.get(o);
+  return d;
+}
+
+// Applies the keyword options `kw`; an unknown key, or a value of another type than the
+// field's (`type` names it), is an OptionError naming `who`. None leaves the default.
+template <class O>
+void apply(O& o, const py::dict& kw, const Fields<O>& fields, const char* who) {
   for (const auto& [key_handle, value] : kw) {
     const auto key = py::cast<std::string>(key_handle);
-    const auto it = setters.find(key);
-    if (it == setters.end()) throw OptionError(std::string(who) + ": unknown option '" + key + "'");
+    const auto it = std::find_if(fields.begin(), fields.end(), [&](const Field<O>& f) { return f.name == key; });
+    if (it == fields.end()) throw OptionError(std::string(who) + ": unknown option '" + key + "'");
     if (value.is_none()) continue;
     try {
-      it->second(o, value);
+      it->set(o, value);
     } catch (const py::cast_error&) {
-      const std::string type = defaults.contains(key)
-                                   ? py::cast<std::string>(py::type::of(defaults[py::str(key)]).attr("__name__"))
-                                   : std::string("?");
-      throw OptionError(std::string(who) + ": " + key + " = " + py::cast<std::string>(py::repr(value)) + ": must be of type " +
-                        (key == "lam" ? std::string("float or str") : type));
+      const std::string type = key == "lam" ? "float or str"
+                                            : py::cast<std::string>(py::type::of(it->get(O{})).attr("__name__"));
+      throw OptionError(std::string(who) + ": " + key + " = " + py::cast<std::string>(py::repr(value)) +
+                        ": must be of type " + type);
     }
   }
 }
 
-// The keyword names of smooth() (python/motionkit/__init__.py, docs/python.md).
-const Setters<SmoothingOptions>& smoothing_setters() {
+// The keywords of smooth()'s smoothing (python/motionkit/__init__.py, docs/python.md).
+const Fields<SmoothingOptions>& smoothing_fields() {
   using O = SmoothingOptions;
   using H = const py::handle&;
-  static const Setters<O> s = {
-      {"method", [](O& o, H v) { o.method = parse_smoothing_method(v.cast<std::string>()); }},
-      {"lam", [](O& o, H v) {
+  static const Fields<O> f = {
+      {"method", [](O& o, H v) { o.method = parse_smoothing_method(v.cast<std::string>()); },
+       [](const O& o) { return py::cast(smoothing_method_name(o.method)); }},
+      {"lam",
+       [](O& o, H v) {
          o.lambda = py::isinstance<py::str>(v) ? parse_lambda(v.cast<std::string>()) : Lambda::fixed(v.cast<double>());
-       }},
-      {"noise_sd", [](O& o, H v) { o.noise_sd = v.cast<double>(); }},
-      {"boundary", [](O& o, H v) { o.boundary = parse_boundary(v.cast<std::string>()); }},
-      {"bands", [](O& o, H v) { o.bands = v.cast<bool>(); }},
-      {"resample_hz", [](O& o, H v) { o.resample_hz = v.cast<double>(); }},
-      {"max_cutoff_hz", [](O& o, H v) { o.max_cutoff_hz = v.cast<double>(); }},
-      {"max_gap", [](O& o, H v) { o.max_gap = v.cast<double>(); }},
-      {"fir_taps", [](O& o, H v) { o.fir.taps = v.cast<int>(); }},
-      {"fir_cutoff_hz", [](O& o, H v) { o.fir.cutoff_hz = v.cast<double>(); }},
-      {"fir_window", [](O& o, H v) { o.fir.window = v.cast<std::string>(); }},
-      {"butterworth_order", [](O& o, H v) { o.butterworth.order = v.cast<int>(); }},
-      {"butterworth_cutoff_hz", [](O& o, H v) { o.butterworth.cutoff_hz = v.cast<double>(); }},
-      {"dual_pass_correction", [](O& o, H v) { o.butterworth.dual_pass_correction = v.cast<bool>(); }},
-      {"savgol_window_s", [](O& o, H v) { o.savgol.window_s = v.cast<double>(); }},
-      {"savgol_window_samples", [](O& o, H v) { o.savgol.window_samples = v.cast<int>(); }},
-      {"savgol_poly", [](O& o, H v) { o.savgol.poly = v.cast<int>(); }},
+       },
+       [](const O& o) { return py::cast(lambda_name(o.lambda)); }},
+      plain<O>("noise_sd", [](auto& o) -> auto& { return o.noise_sd; }),
+      {"boundary", [](O& o, H v) { o.boundary = parse_boundary(v.cast<std::string>()); },
+       [](const O& o) { return py::cast(boundary_name(o.boundary)); }},
+      plain<O>("bands", [](auto& o) -> auto& { return o.bands; }),
+      plain<O>("resample_hz", [](auto& o) -> auto& { return o.resample_hz; }),
+      plain<O>("max_cutoff_hz", [](auto& o) -> auto& { return o.max_cutoff_hz; }),
+      plain<O>("max_gap", [](auto& o) -> auto& { return o.max_gap; }),
+      plain<O>("fir_taps", [](auto& o) -> auto& { return o.fir.taps; }),
+      plain<O>("fir_cutoff_hz", [](auto& o) -> auto& { return o.fir.cutoff_hz; }),
+      plain<O>("fir_window", [](auto& o) -> auto& { return o.fir.window; }),
+      plain<O>("butterworth_order", [](auto& o) -> auto& { return o.butterworth.order; }),
+      plain<O>("butterworth_cutoff_hz", [](auto& o) -> auto& { return o.butterworth.cutoff_hz; }),
+      plain<O>("dual_pass_correction", [](auto& o) -> auto& { return o.butterworth.dual_pass_correction; }),
+      plain<O>("savgol_window_s", [](auto& o) -> auto& { return o.savgol.window_s; }),
+      plain<O>("savgol_window_samples", [](auto& o) -> auto& { return o.savgol.window_samples; }),
+      plain<O>("savgol_poly", [](auto& o) -> auto& { return o.savgol.poly; }),
   };
-  return s;
+  return f;
 }
 
-py::dict smoothing_defaults(const SmoothingOptions& o) {
-  py::dict d;
-  d["method"] = smoothing_method_name(o.method);
-  d["lam"] = lambda_name(o.lambda);
-  d["noise_sd"] = o.noise_sd;
-  d["boundary"] = boundary_name(o.boundary);
-  d["bands"] = o.bands;
-  d["resample_hz"] = o.resample_hz;
-  d["max_cutoff_hz"] = o.max_cutoff_hz;
-  d["max_gap"] = o.max_gap;
-  d["fir_taps"] = o.fir.taps;
-  d["fir_cutoff_hz"] = o.fir.cutoff_hz;
-  d["fir_window"] = o.fir.window;
-  d["butterworth_order"] = o.butterworth.order;
-  d["butterworth_cutoff_hz"] = o.butterworth.cutoff_hz;
-  d["dual_pass_correction"] = o.butterworth.dual_pass_correction;
-  d["savgol_window_s"] = o.savgol.window_s;
-  d["savgol_window_samples"] = o.savgol.window_samples;
-  d["savgol_poly"] = o.savgol.poly;
-  return d;
+// The data quality step's keywords (smooth() and analyse()).
+const Fields<QualityOptions>& quality_fields() {
+  using Q = QualityOptions;
+  static const Fields<Q> f = {
+      plain<Q>("artefacts", [](auto& q) -> auto& { return q.artefacts; }),
+      plain<Q>("max_acceleration", [](auto& q) -> auto& { return q.max_acceleration; }),
+      plain<Q>("noise_factor", [](auto& q) -> auto& { return q.noise_factor; }),
+      plain<Q>("max_burst", [](auto& q) -> auto& { return q.max_burst; }),
+      plain<Q>("sampling", [](auto& q) -> auto& { return q.sampling; }),
+      plain<Q>("event_rate_hz", [](auto& q) -> auto& { return q.event_rate_hz; }),
+  };
+  return f;
+}
+
+// smooth(): the data quality step and the smoothing, as `motionkit denoise` runs them.
+struct Denoise {
+  QualityOptions quality;
+  SmoothingOptions smoothing;
+};
+
+const Fields<Denoise>& denoise_fields() {
+  static const Fields<Denoise> f = [] {
+    Fields<Denoise> f;
+    nest(f, smoothing_fields(), [](auto& d) -> auto& { return d.smoothing; });
+    nest(f, quality_fields(), [](auto& d) -> auto& { return d.quality; });
+    return f;
+  }();
+  return f;
+}
+
+// analyse()'s keywords: smooth()'s, then the other stages' (docs/python.md). Segmentation
+// lengths are in metres, as on the command line (segmentation_for_trial converts them).
+const Fields<PipelineOptions>& pipeline_fields() {
+  using P = PipelineOptions;
+  using H = const py::handle&;
+  static const Fields<P> f = [] {
+    Fields<P> f;
+    nest(f, smoothing_fields(), [](auto& p) -> auto& { return p.smoothing; });
+    nest(f, quality_fields(), [](auto& p) -> auto& { return p.quality; });
+    const Fields<P> own = {
+        plain<P>("segment_method", [](auto& p) -> auto& { return p.segmentation.method; }),
+        plain<P>("threshold", [](auto& p) -> auto& { return p.segmentation.threshold; }),
+        plain<P>("hysteresis", [](auto& p) -> auto& { return p.segmentation.hysteresis; }),
+        plain<P>("min_duration", [](auto& p) -> auto& { return p.segmentation.min_duration; }),
+        plain<P>("min_rest", [](auto& p) -> auto& { return p.segmentation.min_rest; }),
+        plain<P>("min_peak_speed", [](auto& p) -> auto& { return p.segmentation.min_peak_speed; }),  // m/s
+        plain<P>("min_amplitude", [](auto& p) -> auto& { return p.segmentation.min_amplitude; }),    // m
+        plain<P>("max_deviation", [](auto& p) -> auto& { return p.segmentation.max_deviation; }),
+        plain<P>("models", [](auto& p) -> auto& { return p.fits.models; }),
+        plain<P>("fit_data", [](auto& p) -> auto& { return p.fits.data; }),
+        {"margin", [](P& p, H v) { p.fits.minjerk.margin = p.fits.submovements.margin = v.cast<double>(); },
+         [](const P& p) { return py::cast(p.fits.minjerk.margin); }},
+        plain<P>("loss", [](auto& p) -> auto& { return p.fits.minjerk.loss; }),
+        plain<P>("loss_scale", [](auto& p) -> auto& { return p.fits.minjerk.loss_scale; }),
+        plain<P>("macc_data", [](auto& p) -> auto& { return p.fits.macc.data; }),
+        plain<P>("macc_window", [](auto& p) -> auto& { return p.fits.macc.window; }),
+        plain<P>("macc_fit_timing", [](auto& p) -> auto& { return p.fits.macc.fit_timing; }),
+        {"min_r2", [](P& p, H v) { p.fits.minjerk.min_r2 = p.fits.macc.min_r2 = v.cast<double>(); },
+         [](const P& p) { return py::cast(p.fits.minjerk.min_r2); }},
+        plain<P>("max_submovements", [](auto& p) -> auto& { return p.fits.submovements.max_submovements; }),
+        plain<P>("min_submovement_fraction", [](auto& p) -> auto& { return p.fits.submovements.min_fraction; }),
+        plain<P>("threads", [](auto& p) -> auto& { return p.fits.threads; }),
+        plain<P>("middle_fraction", [](auto& p) -> auto& { return p.invariants.middle_fraction; }),
+        plain<P>("invariants_ends", [](auto& p) -> auto& { return p.invariants.ends; }),
+        plain<P>("invariants_lambda", [](auto& p) -> auto& { return p.invariants.lambda; }),
+        plain<P>("lambda_factor", [](auto& p) -> auto& { return p.invariants.lambda_factor; }),
+        plain<P>("metrics_smoothing", [](auto& p) -> auto& { return p.invariants.metrics_smoothing; }),
+    };
+    f.insert(f.end(), own.begin(), own.end());
+    return f;
+  }();
+  return f;
 }
 
 py::dict smoothing_to_python(SmoothingResult&& r) {
@@ -116,129 +207,6 @@ py::dict smoothing_to_python(SmoothingResult&& r) {
   out["segments"] = segments;
   out["parameters"] = metadata_to_python(s.parameters);
   return out;
-}
-
-// The data quality step's keywords (smooth() and analyse()).
-const Setters<QualityOptions>& quality_setters() {
-  using Q = QualityOptions;
-  using H = const py::handle&;
-  static const Setters<Q> s = {
-      {"artefacts", [](Q& q, H v) { q.artefacts = v.cast<bool>(); }},
-      {"max_acceleration", [](Q& q, H v) { q.max_acceleration = v.cast<double>(); }},
-      {"noise_factor", [](Q& q, H v) { q.noise_factor = v.cast<double>(); }},
-      {"max_burst", [](Q& q, H v) { q.max_burst = v.cast<int>(); }},
-      {"sampling", [](Q& q, H v) { q.sampling = v.cast<std::string>(); }},
-      {"event_rate_hz", [](Q& q, H v) { q.event_rate_hz = v.cast<double>(); }},
-  };
-  return s;
-}
-
-py::dict quality_defaults(const QualityOptions& q) {
-  py::dict d;
-  d["artefacts"] = q.artefacts;
-  d["max_acceleration"] = q.max_acceleration;
-  d["noise_factor"] = q.noise_factor;
-  d["max_burst"] = q.max_burst;
-  d["sampling"] = q.sampling;
-  d["event_rate_hz"] = q.event_rate_hz;
-  return d;
-}
-
-// smooth(): the data quality step and the smoothing, as `motionkit denoise` runs them.
-struct Denoise {
-  QualityOptions quality;
-  SmoothingOptions smoothing;
-};
-
-const Setters<Denoise>& denoise_setters() {
-  using D = Denoise;
-  using H = const py::handle&;
-  static const Setters<D> s = [] {
-    Setters<D> s;
-    for (const auto& [key, set] : smoothing_setters()) s[key] = [set](D& d, H v) { set(d.smoothing, v); };
-    for (const auto& [key, set] : quality_setters()) s[key] = [set](D& d, H v) { set(d.quality, v); };
-    return s;
-  }();
-  return s;
-}
-
-py::dict denoise_defaults() {
-  py::dict d = smoothing_defaults(SmoothingOptions{});
-  for (const auto& [k, v] : quality_defaults(QualityOptions{})) d[k] = v;
-  return d;
-}
-
-// analyse()'s keywords: the smoothing and quality ones (smooth()), then the other stages'
-// (docs/python.md). Segmentation lengths are in metres, as on the command line.
-const Setters<PipelineOptions>& pipeline_setters() {
-  using P = PipelineOptions;
-  using H = const py::handle&;
-  static const Setters<P> s = [] {
-    Setters<P> s;
-    for (const auto& [key, set] : smoothing_setters()) {
-      s[key] = [set](P& p, H v) { set(p.smoothing, v); };
-    }
-    for (const auto& [key, set] : quality_setters()) s[key] = [set](P& p, H v) { set(p.quality, v); };
-    s["segment_method"] = [](P& p, H v) { p.segmentation.method = v.cast<std::string>(); };
-    s["threshold"] = [](P& p, H v) { p.segmentation.threshold = v.cast<double>(); };
-    s["hysteresis"] = [](P& p, H v) { p.segmentation.hysteresis = v.cast<double>(); };
-    s["min_duration"] = [](P& p, H v) { p.segmentation.min_duration = v.cast<double>(); };
-    s["min_rest"] = [](P& p, H v) { p.segmentation.min_rest = v.cast<double>(); };
-    s["min_peak_speed"] = [](P& p, H v) { p.segmentation.min_peak_speed = v.cast<double>(); };
-    s["min_amplitude"] = [](P& p, H v) { p.segmentation.min_amplitude = v.cast<double>(); };
-    s["max_deviation"] = [](P& p, H v) { p.segmentation.max_deviation = v.cast<double>(); };
-    s["models"] = [](P& p, H v) { p.fits.models = v.cast<std::vector<std::string>>(); };
-    s["fit_data"] = [](P& p, H v) { p.fits.data = v.cast<std::string>(); };
-    s["margin"] = [](P& p, H v) { p.fits.minjerk.margin = p.fits.submovements.margin = v.cast<double>(); };
-    s["loss"] = [](P& p, H v) { p.fits.minjerk.loss = v.cast<std::string>(); };
-    s["loss_scale"] = [](P& p, H v) { p.fits.minjerk.loss_scale = v.cast<double>(); };
-    s["macc_data"] = [](P& p, H v) { p.fits.macc.data = v.cast<std::string>(); };
-    s["macc_window"] = [](P& p, H v) { p.fits.macc.window = v.cast<std::string>(); };
-    s["min_r2"] = [](P& p, H v) { p.fits.minjerk.min_r2 = p.fits.macc.min_r2 = v.cast<double>(); };
-    s["macc_fit_timing"] = [](P& p, H v) { p.fits.macc.fit_timing = v.cast<bool>(); };
-    s["max_submovements"] = [](P& p, H v) { p.fits.submovements.max_submovements = v.cast<int>(); };
-    s["min_submovement_fraction"] = [](P& p, H v) { p.fits.submovements.min_fraction = v.cast<double>(); };
-    s["threads"] = [](P& p, H v) { p.fits.threads = v.cast<unsigned>(); };
-    s["middle_fraction"] = [](P& p, H v) { p.invariants.middle_fraction = v.cast<double>(); };
-    s["invariants_ends"] = [](P& p, H v) { p.invariants.ends = v.cast<std::string>(); };
-    s["invariants_lambda"] = [](P& p, H v) { p.invariants.lambda = v.cast<std::string>(); };
-    s["lambda_factor"] = [](P& p, H v) { p.invariants.lambda_factor = v.cast<double>(); };
-    s["metrics_smoothing"] = [](P& p, H v) { p.invariants.metrics_smoothing = v.cast<std::string>(); };
-    return s;
-  }();
-  return s;
-}
-
-py::dict pipeline_defaults() {
-  const PipelineOptions o;
-  py::dict d = smoothing_defaults(o.smoothing);
-  for (const auto& [k, v] : quality_defaults(o.quality)) d[k] = v;
-  d["segment_method"] = o.segmentation.method;
-  d["threshold"] = o.segmentation.threshold;
-  d["hysteresis"] = o.segmentation.hysteresis;
-  d["min_duration"] = o.segmentation.min_duration;
-  d["min_rest"] = o.segmentation.min_rest;
-  d["min_peak_speed"] = o.segmentation.min_peak_speed;  // m/s (segmentation_for_trial)
-  d["min_amplitude"] = o.segmentation.min_amplitude;    // m
-  d["max_deviation"] = o.segmentation.max_deviation;
-  d["models"] = o.fits.models;
-  d["fit_data"] = o.fits.data;
-  d["margin"] = o.fits.minjerk.margin;
-  d["loss"] = o.fits.minjerk.loss;
-  d["loss_scale"] = o.fits.minjerk.loss_scale;
-  d["macc_data"] = o.fits.macc.data;
-  d["macc_window"] = o.fits.macc.window;
-  d["min_r2"] = o.fits.minjerk.min_r2;
-  d["macc_fit_timing"] = o.fits.macc.fit_timing;
-  d["max_submovements"] = o.fits.submovements.max_submovements;
-  d["min_submovement_fraction"] = o.fits.submovements.min_fraction;
-  d["threads"] = o.fits.threads;
-  d["middle_fraction"] = o.invariants.middle_fraction;
-  d["invariants_ends"] = o.invariants.ends;
-  d["invariants_lambda"] = o.invariants.lambda;
-  d["lambda_factor"] = o.invariants.lambda_factor;
-  d["metrics_smoothing"] = o.invariants.metrics_smoothing;
-  return d;
 }
 
 py::dict quality_to_python(const QualityReport& q) {
@@ -281,15 +249,15 @@ py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims) {
 }  // namespace
 
 void bind_analysis(py::module_& m) {
-  m.def("_smoothing_defaults", &denoise_defaults);
-  m.def("_pipeline_defaults", &pipeline_defaults);
+  m.def("_smoothing_defaults", [] { return defaults(denoise_fields(), Denoise{}); });
+  m.def("_pipeline_defaults", [] { return defaults(pipeline_fields(), PipelineOptions{}); });
   // The trial is copied while the GIL is held: another thread may replace its arrays while the
   // library works on the copy.
   m.def(
       "_smooth",
       [](const Trial& given, const py::dict& kw) {
         Denoise o;
-        apply(o, kw, denoise_setters(), "smooth", denoise_defaults());
+        apply(o, kw, denoise_fields(), "smooth");
         const Trial trial = given;
         CheckedRecording checked;
         SmoothingResult r;
@@ -310,7 +278,7 @@ void bind_analysis(py::module_& m) {
       "_analyse",
       [](const Trial& given, const py::dict& kw) {
         PipelineOptions o;
-        apply(o, kw, pipeline_setters(), "analyse", pipeline_defaults());
+        apply(o, kw, pipeline_fields(), "analyse");
         const Trial trial = given;
         o.segmentation = segmentation_for_trial(o.segmentation, trial);
         PipelineResult r;

@@ -64,6 +64,19 @@ py::list failures_to_python(const std::vector<TrialFailure>& failures) {
   return out;
 }
 
+// Runs `read` (a results-file read returning an optional) without the GIL, and converts what
+// it found; None when absent.
+template <class Read, class Convert>
+py::object read_optional(Read read, Convert convert) {
+  decltype(read()) found;
+  {
+    py::gil_scoped_release release;
+    found = read();
+  }
+  if (!found) return py::none();
+  return convert(std::move(*found));
+}
+
 py::dict kinematics_to_python(Kinematics&& k) {
   py::dict out;
   out["t"] = to_numpy(std::move(k.t));
@@ -166,54 +179,36 @@ copy; assigning one replaces the trial's (copied in).)doc")
 
   m.def(
       "_read_table",
-      [](const std::filesystem::path& file, const std::string& path) -> py::object {
-        std::optional<Table> t;
-        {
-          py::gil_scoped_release release;
-          t = read_table(file, path);
-        }
-        if (!t) return py::none();
-        return table_to_python(std::move(*t));
+      [](const std::filesystem::path& file, const std::string& path) {
+        return read_optional([&] { return read_table(file, path); }, table_to_python);
       },
       py::arg("file"), py::arg("path"));
   m.def(
       "_read_trial_table",
-      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) -> py::object {
-        std::optional<Table> t;
-        {
-          py::gil_scoped_release release;
-          t = read_trial_table(file, trial, relative);
-        }
-        if (!t) return py::none();
-        return table_to_python(std::move(*t));
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) {
+        const Trial named = trial.description();
+        return read_optional([&] { return read_trial_table(file, named, relative); }, table_to_python);
       },
       py::arg("file"), py::arg("trial"), py::arg("relative"));
   m.def(
       "_read_subject_table",
-      [](const std::filesystem::path& file, const std::string& subject, const std::string& relative) -> py::object {
-        std::optional<Table> t = read_subject_table(file, subject, relative);
-        if (!t) return py::none();
-        return table_to_python(std::move(*t));
+      [](const std::filesystem::path& file, const std::string& subject, const std::string& relative) {
+        return read_optional([&] { return read_subject_table(file, subject, relative); }, table_to_python);
       },
       py::arg("file"), py::arg("subject"), py::arg("relative"));
   m.def(
       "_read_trial_kinematics",
-      [](const std::filesystem::path& file, const Trial& trial, const std::string& group) -> py::object {
-        std::optional<Kinematics> k;
-        {
-          py::gil_scoped_release release;
-          k = read_trial_kinematics(file, trial, group);
-        }
-        if (!k) return py::none();
-        return kinematics_to_python(std::move(*k));
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& group) {
+        const Trial named = trial.description();
+        return read_optional([&] { return read_trial_kinematics(file, named, group); }, kinematics_to_python);
       },
       py::arg("file"), py::arg("trial"), py::arg("group"));
   m.def(
       "_read_trial_flags",
-      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) -> py::object {
-        auto f = read_trial_flags(file, trial, relative);
-        if (!f) return py::none();
-        return to_numpy(std::move(*f));
+      [](const std::filesystem::path& file, const Trial& trial, const std::string& relative) {
+        const Trial named = trial.description();
+        return read_optional([&] { return read_trial_flags(file, named, relative); },
+                             [](std::vector<std::uint8_t>&& flags) { return to_numpy(std::move(flags)); });
       },
       py::arg("file"), py::arg("trial"), py::arg("relative"));
   m.def("_inspect_results", [](const std::filesystem::path& file) {
