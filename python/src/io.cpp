@@ -199,8 +199,8 @@ copy; assigning one replaces the trial's (copied in).)doc")
   m.def(
       "_read_trial_kinematics",
       [](const std::filesystem::path& file, const Trial& trial, const std::string& group) {
-        const Trial named = trial.description();
-        return read_optional([&] { return read_trial_kinematics(file, named, group); }, kinematics_to_python);
+        const Trial copy = trial;  // its times are the smooth's unless the group holds its own
+        return read_optional([&] { return read_trial_kinematics(file, copy, group); }, kinematics_to_python);
       },
       py::arg("file"), py::arg("trial"), py::arg("group"));
   m.def(
