@@ -24,9 +24,11 @@ import motionkit as mk
 def data(n, seed=1):
     rate = 1000.0
     t = np.arange(n) / rate
-    phase = (t % 2.0) / 1.0
-    tau = np.clip(phase, 0, 1)
-    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    # Reaches out and back, 1 s each: minimum-jerk, continuous, at rest at the turns.
+    phase = t % 2.0
+    tau = np.where(phase < 1.0, phase, phase - 1.0)
+    mj = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    s = np.where(phase < 1.0, mj, 1.0 - mj)
     rng = np.random.default_rng(seed)
     x = np.column_stack([0.3 * s, 0.1 * s]) + 0.0005 * rng.standard_normal((n, 2))
     return t, x
@@ -66,7 +68,7 @@ def main():
     b, aa = signal.butter(4, 10.0, fs=1000.0)
     ff, _ = median_time(lambda: signal.filtfilt(b, aa, x, axis=0), a.repeats)
     print(f"scipy.signal.filtfilt (Butterworth 4, 10 Hz): {ff:.3f} s")
-    m = min(a.samples, 200_000)
+    m = min(a.samples, 20_000)
     ss, _ = median_time(lambda: [interpolate.make_smoothing_spline(t[:m], x[:m, c]) for c in range(2)], 1)
     print(f"scipy.interpolate.make_smoothing_spline (GCV, {m} samples × 2): {ss:.3f} s; "
           f"motionkit.smooth, automatic λ, same {m} samples: "
