@@ -35,11 +35,3 @@ if(MOTIONKIT_INSTALL)
     install(FILES motionkit/${file} DESTINATION ${MOTIONKIT_PYTHON_INSTALL_DIR}/motionkit COMPONENT python)
   endforeach()
 endif()
-
-if(MOTIONKIT_BUILD_TESTS)
-  add_test(NAME Python.Pytest
-           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/tests)
-  set_tests_properties(Python.Pytest PROPERTIES
-    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOTIONKIT_BINARY=$<TARGET_FILE:motionkit>;MOTIONKIT_SHARED_DATASETS=${PROJECT_SOURCE_DIR}/../shared/datasets"
-    TIMEOUT 600)
-endif()

@@ -116,3 +116,12 @@ target_compile_definitions(motionkit_cli_outputs_cli_test PRIVATE MOTIONKIT_IO_S
 motionkit_test(cli/real_recordings_cli_test.cpp)
 add_dependencies(motionkit_cli_real_recordings_cli_test motionkit)
 target_compile_definitions(motionkit_cli_real_recordings_cli_test PRIVATE MOTIONKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The Python package's tests (python/tests, pytest), when the package is built.
+if(TARGET motionkit_python)
+  add_test(NAME Python.Pytest
+           COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests)
+  set_tests_properties(Python.Pytest PROPERTIES
+    ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;MOTIONKIT_BINARY=$<TARGET_FILE:motionkit>;MOTIONKIT_SHARED_DATASETS=${MOTIONKIT_SHARED_DATASETS}"
+    TIMEOUT 600)
+endif()

@@ -22,7 +22,8 @@ __version__ = _motionkit.__version__
 
 __all__ = [
     "Error", "InputError", "OptionError", "IoError", "Trial", "Study", "Smoothed", "Results",
-    "Analysis", "read", "from_arrays", "smooth", "analyse", "run", "open_results",
+    "Analysis", "read", "from_arrays", "smooth", "segment", "fit", "fit_minimum_jerk", "fit_macc",
+    "fit_submovements", "invariants", "analyse", "run", "open_results",
 ]
 
 
@@ -243,7 +244,7 @@ class Analysis:
         self.smoothed = Smoothed(result["smoothed"]) if "smoothed" in result else None
         self.segmentation = result.get("segmentation")
         for name in ("movements", "minjerk", "macc", "submovements", "invariants"):
-            setattr(self, name, to_frame(result.get(name)))
+            setattr(self, name, to_frame(result.get(name)))  # None when not computed
         self.warnings = result["warnings"]
 
     def __repr__(self):
@@ -281,10 +282,56 @@ def analyse(trial, **options):
 
     Defaults:
 """
+    return _stages(trial, options, "all")
+
+
+def _stages(trial, options, until):
     if not isinstance(trial, Trial):
-        raise TypeError("analyse() takes a Trial (see read() and from_arrays())")
+        raise TypeError("a Trial is needed (see read() and from_arrays())")
     options["sampling"] = _sampling(trial, options.get("sampling", "auto"))
-    return Analysis(_motionkit._analyse(trial, options))
+    return Analysis(_motionkit._analyse(trial, options, until))
+
+
+def segment(trial, **options):
+    """The trial's movements (a DataFrame: index, onset_t, offset_t, peak_speed_t, peak_speed,
+    amplitude, path_length, duration, method, truncated; s and the trial's unit) after the data
+    quality step and the movement-analysis smoothing. Keywords as analyse()'s; the rejected and
+    merged candidates are in the frame's ``attrs["segmentation"]``."""
+    a = _stages(trial, options, "segment")
+    a.movements.attrs["segmentation"] = a.segmentation
+    return a.movements
+
+
+def fit(trial, **options):
+    """Smoothing, segmentation and the model fits of every movement (``models``: any of
+    "minjerk", "macc", "submovements"; all by default): an Analysis with movements, minjerk,
+    macc and submovements (no invariants). Keywords as analyse()'s."""
+    return _stages(trial, options, "fit")
+
+
+def fit_minimum_jerk(trial, **options):
+    """The minimum-jerk fit of each movement (docs/fitting.md): a DataFrame of the fits/minjerk
+    columns (t0, T, their SEs, start and end positions, rmse, r2, valid, reason, …). Keywords as
+    analyse()'s."""
+    return fit(trial, **options, models=["minjerk"]).minjerk
+
+
+def fit_macc(trial, **options):
+    """The MACC fit of each movement (fits/macc columns: L, T, t0, u_max, u_norm, t1, t2, c0,
+    vmax_pred, …, r2, valid). Keywords as analyse()'s."""
+    return fit(trial, **options, models=["macc"]).macc
+
+
+def fit_submovements(trial, **options):
+    """The submovement decomposition of each movement (fits/submovements: one row per
+    submovement, with K chosen by BIC). Keywords as analyse()'s."""
+    return fit(trial, **options, models=["submovements"]).submovements
+
+
+def invariants(trial, **options):
+    """Each movement's constants of motion and duration predictions, SPARC and LDLJ
+    (docs/invariants.md; the invariants columns). Keywords as analyse()'s."""
+    return analyse(trial, **options).invariants
 
 
 if analyse.__doc__:  # None under python -OO

@@ -224,7 +224,17 @@ py::dict quality_to_python(const QualityReport& q) {
   return d;
 }
 
-py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims) {
+// The stages run: up to segmentation, up to the fits, or all (analyse_trial).
+enum class Until { segment, fit, all };
+
+Until parse_until(const std::string& text) {
+  if (text == "segment") return Until::segment;
+  if (text == "fit") return Until::fit;
+  if (text == "all") return Until::all;
+  throw OptionError("until = '" + text + "': must be segment, fit or all");
+}
+
+py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims, Until until) {
   py::dict out;
   if (r.checked) out["quality"] = quality_to_python(r.checked->report);
   if (r.smoothed) out["smoothed"] = smoothing_to_python(std::move(*r.smoothed));
@@ -237,12 +247,13 @@ py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims) {
     counts["rejected_held"] = r.segmented->rejected_held;
     out["segmentation"] = counts;
   }
+  out["warnings"] = r.warnings;
+  if (until == Until::segment) return out;
   const int d = static_cast<int>(dims);
   if (r.fitted.wants("minjerk")) out["minjerk"] = table_to_python(minimum_jerk_table(r.fits.minjerk, d));
   if (r.fitted.wants("macc")) out["macc"] = table_to_python(macc_table(r.fits.macc));
   if (r.fitted.wants("submovements")) out["submovements"] = table_to_python(submovements_table(r.fits.submovements, d));
-  out["invariants"] = table_to_python(invariants_table(r.invariants));
-  out["warnings"] = r.warnings;
+  if (until == Until::all) out["invariants"] = table_to_python(invariants_table(r.invariants));
   return out;
 }
 
@@ -276,7 +287,8 @@ void bind_analysis(py::module_& m) {
       py::arg("trial"), py::arg("options"));
   m.def(
       "_analyse",
-      [](const Trial& given, const py::dict& kw) {
+      [](const Trial& given, const py::dict& kw, const std::string& until_text) {
+        const Until until = parse_until(until_text);
         PipelineOptions o;
         apply(o, kw, pipeline_fields(), "analyse");
         const Trial trial = given;
@@ -284,11 +296,18 @@ void bind_analysis(py::module_& m) {
         PipelineResult r;
         {
           py::gil_scoped_release release;
-          analyse_trial(trial, o, r);
+          if (until == Until::all) {
+            analyse_trial(trial, o, r);
+          } else {
+            o.validate();
+            smooth_stage(trial, o, r);
+            segment_stage(trial, o, r);
+            if (until == Until::fit) fit_stage(trial, o, r);
+          }
         }
-        return pipeline_to_python(std::move(r), trial.dims());
+        return pipeline_to_python(std::move(r), trial.dims(), until);
       },
-      py::arg("trial"), py::arg("options"));
+      py::arg("trial"), py::arg("options"), py::arg("until") = "all");
 }
 
 }  // namespace motionkit::python

@@ -86,3 +86,20 @@ def test_run_is_the_command(study, tmp_path, motionkit_binary, monkeypatch):
     pd.testing.assert_frame_equal(a, b, check_exact=True)
     with pytest.raises(mk.InputError, match="threshold"):
         mk.run(csv, tmp_path / "bad.h5", threshold=2)
+
+
+def test_stages_alone_equal_the_pipeline(study):
+    csv, results = study
+    trial = mk.read(csv)[1]
+    whole = mk.analyse(trial)
+    movements = mk.segment(trial)
+    pd.testing.assert_frame_equal(movements, whole.movements, check_exact=True)
+    assert set(movements.attrs["segmentation"]) >= {"merged", "rejected_short"}
+    pd.testing.assert_frame_equal(mk.fit_minimum_jerk(trial), whole.minjerk, check_exact=True)
+    pd.testing.assert_frame_equal(mk.fit_macc(trial), whole.macc, check_exact=True)
+    pd.testing.assert_frame_equal(mk.fit_submovements(trial), whole.submovements, check_exact=True)
+    pd.testing.assert_frame_equal(mk.invariants(trial), whole.invariants, check_exact=True)
+    fitted = mk.fit(trial, models=["macc"])
+    assert fitted.minjerk is None and fitted.invariants is None and fitted.macc is not None
+    with pytest.raises(mk.OptionError, match="until = 'everything'"):
+        mk._motionkit._analyse(trial, {}, "everything")
