@@ -73,11 +73,22 @@ def main():
     print(f"scipy.interpolate.make_smoothing_spline (GCV, {m} samples × 2): {ss:.3f} s; "
           f"motionkit.smooth, automatic λ, same {m} samples: "
           f"{median_time(lambda: mk.smooth(t[:m], x[:m]), a.repeats)[0]:.3f} s")
+    # Serial and threaded runs alternate, so that both see the same drift of the machine's
+    # speed; the process CPU time over the wall time says how many cores were busy.
     trials = [data(a.samples // 4, seed=s) for s in range(4)]
-    one, _ = median_time(lambda: [mk.smooth(*tx) for tx in trials], a.repeats)
+    one, two, busy = [], [], []
     with concurrent.futures.ThreadPoolExecutor(2) as pool:
-        two, _ = median_time(lambda: list(pool.map(lambda tx: mk.smooth(*tx), trials)), a.repeats)
-    print(f"4 trials of {a.samples // 4}: one thread {one:.3f} s, two threads {two:.3f} s ({one / two:.2f}×)")
+        for _ in range(a.repeats):
+            start = time.perf_counter()
+            [mk.smooth(*tx) for tx in trials]
+            one.append(time.perf_counter() - start)
+            start, cpu = time.perf_counter(), time.process_time()
+            list(pool.map(lambda tx: mk.smooth(*tx), trials))
+            two.append(time.perf_counter() - start)
+            busy.append((time.process_time() - cpu) / two[-1])
+    one, two = statistics.median(one), statistics.median(two)
+    print(f"4 trials of {a.samples // 4}: one thread {one:.3f} s, two threads {two:.3f} s ({one / two:.2f}×; "
+          f"CPU time / wall time of the threaded runs {min(busy):.2f}–{max(busy):.2f})")
 
 
 if __name__ == "__main__":
