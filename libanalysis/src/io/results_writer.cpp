@@ -42,6 +42,8 @@ struct ResultsWriter::Impl {
   std::set<std::pair<std::string, std::string>> written;
   bool committed = false;
 
+  // The file's root group.
+  Hdf5Handle root() const { return Hdf5Handle(check(H5Gopen2(file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose); }
   Hdf5Handle trial_group(const Trial& trial) {
     if (!written.count({trial.subject, trial.id})) {
       throw Error("internal: trial " + trial.label() + " written to before write_trial");
@@ -222,11 +224,8 @@ void ResultsWriter::write_subject_table(const std::string& subject, const std::s
 void ResultsWriter::write_table(const std::string& path, const Table& table,
                                 const std::map<std::string, MetaValue>& attributes) {
   return impl_->named([&] {
-    const size_t slash = path.rfind('/');
-    const std::string parent = slash == std::string::npos ? "" : path.substr(0, slash);
-    const std::string leaf = slash == std::string::npos ? path : path.substr(slash + 1);
-    Hdf5Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
-    Hdf5Handle group = open_or_create_chain(std::move(root), parent);
+    const auto [parent, leaf] = split_path(path);
+    Hdf5Handle group = open_or_create_chain(impl_->root(), parent);
     write_compound(group.get(), leaf, table);
     Hdf5Handle set(check(H5Dopen2(group.get(), leaf.c_str(), H5P_DEFAULT), "open table " + path), H5Dclose);
     for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
@@ -290,11 +289,8 @@ size_t ResultsWriter::copy_trials(const std::filesystem::path& source) {
 
 void ResultsWriter::append_table(const std::string& path, const TableLayout& layout, const Table& piece) {
   return impl_->named([&] {
-    const size_t slash = path.rfind('/');
-    const std::string parent = slash == std::string::npos ? "" : path.substr(0, slash);
-    const std::string leaf = slash == std::string::npos ? path : path.substr(slash + 1);
-    Hdf5Handle root(check(H5Gopen2(impl_->file.get(), "/", H5P_DEFAULT), "open /"), H5Gclose);
-    Hdf5Handle group = open_or_create_chain(std::move(root), parent);
+    const auto [parent, leaf] = split_path(path);
+    Hdf5Handle group = open_or_create_chain(impl_->root(), parent);
     append_compound(group.get(), leaf, layout, piece);
   });
 }
