@@ -140,6 +140,34 @@ copy; assigning one replaces the trial's (copied in).)doc")
       .def_property_readonly("duration", &Trial::duration, "t[-1] − t[0], s")
       .def_property_readonly("label", &Trial::label, "\"<subject>/<id>\"")
       .def("validate", &Trial::validate, "Raises InputError naming the rule a trial breaks.")
+      // Pickling (process pools, copy.deepcopy): every field, and the Python attributes
+      // (file_sampling from read()).
+      .def(py::pickle(
+          [](py::object self) {
+            const Trial& t = self.cast<const Trial&>();
+            return py::make_tuple(t.subject, t.id, t.unit, to_numpy(Eigen::VectorXd(t.t)),
+                                  to_numpy(Eigen::MatrixXd(t.positions)), to_numpy(std::vector<std::uint8_t>(t.invalid)),
+                                  metadata_to_python(t.metadata), t.source_file, t.source_columns,
+                                  self.attr("__dict__"));
+          },
+          [](const py::tuple& state) {
+            if (state.size() != 10) throw InputError("Trial: a pickled state of " + std::to_string(state.size()) + " fields; 10 expected");
+            Trial t;
+            t.subject = state[0].cast<std::string>();
+            t.id = state[1].cast<std::string>();
+            t.unit = state[2].cast<std::string>();
+            t.t = to_vector(state[3].cast<py::array>(), "t");
+            t.positions = to_matrix(state[4].cast<py::array>(), "positions");
+            const auto invalid = state[5].cast<py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast>>();
+            t.invalid.assign(invalid.data(), invalid.data() + invalid.size());
+            for (const auto& [k, v] : state[6].cast<py::dict>()) {
+              const std::string key = py::str(k).cast<std::string>();
+              t.metadata[key] = to_meta(v, key);
+            }
+            t.source_file = state[7].cast<std::string>();
+            t.source_columns = state[8].cast<std::string>();
+            return std::make_pair(std::move(t), state[9].cast<py::dict>());
+          }))
       .def("__repr__", [](const Trial& t) {
         return "<motionkit.Trial " + t.label() + ": " + std::to_string(t.samples()) + " samples × " +
                std::to_string(t.dims()) + ", " + t.unit + ">";

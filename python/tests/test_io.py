@@ -30,6 +30,23 @@ def test_from_arrays_round_trip_and_views():
     assert one.positions.shape == (101, 1)
 
 
+def test_trials_pickle_with_every_field(tmp_path):
+    import copy
+    import pickle
+    t = np.linspace(0, 1, 11)
+    x = np.column_stack([t, t**2])
+    x[4, 0] = np.nan
+    trial = mk.from_arrays(t, x, subject="s2", id=7, unit="mm", metadata={"w": 2.0, "hand": "left"},
+                           invalid=np.eye(1, 11, 3, dtype=np.uint8)[0])
+    trial.file_sampling = "regular"
+    for other in (pickle.loads(pickle.dumps(trial)), copy.deepcopy(trial)):
+        assert (other.label, other.unit, other.metadata, other.source_file) == (trial.label, "mm", trial.metadata, "<arrays>")
+        np.testing.assert_array_equal(other.t, trial.t)
+        np.testing.assert_array_equal(other.positions, trial.positions)  # NaN kept
+        np.testing.assert_array_equal(other.invalid, trial.invalid)
+        assert other.file_sampling == "regular"
+
+
 def test_errors_are_python_exceptions_with_the_library_message():
     t = np.linspace(0, 1, 10)
     with pytest.raises(mk.InputError, match="strictly increasing") as e:
