@@ -59,6 +59,7 @@ add_library(motionkit_analysis
   src/generators/dmp.cpp
   src/invariants/invariants.cpp
   src/fitts/fitts.cpp
+  src/fitts/fitts_movement.cpp
   src/io/fitts_table.cpp
   src/quality/quality.cpp
   src/pipeline/pipeline.cpp

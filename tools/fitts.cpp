@@ -115,7 +115,7 @@ int run_fitts(const std::vector<std::string>& args) {
       [&](const Trial& trial, const std::filesystem::path& input) {
         FittsTrial f;
         f.analysed = analyse(trial, input, pipeline, vm);
-        f.movement = fitts_main_movement(trial, f.analysed, settings);
+        f.movement = fitts_movement(trial, f.analysed.result, settings);
         return f;
       },
       [&](const Trial& trial, FittsTrial& f) {

@@ -323,7 +323,7 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
   if (trial.metadata.count("target_width")) {
     try {
       // The Fitts stage of one trial: its main movement (as motionkit fitts takes it).
-      if (const auto fm = fitts_main_movement(trial, a, fitts_settings)) {
+      if (const auto fm = fitts_movement(trial, a.result, fitts_settings)) {
         RowSet::Row row{{"subject", trial.subject}, {"trial", fm->trial},       {"MT", fm->MT},
                         {"A", fm->A},               {"A_nominal", fm->A_nominal}, {"W", fm->W},
                         {"condition", fm->condition}, {"group", fm->group},     {"endpoint", fm->endpoint},

@@ -437,157 +437,6 @@ void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a
   writer.write_trial_dataset(trial, "invariant_series/D3", s.D3);
 }
 
-namespace {
-double metadata_number(const Trial& trial, const std::string& key) {
-  const auto it = trial.metadata.find(key);
-  if (it == trial.metadata.end()) throw InputError(trial.label() + ": no metadata '" + key + "' (see --trials)");
-  if (const double* v = std::get_if<double>(&it->second)) return *v;
-  throw InputError(trial.label() + ": metadata " + key + " = '" + std::get<std::string>(it->second) + "' is not a number");
-}
-}  // namespace
-
-namespace {
-// A metadata number, or NaN when the trial has no such key.
-double metadata_or_nan(const Trial& trial, const std::string& key) {
-  return trial.metadata.count(key) ? metadata_number(trial, key) : std::numeric_limits<double>::quiet_NaN();
-}
-
-// The metadata coordinates <what>_x[, _y[, _z]] (those present, in order; empty when no _x).
-std::vector<double> metadata_point(const Trial& trial, const std::string& what) {
-  std::vector<double> out;
-  for (const char* axis : {"_x", "_y", "_z"}) {
-    if (!trial.metadata.count(what + axis)) break;
-    out.push_back(metadata_number(trial, what + axis));
-  }
-  return out;
-}
-
-// The first `dims` coordinates of the smoothed position nearest to time t.
-std::vector<double> position_at(const Kinematics& k, double t, size_t dims) {
-  const Eigen::VectorXd& times = k.t;
-  const auto it = std::lower_bound(times.data(), times.data() + times.size(), t);
-  Eigen::Index i = std::min<Eigen::Index>(it - times.data(), times.size() - 1);
-  if (i > 0 && std::abs(times(i - 1) - t) < std::abs(times(i) - t)) --i;
-  std::vector<double> out;
-  for (size_t c = 0; c < dims && c < static_cast<size_t>(k.value[0].cols()); ++c) {
-    out.push_back(k.value[0](i, static_cast<Eigen::Index>(c)));
-  }
-  return out;
-}
-// The condition (metadata `condition`, else A<amplitude>_W<width>) and the --by group of `out`
-// from the trial's metadata, and its hit (metadata `hit`, 1 or 0).
-void fill_fitts_labels(FittsMovement& out, const Trial& trial, const FittsSettings& settings) {
-  const auto condition = trial.metadata.find("condition");
-  if (condition != trial.metadata.end() && std::holds_alternative<std::string>(condition->second)) {
-    out.condition = std::get<std::string>(condition->second);
-  } else if (std::isfinite(out.A_nominal)) {
-    out.condition = std::string("A") + format_number(out.A_nominal) + "_W" + format_number(out.W);
-  }
-  for (size_t k = 0; k < settings.by.size(); ++k) {
-    const auto it = trial.metadata.find(settings.by[k]);
-    if (it == trial.metadata.end()) {
-      throw InputError(trial.label() + ": no metadata '" + settings.by[k] + "' (--by; see --trials)");
-    }
-    out.group += (k ? "," : "") + to_string(it->second);
-  }
-  if (trial.metadata.count("hit")) {
-    const double hit = metadata_number(trial, "hit");
-    if (hit != 0 && hit != 1) throw InputError(trial.label() + ": metadata hit = " + format_number(hit) + ": must be 1 or 0");
-    out.hit = static_cast<int>(hit);
-  }
-}
-}  // namespace
-
-std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings) {
-  const double W = metadata_number(trial, "target_width");
-  if (!std::isfinite(W) || !(W > 0)) {
-    throw InputError(trial.label() + ": target_width = " + format_number(W) + ": must be a finite width > 0 (in " +
-                     trial.unit + ")");
-  }
-  const auto& movements = a.result.movements;
-  if (movements.empty()) {
-    // Without a movement the trial still counts when the sheet gives its MT (from the trial's
-    // start or a metadata time) and its selection: the effective measures need no trajectory.
-    if (settings.mt.rfind("column:", 0) != 0 || settings.mt_from == "movement") return std::nullopt;
-    FittsMovement out;
-    out.trial = trial.label();
-    out.W = W;
-    out.A_nominal = metadata_or_nan(trial, "amplitude");
-    out.target = metadata_point(trial, "target");
-    out.start = metadata_point(trial, "start");
-    out.end = metadata_point(trial, "end");
-    if (out.target.empty() || out.start.size() != out.target.size() || out.end.size() != out.target.size()) {
-      return std::nullopt;
-    }
-    out.endpoint = "selection";
-    const double origin = settings.mt_from == "trial" ? 0.0 : metadata_number(trial, settings.mt_from.substr(7));
-    out.MT = metadata_number(trial, settings.mt.substr(7)) - origin;
-    if (!(out.MT > 0)) {
-      throw InputError(trial.label() + ": movement time " + format_number(out.MT) + " s (" + settings.mt_definition() +
-                       "): must be > 0");
-    }
-    fill_fitts_labels(out, trial, settings);
-    return out;
-  }
-  size_t best = 0;
-  for (size_t i = 1; i < movements.size(); ++i) {
-    if (movements[i].amplitude > movements[best].amplitude) best = i;
-  }
-  const Movement& m = movements[best];
-  const MinimumJerkFit& f = a.result.fits.minjerk[best];
-  const bool fitted = f.valid;
-  FittsMovement out;
-  out.trial = trial.label();
-  out.W = W;
-  out.A = fitted ? (f.end - f.start).norm() : m.amplitude;
-  out.A_nominal = metadata_or_nan(trial, "amplitude");
-  const std::string& mt = settings.mt;
-  if (mt == "fit") {
-    if (!fitted) throw InputError(trial.label() + ": the minimum-jerk fit of the main movement is not valid: " + f.reason);
-    out.MT = f.T;
-  } else if (mt == "threshold") {
-    out.MT = m.duration();
-  } else {
-    const std::string& from = settings.mt_from;
-    const double origin = from == "movement" ? m.onset_t
-                          : from == "trial"  ? 0.0
-                                             : metadata_number(trial, from.substr(7));
-    out.MT = metadata_number(trial, mt.substr(7)) - origin;
-    if (!(out.MT > 0)) {
-      throw InputError(trial.label() + ": movement time " + format_number(out.MT) + " s (" + settings.mt_definition() +
-                       "): must be > 0");
-    }
-  }
-  fill_fitts_labels(out, trial, settings);
-  // The task space: the target's coordinates; start and endpoint from the sheet (the selection,
-  // e.g. the click) or the movement's own start and end.
-  out.target = metadata_point(trial, "target");
-  if (!out.target.empty()) {
-    const size_t d = out.target.size();
-    const Kinematics& k = a.result.kinematics();
-    out.start = metadata_point(trial, "start");
-    if (out.start.empty()) {
-      out.start = fitted ? std::vector<double>(f.start.data(), f.start.data() + std::min<Eigen::Index>(f.start.size(), d))
-                         : position_at(k, m.onset_t, d);
-    }
-    out.end = metadata_point(trial, "end");
-    out.endpoint = "selection";
-    if (out.end.empty()) {
-      out.end = fitted ? std::vector<double>(f.end.data(), f.end.data() + std::min<Eigen::Index>(f.end.size(), d))
-                       : position_at(k, m.offset_t, d);
-      out.endpoint = "movement end";
-    }
-    if (out.start.size() != d || out.end.size() != d) {
-      throw InputError(trial.label() + ": target has " + std::to_string(d) + " coordinates but start or end has " +
-                       std::to_string(std::min(out.start.size(), out.end.size())));
-    }
-  }
-  out.A2 = a.result.invariants[best].A2;
-  out.A3 = a.result.invariants[best].A3;
-  out.D3 = a.result.invariants[best].D3_mean;
-  return out;
-}
-
 po::options_description fitts_flags() {
   po::options_description options("Fitts options");
   options.add_options()
@@ -609,28 +458,10 @@ po::options_description fitts_flags() {
   return options;
 }
 
-std::string FittsSettings::mt_definition() const {
-  if (mt == "fit") return "fit: minimum-jerk T";
-  if (mt == "threshold") return "threshold: movement offset - onset";
-  if (mt_from == "table") return "table: the MT column";
-  const std::string from = mt_from == "movement" ? "movement onset" : mt_from == "trial" ? "trial start (t = 0)" : mt_from;
-  return mt + " - " + from;
-}
-
 FittsSettings fitts_settings_from(const po::variables_map& vm) {
   FittsSettings s;
   s.mt = vm["mt"].as<std::string>();
-  if (s.mt != "fit" && s.mt != "threshold" && !(s.mt.rfind("column:", 0) == 0 && s.mt.size() > 7)) {
-    throw OptionError("mt = '" + s.mt + "': must be fit, threshold or column:NAME");
-  }
   s.mt_from = vm["mt-from"].as<std::string>();
-  if (s.mt_from != "movement" && s.mt_from != "trial" && !(s.mt_from.rfind("column:", 0) == 0 && s.mt_from.size() > 7)) {
-    throw OptionError("mt-from = '" + s.mt_from + "': must be movement, trial or column:NAME");
-  }
-  if (s.mt_from != "movement" && s.mt.rfind("column:", 0) != 0) {
-    throw OptionError("mt-from = '" + s.mt_from + "': applies to --mt column:NAME only (--mt " + s.mt +
-                      " is a duration of the movement)");
-  }
   if (vm.count("by")) {
     std::stringstream list(vm["by"].as<std::string>());
     for (std::string name; std::getline(list, name, ',');) {
@@ -643,6 +474,7 @@ FittsSettings fitts_settings_from(const po::variables_map& vm) {
   s.statistics.fit_on = vm["fit-on"].as<std::string>();
   s.statistics.deviation = vm["deviation"].as<std::string>();
   s.statistics.misses = vm["misses"].as<std::string>();
+  s.validate();
   s.statistics.validate();
   return s;
 }

@@ -13,6 +13,7 @@
 
 #include "motionkit/fitting/movement_fits.hpp"
 #include "motionkit/fitts/fitts.hpp"
+#include "motionkit/fitts/fitts_movement.hpp"
 #include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/pipeline.hpp"
@@ -122,13 +123,8 @@ void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a
 po::options_description fitts_flags();
 
 // The Fitts settings the flags give, each checked (OptionError naming flag, value and rule).
-struct FittsSettings {
-  std::string mt = "fit";            // fit (minimum-jerk T) | threshold (offset − onset) | column:NAME
-  std::string mt_from = "movement";  // for --mt column:NAME: movement (onset) | trial (its t = 0) | column:NAME
-  std::vector<std::string> by;       // metadata columns grouping the trials (values joined by ",")
+struct FittsSettings : FittsMovementOptions {
   FittsOptions statistics;
-  // The MT definition as written in the output, e.g. "column:hit_t - movement onset".
-  std::string mt_definition() const;
 };
 FittsSettings fitts_settings_from(const po::variables_map& vm);
 
@@ -144,16 +140,5 @@ void add_fitts_columns(std::map<std::string, MetaValue>& row, std::vector<std::s
 // Writes /summary/fitts and /summary/fitts_conditions (the rows write_fitts gathered; their
 // columns even when no subject had statistics).
 void write_fitts_summary(ResultsWriter& writer, const Table& fitts, const Table& conditions);
-
-// The trial's main movement (the largest amplitude) for the Fitts statistics, with MT by the
-// settings: fit (the minimum-jerk T), threshold (offset − onset) or column:NAME (metadata NAME,
-// s, − the movement's onset, the trial's t = 0 or metadata time); W from metadata target_width,
-// the nominal amplitude from metadata amplitude; target centre from target_x[, target_y,
-// target_z], start from start_x… (else the movement's start), endpoint from end_x… (the
-// selection; else the movement's end), hit from metadata hit. A trial without a movement still
-// gives one (no measured amplitude, no invariants) when the sheet gives its MT (--mt
-// column:NAME not from the movement's onset) and its start, target and end; else nullopt; InputError when a needed metadata value is missing, target_width is not a finite
-// width > 0, or the fit failed under --mt fit.
-std::optional<FittsMovement> fitts_main_movement(const Trial& trial, const Analysed& a, const FittsSettings& settings);
 
 }  // namespace motionkit::cli

@@ -11,6 +11,7 @@ subclasses: ``InputError`` and ``OptionError`` (both ``ValueError``) and ``IoErr
 import os
 import shutil
 import subprocess
+import warnings
 
 import numpy as np
 
@@ -23,17 +24,21 @@ __version__ = _motionkit.__version__
 __all__ = [
     "Error", "InputError", "OptionError", "IoError", "Trial", "Study", "Smoothed", "Results",
     "Analysis", "read", "from_arrays", "smooth", "segment", "fit", "fit_minimum_jerk", "fit_macc",
-    "fit_submovements", "invariants", "analyse", "run", "open_results",
+    "fit_submovements", "invariants", "analyse", "fitts_movements", "fitts", "FittsStatistics", "run",
+    "open_results",
 ]
 
 
 class Study(list):
     """The trials read from one or more inputs (a list of ``Trial``), with ``failures``: the
-    trials that could not be read, each a dict (source_file, subject, trial, message)."""
+    trials that could not be read, each a dict (source_file, subject, trial, message), and, when
+    read with a trial sheet, ``sheet``: its ``trials_without_row`` (labels) and ``unused_rows``
+    (line numbers)."""
 
-    def __init__(self, trials, failures):
+    def __init__(self, trials, failures, sheet=None):
         super().__init__(trials)
         self.failures = failures
+        self.sheet = sheet
 
     def subjects(self):
         """Subject ids in first-seen order."""
@@ -44,7 +49,8 @@ class Study(list):
 
 
 def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="s", markers=None,
-         mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None):
+         mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None,
+         trials=None):
     """Read trials from files or folders, in any format the command line reads: CSV/TSV, TRC,
     C3D, MATLAB .mat and motionkit HDF5 results (the format from the file's first bytes, else
     its extension). A folder stands for the files in it.
@@ -59,6 +65,10 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
     mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
     rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
     invalid_when: "COLUMN[=VALUE]" (or a list of them): CSV samples marked unreliable.
+    trials: a trial sheet (CSV with columns trial, optional subject, and any others such as
+        target_width, amplitude, condition, target_x, hit_t; docs/cli.md --trials) whose rows
+        become the matching trials' metadata. Trials without a row and rows matching no trial
+        are listed in the Study's ``sheet`` and warned about (as the commands do).
 
     Returns a Study (a list of Trial, with .failures). Raises InputError for a file that
     cannot be read at all; a bad trial is listed in .failures and the others are kept.
@@ -68,10 +78,20 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
     options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
                    markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
                    rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
-    trials, sampling, failures = _motionkit._read([os.fspath(p) for p in paths], options)
-    for trial, decided in zip(trials, sampling):
+    sheet_path = "" if trials is None else os.fspath(trials)
+    read_trials, sampling, failures, sheet = _motionkit._read([os.fspath(p) for p in paths], options, sheet_path)
+    for trial, decided in zip(read_trials, sampling):
         trial.file_sampling = decided  # the file's sampling, as the commands decide it (see smooth)
-    return Study(trials, failures)
+    study = Study(read_trials, failures)
+    if sheet_path:
+        study.sheet = sheet
+        if sheet["trials_without_row"]:
+            warnings.warn(f"{sheet_path}: no row for {len(sheet['trials_without_row'])} trials "
+                          f"({', '.join(sheet['trials_without_row'][:3])}); they have no sheet metadata")
+        if sheet["unused_rows"]:
+            warnings.warn(f"{sheet_path}: {len(sheet['unused_rows'])} rows match no read trial "
+                          f"(lines {', '.join(map(str, sheet['unused_rows'][:5]))})")
+    return study
 
 
 def from_arrays(t, positions, *, subject="subject", id="1", unit="m", metadata=None, invalid=None):
@@ -332,6 +352,137 @@ def invariants(trial, **options):
     """Each movement's constants of motion and duration predictions, SPARC and LDLJ
     (docs/invariants.md; the invariants columns). Keywords as analyse()'s."""
     return analyse(trial, **options).invariants
+
+
+def _as_trials(data):
+    if isinstance(data, Trial):
+        return [data]
+    trials = list(data)
+    if not all(isinstance(t, Trial) for t in trials):
+        raise TypeError("Trials are needed (a Trial, a Study or a list of Trial; see read())")
+    return trials
+
+
+def fitts_movements(trials, *, mt="fit", mt_from="movement", by=None, threads=0, **options):
+    """The aimed movement of each trial that has a ``target_width`` (metadata, e.g. from a trial
+    sheet: read(..., trials=SHEET)), as ``motionkit run`` and ``motionkit fitts`` take it: each
+    trial analysed as analyse() does (same keywords, ``options``), then its main movement (the
+    largest amplitude) with
+
+    mt: the movement time, s: "fit" (the minimum-jerk fit's T), "threshold" (offset − onset) or
+        "column:NAME" (metadata time NAME, s, minus mt_from);
+    mt_from: for mt "column:NAME": "movement" (the movement's onset), "trial" (t = 0) or
+        "column:NAME";
+    by: metadata columns grouping the trials (a list or "a,b"); a row's group is their values
+        joined by ",";
+    threads: trials analysed at once (0 = all cores; the result does not depend on it).
+
+    The width W (metadata target_width), nominal amplitude (amplitude), condition (condition,
+    else A<amplitude>_W<width>), hit (hit), start, target and endpoint (start_x…, target_x…,
+    end_x…; else the fit's or movement's start and end) come from the metadata; lengths are in
+    the trial's unit.
+
+    Returns a DataFrame, one row per movement: subject, trial, MT, A, A_nominal, W, condition,
+    group, endpoint, hit (int: 1, 0, −1 unknown), start_x… target_x… end_x… (per axis), A2, A3,
+    D3. ``attrs["failures"]`` lists the trials whose analysis or Fitts movement failed (dicts:
+    subject, trial, stage, message), ``attrs["skipped"]`` those without target_width or without
+    a movement.
+    """
+    trials = _as_trials(trials)
+    if isinstance(by, str):
+        by = [b for b in by.split(",")]
+    sampling = [_sampling(t, options.get("sampling", "auto")) for t in trials]
+    options.pop("sampling", None)
+    table, failures, skipped = _motionkit._fitts_movements(trials, sampling, options, mt, mt_from,
+                                                            list(by or []), threads)
+    frame = to_frame(table)
+    frame.attrs["failures"] = failures
+    frame.attrs["skipped"] = skipped
+    frame.attrs["mt"] = mt
+    frame.attrs["mt_from"] = mt_from
+    return frame
+
+
+class FittsStatistics:
+    """Per-subject Fitts'-law statistics (docs/fitts.md), as ``motionkit run`` writes them:
+    ``fits`` (the /summary/fitts columns: subject, model, group, id, on, a, b, a_se, b_se, r2,
+    n, theory, mt), ``conditions`` (/summary/fitts_conditions: subject, group, condition, A, W,
+    ID, Ae, We, IDe, MT, MT_sd, throughput, n, misses, error_rate, endpoint), ``subjects``
+    (subject, We, throughput in bits/s), ``movements`` (the input rows) and ``failures``
+    (trials or subjects without statistics: dicts subject, trial, stage, message)."""
+
+    def __init__(self, fits, conditions, subjects, movements, failures):
+        self.fits = fits
+        self.conditions = conditions
+        self.subjects = subjects
+        self.movements = movements
+        self.failures = failures
+
+    def __repr__(self):
+        return f"<motionkit.FittsStatistics: {len(self.subjects)} subjects, {len(self.movements)} movements>"
+
+
+def _mt_definition(mt, mt_from):
+    if mt == "fit":
+        return "fit: minimum-jerk T"
+    if mt == "threshold":
+        return "threshold: movement offset - onset"
+    origin = {"movement": "movement onset", "trial": "trial start (t = 0)"}.get(mt_from, mt_from)
+    return f"{mt} - {origin}"
+
+
+def fitts(data, *, id="effective", fit_on="means", deviation="univariate", misses="include", mt="fit",
+          mt_from="movement", by=None, threads=0, **options):
+    """Fitts'-law statistics per subject: ISO 9241-9 effective measures per condition, the
+    Shannon, Fitts and square-root regressions of MT on the index of difficulty (per group and
+    pooled), throughput and the Table 1 rules (formulas.md §4).
+
+    data: trials (a Trial, a Study or a list; analysed by fitts_movements() with mt, mt_from,
+        by, threads and analyse()'s ``options``), or a DataFrame of movements with the columns
+        of fitts_movements() (at least MT and W; subject, trial, A, A_nominal, condition, group,
+        hit, start_x…/target_x…/end_x…, A2, A3, D3 when known) — e.g. from your own table.
+    id: "effective" (IDe = log2(Ae/We + 1)) or "nominal" (log2(A/W + 1)).
+    fit_on: "means" (one point per condition) or "trials".
+    deviation: "univariate" (SD of the endpoints along the task axis) or "bivariate".
+    misses: "include" (ISO 9241-9) or "exclude" (left out of Ae, We, MT and n).
+
+    Returns FittsStatistics; with trials as data, equal to ``motionkit run``'s /summary/fitts and
+    /summary/fitts_conditions for the same inputs and options. A subject with fewer than 3
+    movements (or no effective width under id "effective") has no statistics and is listed in
+    ``failures``.
+    """
+    import pandas as pd
+    if isinstance(data, pd.DataFrame):
+        movements = data
+        failures = []
+        definition = _mt_definition(movements.attrs.get("mt", mt), movements.attrs.get("mt_from", mt_from))
+    else:
+        movements = fitts_movements(data, mt=mt, mt_from=mt_from, by=by, threads=threads, **options)
+        failures = list(movements.attrs["failures"])
+        definition = _mt_definition(mt, mt_from)
+    if "MT" not in movements or "W" not in movements:
+        raise InputError("fitts: the movements need columns MT (s) and W (the target width)")
+    columns = {}
+    for name in movements.columns:
+        column = movements[name]
+        columns[name] = [str(v) for v in column] if column.dtype == object else column.to_numpy(dtype=float)
+    per_subject = _motionkit._fitts_statistics(columns, id, fit_on, deviation, misses)
+    fits, conditions, subjects = [], [], []
+    for s in per_subject:
+        if "message" in s:
+            failures.append(dict(subject=s["subject"], trial="", stage="fitts", message=s["message"]))
+            continue
+        f = to_frame(s["fits"])
+        f.insert(0, "subject", s["subject"])
+        f["mt"] = definition
+        fits.append(f)
+        c = to_frame(s["conditions"])
+        c.insert(0, "subject", s["subject"])
+        conditions.append(c)
+        subjects.append(dict(subject=s["subject"], We=s["We"], throughput=s["throughput"]))
+    join = lambda frames: pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
+    return FittsStatistics(join(fits), join(conditions), pd.DataFrame(subjects, columns=["subject", "We", "throughput"]),
+                           movements, failures)
 
 
 if analyse.__doc__:  # None under python -OO

@@ -10,4 +10,9 @@ def to_frame(table):
     """
     if table is None:
         return None
-    return pd.DataFrame({name: table["data"][name] for name in table["columns"]}, columns=table["columns"])
+    data = {}
+    for name in table["columns"]:
+        value = table["data"][name]
+        # Text arrives as a list: object dtype even when empty (pandas would make that float64).
+        data[name] = pd.Series(value, dtype=object) if isinstance(value, list) else value
+    return pd.DataFrame(data, columns=table["columns"])

@@ -5,10 +5,14 @@
 #include <algorithm>
 #include <chrono>
 #include <functional>
+#include <map>
+#include <optional>
 
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/core/parallel.hpp"
+#include "motionkit/fitts/fitts_movement.hpp"
 #include "motionkit/fitting/macc_fit.hpp"
 #include "motionkit/fitting/minimum_jerk_fit.hpp"
 #include "motionkit/fitting/submovements.hpp"
@@ -257,6 +261,100 @@ py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims, Until until) 
   return out;
 }
 
+
+// One trial of fitts_movements: its Fitts movement (absent when it has none), or the stage and
+// message of its failure.
+struct FittsTrial {
+  std::optional<FittsMovement> movement;
+  std::string failed_stage, message;
+};
+
+// The Fitts movements as a table (python/motionkit/__init__.py fitts_movements): the columns of
+// FittsMovement, hit as int64 (1, 0, −1 unknown), start/target/end per axis up to the most any
+// movement has (NaN where one has fewer).
+Table fitts_movements_table(const std::vector<std::string>& subjects, const std::vector<FittsMovement>& m) {
+  Table out;
+  out.add("subject", subjects);
+  out.add_column("trial", m, [](const FittsMovement& f) { return f.trial; });
+  out.add_column("MT", m, [](const FittsMovement& f) { return f.MT; });
+  out.add_column("A", m, [](const FittsMovement& f) { return f.A; });
+  out.add_column("A_nominal", m, [](const FittsMovement& f) { return f.A_nominal; });
+  out.add_column("W", m, [](const FittsMovement& f) { return f.W; });
+  out.add_column("condition", m, [](const FittsMovement& f) { return f.condition; });
+  out.add_column("group", m, [](const FittsMovement& f) { return f.group; });
+  out.add_column("endpoint", m, [](const FittsMovement& f) { return f.endpoint; });
+  out.add_column("hit", m, [](const FittsMovement& f) { return static_cast<int64_t>(f.hit); });
+  size_t dims = 0;
+  for (const FittsMovement& f : m) dims = std::max(dims, f.target.size());
+  const char* axes[] = {"_x", "_y", "_z"};
+  for (const char* what : {"start", "target", "end"}) {
+    for (size_t k = 0; k < dims; ++k) {
+      out.add_column(std::string(what) + axes[k], m, [&](const FittsMovement& f) {
+        const std::vector<double>& v = what[0] == 's' ? f.start : what[0] == 't' ? f.target : f.end;
+        return k < v.size() ? v[k] : std::numeric_limits<double>::quiet_NaN();
+      });
+    }
+  }
+  out.add_column("A2", m, [](const FittsMovement& f) { return f.A2; });
+  out.add_column("A3", m, [](const FittsMovement& f) { return f.A3; });
+  out.add_column("D3", m, [](const FittsMovement& f) { return f.D3; });
+  return out;
+}
+
+// The FittsMovements of one subject from fitts_movements_table's columns (a dict of sequences),
+// rows `rows`.
+std::vector<FittsMovement> fitts_movements_from(const py::dict& columns, const std::vector<size_t>& rows) {
+  const auto numbers = [&](const char* name) {
+    if (!columns.contains(name)) return std::vector<double>();
+    return columns[name].cast<std::vector<double>>();
+  };
+  const auto strings = [&](const char* name) {
+    if (!columns.contains(name)) return std::vector<std::string>();
+    return columns[name].cast<std::vector<std::string>>();
+  };
+  const auto trial = strings("trial"), condition = strings("condition"), group = strings("group"),
+             endpoint = strings("endpoint");
+  const auto MT = numbers("MT"), A = numbers("A"), A_nominal = numbers("A_nominal"), W = numbers("W"),
+             hit = numbers("hit"), A2 = numbers("A2"), A3 = numbers("A3"), D3 = numbers("D3");
+  std::vector<std::vector<double>> start, target, end;
+  for (const char* axis : {"_x", "_y", "_z"}) {
+    if (!columns.contains(std::string("target") + axis)) break;
+    start.push_back(columns[py::str(std::string("start") + axis)].cast<std::vector<double>>());
+    target.push_back(columns[py::str(std::string("target") + axis)].cast<std::vector<double>>());
+    end.push_back(columns[py::str(std::string("end") + axis)].cast<std::vector<double>>());
+  }
+  const auto at = [](const std::vector<double>& v, size_t i) {
+    return i < v.size() ? v[i] : std::numeric_limits<double>::quiet_NaN();
+  };
+  std::vector<FittsMovement> out;
+  for (const size_t i : rows) {
+    FittsMovement f;
+    f.trial = i < trial.size() ? trial[i] : std::to_string(i);
+    f.MT = at(MT, i);
+    f.A = at(A, i);
+    f.A_nominal = at(A_nominal, i);
+    f.W = at(W, i);
+    if (i < condition.size()) f.condition = condition[i];
+    if (i < group.size()) f.group = group[i];
+    if (i < endpoint.size()) f.endpoint = endpoint[i];
+    const double h = at(hit, i);
+    if (h != 0 && h != 1 && h != -1 && !std::isnan(h)) {
+      throw InputError("fitts: trial " + f.trial + ": hit = " + format_number(h) + ": must be 1, 0 or -1 (unknown)");
+    }
+    f.hit = std::isnan(h) ? -1 : static_cast<int>(h);
+    for (size_t k = 0; k < target.size() && std::isfinite(target[k].at(i)); ++k) {
+      f.start.push_back(start[k].at(i));
+      f.target.push_back(target[k].at(i));
+      f.end.push_back(end[k].at(i));
+    }
+    f.A2 = at(A2, i);
+    f.A3 = at(A3, i);
+    f.D3 = at(D3, i);
+    out.push_back(std::move(f));
+  }
+  return out;
+}
+
 }  // namespace
 
 void bind_analysis(py::module_& m) {
@@ -308,6 +406,101 @@ void bind_analysis(py::module_& m) {
         return pipeline_to_python(std::move(r), trial.dims(), until);
       },
       py::arg("trial"), py::arg("options"), py::arg("until") = "all");
+  m.def(
+      "_fitts_movements",
+      [](const std::vector<Trial>& trials, const std::vector<std::string>& sampling, const py::dict& kw,
+         const std::string& mt, const std::string& mt_from, const std::vector<std::string>& by, unsigned threads) {
+        PipelineOptions o;
+        apply(o, kw, pipeline_fields(), "fitts");
+        FittsMovementOptions fitts;
+        fitts.mt = mt;
+        fitts.mt_from = mt_from;
+        fitts.by = by;
+        o.fits.threads = 1;  // the trials are the parallel work
+        fitts.validate();
+        std::vector<FittsTrial> out(trials.size());
+        {
+          py::gil_scoped_release release;
+          parallel_for(trials.size(), threads, [&](size_t i) {
+            const Trial& trial = trials[i];
+            if (!trial.metadata.count("target_width")) return;  // not an aimed movement (as run)
+            PipelineOptions own = o;
+            own.quality.sampling = sampling[i];
+            PipelineResult r;
+            try {
+              own.segmentation = segmentation_for_trial(o.segmentation, trial);
+              analyse_trial(trial, own, r);
+            } catch (const InputError& e) {
+              out[i] = {std::nullopt, "analysis", e.what()};
+              return;
+            }
+            try {
+              out[i].movement = fitts_movement(trial, r, fitts);
+            } catch (const InputError& e) {
+              out[i] = {std::nullopt, "fitts", e.what()};
+            }
+          });
+        }
+        std::vector<std::string> subjects;
+        std::vector<FittsMovement> movements;
+        py::list failures, skipped;
+        for (size_t i = 0; i < trials.size(); ++i) {
+          if (out[i].movement) {
+            subjects.push_back(trials[i].subject);
+            movements.push_back(std::move(*out[i].movement));
+          } else if (!out[i].failed_stage.empty()) {
+            py::dict f;
+            f["subject"] = trials[i].subject;
+            f["trial"] = trials[i].id;
+            f["stage"] = out[i].failed_stage;
+            f["message"] = out[i].message;
+            failures.append(f);
+          } else {
+            skipped.append(trials[i].label());
+          }
+        }
+        return py::make_tuple(table_to_python(fitts_movements_table(subjects, movements)), failures, skipped);
+      },
+      py::arg("trials"), py::arg("sampling"), py::arg("options"), py::arg("mt"), py::arg("mt_from"),
+      py::arg("by"), py::arg("threads"));
+  m.def(
+      "_fitts_statistics",
+      [](const py::dict& columns, const std::string& id, const std::string& fit_on, const std::string& deviation,
+         const std::string& misses) {
+        FittsOptions statistics;
+        statistics.id = id;
+        statistics.fit_on = fit_on;
+        statistics.deviation = deviation;
+        statistics.misses = misses;
+        statistics.validate();
+        const auto subject = columns.contains("subject") ? columns["subject"].cast<std::vector<std::string>>()
+                                                          : std::vector<std::string>();
+        const size_t n = columns.contains("MT") ? py::len(columns["MT"]) : 0;
+        std::map<std::string, std::vector<size_t>> rows;  // by subject, in order
+        for (size_t i = 0; i < n; ++i) rows[i < subject.size() ? subject[i] : "all"].push_back(i);
+        py::list out;
+        for (const auto& [name, indices] : rows) {
+          const std::vector<FittsMovement> movements = fitts_movements_from(columns, indices);
+          py::dict d;
+          d["subject"] = name;
+          try {
+            FittsResult r;
+            {
+              py::gil_scoped_release release;
+              r = fitts_statistics(movements, statistics);
+            }
+            d["fits"] = table_to_python(fitts_table(r));
+            d["conditions"] = table_to_python(fitts_conditions_table(r));
+            d["We"] = r.We;
+            d["throughput"] = r.throughput;
+          } catch (const InputError& e) {
+            d["message"] = std::string("no Fitts statistics: ") + e.what();
+          }
+          out.append(d);
+        }
+        return out;
+      },
+      py::arg("movements"), py::arg("id"), py::arg("fit_on"), py::arg("deviation"), py::arg("misses"));
 }
 
 }  // namespace motionkit::python

@@ -6,6 +6,7 @@
 #include "bindings.hpp"
 #include "convert.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/io/metadata.hpp"
 #include "motionkit/io/reader.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/quality/quality.hpp"
@@ -175,8 +176,9 @@ copy; assigning one replaces the trial's (copied in).)doc")
 
   m.def(
       "_read",
-      [](const std::vector<std::string>& paths, const py::dict& kw) {
+      [](const std::vector<std::string>& paths, const py::dict& kw, const std::string& sheet_path) {
         const ReadOptions options = read_options(kw);
+        SheetMatch match;
         std::vector<Trial> trials;
         std::vector<std::string> sampling;  // per trial: its file's sampling ("events" or "regular")
         std::vector<TrialFailure> failures;
@@ -198,10 +200,15 @@ copy; assigning one replaces the trial's (copied in).)doc")
             }
             for (auto& f : r.failures) failures.push_back(std::move(f));
           }
+          // As the commands' --trials: every row's values into the metadata of the trials it matches.
+          if (!sheet_path.empty()) match = apply_trial_sheet(read_trial_sheet(sheet_path), trials);
         }
-        return py::make_tuple(py::cast(std::move(trials)), sampling, failures_to_python(failures));
+        py::dict sheet;
+        sheet["trials_without_row"] = match.trials_without_row;
+        sheet["unused_rows"] = match.unused_rows;
+        return py::make_tuple(py::cast(std::move(trials)), sampling, failures_to_python(failures), sheet);
       },
-      py::arg("paths"), py::arg("options"));
+      py::arg("paths"), py::arg("options"), py::arg("sheet") = "");
 
   m.def("_detect_format", [](const std::filesystem::path& p) { return std::string(format_name(detect_format(p))); });
 
