@@ -11,6 +11,7 @@
 #include <future>
 #include <iostream>
 #include <map>
+#include <memory>
 #include <mutex>
 
 #include "motionkit/core/error.hpp"
@@ -314,11 +315,18 @@ std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, c
   const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
   std::vector<std::filesystem::path> all = inputs;
   if (vm.count("trials")) all.emplace_back(vm["trials"].as<std::string>());
-  check_output_path(vm["output"].as<std::string>(), all, vm["force"].as<bool>(), command);
+  claim_output(vm["output"].as<std::string>(), all, vm["force"].as<bool>(), command);
   return inputs;
 }
 
 }  // namespace
+
+void claim_output(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool force,
+                  const std::string& command, OutputKind kind) {
+  static std::vector<std::unique_ptr<OutputLock>> held;  // released when the process exits
+  held.push_back(std::make_unique<OutputLock>(output));
+  check_output_path(output, inputs, force, command, kind);
+}
 
 po::options_description batch_options(const std::string& title, const std::string& input_help,
                                       const std::string& trials_help, bool threads) {

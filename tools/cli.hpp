@@ -55,6 +55,12 @@ JsonObject config_json(const po::variables_map& vm, const std::vector<std::strin
 // The command line as one string, for the `command_line` root attribute.
 std::string command_line(const std::string& command, const std::vector<std::string>& args);
 
+// check_output_path after claiming `output` for this process: an OutputLock held until the
+// process exits, so a second command writing the same output is refused before it computes or
+// removes anything.
+void claim_output(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool force,
+                  const std::string& command, OutputKind kind = OutputKind::file);
+
 // Counts trials through a command and prints the closing line.
 struct Tally {
   size_t total = 0;

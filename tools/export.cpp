@@ -41,7 +41,7 @@ int run_export(const std::vector<std::string>& args) {
   }
   const std::filesystem::path input = vm["input"].as<std::vector<std::string>>()[0];
   const std::filesystem::path output = vm["output"].as<std::string>();
-  check_output_path(output, {input}, vm["force"].as<bool>(), command.name);
+  claim_output(output, {input}, vm["force"].as<bool>(), command.name);
   const auto table = read_table(input, "summary/" + name);
   if (!table) throw InputError(input.string() + ": no /summary/" + name + " (written by motionkit run" +
                                 (name.rfind("fitts", 0) == 0 ? std::string(" and motionkit fitts)") : std::string(")")));

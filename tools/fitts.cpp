@@ -71,7 +71,7 @@ int run_fitts(const std::vector<std::string>& args) {
     }
     if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
     const std::filesystem::path table = vm["table"].as<std::string>(), output = vm["output"].as<std::string>();
-    check_output_path(output, {table}, vm["force"].as<bool>(), command.name);
+    claim_output(output, {table}, vm["force"].as<bool>(), command.name);
     FittsTableOptions o;
     if (vm.count("columns")) {
       std::stringstream list(vm["columns"].as<std::string>());

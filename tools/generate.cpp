@@ -76,7 +76,7 @@ int run_generate(const std::vector<std::string>& args) {
     h.seed = vm["seed"].as<uint64_t>();
     h.validate();
     const std::filesystem::path mat = vm["output"].as<std::string>();
-    check_output_path(mat, {}, vm["force"].as<bool>(), command.name);
+    claim_output(mat, {}, vm["force"].as<bool>(), command.name);
     const auto demos = generate_handwriting(h);
     write_lasa_mat(mat, demos, command.name);
     std::cout << "wrote " << mat.string() << ": " << demos.size() << " demonstrations of one shape (LASA layout, mm)\n";
@@ -117,7 +117,7 @@ int run_generate(const std::vector<std::string>& args) {
   const std::filesystem::path truth = truth_path_for(csv);
   const std::filesystem::path sheet = sheet_path_for(csv);
   const bool force = vm["force"].as<bool>();
-  for (const auto& p : {csv, truth, sheet}) check_output_path(p, {}, force, command.name);
+  for (const auto& p : {csv, truth, sheet}) claim_output(p, {}, force, command.name);
 
   const std::vector<GeneratedTrial> generated = generate(o);
   std::vector<Trial> trials;

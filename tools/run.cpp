@@ -105,8 +105,23 @@ std::filesystem::path part_path(const std::filesystem::path& dir, size_t index) 
   return dir / name;
 }
 
-// What a resumed run must share with the interrupted one: the effective options and each
-// input's size and modification time, one line each.
+// FNV-1a (64 bits) of a file's bytes, as 16 hex digits ("unreadable" when it cannot be read).
+std::string content_hash(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "unreadable";
+  uint64_t h = 14695981039346656037ull;
+  char buffer[1 << 16];
+  while (in.read(buffer, sizeof buffer) || in.gcount() > 0) {
+    for (std::streamsize i = 0; i < in.gcount(); ++i) h = (h ^ static_cast<unsigned char>(buffer[i])) * 1099511628211ull;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+// What a resumed run must share with the interrupted one, one line each: the effective
+// options, each input's size and modification time, and the trial sheet's size and content
+// hash (a sheet is small, and an edit that keeps its size and time must still count).
 std::vector<std::string> manifest_lines(const po::variables_map& vm, const std::vector<std::filesystem::path>& inputs) {
   std::vector<std::string> lines = {"config " + config_json(vm, {"force"}).dump()};
   for (const auto& input : inputs) {
@@ -114,6 +129,12 @@ std::vector<std::string> manifest_lines(const po::variables_map& vm, const std::
     const auto size = std::filesystem::file_size(input, ec);
     const auto time = std::filesystem::last_write_time(input, ec).time_since_epoch().count();
     lines.push_back("input " + input.string() + " " + std::to_string(ec ? 0 : size) + " " + std::to_string(time));
+  }
+  if (vm.count("trials")) {
+    const std::filesystem::path sheet = vm["trials"].as<std::string>();
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(sheet, ec);
+    lines.push_back("sheet " + sheet.string() + " " + std::to_string(ec ? 0 : size) + " " + content_hash(sheet));
   }
   return lines;
 }
@@ -189,10 +210,16 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
     for (const auto& [index, path] : complete_parts(dir)) done.insert(index);
     return done;
   }
-  if (std::filesystem::exists(dir)) {
-    if (!std::filesystem::exists(manifest_path)) {
-      throw InputError(dir.string() + " exists and is not a motionkit run's parts directory; move it away");
+  if (std::filesystem::exists(dir) && !std::filesystem::exists(manifest_path)) {
+    // A run killed before its manifest was in place leaves at most the manifest's temporary.
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      if (!is_parts_file(entry.path().filename().string())) {
+        throw InputError(dir.string() + " exists and is not a motionkit run's parts directory; move it away");
+      }
     }
+    if (!remove_parts(dir)) throw IoError(dir.string() + ": cannot remove a killed run's empty parts directory");
+  }
+  if (std::filesystem::exists(dir)) {
     if (!force) {
       throw InputError(dir.string() + ": holds an interrupted run (" + std::to_string(complete_parts(dir).size()) +
                        " complete parts); pass --resume to finish it, or --force to discard it and start over");

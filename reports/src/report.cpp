@@ -372,6 +372,7 @@ class Reporter {
 ReportSummary write_report(const std::filesystem::path& results, const std::filesystem::path& directory,
                            const ReportOptions& options) {
   options.validate();
+  const OutputLock claimed(directory);
   check_output_path(directory, {results}, options.force, "report", OutputKind::directory);
   const Reporter reporter(results, options);
   OutputDirectory output(directory, "report");

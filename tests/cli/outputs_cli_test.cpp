@@ -333,6 +333,23 @@ TEST(CliOutputs, AFullDiskEndsEveryWriterCleanly) {
   ::umount2(out.c_str(), MNT_DETACH);
 }
 
+// A read-only output folder (a read-only tmpfs: root ignores permission bits): every writer
+// fails before computing anything, exit 1, naming the folder's lock file and the OS error.
+TEST(CliOutputs, AReadOnlyFolderEndsEveryWriterCleanly) {
+  TempDir dir;
+  const auto writers = measured_writers(dir);
+  const fs::path out = dir / "out";
+  if (::mount("tmpfs", out.c_str(), "tmpfs", MS_RDONLY, "size=1m") != 0) {
+    GTEST_SKIP() << "cannot mount a read-only tmpfs here (" << std::strerror(errno) << ")";
+  }
+  for (const Writer& w : writers) {
+    const auto r = run_motionkit(w.arguments, dir.path());
+    expect_clean_failure(r, w.arguments, dir.path(), "out/.", "Read-only file system");
+    EXPECT_NE(last_line(r.err).find("cannot create the output's lock file"), std::string::npos) << r.err;
+  }
+  ::umount2(out.c_str(), MNT_DETACH);
+}
+
 TEST(CliOutputs, InjectedWriteAndSyncFaultsEndEveryWriterCleanly) {
   TempDir dir;
   const auto writers = measured_writers(dir);

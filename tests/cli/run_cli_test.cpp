@@ -110,11 +110,9 @@ TEST(CliRun, TrialsWithoutMovementsStillGiveTypedSummaryTables) {
   EXPECT_EQ(subjects->numbers("movements")[0], 0);
 }
 
-// Starts motionkit with `args` (split at spaces) in `cwd`, waits until `wait_for` exists, then
-// sends `signal`; returns the exit code (128 + signal when killed), or -1 when the run ended
-// before `wait_for` appeared.
-int interrupt_motionkit(const std::string& args, const std::filesystem::path& cwd, const std::filesystem::path& wait_for,
-                        int signal) {
+// Starts motionkit with `args` (split at spaces) in `cwd`, its stdout and stderr going to
+// cwd/interrupted.out and cwd/interrupted.err; returns its pid.
+pid_t spawn_motionkit(const std::string& args, const std::filesystem::path& cwd) {
   std::vector<std::string> words = {MOTIONKIT_BINARY};
   std::istringstream in(args);
   for (std::string w; in >> w;) words.push_back(w);
@@ -129,6 +127,17 @@ int interrupt_motionkit(const std::string& args, const std::filesystem::path& cw
     execv(argv[0], argv.data());
     _exit(127);
   }
+  return pid;
+}
+
+// The exit code of a status (128 + signal when killed).
+int exit_code(int status) { return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status); }
+
+// Starts motionkit with `args` in `cwd`, waits until `wait_for` exists, then sends `signal`;
+// returns the exit code, or -1 when the run ended before `wait_for` appeared.
+int interrupt_motionkit(const std::string& args, const std::filesystem::path& cwd, const std::filesystem::path& wait_for,
+                        int signal) {
+  const pid_t pid = spawn_motionkit(args, cwd);
   int status = 0;
   for (int i = 0; i < 60000 && !std::filesystem::exists(wait_for); ++i) {
     if (waitpid(pid, &status, WNOHANG) == pid) return -1;
@@ -136,7 +145,7 @@ int interrupt_motionkit(const std::string& args, const std::filesystem::path& cw
   }
   kill(pid, signal);
   waitpid(pid, &status, 0);
-  return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : WEXITSTATUS(status);
+  return exit_code(status);
 }
 
 bool same_results(const std::filesystem::path& a, const std::filesystem::path& b, std::string& difference) {
@@ -192,6 +201,127 @@ void check_resume(int signal, int expected_code) {
 TEST(CliRun, ResumeAfterSigintEqualsAnUninterruptedRun) { check_resume(SIGINT, 130); }
 
 TEST(CliRun, ResumeAfterAKillEqualsAnUninterruptedRun) { check_resume(SIGKILL, 128 + SIGKILL); }
+
+// Ten runs killed (SIGKILL) at ten moments spread over an uninterrupted run's duration — while
+// reading, between parts, inside a part, while assembling —, each completed with --resume (or
+// run again when it was killed before it had a manifest): every output equals the
+// uninterrupted one and nothing of the killed runs is left.
+TEST(CliRun, KilledAtTenMomentsAndResumedEqualsAnUninterruptedRun) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
+  TempDir dir;
+  std::filesystem::create_directories(dir / "whole");
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 4 --noise-sd 0.0003 --seed 5",
+                          dir / "whole")
+                .exit_code,
+            0);
+  const std::string args = "run rec.csv -o out.h5 --threads 1 --part-size 1";
+  const auto start = std::chrono::steady_clock::now();
+  const auto whole = run_motionkit(args, dir / "whole");
+  const std::chrono::duration<double> duration = std::chrono::steady_clock::now() - start;
+  ASSERT_EQ(whole.exit_code, 0) << whole.err;
+  int killed = 0;
+  for (int k = 1; k <= 10; ++k) {
+    const std::filesystem::path here = dir / ("kill" + std::to_string(k));
+    std::filesystem::create_directories(here);
+    std::filesystem::copy_file(dir / "whole" / "rec.csv", here / "rec.csv");
+    const pid_t pid = spawn_motionkit(args, here);
+    std::this_thread::sleep_for(std::chrono::duration<double>(duration.count() * k / 11.0));
+    kill(pid, SIGKILL);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    if (exit_code(status) == 128 + SIGKILL) {
+      ++killed;
+      auto resumed = run_motionkit(args + " --resume", here);
+      if (resumed.exit_code == 2 && resumed.err.find("no interrupted run to resume") != std::string::npos) {
+        resumed = run_motionkit(args, here);
+      }
+      ASSERT_EQ(resumed.exit_code, 0) << "kill point " << k << ": " << resumed.err;
+    }
+    std::string difference;
+    EXPECT_TRUE(same_results(dir / "whole" / "out.h5", here / "out.h5", difference)) << "kill point " << k << ": "
+                                                                                     << difference;
+    EXPECT_FALSE(std::filesystem::exists(here / "out.h5.parts")) << "kill point " << k;
+    for (const auto& entry : std::filesystem::directory_iterator(here)) {
+      EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos)
+          << "kill point " << k << ": " << entry.path();
+    }
+  }
+  EXPECT_GE(killed, 5) << "most kill points must land inside the run";
+}
+
+// While one run writes out.h5, a second (even with --force) and a report into it are refused
+// naming the writer, and the first run completes untouched.
+TEST(CliRun, ASecondWriterOfTheSameOutputIsRefused) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 6 --seed 7", dir.path()).exit_code, 0);
+  const pid_t first = spawn_motionkit("run rec.csv -o out.h5 --threads 1 --part-size 1", dir.path());
+  for (int i = 0; i < 30000 && !std::filesystem::exists(dir / "out.h5.parts" / "part-000000.h5"); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const auto second = run_motionkit("run rec.csv -o out.h5 --force", dir.path());
+  const auto report = run_motionkit("report rec.csv -o out.h5", dir.path());
+  int status = 0;
+  waitpid(first, &status, 0);
+  ASSERT_EQ(exit_code(status), 0);
+  EXPECT_EQ(second.exit_code, 2);
+  EXPECT_NE(last_line(second.err).find("error: out.h5: another motionkit process (pid " + std::to_string(first) +
+                                       ") is writing it; wait for it to finish or choose another output"),
+            std::string::npos)
+      << second.err;
+  EXPECT_EQ(report.exit_code, 2) << report.err;
+  EXPECT_TRUE(std::filesystem::exists(dir / "out.h5"));
+  EXPECT_FALSE(std::filesystem::exists(dir / ".out.h5.lock"));  // removed by its owner at exit
+  // A lock left by a killed process holds nothing: the next run takes it.
+  dir.write(".out.h5.lock", "999999999\n");
+  EXPECT_EQ(run_motionkit("run rec.csv -o out.h5 --force", dir.path()).exit_code, 0);
+}
+
+// A run killed before its manifest was in place leaves at most the manifest's temporary; the
+// next run removes it and starts. A parts directory holding a file of the user's is refused.
+TEST(CliRun, APartsDirectoryWithoutAManifestIsAKilledRunsStart) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --trials 2 --seed 2", dir.path()).exit_code, 0);
+  std::filesystem::create_directories(dir / "out.h5.parts");
+  dir.write("out.h5.parts/run.manifest.tmp-999999999-abc123", "config");
+  auto r = run_motionkit("run rec.csv -o out.h5", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.h5.parts"));
+  std::filesystem::create_directories(dir / "o2.h5.parts");
+  dir.write("o2.h5.parts/notes.txt", "mine");
+  r = run_motionkit("run rec.csv -o o2.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err), "error: o2.h5.parts exists and is not a motionkit run's parts directory; move it away");
+  EXPECT_TRUE(std::filesystem::exists(dir / "o2.h5.parts" / "notes.txt"));
+}
+
+// --resume refuses a trial sheet that changed since the interrupted run, even when its size
+// and modification time are the same.
+TEST(CliRun, ResumeRefusesAChangedTrialSheet) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate fitts -o f.csv --trials 4 --seed 3", dir.path()).exit_code, 0);
+  const std::filesystem::path sheet = dir / "f.trials.csv";
+  const int code = interrupt_motionkit("run f.csv --trials f.trials.csv -o out.h5 --threads 1 --part-size 1", dir.path(),
+                                       dir / "out.h5.parts" / "part-000000.h5", SIGKILL);
+  ASSERT_NE(code, -1) << "the run ended before it could be interrupted";
+  const auto time = std::filesystem::last_write_time(sheet);
+  std::string text;
+  {
+    std::ifstream in(sheet);
+    std::stringstream all;
+    all << in.rdbuf();
+    text = all.str();
+  }
+  const size_t at = text.find(",0.01,");
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, 6, ",0.02,");  // one width changed, the same size
+  dir.write("f.trials.csv", text);
+  std::filesystem::last_write_time(sheet, time);
+  const auto r = run_motionkit("run f.csv --trials f.trials.csv -o out.h5 --threads 1 --part-size 1 --resume", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(last_line(r.err).find("the interrupted run had other options or inputs (was 'sheet f.trials.csv"),
+            std::string::npos)
+      << r.err;
+}
 
 TEST(CliRun, ResumeRefusesADifferentRunOrNoRun) {
   TempDir dir;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <stdio.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/xattr.h>
 #include <unistd.h>
@@ -409,6 +410,48 @@ void OutputDirectory::commit() {
     std::cerr << "warning: " << d.path.string() << ": the replaced output holds files motionkit " << d.command
               << " did not write; it is kept as " << old.string() << "\n";
   }
+}
+
+OutputLock::OutputLock(const fs::path& path)
+    : lock_path_(parent_of(path) / ("." + bounded_file_name(path.filename().string() + ".lock"))) {
+  // A file unlinked by its previous owner between our open and our flock is not the lock any
+  // more: retry until the locked file is the one at lock_path_.
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    const int fd = ::open(lock_path_.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd < 0) throw IoError(os_error_message(lock_path_, "cannot create the output's lock file", errno));
+    if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+      const int error = errno;
+      if (error != EWOULDBLOCK) {  // no flock here (ENOLCK, EOPNOTSUPP): not enforced
+        ::close(fd);
+        return;
+      }
+      char pid[32] = {};
+      const ssize_t n = ::pread(fd, pid, sizeof pid - 1, 0);
+      ::close(fd);
+      std::string owner = n > 0 ? std::string(pid, static_cast<size_t>(n)) : "";
+      while (!owner.empty() && (owner.back() == '\n' || owner.back() == ' ')) owner.pop_back();
+      throw InputError(path.string() + ": another motionkit process" + (owner.empty() ? "" : " (pid " + owner + ")") +
+                       " is writing it; wait for it to finish or choose another output");
+    }
+    struct stat held {}, named {};
+    if (::fstat(fd, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
+        held.st_dev == named.st_dev) {
+      const std::string pid = std::to_string(::getpid()) + "\n";
+      // The pid is only for a refused process's message: a failed write changes nothing else.
+      const bool written = ::ftruncate(fd, 0) == 0 && ::pwrite(fd, pid.data(), pid.size(), 0) > 0;
+      (void)written;
+      fd_ = fd;
+      return;
+    }
+    ::close(fd);
+  }
+  throw IoError(lock_path_.string() + ": the output's lock file keeps being replaced");
+}
+
+OutputLock::~OutputLock() {
+  if (fd_ < 0) return;
+  ::unlink(lock_path_.c_str());  // while still held: a process waiting on it sees it replaced
+  ::close(fd_);
 }
 
 size_t remove_stale_temporaries(const fs::path& path) {

@@ -96,6 +96,27 @@ class OutputDirectory {
   std::unique_ptr<Impl> impl_;
 };
 
+// An exclusive claim on an output while one process writes it: an advisory lock (flock) on
+// ".<name>.lock" beside `path`, holding the owner's pid, taken without waiting. Two commands
+// writing one output — two runs, or a run and a report's --force — cannot interleave: the
+// second is refused before it computes or removes anything. The kernel drops the lock when
+// the process ends, however it ends; the destructor also removes the file. Throws InputError
+// "<path>: another motionkit process (pid N) is writing it; …" when the output is claimed, and
+// IoError when the lock file cannot be created (e.g. a read-only folder). On a file system
+// without flock the claim is not enforced.
+class OutputLock {
+ public:
+  explicit OutputLock(const std::filesystem::path& path);
+  ~OutputLock();
+  OutputLock(const OutputLock&) = delete;
+  OutputLock& operator=(const OutputLock&) = delete;
+  const std::filesystem::path& lock_path() const { return lock_path_; }
+
+ private:
+  std::filesystem::path lock_path_;
+  int fd_ = -1;
+};
+
 // Removes the temporaries of `path` ("<path>.tmp-<pid>-XXXXXX" beside it) whose process is
 // gone, as a killed run leaves them; returns how many.
 size_t remove_stale_temporaries(const std::filesystem::path& path);
