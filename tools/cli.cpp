@@ -1,4 +1,5 @@
 #include "cli.hpp"
+#include "console.hpp"
 
 #include <unistd.h>
 
@@ -385,7 +386,8 @@ void Progress::update(const std::filesystem::path& input, size_t done, size_t to
   if (terminal_) {
     const int width = 24;
     const int filled = total ? static_cast<int>(static_cast<double>(width) * static_cast<double>(done) / static_cast<double>(total)) : width;
-    std::cerr << "\r[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), ' ')
+    raw_stderr() << "\r";
+    std::cerr << "[" << std::string(static_cast<size_t>(filled), '#') << std::string(static_cast<size_t>(width - filled), ' ')
               << "] " << line << "   " << std::flush;
   } else {
     std::cerr << "progress: " << line << "\n";
@@ -414,7 +416,10 @@ void StageProgress::operator()(const std::string& stage, Eigen::Index done, Eige
   std::snprintf(line, sizeof line, "%s: %s %lld/%lld (%.0f%%), %.0f s", label_.c_str(), stage.c_str(),
                 static_cast<long long>(done), static_cast<long long>(total),
                 total > 0 ? 100.0 * static_cast<double>(done) / static_cast<double>(total) : 100.0, elapsed);
-  if (terminal_) std::cerr << "\r" << line << "   " << std::flush;
+  if (terminal_) {
+    raw_stderr() << "\r";
+    std::cerr << line << "   " << std::flush;
+  }
   else std::cerr << "progress: " << line << "\n";
   shown_ = true;
 }

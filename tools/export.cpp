@@ -1,6 +1,8 @@
-// motionkit export: a /summary table of a results file as tidy CSV (header row, one row per
-// entry, comma-separated; NaN as an empty field; strings quoted when they hold a comma, quote
-// or line break), written through an OutputFile (synced, marked, renamed into place).
+// motionkit export: a /summary table of a results file as tidy CSV (RFC 4180: header row, one
+// row per entry, comma-separated, "\n" line ends; NaN as an empty field; a field quoted when it
+// holds a comma, quote or line break, its quotes doubled), written through an OutputFile
+// (synced, marked, renamed into place). Text cells that a spreadsheet would take for a formula
+// (beginning with =, +, -, @, tab or carriage return) get a leading ' unless --raw-text.
 
 #include <cmath>
 #include <iostream>
@@ -10,7 +12,9 @@
 namespace motionkit::cli {
 
 namespace {
-std::string csv_field(const std::string& s) {
+std::string csv_field(const std::string& text, bool raw) {
+  const bool formula = !raw && !text.empty() && std::string_view("=+-@\t\r").find(text[0]) != std::string_view::npos;
+  const std::string s = formula ? "'" + text : text;
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string out = "\"";
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
@@ -26,6 +30,8 @@ int run_export(const std::vector<std::string>& args) {
     ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|trials|failures|fitts|fitts_conditions"),
      "which /summary table")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"), "CSV file to write")
+    ("raw-text", po::bool_switch(), "write text cells as they are (by default a cell beginning with =, +, -, @, tab "
+                                    "or carriage return gets a leading ' so that a spreadsheet shows it as text)")
     ("force", po::bool_switch(), "overwrite an existing output");
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
@@ -42,13 +48,14 @@ int run_export(const std::vector<std::string>& args) {
   const std::filesystem::path input = vm["input"].as<std::vector<std::string>>()[0];
   const std::filesystem::path output = vm["output"].as<std::string>();
   claim_output(output, {input}, vm["force"].as<bool>(), command.name);
+  const bool raw = vm["raw-text"].as<bool>();
   const auto table = read_table(input, "summary/" + name);
   if (!table) throw InputError(input.string() + ": no /summary/" + name + " (written by motionkit run" +
                                 (name.rfind("fitts", 0) == 0 ? std::string(" and motionkit fitts)") : std::string(")")));
   OutputFile file(output, command.name);
   {
     std::ostream& out = file.stream();
-    for (size_t c = 0; c < table->names.size(); ++c) out << (c ? "," : "") << csv_field(table->names[c]);
+    for (size_t c = 0; c < table->names.size(); ++c) out << (c ? "," : "") << csv_field(table->names[c], raw);
     out << "\n";
     for (size_t r = 0; r < table->rows(); ++r) {
       for (size_t c = 0; c < table->columns.size(); ++c) {
@@ -56,7 +63,7 @@ int run_export(const std::vector<std::string>& args) {
         std::visit(
             [&](const auto& values) {
               using V = std::decay_t<decltype(values)>;
-              if constexpr (std::is_same_v<V, std::vector<std::string>>) out << csv_field(values[r]);
+              if constexpr (std::is_same_v<V, std::vector<std::string>>) out << csv_field(values[r], raw);
               else if constexpr (std::is_same_v<V, std::vector<double>>) {
                 if (std::isfinite(values[r])) out << format_number(values[r]);
                 else if (!std::isnan(values[r])) out << (values[r] > 0 ? "inf" : "-inf");

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "console.hpp"
 #include "motionkit/core/error.hpp"
 
 namespace motionkit::cli {
@@ -98,6 +99,7 @@ int main(int argc, char** argv) {
   // fits report such cases in their own results, so only fatal messages are let through.
   google::InitGoogleLogging("motionkit");
   FLAGS_minloglevel = google::GLOG_FATAL;
+  motionkit::cli::install_console_filter();
   std::vector<std::string> args(argv + 1, argv + argc);
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     print_overview();
