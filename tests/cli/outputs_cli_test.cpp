@@ -370,6 +370,54 @@ TEST(CliOutputs, InjectedWriteAndSyncFaultsEndEveryWriterCleanly) {
   }
 }
 
+// Inputs cut short while a reader reads them (MOTIONKIT_SHIM_TRUNCATE_READ: at its first,
+// second, third or fourth read, to nothing, a third, or all but a byte): the import either
+// ends with exit 2 and one line naming the file, or — the cut came before the reader took the
+// file's size — equals the import of the file as it ended up. Never a crash, never samples
+// made up for the part that went missing.
+TEST(CliOutputs, AnInputTruncatedWhileReadIsAnErrorOrReadAsItEnds) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
+  TempDir dir;
+  fs::create_directories(dir / "in");
+  ASSERT_EQ(run_motionkit("generate reach --trials 3 --noise-sd 0.0003 -o in/r.csv", dir.path()).exit_code, 0);
+  ASSERT_EQ(run_motionkit("run in/r.csv -o in/r.h5", dir.path()).exit_code, 0);
+  const std::string fault = "MOTIONKIT_SHIM_DIR='" + fs::canonical(dir / "in").string() + "' ";
+  int errors = 0;
+  for (const char* input : {"in/r.csv", "in/r.h5"}) {
+    const fs::path original = dir / "in" / "original";
+    fs::copy_file(dir / input, original, fs::copy_options::overwrite_existing);
+    const uintmax_t size = fs::file_size(original);
+    for (int k = 1; k <= 4; ++k) {
+      for (const uintmax_t keep : {uintmax_t{0}, size / 3, size - 1}) {
+        const std::string label = std::string(input) + " cut to " + std::to_string(keep) + " bytes at read " +
+                                  std::to_string(k);
+        fs::copy_file(original, dir / input, fs::copy_options::overwrite_existing);
+        fs::remove(dir / "out.h5");
+        fs::remove(dir / "ended.h5");
+        const auto r = run_motionkit(std::string("import ") + input + " -o out.h5", dir.path(),
+                                     shim_environment(dir / "calls.log", fault + "MOTIONKIT_SHIM_TRUNCATE_READ=" +
+                                                                            std::to_string(k) + ":" + std::to_string(keep)));
+        if (r.exit_code != 0) {
+          ++errors;
+          EXPECT_EQ(r.exit_code, 2) << label << "\n" << r.err;
+          EXPECT_NE(r.err.find(input), std::string::npos) << label << "\n" << r.err;
+          EXPECT_FALSE(fs::exists(dir / "out.h5")) << label;
+          continue;
+        }
+        fs::rename(dir / "out.h5", dir / "ended.h5");  // the same command line next: the same config attribute
+        const auto ended = run_motionkit(std::string("import ") + input + " -o out.h5", dir.path());
+        ASSERT_EQ(ended.exit_code, 0) << label << ": the import succeeded, but the file as it ended is refused:\n"
+                                      << ended.err;
+        const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' '" +
+                                    (dir / "out.h5").string() + "' '" + (dir / "ended.h5").string() + "' >/dev/null 2>&1";
+        EXPECT_EQ(std::system(command.c_str()), 0) << label << ": the import differs from the file as it ended";
+      }
+    }
+    fs::copy_file(original, dir / input, fs::copy_options::overwrite_existing);
+  }
+  EXPECT_GT(errors, 0) << "no cut landed while a reader was reading";
+}
+
 TEST(CliOutputs, InputsWithoutTrialsAreErrorsNamingTheFile) {
   TempDir dir;
   {

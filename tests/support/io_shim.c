@@ -8,6 +8,10 @@
  *   MOTIONKIT_SHIM_ENOSPC=N      write, pwrite and writev to those files fail with ENOSPC
  *                                once N bytes have been written to them in all.
  *   MOTIONKIT_SHIM_FSYNC_EIO=1   fsync and fdatasync of those files fail with EIO.
+ *   MOTIONKIT_SHIM_TRUNCATE_READ=K:N  the K-th read (read, pread, pread64; counted over those
+ *                                files, from 1) truncates its file to N bytes first: a file
+ *                                cut short while it is read (a recorder still writing it,
+ *                                an interrupted copy).
  *
  * Paths are those of /proc/self/fd/N. The log is written with the raw system call, so it does
  * not go through the interposed write. */
@@ -107,6 +111,41 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
   for (int i = 0; i < count; ++i) size += iov[i].iov_len;
   if (full(fd, size)) return -1;
   return next(fd, iov, count);
+}
+
+/* Truncates the file of `fd` as MOTIONKIT_SHIM_TRUNCATE_READ says when this is the K-th read
+ * of the fault directory's files. */
+static void truncate_on_read(int fd) {
+  const char* rule = getenv("MOTIONKIT_SHIM_TRUNCATE_READ");
+  if (!rule || !under_fault_dir(fd)) return;
+  static long long reads = 0;
+  long long k = 0, size = 0;
+  if (sscanf(rule, "%lld:%lld", &k, &size) != 2 || ++reads != k) return;
+  char path[4096];
+  fd_path(fd, path, sizeof path);
+  log_line("truncate %s %lld", path, size);
+  syscall(SYS_truncate, path, (off_t)size);
+}
+
+ssize_t read(int fd, void* data, size_t size) {
+  static ssize_t (*next)(int, void*, size_t);
+  if (!next) next = (ssize_t(*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
+  truncate_on_read(fd);
+  return next(fd, data, size);
+}
+
+ssize_t pread(int fd, void* data, size_t size, off_t offset) {
+  static ssize_t (*next)(int, void*, size_t, off_t);
+  if (!next) next = (ssize_t(*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread");
+  truncate_on_read(fd);
+  return next(fd, data, size, offset);
+}
+
+ssize_t pread64(int fd, void* data, size_t size, off_t offset) {
+  static ssize_t (*next)(int, void*, size_t, off_t);
+  if (!next) next = (ssize_t(*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread64");
+  truncate_on_read(fd);
+  return next(fd, data, size, offset);
 }
 
 static int sync_call(const char* name, int fd) {
