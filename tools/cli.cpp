@@ -322,10 +322,15 @@ std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, c
 
 }  // namespace
 
+void lock_output(const std::filesystem::path& output) {
+  static std::map<std::filesystem::path, std::unique_ptr<OutputLock>> held;  // released when the process exits
+  const std::filesystem::path key = std::filesystem::absolute(output).lexically_normal();
+  if (!held.count(key)) held[key] = std::make_unique<OutputLock>(output);
+}
+
 void claim_output(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool force,
                   const std::string& command, OutputKind kind) {
-  static std::vector<std::unique_ptr<OutputLock>> held;  // released when the process exits
-  held.push_back(std::make_unique<OutputLock>(output));
+  lock_output(output);
   check_output_path(output, inputs, force, command, kind);
 }
 

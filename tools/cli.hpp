@@ -60,6 +60,9 @@ std::string command_line(const std::string& command, const std::vector<std::stri
 // removes anything.
 void claim_output(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool force,
                   const std::string& command, OutputKind kind = OutputKind::file);
+// The claim of claim_output alone (held until the process exits; a path claimed twice is one
+// claim).
+void lock_output(const std::filesystem::path& output);
 
 // Counts trials through a command and prints the closing line.
 struct Tally {

@@ -23,6 +23,7 @@
 
 #include "cli.hpp"
 #include "motionkit/fitts/fitts.hpp"
+#include "motionkit/io/reader.hpp"
 #include "stages.hpp"
 #include "summary.hpp"
 
@@ -631,6 +632,27 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
   return code;
 }
 
+// --resume when the output exists: a run killed after its output was in place but before it
+// removed its parts left both. When the parts' manifest is this run's and the output is a
+// run's, the output is complete: the parts go and the run has nothing left to do (true).
+// Without parts there is nothing to resume (InputError); otherwise false, and the output is
+// refused as any existing output is.
+bool finish_completed_run(const std::filesystem::path& output, const po::variables_map& vm) {
+  lock_output(output);
+  const std::filesystem::path dir = parts_directory(output);
+  if (!std::filesystem::exists(dir)) {
+    throw InputError(output.string() + ": exists and " + dir.string() +
+                     " does not: the run is complete, nothing to resume (pass --force to run it again)");
+  }
+  if (output_owner(output) != "run" || !vm.count("input")) return false;
+  const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
+  if (read_lines(dir / "run.manifest") != manifest_lines(vm, inputs)) return false;
+  if (!remove_parts(dir)) throw IoError(dir.string() + ": cannot remove the completed run's parts");
+  std::cerr << output.string() << " is complete (its run was stopped after writing it); removed " << dir.string()
+            << "\n";
+  return true;
+}
+
 }  // namespace
 
 int run_run(const std::vector<std::string>& args) {
@@ -658,6 +680,10 @@ int run_run(const std::vector<std::string>& args) {
   if (part_size == 0) throw OptionError("--part-size = 0: must be at least 1");
   const unsigned threads = fits.threads;
   fits.threads = 1;
+  if (vm["resume"].as<bool>() && vm.count("output") && std::filesystem::exists(vm["output"].as<std::string>()) &&
+      finish_completed_run(vm["output"].as<std::string>(), vm)) {
+    return 0;
+  }
   Batch batch(command, args, vm, true);
   const std::filesystem::path dir = parts_directory(batch.output());
   const std::set<size_t> done_parts =

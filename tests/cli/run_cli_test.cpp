@@ -233,9 +233,11 @@ TEST(CliRun, KilledAtTenMomentsAndResumedEqualsAnUninterruptedRun) {
       ++killed;
       auto resumed = run_motionkit(args + " --resume", here);
       if (resumed.exit_code == 2 && resumed.err.find("no interrupted run to resume") != std::string::npos) {
-        resumed = run_motionkit(args, here);
+        resumed = run_motionkit(args, here);  // killed before it had a manifest
       }
-      ASSERT_EQ(resumed.exit_code, 0) << "kill point " << k << ": " << resumed.err;
+      const bool complete = resumed.exit_code == 2 && resumed.err.find("the run is complete, nothing to resume") !=
+                                                          std::string::npos;  // killed after its last step
+      ASSERT_TRUE(resumed.exit_code == 0 || complete) << "kill point " << k << ": " << resumed.err;
     }
     std::string difference;
     EXPECT_TRUE(same_results(dir / "whole" / "out.h5", here / "out.h5", difference)) << "kill point " << k << ": "
@@ -251,6 +253,33 @@ TEST(CliRun, KilledAtTenMomentsAndResumedEqualsAnUninterruptedRun) {
 
 // While one run writes out.h5, a second (even with --force) and a report into it are refused
 // naming the writer, and the first run completes untouched.
+// A run killed after its output was in place but before it removed its parts leaves both;
+// --resume then removes the parts and keeps the output. (The same state, made here: a
+// complete output, and the parts of the same run with --force killed before it replaced it.)
+// With the output and no parts there is nothing to resume.
+TEST(CliRun, ResumeAfterTheOutputWasWrittenOnlyTidiesUp) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no h5py";
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --trials 3 --seed 2", dir.path()).exit_code, 0);
+  const std::string args = "run rec.csv -o out.h5 --threads 1 --part-size 1";
+  ASSERT_EQ(run_motionkit(args, dir.path()).exit_code, 0);
+  std::filesystem::copy_file(dir / "out.h5", dir / "whole.h5");
+  ASSERT_EQ(interrupt_motionkit(args + " --force", dir.path(), dir / "out.h5.parts" / "part-000000.h5", SIGKILL),
+            128 + SIGKILL);
+  auto r = run_motionkit(args + " --resume", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("out.h5 is complete (its run was stopped after writing it); removed out.h5.parts"),
+            std::string::npos)
+      << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out.h5.parts"));
+  std::string difference;
+  EXPECT_TRUE(same_results(dir / "whole.h5", dir / "out.h5", difference)) << difference;
+  r = run_motionkit(args + " --resume", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err), "error: out.h5: exists and out.h5.parts does not: the run is complete, nothing to resume "
+                              "(pass --force to run it again)");
+}
+
 TEST(CliRun, ASecondWriterOfTheSameOutputIsRefused) {
   TempDir dir;
   ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 6 --seed 7", dir.path()).exit_code, 0);
