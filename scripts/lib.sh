@@ -10,8 +10,9 @@ MOTIONKIT_PACKAGES=(
 )
 
 # The test suite also renders the report in a browser, compares SPARC with an independent
-# SciPy computation (bench/sparc_reference.py) and runs the Python package's tests (pytest).
-MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest)
+# SciPy computation (bench/sparc_reference.py) and runs the Python package's tests (pytest; the
+# example notebook with nbclient and ipykernel).
+MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest python3-nbclient python3-nbformat python3-ipykernel)
 
 # ensure_packages [extra packages...]
 ensure_packages() {
