@@ -110,6 +110,145 @@ TEST(C3d, BrokenFilesNameTheRule) {
   EXPECT_THROW(read_c3d_points(dir.write("garbage.c3d", garbage)), InputError);
 }
 
+// The message of the InputError that reading `bytes` as bad.c3d throws; "" when it reads.
+std::string c3d_error(const TempDir& dir, const std::string& bytes) {
+  try {
+    read_c3d_points(dir.write("bad.c3d", bytes));
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
+}
+
+void patch(std::string& bytes, size_t offset, const std::string& with) { bytes.replace(offset, with.size(), with); }
+
+// The file made by make_c3d has the header in block 1, the parameters in block 2 and the
+// frames from block 3 (byte 1024).
+constexpr size_t kData = 1024;
+
+TEST(C3dHostile, CharacterParameterWithoutValueIsEmpty) {
+  std::mt19937 rng(5);
+  C3dSpec spec = random_spec(rng, C3dProcessor::intel, false);
+  TempDir dir;
+  // UNITS of 8 × 0 characters: no value, so the default unit, not the 8 bytes that follow.
+  spec.extra_point_parameters = {{"UNITS", test::c3d_parameter_body(-1, {8, 0}, "")},
+                                 {"NOTE", test::c3d_parameter_body(-1, {4}, "abcd")}};
+  EXPECT_EQ(read_c3d_points(dir.write("a.c3d", test::make_c3d(spec))).units, "mm");
+  // A scalar character: one character.
+  spec.extra_point_parameters = {{"UNITS", test::c3d_parameter_body(-1, {}, "m")}};
+  EXPECT_EQ(read_c3d_points(dir.write("b.c3d", test::make_c3d(spec))).units, "m");
+  // LABELS of 4 × 0 characters: no labels, so the points are named by number.
+  spec.extra_point_parameters = {{"LABELS", test::c3d_parameter_body(-1, {4, 0}, "")}};
+  EXPECT_EQ(read_c3d_points(dir.write("c.c3d", test::make_c3d(spec))).labels,
+            (std::vector<std::string>{"POINT1", "POINT2", "POINT3"}));
+}
+
+TEST(C3dHostile, ParameterValuesStayInsideTheParameterSection) {
+  std::mt19937 rng(5);
+  C3dSpec spec = random_spec(rng, C3dProcessor::intel, false);
+  TempDir dir;
+  spec.extra_point_parameters = {{"UNITS", test::c3d_parameter_body(-1, {200, 3}, "mm")}};
+  EXPECT_NE(c3d_error(dir, test::make_c3d(spec))
+                .find("bad.c3d: parameter UNITS: its value (dimensions 200 × 3, 1 bytes each) runs past the "
+                      "parameter section's end (byte 1024)"),
+            std::string::npos);
+  // Nine dimensions of 255: the product of the sizes overflows 64 bits.
+  spec.extra_point_parameters = {{"HUGE", test::c3d_parameter_body(4, std::vector<int>(9, 255), "")}};
+  EXPECT_NE(c3d_error(dir, test::make_c3d(spec)).find("parameter HUGE: its value (dimensions 255 × 255"),
+            std::string::npos);
+  spec.extra_point_parameters = {{"ODD", test::c3d_parameter_body(7, {}, "")}};
+  EXPECT_NE(c3d_error(dir, test::make_c3d(spec)).find("parameter ODD has data type 7; must be -1, 1, 2 or 4"),
+            std::string::npos);
+}
+
+TEST(C3dHostile, ParameterSectionMustFitItsBlocksAndTheFile) {
+  std::mt19937 rng(5);
+  TempDir dir;
+  const std::string good = test::make_c3d(random_spec(rng, C3dProcessor::intel, false));
+  std::string bytes = good;
+  bytes[512 + 2] = 100;  // blocks in the parameter section
+  EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: truncated: the parameter section declares 100 blocks (to byte 51712) but the file has"),
+            std::string::npos);
+  bytes[512 + 2] = 0;
+  EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: parameter section has 0 blocks"), std::string::npos);
+  bytes = good;
+  const size_t used = test::c3d_parameter_offset(bytes, "USED");
+  patch(bytes, used - 2, test::c3d_int16(C3dProcessor::intel, 0x6000));  // offset to the next entry
+  EXPECT_NE(c3d_error(dir, bytes).find("parameter section: the entry USED points to byte"), std::string::npos);
+}
+
+TEST(C3dHostile, CountsAboveInt16AreUnsignedNotNegative) {
+  std::mt19937 rng(5);
+  TempDir dir;
+  for (C3dProcessor processor : {C3dProcessor::intel, C3dProcessor::dec, C3dProcessor::mips}) {
+    std::string bytes = test::make_c3d(random_spec(rng, processor, false));
+    patch(bytes, test::c3d_parameter_offset(bytes, "USED") + 2, test::c3d_int16(processor, -5));
+    EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: POINT:USED = 65531 but the header says 3 points"), std::string::npos);
+  }
+  C3dSpec spec = random_spec(rng, C3dProcessor::intel, false);
+  spec.extra_point_parameters = {{"DATA_START", test::c3d_parameter_body(2, {}, test::c3d_int16(C3dProcessor::intel, -1))}};
+  EXPECT_NE(c3d_error(dir, test::make_c3d(spec)).find("bad.c3d: truncated: 40 frames declared, data for 0"), std::string::npos);
+  spec.extra_point_parameters = {{"DATA_START", test::c3d_parameter_body(2, {}, test::c3d_int16(C3dProcessor::intel, 2))}};
+  EXPECT_NE(c3d_error(dir, test::make_c3d(spec))
+                .find("bad.c3d: data section pointer 2 is inside the header or parameter section (blocks 1–2)"),
+            std::string::npos);
+}
+
+TEST(C3dHostile, FramesParameterMustBeAWholeNumber) {
+  std::mt19937 rng(5);
+  TempDir dir;
+  C3dSpec spec = random_spec(rng, C3dProcessor::intel, true);
+  for (double frames : {std::numeric_limits<double>::quiet_NaN(), -3.0, 1e12, 2.5}) {
+    spec.extra_point_parameters = {{"FRAMES", test::c3d_parameter_body(4, {}, test::c3d_float(C3dProcessor::intel, frames))}};
+    std::string bytes = test::make_c3d(spec);
+    patch(bytes, 8, test::c3d_int16(C3dProcessor::intel, 0xFFFF));  // last frame 65535: POINT:FRAMES counts
+    EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: POINT:FRAMES is " + format_number(static_cast<float>(frames)) +
+                                         "; must be a whole number of frames"),
+              std::string::npos)
+        << frames;
+  }
+  spec.extra_point_parameters = {{"FRAMES", test::c3d_parameter_body(4, {}, test::c3d_float(C3dProcessor::intel, 20))}};
+  std::string bytes = test::make_c3d(spec);
+  patch(bytes, 8, test::c3d_int16(C3dProcessor::intel, 0xFFFF));
+  EXPECT_EQ(read_c3d_points(dir.write("twenty.c3d", bytes)).frames(), 20);
+}
+
+TEST(C3dHostile, ScaleMustBeNonzeroAndFinite) {
+  std::mt19937 rng(5);
+  TempDir dir;
+  const std::string good = test::make_c3d(random_spec(rng, C3dProcessor::intel, false));
+  const size_t scale = test::c3d_parameter_offset(good, "SCALE") + 2;
+  for (double value : {0.0, std::numeric_limits<double>::quiet_NaN(), -std::numeric_limits<double>::infinity()}) {
+    std::string bytes = good;
+    patch(bytes, scale, test::c3d_float(C3dProcessor::intel, value));
+    EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: POINT:SCALE is " + format_number(value) + "; must be a nonzero finite number"),
+              std::string::npos)
+        << value;
+  }
+}
+
+TEST(C3dHostile, FloatResidualOutsideSixteenBitsIsAnError) {
+  std::mt19937 rng(5);
+  TempDir dir;
+  const std::string good = test::make_c3d(random_spec(rng, C3dProcessor::intel, true));
+  const size_t residual = kData + 12;  // frame 1, point 1 (HAND)
+  for (double value : {1e10, -1e10, std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity(), 65536.0}) {
+    std::string bytes = good;
+    patch(bytes, residual, test::c3d_float(C3dProcessor::intel, value));
+    EXPECT_NE(c3d_error(dir, bytes).find("bad.c3d: frame 7, point HAND: residual word " + format_number(static_cast<float>(value)) +
+                                         " is not a 16-bit value"),
+              std::string::npos)
+        << value;
+  }
+  // Inside the range the word's sign bit (as int16) marks a missing point.
+  for (auto [value, missing] : {std::pair{40000.0, true}, {-1.0, true}, {5.0, false}, {32767.0, false}}) {
+    std::string bytes = good;
+    patch(bytes, residual, test::c3d_float(C3dProcessor::intel, value));
+    const C3dPoints points = read_c3d_points(dir.write("ok.c3d", bytes));
+    EXPECT_EQ(std::isnan(points.coordinates[0](0, 0)), missing) << value;
+  }
+}
+
 TEST(C3d, SharedEb015EncodingsAgree) {
   MOTIONKIT_REQUIRE_DATASET(folder, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample01");
   const C3dPoints reference = read_c3d_points(folder / "Eb015pr.c3d");

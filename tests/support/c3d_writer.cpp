@@ -3,6 +3,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 namespace motionkit::test {
 namespace {
@@ -95,6 +96,7 @@ std::string make_c3d(const C3dSpec& spec) {
     body += '\0';
     entry("LABELS", 1, body);
   }
+  for (const auto& [name, body] : spec.extra_point_parameters) entry(name, 1, body);
   pad_to_block(params);
   const int param_blocks = static_cast<int>(params.size() / 512);
   params[2] = static_cast<char>(param_blocks);
@@ -134,6 +136,35 @@ std::string make_c3d(const C3dSpec& spec) {
   }
   pad_to_block(data);
   return header + params + data;
+}
+
+std::string c3d_parameter_body(int type, const std::vector<int>& dims, const std::string& value) {
+  std::string body;
+  body += static_cast<char>(type);
+  body += static_cast<char>(dims.size());
+  for (int d : dims) body += static_cast<char>(d);
+  body += value;
+  body += '\0';
+  return body;
+}
+
+std::string c3d_int16(C3dProcessor processor, int value) {
+  std::string out;
+  Encoder(processor).i16(out, value);
+  return out;
+}
+
+std::string c3d_float(C3dProcessor processor, double value) {
+  std::string out;
+  Encoder(processor).f32(out, value);
+  return out;
+}
+
+size_t c3d_parameter_offset(const std::string& file, const std::string& name) {
+  const std::string key = std::string(1, static_cast<char>(name.size())) + '\x01' + name;
+  const size_t at = file.find(key, 512);
+  if (at == std::string::npos) throw std::runtime_error("no parameter " + name);
+  return at + key.size() + 2;
 }
 
 }  // namespace motionkit::test

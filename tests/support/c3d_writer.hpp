@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "motionkit/io/c3d.hpp"
@@ -21,9 +22,22 @@ struct C3dSpec {
   std::vector<Eigen::MatrixXd> coordinates;  // frames × 3 per point; NaN rows are written as missing
   int analog_per_frame = 2;                  // analog words per frame, written as zeros
   int frames = 0;                            // frames when there are no points (else the coordinates' rows)
+  // More POINT parameters, name → body (c3d_parameter_body), written after the standard ones;
+  // the reader keeps the last of two parameters with one name.
+  std::vector<std::pair<std::string, std::string>> extra_point_parameters;
 };
 
 // The bytes of a C3D file.
 std::string make_c3d(const C3dSpec& spec);
+
+// The body of a parameter entry: type (-1 char, 1 byte, 2 int16, 4 float), dimensions, the
+// value's bytes as given and an empty description.
+std::string c3d_parameter_body(int type, const std::vector<int>& dims, const std::string& value);
+// One int16 or float in a processor type's encoding.
+std::string c3d_int16(C3dProcessor processor, int value);
+std::string c3d_float(C3dProcessor processor, double value);
+// Byte offset in `file` of the body (the type byte) of the first POINT parameter `name` written
+// by make_c3d; throws std::runtime_error when there is none.
+size_t c3d_parameter_offset(const std::string& file, const std::string& name);
 
 }  // namespace motionkit::test

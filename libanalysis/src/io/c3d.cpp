@@ -48,19 +48,35 @@ struct Decoder {
   }
 };
 
+// One parameter of the parameter section. `data` points at `elements` × |type| bytes inside
+// the file, all of them within the parameter section (checked when it is read).
 struct Parameter {
-  int type = 0;  // -1 char, 1 byte, 2 int16, 4 float
+  std::string name;  // "GROUP:NAME" (or the bare name when its group is unknown), for messages
+  int type = 0;      // -1 char, 1 byte, 2 int16, 4 float
   std::vector<int> dims;
+  size_t elements = 1;  // product of dims; 1 for a scalar (no dims)
   const unsigned char* data = nullptr;
-  size_t count() const {
-    size_t n = 1;
-    for (int d : dims) n *= static_cast<size_t>(d);
-    return n;
-  }
 };
 
 std::string upper(std::string s) {
   for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+// A name from the file as it may appear in a message: printable ASCII kept, other bytes as \xHH.
+std::string printable(const std::string& s) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7F) out += static_cast<char>(c);
+    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
+  }
+  return out;
+}
+
+std::string dims_text(const std::vector<int>& dims) {
+  std::string s;
+  for (int d : dims) s += (s.empty() ? "" : " × ") + std::to_string(d);
   return s;
 }
 
@@ -86,7 +102,14 @@ class C3dParser {
       default: fail("processor type " + std::to_string(ph[3]) + " is not 84 (Intel), 85 (DEC) or 86 (MIPS)");
     }
     dec_.processor = out.processor;
-    parse_parameters(pstart, ph[2]);
+    const size_t param_blocks = ph[2];
+    if (param_blocks == 0) fail("parameter section has 0 blocks (byte 3 of block " + std::to_string(param_block) + ")");
+    const size_t pend = pstart + param_blocks * kBlock;
+    if (pend > bytes_.size()) {
+      fail("truncated: the parameter section declares " + std::to_string(param_blocks) + " blocks (to byte " +
+           std::to_string(pend) + ") but the file has " + std::to_string(bytes_.size()) + " bytes");
+    }
+    parse_parameters(pstart, pend);
 
     const int points = dec_.u16(h + 2);
     const int analog_per_frame = dec_.u16(h + 4);
@@ -97,28 +120,31 @@ class C3dParser {
     const float header_rate = dec_.f32(h + 20);
 
     out.first_frame = first_frame;
-    out.float_storage = header_scale < 0;
-    out.scale = std::abs(static_cast<double>(header_scale));
-    if (const Parameter* p = find("POINT", "SCALE"); p && p->type == 4) {
-      out.float_storage = scalar(*p) < 0;
-      out.scale = std::abs(scalar(*p));
+    double scale = header_scale;
+    if (const Parameter* p = find("POINT", "SCALE"); p && p->type == 4) scale = scalar(*p);
+    if (!std::isfinite(scale) || scale == 0) {
+      fail("POINT:SCALE is " + format_number(scale) +
+           "; must be a nonzero finite number (negative: float storage, positive: integers × scale)");
     }
+    out.float_storage = scale < 0;
+    out.scale = std::abs(scale);
     out.rate_hz = header_rate;
     if (const Parameter* p = find("POINT", "RATE")) out.rate_hz = scalar(*p);
     if (!(out.rate_hz > 0) || !std::isfinite(out.rate_hz)) fail("POINT:RATE " + format_number(out.rate_hz) + " is not positive");
-    if (const Parameter* p = find("POINT", "DATA_START"); p && p->type == 2) {
-      data_block = static_cast<uint16_t>(scalar(*p));
-    }
+    if (const Parameter* p = find("POINT", "DATA_START"); p && p->type == 2) data_block = count(*p);
     if (const Parameter* p = find("POINT", "UNITS"); p && p->type == -1) out.units = text(*p, 0);
     if (out.units.empty()) out.units = "mm";
 
-    int used = points;
-    if (const Parameter* p = find("POINT", "USED"); p && p->type == 2) used = static_cast<uint16_t>(scalar(*p));
-    if (used != points) fail("POINT:USED = " + std::to_string(used) + " but the header says " + std::to_string(points) + " points");
+    // POINT:USED and POINT:FRAMES as int16 hold 0–65535 (values above 32767 look negative).
+    size_t used = static_cast<size_t>(points);
+    if (const Parameter* p = find("POINT", "USED"); p && p->type == 2) used = count(*p);
+    if (used != static_cast<size_t>(points)) {
+      fail("POINT:USED = " + std::to_string(used) + " but the header says " + std::to_string(points) + " points");
+    }
     for (const char* name : {"LABELS", "LABELS2", "LABELS3", "LABELS4"}) {
       const Parameter* p = find("POINT", name);
       if (!p || p->type != -1 || p->dims.size() != 2) continue;
-      for (int i = 0; i < p->dims[1]; ++i) out.labels.push_back(text(*p, i));
+      for (int i = 0; i < p->dims[1]; ++i) out.labels.push_back(text(*p, static_cast<size_t>(i)));
     }
     out.labels.resize(static_cast<size_t>(points));
     for (size_t i = 0; i < out.labels.size(); ++i) {
@@ -127,12 +153,17 @@ class C3dParser {
 
     long frames = static_cast<long>(last_frame) - first_frame + 1;
     if (const Parameter* p = find("POINT", "FRAMES")) {
-      double f = scalar(*p);
-      if (p->type == 2 && f < 0) f += 65536;  // stored unsigned
+      double f = p->type == 2 ? static_cast<double>(count(*p)) : scalar(*p);
+      if (!(f >= 0) || f > static_cast<double>(std::numeric_limits<int32_t>::max()) || f != std::floor(f)) {
+        fail("POINT:FRAMES is " + format_number(f) + "; must be a whole number of frames");
+      }
       if (last_frame == 65535 || frames <= 0) frames = static_cast<long>(f);
     }
     if (frames <= 0) fail("no frames (first " + std::to_string(first_frame) + ", last " + std::to_string(last_frame) + ")");
-    if (data_block < 2) fail("data section pointer " + std::to_string(data_block) + " is before block 2");
+    if (data_block < param_block + param_blocks) {
+      fail("data section pointer " + std::to_string(data_block) + " is inside the header or parameter section (blocks 1–" +
+           std::to_string(param_block + param_blocks - 1) + ")");
+    }
 
     const size_t word = out.float_storage ? 4 : 2;
     const size_t frame_bytes = (4 * static_cast<size_t>(points) + static_cast<size_t>(analog_per_frame)) * word;
@@ -149,11 +180,17 @@ class C3dParser {
       for (int p = 0; p < points; ++p) {
         const unsigned char* q = frame + static_cast<size_t>(p) * 4 * word;
         double xyz[3];
-        double residual;
+        int16_t residual;
         if (out.float_storage) {
           for (int k = 0; k < 3; ++k) xyz[k] = dec_.f32(q + 4 * k);
-          // The 4th word holds the residual as an integer value stored as float.
-          residual = static_cast<int16_t>(static_cast<int>(dec_.f32(q + 12)));
+          // The 4th word holds the 16-bit residual word as a float: −32768…65535 (a value above
+          // 32767 is the word read as unsigned, negative as int16).
+          const float r = dec_.f32(q + 12);
+          if (!(r > -32769.0f && r < 65536.0f)) {
+            fail("frame " + std::to_string(first_frame + f) + ", point " + out.labels[static_cast<size_t>(p)] +
+                 ": residual word " + format_number(r) + " is not a 16-bit value (−32768…65535)");
+          }
+          residual = static_cast<int16_t>(static_cast<uint16_t>(static_cast<int32_t>(r)));
         } else {
           for (int k = 0; k < 3; ++k) xyz[k] = dec_.i16(q + 2 * k) * out.scale;
           residual = dec_.i16(q + 6);
@@ -175,44 +212,72 @@ class C3dParser {
     return reinterpret_cast<const unsigned char*>(bytes_.data()) + offset;
   }
 
-  void parse_parameters(size_t start, int blocks) {
-    const size_t end = std::min(bytes_.size(), start + static_cast<size_t>(std::max(blocks, 1)) * kBlock);
+  // Reads the chain of groups and parameters in bytes [start + 4, end) (the declared section,
+  // inside the file). Every name, dimension list and value must lie inside the section.
+  void parse_parameters(size_t start, size_t end) {
     size_t pos = start + 4;
+    auto inside = [&](size_t entry, size_t bytes, const std::string& what) {
+      if (bytes > end - entry) {
+        fail("parameter section: " + what + " at byte " + std::to_string(entry) + " runs past the section's end (byte " +
+             std::to_string(end) + ")");
+      }
+    };
     std::map<int, std::string> group_names;
-    struct Pending { int group; std::string name; Parameter p; };
+    struct Pending {
+      int group;
+      std::string name;
+      Parameter p;
+    };
     std::vector<Pending> pending;
     while (pos + 2 <= end) {
       const int name_len = std::abs(static_cast<int8_t>(*data(pos)));
       const int id = static_cast<int8_t>(*data(pos + 1));
       if (name_len == 0 || id == 0) break;
-      need(pos + 2 + static_cast<size_t>(name_len) + 2, "parameter section");
-      std::string name(reinterpret_cast<const char*>(data(pos + 2)), static_cast<size_t>(name_len));
+      inside(pos, 2 + static_cast<size_t>(name_len) + 2, "the entry");
+      const std::string name = upper(std::string(reinterpret_cast<const char*>(data(pos + 2)), static_cast<size_t>(name_len)));
       const size_t offset_pos = pos + 2 + static_cast<size_t>(name_len);
       const int next = dec_.u16(data(offset_pos));
-      size_t body = offset_pos + 2;
+      const size_t body = offset_pos + 2;
       if (id < 0) {
-        group_names[-id] = upper(name);
+        group_names[-id] = name;
       } else {
-        need(body + 2, "parameter section");
+        const std::string what = "parameter " + printable(name);
+        inside(body, 2, what);
         Parameter p;
+        p.name = printable(name);
         p.type = static_cast<int8_t>(*data(body));
-        const int ndims = *data(body + 1);
-        need(body + 2 + static_cast<size_t>(ndims), "parameter section");
-        for (int k = 0; k < ndims; ++k) p.dims.push_back(*data(body + 2 + static_cast<size_t>(k)));
-        p.data = data(body + 2 + static_cast<size_t>(ndims));
-        const size_t size = p.count() * static_cast<size_t>(std::abs(p.type));
-        need(body + 2 + static_cast<size_t>(ndims) + size, "parameter section");
         if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
-          fail("parameter " + name + " has data type " + std::to_string(p.type) + "; must be -1, 1, 2 or 4");
+          fail(what + " has data type " + std::to_string(p.type) + "; must be -1, 1, 2 or 4");
         }
-        pending.push_back({id, upper(name), p});
+        const size_t ndims = *data(body + 1);
+        inside(body, 2 + ndims, what + "'s dimensions");
+        for (size_t k = 0; k < ndims; ++k) p.dims.push_back(*data(body + 2 + k));
+        // The value must fit in the rest of the section; checked after each factor (each at
+        // most 255), the product fails before it could overflow.
+        const size_t room = end - (body + 2 + ndims);
+        const size_t width = static_cast<size_t>(std::abs(p.type));
+        for (int d : p.dims) {
+          p.elements *= static_cast<size_t>(d);
+          if (p.elements * width > room) {
+            fail(what + ": its value (dimensions " + dims_text(p.dims) + ", " + std::to_string(width) +
+                 " bytes each) runs past the parameter section's end (byte " + std::to_string(end) + ")");
+          }
+        }
+        p.data = data(body + 2 + ndims);
+        pending.push_back({id, name, std::move(p)});
       }
       if (next == 0) break;
       pos = offset_pos + static_cast<size_t>(next);
+      if (pos > end) {
+        fail("parameter section: the entry " + printable(name) + " points to byte " + std::to_string(pos) +
+             ", past the section's end (byte " + std::to_string(end) + ")");
+      }
     }
     for (auto& item : pending) {
       auto g = group_names.find(item.group);
-      if (g != group_names.end()) params_[g->second + ":" + item.name] = item.p;
+      if (g == group_names.end()) continue;
+      item.p.name = printable(g->second) + ":" + item.p.name;
+      params_[g->second + ":" + item.name] = std::move(item.p);
     }
   }
 
@@ -221,20 +286,30 @@ class C3dParser {
     return it == params_.end() ? nullptr : &it->second;
   }
 
+  // The first value of a numeric parameter.
   double scalar(const Parameter& p) const {
-    if (p.count() == 0) fail("parameter has no value");
+    if (p.elements == 0) fail(p.name + " has no value (a dimension is 0)");
     switch (p.type) {
       case 1: return static_cast<int8_t>(p.data[0]);
       case 2: return dec_.i16(p.data);
       case 4: return dec_.f32(p.data);
-      default: fail("parameter is not numeric");
+      default: fail(p.name + " is a character parameter; expected a number");
     }
   }
 
-  // Element `index` of a character parameter (dims[0] characters each), trimmed.
-  std::string text(const Parameter& p, int index) const {
+  // The first value of an int16 parameter holding a count (0–65535; C3D writers store counts
+  // above 32767 in the same 16 bits).
+  size_t count(const Parameter& p) const {
+    if (p.elements == 0) fail(p.name + " has no value (a dimension is 0)");
+    return dec_.u16(p.data);
+  }
+
+  // Element `index` of a character parameter (dims[0] characters each), trimmed; "" when the
+  // parameter has fewer elements.
+  std::string text(const Parameter& p, size_t index) const {
     const size_t width = p.dims.empty() ? 1 : static_cast<size_t>(p.dims[0]);
-    std::string s(reinterpret_cast<const char*>(p.data) + width * static_cast<size_t>(index), width);
+    if (width == 0 || width * (index + 1) > p.elements) return {};
+    std::string s(reinterpret_cast<const char*>(p.data) + width * index, width);
     while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
     size_t b = 0;
     while (b < s.size() && s[b] == ' ') ++b;
