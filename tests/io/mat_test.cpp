@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 #include <matio.h>
 
+#include <zlib.h>
+
 #include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
 
 #include "motionkit/core/error.hpp"
 #include "support/test_support.hpp"
@@ -120,6 +125,214 @@ TEST(Mat, ErrorsNameFileAndChoice) {
   write_mat(wide, {matrix_var("w", Eigen::MatrixXd::Random(10, 7))});
   EXPECT_THROW(read_mat(wide, {}), InputError);
   EXPECT_THROW(read_mat(dir.write("junk.mat", "MATLAB 5.0 MAT-file, but then garbage"), {}), InputError);
+}
+
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void put_u32(std::string& bytes, size_t offset, uint32_t value) { std::memcpy(bytes.data() + offset, &value, 4); }
+uint32_t get_u32(const std::string& bytes, size_t offset) {
+  uint32_t v;
+  std::memcpy(&v, bytes.data() + offset, 4);
+  return v;
+}
+
+// The message of the InputError that reading `path` throws, or of its first failed trial; ""
+// when it reads.
+std::string mat_error(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  try {
+    ReadResult r = read_mat(path, options);
+    return r.failures.empty() ? std::string() : r.failures.front().message;
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+// Samples in rows at 100 Hz: every column of a random matrix is a coordinate.
+ReadOptions by_rate() {
+  ReadOptions o;
+  o.rate_hz = 100;
+  o.mat_orientation = "rows";
+  return o;
+}
+
+// Uncompressed MAT 5, one variable: the 128-byte header, the matrix tag (8 bytes), array flags
+// (16), then the dimensions' tag and the rows at byte 160, the columns at 164.
+constexpr size_t kRows = 160;
+
+TEST(MatHostile, DimensionsBeyondTheDataAreAnError) {
+  TempDir dir;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Random(50, 3);
+  const auto path = dir / "short.mat";
+  write_mat(path, {matrix_var("data", m)});
+  std::string bytes = file_bytes(path);
+  ASSERT_EQ(get_u32(bytes, kRows), 50u);
+  put_u32(bytes, kRows, 60);  // matio would read 30 values past the data
+  EXPECT_NE(mat_error(dir.write("short.mat", bytes))
+                .find("short.mat: variable 'data': declares 60 × 3 = 180 elements but its real part holds 150"),
+            std::string::npos)
+      << mat_error(path);
+  put_u32(bytes, kRows, 40);  // and fewer elements than the data holds is inconsistent too
+  EXPECT_NE(mat_error(dir.write("short.mat", bytes)).find("declares 40 × 3 = 120 elements but its real part holds 150"),
+            std::string::npos);
+  // The same matrix element, compressed as MATLAB's -v7 files store it.
+  put_u32(bytes, kRows, 60);
+  std::string element = bytes.substr(128);
+  uLongf size = compressBound(static_cast<uLong>(element.size()));
+  std::string packed(size, '\0');
+  ASSERT_EQ(compress(reinterpret_cast<Bytef*>(packed.data()), &size, reinterpret_cast<const Bytef*>(element.data()),
+                     static_cast<uLong>(element.size())),
+            Z_OK);
+  packed.resize(size);
+  std::string compressed = bytes.substr(0, 128) + std::string(8, '\0') + packed;
+  put_u32(compressed, 128, 15);
+  put_u32(compressed, 132, static_cast<uint32_t>(packed.size()));
+  EXPECT_NE(mat_error(dir.write("packed.mat", compressed))
+                .find("packed.mat: variable 'data': declares 60 × 3 = 180 elements but its real part holds 150"),
+            std::string::npos)
+      << mat_error(dir / "packed.mat");
+  put_u32(compressed, 128 + 8 + 0, 15);
+  put_u32(bytes, kRows, 50);
+  element = bytes.substr(128);
+  size = compressBound(static_cast<uLong>(element.size()));
+  packed.assign(size, '\0');
+  compress(reinterpret_cast<Bytef*>(packed.data()), &size, reinterpret_cast<const Bytef*>(element.data()), static_cast<uLong>(element.size()));
+  packed.resize(size);
+  compressed = bytes.substr(0, 128) + std::string(8, '\0') + packed;
+  put_u32(compressed, 128, 15);
+  put_u32(compressed, 132, static_cast<uint32_t>(packed.size()));
+  ReadResult r = read_mat(dir.write("packed_ok.mat", compressed), by_rate());
+  ASSERT_EQ(r.trials.size(), 1u) << "the hand-compressed element reads when it is consistent";
+  EXPECT_EQ((r.trials[0].positions - m).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(MatHostile, TruncatedFilesAreAnErrorInEveryVersion) {
+  TempDir dir;
+  Eigen::MatrixXd m = Eigen::MatrixXd::Random(200, 3);
+  struct Case {
+    const char* name;
+    mat_ft version;
+    matio_compression compression;
+    const char* message;
+  };
+  for (const Case& c : {Case{"v5.mat", MAT_FT_MAT5, MAT_COMPRESSION_NONE, "v5.mat: truncated: variable 1 (at byte 128) declares"},
+                        Case{"v5z.mat", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB, "v5z.mat: truncated"},
+                        Case{"v4.mat", MAT_FT_MAT4, MAT_COMPRESSION_NONE, "v4.mat: truncated: variable 1 (at byte 0) declares 200 × 3"},
+                        Case{"v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE, "v73.mat: "}}) {
+    const auto path = dir / c.name;
+    mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, c.version);
+    ASSERT_NE(mat, nullptr) << c.name;
+    matvar_t* v = matrix_var("data", m);
+    Mat_VarWrite(mat, v, c.compression);
+    Mat_VarFree(v);
+    Mat_Close(mat);
+    const std::string bytes = file_bytes(path);
+    ASSERT_EQ(read_mat(path, by_rate()).trials.size(), 1u) << c.name;
+    for (size_t cut : {bytes.size() - 1, bytes.size() - 100, bytes.size() / 2}) {
+      const std::string message = mat_error(dir.write(c.name, bytes.substr(0, cut)));
+      EXPECT_NE(message.find(c.message), std::string::npos) << c.name << " cut at " << cut << ": " << message;
+    }
+  }
+}
+
+// A LASA file with one demonstration whose fields are given.
+std::filesystem::path lasa_with(const TempDir& dir, const char* name, matvar_t* pos, matvar_t* t, size_t structs = 1) {
+  size_t one[2] = {1, 1};
+  matvar_t* cell = Mat_VarCreate("demos", MAT_C_CELL, MAT_T_CELL, 2, one, nullptr, 0);
+  const char* both[] = {"pos", "t"};
+  const char* only_t[] = {"t"};
+  size_t dims[2] = {1, structs};
+  matvar_t* demo = Mat_VarCreateStruct(nullptr, 2, dims, pos ? both : only_t, pos ? 2 : 1);
+  for (size_t i = 0; i < structs; ++i) {
+    if (pos) Mat_VarSetStructFieldByName(demo, "pos", i, i == 0 ? pos : Mat_VarDuplicate(pos, 1));
+    Mat_VarSetStructFieldByName(demo, "t", i, i == 0 ? t : Mat_VarDuplicate(t, 1));
+  }
+  Mat_VarSetCell(cell, 0, demo);
+  const auto path = dir / name;
+  write_mat(path, {cell});
+  return path;
+}
+
+TEST(MatHostile, StructFieldsOfAnotherKindFailTheirTrial) {
+  TempDir dir;
+  const Eigen::MatrixXd pos = Eigen::MatrixXd::Random(2, 10);
+  const Eigen::RowVectorXd t = Eigen::RowVectorXd::LinSpaced(10, 0.0, 0.9);
+  size_t one[2] = {1, 1};
+  matvar_t* inner_cell = Mat_VarCreate("pos", MAT_C_CELL, MAT_T_CELL, 2, one, nullptr, 0);
+  Mat_VarSetCell(inner_cell, 0, matrix_var("x", pos));
+  EXPECT_NE(mat_error(lasa_with(dir, "cell.mat", inner_cell, matrix_var("t", t)))
+                .find("cell.mat: demos{1}.pos: is a cell array; expected a numeric matrix"),
+            std::string::npos);
+  const char* text = "abc";
+  size_t three[2] = {1, 3};
+  EXPECT_NE(mat_error(lasa_with(dir, "char.mat", Mat_VarCreate("pos", MAT_C_CHAR, MAT_T_UINT8, 2, three, const_cast<char*>(text), 0),
+                                matrix_var("t", t)))
+                .find("demos{1}.pos: is a character array; expected a numeric matrix"),
+            std::string::npos);
+  const char* inner[] = {"x"};
+  matvar_t* inner_struct = Mat_VarCreateStruct("pos", 2, one, inner, 1);
+  Mat_VarSetStructFieldByName(inner_struct, "x", 0, matrix_var("x", pos));
+  EXPECT_NE(mat_error(lasa_with(dir, "struct.mat", inner_struct, matrix_var("t", t))).find("demos{1}.pos: is a struct; expected"),
+            std::string::npos);
+  EXPECT_NE(mat_error(lasa_with(dir, "nopos.mat", nullptr, matrix_var("t", t))).find("demos{1}: has no field 'pos'"),
+            std::string::npos);
+  EXPECT_NE(mat_error(lasa_with(dir, "array.mat", matrix_var("pos", pos), matrix_var("t", t), 2))
+                .find("demos{1}: is a 1 × 2 struct array; expected one struct"),
+            std::string::npos);
+  // The field's element in the file is not a matrix (its tag's type byte changed).
+  const auto good = lasa_with(dir, "good.mat", matrix_var("pos", pos), matrix_var("t", t));
+  ASSERT_EQ(read_mat(good, {}).trials.size(), 1u);
+  std::string bytes = file_bytes(good);
+  const size_t names = bytes.find(std::string("pos\0t\0", 6));
+  ASSERT_NE(names, std::string::npos);
+  const size_t field = names + 8;  // two 4-byte names: the pos field's tag follows
+  ASSERT_EQ(get_u32(bytes, field), 14u);
+  put_u32(bytes, field, 9);
+  EXPECT_NE(mat_error(dir.write("badtag.mat", bytes))
+                .find("badtag.mat: variable 'demos'{1}.pos: element of type 9; expected a matrix (14)"),
+            std::string::npos)
+      << mat_error(dir / "badtag.mat");
+}
+
+TEST(MatHostile, VariablesOfAnotherKindNameTheRule) {
+  TempDir dir;
+  ReadOptions o;
+  o.mat_variable = "v";
+  Eigen::MatrixXd re = Eigen::MatrixXd::Random(10, 3), im = Eigen::MatrixXd::Random(10, 3);
+  mat_complex_split_t split{re.data(), im.data()};
+  size_t dims[2] = {10, 3};
+  write_mat(dir / "complex.mat", {Mat_VarCreate("v", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, dims, &split, MAT_F_COMPLEX)});
+  EXPECT_NE(mat_error(dir / "complex.mat", o).find("complex.mat: v: is complex; expected real numbers"), std::string::npos);
+  std::vector<double> cube(2 * 3 * 4, 1.0);
+  size_t dims3[3] = {2, 3, 4};
+  write_mat(dir / "cube.mat", {Mat_VarCreate("v", MAT_C_DOUBLE, MAT_T_DOUBLE, 3, dims3, cube.data(), 0)});
+  EXPECT_NE(mat_error(dir / "cube.mat", o).find("cube.mat: v: has 3 dimensions; expected a 2-D matrix"), std::string::npos);
+  mat_uint32_t ir[2] = {0, 1}, jc[4] = {0, 1, 2, 2};
+  double values[2] = {1, 2};
+  mat_sparse_t sparse{};
+  sparse.nzmax = 2;
+  sparse.ir = ir;
+  sparse.nir = 2;
+  sparse.jc = jc;
+  sparse.njc = 4;
+  sparse.ndata = 2;
+  sparse.data = values;
+  write_mat(dir / "sparse.mat", {Mat_VarCreate("v", MAT_C_SPARSE, MAT_T_DOUBLE, 2, dims, &sparse, 0)});
+  EXPECT_NE(mat_error(dir / "sparse.mat", o).find("sparse.mat: v: is a sparse matrix; expected a numeric matrix"), std::string::npos);
+  size_t empty[2] = {0, 3};
+  write_mat(dir / "empty.mat", {Mat_VarCreate("v", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, empty, nullptr, 0)});
+  EXPECT_NE(mat_error(dir / "empty.mat", o).find("empty.mat: v is 0 × 3; with samples in columns that gives -1 coordinates"),
+            std::string::npos);
+  std::vector<int16_t> counts(30);
+  for (size_t i = 0; i < counts.size(); ++i) counts[i] = static_cast<int16_t>(i);
+  write_mat(dir / "int16.mat", {Mat_VarCreate("v", MAT_C_INT16, MAT_T_INT16, 2, dims, counts.data(), 0)});
+  ReadResult r = read_mat(dir / "int16.mat", o);
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.trials[0].positions(9, 1), 29.0);  // column-major: element (9, 2) of v is 29
 }
 
 herr_t host_hdf5_handler(hid_t, void*) { return 0; }

@@ -3,7 +3,12 @@
 #include <H5Epublic.h>
 #include <matio.h>
 
+#include <zlib.h>
+
 #include <algorithm>
+#include <bit>
+#include <cstring>
+#include <limits>
 #include <cstdint>
 #include <memory>
 #include <mutex>
@@ -60,6 +65,343 @@ struct VarFreer {
 using MatPtr = std::unique_ptr<mat_t, MatCloser>;
 using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
 
+// A name from the file as it may appear in a message: printable ASCII kept, other bytes as \xHH.
+std::string printable(const std::string& s) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : s) {
+    if (c >= 0x20 && c < 0x7F) out += static_cast<char>(c);
+    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
+  }
+  return out;
+}
+
+// ---- The layout of MAT v4 and v5 files, checked before matio reads them ----
+//
+// matio reads as many elements as a variable's dimensions declare, whatever its data element
+// holds: the values past the data come from the bytes that follow it, or stay as allocated when
+// the file ends. So every element of a v4/v5 file is checked here first: each element lies
+// inside its parent and the file, each numeric data element holds exactly the elements its
+// dimensions declare, a cell holds its cells and a struct its fields. MAT 7.3 files are HDF5,
+// whose library checks its own sizes (and reports through matio's log).
+
+constexpr int kMaxDepth = 64;  // cells and structs nested deeper are refused (recursion)
+
+class MatLayout {
+ public:
+  MatLayout(const std::string& label, const std::string& bytes)
+      : label_(label), bytes_(reinterpret_cast<const unsigned char*>(bytes.data())), size_(bytes.size()) {}
+
+  void check_v5() {
+    if (size_ < 128) fail("truncated in the 128-byte header");
+    if (bytes_[126] == 'I' && bytes_[127] == 'M') swap_ = std::endian::native == std::endian::big;
+    else if (bytes_[126] == 'M' && bytes_[127] == 'I') swap_ = std::endian::native == std::endian::little;
+    else fail("bytes 127–128 are not the byte-order mark IM or MI");
+    size_t pos = 128;
+    while (pos < size_) {
+      if (size_ - pos < 8) fail("truncated: " + std::to_string(size_ - pos) + " bytes after the last variable, less than a tag");
+      const uint32_t type = u32(bytes_ + pos);
+      const size_t n = u32(bytes_ + pos + 4);
+      const std::string where = "variable " + std::to_string(++variables_) + " (at byte " + std::to_string(pos) + ")";
+      if (n > size_ - pos - 8) {
+        fail("truncated: " + where + " declares " + std::to_string(n) + " bytes, the file holds " +
+             std::to_string(size_ - pos - 8));
+      }
+      if (type == kMatrix) {
+        check_matrix({bytes_ + pos + 8, n}, where, 0, true);
+      } else if (type == kCompressed) {
+        const std::string inflated = inflate({bytes_ + pos + 8, n}, where);
+        const uint32_t inner = u32(reinterpret_cast<const unsigned char*>(inflated.data()));
+        const size_t m = u32(reinterpret_cast<const unsigned char*>(inflated.data()) + 4);
+        if (inner != kMatrix) fail(where + ": compressed element of type " + std::to_string(inner) + "; expected a matrix (14)");
+        check_matrix({reinterpret_cast<const unsigned char*>(inflated.data()) + 8, m}, where, 0, true);
+      } else {
+        fail(where + ": element of type " + std::to_string(type) + " is not a variable (matrix 14 or compressed 15)");
+      }
+      pos += 8 + n;
+    }
+  }
+
+  void check_v4() {
+    size_t pos = 0;
+    while (pos < size_) {
+      const std::string where = "variable " + std::to_string(++variables_) + " (at byte " + std::to_string(pos) + ")";
+      if (size_ - pos < 20) fail("truncated: " + where + " has " + std::to_string(size_ - pos) + " bytes, less than its 20-byte header");
+      // type = 1000·M + 100·O + 10·P + T; M 0 little-endian, 1 big-endian IEEE.
+      uint32_t type = le32(bytes_ + pos);
+      bool big = false;
+      if (type > 9999) {
+        type = be32(bytes_ + pos);
+        big = true;
+      }
+      const uint32_t precision = type / 10 % 10;
+      if (type > 1999 || type / 100 % 10 != 0 || precision > 5 || type % 10 > 2 || (type / 1000 == 1) != big) {
+        fail(where + ": type " + std::to_string(type) + " is not a v4 matrix type");
+      }
+      auto word = [&](size_t k) { return big ? be32(bytes_ + pos + 4 * k) : le32(bytes_ + pos + 4 * k); };
+      const size_t rows = word(1), cols = word(2), imaginary = word(3), name_len = word(4);
+      static constexpr size_t kSize[] = {8, 4, 4, 2, 2, 1};
+      const size_t parts = imaginary ? 2 : 1;
+      size_t left = size_ - pos - 20;
+      if (name_len > left) fail("truncated: " + where + "'s name of " + std::to_string(name_len) + " bytes runs past the end of the file");
+      left -= name_len;
+      if (cols != 0 && rows > left / cols / kSize[precision] / parts) {
+        fail("truncated: " + where + " declares " + std::to_string(rows) + " × " + std::to_string(cols) +
+             (imaginary ? " complex" : "") + " elements of " + std::to_string(kSize[precision]) + " bytes, the file holds " +
+             std::to_string(left) + " bytes");
+      }
+      pos += 20 + name_len + rows * cols * kSize[precision] * parts;
+    }
+  }
+
+ private:
+  static constexpr uint32_t kInt8 = 1, kInt32 = 5, kUint32 = 6, kMatrix = 14, kCompressed = 15;
+
+  struct Span {
+    const unsigned char* p;
+    size_t n;
+  };
+  struct Element {
+    uint32_t type;
+    Span data;
+  };
+
+  [[noreturn]] void fail(const std::string& rule) const { throw InputError(label_ + ": " + rule); }
+
+  static uint32_t le32(const unsigned char* p) { return uint32_t(p[0]) | uint32_t(p[1]) << 8 | uint32_t(p[2]) << 16 | uint32_t(p[3]) << 24; }
+  static uint32_t be32(const unsigned char* p) { return uint32_t(p[3]) | uint32_t(p[2]) << 8 | uint32_t(p[1]) << 16 | uint32_t(p[0]) << 24; }
+  uint32_t u32(const unsigned char* p) const {
+    const bool big = (std::endian::native == std::endian::big) != swap_;
+    return big ? be32(p) : le32(p);
+  }
+
+  // The next element of `in` at `pos`, which moves past it (and its padding to 8 bytes).
+  Element next(Span in, size_t& pos, const std::string& where, const char* what) const {
+    if (in.n - pos < 8) fail(where + ": truncated before its " + what);
+    const uint32_t first = u32(in.p + pos);
+    Element e;
+    if (first >> 16) {  // small element: size and type in the first word, data in the second
+      e.type = first & 0xFFFF;
+      e.data = {in.p + pos + 4, first >> 16};
+      if (e.data.n > 4) fail(where + ": its " + what + " declares " + std::to_string(e.data.n) + " bytes in a 4-byte small element");
+      pos += 8;
+      return e;
+    }
+    e.type = first;
+    e.data = {in.p + pos + 8, u32(in.p + pos + 4)};
+    if (e.data.n > in.n - pos - 8) {
+      fail(where + ": its " + what + " declares " + std::to_string(e.data.n) + " bytes, " + std::to_string(in.n - pos - 8) +
+           " remain in the variable");
+    }
+    pos += 8 + std::min((e.data.n + 7) / 8 * 8, in.n - pos - 8);
+    return e;
+  }
+
+  static size_t numeric_size(uint32_t type) {
+    switch (type) {
+      case 1: case 2: return 1;     // int8, uint8
+      case 3: case 4: return 2;     // int16, uint16
+      case 5: case 6: case 7: return 4;  // int32, uint32, single
+      case 9: case 12: case 13: return 8;  // double, int64, uint64
+      default: return 0;
+    }
+  }
+
+  // The contents of one matrix element (after its tag): array flags, dimensions, name, data.
+  void check_matrix(Span in, const std::string& where, int depth, bool top) {
+    if (depth > kMaxDepth) fail(where + ": cells or structs nested deeper than " + std::to_string(kMaxDepth) + " levels");
+    if (in.n == 0) return;  // an empty cell or field
+    size_t pos = 0;
+    const Element flags = next(in, pos, where, "array flags");
+    if (flags.type != kUint32 || flags.data.n < 8) fail(where + ": array flags are not two uint32 words");
+    const uint32_t cls = u32(flags.data.p) & 0xFF;
+    const bool complex = (u32(flags.data.p) & 0x800) != 0;
+    const Element dims = next(in, pos, where, "dimensions");
+    if (dims.type != kInt32 || dims.data.n % 4 != 0 || dims.data.n < 8) fail(where + ": dimensions are not two or more int32");
+    std::string shape;
+    size_t elements = 1;
+    bool overflow = false;
+    for (size_t k = 0; k < dims.data.n / 4; ++k) {
+      const auto d = static_cast<int32_t>(u32(dims.data.p + 4 * k));
+      if (d < 0) fail(where + ": dimension " + std::to_string(k + 1) + " is " + std::to_string(d));
+      shape += (k ? " × " : "") + std::to_string(d);
+      if (d != 0 && elements > std::numeric_limits<size_t>::max() / static_cast<size_t>(d)) overflow = true;
+      elements *= static_cast<size_t>(d);
+    }
+    if (overflow) fail(where + ": dimensions " + shape + " hold more elements than memory can");
+    const Element name = next(in, pos, where, "name");
+    if (name.type != kInt8) fail(where + ": its name is not int8 characters");
+    std::string label = where;
+    if (top && name.data.n > 0) {
+      label = "variable '" + printable(std::string(reinterpret_cast<const char*>(name.data.p), name.data.n)) + "'";
+    }
+    switch (cls) {
+      case 1: {  // cell: `elements` matrices
+        if (elements > (in.n - pos) / 8) fail(label + ": " + shape + " cells declared, room for " + std::to_string((in.n - pos) / 8));
+        for (size_t i = 0; i < elements; ++i) {
+          const std::string cell = label + "{" + std::to_string(i + 1) + "}";
+          const Element e = next(in, pos, cell, "matrix");
+          if (e.type != kMatrix) fail(cell + ": element of type " + std::to_string(e.type) + "; expected a matrix (14)");
+          check_matrix(e.data, cell, depth + 1, false);
+        }
+        break;
+      }
+      case 2:  // struct
+      case 3: {  // object: a class name, then as a struct
+        if (cls == 3) next(in, pos, label, "class name");
+        const Element length = next(in, pos, label, "field name length");
+        if (length.type != kInt32 || length.data.n != 4) fail(label + ": field name length is not one int32");
+        const size_t width = u32(length.data.p);
+        const Element names = next(in, pos, label, "field names");
+        if (names.type != kInt8 || (width == 0 ? names.data.n != 0 : names.data.n % width != 0)) {
+          fail(label + ": field names (" + std::to_string(names.data.n) + " bytes) are not a whole number of " +
+               std::to_string(width) + "-byte names");
+        }
+        const size_t fields = width == 0 ? 0 : names.data.n / width;
+        if (fields != 0 && elements > (in.n - pos) / 8 / fields) {
+          fail(label + ": " + shape + " structs of " + std::to_string(fields) + " fields declared, room for fewer");
+        }
+        for (size_t i = 0; i < elements * fields; ++i) {
+          std::string field(reinterpret_cast<const char*>(names.data.p) + width * (i % fields), width);
+          field = printable(field.substr(0, field.find('\0')));
+          const std::string at = label + (elements > 1 ? "(" + std::to_string(i / fields + 1) + ")" : "") + "." + field;
+          const Element e = next(in, pos, at, "matrix");
+          if (e.type != kMatrix) fail(at + ": element of type " + std::to_string(e.type) + "; expected a matrix (14)");
+          check_matrix(e.data, at, depth + 1, false);
+        }
+        break;
+      }
+      case 6: case 7: case 8: case 9: case 10: case 11: case 12: case 13: case 14: case 15: {
+        for (const char* part : {"real part", "imaginary part"}) {
+          if (part[0] == 'i' && !complex) break;
+          const Element e = next(in, pos, label, part);
+          const size_t size = numeric_size(e.type);
+          if (size == 0) fail(label + ": " + part + " has data type " + std::to_string(e.type) + ", not a number type");
+          if (e.data.n % size != 0 || e.data.n / size != elements) {
+            fail(label + ": declares " + shape + " = " + std::to_string(elements) + " elements but its " + part + " holds " +
+                 std::to_string(e.data.n / size) + (e.data.n % size ? " and a part" : ""));
+          }
+        }
+        break;
+      }
+      case 4: case 5: case 16: case 17:  // char, sparse, function, opaque: inside their element; not read here
+        break;
+      default:
+        fail(label + ": array class " + std::to_string(cls) + " is not a MATLAB class (1–17)");
+    }
+  }
+
+  // The start of a compressed element, inflated: enough for its matrix tag and contents.
+  std::string inflate(Span in, const std::string& where) const {
+    z_stream z{};
+    if (inflateInit(&z) != Z_OK) fail(where + ": zlib cannot start");
+    z.next_in = const_cast<Bytef*>(in.p);
+    z.avail_in = static_cast<uInt>(in.n);
+    std::string out;
+    size_t want = 8;  // the tag, then 8 + its size
+    int status = Z_OK;
+    while (out.size() < want) {
+      const size_t before = out.size();
+      out.resize(before + std::min<size_t>(want - before, size_t(1) << 20));
+      z.next_out = reinterpret_cast<Bytef*>(out.data() + before);
+      z.avail_out = static_cast<uInt>(out.size() - before);
+      status = ::inflate(&z, Z_NO_FLUSH);
+      out.resize(out.size() - z.avail_out);
+      if (want == 8 && out.size() >= 8) want = 8 + static_cast<size_t>(u32(reinterpret_cast<const unsigned char*>(out.data()) + 4));
+      if (status == Z_STREAM_END) break;
+      if (status != Z_OK) {
+        const std::string message = z.msg ? z.msg : status == Z_BUF_ERROR ? "the compressed data ends early" : "zlib error " + std::to_string(status);
+        inflateEnd(&z);
+        fail("truncated or corrupt: " + where + ": " + message + " after " + std::to_string(out.size()) + " of " +
+             std::to_string(want) + " bytes");
+      }
+    }
+    inflateEnd(&z);
+    if (out.size() < want) {
+      fail("truncated: " + where + " inflates to " + std::to_string(out.size()) + " bytes, its tag declares " + std::to_string(want));
+    }
+    return out;
+  }
+
+  std::string label_;
+  const unsigned char* bytes_;
+  size_t size_;
+  bool swap_ = false;
+  size_t variables_ = 0;
+};
+// ---- matio's variables, checked before their data is touched ----
+
+const char* class_name(matio_classes c) {
+  switch (c) {
+    case MAT_C_EMPTY: return "an empty array";
+    case MAT_C_CELL: return "a cell array";
+    case MAT_C_STRUCT: return "a struct";
+    case MAT_C_OBJECT: return "an object";
+    case MAT_C_CHAR: return "a character array";
+    case MAT_C_SPARSE: return "a sparse matrix";
+    case MAT_C_FUNCTION: return "a function handle";
+    case MAT_C_OPAQUE: return "an opaque object";
+    default: return "a numeric array";
+  }
+}
+
+// Bytes per element of a numeric class; 0 for the other classes.
+size_t numeric_class_size(matio_classes c) {
+  switch (c) {
+    case MAT_C_DOUBLE: case MAT_C_INT64: case MAT_C_UINT64: return 8;
+    case MAT_C_SINGLE: case MAT_C_INT32: case MAT_C_UINT32: return 4;
+    case MAT_C_INT16: case MAT_C_UINT16: return 2;
+    case MAT_C_INT8: case MAT_C_UINT8: return 1;
+    default: return 0;
+  }
+}
+
+bool is_numeric(const matvar_t* var) { return numeric_class_size(var->class_type) != 0; }
+
+std::string shape(const matvar_t* var) {
+  std::string s;
+  for (int k = 0; k < var->rank; ++k) s += (k ? " × " : "") + std::to_string(var->dims[k]);
+  return s;
+}
+
+// The product of a variable's dimensions; throws when it overflows.
+size_t element_count(const matvar_t* var, const std::string& where) {
+  if (var->rank < 0 || (var->rank > 0 && !var->dims)) throw InputError(where + ": has no dimensions");
+  size_t n = 1;
+  for (int k = 0; k < var->rank; ++k) {
+    const size_t d = var->dims[k];
+    if (d != 0 && n > std::numeric_limits<size_t>::max() / d) throw InputError(where + ": dimensions " + shape(var) + " overflow");
+    n *= d;
+  }
+  return n;
+}
+
+// The `count` pointers of a cell array or struct, after checking that matio holds that many.
+matvar_t* const* children(const matvar_t* var, size_t count, const std::string& where) {
+  if (count == 0) return nullptr;
+  if (!var->data || var->nbytes / sizeof(matvar_t*) < count) {
+    throw InputError(where + ": " + std::to_string(count) + " elements declared, " +
+                     std::to_string(var->data ? var->nbytes / sizeof(matvar_t*) : 0) + " read");
+  }
+  return static_cast<matvar_t* const*>(var->data);
+}
+
+// Field `name` of a 1 × 1 struct; throws naming the rule when the variable is not one or the
+// field is absent.
+const matvar_t* struct_field(const matvar_t* var, const char* name, const std::string& where) {
+  if (element_count(var, where) != 1) throw InputError(where + ": is a " + shape(var) + " struct array; expected one struct");
+  const unsigned fields = Mat_VarGetNumberOfFields(const_cast<matvar_t*>(var));
+  char* const* names = Mat_VarGetStructFieldnames(var);
+  matvar_t* const* values = children(var, fields, where);
+  for (unsigned k = 0; k < fields; ++k) {
+    if (names && names[k] && std::strcmp(names[k], name) == 0) {
+      if (!values[k]) throw InputError(where + "." + name + ": is empty or unreadable");
+      return values[k];
+    }
+  }
+  throw InputError(where + ": has no field '" + name + "'");
+}
+
 template <typename T>
 void copy_as_double(const void* data, size_t n, double* out) {
   const T* p = static_cast<const T*>(data);
@@ -69,13 +411,17 @@ void copy_as_double(const void* data, size_t n, double* out) {
 // The variable as a rows × cols double matrix (column-major, as MATLAB stores it).
 Eigen::MatrixXd to_matrix(const matvar_t* var, const std::string& where) {
   if (!var) throw InputError(where + ": missing");
+  const size_t size = numeric_class_size(var->class_type);
+  if (size == 0) throw InputError(where + ": is " + class_name(var->class_type) + "; expected a numeric matrix");
   if (var->rank != 2) throw InputError(where + ": has " + std::to_string(var->rank) + " dimensions; expected a 2-D matrix");
   if (var->isComplex) throw InputError(where + ": is complex; expected real numbers");
-  const auto rows = static_cast<Eigen::Index>(var->dims[0]);
-  const auto cols = static_cast<Eigen::Index>(var->dims[1]);
-  Eigen::MatrixXd m(rows, cols);
-  const size_t n = static_cast<size_t>(rows * cols);
-  if (n > 0 && !var->data) throw InputError(where + ": no data");
+  const size_t n = element_count(var, where);
+  if (n > 0 && (!var->data || static_cast<size_t>(var->data_size) != size || var->nbytes / size < n)) {
+    throw InputError(where + ": declares " + shape(var) + " elements but " +
+                     std::to_string(var->data && var->data_size > 0 ? var->nbytes / static_cast<size_t>(var->data_size) : 0) +
+                     " were read");
+  }
+  Eigen::MatrixXd m(static_cast<Eigen::Index>(var->dims[0]), static_cast<Eigen::Index>(var->dims[1]));
   switch (var->class_type) {
     case MAT_C_DOUBLE: copy_as_double<double>(var->data, n, m.data()); break;
     case MAT_C_SINGLE: copy_as_double<float>(var->data, n, m.data()); break;
@@ -87,19 +433,9 @@ Eigen::MatrixXd to_matrix(const matvar_t* var, const std::string& where) {
     case MAT_C_UINT32: copy_as_double<uint32_t>(var->data, n, m.data()); break;
     case MAT_C_INT64: copy_as_double<int64_t>(var->data, n, m.data()); break;
     case MAT_C_UINT64: copy_as_double<uint64_t>(var->data, n, m.data()); break;
-    default: throw InputError(where + ": is not a numeric matrix");
+    default: break;
   }
   return m;
-}
-
-bool is_numeric(const matvar_t* var) {
-  switch (var->class_type) {
-    case MAT_C_DOUBLE: case MAT_C_SINGLE: case MAT_C_INT8: case MAT_C_UINT8: case MAT_C_INT16:
-    case MAT_C_UINT16: case MAT_C_INT32: case MAT_C_UINT32: case MAT_C_INT64: case MAT_C_UINT64:
-      return true;
-    default:
-      return false;
-  }
 }
 
 // One trial from a time vector and a d × N (or N × d) position matrix.
@@ -120,6 +456,16 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
     throw InputError(label + ": not a readable MATLAB file" +
                      (g_matio_message.empty() ? std::string() : " (" + g_matio_message + ")"));
   }
+  // matio reports what it cannot read through its log (and HDF5's errors for MAT 7.3); any
+  // such message makes the file unreadable rather than partly read.
+  auto check_log = [&](const char* when) {
+    if (!g_matio_message.empty()) throw InputError(label + ": " + when + ": " + g_matio_message);
+  };
+  switch (Mat_GetVersion(mat.get())) {
+    case MAT_FT_MAT5: MatLayout(label, detail::read_file(path)).check_v5(); break;
+    case MAT_FT_MAT4: MatLayout(label, detail::read_file(path)).check_v4(); break;
+    default: break;
+  }
   std::vector<std::string> names;
   std::vector<std::string> numeric_names;
   while (matvar_t* info = Mat_VarReadNextInfo(mat.get())) {
@@ -138,10 +484,13 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
                        " numeric matrices; choose one with --mat-variable (variables: " + detail::join(names) + ")");
     }
   }
-  VarPtr var(Mat_VarRead(mat.get(), name.c_str()));
-  if (!var) {
+  check_log("listing its variables");
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
     throw InputError(label + ": no variable '" + name + "' (variables: " + detail::join(names) + ")");
   }
+  VarPtr var(Mat_VarRead(mat.get(), name.c_str()));
+  check_log(("reading " + name).c_str());
+  if (!var) throw InputError(label + ": variable '" + name + "' cannot be read");
   const std::string unit = options.unit.empty() ? "m" : options.unit;
   const double time_scale = seconds_per_time_unit(options.time_unit);
   const std::string stem = path.stem().string();
@@ -149,15 +498,16 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
   ReadResult result;
 
   if (var->class_type == MAT_C_CELL) {
-    const size_t cells = var->nbytes / std::max<size_t>(var->data_size, 1);
+    const size_t cells = element_count(var.get(), label + ": " + name);
+    matvar_t* const* cell_vars = children(var.get(), cells, label + ": " + name);
     for (size_t i = 0; i < cells; ++i) {
       const std::string id = stem + "_demo" + std::to_string(i + 1);
       const std::string where = label + ": " + name + "{" + std::to_string(i + 1) + "}";
       try {
-        matvar_t* cell = Mat_VarGetCell(var.get(), static_cast<int>(i));
+        const matvar_t* cell = cell_vars[i];
         if (!cell || cell->class_type != MAT_C_STRUCT) throw InputError(where + ": is not a struct with fields pos and t");
-        Eigen::MatrixXd pos = to_matrix(Mat_VarGetStructFieldByName(cell, "pos", 0), where + ".pos");
-        Eigen::MatrixXd tm = to_matrix(Mat_VarGetStructFieldByName(cell, "t", 0), where + ".t");
+        Eigen::MatrixXd pos = to_matrix(struct_field(cell, "pos", where), where + ".pos");
+        Eigen::MatrixXd tm = to_matrix(struct_field(cell, "t", where), where + ".t");
         if (std::min(tm.rows(), tm.cols()) != 1) throw InputError(where + ".t: is not a vector");
         Eigen::VectorXd t = Eigen::Map<Eigen::VectorXd>(tm.data(), tm.size()) * time_scale;
         if (pos.cols() != t.size()) {
