@@ -222,7 +222,7 @@ TEST(MatHostile, TruncatedFilesAreAnErrorInEveryVersion) {
   for (const Case& c : {Case{"v5.mat", MAT_FT_MAT5, MAT_COMPRESSION_NONE, "v5.mat: truncated: variable 1 (at byte 128) declares"},
                         Case{"v5z.mat", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB, "v5z.mat: truncated"},
                         Case{"v4.mat", MAT_FT_MAT4, MAT_COMPRESSION_NONE, "v4.mat: truncated: variable 1 (at byte 0) declares 200 × 3"},
-                        Case{"v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE, "v73.mat: "}}) {
+                        Case{"v73.mat", MAT_FT_MAT73, MAT_COMPRESSION_NONE, "v73.mat: HDF5: File has been truncated (opening the file)"}}) {
     const auto path = dir / c.name;
     mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, c.version);
     ASSERT_NE(mat, nullptr) << c.name;

@@ -22,8 +22,24 @@ namespace {
 
 std::string g_matio_message;
 
+// The last message matio logged, on one line. An HDF5 error (MAT 7.3) arrives as "HDF5 error
+// #n in <function>" and indented lines "file :", "major:", "minor:"; its "minor:" text says what
+// is wrong ("File has been truncated"), so that is kept.
 void capture_matio_log(int, char* message) {
-  if (message) g_matio_message = message;
+  if (!message) return;
+  std::string m = message;
+  const size_t minor = m.rfind("minor:");
+  if (m.rfind("HDF5 error", 0) == 0 && minor != std::string::npos) m = "HDF5: " + m.substr(minor + 6);
+  for (char& c : m) {
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  }
+  size_t b = 0, e = m.size();
+  while (b < e && m[b] == ' ') ++b;
+  while (e > b && m[e - 1] == ' ') --e;
+  g_matio_message = m.substr(b, e - b);
+  for (size_t i = g_matio_message.find("  "); i != std::string::npos; i = g_matio_message.find("  ", i)) {
+    g_matio_message.erase(i, 1);
+  }
 }
 
 // matio's logging is process-wide: Mat_LogInitFunc sets its one log function and, in builds
@@ -459,8 +475,9 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
   // matio reports what it cannot read through its log (and HDF5's errors for MAT 7.3); any
   // such message makes the file unreadable rather than partly read.
   auto check_log = [&](const char* when) {
-    if (!g_matio_message.empty()) throw InputError(label + ": " + when + ": " + g_matio_message);
+    if (!g_matio_message.empty()) throw InputError(label + ": " + g_matio_message + " (" + when + ")");
   };
+  check_log("opening the file");
   switch (Mat_GetVersion(mat.get())) {
     case MAT_FT_MAT5: MatLayout(label, detail::read_file(path)).check_v5(); break;
     case MAT_FT_MAT4: MatLayout(label, detail::read_file(path)).check_v4(); break;
