@@ -10,6 +10,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <tuple>
 
 #include "motionkit/core/error.hpp"
 #include "support/test_support.hpp"
@@ -92,18 +93,30 @@ TEST(Mat, LasaDemosOneTrialEach) {
     pos.push_back(Eigen::MatrixXd::Random(2, 30 + d));
     t.push_back(Eigen::RowVectorXd::LinSpaced(30 + d, 0.0, 0.01 * (29 + d)));
   }
-  const auto path = dir / "Angle.mat";
-  write_mat(path, {lasa_demos(pos, t), matrix_var("dt", Eigen::MatrixXd::Constant(1, 1, 0.01))});
-  ReadOptions o;
-  o.unit = "mm";
-  ReadResult r = read_mat(path, o);
-  ASSERT_TRUE(r.failures.empty()) << r.failures.front().message;
-  ASSERT_EQ(r.trials.size(), 3u);
-  for (int d = 0; d < 3; ++d) {
-    EXPECT_EQ(r.trials[d].id, "Angle_demo" + std::to_string(d + 1));
-    EXPECT_EQ(r.trials[d].unit, "mm");
-    EXPECT_EQ(r.trials[d].samples(), 30 + d);
-    EXPECT_EQ((r.trials[d].positions - pos[d].transpose()).cwiseAbs().maxCoeff(), 0.0);
+  // Compressed v5 as MATLAB's -v7 writes it, and v7.3 (HDF5): cells and structs reach the
+  // reader through matio's pointer arrays either way.
+  for (auto [name, version, compression] : {std::tuple{"Angle", MAT_FT_MAT5, MAT_COMPRESSION_NONE},
+                                            std::tuple{"AngleZ", MAT_FT_MAT5, MAT_COMPRESSION_ZLIB},
+                                            std::tuple{"Angle73", MAT_FT_MAT73, MAT_COMPRESSION_NONE}}) {
+    const auto path = dir / (std::string(name) + ".mat");
+    mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, version);
+    ASSERT_NE(mat, nullptr);
+    for (matvar_t* v : {lasa_demos(pos, t), matrix_var("dt", Eigen::MatrixXd::Constant(1, 1, 0.01))}) {
+      Mat_VarWrite(mat, v, compression);
+      Mat_VarFree(v);
+    }
+    Mat_Close(mat);
+    ReadOptions o;
+    o.unit = "mm";
+    ReadResult r = read_mat(path, o);
+    ASSERT_TRUE(r.failures.empty()) << name << ": " << r.failures.front().message;
+    ASSERT_EQ(r.trials.size(), 3u) << name;
+    for (int d = 0; d < 3; ++d) {
+      EXPECT_EQ(r.trials[d].id, std::string(name) + "_demo" + std::to_string(d + 1));
+      EXPECT_EQ(r.trials[d].unit, "mm");
+      EXPECT_EQ(r.trials[d].samples(), 30 + d);
+      EXPECT_EQ((r.trials[d].positions - pos[d].transpose()).cwiseAbs().maxCoeff(), 0.0) << name;
+    }
   }
 }
 
