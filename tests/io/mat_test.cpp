@@ -252,6 +252,34 @@ TEST(MatHostile, TruncatedFilesAreAnErrorInEveryVersion) {
   }
 }
 
+// matio tries every file without a v5/v7.3 header as v4 and allocates the name length its
+// first header declares; the reader checks the header against the file first.
+TEST(MatHostile, V4HeaderSizesAreCheckedBeforeMatioAllocates) {
+  TempDir dir;
+  const auto path = dir / "v4.mat";
+  mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, MAT_FT_MAT4);
+  ASSERT_NE(mat, nullptr);
+  matvar_t* v = matrix_var("data", Eigen::MatrixXd::Random(20, 3));
+  Mat_VarWrite(mat, v, MAT_COMPRESSION_NONE);
+  Mat_VarFree(v);
+  Mat_Close(mat);
+  std::string bytes = file_bytes(path);
+  ASSERT_EQ(get_u32(bytes, 16), 5u);  // name length of "data" with its NUL
+  put_u32(bytes, 16, 0x7B000005);
+  EXPECT_NE(mat_error(dir.write("v4.mat", bytes))
+                .find("v4.mat: truncated: variable 1 (at byte 0)'s name of 2063597573 bytes runs past the end of the file"),
+            std::string::npos);
+  put_u32(bytes, 16, 5);
+  put_u32(bytes, 4, 0x10000000);  // rows
+  EXPECT_NE(mat_error(dir.write("v4.mat", bytes)).find("v4.mat: truncated: variable 1 (at byte 0) declares 268435456 × 3"),
+            std::string::npos);
+  EXPECT_NE(mat_error(dir.write("short.mat", "t,x\n0,1\n")).find("short.mat: not a MATLAB file: no v5 or v7.3 header, and shorter"),
+            std::string::npos);
+  EXPECT_NE(mat_error(dir.write("text.mat", "t,x\n0,1\n0.01,2\n0.02,3\n"))
+                .find("text.mat: not a MATLAB file: no v5 or v7.3 header, and its first word is not a v4 matrix type"),
+            std::string::npos);
+}
+
 // A LASA file with one demonstration whose fields are given.
 std::filesystem::path lasa_with(const TempDir& dir, const char* name, matvar_t* pos, matvar_t* t, size_t structs = 1) {
   size_t one[2] = {1, 1};

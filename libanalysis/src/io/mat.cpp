@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <cstdint>
 #include <memory>
@@ -142,6 +143,7 @@ class MatLayout {
     size_t pos = 0;
     while (pos < size_) {
       const std::string where = "variable " + std::to_string(++variables_) + " (at byte " + std::to_string(pos) + ")";
+      if (size_ < 20) fail("not a MATLAB file: no v5 or v7.3 header, and shorter than a v4 matrix header (20 bytes)");
       if (size_ - pos < 20) fail("truncated: " + where + " has " + std::to_string(size_ - pos) + " bytes, less than its 20-byte header");
       // type = 1000·M + 100·O + 10·P + T; M 0 little-endian, 1 big-endian IEEE.
       uint32_t type = le32(bytes_ + pos);
@@ -152,6 +154,7 @@ class MatLayout {
       }
       const uint32_t precision = type / 10 % 10;
       if (type > 1999 || type / 100 % 10 != 0 || precision > 5 || type % 10 > 2 || (type / 1000 == 1) != big) {
+        if (pos == 0) fail("not a MATLAB file: no v5 or v7.3 header, and its first word is not a v4 matrix type");
         fail(where + ": type " + std::to_string(type) + " is not a v4 matrix type");
       }
       auto word = [&](size_t k) { return big ? be32(bytes_ + pos + 4 * k) : le32(bytes_ + pos + 4 * k); };
@@ -345,6 +348,30 @@ class MatLayout {
   bool swap_ = false;
   size_t variables_ = 0;
 };
+// The version a file's first 128 bytes declare, as matio decides it: v5 or v7.3 by the version
+// word (bytes 125–126) and the byte-order mark IM/MI (127–128), anything else v4.
+mat_ft header_version(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char h[128] = {};
+  if (!in.read(reinterpret_cast<char*>(h), sizeof h)) return MAT_FT_MAT4;
+  int version;
+  if (h[126] == 'I' && h[127] == 'M') version = h[124] | h[125] << 8;
+  else if (h[126] == 'M' && h[127] == 'I') version = h[124] << 8 | h[125];
+  else return MAT_FT_MAT4;
+  if (version == 0x0100) return MAT_FT_MAT5;
+  if (version == 0x0200) return MAT_FT_MAT73;
+  return MAT_FT_MAT4;
+}
+
+const char* version_name(mat_ft version) {
+  switch (version) {
+    case MAT_FT_MAT4: return "4";
+    case MAT_FT_MAT5: return "5";
+    case MAT_FT_MAT73: return "7.3";
+    default: return "unknown";
+  }
+}
+
 // ---- matio's variables, checked before their data is touched ----
 
 const char* class_name(matio_classes c) {
@@ -466,6 +493,14 @@ Trial make_trial(const Eigen::VectorXd& t, const Eigen::MatrixXd& samples_by_coo
 
 ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& options) {
   const std::string label = path.string();
+  // matio takes a file for v5 or v7.3 by its header and tries anything else as v4, allocating
+  // what the first v4 header declares; so the layout is checked before matio opens the file.
+  const mat_ft version = header_version(path);
+  if (version != MAT_FT_MAT73) {
+    const std::string bytes = detail::read_file(path);
+    if (version == MAT_FT_MAT5) MatLayout(label, bytes).check_v5();
+    else MatLayout(label, bytes).check_v4();
+  }
   const MatioLogScope logging;
   MatPtr mat(Mat_Open(label.c_str(), MAT_ACC_RDONLY));
   if (!mat) {
@@ -478,10 +513,9 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
     if (!g_matio_message.empty()) throw InputError(label + ": " + g_matio_message + " (" + when + ")");
   };
   check_log("opening the file");
-  switch (Mat_GetVersion(mat.get())) {
-    case MAT_FT_MAT5: MatLayout(label, detail::read_file(path)).check_v5(); break;
-    case MAT_FT_MAT4: MatLayout(label, detail::read_file(path)).check_v4(); break;
-    default: break;
+  if (Mat_GetVersion(mat.get()) != version) {
+    throw InputError(label + ": matio reads it as version " + version_name(Mat_GetVersion(mat.get())) +
+                     " but its header says " + version_name(version));
   }
   std::vector<std::string> names;
   std::vector<std::string> numeric_names;
