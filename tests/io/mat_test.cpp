@@ -208,7 +208,6 @@ TEST(MatHostile, DimensionsBeyondTheDataAreAnError) {
                 .find("packed.mat: variable 'data': declares 60 × 3 = 180 elements but its real part holds 150"),
             std::string::npos)
       << mat_error(dir / "packed.mat");
-  put_u32(compressed, 128 + 8 + 0, 15);
   put_u32(bytes, kRows, 50);
   element = bytes.substr(128);
   size = compressBound(static_cast<uLong>(element.size()));
@@ -272,6 +271,10 @@ TEST(MatHostile, V4HeaderSizesAreCheckedBeforeMatioAllocates) {
   put_u32(bytes, 16, 5);
   put_u32(bytes, 4, 0x10000000);  // rows
   EXPECT_NE(mat_error(dir.write("v4.mat", bytes)).find("v4.mat: truncated: variable 1 (at byte 0) declares 268435456 × 3"),
+            std::string::npos);
+  put_u32(bytes, 4, 0xFFFFFFFF);  // rows −1 as matio reads them (int32), with 0 columns
+  put_u32(bytes, 8, 0);
+  EXPECT_NE(mat_error(dir.write("v4.mat", bytes)).find("v4.mat: variable 1 (at byte 0): -1 × 0 with a name of 5 bytes: sizes must not be negative"),
             std::string::npos);
   EXPECT_NE(mat_error(dir.write("short.mat", "t,x\n0,1\n")).find("short.mat: not a MATLAB file: no v5 or v7.3 header, and shorter"),
             std::string::npos);

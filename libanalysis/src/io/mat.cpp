@@ -159,6 +159,11 @@ class MatLayout {
       }
       auto word = [&](size_t k) { return big ? be32(bytes_ + pos + 4 * k) : le32(bytes_ + pos + 4 * k); };
       const size_t rows = word(1), cols = word(2), imaginary = word(3), name_len = word(4);
+      // matio reads the sizes as int32.
+      if (rows > INT32_MAX || cols > INT32_MAX || name_len > INT32_MAX) {
+        fail(where + ": " + std::to_string(static_cast<int32_t>(rows)) + " × " + std::to_string(static_cast<int32_t>(cols)) +
+             " with a name of " + std::to_string(static_cast<int32_t>(name_len)) + " bytes: sizes must not be negative");
+      }
       static constexpr size_t kSize[] = {8, 4, 4, 2, 2, 1};
       const size_t parts = imaginary ? 2 : 1;
       size_t left = size_ - pos - 20;
@@ -459,6 +464,8 @@ Eigen::MatrixXd to_matrix(const matvar_t* var, const std::string& where) {
   if (var->rank != 2) throw InputError(where + ": has " + std::to_string(var->rank) + " dimensions; expected a 2-D matrix");
   if (var->isComplex) throw InputError(where + ": is complex; expected real numbers");
   const size_t n = element_count(var, where);
+  const auto too_big = static_cast<size_t>(std::numeric_limits<Eigen::Index>::max());
+  if (var->dims[0] > too_big || var->dims[1] > too_big) throw InputError(where + ": dimensions " + shape(var) + " are too large");
   if (n > 0 && (!var->data || static_cast<size_t>(var->data_size) != size || var->nbytes / size < n)) {
     throw InputError(where + ": declares " + shape(var) + " elements but " +
                      std::to_string(var->data && var->data_size > 0 ? var->nbytes / static_cast<size_t>(var->data_size) : 0) +
