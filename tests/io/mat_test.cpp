@@ -51,6 +51,31 @@ matvar_t* lasa_demos(const std::vector<Eigen::MatrixXd>& positions, const std::v
   return cell;
 }
 
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void put_u32(std::string& bytes, size_t offset, uint32_t value) { std::memcpy(bytes.data() + offset, &value, 4); }
+uint32_t get_u32(const std::string& bytes, size_t offset) {
+  uint32_t v;
+  std::memcpy(&v, bytes.data() + offset, 4);
+  return v;
+}
+
+// The message of the InputError that reading `path` throws, or of its first failed trial; ""
+// when it reads.
+std::string mat_error(const std::filesystem::path& path, const ReadOptions& options = {}) {
+  try {
+    ReadResult r = read_mat(path, options);
+    return r.failures.empty() ? std::string() : r.failures.front().message;
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
 TEST(Mat, NumericMatrixSamplesInRowsOrColumns) {
   TempDir dir;
   Eigen::MatrixXd m(50, 3);  // t, x, y per row
@@ -138,30 +163,11 @@ TEST(Mat, ErrorsNameFileAndChoice) {
   write_mat(wide, {matrix_var("w", Eigen::MatrixXd::Random(10, 7))});
   EXPECT_THROW(read_mat(wide, {}), InputError);
   EXPECT_THROW(read_mat(dir.write("junk.mat", "MATLAB 5.0 MAT-file, but then garbage"), {}), InputError);
-}
-
-std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void put_u32(std::string& bytes, size_t offset, uint32_t value) { std::memcpy(bytes.data() + offset, &value, 4); }
-uint32_t get_u32(const std::string& bytes, size_t offset) {
-  uint32_t v;
-  std::memcpy(&v, bytes.data() + offset, 4);
-  return v;
-}
-
-// The message of the InputError that reading `path` throws, or of its first failed trial; ""
-// when it reads.
-std::string mat_error(const std::filesystem::path& path, const ReadOptions& options = {}) {
-  try {
-    ReadResult r = read_mat(path, options);
-    return r.failures.empty() ? std::string() : r.failures.front().message;
-  } catch (const InputError& e) {
-    return e.what();
+  for (auto version : {MAT_FT_MAT5, MAT_FT_MAT73}) {
+    const auto empty = dir / (version == MAT_FT_MAT5 ? "empty5.mat" : "empty73.mat");
+    write_mat(empty, {}, version);
+    EXPECT_NE(mat_error(empty).find(empty.filename().string() + ": holds no variable that matio can read"), std::string::npos)
+        << mat_error(empty);
   }
 }
 

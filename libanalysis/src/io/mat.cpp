@@ -533,6 +533,9 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
       if (is_numeric(info) && info->rank == 2) numeric_names.emplace_back(info->name);
     }
   }
+  check_log("listing its variables");
+  // A v7.3 file whose HDF5 groups are damaged lists nothing without a message.
+  if (names.empty()) throw InputError(label + ": holds no variable that matio can read (empty or damaged)");
   std::string name = options.mat_variable;
   if (name.empty()) {
     if (std::find(names.begin(), names.end(), "demos") != names.end()) name = "demos";
@@ -542,7 +545,6 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
                        " numeric matrices; choose one with --mat-variable (variables: " + detail::join(names) + ")");
     }
   }
-  check_log("listing its variables");
   if (std::find(names.begin(), names.end(), name) == names.end()) {
     throw InputError(label + ": no variable '" + name + "' (variables: " + detail::join(names) + ")");
   }
