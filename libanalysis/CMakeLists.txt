@@ -18,6 +18,7 @@ add_library(motionkit_analysis
   src/io/hdf5_driver.cpp
   src/io/output.cpp
   src/io/hdf5_handle.cpp
+  src/io/hdf5_untrusted.cpp
   src/io/compound_table.cpp
   src/io/results.cpp
   src/io/results_reader.cpp

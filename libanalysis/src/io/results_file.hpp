@@ -19,8 +19,9 @@ namespace motionkit::detail {
 // a readable HDF5 file or its root `format` attribute does not start with "motionkit".
 Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access = H5P_DEFAULT);
 
-// Every trial group of a results file in file order: (subject link, trial link).
-std::vector<std::pair<std::string, std::string>> trial_links(hid_t file);
+// Every trial group of a results file in file order: (subject link, trial link). Throws
+// InputError naming `label` when /subjects, a subject or its trials is not a group.
+std::vector<std::pair<std::string, std::string>> trial_links(hid_t file, const std::string& label = "");
 
 // Opens /subjects/<subject>/trials/<id> of `file`, or an invalid handle when it is absent.
 Hdf5Handle open_trial_group(hid_t file, const std::string& subject, const std::string& id);

@@ -4,6 +4,7 @@
 
 #include "compound_table.hpp"
 #include "hdf5_handle.hpp"
+#include "hdf5_untrusted.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/names.hpp"
 #include "results_file.hpp"
@@ -21,20 +22,29 @@ Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access) {
   hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access);
   if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
   Hdf5Handle handle(file, H5Fclose);
+  std::error_code ec;
+  const std::uintmax_t size = std::filesystem::file_size(path, ec);
+  check_root_attributes(file, path.string(), ec ? 0 : size);
   if (read_string_attribute(file, "format").rfind("motionkit", 0) != 0) {
     throw InputError(path.string() + ": HDF5 file without format = \"motionkit\"; not a motionkit results file");
   }
+  check_untrusted_file(file, path);
   return handle;
 }
 
-std::vector<std::pair<std::string, std::string>> trial_links(hid_t file) {
+std::vector<std::pair<std::string, std::string>> trial_links(hid_t file, const std::string& label) {
   std::vector<std::pair<std::string, std::string>> out;
+  const std::string prefix = label.empty() ? std::string() : printable(label) + ": ";
   if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return out;
-  Hdf5Handle subjects(check(H5Gopen2(file, "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
+  Hdf5Handle subjects(H5Gopen2(file, "subjects", H5P_DEFAULT), H5Gclose);
+  if (!subjects.valid()) throw InputError(prefix + "/subjects: not a group; the layout needs a group here");
   for (const auto& subject_link : child_links(subjects.get())) {
+    const std::string where = prefix + "/subjects/" + printable(subject_link);
     Hdf5Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
-    if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
+    if (!subject.valid()) throw InputError(where + ": not a group; the layout needs a group here");
+    if (H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
     Hdf5Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
+    if (!trial_groups.valid()) throw InputError(where + "/trials: not a group; the layout needs a group here");
     for (const auto& trial_link : child_links(trial_groups.get())) out.emplace_back(subject_link, trial_link);
   }
   return out;
@@ -109,7 +119,7 @@ ResultsReader& ResultsReader::operator=(ResultsReader&&) noexcept = default;
 const std::string& ResultsReader::label() const { return impl_->label; }
 
 size_t ResultsReader::trial_count() const {
-  return impl_->named([&] { return detail::trial_links(impl_->file.get()).size(); });
+  return impl_->named([&] { return detail::trial_links(impl_->file.get(), impl_->label).size(); });
 }
 
 ReadResult ResultsReader::trials(const ReadOptions& options, size_t first, size_t count) const {
@@ -118,7 +128,7 @@ ReadResult ResultsReader::trials(const ReadOptions& options, size_t first, size_
     const std::string& label = impl_->label;
     ReadResult result;
     std::vector<Trial> trials;
-    const auto links = detail::trial_links(file);
+    const auto links = detail::trial_links(file, label);
     const size_t stop = first + std::min(count, links.size() - std::min(first, links.size()));
     for (size_t i = first; i < stop; ++i) {
       const auto& [subject_link, trial_link] = links[i];
@@ -252,20 +262,17 @@ ResultsContents ResultsReader::contents() const {
     contents.command_line = detail::read_string_attribute(file, "command_line");
     contents.has_summary = H5Lexists(file, "summary", H5P_DEFAULT) > 0;
     if (H5Lexists(file, "subjects", H5P_DEFAULT) <= 0) return contents;
-    Hdf5Handle subjects(check(H5Gopen2(file, "subjects", H5P_DEFAULT), "open /subjects"), H5Gclose);
-    for (const auto& subject_link : detail::child_links(subjects.get())) {
-      Hdf5Handle subject(H5Gopen2(subjects.get(), subject_link.c_str(), H5P_DEFAULT), H5Gclose);
-      if (!subject.valid() || H5Lexists(subject.get(), "trials", H5P_DEFAULT) <= 0) continue;
-      Hdf5Handle trial_groups(H5Gopen2(subject.get(), "trials", H5P_DEFAULT), H5Gclose);
-      for (const auto& trial_link : detail::child_links(trial_groups.get())) {
-        Hdf5Handle group(H5Gopen2(trial_groups.get(), trial_link.c_str(), H5P_DEFAULT), H5Gclose);
-        if (!group.valid()) continue;
-        TrialContents entry{unescape_link_name(subject_link), unescape_link_name(trial_link), {}};
-        for (const auto& child : detail::child_links(group.get())) {
-          if (child != "t" && child != "raw" && child != "invalid") entry.stages.push_back(child);
-        }
-        contents.trials.push_back(std::move(entry));
+    for (const auto& [subject_link, trial_link] : detail::trial_links(file, impl_->label)) {
+      const std::string path = "/subjects/" + subject_link + "/trials/" + trial_link;
+      Hdf5Handle group(H5Gopen2(file, path.c_str(), H5P_DEFAULT), H5Gclose);
+      if (!group.valid()) {
+        throw InputError(detail::printable(impl_->label + ": " + path) + ": not a group; the layout needs a group here");
       }
+      TrialContents entry{unescape_link_name(subject_link), unescape_link_name(trial_link), {}};
+      for (const auto& child : detail::child_links(group.get())) {
+        if (child != "t" && child != "raw" && child != "invalid") entry.stages.push_back(child);
+      }
+      contents.trials.push_back(std::move(entry));
     }
     return contents;
   });
@@ -274,7 +281,7 @@ ResultsContents ResultsReader::contents() const {
 bool ResultsReader::has_stage(const std::string& stage) const {
   return impl_->named([&] {
     const hid_t file = impl_->file.get();
-    for (const auto& [subject_link, trial_link] : detail::trial_links(file)) {
+    for (const auto& [subject_link, trial_link] : detail::trial_links(file, impl_->label)) {
       const std::string link = "subjects/" + subject_link + "/trials/" + trial_link + "/" + stage;
       if (H5Lexists(file, link.c_str(), H5P_DEFAULT) > 0) return true;
     }

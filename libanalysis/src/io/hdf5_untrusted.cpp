@@ -1,0 +1,508 @@
+#include "hdf5_untrusted.hpp"
+
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <cstring>
+#include <mutex>
+#include <set>
+#include <string_view>
+#include <tuple>
+#include <vector>
+
+#include "hdf5_handle.hpp"
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/metadata.hpp"
+
+namespace motionkit::detail {
+
+namespace {
+
+// Limits (docs/reliability.md, "Untrusted HDF5 input").
+constexpr int kMaxDepth = 32;                             // groups below the root
+constexpr int kMaxRank = 2;                               // motionkit writes rank 0 (attributes), 1 and 2
+constexpr size_t kMaxStringBytes = size_t{1} << 20;       // one fixed-length string (a cell, an attribute)
+constexpr int kMaxMembers = 4096;                         // columns of a table
+constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{64} << 20;  // one chunk of a chunked dataset
+constexpr size_t kMaxSoftTarget = 4096;                   // bytes of a soft link's target path
+
+bool has_control(std::string_view text) {
+  return std::any_of(text.begin(), text.end(), [](char c) {
+    const auto u = static_cast<unsigned char>(c);
+    return u < 0x20 || u == 0x7f;
+  });
+}
+
+// Where an object is stored, to tell two links to one object apart from two objects.
+struct ObjectKey {
+  std::string bytes;
+  bool operator<(const ObjectKey& other) const { return bytes < other.bytes; }
+};
+
+struct ObjectFacts {
+  H5O_type_t type = H5O_TYPE_UNKNOWN;
+  ObjectKey key;
+};
+
+// Facts of the object `name` under `group` (following a link the caller has checked).
+bool object_facts(hid_t group, const char* name, ObjectFacts& facts) {
+#if H5_VERSION_GE(1, 12, 0)
+  H5O_info2_t info;
+  if (H5Oget_info_by_name3(group, name, &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return false;
+  facts.key.bytes.assign(reinterpret_cast<const char*>(&info.token), sizeof info.token);
+#else
+  H5O_info_t info;
+  if (H5Oget_info_by_name2(group, name, &info, H5O_INFO_BASIC, H5P_DEFAULT) < 0) return false;
+  facts.key.bytes.assign(reinterpret_cast<const char*>(&info.addr), sizeof info.addr);
+#endif
+  facts.type = info.type;
+  return true;
+}
+
+// What the layout (docs/hdf5-schema.md) puts at a place: the roles the walk checks.
+enum class Role { root, subjects, subject, trials, trial, t, raw, invalid, summary, other };
+
+struct Link {
+  std::string name;
+  H5L_type_t type;
+};
+
+class Walker {
+ public:
+  Walker(hid_t file, std::string label, std::uint64_t file_size)
+      : file_(file), label_(std::move(label)), file_size_(file_size), budget_(file_size / 8 + 4096) {}
+
+  [[noreturn]] void fail(const std::string& where, const std::string& rule) const {
+    throw InputError(printable(label_) + ": " + printable(where) + ": " + rule);
+  }
+
+  void attributes(hid_t object, const std::string& where) {
+    std::vector<std::string> names;
+    hsize_t index = 0;
+    const herr_t status = H5Aiterate2(
+        object, H5_INDEX_NAME, H5_ITER_INC, &index,
+        [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+          static_cast<std::vector<std::string>*>(out)->emplace_back(name);
+          return 0;
+        },
+        &names);
+    if (status < 0) fail(where, "its attributes cannot be listed (damaged object header)");
+    for (const auto& name : names) attribute(object, where, name);
+  }
+
+  void walk_root() {
+    Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
+    if (!root.valid()) fail("/", "the root group cannot be opened");
+    ObjectFacts facts;
+    if (!object_facts(file_, "/", facts)) fail("/", "the root group cannot be read");
+    seen_.insert(facts.key);
+    group(root.get(), "", Role::root, 0);
+  }
+
+ private:
+  // Checks one attribute: a name without control characters; a number (IEEE float, standard
+  // integer) or a string (fixed length up to kMaxStringBytes, or variable length); scalar or
+  // rank 1; no more elements than the file could store.
+  void attribute(hid_t object, const std::string& where, const std::string& name) {
+    const std::string at = where + ": attribute '" + name + "'";
+    if (has_control(name)) fail(at, "name holds a control character");
+    Hdf5Handle attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
+    if (!attr.valid()) fail(at, "cannot be opened (damaged attribute message)");
+    Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
+    if (!type.valid()) fail(at, "its datatype cannot be read");
+    const H5T_class_t cls = H5Tget_class(type.get());
+    if (cls == H5T_STRING) {
+      if (H5Tis_variable_str(type.get()) <= 0) string_size(type.get(), at);
+    } else if (cls == H5T_FLOAT || cls == H5T_INTEGER) {
+      number(type.get(), at);
+    } else {
+      fail(at, class_name(cls) + "; attributes are numbers or strings");
+    }
+    Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
+    extent(space.get(), at, 1, H5Tget_size(type.get()));
+  }
+
+  static std::string class_name(H5T_class_t cls) {
+    switch (cls) {
+      case H5T_INTEGER: return "integer type";
+      case H5T_FLOAT: return "float type";
+      case H5T_TIME: return "time type";
+      case H5T_STRING: return "string type";
+      case H5T_BITFIELD: return "bitfield type";
+      case H5T_OPAQUE: return "opaque type";
+      case H5T_COMPOUND: return "compound type";
+      case H5T_REFERENCE: return "reference type";
+      case H5T_ENUM: return "enum type";
+      case H5T_VLEN: return "variable-length sequence type";
+      case H5T_ARRAY: return "array type";
+      default: return "unreadable datatype";
+    }
+  }
+
+  // IEEE float of 4 or 8 bytes, or a standard integer of 1, 2, 4 or 8 bytes (either order).
+  void number(hid_t type, const std::string& at) const {
+    static const hid_t floats[] = {H5T_IEEE_F32LE, H5T_IEEE_F32BE, H5T_IEEE_F64LE, H5T_IEEE_F64BE};
+    static const hid_t integers[] = {H5T_STD_I8LE,  H5T_STD_I8BE,  H5T_STD_U8LE,  H5T_STD_U8BE,
+                                     H5T_STD_I16LE, H5T_STD_I16BE, H5T_STD_U16LE, H5T_STD_U16BE,
+                                     H5T_STD_I32LE, H5T_STD_I32BE, H5T_STD_U32LE, H5T_STD_U32BE,
+                                     H5T_STD_I64LE, H5T_STD_I64BE, H5T_STD_U64LE, H5T_STD_U64BE};
+    if (H5Tget_class(type) == H5T_FLOAT) {
+      for (hid_t known : floats)
+        if (H5Tequal(type, known) > 0) return;
+      fail(at, "float type of " + std::to_string(H5Tget_size(type)) + " bytes that is not IEEE binary32 or binary64");
+    }
+    for (hid_t known : integers)
+      if (H5Tequal(type, known) > 0) return;
+    fail(at, "integer type of " + std::to_string(H5Tget_size(type)) + " bytes that is not a standard 8-64 bit integer");
+  }
+
+  void string_size(hid_t type, const std::string& at) const {
+    const size_t size = H5Tget_size(type);
+    if (size == 0 || size > kMaxStringBytes) {
+      fail(at, "fixed-length string of " + std::to_string(size) + " bytes; at most " +
+                   std::to_string(kMaxStringBytes));
+    }
+  }
+
+  // Checks a dataspace: simple (rank ≤ max_rank), scalar or null; elements × element_size
+  // within the file's size. Returns the rank (0 for scalar and null).
+  int extent(hid_t space, const std::string& at, int max_rank, size_t element_size) const {
+    if (space < 0) fail(at, "its dataspace cannot be read");
+    const H5S_class_t cls = H5Sget_simple_extent_type(space);
+    if (cls == H5S_NULL || cls == H5S_SCALAR) return 0;
+    if (cls != H5S_SIMPLE) fail(at, "dataspace of unknown kind");
+    const int rank = H5Sget_simple_extent_ndims(space);
+    if (rank < 0 || rank > max_rank) {
+      fail(at, "rank " + std::to_string(rank) + "; at most " + std::to_string(max_rank));
+    }
+    hsize_t dims[H5S_MAX_RANK];
+    H5Sget_simple_extent_dims(space, dims, nullptr);
+    std::uint64_t bytes = element_size;
+    std::string shape;
+    for (int i = 0; i < rank; ++i) {
+      shape += (i ? " x " : "") + std::to_string(dims[i]);
+      if (dims[i] && bytes > file_size_ / dims[i]) bytes = file_size_ + 1;
+      else bytes *= dims[i];
+    }
+    if (bytes > file_size_) {
+      fail(at, "dimensions " + shape + " of " + std::to_string(element_size) + "-byte elements need more than the file's " +
+                   std::to_string(file_size_) + " bytes");
+    }
+    return rank;
+  }
+
+  // Checks a dataset's datatype: a number, a fixed-length string, or (rank 1) a compound of
+  // numbers and fixed-length strings with printable member names.
+  void dataset_type(hid_t type, const std::string& at) const {
+    const H5T_class_t cls = H5Tget_class(type);
+    if (cls == H5T_FLOAT || cls == H5T_INTEGER) return number(type, at);
+    if (cls == H5T_STRING) {
+      if (H5Tis_variable_str(type) > 0) fail(at, "variable-length string; motionkit datasets hold fixed-length strings");
+      return string_size(type, at);
+    }
+    if (cls != H5T_COMPOUND) fail(at, class_name(cls) + "; datasets are numbers, fixed-length strings or tables");
+    const int members = H5Tget_nmembers(type);
+    if (members < 1 || members > kMaxMembers) {
+      fail(at, "table of " + std::to_string(members) + " columns; 1 to " + std::to_string(kMaxMembers));
+    }
+    for (int i = 0; i < members; ++i) {
+      char* raw = H5Tget_member_name(type, static_cast<unsigned>(i));
+      const std::string name = raw ? raw : "";
+      H5free_memory(raw);
+      const std::string column = at + ": column '" + name + "'";
+      if (name.empty()) fail(at + ": column " + std::to_string(i), "has no name");
+      if (has_control(name)) fail(column, "name holds a control character");
+      Hdf5Handle member(H5Tget_member_type(type, static_cast<unsigned>(i)), H5Tclose);
+      if (!member.valid()) fail(column, "its datatype cannot be read");
+      const H5T_class_t member_class = H5Tget_class(member.get());
+      if (member_class == H5T_FLOAT || member_class == H5T_INTEGER) {
+        number(member.get(), column);
+      } else if (member_class == H5T_STRING) {
+        if (H5Tis_variable_str(member.get()) > 0) {
+          fail(column, "variable-length string; table columns hold fixed-length strings");
+        }
+        string_size(member.get(), column);
+      } else {
+        fail(column, class_name(member_class) + "; table columns are numbers or fixed-length strings");
+      }
+    }
+  }
+
+  // Checks a dataset and returns its rank and datatype class.
+  std::pair<int, H5T_class_t> dataset(hid_t group, const std::string& link, const std::string& where) {
+    Hdf5Handle set(H5Dopen2(group, link.c_str(), H5P_DEFAULT), H5Dclose);
+    if (!set.valid()) fail(where, "dataset cannot be opened (damaged object header)");
+    attributes(set.get(), where);
+    Hdf5Handle type(H5Dget_type(set.get()), H5Tclose);
+    if (!type.valid()) fail(where, "its datatype cannot be read");
+    dataset_type(type.get(), where);
+    const H5T_class_t cls = H5Tget_class(type.get());
+    const size_t element = H5Tget_size(type.get());
+    Hdf5Handle space(H5Dget_space(set.get()), H5Sclose);
+    const int rank = extent(space.get(), where, cls == H5T_COMPOUND ? 1 : kMaxRank, element);
+    Hdf5Handle create(H5Dget_create_plist(set.get()), H5Pclose);
+    if (!create.valid()) fail(where, "its creation properties cannot be read");
+    const int filters = H5Pget_nfilters(create.get());
+    if (filters != 0) {
+      std::string name = "unreadable";
+      if (filters > 0) {
+        unsigned flags = 0;
+        size_t count = 0;
+        char text[64] = {};
+        const H5Z_filter_t id = H5Pget_filter2(create.get(), 0, &flags, &count, nullptr, sizeof text, text, nullptr);
+        name = "'" + std::string(text, strnlen(text, sizeof text)) + "' (id " + std::to_string(id) + ")";
+      }
+      fail(where, "filter " + printable(name) + "; motionkit datasets are stored without filters");
+    }
+    if (H5Pget_external_count(create.get()) != 0) fail(where, "raw data in external files; never read");
+    const H5D_layout_t layout = H5Pget_layout(create.get());
+    if (layout == H5D_CHUNKED) {
+      hsize_t chunk[H5S_MAX_RANK];
+      const int chunk_rank = H5Pget_chunk(create.get(), H5S_MAX_RANK, chunk);
+      if (chunk_rank != std::max(rank, 1)) fail(where, "chunks of rank " + std::to_string(chunk_rank));
+      std::uint64_t bytes = element;
+      for (int i = 0; i < chunk_rank; ++i) {
+        if (chunk[i] == 0 || bytes > kMaxChunkBytes / chunk[i]) bytes = kMaxChunkBytes + 1;
+        else bytes *= chunk[i];
+      }
+      if (bytes > kMaxChunkBytes) {
+        fail(where, "chunks of more than " + std::to_string(kMaxChunkBytes >> 20) + " MiB");
+      }
+    } else if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) {
+      fail(where, layout == H5D_VIRTUAL ? "virtual dataset (data from other datasets or files); never read"
+                                        : "unknown storage layout");
+    }
+    return {rank, cls};
+  }
+
+  // The soft link `link` in `group` (at `where`): its target must be a relative path of hard
+  // links below the group, naming an existing object.
+  void soft_link(hid_t group, const std::string& link, const std::string& where, size_t size) {
+    if (size == 0 || size > kMaxSoftTarget) fail(where, "soft link with a target of " + std::to_string(size) + " bytes");
+    std::string target(size, '\0');
+    if (H5Lget_val(group, link.c_str(), target.data(), size, H5P_DEFAULT) < 0) fail(where, "soft link cannot be read");
+    target.resize(strnlen(target.c_str(), size));
+    const std::string shown = "soft link to '" + printable(target) + "'";
+    if (target.empty() || target.front() == '/') fail(where, shown + " leaves its group; soft links are never followed out of it");
+    std::string prefix;
+    size_t start = 0;
+    while (start <= target.size()) {
+      size_t end = target.find('/', start);
+      if (end == std::string::npos) end = target.size();
+      const std::string part = target.substr(start, end - start);
+      if (part.empty() || part == "." || part == "..") {
+        fail(where, shown + " leaves its group; soft links are never followed out of it");
+      }
+      prefix += (prefix.empty() ? "" : "/") + part;
+      if (H5Lexists(group, prefix.c_str(), H5P_DEFAULT) <= 0) fail(where, shown + " does not resolve");
+      H5L_info_t info;
+      if (H5Lget_info(group, prefix.c_str(), &info, H5P_DEFAULT) < 0 || info.type != H5L_TYPE_HARD) {
+        fail(where, shown + " passes through '" + printable(prefix) + "', which is not a hard link");
+      }
+      start = end + 1;
+    }
+  }
+
+  void expect_kind(const std::string& where, H5O_type_t type, Role role) const {
+    const bool wants_group = role == Role::subjects || role == Role::subject || role == Role::trials ||
+                             role == Role::trial || role == Role::summary;
+    const bool wants_dataset = role == Role::t || role == Role::raw || role == Role::invalid;
+    if (wants_group && type != H5O_TYPE_GROUP) fail(where, "is a " + kind(type) + "; the layout needs a group here");
+    if (wants_dataset && type != H5O_TYPE_DATASET) fail(where, "is a " + kind(type) + "; the layout needs a dataset here");
+    if (type != H5O_TYPE_GROUP && type != H5O_TYPE_DATASET) fail(where, "is a " + kind(type) + "; only groups and datasets are read");
+  }
+
+  static std::string kind(H5O_type_t type) {
+    switch (type) {
+      case H5O_TYPE_GROUP: return "group";
+      case H5O_TYPE_DATASET: return "dataset";
+      case H5O_TYPE_NAMED_DATATYPE: return "named datatype";
+      default: return "object of unknown kind";
+    }
+  }
+
+  static Role child_role(Role parent, const std::string& name) {
+    switch (parent) {
+      case Role::root: return name == "subjects" ? Role::subjects : name == "summary" ? Role::summary : Role::other;
+      case Role::subjects: return Role::subject;
+      case Role::subject: return name == "trials" ? Role::trials : Role::other;
+      case Role::trials: return Role::trial;
+      case Role::trial:
+        return name == "t" ? Role::t : name == "raw" ? Role::raw : name == "invalid" ? Role::invalid : Role::other;
+      default: return Role::other;
+    }
+  }
+
+  // The metadata of a trial group: metadata_keys lists distinct, non-reserved names without
+  // control characters, each of a scalar number or string attribute.
+  void metadata(hid_t trial, const std::string& where) const {
+    if (H5Aexists(trial, "metadata_keys") <= 0) return;
+    const std::string at = where + ": attribute 'metadata_keys'";
+    {
+      Hdf5Handle attr(H5Aopen(trial, "metadata_keys", H5P_DEFAULT), H5Aclose);
+      Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
+      Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
+      if (H5Tget_class(type.get()) != H5T_STRING || H5Tis_variable_str(type.get()) <= 0 ||
+          H5Sget_simple_extent_ndims(space.get()) != 1) {
+        fail(at, "not a vector of variable-length strings");
+      }
+    }
+    const auto& reserved = reserved_metadata_keys();
+    std::set<std::string> keys;
+    for (const auto& key : read_string_list_attribute(trial, "metadata_keys")) {
+      if (key.empty()) fail(at, "an empty key");
+      if (has_control(key)) fail(at, "key '" + printable(key) + "' holds a control character");
+      if (std::find(reserved.begin(), reserved.end(), key) != reserved.end()) {
+        fail(at, "key '" + key + "' is reserved (" + [&] {
+          std::string list;
+          for (const auto& r : reserved) list += (list.empty() ? "" : ", ") + r;
+          return list;
+        }() + ")");
+      }
+      if (!keys.insert(key).second) fail(at, "key '" + key + "' appears twice");
+      if (H5Aexists(trial, key.c_str()) <= 0) fail(at, "key '" + key + "' has no attribute");
+      Hdf5Handle attr(H5Aopen(trial, key.c_str(), H5P_DEFAULT), H5Aclose);
+      Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
+      Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
+      const H5T_class_t cls = H5Tget_class(type.get());
+      if (H5Sget_simple_extent_type(space.get()) != H5S_SCALAR || (cls != H5T_FLOAT && cls != H5T_INTEGER && cls != H5T_STRING)) {
+        fail(where + ": attribute '" + key + "'", "metadata is a scalar number or string");
+      }
+    }
+  }
+
+  void group(hid_t handle, const std::string& where, Role role, int depth) {
+    if (depth > kMaxDepth) fail(where, "groups nested deeper than " + std::to_string(kMaxDepth));
+    attributes(handle, where.empty() ? "/" : where);
+    if (role == Role::trial) metadata(handle, where);
+    std::vector<Link> links;
+    hsize_t index = 0;
+    const herr_t status = H5Literate(
+        handle, H5_INDEX_NAME, H5_ITER_INC, &index,
+        [](hid_t, const char* name, const H5L_info_t* info, void* out) -> herr_t {
+          static_cast<std::vector<Link>*>(out)->push_back({name, info->type});
+          return 0;
+        },
+        &links);
+    if (status < 0) fail(where.empty() ? "/" : where, "its links cannot be listed (damaged group)");
+    for (const auto& link : links) {
+      const std::string at = where + "/" + link.name;
+      if (budget_-- == 0) fail(at, "more objects than the file's size allows");
+      if (has_control(link.name)) fail(at, "link name holds a control character (motionkit writes them as %XX)");
+      if (link.name == "." || link.name == "..") fail(at, "link named '" + link.name + "'");
+      if (link.type == H5L_TYPE_EXTERNAL) {
+        std::string shown;
+        H5L_info_t info;
+        if (H5Lget_info(handle, link.name.c_str(), &info, H5P_DEFAULT) >= 0 && info.u.val_size <= kMaxSoftTarget) {
+          std::vector<char> value(info.u.val_size + 1, '\0');
+          const char* file = nullptr;
+          const char* object = nullptr;
+          unsigned flags = 0;
+          if (H5Lget_val(handle, link.name.c_str(), value.data(), info.u.val_size, H5P_DEFAULT) >= 0 &&
+              H5Lunpack_elink_val(value.data(), info.u.val_size, &flags, &file, &object) >= 0 && file && object) {
+            shown = " to '" + printable(file) + ":" + printable(object) + "'";
+          }
+        }
+        fail(at, "external link" + shown + "; links to other files are never followed");
+      }
+      if (link.type == H5L_TYPE_SOFT) {
+        H5L_info_t info;
+        if (H5Lget_info(handle, link.name.c_str(), &info, H5P_DEFAULT) < 0) fail(at, "link cannot be read");
+        soft_link(handle, link.name, at, info.u.val_size);
+      } else if (link.type != H5L_TYPE_HARD) {
+        fail(at, "user-defined link (type " + std::to_string(static_cast<int>(link.type)) + "); never followed");
+      }
+      ObjectFacts facts;
+      if (!object_facts(handle, link.name.c_str(), facts)) fail(at, "object cannot be read (damaged object header)");
+      const Role role_here = child_role(role, link.name);
+      expect_kind(at, facts.type, role_here);
+      if (link.type == H5L_TYPE_SOFT) {
+        // Its target, below this group through hard links, is walked where those lead.
+        if (facts.type == H5O_TYPE_DATASET && role_here != Role::other) dataset(handle, link.name, at);
+        continue;
+      }
+      if (!seen_.insert(facts.key).second) fail(at, "a second hard link to an object linked elsewhere in the file");
+      if (facts.type == H5O_TYPE_GROUP) {
+        Hdf5Handle child(H5Gopen2(handle, link.name.c_str(), H5P_DEFAULT), H5Gclose);
+        if (!child.valid()) fail(at, "group cannot be opened (damaged object header)");
+        group(child.get(), at, role_here, depth + 1);
+        continue;
+      }
+      const auto [rank, cls] = dataset(handle, link.name, at);
+      if ((role_here == Role::t || role_here == Role::raw) && cls != H5T_FLOAT) {
+        fail(at, class_name(cls) + "; " + link.name + " is float64");
+      }
+      if (role_here == Role::invalid && cls != H5T_INTEGER) fail(at, class_name(cls) + "; invalid is uint8");
+      if ((role_here == Role::t || role_here == Role::invalid) && rank != 1) {
+        fail(at, "rank " + std::to_string(rank) + "; " + link.name + " is a vector");
+      }
+      if (role_here == Role::raw && rank < 1) fail(at, "rank 0; raw is N x d");
+    }
+  }
+
+  hid_t file_;
+  std::string label_;
+  std::uint64_t file_size_;
+  std::uint64_t budget_;  // links the walk may still visit: bounded by the file's size
+  std::set<ObjectKey> seen_;
+};
+
+// Files that passed, by (device, inode, size, modification time in ns).
+using FileIdentity = std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::int64_t>;
+std::mutex checked_mutex;
+std::set<FileIdentity> checked;
+
+bool identity_of(const std::filesystem::path& path, FileIdentity& identity) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return false;
+  identity = {static_cast<std::uint64_t>(st.st_dev), static_cast<std::uint64_t>(st.st_ino),
+              static_cast<std::uint64_t>(st.st_size),
+              static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 + st.st_mtim.tv_nsec};
+  return true;
+}
+
+}  // namespace
+
+std::string printable(const std::string& text) {
+  static const char hex[] = "0123456789abcdef";
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u < 0x20 || u == 0x7f) {
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 15];
+    } else if (c == '\\') {
+      out += "\\\\";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size) {
+  Hdf5Handle root(H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose);
+  Walker walker(file, label, file_size);
+  if (!root.valid()) walker.fail("/", "the root group cannot be opened");
+  walker.attributes(root.get(), "/");
+}
+
+void check_untrusted_file(hid_t file, const std::filesystem::path& path) {
+  FileIdentity identity;
+  const bool known = identity_of(path, identity);
+  if (known) {
+    const std::lock_guard lock(checked_mutex);
+    if (checked.count(identity)) return;
+  }
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  Walker(file, path.string(), ec ? 0 : size).walk_root();
+  if (known) {
+    const std::lock_guard lock(checked_mutex);
+    checked.insert(identity);
+  }
+}
+
+}  // namespace motionkit::detail

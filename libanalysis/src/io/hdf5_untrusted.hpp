@@ -1,0 +1,35 @@
+#pragma once
+// Internal: the checks an input HDF5 file passes before motionkit reads anything from it
+// (docs/reliability.md, "Untrusted HDF5 input"). They use only calls that read links, object
+// headers, datatypes and dataspaces, never a dataset's data or a link's target in another
+// file, so that what the readers then do cannot follow a link out of the file, allocate more
+// than the file could hold, or meet a datatype they do not convert.
+
+#include <hdf5.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+namespace motionkit::detail {
+
+// `text` with every byte < 0x20 and 0x7f written as \xNN and backslashes as \\, so that a
+// name from a file cannot reach a terminal as an escape sequence.
+std::string printable(const std::string& text);
+
+// Checks the attributes of the root group of the open file `file` (of `file_size` bytes), the
+// only part read to tell a motionkit file from another HDF5 file. Throws InputError
+// "<label>: /: <attribute>: <rule>".
+void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size);
+
+// Checks the whole open file `file`, read from `path`: every link (hard links only, or soft
+// links that stay inside their group through hard links; no external or user-defined link, no
+// object reached by two hard links), the object kind at each place of the layout
+// (docs/hdf5-schema.md), every dataset's datatype, dataspace, storage and filters and every
+// attribute's datatype and dataspace (against the file's size), the trial metadata keys, and
+// that no link, attribute or table column name holds a control character. Throws InputError
+// "<path>: <object path>: <rule>" for the first rule broken. A file that passed is remembered
+// (by device, inode, size and modification time) and not walked again in this process.
+void check_untrusted_file(hid_t file, const std::filesystem::path& path);
+
+}  // namespace motionkit::detail
