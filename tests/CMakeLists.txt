@@ -43,6 +43,8 @@ target_include_directories(motionkit_io_compound_table_test SYSTEM PRIVATE ${HDF
 target_compile_definitions(motionkit_io_compound_table_test PRIVATE ${HDF5_C_DEFINITIONS})
 motionkit_test(io/hdf5_host_test.cpp ${HDF5_C_LIBRARIES})
 target_include_directories(motionkit_io_hdf5_host_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
+motionkit_test(io/untrusted_hdf5_test.cpp ${HDF5_C_LIBRARIES})
+target_include_directories(motionkit_io_untrusted_hdf5_test SYSTEM PRIVATE ${HDF5_C_INCLUDE_DIRS})
 motionkit_test(io/output_test.cpp)
 motionkit_test(io/reader_test.cpp)
 motionkit_test(models/minimum_jerk_test.cpp)

@@ -1,0 +1,335 @@
+// A results file given as input is checked before anything is read from it
+// (docs/reliability.md, "Untrusted HDF5 input"): each case below is a valid file changed with
+// the HDF5 C API in one way a mutation fuzzer found, and must be refused with
+// "<file>: <object path>: <rule>".
+
+#include <hdf5.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "motionkit/core/error.hpp"
+#include "motionkit/io/reader.hpp"
+#include "motionkit/io/results.hpp"
+#include "support/test_support.hpp"
+
+namespace motionkit {
+namespace {
+
+using test::TempDir;
+
+Trial trial_of(const std::string& subject, const std::string& id, double offset) {
+  Trial t;
+  t.subject = subject;
+  t.id = id;
+  t.t = Eigen::VectorXd::LinSpaced(20, 0.0, 0.19);
+  t.positions = Eigen::MatrixXd(20, 2);
+  for (int i = 0; i < 20; ++i) t.positions.row(i) << offset + 0.01 * i, -0.5 * i;
+  t.unit = "mm";
+  t.source_file = "in.csv";
+  t.source_columns = "t=time,x=X,y=Y";
+  t.metadata["target_width"] = 0.02;
+  t.metadata["condition"] = std::string("hard");
+  return t;
+}
+
+std::vector<Trial> sample_trials() {
+  return {trial_of("S1", "T1", 0), trial_of("S1", "T2", 1), trial_of("S2", "T1", 2)};
+}
+
+// A valid results file of sample_trials() at `path`.
+void write_valid(const std::filesystem::path& path) {
+  ResultsWriter w(path, {"motionkit", "motionkit import in.csv -o out.h5", "{}"});
+  for (const auto& t : sample_trials()) w.write_trial(t);
+  w.commit();
+}
+
+// A valid file at dir/name, then changed by `change` (given the file open read-write).
+std::filesystem::path crafted(const TempDir& dir, const std::string& name, const std::function<void(hid_t)>& change) {
+  const auto path = dir / name;
+  write_valid(path);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  EXPECT_GE(file, 0);
+  change(file);
+  EXPECT_GE(H5Fclose(file), 0);
+  return path;
+}
+
+// The InputError message read_input gives for `path`, or "" when it reads.
+std::string input_error(const std::filesystem::path& path) {
+  try {
+    read_input(path, {});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+hid_t open_group(hid_t file, const char* path) { return H5Gopen2(file, path, H5P_DEFAULT); }
+
+void write_doubles(hid_t parent, const char* name, int rank, const hsize_t* dims) {
+  const hid_t space = H5Screate_simple(rank, dims, nullptr);
+  const hid_t set = H5Dcreate2(parent, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  ASSERT_GE(set, 0);
+  H5Dclose(set);
+  H5Sclose(space);
+}
+
+TEST(UntrustedHdf5, AValidFileReadsAsWritten) {
+  TempDir dir;
+  const auto path = dir / "valid.h5";
+  write_valid(path);
+  const ReadResult back = read_input(path, {});
+  ASSERT_TRUE(back.failures.empty()) << back.failures.front().message;
+  const auto want = sample_trials();
+  ASSERT_EQ(back.trials.size(), want.size());
+  for (size_t i = 0; i < want.size(); ++i) {
+    EXPECT_EQ(back.trials[i].subject, want[i].subject);
+    EXPECT_EQ(back.trials[i].id, want[i].id);
+    EXPECT_EQ(back.trials[i].t, want[i].t);
+    EXPECT_EQ(back.trials[i].positions, want[i].positions);
+    EXPECT_EQ(back.trials[i].unit, want[i].unit);
+    EXPECT_EQ(back.trials[i].metadata, want[i].metadata);
+  }
+  EXPECT_EQ(inspect_results(path).trials.size(), 3u);
+}
+
+TEST(UntrustedHdf5, ASoftLinkLeavingItsGroupIsRefused) {
+  TempDir dir;
+  const auto absolute = crafted(dir, "absolute.h5", [](hid_t file) {
+    H5Lcreate_soft("/subjects/S2/trials/T1", file, "/subjects/S1/trials/T9", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  EXPECT_EQ(input_error(absolute), absolute.string() +
+                                       ": /subjects/S1/trials/T9: soft link to '/subjects/S2/trials/T1' leaves its "
+                                       "group; soft links are never followed out of it");
+  const auto up = crafted(dir, "up.h5", [](hid_t file) {
+    H5Lcreate_soft("../../S2/trials/T1", file, "/subjects/S1/trials/T9", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  EXPECT_EQ(input_error(up), up.string() +
+                                 ": /subjects/S1/trials/T9: soft link to '../../S2/trials/T1' leaves its group; "
+                                 "soft links are never followed out of it");
+  const auto dangling = crafted(dir, "dangling.h5", [](hid_t file) {
+    H5Lcreate_soft("T7", file, "/subjects/S1/trials/T9", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  EXPECT_EQ(input_error(dangling), dangling.string() + ": /subjects/S1/trials/T9: soft link to 'T7' does not resolve");
+}
+
+TEST(UntrustedHdf5, ASoftLinkInsideItsGroupIsRead) {
+  TempDir dir;
+  const auto path = crafted(dir, "inside.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    H5Lmove(trial, "t", trial, "times", H5P_DEFAULT, H5P_DEFAULT);
+    H5Lcreate_soft("times", trial, "t", H5P_DEFAULT, H5P_DEFAULT);
+    H5Gclose(trial);
+  });
+  const ReadResult back = read_input(path, {});
+  ASSERT_TRUE(back.failures.empty()) << back.failures.front().message;
+  ASSERT_EQ(back.trials.size(), 3u);
+  EXPECT_EQ(back.trials[0].t, sample_trials()[0].t);
+}
+
+TEST(UntrustedHdf5, AnExternalLinkIsRefusedAndNotFollowed) {
+  TempDir dir;
+  write_valid(dir / "other.h5");
+  const auto path = crafted(dir, "external.h5", [](hid_t file) {
+    H5Lcreate_external("other.h5", "/subjects/S1/trials/T1", file, "/subjects/S1/trials/T3", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  EXPECT_EQ(input_error(path), path.string() +
+                                   ": /subjects/S1/trials/T3: external link to 'other.h5:/subjects/S1/trials/T1'; "
+                                   "links to other files are never followed");
+}
+
+TEST(UntrustedHdf5, TrialsAsADatasetIsAnErrorNotZeroTrials) {
+  TempDir dir;
+  const auto path = crafted(dir, "trials.h5", [](hid_t file) {
+    const hid_t subject = open_group(file, "/subjects/S2");
+    H5Ldelete(subject, "trials", H5P_DEFAULT);
+    const hsize_t n = 3;
+    write_doubles(subject, "trials", 1, &n);
+    H5Gclose(subject);
+  });
+  const std::string want = path.string() + ": /subjects/S2/trials: is a dataset; the layout needs a group here";
+  EXPECT_EQ(input_error(path), want);
+  try {
+    inspect_results(path);
+    ADD_FAILURE() << "inspect_results read the file";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.what(), want);
+  }
+}
+
+TEST(UntrustedHdf5, SubjectsAsADatasetIsRefused) {
+  TempDir dir;
+  const auto path = crafted(dir, "subjects.h5", [](hid_t file) {
+    H5Ldelete(file, "subjects", H5P_DEFAULT);
+    const hsize_t n = 2;
+    write_doubles(file, "subjects", 1, &n);
+  });
+  EXPECT_EQ(input_error(path), path.string() + ": /subjects: is a dataset; the layout needs a group here");
+}
+
+TEST(UntrustedHdf5, DimensionsLargerThanTheFileAreRefusedBeforeAllocating) {
+  TempDir dir;
+  const auto path = crafted(dir, "huge.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T2");
+    H5Ldelete(trial, "raw", H5P_DEFAULT);
+    const hsize_t dims[2] = {hsize_t{1} << 40, 3};
+    write_doubles(trial, "raw", 2, dims);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(path), path.string() +
+                                   ": /subjects/S1/trials/T2/raw: dimensions 1099511627776 x 3 of 8-byte elements "
+                                   "need more than the file's " +
+                                   std::to_string(std::filesystem::file_size(path)) + " bytes");
+}
+
+TEST(UntrustedHdf5, VariableLengthDataWhereAFixedTypeIsExpectedIsRefused) {
+  TempDir dir;
+  const auto string = crafted(dir, "vlstring.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    H5Ldelete(trial, "t", H5P_DEFAULT);
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    const hsize_t n = 2;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t set = H5Dcreate2(trial, "t", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    const char* values[2] = {"0.0", "0.1"};
+    H5Dwrite(set, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(string), string.string() +
+                                     ": /subjects/S1/trials/T1/t: variable-length string; motionkit datasets hold "
+                                     "fixed-length strings");
+  const auto sequence = crafted(dir, "vlseq.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    H5Ldelete(trial, "raw", H5P_DEFAULT);
+    const hid_t type = H5Tvlen_create(H5T_IEEE_F64LE);
+    const hsize_t n = 20;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t set = H5Dcreate2(trial, "raw", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(sequence), sequence.string() +
+                                       ": /subjects/S1/trials/T1/raw: variable-length sequence type; datasets are "
+                                       "numbers, fixed-length strings or tables");
+  const auto attribute = crafted(dir, "vlattr.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S2/trials/T1");
+    H5Adelete(trial, "unit");
+    const hid_t type = H5Tvlen_create(H5T_NATIVE_INT);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    H5Aclose(H5Acreate2(trial, "unit", type, space, H5P_DEFAULT, H5P_DEFAULT));
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(attribute), attribute.string() +
+                                        ": /subjects/S2/trials/T1: attribute 'unit': variable-length sequence type; "
+                                        "attributes are numbers or strings");
+}
+
+TEST(UntrustedHdf5, TypesTheReaderDoesNotConvertAreRefused) {
+  TempDir dir;
+  const auto opaque = crafted(dir, "opaque.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    const hid_t type = H5Tcreate(H5T_OPAQUE, 4);
+    const hsize_t n = 2;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    H5Dclose(H5Dcreate2(trial, "blob", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(opaque), opaque.string() +
+                                     ": /subjects/S1/trials/T1/blob: opaque type; datasets are numbers, fixed-length "
+                                     "strings or tables");
+  const auto column = crafted(dir, "column.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    const hid_t text = H5Tcopy(H5T_C_S1);
+    H5Tset_size(text, H5T_VARIABLE);
+    const hid_t type = H5Tcreate(H5T_COMPOUND, 8 + sizeof(char*));
+    H5Tinsert(type, "onset_t", 0, H5T_IEEE_F64LE);
+    H5Tinsert(type, "method", 8, text);
+    const hsize_t n = 0;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    H5Dclose(H5Dcreate2(trial, "movements", type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT));
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Tclose(text);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(column), column.string() +
+                                     ": /subjects/S1/trials/T1/movements: column 'method': variable-length string; "
+                                     "table columns hold fixed-length strings");
+  const auto filtered = crafted(dir, "deflate.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    const hsize_t n = 20;
+    const hid_t create = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_chunk(create, 1, &n);
+    H5Pset_deflate(create, 6);
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    H5Dclose(H5Dcreate2(trial, "extra", H5T_IEEE_F64LE, space, H5P_DEFAULT, create, H5P_DEFAULT));
+    H5Sclose(space);
+    H5Pclose(create);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(filtered), filtered.string() +
+                                       ": /subjects/S1/trials/T1/extra: filter 'deflate' (id 1); motionkit datasets "
+                                       "are stored without filters");
+}
+
+TEST(UntrustedHdf5, ASecondHardLinkToAnObjectIsRefused) {
+  TempDir dir;
+  const auto path = crafted(dir, "cycle.h5", [](hid_t file) {
+    H5Lcreate_hard(file, "/subjects", file, "/subjects/S1/trials/T1/loop", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  EXPECT_EQ(input_error(path),
+            path.string() + ": /subjects/S1/trials/T1/loop: a second hard link to an object linked elsewhere in the file");
+}
+
+TEST(UntrustedHdf5, AReservedMetadataKeyIsRefused) {
+  TempDir dir;
+  const auto path = crafted(dir, "reserved.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T2");
+    H5Adelete(trial, "metadata_keys");
+    const hid_t type = H5Tcopy(H5T_C_S1);
+    H5Tset_size(type, H5T_VARIABLE);
+    const hsize_t n = 2;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t attr = H5Acreate2(trial, "metadata_keys", type, space, H5P_DEFAULT, H5P_DEFAULT);
+    const char* keys[2] = {"condition", "unit"};
+    H5Awrite(attr, type, keys);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Tclose(type);
+    H5Gclose(trial);
+  });
+  EXPECT_EQ(input_error(path), path.string() +
+                                   ": /subjects/S1/trials/T2: attribute 'metadata_keys': key 'unit' is reserved "
+                                   "(name, unit, source_file, source_columns, metadata_keys, subject, trial)");
+}
+
+TEST(UntrustedHdf5, AControlCharacterInANameIsRefusedAndEscapedInTheMessage) {
+  TempDir dir;
+  const auto path = crafted(dir, "escape.h5", [](hid_t file) {
+    H5Lmove(file, "/subjects/S1/trials/T2", file, "/subjects/S1/trials/T2\x1b]0;owned\x07", H5P_DEFAULT, H5P_DEFAULT);
+  });
+  const std::string want =
+      path.string() + ": /subjects/S1/trials/T2\\x1b]0;owned\\x07: link name holds a control character (motionkit "
+                      "writes them as %XX)";
+  EXPECT_EQ(input_error(path), want);
+  const test::CommandResult info = test::run_motionkit("info " + path.string(), dir.path());
+  EXPECT_EQ(info.exit_code, 2);
+  EXPECT_EQ(info.err.find('\x1b'), std::string::npos) << info.err;
+  EXPECT_NE(info.err.find("T2\\x1b]0;owned\\x07: link name holds a control character"), std::string::npos) << info.err;
+}
+
+}  // namespace
+}  // namespace motionkit
