@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <set>
 #include <string_view>
@@ -461,7 +462,82 @@ bool identity_of(const std::filesystem::path& path, FileIdentity& identity) {
   return true;
 }
 
+// Checks the global heap collection whose signature is at byte `at` of `in` (a file of
+// `file_size` bytes), as HDF5 1.10 decodes it (H5HG__cache_heap_deserialize, which trusts the
+// sizes): version 1, a size that fits the file, and objects (index u16, references u16, 4
+// reserved bytes, size u64, data padded to 8 bytes; index 0 is the free space, its size counting
+// its header) that tile the collection exactly, each index once.
+void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_size, const std::string& label) {
+  const std::string where = "global heap collection at byte " + std::to_string(at);
+  auto fail = [&](const std::string& rule) { throw InputError(printable(label) + ": " + where + ": " + rule); };
+  auto u64 = [](const unsigned char* p) {
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
+    return v;
+  };
+  unsigned char head[16];
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(at));
+  if (!in.read(reinterpret_cast<char*>(head), sizeof head)) fail("truncated");
+  if (head[4] != 1) fail("version " + std::to_string(head[4]) + "; HDF5 reads version 1");
+  const std::uint64_t size = u64(head + 8);
+  if (size < 16 || size > file_size - at) {
+    fail("size " + std::to_string(size) + " runs past the end of the file (" + std::to_string(file_size) + " bytes)");
+  }
+  std::vector<unsigned char> bytes(static_cast<size_t>(size));
+  in.seekg(static_cast<std::streamoff>(at));
+  if (!in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(size))) fail("truncated");
+  std::set<unsigned> indices;
+  std::uint64_t p = 16;
+  while (p < size) {
+    if (size - p < 16) break;  // a tail too small for an object header is free space
+    const unsigned index = bytes[p] | bytes[p + 1] << 8;
+    const std::uint64_t object = u64(bytes.data() + p + 8);
+    const std::string rule = "object " + std::to_string(index) + " at byte " + std::to_string(at + p);
+    std::uint64_t need = object;
+    if (index != 0) {
+      if (object > size - p - 16) fail(rule + " of " + std::to_string(object) + " bytes overruns the collection");
+      need = 16 + (object + 7) / 8 * 8;
+    }
+    if (need < 16 || need > size - p) fail(rule + ": " + std::to_string(need) + " bytes overrun the collection");
+    if (!indices.insert(index).second) fail(rule + ": index used twice");
+    p += need;
+  }
+}
+
 }  // namespace
+
+void check_global_heaps(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // H5Fopen reports it
+  std::error_code ec;
+  const std::uint64_t file_size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  static const char signature[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
+  constexpr size_t kBlock = size_t{4} << 20;
+  std::vector<char> block(kBlock + sizeof signature);
+  std::vector<std::uint64_t> found;
+  std::uint64_t offset = 0;  // file offset of block[0]
+  size_t kept = 0;           // bytes carried over from the previous block
+  while (true) {
+    in.read(block.data() + kept, static_cast<std::streamsize>(kBlock));
+    const size_t got = static_cast<size_t>(in.gcount()), have = kept + got;
+    if (have >= sizeof signature) {
+      const std::string_view view(block.data(), have);
+      for (size_t at = view.find(std::string_view(signature, sizeof signature)); at != std::string_view::npos;
+           at = view.find(std::string_view(signature, sizeof signature), at + 1)) {
+        found.push_back(offset + at);
+      }
+    }
+    if (got == 0 || !in) break;
+    kept = std::min(have, sizeof signature - 1);
+    std::memmove(block.data(), block.data() + have - kept, kept);
+    offset += have - kept;
+  }
+  std::sort(found.begin(), found.end());
+  found.erase(std::unique(found.begin(), found.end()), found.end());
+  for (std::uint64_t at : found) check_collection(in, at, file_size, path.string());
+}
 
 std::string printable(const std::string& text) {
   static const char hex[] = "0123456789abcdef";
@@ -489,13 +565,16 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
   walker.attributes(root.get(), "/");
 }
 
+bool passed_before(const std::filesystem::path& path) {
+  FileIdentity identity;
+  if (!identity_of(path, identity)) return false;
+  const std::lock_guard lock(checked_mutex);
+  return checked.count(identity) > 0;
+}
+
 void check_untrusted_file(hid_t file, const std::filesystem::path& path) {
   FileIdentity identity;
   const bool known = identity_of(path, identity);
-  if (known) {
-    const std::lock_guard lock(checked_mutex);
-    if (checked.count(identity)) return;
-  }
   std::error_code ec;
   const std::uint64_t size = std::filesystem::file_size(path, ec);
   Walker(file, path.string(), ec ? 0 : size).walk_root();

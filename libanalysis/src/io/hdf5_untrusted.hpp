@@ -17,6 +17,17 @@ namespace motionkit::detail {
 // name from a file cannot reach a terminal as an escape sequence.
 std::string printable(const std::string& text);
 
+// Whether `path` (the same device, inode, size and modification time) passed
+// check_untrusted_file earlier in this process: the checks below are then skipped.
+bool passed_before(const std::filesystem::path& path);
+
+// Checks, from the bytes of `path` and before HDF5 opens it, every global heap collection
+// (where variable-length strings live; each place the signature "GCOL", version 1, occurs):
+// its size within the file and its objects tiling it exactly. HDF5 1.10.8 trusts these sizes
+// and reads out of bounds. Throws InputError "<path>: global heap collection at byte N: <rule>".
+// Reads the whole file once.
+void check_global_heaps(const std::filesystem::path& path);
+
 // Checks the attributes of the root group of the open file `file` (of `file_size` bytes), the
 // only part read to tell a motionkit file from another HDF5 file. Throws InputError
 // "<label>: /: <attribute>: <rule>".
@@ -29,7 +40,7 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
 // attribute's datatype and dataspace (against the file's size), the trial metadata keys, and
 // that no link, attribute or table column name holds a control character. Throws InputError
 // "<path>: <object path>: <rule>" for the first rule broken. A file that passed is remembered
-// (by device, inode, size and modification time) and not walked again in this process.
+// (passed_before).
 void check_untrusted_file(hid_t file, const std::filesystem::path& path);
 
 }  // namespace motionkit::detail
