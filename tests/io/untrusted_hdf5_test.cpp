@@ -7,6 +7,8 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <string>
 
@@ -283,6 +285,33 @@ TEST(UntrustedHdf5, TypesTheReaderDoesNotConvertAreRefused) {
   EXPECT_EQ(input_error(filtered), filtered.string() +
                                        ": /subjects/S1/trials/T1/extra: filter 'deflate' (id 1); motionkit datasets "
                                        "are stored without filters");
+}
+
+TEST(UntrustedHdf5, GlobalHeapObjectSizesAreCheckedBeforeHdf5ReadsThem) {
+  // HDF5 1.10.8 decodes a global heap collection trusting each object's size: one too large
+  // sends it past the collection (a segfault at `format`, the first string read).
+  TempDir dir;
+  const auto path = dir / "heap.h5";
+  write_valid(path);
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  const size_t collection = bytes.find(std::string("GCOL\x01\0\0\0", 8));
+  ASSERT_NE(collection, std::string::npos);
+  const size_t object = collection + 16;
+  const unsigned index = static_cast<unsigned char>(bytes[object]) | static_cast<unsigned char>(bytes[object + 1]) << 8;
+  bytes[object + 13] = '\x01';  // size += 2^40
+  std::uint64_t size = 0;
+  for (int i = 7; i >= 0; --i) size = size << 8 | static_cast<unsigned char>(bytes[object + 8 + i]);
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  EXPECT_EQ(input_error(path), path.string() + ": global heap collection at byte " + std::to_string(collection) +
+                                   ": object " + std::to_string(index) + " at byte " + std::to_string(object) + " of " +
+                                   std::to_string(size) + " bytes overruns the collection");
 }
 
 TEST(UntrustedHdf5, ASecondHardLinkToAnObjectIsRefused) {

@@ -76,6 +76,10 @@ class Walker {
   [[noreturn]] void fail(const std::string& where, const std::string& rule) const {
     throw InputError(printable(label_) + ": " + printable(where) + ": " + rule);
   }
+  // For a call HDF5 failed on: the file's metadata is damaged.
+  [[noreturn]] void damaged(const std::string& where, const std::string& rule) const {
+    throw DamagedHdf5(printable(label_) + ": " + printable(where) + ": " + rule);
+  }
 
   void attributes(hid_t object, const std::string& where) {
     std::vector<std::string> names;
@@ -87,15 +91,15 @@ class Walker {
           return 0;
         },
         &names);
-    if (status < 0) fail(where, "its attributes cannot be listed (damaged object header)");
+    if (status < 0) damaged(where, "its attributes cannot be listed (damaged object header)");
     for (const auto& name : names) attribute(object, where, name);
   }
 
   void walk_root() {
     Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
-    if (!root.valid()) fail("/", "the root group cannot be opened");
+    if (!root.valid()) damaged("/", "the root group cannot be opened");
     ObjectFacts facts;
-    if (!object_facts(file_, "/", facts)) fail("/", "the root group cannot be read");
+    if (!object_facts(file_, "/", facts)) damaged("/", "the root group cannot be read");
     seen_.insert(facts.key);
     group(root.get(), "", Role::root, 0);
   }
@@ -108,9 +112,9 @@ class Walker {
     const std::string at = where + ": attribute '" + name + "'";
     if (has_control(name)) fail(at, "name holds a control character");
     Hdf5Handle attr(H5Aopen(object, name.c_str(), H5P_DEFAULT), H5Aclose);
-    if (!attr.valid()) fail(at, "cannot be opened (damaged attribute message)");
+    if (!attr.valid()) damaged(at, "cannot be opened (damaged attribute message)");
     Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
-    if (!type.valid()) fail(at, "its datatype cannot be read");
+    if (!type.valid()) damaged(at, "its datatype cannot be read");
     const H5T_class_t cls = H5Tget_class(type.get());
     if (cls == H5T_STRING) {
       if (H5Tis_variable_str(type.get()) <= 0) string_size(type.get(), at);
@@ -168,7 +172,7 @@ class Walker {
   // Checks a dataspace: simple (rank ≤ max_rank), scalar or null; elements × element_size
   // within the file's size. Returns the rank (0 for scalar and null).
   int extent(hid_t space, const std::string& at, int max_rank, size_t element_size) const {
-    if (space < 0) fail(at, "its dataspace cannot be read");
+    if (space < 0) damaged(at, "its dataspace cannot be read");
     const H5S_class_t cls = H5Sget_simple_extent_type(space);
     if (cls == H5S_NULL || cls == H5S_SCALAR) return 0;
     if (cls != H5S_SIMPLE) fail(at, "dataspace of unknown kind");
@@ -214,7 +218,7 @@ class Walker {
       if (name.empty()) fail(at + ": column " + std::to_string(i), "has no name");
       if (has_control(name)) fail(column, "name holds a control character");
       Hdf5Handle member(H5Tget_member_type(type, static_cast<unsigned>(i)), H5Tclose);
-      if (!member.valid()) fail(column, "its datatype cannot be read");
+      if (!member.valid()) damaged(column, "its datatype cannot be read");
       const H5T_class_t member_class = H5Tget_class(member.get());
       if (member_class == H5T_FLOAT || member_class == H5T_INTEGER) {
         number(member.get(), column);
@@ -232,17 +236,17 @@ class Walker {
   // Checks a dataset and returns its rank and datatype class.
   std::pair<int, H5T_class_t> dataset(hid_t group, const std::string& link, const std::string& where) {
     Hdf5Handle set(H5Dopen2(group, link.c_str(), H5P_DEFAULT), H5Dclose);
-    if (!set.valid()) fail(where, "dataset cannot be opened (damaged object header)");
+    if (!set.valid()) damaged(where, "dataset cannot be opened (damaged object header)");
     attributes(set.get(), where);
     Hdf5Handle type(H5Dget_type(set.get()), H5Tclose);
-    if (!type.valid()) fail(where, "its datatype cannot be read");
+    if (!type.valid()) damaged(where, "its datatype cannot be read");
     dataset_type(type.get(), where);
     const H5T_class_t cls = H5Tget_class(type.get());
     const size_t element = H5Tget_size(type.get());
     Hdf5Handle space(H5Dget_space(set.get()), H5Sclose);
     const int rank = extent(space.get(), where, cls == H5T_COMPOUND ? 1 : kMaxRank, element);
     Hdf5Handle create(H5Dget_create_plist(set.get()), H5Pclose);
-    if (!create.valid()) fail(where, "its creation properties cannot be read");
+    if (!create.valid()) damaged(where, "its creation properties cannot be read");
     const int filters = H5Pget_nfilters(create.get());
     if (filters != 0) {
       std::string name = "unreadable";
@@ -281,7 +285,7 @@ class Walker {
   void soft_link(hid_t group, const std::string& link, const std::string& where, size_t size) {
     if (size == 0 || size > kMaxSoftTarget) fail(where, "soft link with a target of " + std::to_string(size) + " bytes");
     std::string target(size, '\0');
-    if (H5Lget_val(group, link.c_str(), target.data(), size, H5P_DEFAULT) < 0) fail(where, "soft link cannot be read");
+    if (H5Lget_val(group, link.c_str(), target.data(), size, H5P_DEFAULT) < 0) damaged(where, "soft link cannot be read");
     target.resize(strnlen(target.c_str(), size));
     const std::string shown = "soft link to '" + printable(target) + "'";
     if (target.empty() || target.front() == '/') fail(where, shown + " leaves its group; soft links are never followed out of it");
@@ -385,7 +389,7 @@ class Walker {
           return 0;
         },
         &links);
-    if (status < 0) fail(where.empty() ? "/" : where, "its links cannot be listed (damaged group)");
+    if (status < 0) damaged(where.empty() ? "/" : where, "its links cannot be listed (damaged group)");
     for (const auto& link : links) {
       const std::string at = where + "/" + link.name;
       if (budget_-- == 0) fail(at, "more objects than the file's size allows");
@@ -408,13 +412,13 @@ class Walker {
       }
       if (link.type == H5L_TYPE_SOFT) {
         H5L_info_t info;
-        if (H5Lget_info(handle, link.name.c_str(), &info, H5P_DEFAULT) < 0) fail(at, "link cannot be read");
+        if (H5Lget_info(handle, link.name.c_str(), &info, H5P_DEFAULT) < 0) damaged(at, "link cannot be read");
         soft_link(handle, link.name, at, info.u.val_size);
       } else if (link.type != H5L_TYPE_HARD) {
         fail(at, "user-defined link (type " + std::to_string(static_cast<int>(link.type)) + "); never followed");
       }
       ObjectFacts facts;
-      if (!object_facts(handle, link.name.c_str(), facts)) fail(at, "object cannot be read (damaged object header)");
+      if (!object_facts(handle, link.name.c_str(), facts)) damaged(at, "object cannot be read (damaged object header)");
       const Role role_here = child_role(role, link.name);
       expect_kind(at, facts.type, role_here);
       if (link.type == H5L_TYPE_SOFT) {
@@ -425,7 +429,7 @@ class Walker {
       if (!seen_.insert(facts.key).second) fail(at, "a second hard link to an object linked elsewhere in the file");
       if (facts.type == H5O_TYPE_GROUP) {
         Hdf5Handle child(H5Gopen2(handle, link.name.c_str(), H5P_DEFAULT), H5Gclose);
-        if (!child.valid()) fail(at, "group cannot be opened (damaged object header)");
+        if (!child.valid()) damaged(at, "group cannot be opened (damaged object header)");
         group(child.get(), at, role_here, depth + 1);
         continue;
       }
@@ -505,38 +509,75 @@ void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_si
   }
 }
 
+// Checks the local heap (link names of a group) whose signature is at byte `at`, when its data
+// segment follows its 32-byte prefix (as HDF5 writes it): HDF5 1.10.8 reads prefix and data in
+// one piece of 32 + size bytes, and a size near 2^64 wraps that sum into a heap overflow. Local
+// heaps whose data lies elsewhere are read with a size HDF5 checks against the file.
+void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, std::uint64_t file_size,
+                      const std::string& label) {
+  unsigned char head[32];
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(at));
+  if (!in.read(reinterpret_cast<char*>(head), sizeof head)) return;  // too short to be one HDF5 reads
+  auto u64 = [](const unsigned char* p) {
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
+    return v;
+  };
+  const std::uint64_t size = u64(head + 8), free_list = u64(head + 16), data = u64(head + 24);
+  if (at < base || data != at - base + 32) return;
+  const std::string where = "local heap at byte " + std::to_string(at);
+  if (size > file_size - at - 32) {
+    throw InputError(printable(label) + ": " + where + ": data segment of " + std::to_string(size) +
+                     " bytes runs past the end of the file (" + std::to_string(file_size) + " bytes)");
+  }
+  if (free_list != 1 && (free_list > size || size - free_list < 16)) {
+    throw InputError(printable(label) + ": " + where + ": free list at offset " + std::to_string(free_list) +
+                     " outside its data segment of " + std::to_string(size) + " bytes");
+  }
+}
+
 }  // namespace
 
-void check_global_heaps(const std::filesystem::path& path) {
+void check_heaps(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return;  // H5Fopen reports it
   std::error_code ec;
   const std::uint64_t file_size = std::filesystem::file_size(path, ec);
   if (ec) return;
-  static const char signature[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
+  static const char global[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
+  static const char local[8] = {'H', 'E', 'A', 'P', 0, 0, 0, 0};
+  static const char superblock[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
+  const std::string_view signatures[3] = {{global, 8}, {local, 8}, {superblock, 8}};
   constexpr size_t kBlock = size_t{4} << 20;
-  std::vector<char> block(kBlock + sizeof signature);
-  std::vector<std::uint64_t> found;
+  std::vector<char> block(kBlock + 8);
+  std::vector<std::uint64_t> found[3];
   std::uint64_t offset = 0;  // file offset of block[0]
   size_t kept = 0;           // bytes carried over from the previous block
   while (true) {
     in.read(block.data() + kept, static_cast<std::streamsize>(kBlock));
     const size_t got = static_cast<size_t>(in.gcount()), have = kept + got;
-    if (have >= sizeof signature) {
-      const std::string_view view(block.data(), have);
-      for (size_t at = view.find(std::string_view(signature, sizeof signature)); at != std::string_view::npos;
-           at = view.find(std::string_view(signature, sizeof signature), at + 1)) {
-        found.push_back(offset + at);
+    const std::string_view view(block.data(), have);
+    for (int k = 0; k < 3; ++k) {
+      for (size_t at = view.find(signatures[k]); at != std::string_view::npos; at = view.find(signatures[k], at + 1)) {
+        found[k].push_back(offset + at);
       }
     }
     if (got == 0 || !in) break;
-    kept = std::min(have, sizeof signature - 1);
+    kept = std::min<size_t>(have, 7);
     std::memmove(block.data(), block.data() + have - kept, kept);
     offset += have - kept;
   }
-  std::sort(found.begin(), found.end());
-  found.erase(std::unique(found.begin(), found.end()), found.end());
-  for (std::uint64_t at : found) check_collection(in, at, file_size, path.string());
+  // HDF5 addresses count from the superblock: the first signature at 0, 512, 1024, 2048, ...
+  std::uint64_t base = 0;
+  for (std::uint64_t at : found[2]) {
+    if (at == 0 || (at >= 512 && (at & (at - 1)) == 0)) {
+      base = at;
+      break;
+    }
+  }
+  for (std::uint64_t at : found[0]) check_collection(in, at, file_size, path.string());
+  for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, path.string());
 }
 
 std::string printable(const std::string& text) {
@@ -561,7 +602,7 @@ std::string printable(const std::string& text) {
 void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size) {
   Hdf5Handle root(H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose);
   Walker walker(file, label, file_size);
-  if (!root.valid()) walker.fail("/", "the root group cannot be opened");
+  if (!root.valid()) walker.damaged("/", "the root group cannot be opened");
   walker.attributes(root.get(), "/");
 }
 

@@ -11,7 +11,17 @@
 #include <filesystem>
 #include <string>
 
+#include "motionkit/core/error.hpp"
+
 namespace motionkit::detail {
+
+// The InputError for a file whose metadata HDF5 failed to decode. HDF5 1.10.8 can keep a
+// half-decoded attribute message of such a file in its metadata cache and crash when the file
+// is closed (docs/reliability.md, "Untrusted HDF5 input"): the opener leaves it open.
+class DamagedHdf5 : public InputError {
+ public:
+  using InputError::InputError;
+};
 
 // `text` with every byte < 0x20 and 0x7f written as \xNN and backslashes as \\, so that a
 // name from a file cannot reach a terminal as an escape sequence.
@@ -21,12 +31,13 @@ std::string printable(const std::string& text);
 // check_untrusted_file earlier in this process: the checks below are then skipped.
 bool passed_before(const std::filesystem::path& path);
 
-// Checks, from the bytes of `path` and before HDF5 opens it, every global heap collection
-// (where variable-length strings live; each place the signature "GCOL", version 1, occurs):
-// its size within the file and its objects tiling it exactly. HDF5 1.10.8 trusts these sizes
-// and reads out of bounds. Throws InputError "<path>: global heap collection at byte N: <rule>".
-// Reads the whole file once.
-void check_global_heaps(const std::filesystem::path& path);
+// Checks, from the bytes of `path` and before HDF5 opens it, the heaps HDF5 1.10.8 decodes
+// trusting their sizes: every global heap collection (where variable-length strings live;
+// wherever the signature "GCOL", version 1, occurs) must fit the file with its objects tiling it
+// exactly, and every local heap ("HEAP", version 0: a group's link names) stored with its data
+// must fit the file. Throws InputError "<path>: global heap collection at byte N: <rule>" (or
+// "local heap at byte N"). Reads the whole file once.
+void check_heaps(const std::filesystem::path& path);
 
 // Checks the attributes of the root group of the open file `file` (of `file_size` bytes), the
 // only part read to tell a motionkit file from another HDF5 file. Throws InputError
