@@ -5,11 +5,19 @@
 
 #include <hdf5.h>
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
+#include <thread>
+#include <chrono>
 #include <functional>
+#include <set>
 #include <string>
 
 #include "motionkit/core/error.hpp"
@@ -358,6 +366,68 @@ TEST(UntrustedHdf5, AControlCharacterInANameIsRefusedAndEscapedInTheMessage) {
   EXPECT_EQ(info.exit_code, 2);
   EXPECT_EQ(info.err.find('\x1b'), std::string::npos) << info.err;
   EXPECT_NE(info.err.find("T2\\x1b]0;owned\\x07: link name holds a control character"), std::string::npos) << info.err;
+}
+
+// How `motionkit info <path>` ended in a child process: "exit N", "signal N" or "hang" (still
+// running after `timeout`, then killed). Sanitizers let signals through; no core file.
+std::string run_info(const std::filesystem::path& path, std::chrono::seconds timeout) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const rlimit no_core{0, 0};
+    setrlimit(RLIMIT_CORE, &no_core);
+    setenv("ASAN_OPTIONS", "handle_segv=0:handle_sigbus=0:handle_abort=0:detect_leaks=0", 1);
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
+    execl(MOTIONKIT_BINARY, MOTIONKIT_BINARY, "info", path.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid < 0) return "fork failed";
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return "hang";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (WIFSIGNALED(status)) return "signal " + std::to_string(WTERMSIG(status));
+  return "exit " + std::to_string(WEXITSTATUS(status));
+}
+
+// Inputs that crash or hang libhdf5 itself despite the checks (docs/reliability.md, "Known
+// crashes"). This passes while each still does, and fails once one no longer does (a newer
+// HDF5, or a check that now catches it): that input then belongs with the regressions above.
+TEST(UntrustedHdf5KnownCrashes, EachStillCrashesOrHangsHdf5) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "known crashes are checked in a build without sanitizers: the sanitizer's allocator changes how "
+                  "libhdf5's out-of-bounds accesses end";
+#endif
+  const std::filesystem::path folder = std::filesystem::path(MOTIONKIT_TEST_DATA) / "hdf5_known_crashes";
+  std::ifstream list(folder / "known_crashes.tsv");
+  ASSERT_TRUE(list) << folder / "known_crashes.tsv";
+  std::string line;
+  std::getline(list, line);  // header
+  std::set<std::string> listed;
+  while (std::getline(list, line)) {
+    if (line.empty()) continue;
+    std::istringstream fields(line);
+    std::string file, expect;
+    std::getline(fields, file, '\t');
+    std::getline(fields, expect, '\t');
+    listed.insert(file);
+    ASSERT_TRUE(expect == "crash" || expect == "hang") << file << ": expect '" << expect << "'";
+    const std::string outcome = run_info(folder / file, std::chrono::seconds(expect == "hang" ? 20 : 60));
+    const bool still = expect == "hang" ? outcome == "hang" : outcome.rfind("signal ", 0) == 0;
+    EXPECT_TRUE(still) << file << ": no longer crashes: move it to the regression corpus (motionkit info: " << outcome
+                       << "; expected a " << expect << ")";
+  }
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.path().extension() == ".h5") {
+      EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " is not in known_crashes.tsv";
+    }
+  }
+  EXPECT_FALSE(listed.empty());
 }
 
 }  // namespace
