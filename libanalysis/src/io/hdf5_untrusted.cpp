@@ -98,13 +98,74 @@ class Walker {
   void walk_root() {
     Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
     if (!root.valid()) damaged("/", "the root group cannot be opened");
+    Hdf5Handle create(H5Fget_create_plist(file_), H5Pclose);
+    hsize_t userblock = 0;
+    if (create.valid()) H5Pget_userblock(create.get(), &userblock);
+    base_ = userblock;
+    bytes_.open(label_, std::ios::binary);
     ObjectFacts facts;
     if (!object_facts(file_, "/", facts)) damaged("/", "the root group cannot be read");
     seen_.insert(facts.key);
+    symbol_table(facts, "/");
     group(root.get(), "", Role::root, 0);
   }
 
  private:
+  // The addresses in the symbol table message of a group's version 1 object header (the
+  // layout motionkit writes), read from the file's bytes: HDF5 1.10.8 reads a local heap at an
+  // address near 2^64 through its metadata accumulator with a wrapped bound (a wild memcpy).
+  // Headers of version 2 ("OHDR") are left to HDF5.
+  void symbol_table(const ObjectFacts& facts, const std::string& where) {
+    std::uint64_t address = 0;
+    std::memcpy(&address, facts.key.bytes.data(), std::min(sizeof address, facts.key.bytes.size()));
+    unsigned char prefix[16];
+    if (!read_at(base_ + address, prefix, sizeof prefix) || prefix[0] != 1) return;
+    const unsigned messages = prefix[2] | prefix[3] << 8;
+    std::vector<std::pair<std::uint64_t, std::uint64_t>> chunks = {{base_ + address + 16, u32(prefix + 8)}};
+    unsigned seen = 0;
+    for (size_t c = 0; c < chunks.size() && c < 64 && seen < messages; ++c) {
+      const auto [start, length] = chunks[c];
+      if (length > file_size_) return;
+      std::vector<unsigned char> chunk(static_cast<size_t>(length));
+      if (!read_at(start, chunk.data(), chunk.size())) return;
+      for (size_t at = 0; at + 8 <= chunk.size() && seen < messages; ++seen) {
+        const unsigned type = chunk[at] | chunk[at + 1] << 8, size = chunk[at + 2] | chunk[at + 3] << 8;
+        if (size > chunk.size() - at - 8) return;
+        const unsigned char* data = chunk.data() + at + 8;
+        if (type == 0x10 && size >= 16) chunks.emplace_back(base_ + u64(data), u64(data + 8));
+        if (type == 0x11 && size >= 16) {
+          const std::uint64_t btree = u64(data), heap = u64(data + 8);
+          if (btree >= file_size_ || heap >= file_size_ || file_size_ - heap < 32 + base_) {
+            fail(where, "symbol table message points past the end of the file (B-tree at " + std::to_string(btree) +
+                            ", local heap at " + std::to_string(heap) + "; the file has " + std::to_string(file_size_) +
+                            " bytes)");
+          }
+        }
+        at += 8 + size;
+      }
+    }
+  }
+
+  static std::uint64_t u64(const unsigned char* p) {
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
+    return v;
+  }
+  static std::uint32_t u32(const unsigned char* p) { return p[0] | p[1] << 8 | p[2] << 16 | std::uint32_t{p[3]} << 24; }
+
+  bool read_at(std::uint64_t at, unsigned char* out, size_t size) {
+    if (!bytes_ || at > file_size_ || size > file_size_ - at) {
+      bytes_.clear();
+      return false;
+    }
+    bytes_.seekg(static_cast<std::streamoff>(at));
+    if (!bytes_.read(reinterpret_cast<char*>(out), static_cast<std::streamsize>(size))) {
+      bytes_.clear();
+      return false;
+    }
+    return true;
+  }
+
   // Checks one attribute: a name without control characters; a number (IEEE float, standard
   // integer) or a string (fixed length up to kMaxStringBytes, or variable length); scalar or
   // rank 1; no more elements than the file could store.
@@ -273,7 +334,15 @@ class Walker {
       if (bytes > kMaxChunkBytes) {
         fail(where, "chunks of more than " + std::to_string(kMaxChunkBytes >> 20) + " MiB");
       }
-    } else if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT) {
+    } else if (layout == H5D_CONTIGUOUS) {
+      const haddr_t offset = H5Dget_offset(set.get());
+      const hssize_t points = H5Sget_simple_extent_npoints(space.get());
+      const std::uint64_t bytes = points > 0 ? static_cast<std::uint64_t>(points) * element : 0;
+      if (offset != HADDR_UNDEF && bytes && (offset > file_size_ || bytes > file_size_ - offset)) {
+        fail(where, "data at byte " + std::to_string(offset) + " of " + std::to_string(bytes) +
+                        " bytes runs past the end of the file (" + std::to_string(file_size_) + " bytes)");
+      }
+    } else if (layout != H5D_COMPACT) {
       fail(where, layout == H5D_VIRTUAL ? "virtual dataset (data from other datasets or files); never read"
                                         : "unknown storage layout");
     }
@@ -428,6 +497,7 @@ class Walker {
       }
       if (!seen_.insert(facts.key).second) fail(at, "a second hard link to an object linked elsewhere in the file");
       if (facts.type == H5O_TYPE_GROUP) {
+        symbol_table(facts, at);
         Hdf5Handle child(H5Gopen2(handle, link.name.c_str(), H5P_DEFAULT), H5Gclose);
         if (!child.valid()) damaged(at, "group cannot be opened (damaged object header)");
         group(child.get(), at, role_here, depth + 1);
@@ -449,6 +519,8 @@ class Walker {
   std::string label_;
   std::uint64_t file_size_;
   std::uint64_t budget_;  // links the walk may still visit: bounded by the file's size
+  std::uint64_t base_ = 0;  // where HDF5's addresses count from (the user block's size)
+  std::ifstream bytes_;     // the file, for the structures HDF5 does not bound itself
   std::set<ObjectKey> seen_;
 };
 
