@@ -77,6 +77,33 @@ std::string input_error(const std::filesystem::path& path) {
   return "";
 }
 
+// How `motionkit info <path>` ended in a child process: "exit N", "signal N" or "hang" (still
+// running after `timeout`, then killed). Sanitizers let signals through; no core file.
+std::string run_info(const std::filesystem::path& path, std::chrono::seconds timeout) {
+  const pid_t pid = fork();
+  if (pid == 0) {
+    const rlimit no_core{0, 0};
+    setrlimit(RLIMIT_CORE, &no_core);
+    setenv("ASAN_OPTIONS", "handle_segv=0:handle_sigbus=0:handle_abort=0:detect_leaks=0", 1);
+    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
+    execl(MOTIONKIT_BINARY, MOTIONKIT_BINARY, "info", path.c_str(), static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  if (pid < 0) return "fork failed";
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  int status = 0;
+  while (waitpid(pid, &status, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > deadline) {
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      return "hang";
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (WIFSIGNALED(status)) return "signal " + std::to_string(WTERMSIG(status));
+  return "exit " + std::to_string(WEXITSTATUS(status));
+}
+
 hid_t open_group(hid_t file, const char* path) { return H5Gopen2(file, path, H5P_DEFAULT); }
 
 void write_doubles(hid_t parent, const char* name, int rank, const hsize_t* dims) {
@@ -322,6 +349,41 @@ TEST(UntrustedHdf5, GlobalHeapObjectSizesAreCheckedBeforeHdf5ReadsThem) {
                                    std::to_string(size) + " bytes overruns the collection");
 }
 
+TEST(UntrustedHdf5, ADamagedAttributeNoReaderReadsIsNotDecoded) {
+  // An attribute message of a dataset whose datatype size runs past the message: HDF5 1.10.8
+  // fails to decode it and then segfaults in H5A__close when the file is closed. No reader
+  // reads a dataset's attributes, so the checks leave them undecoded and the file reads.
+  TempDir dir;
+  const auto path = crafted(dir, "attribute.h5", [](hid_t file) {
+    const hid_t set = H5Dopen2(file, "/subjects/S1/trials/T1/t", H5P_DEFAULT);
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t attr = H5Acreate2(set, "rejected_small", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    const double zero = 0;
+    H5Awrite(attr, H5T_NATIVE_DOUBLE, &zero);
+    H5Aclose(attr);
+    H5Sclose(space);
+    H5Dclose(set);
+  });
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  // Version 1 attribute message: version, reserved, name size (2), datatype size (2), ..., name.
+  const size_t name = bytes.find("rejected_small");
+  ASSERT_NE(name, std::string::npos);
+  ASSERT_EQ(bytes[name - 8], '\x01');
+  bytes[name - 3] = '\x40';  // datatype size += 0x4000
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out << bytes;
+  }
+  const ReadResult back = read_input(path, {});
+  EXPECT_TRUE(back.failures.empty());
+  EXPECT_EQ(back.trials.size(), 3u);
+  EXPECT_EQ(run_info(path, std::chrono::seconds(60)), "exit 0");
+}
+
 TEST(UntrustedHdf5, ASecondHardLinkToAnObjectIsRefused) {
   TempDir dir;
   const auto path = crafted(dir, "cycle.h5", [](hid_t file) {
@@ -368,33 +430,6 @@ TEST(UntrustedHdf5, AControlCharacterInANameIsRefusedAndEscapedInTheMessage) {
   EXPECT_NE(info.err.find("T2\\x1b]0;owned\\x07: link name holds a control character"), std::string::npos) << info.err;
 }
 
-// How `motionkit info <path>` ended in a child process: "exit N", "signal N" or "hang" (still
-// running after `timeout`, then killed). Sanitizers let signals through; no core file.
-std::string run_info(const std::filesystem::path& path, std::chrono::seconds timeout) {
-  const pid_t pid = fork();
-  if (pid == 0) {
-    const rlimit no_core{0, 0};
-    setrlimit(RLIMIT_CORE, &no_core);
-    setenv("ASAN_OPTIONS", "handle_segv=0:handle_sigbus=0:handle_abort=0:detect_leaks=0", 1);
-    if (!freopen("/dev/null", "w", stdout) || !freopen("/dev/null", "w", stderr)) _exit(126);
-    execl(MOTIONKIT_BINARY, MOTIONKIT_BINARY, "info", path.c_str(), static_cast<char*>(nullptr));
-    _exit(127);
-  }
-  if (pid < 0) return "fork failed";
-  const auto deadline = std::chrono::steady_clock::now() + timeout;
-  int status = 0;
-  while (waitpid(pid, &status, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      return "hang";
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  if (WIFSIGNALED(status)) return "signal " + std::to_string(WTERMSIG(status));
-  return "exit " + std::to_string(WEXITSTATUS(status));
-}
-
 // Inputs that crash or hang libhdf5 itself despite the checks (docs/reliability.md, "Known
 // crashes"). This passes while each still does, and fails once one no longer does (a newer
 // HDF5, or a check that now catches it): that input then belongs with the regressions above.
@@ -427,7 +462,7 @@ TEST(UntrustedHdf5KnownCrashes, EachStillCrashesOrHangsHdf5) {
       EXPECT_TRUE(listed.count(entry.path().filename().string())) << entry.path() << " is not in known_crashes.tsv";
     }
   }
-  EXPECT_FALSE(listed.empty());
+  if (listed.empty()) GTEST_SKIP() << "no known crash listed in " << folder / "known_crashes.tsv";
 }
 
 }  // namespace

@@ -298,7 +298,6 @@ class Walker {
   std::pair<int, H5T_class_t> dataset(hid_t group, const std::string& link, const std::string& where) {
     Hdf5Handle set(H5Dopen2(group, link.c_str(), H5P_DEFAULT), H5Dclose);
     if (!set.valid()) damaged(where, "dataset cannot be opened (damaged object header)");
-    attributes(set.get(), where);
     Hdf5Handle type(H5Dget_type(set.get()), H5Tclose);
     if (!type.valid()) damaged(where, "its datatype cannot be read");
     dataset_type(type.get(), where);
@@ -447,7 +446,9 @@ class Walker {
 
   void group(hid_t handle, const std::string& where, Role role, int depth) {
     if (depth > kMaxDepth) fail(where, "groups nested deeper than " + std::to_string(kMaxDepth));
-    attributes(handle, where.empty() ? "/" : where);
+    // Attributes are decoded only where the readers read them: decoding a damaged attribute
+    // message can leave HDF5 1.10.8 crashing when the file is closed (docs/reliability.md).
+    if (role == Role::root || role == Role::subject || role == Role::trial) attributes(handle, where.empty() ? "/" : where);
     if (role == Role::trial) metadata(handle, where);
     std::vector<Link> links;
     hsize_t index = 0;
