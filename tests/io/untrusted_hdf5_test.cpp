@@ -452,7 +452,7 @@ TEST(UntrustedHdf5KnownCrashes, EachStillCrashesOrHangsHdf5) {
     std::getline(fields, expect, '\t');
     listed.insert(file);
     ASSERT_TRUE(expect == "crash" || expect == "hang") << file << ": expect '" << expect << "'";
-    const std::string outcome = run_info(folder / file, std::chrono::seconds(expect == "hang" ? 20 : 60));
+    const std::string outcome = run_info(folder / file, std::chrono::seconds(expect == "hang" ? 10 : 60));
     const bool still = expect == "hang" ? outcome == "hang" : outcome.rfind("signal ", 0) == 0;
     EXPECT_TRUE(still) << file << ": no longer crashes: move it to the regression corpus (motionkit info: " << outcome
                        << "; expected a " << expect << ")";

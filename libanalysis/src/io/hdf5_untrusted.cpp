@@ -81,18 +81,25 @@ class Walker {
     throw DamagedHdf5(printable(label_) + ": " + printable(where) + ": " + rule);
   }
 
-  void attributes(hid_t object, const std::string& where) {
-    std::vector<std::string> names;
-    hsize_t index = 0;
-    const herr_t status = H5Aiterate2(
-        object, H5_INDEX_NAME, H5_ITER_INC, &index,
-        [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
-          static_cast<std::vector<std::string>*>(out)->emplace_back(name);
-          return 0;
-        },
-        &names);
-    if (status < 0) damaged(where, "its attributes cannot be listed (damaged object header)");
-    for (const auto& name : names) attribute(object, where, name);
+  // Checks the attributes `names` of `object` that it has, by name. Attributes are never
+  // listed: H5Aiterate2 builds a table of every attribute message, and when one does not decode
+  // HDF5 1.10.8 leaves it half-built and segfaults in H5A__close when the file is closed.
+  void attributes(hid_t object, const std::string& where, const std::vector<std::string>& names) {
+    for (const auto& name : names) {
+      const htri_t exists = H5Aexists(object, name.c_str());
+      if (exists < 0) damaged(where + ": attribute '" + name + "'", "cannot be looked up (damaged object header)");
+      if (exists > 0) attribute(object, where, name);
+    }
+  }
+
+  // The attributes the readers read, by the role of the group.
+  static const std::vector<std::string>& read_attributes(Role role) {
+    static const std::vector<std::string> root = {"format", "format_version", "software_version", "created",
+                                                  "command_line", "config"};
+    static const std::vector<std::string> named = {"name"};
+    static const std::vector<std::string> trial = {"name", "unit", "source_file", "source_columns", "metadata_keys"};
+    static const std::vector<std::string> none;
+    return role == Role::root ? root : role == Role::subject ? named : role == Role::trial ? trial : none;
   }
 
   void walk_root() {
@@ -408,7 +415,7 @@ class Walker {
 
   // The metadata of a trial group: metadata_keys lists distinct, non-reserved names without
   // control characters, each of a scalar number or string attribute.
-  void metadata(hid_t trial, const std::string& where) const {
+  void metadata(hid_t trial, const std::string& where) {
     if (H5Aexists(trial, "metadata_keys") <= 0) return;
     const std::string at = where + ": attribute 'metadata_keys'";
     {
@@ -434,6 +441,7 @@ class Walker {
       }
       if (!keys.insert(key).second) fail(at, "key '" + key + "' appears twice");
       if (H5Aexists(trial, key.c_str()) <= 0) fail(at, "key '" + key + "' has no attribute");
+      attribute(trial, where, key);
       Hdf5Handle attr(H5Aopen(trial, key.c_str(), H5P_DEFAULT), H5Aclose);
       Hdf5Handle type(H5Aget_type(attr.get()), H5Tclose);
       Hdf5Handle space(H5Aget_space(attr.get()), H5Sclose);
@@ -446,9 +454,8 @@ class Walker {
 
   void group(hid_t handle, const std::string& where, Role role, int depth) {
     if (depth > kMaxDepth) fail(where, "groups nested deeper than " + std::to_string(kMaxDepth));
-    // Attributes are decoded only where the readers read them: decoding a damaged attribute
-    // message can leave HDF5 1.10.8 crashing when the file is closed (docs/reliability.md).
-    if (role == Role::root || role == Role::subject || role == Role::trial) attributes(handle, where.empty() ? "/" : where);
+    // Only the attributes the readers read are decoded (docs/reliability.md, "Known crashes").
+    attributes(handle, where.empty() ? "/" : where, read_attributes(role));
     if (role == Role::trial) metadata(handle, where);
     std::vector<Link> links;
     hsize_t index = 0;
@@ -676,7 +683,7 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
   Hdf5Handle root(H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose);
   Walker walker(file, label, file_size);
   if (!root.valid()) walker.damaged("/", "the root group cannot be opened");
-  walker.attributes(root.get(), "/");
+  walker.attributes(root.get(), "/", {"format"});
 }
 
 bool passed_before(const std::filesystem::path& path) {
