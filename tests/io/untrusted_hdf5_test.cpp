@@ -384,6 +384,60 @@ TEST(UntrustedHdf5, ADamagedAttributeNoReaderReadsIsNotDecoded) {
   EXPECT_EQ(run_info(path, std::chrono::seconds(60)), "exit 0");
 }
 
+// The file at `path` as bytes, and back.
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+// Where the value of each version 1 attribute message named `name` starts (name, datatype and
+// dataspace padded to 8 bytes after the 8-byte message head).
+std::vector<size_t> attribute_values(const std::string& bytes, const std::string& name) {
+  std::vector<size_t> out;
+  for (size_t at = bytes.find(name + '\0'); at != std::string::npos; at = bytes.find(name + '\0', at + 1)) {
+    const size_t head = at - 8;
+    if (bytes[head] != '\x01') continue;
+    auto u16 = [&](size_t i) { return static_cast<unsigned char>(bytes[i]) | static_cast<unsigned char>(bytes[i + 1]) << 8; };
+    auto pad = [](size_t n) { return (n + 7) / 8 * 8; };
+    out.push_back(head + 8 + pad(u16(head + 2)) + pad(u16(head + 4)) + pad(u16(head + 6)));
+  }
+  return out;
+}
+
+TEST(UntrustedHdf5, AVariableLengthValueMustFitItsGlobalHeapObject) {
+  // HDF5 1.10.8 allocates and clears the length a variable-length value claims before it reads
+  // the heap object (0xfffffffe: about 4 GiB, tens of seconds), and indexes a collection's
+  // objects unchecked.
+  TempDir dir;
+  const auto length = dir / "length.h5";
+  write_valid(length);
+  std::string bytes = file_bytes(length);
+  const auto units = attribute_values(bytes, "unit");
+  ASSERT_EQ(units.size(), 3u);
+  for (size_t at : units) bytes.replace(at, 4, "\xfe\xff\xff\xff");
+  write_bytes(length, bytes);
+  EXPECT_EQ(input_error(length), length.string() +
+                                     ": /subjects/S1/trials/T1: attribute 'unit': variable-length value of length "
+                                     "4294967294 in a global heap object of 2 bytes");
+  const auto index = dir / "index.h5";
+  write_valid(index);
+  bytes = file_bytes(index);
+  std::uint64_t collection = 0;
+  for (size_t at : attribute_values(bytes, "unit")) {
+    bytes.replace(at + 12, 4, "\xe7\x03\0\0", 4);  // object 999
+    for (int i = 7; i >= 0; --i) collection = collection << 8 | static_cast<unsigned char>(bytes[at + 4 + i]);
+  }
+  write_bytes(index, bytes);
+  EXPECT_EQ(input_error(index), index.string() +
+                                    ": /subjects/S1/trials/T1: attribute 'unit': variable-length value points to no "
+                                    "global heap object (collection at byte " +
+                                    std::to_string(collection) + ", object 999)");
+}
+
 TEST(UntrustedHdf5, ASecondHardLinkToAnObjectIsRefused) {
   TempDir dir;
   const auto path = crafted(dir, "cycle.h5", [](hid_t file) {

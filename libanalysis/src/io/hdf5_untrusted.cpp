@@ -102,27 +102,49 @@ class Walker {
     return role == Role::root ? root : role == Role::subject ? named : role == Role::trial ? trial : none;
   }
 
-  void walk_root() {
-    Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
-    if (!root.valid()) damaged("/", "the root group cannot be opened");
+  // Opens the file's bytes for the structures read from them, with the global heap objects
+  // check_heaps found (nullptr: not known, variable-length values are not compared with them).
+  void prepare(const GlobalHeapObjects* heaps) {
     Hdf5Handle create(H5Fget_create_plist(file_), H5Pclose);
     hsize_t userblock = 0;
     if (create.valid()) H5Pget_userblock(create.get(), &userblock);
     base_ = userblock;
+    heaps_ = heaps;
     bytes_.open(label_, std::ios::binary);
+  }
+
+  void walk_root() {
+    Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
+    if (!root.valid()) damaged("/", "the root group cannot be opened");
     ObjectFacts facts;
     if (!object_facts(file_, "/", facts)) damaged("/", "the root group cannot be read");
     seen_.insert(facts.key);
-    symbol_table(facts, "/");
+    header_messages(facts, "/", true);
     group(root.get(), "", Role::root, 0);
   }
 
+  // The root group's attributes `names`, with the variable-length values in its header.
+  void root_attributes(const std::vector<std::string>& names) {
+    Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
+    if (!root.valid()) damaged("/", "the root group cannot be opened");
+    ObjectFacts facts;
+    if (!object_facts(file_, "/", facts)) damaged("/", "the root group cannot be read");
+    header_messages(facts, "/", true);
+    attributes(root.get(), "/", names);
+  }
+
  private:
-  // The addresses in the symbol table message of a group's version 1 object header (the
-  // layout motionkit writes), read from the file's bytes: HDF5 1.10.8 reads a local heap at an
-  // address near 2^64 through its metadata accumulator with a wrapped bound (a wild memcpy).
-  // Headers of version 2 ("OHDR") are left to HDF5.
-  void symbol_table(const ObjectFacts& facts, const std::string& where) {
+  // Messages of a group's version 1 object header (the layout motionkit writes), read from the
+  // file's bytes; headers of version 2 ("OHDR") are left to HDF5.
+  // - The symbol table message's B-tree and local heap addresses must lie inside the file:
+  //   HDF5 1.10.8 reads a local heap at an address near 2^64 through its metadata accumulator
+  //   with a wrapped bound (a wild memcpy).
+  // - With `attributes`, each variable-length value of an attribute message (length u32, heap
+  //   collection address u64, object index u32) must name a global heap object check_heaps
+  //   found, of at least that many bytes: HDF5 1.10.8 allocates and clears the length given
+  //   before it reads the object (0xfffffffe: about 4 GiB) and indexes the collection's objects
+  //   unchecked.
+  void header_messages(const ObjectFacts& facts, const std::string& where, bool attributes) {
     std::uint64_t address = 0;
     std::memcpy(&address, facts.key.bytes.data(), std::min(sizeof address, facts.key.bytes.size()));
     unsigned char prefix[16];
@@ -148,7 +170,56 @@ class Walker {
                             " bytes)");
           }
         }
+        if (type == 0x0C && attributes && heaps_) attribute_values(data, size, where);
         at += 8 + size;
+      }
+    }
+  }
+
+  // The variable-length values of the attribute message `data` (`size` bytes); see
+  // header_messages. A message that does not parse is left to HDF5, which refuses it.
+  void attribute_values(const unsigned char* data, size_t size, const std::string& where) const {
+    if (size < 8) return;
+    const unsigned version = data[0], flags = data[1];
+    const size_t name_size = data[2] | data[3] << 8, type_size = data[4] | data[5] << 8, space_size = data[6] | data[7] << 8;
+    auto pad = [&](size_t n) { return version == 1 ? (n + 7) / 8 * 8 : n; };
+    if (version < 1 || version > 3 || (version > 1 && (flags & 3))) return;  // shared datatype or dataspace
+    size_t off = version == 3 ? 9 : 8;
+    const size_t name_at = off;
+    off += pad(name_size);
+    const size_t type_at = off;
+    off += pad(type_size);
+    const size_t space_at = off;
+    off += pad(space_size);
+    if (off > size || name_size == 0 || type_size < 8 || space_size < 4) return;
+    if ((data[type_at] & 0x0f) != 9) return;  // not variable-length
+    const std::string name(reinterpret_cast<const char*>(data + name_at), strnlen(reinterpret_cast<const char*>(data + name_at), name_size));
+    const unsigned char* space = data + space_at;
+    const unsigned space_version = space[0], rank = space[1];
+    std::uint64_t count = 1;
+    if (space_version == 2 && space[3] == 2) count = 0;  // null dataspace
+    const size_t dims_at = space_version == 1 ? 8 : 4;
+    if (rank > 32 || dims_at + 8 * size_t{rank} > space_size) return;
+    for (unsigned r = 0; r < rank; ++r) {
+      const std::uint64_t dim = u64(space + dims_at + 8 * r);
+      if (dim && count > (size - off) / 16 / dim) return;
+      count *= dim;
+    }
+    if (count > (size - off) / 16) return;
+    const std::string at = where + ": attribute '" + name + "'";
+    for (std::uint64_t k = 0; k < count; ++k) {
+      const unsigned char* value = data + off + 16 * k;
+      const std::uint32_t length = u32(value), index = u32(value + 12);
+      const std::uint64_t collection = u64(value + 4);
+      if (length == 0) continue;
+      const auto found = heaps_->find({base_ + collection, index});
+      if (found == heaps_->end()) {
+        fail(at, "variable-length value points to no global heap object (collection at byte " +
+                     std::to_string(base_ + collection) + ", object " + std::to_string(index) + ")");
+      }
+      if (length > found->second) {
+        fail(at, "variable-length value of length " + std::to_string(length) + " in a global heap object of " +
+                     std::to_string(found->second) + " bytes");
       }
     }
   }
@@ -505,7 +576,7 @@ class Walker {
       }
       if (!seen_.insert(facts.key).second) fail(at, "a second hard link to an object linked elsewhere in the file");
       if (facts.type == H5O_TYPE_GROUP) {
-        symbol_table(facts, at);
+        header_messages(facts, at, !read_attributes(role_here).empty());
         Hdf5Handle child(H5Gopen2(handle, link.name.c_str(), H5P_DEFAULT), H5Gclose);
         if (!child.valid()) damaged(at, "group cannot be opened (damaged object header)");
         group(child.get(), at, role_here, depth + 1);
@@ -529,6 +600,7 @@ class Walker {
   std::uint64_t budget_;  // links the walk may still visit: bounded by the file's size
   std::uint64_t base_ = 0;  // where HDF5's addresses count from (the user block's size)
   std::ifstream bytes_;     // the file, for the structures HDF5 does not bound itself
+  const GlobalHeapObjects* heaps_ = nullptr;
   std::set<ObjectKey> seen_;
 };
 
@@ -551,7 +623,8 @@ bool identity_of(const std::filesystem::path& path, FileIdentity& identity) {
 // sizes): version 1, a size that fits the file, and objects (index u16, references u16, 4
 // reserved bytes, size u64, data padded to 8 bytes; index 0 is the free space, its size counting
 // its header) that tile the collection exactly, each index once.
-void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_size, const std::string& label) {
+void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_size, const std::string& label,
+                      GlobalHeapObjects& objects) {
   const std::string where = "global heap collection at byte " + std::to_string(at);
   auto fail = [&](const std::string& rule) { throw InputError(printable(label) + ": " + where + ": " + rule); };
   auto u64 = [](const unsigned char* p) {
@@ -585,6 +658,7 @@ void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_si
     }
     if (need < 16 || need > size - p) fail(rule + ": " + std::to_string(need) + " bytes overrun the collection");
     if (!indices.insert(index).second) fail(rule + ": index used twice");
+    if (index != 0) objects[{at, index}] = object;
     p += need;
   }
 }
@@ -619,12 +693,13 @@ void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, s
 
 }  // namespace
 
-void check_heaps(const std::filesystem::path& path) {
+GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
+  GlobalHeapObjects objects;
   std::ifstream in(path, std::ios::binary);
-  if (!in) return;  // H5Fopen reports it
+  if (!in) return objects;  // H5Fopen reports it
   std::error_code ec;
   const std::uint64_t file_size = std::filesystem::file_size(path, ec);
-  if (ec) return;
+  if (ec) return objects;
   static const char global[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
   static const char local[8] = {'H', 'E', 'A', 'P', 0, 0, 0, 0};
   static const char superblock[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
@@ -656,8 +731,9 @@ void check_heaps(const std::filesystem::path& path) {
       break;
     }
   }
-  for (std::uint64_t at : found[0]) check_collection(in, at, file_size, path.string());
+  for (std::uint64_t at : found[0]) check_collection(in, at, file_size, path.string(), objects);
   for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, path.string());
+  return objects;
 }
 
 std::string printable(const std::string& text) {
@@ -679,11 +755,11 @@ std::string printable(const std::string& text) {
   return out;
 }
 
-void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size) {
-  Hdf5Handle root(H5Gopen2(file, "/", H5P_DEFAULT), H5Gclose);
+void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size,
+                           const GlobalHeapObjects& heaps) {
   Walker walker(file, label, file_size);
-  if (!root.valid()) walker.damaged("/", "the root group cannot be opened");
-  walker.attributes(root.get(), "/", {"format"});
+  walker.prepare(&heaps);
+  walker.root_attributes({"format"});
 }
 
 bool passed_before(const std::filesystem::path& path) {
@@ -693,12 +769,14 @@ bool passed_before(const std::filesystem::path& path) {
   return checked.count(identity) > 0;
 }
 
-void check_untrusted_file(hid_t file, const std::filesystem::path& path) {
+void check_untrusted_file(hid_t file, const std::filesystem::path& path, const GlobalHeapObjects& heaps) {
   FileIdentity identity;
   const bool known = identity_of(path, identity);
   std::error_code ec;
   const std::uint64_t size = std::filesystem::file_size(path, ec);
-  Walker(file, path.string(), ec ? 0 : size).walk_root();
+  Walker walker(file, path.string(), ec ? 0 : size);
+  walker.prepare(&heaps);
+  walker.walk_root();
   if (known) {
     const std::lock_guard lock(checked_mutex);
     checked.insert(identity);

@@ -9,6 +9,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <map>
 #include <string>
 
 #include "motionkit/core/error.hpp"
@@ -23,6 +24,10 @@ class DamagedHdf5 : public InputError {
   using InputError::InputError;
 };
 
+// The objects of the global heap collections of a file: (byte offset of the collection, object
+// index) → the object's size in bytes.
+using GlobalHeapObjects = std::map<std::pair<std::uint64_t, std::uint32_t>, std::uint64_t>;
+
 // `text` with every byte < 0x20 and 0x7f written as \xNN and backslashes as \\, so that a
 // name from a file cannot reach a terminal as an escape sequence.
 std::string printable(const std::string& text);
@@ -36,13 +41,17 @@ bool passed_before(const std::filesystem::path& path);
 // wherever the signature "GCOL", version 1, occurs) must fit the file with its objects tiling it
 // exactly, and every local heap ("HEAP", version 0: a group's link names) stored with its data
 // must fit the file. Throws InputError "<path>: global heap collection at byte N: <rule>" (or
-// "local heap at byte N"). Reads the whole file once.
-void check_heaps(const std::filesystem::path& path);
+// "local heap at byte N"). Reads the whole file once. Returns the global heap objects found, for
+// the checks below.
+GlobalHeapObjects check_heaps(const std::filesystem::path& path);
 
 // Checks the attributes of the root group of the open file `file` (of `file_size` bytes), the
 // only part read to tell a motionkit file from another HDF5 file. Throws InputError
 // "<label>: /: <attribute>: <rule>".
-void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size);
+// Each variable-length value of a checked attribute must name one of `heaps`, of at least its
+// length (the header bytes are read for that; docs/reliability.md).
+void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size,
+                           const GlobalHeapObjects& heaps);
 
 // Checks the whole open file `file`, read from `path`: every link (hard links only, or soft
 // links that stay inside their group through hard links; no external or user-defined link, no
@@ -52,6 +61,6 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
 // that no link, attribute or table column name holds a control character. Throws InputError
 // "<path>: <object path>: <rule>" for the first rule broken. A file that passed is remembered
 // (passed_before).
-void check_untrusted_file(hid_t file, const std::filesystem::path& path);
+void check_untrusted_file(hid_t file, const std::filesystem::path& path, const GlobalHeapObjects& heaps);
 
 }  // namespace motionkit::detail

@@ -22,7 +22,7 @@ Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access) {
   // An input file is checked (hdf5_untrusted.hpp) before HDF5 reads any data of it: its global
   // heaps before it is opened, the root's attributes before `format` is read, the rest after.
   const bool checked = passed_before(path);
-  if (!checked) check_heaps(path);
+  const GlobalHeapObjects heaps = checked ? GlobalHeapObjects() : check_heaps(path);
   hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access);
   if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
   Hdf5Handle handle(file, H5Fclose);
@@ -30,12 +30,12 @@ Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access) {
     if (!checked) {
       std::error_code ec;
       const std::uintmax_t size = std::filesystem::file_size(path, ec);
-      check_root_attributes(file, path.string(), ec ? 0 : size);
+      check_root_attributes(file, path.string(), ec ? 0 : size, heaps);
     }
     if (read_string_attribute(file, "format").rfind("motionkit", 0) != 0) {
       throw InputError(path.string() + ": HDF5 file without format = \"motionkit\"; not a motionkit results file");
     }
-    if (!checked) check_untrusted_file(file, path);
+    if (!checked) check_untrusted_file(file, path, heaps);
   } catch (const DamagedHdf5&) {
     handle.release();  // closing it may crash HDF5 1.10.8 (DamagedHdf5)
     throw;
