@@ -10,6 +10,8 @@
 #include <fstream>
 #include <future>
 #include <iostream>
+#include <iterator>
+#include <limits>
 #include <map>
 #include <mutex>
 
@@ -39,24 +41,95 @@ void print_help(const Command& command, const po::options_description& options) 
 }
 
 // Boost reads "-1" into an unsigned option as its largest value; unsigned options take digits
-// only. `where` prefixes the message ("" or "FILE: ").
-void check_unsigned(const po::options_description& all, const std::vector<po::option>& options,
-                    const std::string& where) {
-  for (const po::option& o : options) {
-    const po::option_description* d = all.find_nothrow(o.string_key, false);
-    const auto* typed = d ? dynamic_cast<const po::typed_value_base*>(d->semantic().get()) : nullptr;
-    if (!typed) continue;
-    const std::type_info& type = typed->value_type();
-    if (type != typeid(unsigned) && type != typeid(unsigned long) && type != typeid(unsigned long long)) continue;
-    for (const std::string& value : o.value) {
-      const size_t first = value.find_first_not_of(" \t"), last = value.find_last_not_of(" \t");
-      const std::string digits = first == std::string::npos ? "" : value.substr(first, last - first + 1);
-      if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) {
-        throw OptionError(where + (where.empty() ? "--" : "") + d->long_name() + " = '" + value +
-                          "': must be a whole number ≥ 0");
-      }
+// only. `where` prefixes the message ("" or "FILE:LINE: ").
+void check_unsigned(const po::options_description& all, const po::option& o, const std::string& where) {
+  const po::option_description* d = all.find_nothrow(o.string_key, false);
+  const auto* typed = d ? dynamic_cast<const po::typed_value_base*>(d->semantic().get()) : nullptr;
+  if (!typed) return;
+  const std::type_info& type = typed->value_type();
+  if (type != typeid(unsigned) && type != typeid(unsigned long) && type != typeid(unsigned long long)) return;
+  for (const std::string& value : o.value) {
+    const size_t first = value.find_first_not_of(" \t"), last = value.find_last_not_of(" \t");
+    const std::string digits = first == std::string::npos ? "" : value.substr(first, last - first + 1);
+    if (digits.empty() || digits.find_first_not_of("0123456789") != std::string::npos) {
+      throw OptionError(where + (where.empty() ? "--" : "") + d->long_name() + " = '" + value +
+                        "': must be a whole number ≥ 0");
     }
   }
+}
+
+// What a value of `type` must be, for messages: "a number", "a whole number in [0, 4294967295]".
+std::string value_rule(const std::type_info& type) {
+  auto whole = [](auto lo, auto hi) {
+    return "a whole number in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+  };
+  if (type == typeid(double)) return "a number";
+  if (type == typeid(int)) return whole(std::numeric_limits<int>::min(), std::numeric_limits<int>::max());
+  if (type == typeid(unsigned)) return whole(0u, std::numeric_limits<unsigned>::max());
+  if (type == typeid(unsigned long)) return whole(0ul, std::numeric_limits<unsigned long>::max());
+  if (type == typeid(unsigned long long)) return whole(0ull, std::numeric_limits<unsigned long long>::max());
+  if (type == typeid(bool)) return "true or false";
+  return "a valid value";
+}
+
+// One `key = value` line of a config file; key is "section.name" inside a [section].
+struct ConfigEntry {
+  std::string key;
+  std::string value;
+  size_t line = 0;  // 1-based
+};
+
+// The entries of an INI config file. Grammar: `key = value` lines, `[section]` lines, blank
+// lines; '#' starts a comment anywhere on a line; blanks around keys and values are dropped;
+// LF or CRLF line ends; a UTF-8 byte-order mark is dropped. Throws InputError naming the file
+// and the line for anything else (a line without '=', an unclosed or empty section name, an
+// empty key, a NUL byte or other control character).
+std::vector<ConfigEntry> read_config_file(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file + ": cannot open the config file");
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) throw InputError(file + ": cannot read the config file");
+  if (bytes.rfind("\xEF\xBB\xBF", 0) == 0) bytes.erase(0, 3);
+  const auto trim = [](std::string_view s) {
+    const size_t b = s.find_first_not_of(" \t"), e = s.find_last_not_of(" \t");
+    return b == std::string_view::npos ? std::string_view() : s.substr(b, e - b + 1);
+  };
+  std::vector<ConfigEntry> entries;
+  std::string section;
+  size_t start = 0, line = 0;
+  while (start < bytes.size()) {
+    size_t end = bytes.find('\n', start);
+    if (end == std::string::npos) end = bytes.size();
+    std::string_view text(bytes.data() + start, end - start);
+    start = end + 1;
+    ++line;
+    const std::string where = file + ":" + std::to_string(line) + ": ";
+    if (!text.empty() && text.back() == '\r') text.remove_suffix(1);
+    for (char c : text) {
+      if (static_cast<unsigned char>(c) < 0x20 && c != '\t') {
+        throw InputError(where + (c == 0 ? "NUL byte" : "control character") + "; a config file is text");
+      }
+    }
+    text = trim(text.substr(0, text.find('#')));
+    if (text.empty()) continue;
+    if (text.front() == '[') {
+      const std::string_view name = text.back() == ']' ? trim(text.substr(1, text.size() - 2)) : std::string_view();
+      if (text.back() != ']' || name.empty()) {
+        throw InputError(where + "'" + std::string(text) + "' is not a section header '[name]'");
+      }
+      section = name;
+      continue;
+    }
+    const size_t equals = text.find('=');
+    if (equals == std::string_view::npos) {
+      throw InputError(where + "'" + std::string(text.substr(0, 60)) + (text.size() > 60 ? "...'" : "'") +
+                       " is not 'key = value', '[section]' or a # comment");
+    }
+    const std::string_view key = trim(text.substr(0, equals));
+    if (key.empty()) throw InputError(where + "no key before '='");
+    entries.push_back({(section.empty() ? "" : section + ".") + std::string(key), std::string(trim(text.substr(equals + 1))), line});
+  }
+  return entries;
 }
 
 }  // namespace
@@ -83,7 +156,7 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
 
   po::variables_map vm;
   const po::parsed_options from_command_line = po::command_line_parser(args).options(all).positional(pos).run();
-  check_unsigned(all, from_command_line.options, "");
+  for (const po::option& o : from_command_line.options) check_unsigned(all, o, "");
   po::store(from_command_line, vm);
   if (vm.count("help")) {
     print_help(command, options);
@@ -91,37 +164,59 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
   }
   if (vm.count("config")) {
     const std::string file = vm["config"].as<std::string>();
-    std::ifstream in(file);
-    if (!in) throw InputError(file + ": cannot open the config file");
-    po::parsed_options from_file = po::parse_config_file(in, all, true);
-    std::vector<po::option> kept;
-    for (po::option& o : from_file.options) {
-      std::string key = o.string_key;
+    po::parsed_options from_file(&all);
+    std::map<std::string, size_t> first_line;  // option → the line that set it first
+    std::map<std::string, boost::any> parsed;  // each value parsed as po::store will, to name its line
+    for (const ConfigEntry& entry : read_config_file(file)) {
+      const std::string where = file + ":" + std::to_string(entry.line) + ": ";
+      std::string key = entry.key;
       const size_t dot = key.find('.');
       if (dot != std::string::npos) {
         const std::string section = key.substr(0, dot);
         bool known_section = false;
         for (const auto& c : commands()) known_section |= section == c.name;
-        if (!known_section) throw OptionError(file + ": unknown section [" + section + "]");
+        if (!known_section) throw OptionError(where + "unknown section [" + section + "]");
         const auto& also = command.config_sections;
         if (section != command.name && std::find(also.begin(), also.end(), section) == also.end()) {
           continue;  // another command's settings
         }
         key = key.substr(dot + 1);
         if (!all.find_nothrow(key, false)) {
-          throw OptionError(file + ": [" + section + "] " + key + ": not an option of 'motionkit " + command.name + "'");
+          throw OptionError(where + "[" + section + "] " + key + ": not an option of 'motionkit " + command.name + "'");
         }
-        o.string_key = key;
-        o.unregistered = false;
-      } else if (o.unregistered) {
-        throw OptionError(file + ": " + key + ": not an option of 'motionkit " + command.name + "'");
+      } else if (!all.find_nothrow(key, false)) {
+        throw OptionError(where + key + ": not an option of 'motionkit " + command.name + "'");
       }
-      if (key == "config" || key == "help") throw OptionError(file + ": " + key + " cannot be set in a config file");
-      kept.push_back(o);
+      if (key == "config" || key == "help") throw OptionError(where + key + " cannot be set in a config file");
+      po::option o(key, {entry.value});
+      o.original_tokens = {key, entry.value};
+      check_unsigned(all, o, where);
+      const po::option_description& d = *all.find_nothrow(key, false);
+      const auto first = first_line.try_emplace(key, entry.line).first;
+      try {
+        d.semantic()->parse(parsed[key], o.value, true);
+      } catch (const po::multiple_occurrences&) {
+        throw OptionError(where + key + " is set twice (first on line " + std::to_string(first->second) + ")");
+      } catch (const po::error& e) {
+        const auto* typed = dynamic_cast<const po::typed_value_base*>(d.semantic().get());
+        throw OptionError(where + key + " = '" + entry.value + "': must be " +
+                          (typed ? value_rule(typed->value_type()) : std::string(e.what())));
+      }
+      from_file.options.push_back(std::move(o));
     }
-    from_file.options = kept;
-    check_unsigned(all, from_file.options, file + ": ");
     po::store(from_file, vm);
+    // The notifiers of the options the file set (the command line's win) run here first, so
+    // that a value they refuse is named with its line; po::notify runs them again, to no effect.
+    for (const auto& [key, line] : first_line) {
+      const bool on_command_line = std::any_of(from_command_line.options.begin(), from_command_line.options.end(),
+                                               [&](const po::option& o) { return o.string_key == key; });
+      if (on_command_line) continue;
+      try {
+        all.find(key, false).semantic()->notify(vm[key].value());
+      } catch (const Error& e) {
+        throw OptionError(file + ":" + std::to_string(line) + ": " + e.what());
+      }
+    }
   }
   po::notify(vm);
   return vm;
@@ -260,6 +355,7 @@ void for_each_input(const std::vector<std::filesystem::path>& inputs, const Read
       } else {
         ReadResult result = read_input(input, options);
         if (result.trials.empty() && result.failures.empty()) throw InputError(input.string() + ": holds no trials");
+        for (const auto& warning : result.warnings) std::cerr << "warning: " << warning << "\n";
         for (const auto& failure : result.failures) tally.fail(failure.message);
         record_input_sampling(input, result.trials);
         consume(result.trials, input, 0, result.trials.size());

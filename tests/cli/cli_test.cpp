@@ -152,7 +152,7 @@ TEST(Cli, ConfigFileSetsOptionsAndFlagsWin) {
   dir.write("bad.ini", "colums = t=ms\n");
   r = run_motionkit("import data.txt --config bad.ini -o out2.h5", dir.path());
   EXPECT_EQ(r.exit_code, 2);
-  EXPECT_NE(r.err.find("bad.ini: colums: not an option"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("bad.ini:1: colums: not an option"), std::string::npos) << r.err;
 }
 
 TEST(Cli, InfoDescribesRecordingsAndResults) {

@@ -206,3 +206,124 @@ TEST(Csv, CrlfAndByteOrderMarkAreAccepted) {
 
 }  // namespace
 }  // namespace motionkit
+
+namespace motionkit {
+namespace {
+
+using test::TempDir;
+
+std::string csv_error(const TempDir& dir, const std::string& name, const std::string& content,
+                      const ReadOptions& options = {}) {
+  try {
+    ReadResult r = read_csv(dir.write(name, content), options);
+    if (r.failures.empty()) return "";
+    return r.failures.front().message;
+  } catch (const InputError& e) {
+    return e.what();
+  }
+}
+
+TEST(CsvHostile, TinyAndDenormalTimeStepsFailTheTrialNamingFileAndLine) {
+  TempDir dir;
+  std::string m = csv_error(dir, "tiny.csv", "t,x\n0,1\n1e-300,2\n2e-300,3\n");
+  EXPECT_NE(m.find("tiny.csv:3: trial 'tiny' of subject 'subject': time 1e-300 s at sample 1 is 1e-300 s after the "
+                   "previous (0 s); time steps must be at least 1e-09 s"),
+            std::string::npos)
+      << m;
+  m = csv_error(dir, "denormal.csv", "t,x\n0,1\n5e-324,2\n");
+  EXPECT_NE(m.find("denormal.csv:3: "), std::string::npos) << m;
+  EXPECT_NE(m.find("time steps must be at least 1e-09 s"), std::string::npos) << m;
+  ReadOptions fast;
+  fast.rate_hz = 1e300;
+  m = csv_error(dir, "rate.csv", "x\n1\n2\n", fast);
+  EXPECT_NE(m.find("rate.csv:3: "), std::string::npos) << m;
+  EXPECT_NE(m.find("time steps must be at least 1e-09 s"), std::string::npos) << m;
+  m = csv_error(dir, "epoch.csv", "t,x\n1700000000000,1\n1700000000001,2\n");
+  EXPECT_NE(m.find("epoch.csv:2: trial 'epoch' of subject 'subject': time 1.7e+12 s at sample 0 is beyond ±1e+12 s"),
+            std::string::npos)
+      << m;
+  ReadOptions ms;
+  ms.time_unit = "ms";
+  ReadResult r = read_csv(dir.write("epoch_ms.csv", "t,x\n1700000000000,1\n1700000000001,2\n"), ms);
+  ASSERT_EQ(r.trials.size(), 1u) << "Unix milliseconds read as ms are seconds within the limit";
+  EXPECT_NEAR(r.trials[0].t(1) - r.trials[0].t(0), 0.001, 1e-6);
+}
+
+TEST(CsvHostile, NonIncreasingTimeNamesTheLine) {
+  TempDir dir;
+  const std::string m = csv_error(dir, "dec.csv", "t,x\n0,1\n\n2,2\n1,3\n");
+  EXPECT_NE(m.find("dec.csv:5: trial 'dec' of subject 'subject': time 1 s at sample 2 does not increase (previous 2 s)"),
+            std::string::npos)
+      << m;
+}
+
+TEST(CsvHostile, Rfc4180QuotedFields) {
+  TempDir dir;
+  // Quoted header names, a delimiter and "" inside quoted ids, a quoted line end, blanks
+  // around a quoted number.
+  const std::string content =
+      "\"subject\",\"trial\",\"t\",\"x\",\"note\"\n"
+      "\"Doe, J.\",\"say \"\"hi\"\"\",0,1,\"a, b\"\n"
+      "\"Doe, J.\",\"say \"\"hi\"\"\",1, \"2\" ,\"two\nlines\"\n"
+      "\"Doe, J.\",\"say \"\"hi\"\"\",2,3,plain \"inch\" mark\n";
+  ReadResult r = read_csv(dir.write("quoted.csv", content), {});
+  ASSERT_TRUE(r.failures.empty()) << r.failures.front().message;
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.trials[0].subject, "Doe, J.");
+  EXPECT_EQ(r.trials[0].id, "say \"hi\"");
+  ASSERT_EQ(r.trials[0].samples(), 3);
+  EXPECT_DOUBLE_EQ(r.trials[0].positions(1, 0), 2.0);
+  EXPECT_DOUBLE_EQ(r.trials[0].t(2), 2.0);
+  // Line numbers count physical lines: a record after a quoted line end starts a line later.
+  const std::string m = csv_error(dir, "lines.csv", "t,x,note\n0,1,\"a\nb\"\n1,oops,c\n");
+  EXPECT_NE(m.find("lines.csv:4: column x: 'oops' is not a number"), std::string::npos) << m;
+}
+
+TEST(CsvHostile, BrokenQuotingIsAnErrorNamingTheLine) {
+  TempDir dir;
+  std::string m = csv_error(dir, "open.csv", "t,x,note\n0,1,a\n1,2,\"never closed\n2,3,c\n");
+  EXPECT_EQ(m, (dir / "open.csv").string() + ":3: quoted field never closes (no closing '\"' before the end of the file)");
+  m = csv_error(dir, "after.csv", "t,x\n0,\"1\"2\n");
+  EXPECT_EQ(m, (dir / "after.csv").string() +
+                   ":2: text after the closing quote of field 2 (a quote inside a quoted field is written \"\")");
+}
+
+TEST(CsvHostile, DuplicateColumnReadIsAnError) {
+  TempDir dir;
+  const std::string m = csv_error(dir, "dup.csv", "t,x,y,x\n0,1,2,3\n");
+  EXPECT_EQ(m, (dir / "dup.csv").string() +
+                   ":1: column 'x' appears twice (columns 2 and 4); which one to read is ambiguous");
+  ReadResult r = read_csv(dir.write("dup_unused.csv", "t,x,note,note\n0,1,a,b\n"), {});
+  EXPECT_EQ(r.trials.size(), 1u) << "a duplicate column that is not read is harmless";
+}
+
+TEST(CsvHostile, NulBytesAnywhereAndUtf16AreErrors) {
+  TempDir dir;
+  std::string content = "t,x\n";
+  for (int i = 0; i < 20000; ++i) content += std::to_string(i) + ",1\n";
+  content += std::string("20000,\0", 7) + "\n";
+  std::string m = csv_error(dir, "nul.csv", content);
+  EXPECT_NE(m.find("nul.csv:20002: NUL byte at byte"), std::string::npos) << m;
+  m = csv_error(dir, "utf16.csv", std::string("\xFF\xFEt\0,\0x\0", 8));
+  EXPECT_NE(m.find("utf16.csv: is UTF-16 or UTF-32 text"), std::string::npos) << m;
+}
+
+TEST(CsvHostile, ClassicMacLineEndsAreLines) {
+  TempDir dir;
+  ReadResult r = read_csv(dir.write("mac.csv", "t,x\r0,1\r1,2\r2,3\r"), {});
+  ASSERT_EQ(r.trials.size(), 1u);
+  ASSERT_EQ(r.trials[0].samples(), 3);
+  EXPECT_DOUBLE_EQ(r.trials[0].positions(2, 0), 3.0);
+}
+
+TEST(CsvHostile, QuotedFieldsInBlankSeparatedText) {
+  TempDir dir;
+  ReadResult r = read_csv(dir.write("blank.txt", "trial t x\n\"a b\" 0 1\n\"a b\"   1 2\n"), {});
+  ASSERT_TRUE(r.failures.empty()) << r.failures.front().message;
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.trials[0].id, "a b");
+  EXPECT_EQ(r.trials[0].samples(), 2);
+}
+
+}  // namespace
+}  // namespace motionkit

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "motionkit/core/error.hpp"
+#include "motionkit/io/fitts_table.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -53,6 +54,47 @@ TEST(TrialSheet, ErrorsNameFileLineAndRule) {
   EXPECT_NE(error_of(dir, "subject,trial\nS,t1\nS,t1\n").find("meta.csv:3: trial 't1' of subject 'S' appears twice"),
             std::string::npos);
   EXPECT_NE(error_of(dir, "trial,a\nt1\n").find("meta.csv:2: has 1 fields but the header has 2"), std::string::npos);
+}
+
+TEST(TrialSheetHostile, QuotedNamesAndCellsFollowRfc4180) {
+  TempDir dir;
+  const auto sheet = read_trial_sheet(dir.write(
+      "meta.csv", "\"trial\",\"condition, long\",note\n\"t,1\",\"a \"\"b\"\"\",\"two\nlines\"\nt2,c,d\n"));
+  EXPECT_EQ(sheet.columns, (std::vector<std::string>{"condition, long", "note"}));
+  ASSERT_EQ(sheet.rows.size(), 2u);
+  EXPECT_EQ(sheet.rows[0].trial, "t,1");
+  EXPECT_EQ(std::get<std::string>(sheet.rows[0].values.at("condition, long")), "a \"b\"");
+  EXPECT_EQ(std::get<std::string>(sheet.rows[0].values.at("note")), "two\nlines");
+  EXPECT_EQ(sheet.rows[1].line, 4u) << "the row after a quoted line end starts on line 4";
+  EXPECT_EQ(error_of(dir, "trial,a\nt1,\"open\nt2,b\n"),
+            (dir / "meta.csv").string() + ":2: quoted field never closes (no closing '\"' before the end of the file)");
+}
+
+TEST(TrialSheetHostile, DuplicateIdColumnsHeaderOnlyAndNulBytesAreErrors) {
+  TempDir dir;
+  EXPECT_EQ(error_of(dir, "trial,a,trial\nt1,1,t2\n"),
+            (dir / "meta.csv").string() + ":1: column 'trial' appears twice (columns 1 and 3); which one to read is ambiguous");
+  EXPECT_EQ(error_of(dir, "subject,trial\n\n"), (dir / "meta.csv").string() + ": header only; no trial rows");
+  EXPECT_EQ(error_of(dir, std::string("trial,a\nt1,1\nt2,\0\n", 18)),
+            (dir / "meta.csv").string() +
+                ":3: NUL byte at byte 16; expected delimited text (binary data, or UTF-16?)");
+}
+
+TEST(FittsTableHostile, QuotedIdsDuplicateColumnsAndLines) {
+  TempDir dir;
+  const auto trials = read_fitts_table(
+      dir.write("f.csv", "\"subject\",trial,A,W,MT\n\"Doe, J.\",\"a\nb\",0.2,0.02,0.5\nP2,c,0.1,0.01,0.4\n"), {});
+  ASSERT_EQ(trials.size(), 2u);
+  EXPECT_EQ(trials[0].subject, "Doe, J.");
+  EXPECT_EQ(trials[1].line, 4u);
+  EXPECT_NE(trials[1].movement.trial.find("f.csv:4)"), std::string::npos) << trials[1].movement.trial;
+  try {
+    read_fitts_table(dir.write("d.csv", "A,W,MT,W\n0.2,0.02,0.5,0.03\n"), {});
+    FAIL() << "a duplicate W column was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              (dir / "d.csv").string() + ":1: column 'W' appears twice (columns 2 and 4); which one to read is ambiguous");
+  }
 }
 
 }  // namespace

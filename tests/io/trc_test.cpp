@@ -87,5 +87,77 @@ TEST(Trc, SharedBalletTimesComeFromDataRate) {
   EXPECT_NEAR(s.max_hz, 30.0, 1e-6);
 }
 
+// kSmallTrc with line 3 (the header values) replaced.
+std::string with_values(const std::string& values) {
+  std::string s = kSmallTrc;
+  const size_t b = s.find("50.00\t50.00\t3\t2\tmm"), e = s.find('\n', b);
+  return s.replace(b, e - b, values);
+}
+
+std::string trc_error(const TempDir& dir, const std::string& name, const std::string& content) {
+  try {
+    read_trc(dir.write(name, content), {});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(TrcHostile, NumMarkersBeyondTheFileIsAnErrorNotAnAllocation) {
+  TempDir dir;
+  EXPECT_EQ(trc_error(dir, "many.trc", with_values("50.00\t50.00\t3\t99999999\tmm\t50.00\t1\t3")),
+            (dir / "many.trc").string() +
+                ":3: NumMarkers 99999999 is more than the file holds (line 4 names 2, the widest frame has fields for 2)");
+  EXPECT_EQ(trc_error(dir, "huge.trc", with_values("50.00\t50.00\t3\t1e300\tmm\t50.00\t1\t3")),
+            (dir / "huge.trc").string() + ":3: NumMarkers '1e300' is not a whole number >= 0");
+  EXPECT_EQ(trc_error(dir, "frames.trc", with_values("50.00\t50.00\t-3\t2\tmm\t50.00\t1\t3")),
+            (dir / "frames.trc").string() + ":3: NumFrames '-3' is not a whole number >= 0");
+}
+
+TEST(TrcHostile, UnnamedDeclaredMarkersWithDataAreRead) {
+  TempDir dir;
+  std::string content = with_values("50.00\t50.00\t3\t3\tmm\t50.00\t1\t3");
+  const std::string first = "1\t0.000\t1\t2\t3\t4\t5\t6";
+  content.replace(content.find(first), first.size(), first + "\t7\t8\t9");
+  const ReadResult r = read_trc(dir.write("three.trc", content), {});
+  ASSERT_EQ(r.trials.size(), 3u);
+  EXPECT_EQ(r.trials[2].id, "three_marker3");
+  EXPECT_DOUBLE_EQ(r.trials[2].positions(0, 2), 9.0);
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_EQ(r.warnings[0], (dir / "three.trc").string() +
+                               ": 2 frames have fewer fields than the 3 markers need (11); the missing coordinates are gaps");
+}
+
+TEST(TrcHostile, TruncatedOrInconsistentFramesAreCountedInWarnings) {
+  TempDir dir;
+  std::string content = with_values("50.00\t50.00\t5\t2\tmm\t50.00\t1\t5");
+  const std::string last = "3\t0.040\t2\t3\t4\t7\t8\t9";
+  content.replace(content.find(last), last.size(), last + "\t10\t11\t12");
+  const ReadResult r = read_trc(dir.write("cut.trc", content), {});
+  ASSERT_EQ(r.trials.size(), 2u);
+  EXPECT_EQ(r.trials[0].samples(), 3);
+  ASSERT_EQ(r.warnings.size(), 2u);
+  EXPECT_EQ(r.warnings[0], (dir / "cut.trc").string() +
+                               ": NumFrames is 5 but the file holds 3 frames (truncated?); the frames held are read");
+  EXPECT_EQ(r.warnings[1], (dir / "cut.trc").string() +
+                               ": 1 frame holds values past the 2 markers (fields after 8); they belong to no marker and "
+                               "are not read");
+  EXPECT_TRUE(read_trc(dir.write("ok.trc", kSmallTrc), {}).warnings.empty());
+}
+
+TEST(TrcHostile, ImpossibleFrameTimesNameTheLine) {
+  TempDir dir;
+  std::string m = trc_error(dir, "fast.trc", with_values("1e300\t50.00\t3\t2\tmm\t50.00\t1\t3"));
+  EXPECT_NE(m.find("fast.trc:8: Frame# 2: time 1e-300 s at sample 1 is 1e-300 s after the previous (0 s); time steps "
+                   "must be at least 1e-09 s"),
+            std::string::npos)
+      << m;
+  std::string back = kSmallTrc;
+  back.replace(back.find("3\t0.040"), 1, "1");
+  m = trc_error(dir, "back.trc", back);
+  EXPECT_NE(m.find("back.trc:9: Frame# 1: time 0 s at sample 2 does not increase (previous 0.02 s)"), std::string::npos)
+      << m;
+}
+
 }  // namespace
 }  // namespace motionkit

@@ -53,15 +53,8 @@ void Trial::validate() const {
     fail("positions have " + std::to_string(positions.cols()) + " coordinates; must be 1, 2 or 3");
   }
   for (Eigen::Index i = 0; i < t.size(); ++i) {
-    if (!std::isfinite(t(i))) {
-      fail("time at sample " + std::to_string(i) + " is " + format_number(t(i)) +
-           "; times must be finite");
-    }
-    if (i > 0 && !(t(i) > t(i - 1))) {
-      fail("time " + format_number(t(i)) + " s at sample " + std::to_string(i) +
-           " does not increase (previous " + format_number(t(i - 1)) +
-           " s); times must be strictly increasing");
-    }
+    const std::string broken = check_time(i, t(i), i > 0 ? t(i - 1) : 0.0);
+    if (!broken.empty()) fail(broken);
   }
   for (Eigen::Index i = 0; i < positions.rows(); ++i) {
     for (Eigen::Index j = 0; j < positions.cols(); ++j) {
@@ -71,6 +64,26 @@ void Trial::validate() const {
       }
     }
   }
+}
+
+std::string check_time(Eigen::Index i, double t, double previous) {
+  const std::string at = " at sample " + std::to_string(i);
+  if (!std::isfinite(t)) return "time" + at + " is " + format_number(t) + "; times must be finite";
+  if (std::abs(t) > kMaxTime) {
+    return "time " + format_number(t) + " s" + at + " is beyond ±" + format_number(kMaxTime) +
+           " s; times must be within it (is the time unit right?)";
+  }
+  if (i == 0) return {};
+  if (!(t > previous)) {
+    return "time " + format_number(t) + " s" + at + " does not increase (previous " + format_number(previous) +
+           " s); times must be strictly increasing";
+  }
+  if (t - previous < kMinTimeStep) {
+    return "time " + format_number(t) + " s" + at + " is " + format_number(t - previous) + " s after the previous (" +
+           format_number(previous) + " s); time steps must be at least " + format_number(kMinTimeStep) +
+           " s (a sample rate of at most 1 GHz; is the time unit right?)";
+  }
+  return {};
 }
 
 SamplingSummary sampling_summary(const Eigen::VectorXd& t) {

@@ -54,14 +54,15 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
   const std::string label = path.string();
   const std::string bytes = detail::read_file(path);
   detail::require_text(bytes, label);
-  const auto lines = detail::split_lines(bytes);
-
-  size_t header_line = 0;
-  while (header_line < lines.size() && detail::trim(lines[header_line]).empty()) ++header_line;
-  if (header_line == lines.size()) throw InputError(label + ": file is empty; expected a header line");
-  const char delimiter = detail::detect_delimiter(lines[header_line]);
+  const std::string_view header_text = detail::first_line(bytes);
+  if (header_text.empty()) throw InputError(label + ": file is empty; expected a header line");
+  const char delimiter = detail::detect_delimiter(header_text);
+  detail::Records records(bytes, delimiter, label);
+  std::vector<std::string_view> fields;
+  records.next(fields, detail::Blanks::trim);
+  const size_t header_line = records.line();
   std::vector<std::string> header;
-  for (auto field : detail::split_fields(lines[header_line], delimiter)) header.emplace_back(field);
+  for (auto field : fields) header.emplace_back(field);
 
   auto column_for = [&](const std::string& role) {
     auto it = options.columns.find(role);
@@ -103,6 +104,13 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
   }
   const int trial_col = column_for("trial");
   const int subject_col = column_for("subject");
+  std::vector<std::string> used;
+  for (int c : pos_cols) used.push_back(header[static_cast<size_t>(c)]);
+  for (int c : validity_cols) used.push_back(header[static_cast<size_t>(c)]);
+  for (int c : {t_col, trial_col, subject_col}) {
+    if (c >= 0) used.push_back(header[static_cast<size_t>(c)]);
+  }
+  detail::require_unique_columns(header, used, label, header_line);
   const double time_scale = seconds_per_time_unit(options.time_unit);
   const size_t d = pos_cols.size();
 
@@ -123,13 +131,11 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
   std::unordered_map<std::string, size_t> group_of;  // subject + '\x1f' + trial → index
   const std::string stem = path.stem().string();
   size_t last_group = std::numeric_limits<size_t>::max();
-  std::string_view last_subject, last_trial;  // views into `bytes` of the previous row's ids
-  std::vector<std::string_view> fields;
+  std::string_view last_subject, last_trial;  // the previous row's ids (views kept valid by `records`)
 
-  for (size_t li = header_line + 1; li < lines.size(); ++li) {
-    if (detail::trim(lines[li]).empty()) continue;
-    detail::split_fields(lines[li], delimiter, fields, detail::Blanks::keep);
-    auto where = [&] { return label + ":" + std::to_string(li + 1) + ": "; };
+  while (records.next(fields, detail::Blanks::keep)) {
+    const size_t line = records.line();
+    auto where = [&] { return label + ":" + std::to_string(line) + ": "; };
     std::string_view subject = options.subject;
     std::string_view trial = stem;
     bool identity_known = true;
@@ -171,10 +177,16 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
                                                                        : detail::parse_error(status, fields[static_cast<size_t>(t_col)]));
         continue;
       }
-      g.t.push_back(value * time_scale);
+      value *= time_scale;
     } else {
-      g.t.push_back(options.start_time + static_cast<double>(g.t.size()) / options.rate_hz);
+      value = options.start_time + static_cast<double>(g.t.size()) / options.rate_hz;
     }
+    const std::string broken = check_time(static_cast<Eigen::Index>(g.t.size()), value, g.t.empty() ? 0.0 : g.t.back());
+    if (!broken.empty()) {
+      g.error = where() + "trial '" + g.id + "' of subject '" + g.subject + "': " + broken;
+      continue;
+    }
+    g.t.push_back(value);
     if (!validity_cols.empty()) {
       bool bad = false;
       for (size_t r = 0; r < validity_cols.size(); ++r) {

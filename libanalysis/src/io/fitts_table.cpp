@@ -33,7 +33,6 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
   options.validate();
   const std::string label = path.string();
   const detail::DelimitedText text = detail::read_delimited(path);
-  const auto& lines = text.lines;
   const std::vector<std::string>& header = text.header;
   auto index_of = [&](const std::string& name) -> int {
     const auto it = std::find(header.begin(), header.end(), name);
@@ -64,6 +63,11 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
                        role + "=NAME); columns are: " + detail::join(header));
     }
   }
+  std::vector<std::string> used(options.by.begin(), options.by.end());
+  for (const auto& [role, i] : column) {
+    if (i >= 0) used.push_back(header[static_cast<size_t>(i)]);
+  }
+  detail::require_unique_columns(header, used, label, text.header_line);
   std::vector<int> by;
   for (const auto& b : options.by) {
     const int i = index_of(b);
@@ -88,10 +92,10 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
 
   std::vector<FittsTableTrial> out;
   std::set<std::pair<std::string, std::string>> seen;
-  for (size_t li = 1; li < lines.size(); ++li) {
-    if (detail::trim(lines[li]).empty()) continue;
-    const auto fields = detail::row_fields(text, li, label);
-    const std::string where = label + ":" + std::to_string(li + 1) + ": ";
+  for (const auto& row : text.rows) {
+    const auto& fields = detail::row_fields(text, row, label);
+    const size_t li = row.line;
+    const std::string where = label + ":" + std::to_string(li) + ": ";
     const auto text = [&](int i) { return std::string(detail::trim(fields[static_cast<size_t>(i)])); };
     const auto number = [&](int i) {
       double v = std::numeric_limits<double>::quiet_NaN();
@@ -103,14 +107,14 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
       return v;
     };
     FittsTableTrial t;
-    t.line = li + 1;
+    t.line = li;
     if (column["subject"] >= 0) t.subject = text(column["subject"]);
     FittsMovement& m = t.movement;
-    m.trial = column["trial"] >= 0 ? text(column["trial"]) : "line" + std::to_string(li + 1);
+    m.trial = column["trial"] >= 0 ? text(column["trial"]) : "line" + std::to_string(li);
     if (!seen.insert({t.subject, m.trial}).second) {
       throw InputError(where + "trial '" + m.trial + "' of subject '" + t.subject + "' appears twice");
     }
-    m.trial = (t.subject.empty() ? "" : t.subject + "/") + m.trial + " (" + label + ":" + std::to_string(li + 1) + ")";
+    m.trial = (t.subject.empty() ? "" : t.subject + "/") + m.trial + " (" + label + ":" + std::to_string(li) + ")";
     m.A_nominal = number(column["A"]);
     m.W = number(column["W"]);
     m.MT = number(column["MT"]);

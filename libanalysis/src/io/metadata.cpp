@@ -23,8 +23,8 @@ const std::vector<std::string>& reserved_metadata_keys() {
 TrialSheet read_trial_sheet(const std::filesystem::path& path) {
   const std::string label = path.string();
   const detail::DelimitedText text = detail::read_delimited(path);
-  const auto& lines = text.lines;
   const std::vector<std::string>& header = text.header;
+  detail::require_unique_columns(header, {"subject", "trial"}, label, text.header_line);
 
   int subject_col = -1, trial_col = -1;
   TrialSheet sheet;
@@ -34,12 +34,13 @@ TrialSheet read_trial_sheet(const std::filesystem::path& path) {
     else if (header[i] == "trial") trial_col = static_cast<int>(i);
     else {
       const auto& reserved = reserved_metadata_keys();
-      if (header[i].empty()) throw InputError(label + ":1: column " + std::to_string(i + 1) + " has no name");
+      const std::string at = label + ":" + std::to_string(text.header_line) + ": ";
+      if (header[i].empty()) throw InputError(at + "column " + std::to_string(i + 1) + " has no name");
       if (std::find(reserved.begin(), reserved.end(), header[i]) != reserved.end()) {
-        throw InputError(label + ":1: column name '" + header[i] + "' is reserved; rename it");
+        throw InputError(at + "column name '" + header[i] + "' is reserved; rename it");
       }
       if (std::find(sheet.columns.begin(), sheet.columns.end(), header[i]) != sheet.columns.end()) {
-        throw InputError(label + ":1: column '" + header[i] + "' appears twice");
+        throw InputError(at + "column '" + header[i] + "' appears twice");
       }
       sheet.columns.push_back(header[i]);
     }
@@ -49,12 +50,12 @@ TrialSheet read_trial_sheet(const std::filesystem::path& path) {
   }
   const auto& numeric = numeric_sheet_columns();
   std::set<std::pair<std::string, std::string>> seen;
-  for (size_t li = 1; li < lines.size(); ++li) {
-    if (detail::trim(lines[li]).empty()) continue;
-    const auto fields = detail::row_fields(text, li, label);
-    const std::string where = label + ":" + std::to_string(li + 1) + ": ";
+  if (text.rows.empty()) throw InputError(label + ": header only; no trial rows");
+  for (const auto& text_row : text.rows) {
+    const auto& fields = detail::row_fields(text, text_row, label);
+    const std::string where = label + ":" + std::to_string(text_row.line) + ": ";
     TrialSheetRow row;
-    row.line = li + 1;
+    row.line = text_row.line;
     row.trial = std::string(fields[static_cast<size_t>(trial_col)]);
     if (subject_col >= 0) row.subject = std::string(fields[static_cast<size_t>(subject_col)]);
     if (row.trial.empty()) throw InputError(where + "empty trial cell");

@@ -2,6 +2,7 @@
 // Internal helpers for the text readers (CSV/TSV, trial sheets, TRC) and the shared end of
 // every reader: unit conversion and validation.
 
+#include <deque>
 #include <filesystem>
 #include <string>
 #include <string_view>
@@ -14,43 +15,92 @@ namespace motionkit::detail {
 // Reads a whole file. Throws InputError "<path>: cannot open ..." when it is unreadable.
 std::string read_file(const std::filesystem::path& path);
 
-// Throws InputError "<label>: ..." when `bytes` is empty or looks binary (NUL bytes or
-// invalid control characters in the first 64 KiB).
+// Throws InputError "<label>: ..." when `bytes` is empty, is UTF-16/UTF-32 (a byte-order mark
+// or NUL bytes), or holds a NUL byte or a control character other than tab, LF, CR and form
+// feed anywhere in the file.
 void require_text(const std::string& bytes, const std::string& label);
 
-// Splits text into lines (LF or CRLF), dropping a UTF-8 byte-order mark.
+// Splits text into lines, dropping a UTF-8 byte-order mark and trailing blank lines. Lines end
+// in LF or CRLF; a text with CR but no LF (classic Mac) has lines ending in CR.
 std::vector<std::string_view> split_lines(std::string_view text);
 
-// What split_fields does with the blanks around a field: `trim` drops them (header lines, TRC);
-// `keep` leaves a field as the file has it, as pandas and R read CSV, so that ids keep their
-// spaces. Either way a field in a pair of double quotes is what the quotes hold.
+// What the field splitters do with the blanks around a field: `trim` drops them (header lines,
+// TRC); `keep` leaves a field as the file has it, as pandas and R read CSV, so that ids keep
+// their spaces. Either way a quoted field is what the quotes hold.
 enum class Blanks { trim, keep };
 
-// Splits one line by `delimiter`; ' ' means runs of spaces or tabs.
+// Splits one line by `delimiter` (' ' means runs of spaces or tabs), without quoting rules: a
+// field wholly in double quotes loses them. For TRC, whose fields are never quoted.
 std::vector<std::string_view> split_fields(std::string_view line, char delimiter, Blanks blanks = Blanks::trim);
-// The same into `fields` (cleared first), reusing its storage on hot paths.
-void split_fields(std::string_view line, char delimiter, std::vector<std::string_view>& fields,
-                  Blanks blanks = Blanks::trim);
 
 std::string_view trim(std::string_view text);
 
-// The delimiter of a header line: the most frequent of tab, comma, semicolon; ' ' when none
-// occurs but blanks separate several names; ',' for a single name.
+// The delimiter of a header line: the most frequent of tab, comma, semicolon outside double
+// quotes; ' ' when none occurs but blanks separate several names; ',' for a single name.
 char detect_delimiter(std::string_view header);
 
-// A delimited text file with a header line (trial sheets, Fitts tables): its bytes, lines
-// (views into bytes), delimiter and header fields. Throws InputError naming the file when it is
-// not text or is empty.
+// The records of a delimited text (CSV/TSV, trial sheets, Fitts tables), RFC 4180 quoting:
+//  - a field whose first non-blank character is '"' is quoted: it runs to the next lone '"',
+//    "" inside it is one '"', and it may hold delimiters and line ends (the record then spans
+//    lines); only blanks may follow the closing quote before the delimiter or the line end;
+//  - a '"' elsewhere in an unquoted field is an ordinary character;
+//  - lines end in LF or CRLF (CR alone when the text has no LF); blank lines are skipped;
+//    a UTF-8 byte-order mark at the start is dropped.
+// Throws InputError "<label>:<line>: ..." for a quoted field that never closes (naming the line
+// it opens on) or text after a closing quote.
+class Records {
+ public:
+  Records(std::string_view text, char delimiter, std::string label);
+  // The next non-blank record's fields (cleared first); false after the last. The views stay
+  // valid while `text` and this object live.
+  bool next(std::vector<std::string_view>& fields, Blanks blanks = Blanks::keep);
+  // 1-based line on which the record last returned by next() starts.
+  size_t line() const { return record_line_; }
+  // The unescaped quoted fields (the views into them move with the deque).
+  std::deque<std::string> take_unescaped() { return std::move(unescaped_); }
+
+ private:
+  std::string_view parse_quoted(size_t& pos, size_t open_line);
+  std::string_view text_;
+  char delimiter_;
+  char eol_;
+  std::string label_;
+  size_t pos_ = 0;
+  size_t line_ = 1;  // line of text_[pos_]
+  size_t record_line_ = 0;
+  std::deque<std::string> unescaped_;  // quoted fields holding "" (a deque: its strings never move)
+};
+
+// The first line of `text` (after a byte-order mark and blank lines), for detect_delimiter.
+std::string_view first_line(std::string_view text);
+
+// A delimited text file with a header line (trial sheets, Fitts tables): its delimiter, header
+// fields (trimmed) and data rows. Throws InputError naming the file when it is not text, is
+// empty or breaks a quoting rule.
 struct DelimitedText {
-  std::string bytes;
-  std::vector<std::string_view> lines;
+  struct Row {
+    size_t line = 0;  // 1-based line the row starts on
+    std::vector<std::string_view> fields;  // blanks kept; views into `bytes` or `unescaped`
+  };
   char delimiter = ',';
+  size_t header_line = 1;
   std::vector<std::string> header;
+  std::vector<Row> rows;
+  // The file's bytes (one string) and the quoted fields that held "": deques, whose strings
+  // stay in place when the struct moves, so that the views stay valid.
+  std::deque<std::string> bytes;
+  std::deque<std::string> unescaped;
 };
 DelimitedText read_delimited(const std::filesystem::path& path);
-// The fields of line `index` (0-based; 0 is the header) with their blanks kept; throws
-// InputError "<label>:<line>: has K fields but the header has H" when the counts differ.
-std::vector<std::string_view> row_fields(const DelimitedText& text, size_t index, const std::string& label);
+// The fields of `row`; throws InputError "<label>:<line>: has K fields but the header has H"
+// when the counts differ.
+const std::vector<std::string_view>& row_fields(const DelimitedText& text, const DelimitedText::Row& row,
+                                                const std::string& label);
+
+// Throws InputError "<label>:<line>: column 'X' appears twice (columns I and J)" when a name
+// in `used` (the columns a reader reads) occurs more than once in `header`.
+void require_unique_columns(const std::vector<std::string>& header, const std::vector<std::string>& used,
+                            const std::string& label, size_t line);
 
 enum class ParseStatus { ok, empty, not_a_number, out_of_range, not_finite };
 

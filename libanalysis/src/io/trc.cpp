@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "motionkit/core/error.hpp"
 #include "text.hpp"
@@ -40,16 +41,37 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
     throw InputError(label + ":4: expected 'Frame#<TAB>Time<TAB>marker names'");
   }
   // Marker k's name stands in field 2 + 3k. A file may declare more markers (NumMarkers) than
-  // it names: those are called "marker<k>" (1-based). Data fields past the declared markers
-  // are not read.
+  // it names: those are called "marker<k>" (1-based). NumMarkers may not exceed the markers the
+  // file holds (named, or with fields in a frame), which bounds it by the file size.
   std::vector<std::string> markers;
   for (size_t i = 2; i < marker_fields.size(); i += 3) markers.emplace_back(marker_fields[i]);
   while (!markers.empty() && markers.back().empty()) markers.pop_back();
-  double declared = 0;
-  if (detail::parse_double(header_value("NumMarkers"), declared) == detail::ParseStatus::ok && declared > 0 &&
-      declared < 1e5) {
-    markers.resize(std::max(markers.size(), static_cast<size_t>(declared)));
+  size_t widest = 0;  // fields of the widest frame
+  for (size_t li = 5; li < lines.size(); ++li) {
+    widest = std::max(widest, static_cast<size_t>(std::count(lines[li].begin(), lines[li].end(), '\t')) + 1);
   }
+  const size_t held = widest > 2 ? (widest - 2 + 2) / 3 : 0;  // marker field triples in the widest frame
+  auto whole_number = [&](std::string_view key, size_t& out) {
+    const std::string_view cell = header_value(key);
+    double value = 0;
+    if (detail::trim(cell).empty()) return false;
+    if (detail::parse_double(cell, value) != detail::ParseStatus::ok || !(value >= 0) || value != std::floor(value) ||
+        value > 1e15) {
+      throw InputError(label + ":3: " + std::string(key) + " '" + std::string(cell) + "' is not a whole number >= 0");
+    }
+    out = static_cast<size_t>(value);
+    return true;
+  };
+  size_t declared = 0;
+  if (whole_number("NumMarkers", declared) && declared > markers.size()) {
+    if (declared > held) {
+      throw InputError(label + ":3: NumMarkers " + std::to_string(declared) + " is more than the file holds (line 4 names " +
+                       std::to_string(markers.size()) + ", the widest frame has fields for " + std::to_string(held) + ")");
+    }
+    markers.resize(declared);
+  }
+  size_t declared_frames = 0;
+  const bool frames_declared = whole_number("NumFrames", declared_frames);
   for (size_t k = 0; k < markers.size(); ++k) {
     if (markers[k].empty()) markers[k] = "marker" + std::to_string(k + 1);
   }
@@ -61,6 +83,8 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
   double first_frame = 0, first_time = 0;
   std::vector<std::vector<double>> coords(chosen.size());
   const double nan = std::numeric_limits<double>::quiet_NaN();
+  const size_t marker_end = 2 + 3 * markers.size();  // fields past it belong to no marker
+  size_t frames_past_markers = 0, short_frames = 0;
   for (size_t li = 5; li < lines.size(); ++li) {
     if (detail::trim(lines[li]).empty()) continue;
     const auto fields = detail::split_fields(lines[li], '\t');
@@ -79,7 +103,16 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
       else first_time = (frame - 1.0) / rate;
     }
     const double frame_time = first_time + (frame - first_frame) / rate;
+    const std::string broken = check_time(static_cast<Eigen::Index>(times.size()), frame_time, times.empty() ? 0.0 : times.back());
+    if (!broken.empty()) throw InputError(where + "Frame# " + std::string(detail::trim(fields[0])) + ": " + broken);
     times.push_back(frame_time);
+    if (fields.size() < marker_end) ++short_frames;
+    for (size_t fi = marker_end; fi < fields.size(); ++fi) {
+      if (!fields[fi].empty()) {
+        ++frames_past_markers;
+        break;
+      }
+    }
     for (size_t c = 0; c < chosen.size(); ++c) {
       for (size_t k = 0; k < 3; ++k) {
         size_t fi = 2 + 3 * chosen[c] + k;
@@ -96,6 +129,24 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
     }
   }
   if (times.empty()) throw InputError(label + ": header only; no frames");
+  ReadResult result;
+  if (frames_declared && declared_frames != times.size()) {
+    result.warnings.push_back(label + ": NumFrames is " + std::to_string(declared_frames) + " but the file holds " +
+                              std::to_string(times.size()) + " frames" +
+                              (times.size() < declared_frames ? " (truncated?)" : "") + "; the frames held are read");
+  }
+  if (frames_past_markers > 0) {
+    result.warnings.push_back(label + ": " + std::to_string(frames_past_markers) + " frame" +
+                              (frames_past_markers == 1 ? " holds" : "s hold") + " values past the " +
+                              std::to_string(markers.size()) + " markers (fields after " + std::to_string(marker_end) +
+                              "); they belong to no marker and are not read");
+  }
+  if (short_frames > 0) {
+    result.warnings.push_back(label + ": " + std::to_string(short_frames) + " frame" +
+                              (short_frames == 1 ? " has" : "s have") + " fewer fields than the " +
+                              std::to_string(markers.size()) + " markers need (" + std::to_string(marker_end) +
+                              "); the missing coordinates are gaps");
+  }
 
   std::vector<Trial> trials;
   const Eigen::Index n = static_cast<Eigen::Index>(times.size());
@@ -112,7 +163,6 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
     trial.positions = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>>(coords[c].data(), n, 3);
     trials.push_back(std::move(trial));
   }
-  ReadResult result;
   detail::finish_trials(std::move(trials), options, result);
   return result;
 }

@@ -17,7 +17,8 @@ using MetaValue = std::variant<double, std::string>;
 //
 // Rules (checked by validate()):
 //  - subject and id are non-empty;
-//  - t has N ≥ 1 entries, all finite and strictly increasing, in seconds;
+//  - t has N ≥ 1 entries in seconds, finite, within ±kMaxTime, strictly increasing by steps of
+//    at least kMinTimeStep (check_time);
 //  - positions is N × d with d ∈ {1, 2, 3};
 //  - a position entry is finite or NaN; NaN marks a gap (missing sample) and is kept as is,
 //    never dropped; ±inf is refused;
@@ -53,6 +54,18 @@ struct Trial {
   // metadata and source, for a derived trial (a cleaned copy, a window, a resampled grid).
   Trial description() const;
 };
+
+// The limits of time stamps (s). A step below kMinTimeStep (a sample rate above 1 GHz; 1e-300 or
+// a denormal) or a time beyond ±kMaxTime (about 31,700 years; e.g. Unix milliseconds read as
+// seconds) is no recording's: the smoother scales time by the median step and raises steps to
+// powers up to ±6, which must stay finite and normal.
+inline constexpr double kMinTimeStep = 1e-9;
+inline constexpr double kMaxTime = 1e12;
+
+// The rule time t (s) of sample i breaks, given the time of sample i−1 (`previous`, ignored for
+// i = 0): "" when none, else e.g. "time 1 s at sample 2 does not increase (previous 1 s); times
+// must be strictly increasing".
+std::string check_time(Eigen::Index i, double t, double previous);
 
 // Summary of the sampling of a trial: the median, smallest and largest sample rate (Hz)
 // from the time steps. All zero for a trial of one sample.

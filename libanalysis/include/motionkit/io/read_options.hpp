@@ -64,6 +64,9 @@ struct TrialFailure {
 struct ReadResult {
   std::vector<Trial> trials;
   std::vector<TrialFailure> failures;
+  // What a reader read around and counted, one line each naming the file, e.g. a TRC file whose
+  // NumFrames differs from the frames it holds. The data read are unaffected.
+  std::vector<std::string> warnings;
 };
 
 }  // namespace motionkit
