@@ -279,6 +279,17 @@ TEST(CsvHostile, Rfc4180QuotedFields) {
   EXPECT_NE(m.find("lines.csv:4: column x: 'oops' is not a number"), std::string::npos) << m;
 }
 
+TEST(CsvHostile, IdsAndColumnNamesMustBeOneLine) {
+  TempDir dir;
+  EXPECT_EQ(csv_error(dir, "id.csv", "trial,t,x\n\"a\nb\",0,1\n"),
+            (dir / "id.csv").string() + ":2: trial id 'a\\nb' holds a line end (a quoted field); trial ids must be one line");
+  EXPECT_EQ(csv_error(dir, "name.csv", "t,x,\"y\r\nz\"\n0,1,2\n"),
+            (dir / "name.csv").string() +
+                ":1: column name 'y\\r\\nz' holds a line end (a quoted field); column names must be one line");
+  const std::string m = csv_error(dir, "cell.csv", "t,x\n0,\"1\n2\"\n");
+  EXPECT_EQ(m, (dir / "cell.csv").string() + ":2: column x: '1\\n2' is not a number (trial 'cell' skipped)");
+}
+
 TEST(CsvHostile, BrokenQuotingIsAnErrorNamingTheLine) {
   TempDir dir;
   std::string m = csv_error(dir, "open.csv", "t,x,note\n0,1,a\n1,2,\"never closed\n2,3,c\n");

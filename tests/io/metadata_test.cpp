@@ -83,9 +83,10 @@ TEST(TrialSheetHostile, DuplicateIdColumnsHeaderOnlyAndNulBytesAreErrors) {
 TEST(FittsTableHostile, QuotedIdsDuplicateColumnsAndLines) {
   TempDir dir;
   const auto trials = read_fitts_table(
-      dir.write("f.csv", "\"subject\",trial,A,W,MT\n\"Doe, J.\",\"a\nb\",0.2,0.02,0.5\nP2,c,0.1,0.01,0.4\n"), {});
+      dir.write("f.csv", "\"subject\",trial,A,W,MT,note\n\"Doe, J.\",\"a,b\",0.2,0.02,0.5,\"x\ny\"\nP2,c,0.1,0.01,0.4,z\n"), {});
   ASSERT_EQ(trials.size(), 2u);
   EXPECT_EQ(trials[0].subject, "Doe, J.");
+  EXPECT_EQ(trials[0].movement.trial, "Doe, J./a,b (" + (dir / "f.csv").string() + ":2)");
   EXPECT_EQ(trials[1].line, 4u);
   EXPECT_NE(trials[1].movement.trial.find("f.csv:4)"), std::string::npos) << trials[1].movement.trial;
   try {
@@ -94,6 +95,13 @@ TEST(FittsTableHostile, QuotedIdsDuplicateColumnsAndLines) {
   } catch (const InputError& e) {
     EXPECT_EQ(std::string(e.what()),
               (dir / "d.csv").string() + ":1: column 'W' appears twice (columns 2 and 4); which one to read is ambiguous");
+  }
+  try {
+    read_fitts_table(dir.write("n.csv", "trial,A,W,MT\n\"a\nb\",0.2,0.02,0.5\n"), {});
+    FAIL() << "a trial id with a line end was read";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), (dir / "n.csv").string() +
+                                         ":2: trial id 'a\\nb' holds a line end (a quoted field); trial ids must be one line");
   }
 }
 

@@ -62,7 +62,10 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
   records.next(fields, detail::Blanks::trim);
   const size_t header_line = records.line();
   std::vector<std::string> header;
-  for (auto field : fields) header.emplace_back(field);
+  for (auto field : fields) {
+    detail::require_one_line(field, label + ":" + std::to_string(header_line) + ": ", "column name");
+    header.emplace_back(field);
+  }
 
   auto column_for = [&](const std::string& role) {
     auto it = options.columns.find(role);
@@ -156,7 +159,11 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
     if (gi >= groups.size() || subject != last_subject || trial != last_trial) {
       std::string key = std::string(subject) + '\x1f' + std::string(trial);
       auto [it, inserted] = group_of.try_emplace(std::move(key), groups.size());
-      if (inserted) groups.push_back({std::string(subject), std::string(trial), {}, {}, {}, {}});
+      if (inserted) {
+        detail::require_one_line(subject, where(), "subject id");
+        detail::require_one_line(trial, where(), "trial id");
+        groups.push_back({std::string(subject), std::string(trial), {}, {}, {}, {}});
+      }
       gi = it->second;
       last_group = gi;
       last_subject = subject;

@@ -111,6 +111,8 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
     if (column["subject"] >= 0) t.subject = text(column["subject"]);
     FittsMovement& m = t.movement;
     m.trial = column["trial"] >= 0 ? text(column["trial"]) : "line" + std::to_string(li);
+    detail::require_one_line(t.subject, where, "subject id");
+    detail::require_one_line(m.trial, where, "trial id");
     if (!seen.insert({t.subject, m.trial}).second) {
       throw InputError(where + "trial '" + m.trial + "' of subject '" + t.subject + "' appears twice");
     }
@@ -139,6 +141,8 @@ std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path,
     m.condition = column["condition"] >= 0 ? text(column["condition"]) : std::string();
     if (m.condition.empty()) m.condition = "A" + format_number(m.A_nominal) + "_W" + format_number(m.W);
     for (size_t k = 0; k < by.size(); ++k) m.group += (k ? "," : "") + text(by[k]);
+    detail::require_one_line(m.condition, where, "condition");
+    detail::require_one_line(m.group, where, "--by value");
     out.push_back(std::move(t));
   }
   if (out.empty()) throw InputError(label + ": no trial rows after the header");

@@ -59,6 +59,8 @@ TrialSheet read_trial_sheet(const std::filesystem::path& path) {
     row.trial = std::string(fields[static_cast<size_t>(trial_col)]);
     if (subject_col >= 0) row.subject = std::string(fields[static_cast<size_t>(subject_col)]);
     if (row.trial.empty()) throw InputError(where + "empty trial cell");
+    detail::require_one_line(row.trial, where, "trial id");
+    detail::require_one_line(row.subject, where, "subject id");
     if (!seen.insert({row.subject, row.trial}).second) {
       throw InputError(where + "trial '" + row.trial + "' of subject '" + row.subject + "' appears twice");
     }

@@ -289,7 +289,10 @@ DelimitedText read_delimited(const std::filesystem::path& path) {
   std::vector<std::string_view> fields;
   records.next(fields, Blanks::trim);
   text.header_line = records.line();
-  for (auto f : fields) text.header.emplace_back(f);
+  for (auto f : fields) {
+    require_one_line(f, label + ":" + std::to_string(text.header_line) + ": ", "column name");
+    text.header.emplace_back(f);
+  }
   while (records.next(fields, Blanks::keep)) text.rows.push_back({records.line(), fields});
   text.unescaped = records.take_unescaped();
   return text;
@@ -335,8 +338,26 @@ ParseStatus parse_double(std::string_view field, double& value) {
   return ParseStatus::ok;
 }
 
+std::string printable(std::string_view field, size_t limit) {
+  std::string out;
+  for (char c : field.substr(0, limit)) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\r') out += "\\r";
+    else if (static_cast<unsigned char>(c) < 0x20) out += '?';
+    else out += c;
+  }
+  return field.size() > limit ? out + "..." : out;
+}
+
+void require_one_line(std::string_view value, const std::string& where, const std::string& what) {
+  if (value.find_first_of("\n\r") != std::string_view::npos) {
+    throw InputError(where + what + " '" + printable(value, 40) + "' holds a line end (a quoted field); " + what +
+                     "s must be one line");
+  }
+}
+
 std::string parse_error(ParseStatus status, std::string_view field) {
-  std::string quoted = "'" + std::string(field.substr(0, 40)) + (field.size() > 40 ? "...'" : "'");
+  std::string quoted = "'" + printable(field, 40) + "'";
   switch (status) {
     case ParseStatus::empty: return "empty cell";
     case ParseStatus::not_a_number: return quoted + " is not a number";

@@ -108,6 +108,14 @@ enum class ParseStatus { ok, empty, not_a_number, out_of_range, not_finite };
 // with status ok; "" gives status empty; "inf" gives not_finite.
 ParseStatus parse_double(std::string_view field, double& value);
 
+// `field` for a one-line message: at most `limit` characters ("..." after), line ends as \n
+// and \r, other control characters as '?'.
+std::string printable(std::string_view field, size_t limit);
+
+// Throws InputError "<where><what> '<value>' holds a line end ...; <what>s must be one line"
+// when `value` holds LF or CR (an id or a column name from a quoted field).
+void require_one_line(std::string_view value, const std::string& where, const std::string& what);
+
 // The message for a failed parse of `field`: "'abc' is not a number" etc.
 std::string parse_error(ParseStatus status, std::string_view field);
 

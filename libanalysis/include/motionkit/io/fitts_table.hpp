@@ -37,7 +37,8 @@ struct FittsTableTrial {
 // Throws InputError naming the file, the line and the rule: a missing required column (A, W,
 // MT, naming the columns found), a cell that is not a number, a non-positive A, W or MT, a hit
 // that is not 0 or 1, coordinates given for start or end but not for the target (or of different
-// sizes), a --by column that is absent, a duplicate subject/trial.
+// sizes), a --by column that is absent, a duplicate subject/trial, a column read that appears
+// twice, a quoting error (RFC 4180, as in CSV), an id, condition or --by value holding a line end.
 std::vector<FittsTableTrial> read_fitts_table(const std::filesystem::path& path, const FittsTableOptions& options);
 
 }  // namespace motionkit

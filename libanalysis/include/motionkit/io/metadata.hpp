@@ -32,7 +32,9 @@ const std::vector<std::string>& numeric_sheet_columns();
 const std::vector<std::string>& reserved_metadata_keys();
 
 // Throws InputError naming the file, the line and the rule (no trial column, a
-// non-numeric target_width, a duplicate subject/trial row, a reserved column name).
+// non-numeric target_width, a duplicate subject/trial row, a reserved column name, a column
+// named twice, no rows, a quoting error, an id holding a line end). Cells are quoted as in
+// RFC 4180, as in CSV (csv.hpp).
 TrialSheet read_trial_sheet(const std::filesystem::path& path);
 
 struct SheetMatch {
