@@ -504,7 +504,7 @@ TEST(CliOutputs, NegativeAndAbsurdNumbersAreRefusedNamingTheOption) {
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"denoise a.csv -o o.h5 --threads -1", "error: --threads = '-1': must be a whole number ≥ 0"},
       {"run a.csv -o o.h5 --threads 100000", "error: --threads = 100000: must be at most 1024 (0 = all cores)"},
-      {"denoise a.csv -o o.h5 --config bad.ini", "error: bad.ini: threads = '-1': must be a whole number ≥ 0"},
+      {"denoise a.csv -o o.h5 --config bad.ini", "error: bad.ini:1: threads = '-1': must be a whole number ≥ 0"},
       {"run a.csv -o o.h5 --part-size -5", "error: --part-size = '-5': must be a whole number ≥ 0"},
       {"generate reach -o b.csv --seed -3", "error: --seed = '-3': must be a whole number ≥ 0"},
   };
