@@ -29,7 +29,10 @@ struct C3dPoints {
   Eigen::Index frames() const { return coordinates.empty() ? 0 : coordinates.front().rows(); }
 };
 
-// Throws InputError naming the file and the broken rule (bad key, truncated section, ...).
+// Throws InputError naming the file and the broken rule: bad key or processor type, a parameter
+// or the parameter section past its end, POINT:USED unlike the header, POINT:SCALE zero or not
+// finite, a float residual outside −32768…65535, fewer frames than declared, ... Every offset,
+// count and dimension product is checked against the file before it is used.
 C3dPoints read_c3d_points(const std::filesystem::path& path);
 
 // One trial per chosen marker (ReadOptions::markers; all when empty), id "<stem>_<marker>",

@@ -5,6 +5,11 @@
 //  - the LASA handwriting layout: a cell array `demos` whose cells are structs with fields
 //    `pos` (d × N), `t` (1 × N) and optional `vel`, `acc`, `dt`; one trial per cell, id
 //    "<stem>_demo<i>" (i from 1, as in MATLAB).
+// A v4/v5 file's layout is checked before matio opens it (every element inside the file and its
+// parent, numeric data holding exactly the declared elements, cells and fields present), as
+// matio itself reads what the dimensions declare; v7.3 (HDF5) errors come through matio's log.
+// A broken file throws InputError naming the file and the rule; a LASA demonstration that breaks
+// one becomes a failure of its own.
 
 #include <filesystem>
 
