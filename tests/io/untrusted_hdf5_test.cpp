@@ -422,7 +422,7 @@ TEST(UntrustedHdf5, AVariableLengthValueMustFitItsGlobalHeapObject) {
   write_bytes(length, bytes);
   EXPECT_EQ(input_error(length), length.string() +
                                      ": /subjects/S1/trials/T1: attribute 'unit': variable-length value of length "
-                                     "4294967294 in a global heap object of 2 bytes");
+                                     "4294967294 (1-byte elements) in a global heap object of 2 bytes");
   const auto index = dir / "index.h5";
   write_valid(index);
   bytes = file_bytes(index);
@@ -436,6 +436,53 @@ TEST(UntrustedHdf5, AVariableLengthValueMustFitItsGlobalHeapObject) {
                                     ": /subjects/S1/trials/T1: attribute 'unit': variable-length value points to no "
                                     "global heap object (collection at byte " +
                                     std::to_string(collection) + ", object 999)");
+}
+
+TEST(UntrustedHdf5, AVariableLengthBaseTypeMustFitItsGlobalHeapObject) {
+  // A string attribute whose character type claims 2^24 bytes: HDF5 1.10.8 allocates and
+  // clears length × that before it reads the heap object.
+  TempDir dir;
+  const auto path = dir / "base.h5";
+  write_valid(path);
+  std::string bytes = file_bytes(path);
+  for (size_t at = bytes.find(std::string("unit\0", 5)); at != std::string::npos;
+       at = bytes.find(std::string("unit\0", 5), at + 1)) {
+    if (bytes[at - 8] != '\x01') continue;
+    bytes[at + 8 + 12 + 3] = '\x01';  // name "unit" padded to 8, the base type's size (u32 at 12): += 2^24
+  }
+  write_bytes(path, bytes);
+  EXPECT_EQ(input_error(path), path.string() +
+                                   ": /subjects/S1/trials/T1: attribute 'unit': variable-length value of length 2 "
+                                   "(16777217-byte elements) in a global heap object of 2 bytes");
+}
+
+TEST(UntrustedHdf5, CompactStorageMustHoldTheElements) {
+  // HDF5 1.10.8 copies elements × size out of a compact dataset's buffer of the size its layout
+  // message gives.
+  TempDir dir;
+  const auto path = crafted(dir, "compact.h5", [](hid_t file) {
+    const hid_t trial = open_group(file, "/subjects/S1/trials/T1");
+    const hsize_t n = 4;
+    const hid_t create = H5Pcreate(H5P_DATASET_CREATE);
+    H5Pset_layout(create, H5D_COMPACT);
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const hid_t set = H5Dcreate2(trial, "extra", H5T_IEEE_F64LE, space, H5P_DEFAULT, create, H5P_DEFAULT);
+    const double values[4] = {1.125, 2.125, 3.125, 4.125};
+    H5Dwrite(set, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, values);
+    H5Dclose(set);
+    H5Sclose(space);
+    H5Pclose(create);
+    H5Gclose(trial);
+  });
+  std::string bytes = file_bytes(path);
+  const double first = 1.125;
+  const size_t data = bytes.find(std::string(reinterpret_cast<const char*>(&first), sizeof first));
+  ASSERT_NE(data, std::string::npos);
+  ASSERT_EQ(bytes.substr(data - 2, 2), std::string("\x20\0", 2));  // the layout message's compact size, 32
+  bytes[data - 2] = '\x08';
+  write_bytes(path, bytes);
+  EXPECT_EQ(input_error(path),
+            path.string() + ": /subjects/S1/trials/T1/extra: compact storage of 8 bytes for 32 bytes of elements");
 }
 
 TEST(UntrustedHdf5, ASecondHardLinkToAnObjectIsRefused) {

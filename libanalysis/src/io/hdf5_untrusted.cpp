@@ -193,6 +193,9 @@ class Walker {
     off += pad(space_size);
     if (off > size || name_size == 0 || type_size < 8 || space_size < 4) return;
     if ((data[type_at] & 0x0f) != 9) return;  // not variable-length
+    // The base type's size (a string's character, a sequence's element) follows the
+    // variable-length type's 8-byte head; HDF5 allocates length × that size.
+    const std::uint64_t element = type_size >= 16 ? u32(data + type_at + 12) : 0;
     const std::string name(reinterpret_cast<const char*>(data + name_at), strnlen(reinterpret_cast<const char*>(data + name_at), name_size));
     const unsigned char* space = data + space_at;
     const unsigned space_version = space[0], rank = space[1];
@@ -217,9 +220,9 @@ class Walker {
         fail(at, "variable-length value points to no global heap object (collection at byte " +
                      std::to_string(base_ + collection) + ", object " + std::to_string(index) + ")");
       }
-      if (length > found->second) {
-        fail(at, "variable-length value of length " + std::to_string(length) + " in a global heap object of " +
-                     std::to_string(found->second) + " bytes");
+      if (element == 0 || length > found->second / element) {
+        fail(at, "variable-length value of length " + std::to_string(length) + " (" + std::to_string(element) +
+                     "-byte elements) in a global heap object of " + std::to_string(found->second) + " bytes");
       }
     }
   }
@@ -411,15 +414,23 @@ class Walker {
       if (bytes > kMaxChunkBytes) {
         fail(where, "chunks of more than " + std::to_string(kMaxChunkBytes >> 20) + " MiB");
       }
-    } else if (layout == H5D_CONTIGUOUS) {
-      const haddr_t offset = H5Dget_offset(set.get());
+    } else if (layout == H5D_CONTIGUOUS || layout == H5D_COMPACT) {
+      // The storage holds exactly the elements (HDF5 1.10.8 copies elements × size out of a
+      // compact dataset's smaller buffer), inside the file; contiguous data may be unallocated.
       const hssize_t points = H5Sget_simple_extent_npoints(space.get());
       const std::uint64_t bytes = points > 0 ? static_cast<std::uint64_t>(points) * element : 0;
+      const std::uint64_t stored = H5Dget_storage_size(set.get());
+      const haddr_t offset = layout == H5D_CONTIGUOUS ? H5Dget_offset(set.get()) : HADDR_UNDEF;
+      const bool allocated = layout == H5D_COMPACT || offset != HADDR_UNDEF;
+      if (bytes && allocated && stored != bytes) {
+        fail(where, std::string(layout == H5D_COMPACT ? "compact" : "contiguous") + " storage of " +
+                        std::to_string(stored) + " bytes for " + std::to_string(bytes) + " bytes of elements");
+      }
       if (offset != HADDR_UNDEF && bytes && (offset > file_size_ || bytes > file_size_ - offset)) {
         fail(where, "data at byte " + std::to_string(offset) + " of " + std::to_string(bytes) +
                         " bytes runs past the end of the file (" + std::to_string(file_size_) + " bytes)");
       }
-    } else if (layout != H5D_COMPACT) {
+    } else {
       fail(where, layout == H5D_VIRTUAL ? "virtual dataset (data from other datasets or files); never read"
                                         : "unknown storage layout");
     }
