@@ -1,9 +1,11 @@
 #pragma once
 // Internal: the checks an input HDF5 file passes before motionkit reads anything from it
-// (docs/reliability.md, "Untrusted HDF5 input"). They use only calls that read links, object
-// headers, datatypes and dataspaces, never a dataset's data or a link's target in another
-// file, so that what the readers then do cannot follow a link out of the file, allocate more
-// than the file could hold, or meet a datatype they do not convert.
+// (docs/reliability.md, "Untrusted HDF5 input"). They read the heaps and the groups' object
+// headers from the file's bytes where HDF5 1.10.8 trusts sizes and addresses it finds there, and
+// otherwise use only calls that read links, object headers, datatypes and dataspaces (of
+// attribute data only the metadata_keys list, once its values are checked), never a dataset's
+// data or a link's target in another file: what the readers then do cannot follow a link out of
+// the file, allocate more than the file could hold, or meet a datatype they do not convert.
 
 #include <hdf5.h>
 
@@ -56,9 +58,10 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
 // Checks the whole open file `file`, read from `path`: every link (hard links only, or soft
 // links that stay inside their group through hard links; no external or user-defined link, no
 // object reached by two hard links), the object kind at each place of the layout
-// (docs/hdf5-schema.md), every dataset's datatype, dataspace, storage and filters and every
-// attribute's datatype and dataspace (against the file's size), the trial metadata keys, and
-// that no link, attribute or table column name holds a control character. Throws InputError
+// (docs/hdf5-schema.md), every dataset's datatype, dataspace, storage and filters, the
+// datatype, dataspace and variable-length values (against `heaps`) of each attribute the readers
+// read (by name: attributes are never listed), the trial metadata keys, and that no link,
+// metadata key or table column name holds a control character. Throws InputError
 // "<path>: <object path>: <rule>" for the first rule broken. A file that passed is remembered
 // (passed_before).
 void check_untrusted_file(hid_t file, const std::filesystem::path& path, const GlobalHeapObjects& heaps);
