@@ -133,6 +133,22 @@ TEST(UntrustedHdf5, AValidFileReadsAsWritten) {
   EXPECT_EQ(inspect_results(path).trials.size(), 3u);
 }
 
+TEST(UntrustedHdf5, AFileChangedAfterItPassedIsCheckedAgain) {
+  // A file that passed is not walked again in the process, unless it changed since.
+  TempDir dir;
+  const auto path = dir / "changed.h5";
+  write_valid(path);
+  EXPECT_EQ(read_input(path, {}).trials.size(), 3u);
+  EXPECT_EQ(read_input(path, {}).trials.size(), 3u);
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(file, 0);
+  H5Lcreate_external("other.h5", "/x", file, "/subjects/S1/trials/T3", H5P_DEFAULT, H5P_DEFAULT);
+  H5Fclose(file);
+  EXPECT_EQ(input_error(path), path.string() +
+                                   ": /subjects/S1/trials/T3: external link to 'other.h5:/x'; links to other files "
+                                   "are never followed");
+}
+
 TEST(UntrustedHdf5, ASoftLinkLeavingItsGroupIsRefused) {
   TempDir dir;
   const auto absolute = crafted(dir, "absolute.h5", [](hid_t file) {
