@@ -157,6 +157,18 @@ TEST(TrcHostile, ImpossibleFrameTimesNameTheLine) {
   m = trc_error(dir, "back.trc", back);
   EXPECT_NE(m.find("back.trc:9: Frame# 1: time 0 s at sample 2 does not increase (previous 0.02 s)"), std::string::npos)
       << m;
+  std::string bad_time = kSmallTrc;
+  bad_time.replace(bad_time.find("1\t0.000"), 7, "1\tsoon");
+  m = trc_error(dir, "time.trc", bad_time);
+  EXPECT_EQ(m, (dir / "time.trc").string() + ":7: Time 'soon' is not a number");
+  std::string no_time = kSmallTrc;
+  no_time.replace(no_time.find("1\t0.000"), 7, "5\t");
+  no_time.replace(no_time.find("2\t0.020"), 7, "6\t0.100");
+  no_time.replace(no_time.find("3\t0.040"), 7, "7\t0.120");
+  const ReadResult r = read_trc(dir.write("notime.trc", no_time), {});
+  ASSERT_EQ(r.trials.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.trials[0].t(0), 0.08) << "an empty first Time is (Frame# - 1) / DataRate";
+  EXPECT_DOUBLE_EQ(r.trials[0].t(2), 0.12);
 }
 
 }  // namespace

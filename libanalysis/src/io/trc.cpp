@@ -98,9 +98,13 @@ ReadResult read_trc(const std::filesystem::path& path, const ReadOptions& option
     }
     if (times.empty()) {
       first_frame = frame;
-      double t0 = 0;
-      if (fields.size() > 1 && detail::parse_double(fields[1], t0) == detail::ParseStatus::ok && !std::isnan(t0)) first_time = t0;
-      else first_time = (frame - 1.0) / rate;
+      // The first Time cell gives the offset; empty (or NaN), the frame number does.
+      double t0 = std::numeric_limits<double>::quiet_NaN();
+      const auto time_status = fields.size() > 1 ? detail::parse_double(fields[1], t0) : detail::ParseStatus::empty;
+      if (time_status != detail::ParseStatus::ok && time_status != detail::ParseStatus::empty) {
+        throw InputError(where + "Time " + detail::parse_error(time_status, fields[1]));
+      }
+      first_time = std::isnan(t0) ? (frame - 1.0) / rate : t0;
     }
     const double frame_time = first_time + (frame - first_frame) / rate;
     const std::string broken = check_time(static_cast<Eigen::Index>(times.size()), frame_time, times.empty() ? 0.0 : times.back());
