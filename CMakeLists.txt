@@ -19,6 +19,23 @@ if(MOTIONKIT_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPE
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
+# The libFuzzer harnesses (fuzz/, docs/reliability.md): clang only, the library and the harnesses
+# built with ASan + UBSan + libFuzzer's coverage; nothing else (no tests, benchmarks, command
+# line, Python package or install rules), so the tree builds in a few minutes.
+option(MOTIONKIT_FUZZ "Build only the libFuzzer harnesses of fuzz/ (clang, ASan + UBSan)" OFF)
+if(MOTIONKIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "MOTIONKIT_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_C_COMPILER=clang")
+  endif()
+  # Normal variables: the option() calls below then keep them (policy CMP0077).
+  set(MOTIONKIT_BUILD_TESTS OFF)
+  set(MOTIONKIT_BUILD_BENCH OFF)
+  set(MOTIONKIT_BUILD_TOOLS OFF)
+  set(MOTIONKIT_INSTALL OFF)
+  set(MOTIONKIT_SANITIZE OFF)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 option(MOTIONKIT_BUILD_TESTS "Build the GoogleTest suite" ${MOTIONKIT_TOP_LEVEL})
 option(MOTIONKIT_BUILD_BENCH "Build the Google Benchmark programs" ${MOTIONKIT_TOP_LEVEL})
 option(MOTIONKIT_BUILD_TOOLS "Build the motionkit command line (needs Boost.Program_options)" ${MOTIONKIT_TOP_LEVEL})
@@ -63,7 +80,7 @@ if(MOTIONKIT_BUILD_TOOLS)
   find_package(Boost 1.74 REQUIRED COMPONENTS program_options)
   add_subdirectory(tools)
 endif()
-if(MOTIONKIT_BUILD_PYTHON AND NOT MOTIONKIT_SANITIZE)
+if(MOTIONKIT_BUILD_PYTHON AND NOT MOTIONKIT_SANITIZE AND NOT MOTIONKIT_FUZZ)
   # The Debian interpreter unless told otherwise: numpy, pandas and pybind11 are its packages.
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3)
@@ -92,6 +109,12 @@ endif()
 if(MOTIONKIT_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # The harnesses as replay executables: fuzz/regressions/<target>/ as one test per target.
+  add_subdirectory(fuzz)
+endif()
+if(MOTIONKIT_FUZZ)
+  find_package(Boost 1.74 REQUIRED COMPONENTS program_options)  # the ini harness: the CLI's option parsing
+  add_subdirectory(fuzz)
 endif()
 if(MOTIONKIT_BUILD_BENCH)
   find_package(benchmark QUIET)

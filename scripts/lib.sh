@@ -13,6 +13,11 @@ MOTIONKIT_PACKAGES=(
 # SciPy computation (bench/sparc_reference.py) and runs the Python package's tests (pytest).
 MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest)
 
+# scripts/fuzz: clang 14 and its runtimes (libclang_rt.fuzzer and the sanitizers are in
+# libclang-rt-14-dev; libfuzzer-14-dev adds libFuzzer as a library, which the harnesses do not
+# need but the issue names).
+MOTIONKIT_FUZZ_PACKAGES=(clang libclang-rt-14-dev libfuzzer-14-dev ccache)
+
 # ensure_packages [extra packages...]
 ensure_packages() {
   local missing=()
