@@ -14,6 +14,11 @@ MOTIONKIT_PACKAGES=(
 # example notebook with nbclient and ipykernel).
 MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest python3-nbclient python3-nbformat python3-ipykernel)
 
+# scripts/fuzz: clang 14 and its runtimes (libclang_rt.fuzzer and the sanitizers are in
+# libclang-rt-14-dev; libfuzzer-14-dev adds libFuzzer as a library, which the harnesses do not
+# need but the issue names).
+MOTIONKIT_FUZZ_PACKAGES=(clang libclang-rt-14-dev libfuzzer-14-dev ccache)
+
 # ensure_packages [extra packages...]
 ensure_packages() {
   local missing=()
