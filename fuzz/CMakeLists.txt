@@ -9,7 +9,7 @@ set(MOTIONKIT_FUZZ_TARGETS csv sheet trc c3d mat results ini)
 
 # The CLI's option parsing (tools/cli.cpp, tools/stages.cpp) for the ini harness and the seeds,
 # with commands.cpp standing in for tools/main.cpp's command table.
-add_library(motionkit_fuzz_cli STATIC ${PROJECT_SOURCE_DIR}/tools/cli.cpp ${PROJECT_SOURCE_DIR}/tools/stages.cpp
+add_library(motionkit_fuzz_cli STATIC ${PROJECT_SOURCE_DIR}/tools/cli.cpp ${PROJECT_SOURCE_DIR}/tools/console.cpp ${PROJECT_SOURCE_DIR}/tools/stages.cpp
             commands.cpp)
 target_include_directories(motionkit_fuzz_cli PUBLIC ${PROJECT_SOURCE_DIR}/tools)
 target_link_libraries(motionkit_fuzz_cli PUBLIC motionkit::analysis Boost::program_options)

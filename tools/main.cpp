@@ -88,6 +88,27 @@ void print_overview() {
   std::cout << "\nExit codes: 0 success, 2 bad input or options, 1 other failures.\n";
 }
 
+// The message of a Boost.Program_options error. Boost builds it by replacing each placeholder
+// (%value%, %canonical_option%, ...) until none is left, so a value that itself holds one —
+// `--rate %value%` — would never finish (boost 1.74); the values' '%' are written as "\%" first.
+struct Substitutions : boost::program_options::error_with_option_name {  // reaches the protected map, legally
+  static constexpr auto member = &Substitutions::m_substitutions;
+};
+
+std::string program_options_message(const boost::program_options::error& e) {
+  using boost::program_options::error_with_option_name;
+  if (const auto* named = dynamic_cast<const error_with_option_name*>(&e)) {
+    auto copy = *named;
+    for (auto& [placeholder, value] : copy.*Substitutions::member) {
+      std::string safe;
+      for (char c : value) safe += c == '%' ? std::string("\\%") : std::string(1, c);
+      value = safe;
+    }
+    return copy.what();
+  }
+  return e.what();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -122,7 +143,7 @@ int main(int argc, char** argv) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
     } catch (const boost::program_options::error& e) {
-      std::cerr << "error: " << e.what() << " (see motionkit " << name << " --help)\n";
+      std::cerr << "error: " << program_options_message(e) << " (see motionkit " << name << " --help)\n";
       return 2;
     } catch (const std::exception& e) {
       std::cerr << "error: " << e.what() << "\n";

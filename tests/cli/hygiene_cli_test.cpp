@@ -7,6 +7,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <sys/wait.h>
+
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -102,6 +104,22 @@ TEST(CliHygiene, TheReportEscapesEveryName) {
   EXPECT_GE(pages, 2u);
   EXPECT_NE(slurp(dir / "rep" / "index.html").find("&lt;img src=x onerror=alert(1)&gt;&lt;script&gt;alert(2)"),
             std::string::npos);
+}
+
+// Boost.Program_options fills its messages' placeholders until none is left: a value holding
+// one (`%value%`) once made every command hang. It ends with exit 2 and the value shown.
+TEST(CliHygiene, AValueHoldingAMessagePlaceholderEndsWithAnError) {
+  TempDir dir;
+  dir.write("v.ini", "rate = %value%\n");
+  for (const std::string& args : {std::string("--rate %value%"), std::string("--lambda-factor a%value%b"),
+                                  std::string("--config v.ini")}) {
+    const std::string command = "cd '" + dir.path().string() + "' && timeout 20 '" MOTIONKIT_BINARY
+                                "' run x.csv -o y.h5 " + args + " >out.txt 2>err.txt";
+    const int status = std::system(command.c_str());
+    ASSERT_TRUE(WIFEXITED(status)) << args;
+    EXPECT_EQ(WEXITSTATUS(status), 2) << args << " (124: it hung)";
+    EXPECT_NE(slurp(dir / "err.txt").find("%value"), std::string::npos) << args << ": " << slurp(dir / "err.txt");
+  }
 }
 
 }  // namespace

@@ -284,7 +284,8 @@ std::vector<Timing> best_new_timings(const Eigen::VectorXd& t, const Eigen::Matr
   std::vector<Timing> out;
   for (const auto& [drop, timing] : scored) {
     if (out.size() == count) break;
-    const bool distinct = std::all_of(out.begin(), out.end(), [&](const Timing& o) {
+    // `timing` captured by name: clang 14 cannot capture a structured binding implicitly.
+    const bool distinct = std::all_of(out.begin(), out.end(), [&, &timing = timing](const Timing& o) {
       return std::abs(o.t0 - timing.t0) >= 0.05 || std::abs(o.T - timing.T) >= 0.3 * std::max(o.T, timing.T);
     });
     if (distinct) out.push_back(timing);
