@@ -177,9 +177,8 @@ void mat_seeds(const fs::path& dir) {
 
 // The trials as `motionkit import` writes them, and a ground-truth companion (`motionkit
 // generate`). scripts/fuzz adds what `motionkit denoise` and `segment` write (smooth/, quality/,
-// movements) with the Release tree's command line when it is built: the stages run here, in
-// the sanitized tree, stop at a UBSan report in the smoother
-// (libanalysis/src/smoothing/ja_banded_refine.cpp:42), and `run`'s output is 0.8 MB.
+// movements) with the Release tree's command line when it is built (the stages are slow in
+// the sanitized tree, and `run`'s output, 0.8 MB, is over the harness's input bound).
 void results_seeds(const fs::path& dir) {
   const std::vector<GeneratedTrial> generated = tiny_trials("reach", 2, 2);
   {

@@ -31,7 +31,7 @@ void interior_errors(const double* hi, const double* lo, bool with_lo, Eigen::In
       err[static_cast<size_t>(k)] = (a - (difference - part)) - (b + part);
     }
     double* o = out + (i0 - base);  // o[k − 2] ↔ row i0 − 2 + k
-    const double* l = lo + (i0 - 2);
+    const double* l = lo + (i0 - 3);  // l[k] ↔ row i0 − 3 + k (k − 3 would wrap: k is unsigned)
     if (!with_lo) {
       for (size_t k = 2; k < static_cast<size_t>(count); ++k) {
         o[k - 2] = ((f[k] - f[k - 1]) - (f[k - 1] - f[k - 2])) + ((err[k] - err[k - 1]) - (err[k - 1] - err[k - 2]));
@@ -39,7 +39,7 @@ void interior_errors(const double* hi, const double* lo, bool with_lo, Eigen::In
     } else {
       for (size_t k = 2; k < static_cast<size_t>(count); ++k) {
         o[k - 2] = (((f[k] - f[k - 1]) - (f[k - 1] - f[k - 2])) + ((err[k] - err[k - 1]) - (err[k - 1] - err[k - 2]))) +
-               third_difference(l[k - 3], l[k - 2], l[k - 1], l[k]);
+               third_difference(l[k - 2], l[k - 1], l[k], l[k + 1]);
       }
     }
   }
