@@ -156,6 +156,7 @@ int run_info(const std::vector<std::string>& args) {
       const InputFormat format = detect_format(path);
       ReadResult result = read_input(path, read_options);
       std::cout << path.string() << " (" << format_name(format) << ")\n";
+      for (const auto& warning : result.warnings) std::cerr << "warning: " << warning << "\n";
       if (format == InputFormat::results) {
         const ResultsContents contents = inspect_results(path);
         std::cout << "  format: " << contents.format << " version " << contents.format_version << ", written by motionkit "
