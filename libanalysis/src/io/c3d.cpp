@@ -63,17 +63,6 @@ std::string upper(std::string s) {
   return s;
 }
 
-// A name from the file as it may appear in a message: printable ASCII kept, other bytes as \xHH.
-std::string printable(const std::string& s) {
-  static const char* hex = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7F) out += static_cast<char>(c);
-    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
-  }
-  return out;
-}
-
 std::string dims_text(const std::vector<int>& dims) {
   std::string s;
   for (int d : dims) s += (s.empty() ? "" : " × ") + std::to_string(d);
@@ -241,10 +230,10 @@ class C3dParser {
       if (id < 0) {
         group_names[-id] = name;
       } else {
-        const std::string what = "parameter " + printable(name);
+        const std::string what = "parameter " + detail::ascii_printable(name);
         inside(body, 2, what);
         Parameter p;
-        p.name = printable(name);
+        p.name = detail::ascii_printable(name);
         p.type = static_cast<int8_t>(*data(body));
         if (p.type != -1 && p.type != 1 && p.type != 2 && p.type != 4) {
           fail(what + " has data type " + std::to_string(p.type) + "; must be -1, 1, 2 or 4");
@@ -269,14 +258,14 @@ class C3dParser {
       if (next == 0) break;
       pos = offset_pos + static_cast<size_t>(next);
       if (pos > end) {
-        fail("parameter section: the entry " + printable(name) + " points to byte " + std::to_string(pos) +
+        fail("parameter section: the entry " + detail::ascii_printable(name) + " points to byte " + std::to_string(pos) +
              ", past the section's end (byte " + std::to_string(end) + ")");
       }
     }
     for (auto& item : pending) {
       auto g = group_names.find(item.group);
       if (g == group_names.end()) continue;
-      item.p.name = printable(g->second) + ":" + item.p.name;
+      item.p.name = detail::ascii_printable(g->second) + ":" + item.p.name;
       params_[g->second + ":" + item.name] = std::move(item.p);
     }
   }

@@ -82,17 +82,6 @@ struct VarFreer {
 using MatPtr = std::unique_ptr<mat_t, MatCloser>;
 using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
 
-// A name from the file as it may appear in a message: printable ASCII kept, other bytes as \xHH.
-std::string printable(const std::string& s) {
-  static const char* hex = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : s) {
-    if (c >= 0x20 && c < 0x7F) out += static_cast<char>(c);
-    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
-  }
-  return out;
-}
-
 // ---- The layout of MAT v4 and v5 files, checked before matio reads them ----
 //
 // matio reads as many elements as a variable's dimensions declare, whatever its data element
@@ -257,7 +246,7 @@ class MatLayout {
     if (name.type != kInt8) fail(where + ": its name is not int8 characters");
     std::string label = where;
     if (top && name.data.n > 0) {
-      label = "variable '" + printable(std::string(reinterpret_cast<const char*>(name.data.p), name.data.n)) + "'";
+      label = "variable '" + detail::ascii_printable(std::string(reinterpret_cast<const char*>(name.data.p), name.data.n)) + "'";
     }
     switch (cls) {
       case 1: {  // cell: `elements` matrices
@@ -287,7 +276,7 @@ class MatLayout {
         }
         for (size_t i = 0; i < elements * fields; ++i) {
           std::string field(reinterpret_cast<const char*>(names.data.p) + width * (i % fields), width);
-          field = printable(field.substr(0, field.find('\0')));
+          field = detail::ascii_printable(field.substr(0, field.find('\0')));
           const std::string at = label + (elements > 1 ? "(" + std::to_string(i / fields + 1) + ")" : "") + "." + field;
           const Element e = next(in, pos, at, "matrix");
           if (e.type != kMatrix) fail(at + ": element of type " + std::to_string(e.type) + "; expected a matrix (14)");

@@ -12,6 +12,10 @@
 
 namespace motionkit::detail {
 
+// A name from a binary file (C3D, MAT) as it may appear in a message: printable ASCII kept,
+// other bytes as \xHH.
+std::string ascii_printable(const std::string& s);
+
 // Reads a whole file. Throws InputError "<path>: cannot open ..." when it is unreadable.
 std::string read_file(const std::filesystem::path& path);
 
