@@ -60,9 +60,12 @@ std::streambuf* original_stderr = nullptr;
 
 void install_console_filter() {
   if (original_stderr) return;
-  static EscapingBuffer out(std::cout.rdbuf()), err(std::cerr.rdbuf());
-  original_stderr = std::cerr.rdbuf(&err);
-  std::cout.rdbuf(&out);
+  // Never destroyed: the streams are flushed at exit (std::ios_base::Init's destructor) after
+  // every static of this program is gone, and must still find their buffers.
+  auto* out = new EscapingBuffer(std::cout.rdbuf());
+  auto* err = new EscapingBuffer(std::cerr.rdbuf());
+  original_stderr = std::cerr.rdbuf(err);
+  std::cout.rdbuf(out);
 }
 
 std::ostream& raw_stderr() {
