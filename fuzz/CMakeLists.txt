@@ -47,6 +47,7 @@ if(MOTIONKIT_BUILD_TESTS)
     motionkit_fuzz_harness(${target} motionkit_fuzz_${target}_replay replay_main.cpp)
     add_test(NAME fuzz.regressions.${target}
              COMMAND motionkit_fuzz_${target}_replay ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${target})
-    set_tests_properties(fuzz.regressions.${target} PROPERTIES TIMEOUT 300)
+    set_tests_properties(fuzz.regressions.${target} PROPERTIES TIMEOUT 300
+                         ENVIRONMENT "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp:print_suppressions=0")
   endforeach()
 endif()

@@ -183,6 +183,12 @@ class Walker {
     const unsigned version = data[0], flags = data[1];
     const size_t name_size = data[2] | data[3] << 8, type_size = data[4] | data[5] << 8, space_size = data[6] | data[7] << 8;
     auto pad = [&](size_t n) { return version == 1 ? (n + 7) / 8 * 8 : n; };
+    // HDF5 1.10.8 copies the name with strdup: its NUL must lie inside the name's bytes.
+    const size_t name_start = version == 3 ? 9 : 8;
+    if (name_size == 0 || name_start + name_size > size || !std::memchr(data + name_start, 0, name_size)) {
+      fail(where, "an attribute message's name is not NUL-terminated within its " + std::to_string(name_size) +
+                      " bytes");
+    }
     if (version < 1 || version > 3 || (version > 1 && (flags & 3))) return;  // shared datatype or dataspace
     size_t off = version == 3 ? 9 : 8;
     const size_t name_at = off;
