@@ -211,7 +211,7 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
     // that a value they refuse is named with its line; po::notify runs them again, to no effect.
     for (const auto& [key, line] : first_line) {
       const bool on_command_line = std::any_of(from_command_line.options.begin(), from_command_line.options.end(),
-                                               [&](const po::option& o) { return o.string_key == key; });
+                                               [&, &key = key](const po::option& o) { return o.string_key == key; });
       if (on_command_line) continue;
       try {
         all.find(key, false).semantic()->notify(vm[key].value());
