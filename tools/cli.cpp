@@ -196,7 +196,7 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
       const po::option_description& d = *all.find_nothrow(key, false);
       const auto first = first_line.try_emplace(key, entry.line).first;
       try {
-        d.semantic()->parse(parsed[key], o.value, true);
+        d.semantic()->parse(parsed[key], o.value, false);  // the bytes as they are: no UTF-8 conversion
       } catch (const po::multiple_occurrences&) {
         throw OptionError(where + key + " is set twice (first on line " + std::to_string(first->second) + ")");
       } catch (const po::error& e) {
