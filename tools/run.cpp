@@ -212,9 +212,10 @@ std::set<size_t> prepare_parts(const std::filesystem::path& dir, const std::vect
     return done;
   }
   if (std::filesystem::exists(dir) && !std::filesystem::exists(manifest_path)) {
-    // A run killed before its manifest was in place leaves at most the manifest's temporary.
+    // A run killed before its manifest was in place leaves at most the manifest's temporary
+    // (parts are written only after the manifest).
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-      if (!is_parts_file(entry.path().filename().string())) {
+      if (entry.path().filename().string().rfind("run.manifest.tmp-", 0) != 0) {
         throw InputError(dir.string() + " exists and is not a motionkit run's parts directory; move it away");
       }
     }

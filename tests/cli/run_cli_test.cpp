@@ -303,6 +303,16 @@ TEST(CliRun, ASecondWriterOfTheSameOutputIsRefused) {
   // A lock left by a killed process holds nothing: the next run takes it.
   dir.write(".out.h5.lock", "999999999\n");
   EXPECT_EQ(run_motionkit("run rec.csv -o out.h5 --force", dir.path()).exit_code, 0);
+  // A file of that name that is no lock is the user's: refused, kept as it was.
+  dir.write(".out.h5.lock", "my notes\n");
+  const auto mine = run_motionkit("run rec.csv -o out.h5 --force", dir.path());
+  EXPECT_EQ(mine.exit_code, 2);
+  EXPECT_NE(last_line(mine.err).find(".out.h5.lock: exists and is not a motionkit lock file"), std::string::npos)
+      << mine.err;
+  std::ifstream kept(dir / ".out.h5.lock");
+  std::string line;
+  std::getline(kept, line);
+  EXPECT_EQ(line, "my notes");
 }
 
 // A run killed before its manifest was in place leaves at most the manifest's temporary; the
@@ -321,6 +331,12 @@ TEST(CliRun, APartsDirectoryWithoutAManifestIsAKilledRunsStart) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(last_line(r.err), "error: o2.h5.parts exists and is not a motionkit run's parts directory; move it away");
   EXPECT_TRUE(std::filesystem::exists(dir / "o2.h5.parts" / "notes.txt"));
+  // Parts without a manifest are no killed run's (a run writes its manifest first): kept.
+  std::filesystem::create_directories(dir / "o3.h5.parts");
+  dir.write("o3.h5.parts/part-000000.h5", "someone's file");
+  r = run_motionkit("run rec.csv -o o3.h5", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_TRUE(std::filesystem::exists(dir / "o3.h5.parts" / "part-000000.h5"));
 }
 
 // --resume refuses a trial sheet that changed since the interrupted run, even when its size

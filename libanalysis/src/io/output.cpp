@@ -433,6 +433,15 @@ OutputLock::OutputLock(const fs::path& path)
       throw InputError(path.string() + ": another motionkit process" + (owner.empty() ? "" : " (pid " + owner + ")") +
                        " is writing it; wait for it to finish or choose another output");
     }
+    // Only a lock file is reused: empty, or a pid and a line feed. Anything else is the user's.
+    char held_text[32] = {};
+    const ssize_t n = ::pread(fd, held_text, sizeof held_text - 1, 0);
+    const std::string text = n > 0 ? std::string(held_text, static_cast<size_t>(n)) : "";
+    if (n < 0 || n == sizeof held_text - 1 || text.find_first_not_of("0123456789\n") != std::string::npos) {
+      ::close(fd);
+      throw InputError(lock_path_.string() + ": exists and is not a motionkit lock file; move it away to write " +
+                       path.string());
+    }
     struct stat held {}, named {};
     if (::fstat(fd, &held) == 0 && ::stat(lock_path_.c_str(), &named) == 0 && held.st_ino == named.st_ino &&
         held.st_dev == named.st_dev) {

@@ -102,7 +102,8 @@ class OutputDirectory {
 // second is refused before it computes or removes anything. The kernel drops the lock when
 // the process ends, however it ends; the destructor also removes the file. Throws InputError
 // "<path>: another motionkit process (pid N) is writing it; …" when the output is claimed, and
-// IoError when the lock file cannot be created (e.g. a read-only folder). On a file system
+// IoError when the lock file cannot be created (e.g. a read-only folder). A file of that name
+// that is not a lock (empty, or a pid) is never written or removed: InputError. On a file system
 // without flock the claim is not enforced.
 class OutputLock {
  public:
