@@ -1,6 +1,6 @@
 #include "motionkit/io/mat.hpp"
 
-#include <H5Epublic.h>
+#include <hdf5.h>
 #include <gtest/gtest.h>
 #include <matio.h>
 
@@ -255,6 +255,94 @@ TEST(MatHostile, TruncatedFilesAreAnErrorInEveryVersion) {
       EXPECT_NE(message.find(c.message), std::string::npos) << c.name << " cut at " << cut << ": " << message;
     }
   }
+}
+
+// A MAT 7.3 file (matio's, holding `data`: 50 × 3) with the dataset `name` added through
+// HDF5: `dims` float64 elements, `chunk` rows per chunk (0: contiguous), of which the first
+// `written_rows` rows are written.
+std::filesystem::path mat73_with_dataset(const TempDir& dir, const char* file, const char* name, hsize_t rows,
+                                         hsize_t cols, hsize_t chunk, hsize_t written_rows, bool external = false) {
+  const auto path = dir / file;
+  write_mat(path, {matrix_var("data", Eigen::MatrixXd::Random(50, 3))}, MAT_FT_MAT73);
+  const hid_t f = H5Fopen(path.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  EXPECT_GE(f, 0);
+  const hsize_t dims[2] = {rows, cols};
+  const hid_t space = H5Screate_simple(2, dims, nullptr);
+  const hid_t create = H5Pcreate(H5P_DATASET_CREATE);
+  if (chunk) {
+    const hsize_t chunks[2] = {chunk, cols};
+    H5Pset_chunk(create, 2, chunks);
+  }
+  if (external) H5Pset_external(create, "elsewhere.bin", 0, rows * cols * 8);
+  const hid_t set = H5Dcreate2(f, name, H5T_IEEE_F64LE, space, H5P_DEFAULT, create, H5P_DEFAULT);
+  EXPECT_GE(set, 0);
+  const hid_t text = H5Tcopy(H5T_C_S1);
+  H5Tset_size(text, 6);
+  const hid_t scalar = H5Screate(H5S_SCALAR);
+  const hid_t attribute = H5Acreate2(set, "MATLAB_class", text, scalar, H5P_DEFAULT, H5P_DEFAULT);
+  H5Awrite(attribute, text, "double");
+  H5Aclose(attribute);
+  H5Sclose(scalar);
+  H5Tclose(text);
+  if (written_rows) {
+    const hsize_t start[2] = {0, 0};
+    const hsize_t count[2] = {written_rows, cols};
+    H5Sselect_hyperslab(space, H5S_SELECT_SET, start, nullptr, count, nullptr);
+    const hid_t memory = H5Screate_simple(2, count, nullptr);
+    std::vector<double> values(written_rows * cols, 1.0);
+    EXPECT_GE(H5Dwrite(set, H5T_NATIVE_DOUBLE, memory, space, H5P_DEFAULT, values.data()), 0);
+    H5Sclose(memory);
+  }
+  H5Dclose(set);
+  H5Pclose(create);
+  H5Sclose(space);
+  H5Fclose(f);
+  return path;
+}
+
+// matio allocates a v7.3 variable from its dataspace (the fuzzer's 2 GB and 32 GB mallocs,
+// fuzz/regressions/mat/matio_*.mat) and HDF5 reads unwritten storage as fill values: the
+// datasets' declared sizes are checked against what they store before matio opens the file.
+TEST(MatHostile, Mat73DatasetsMustStoreWhatTheyDeclare) {
+  TempDir dir;
+  EXPECT_NE(mat_error(mat73_with_dataset(dir, "huge.mat", "huge", hsize_t{1} << 26, 4, 0, 0))
+                .find("huge.mat: /huge: declares 67108864 × 4 elements of 8 bytes (2147483648 bytes) but stores 0 bytes; "
+                      "its data would be made up"),
+            std::string::npos)
+      << mat_error(dir / "huge.mat");
+  EXPECT_NE(mat_error(mat73_with_dataset(dir, "holes.mat", "holes", 100, 3, 10, 20))
+                .find("holes.mat: /holes: declares 100 × 3 elements of 8 bytes in 10 chunks but stores 2; "
+                      "its data would be made up"),
+            std::string::npos)
+      << mat_error(dir / "holes.mat");
+  EXPECT_NE(mat_error(mat73_with_dataset(dir, "external.mat", "outside", 10, 3, 0, 0, true))
+                .find("external.mat: /outside: raw data in external files; never read"),
+            std::string::npos)
+      << mat_error(dir / "external.mat");
+  // Fully written, contiguous or chunked, the file reads (the added variable is chosen by name).
+  for (hsize_t chunk : {hsize_t{0}, hsize_t{10}}) {
+    const auto path = mat73_with_dataset(dir, "full.mat", "full", 100, 3, chunk, 100);
+    ReadOptions options = by_rate();
+    options.mat_variable = "data";
+    EXPECT_EQ(mat_error(path, options), "") << "chunk " << chunk;
+  }
+}
+
+TEST(Mat, Mat73DeflatedVariablesRead) {
+  TempDir dir;
+  const auto path = dir / "zeros.mat";
+  // 20,000 × 3 zeros deflate about 500-fold, within deflate's 1032-fold bound.
+  mat_t* mat = Mat_CreateVer(path.string().c_str(), nullptr, MAT_FT_MAT73);
+  ASSERT_NE(mat, nullptr);
+  const Eigen::MatrixXd zeros = Eigen::MatrixXd::Zero(20000, 3);
+  matvar_t* v = matrix_var("data", zeros);
+  ASSERT_EQ(Mat_VarWrite(mat, v, MAT_COMPRESSION_ZLIB), 0);
+  Mat_VarFree(v);
+  Mat_Close(mat);
+  EXPECT_LT(std::filesystem::file_size(path), 20000u * 3 * 8 / 10) << "matio deflated it";
+  ReadResult r = read_mat(path, by_rate());
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.trials[0].positions.cwiseAbs().maxCoeff(), 0.0);
 }
 
 // matio tries every file without a v5/v7.3 header as v4 and allocates the name length its

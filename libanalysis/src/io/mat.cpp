@@ -1,6 +1,6 @@
 #include "motionkit/io/mat.hpp"
 
-#include <H5Epublic.h>
+#include <hdf5.h>
 #include <matio.h>
 
 #include <zlib.h>
@@ -13,9 +13,12 @@
 #include <cstdint>
 #include <memory>
 #include <mutex>
+#include <set>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
+#include "hdf5_handle.hpp"
+#include "hdf5_untrusted.hpp"
 #include "text.hpp"
 
 namespace motionkit {
@@ -88,8 +91,8 @@ using VarPtr = std::unique_ptr<matvar_t, VarFreer>;
 // holds: the values past the data come from the bytes that follow it, or stay as allocated when
 // the file ends. So every element of a v4/v5 file is checked here first: each element lies
 // inside its parent and the file, each numeric data element holds exactly the elements its
-// dimensions declare, a cell holds its cells and a struct its fields. MAT 7.3 files are HDF5,
-// whose library checks its own sizes (and reports through matio's log).
+// dimensions declare, a cell holds its cells and a struct its fields. MAT 7.3 files are HDF5:
+// Mat73Storage below checks them.
 
 constexpr int kMaxDepth = 64;  // cells and structs nested deeper are refused (recursion)
 
@@ -342,6 +345,185 @@ class MatLayout {
   bool swap_ = false;
   size_t variables_ = 0;
 };
+// ---- MAT 7.3: what each HDF5 dataset declares against what it stores ----
+//
+// matio allocates a variable's elements × element size from its dataspace before HDF5 reads
+// anything, and HDF5 reads a dataset whose storage was never written as fill values. So, before
+// matio opens a v7.3 file, every dataset it could read (each one linked in the file, and each
+// one an object reference in a cell or struct field names) must store its declared bytes:
+// exactly, unfiltered; at most kMaxDeflateRatio times less, deflated. Chunks are bounded, and
+// external raw data, virtual datasets and filters other than deflate, shuffle and Fletcher-32
+// are refused (matio never writes them, and they read other files or code).
+
+constexpr std::uint64_t kMaxDeflateRatio = 1032;  // deflate's largest expansion of its input
+constexpr std::uint64_t kMaxMat73Chunk = std::uint64_t{64} << 20;  // bytes of one chunk
+constexpr int kMaxMat73References = 1 << 20;  // object references followed per file
+
+class Mat73Storage {
+ public:
+  Mat73Storage(const std::string& label, std::uint64_t file_size) : label_(label), file_size_(file_size) {}
+
+  // Checks every dataset of the open file. Throws InputError "<label>: <dataset>: <rule>".
+  void check(hid_t file) {
+    visit(file, "");
+    if (!error_.empty()) throw InputError(error_);
+  }
+
+ private:
+  [[noreturn]] void fail(const std::string& where, const std::string& rule) const {
+    throw InputError(detail::printable(label_) + ": " + detail::printable(where) + ": " + rule);
+  }
+
+  // Visits every object below `group` (hard links; HDF5 visits each object once), checking the
+  // datasets. An exception cannot cross HDF5's C iteration: the first message is kept instead.
+  void visit(hid_t group, const std::string& prefix) {
+    struct Context {
+      Mat73Storage* self;
+      const std::string* prefix;
+    } context{this, &prefix};
+    auto each = [](hid_t object, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+      auto& c = *static_cast<Context*>(data);
+      if (info->type != H5O_TYPE_DATASET || std::string_view(name) == ".") return 0;
+      try {
+        detail::Hdf5Handle set(H5Dopen2(object, name, H5P_DEFAULT), H5Dclose);
+        const std::string where = *c.prefix + "/" + name;
+        if (!set.valid()) c.self->fail(where, "dataset cannot be opened (damaged object header)");
+        if (!c.self->seen_.insert(info->addr).second) return 0;
+        c.self->dataset(set.get(), where);
+      } catch (const InputError& e) {
+        c.self->error_ = e.what();
+        return -1;
+      }
+      return 0;
+    };
+    if (H5Ovisit2(group, H5_INDEX_NAME, H5_ITER_NATIVE, each, &context, H5O_INFO_BASIC) < 0 && error_.empty()) {
+      error_ = detail::printable(label_) + ": " + detail::printable(prefix.empty() ? "/" : prefix) +
+               ": its objects cannot be listed (damaged)";
+    }
+    if (!error_.empty()) throw InputError(error_);
+  }
+
+  void dataset(hid_t set, const std::string& where) {
+    detail::Hdf5Handle type(H5Dget_type(set), H5Tclose);
+    detail::Hdf5Handle space(H5Dget_space(set), H5Sclose);
+    detail::Hdf5Handle create(H5Dget_create_plist(set), H5Pclose);
+    if (!type.valid() || !space.valid() || !create.valid()) fail(where, "datatype, dataspace or properties cannot be read");
+    const size_t element = H5Tget_size(type.get());
+    const int rank = H5Sget_simple_extent_ndims(space.get());
+    if (element == 0 || rank < 0) fail(where, "datatype or dataspace cannot be read");
+    hsize_t dims[H5S_MAX_RANK] = {};
+    H5Sget_simple_extent_dims(space.get(), dims, nullptr);
+    // Declared bytes, saturating at UINT64_MAX.
+    constexpr std::uint64_t kMax = std::numeric_limits<std::uint64_t>::max();
+    std::uint64_t bytes = element;
+    std::string shape;
+    for (int i = 0; i < rank; ++i) {
+      shape += (i ? " × " : "") + std::to_string(dims[i]);
+      bytes = dims[i] == 0 ? 0 : (bytes > kMax / dims[i] ? kMax : bytes * dims[i]);
+    }
+    const std::string declared = (rank ? shape : std::string("scalar")) + " elements of " + std::to_string(element) +
+                                 " bytes";
+    if (H5Pget_external_count(create.get()) != 0) fail(where, "raw data in external files; never read");
+    const H5D_layout_t layout = H5Pget_layout(create.get());
+    if (layout == H5D_VIRTUAL) fail(where, "virtual dataset (data from other datasets or files); never read");
+    if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT && layout != H5D_CHUNKED) fail(where, "unknown storage layout");
+    std::uint64_t ratio = 1;
+    const int filters = H5Pget_nfilters(create.get());
+    if (filters < 0) fail(where, "its filters cannot be read");
+    for (int i = 0; i < filters; ++i) {
+      unsigned flags = 0;
+      size_t count = 0;
+      char name[64] = {};
+      const H5Z_filter_t id = H5Pget_filter2(create.get(), static_cast<unsigned>(i), &flags, &count, nullptr,
+                                             sizeof name, name, nullptr);
+      if (id == H5Z_FILTER_DEFLATE) ratio = kMaxDeflateRatio;
+      else if (id != H5Z_FILTER_SHUFFLE && id != H5Z_FILTER_FLETCHER32) {
+        fail(where, "filter '" + detail::printable(std::string(name, strnlen(name, sizeof name))) + "' (id " +
+                        std::to_string(id) + "); MAT 7.3 data is read only unfiltered, deflated, shuffled or checksummed");
+      }
+    }
+    if (layout == H5D_CHUNKED) {
+      hsize_t chunk[H5S_MAX_RANK] = {};
+      const int chunk_rank = H5Pget_chunk(create.get(), H5S_MAX_RANK, chunk);
+      std::uint64_t chunk_bytes = element;
+      for (int i = 0; i < chunk_rank; ++i) {
+        chunk_bytes = chunk[i] == 0 || chunk_bytes > kMaxMat73Chunk / chunk[i] ? kMaxMat73Chunk + 1 : chunk_bytes * chunk[i];
+      }
+      if (chunk_rank != rank || chunk_bytes > kMaxMat73Chunk) {
+        fail(where, "chunks of rank " + std::to_string(chunk_rank) + " or of more than " +
+                        std::to_string(kMaxMat73Chunk >> 20) + " MiB");
+      }
+      // Every chunk the extent covers is stored (an unwritten chunk reads as fill values).
+      std::uint64_t expected = 1;
+      for (int i = 0; i < rank; ++i) {
+        const std::uint64_t along = dims[i] / chunk[i] + (dims[i] % chunk[i] != 0);
+        expected = along == 0 ? 0 : (expected > kMax / along ? kMax : expected * along);
+      }
+      hsize_t chunks = 0;
+      if (H5Dget_num_chunks(set, space.get(), &chunks) < 0) fail(where, "its chunk index cannot be read");
+      if (chunks != expected) {
+        fail(where, "declares " + declared + " in " + std::to_string(expected) + " chunks but stores " +
+                        std::to_string(chunks) + "; its data would be made up");
+      }
+    } else if (filters != 0) {
+      fail(where, "filters on a dataset that is not chunked");
+    }
+    const std::uint64_t stored = H5Dget_storage_size(set);
+    if (stored > file_size_) {
+      fail(where, "stores " + std::to_string(stored) + " bytes, more than the file's " + std::to_string(file_size_));
+    }
+    const bool exact = layout != H5D_CHUNKED;  // contiguous and compact storage hold exactly the elements
+    if (bytes != 0 && (exact ? stored != bytes : stored == 0 || bytes / ratio > stored)) {
+      fail(where, "declares " + declared + " (" + std::to_string(bytes) + " bytes) but stores " + std::to_string(stored) +
+                      " bytes" + (ratio > 1 ? " deflated" : "") + "; its data would be made up");
+    }
+    if (H5Tget_class(type.get()) == H5T_REFERENCE && bytes != 0) references(set, type.get(), bytes / element, where);
+  }
+
+  // The objects the references of `set` (a cell's cells, a struct's fields) name: datasets are
+  // checked, groups visited, each once.
+  void references(hid_t set, hid_t type, std::uint64_t count, const std::string& where) {
+    if (!H5Tequal(type, H5T_STD_REF_OBJ)) fail(where, "references other than object references; never read");
+    if (count > static_cast<std::uint64_t>(kMaxMat73References - references_)) {
+      fail(where, "more than " + std::to_string(kMaxMat73References) + " object references in the file");
+    }
+    references_ += static_cast<int>(count);
+    std::vector<hobj_ref_t> refs(count);
+    if (H5Dread(set, H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, refs.data()) < 0) {
+      fail(where, "its object references cannot be read");
+    }
+    for (std::uint64_t i = 0; i < count; ++i) {
+      const std::string item = where + "[" + std::to_string(i) + "]";
+      detail::Hdf5Handle object(H5Rdereference2(set, H5P_DEFAULT, H5R_OBJECT, &refs[i]), H5Oclose);
+      if (!object.valid()) fail(item, "object reference to nothing readable");
+      H5O_info_t info;
+      if (H5Oget_info2(object.get(), &info, H5O_INFO_BASIC) < 0) fail(item, "referenced object cannot be read");
+      if (!seen_.insert(info.addr).second) continue;
+      if (info.type == H5O_TYPE_DATASET) dataset(object.get(), item);
+      else if (info.type == H5O_TYPE_GROUP) visit(object.get(), item);
+    }
+  }
+
+  std::string label_;
+  std::uint64_t file_size_;
+  std::set<haddr_t> seen_;  // object header addresses checked
+  int references_ = 0;
+  std::string error_;
+};
+
+// Checks a MAT 7.3 file's datasets (Mat73Storage) and, from its bytes first, its heaps. A file
+// HDF5 cannot open is left to matio, which reports why.
+void check_mat73(const std::filesystem::path& path, const std::string& label) {
+  detail::check_heaps(path);
+  std::error_code ec;
+  const std::uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  const detail::QuietHdf5 quiet;
+  detail::Hdf5Handle file(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
+  if (!file.valid()) return;
+  Mat73Storage(label, size).check(file.get());
+}
+
 // The version a file's first 128 bytes declare, as matio decides it: v5 or v7.3 by the version
 // word (bytes 125–126) and the byte-order mark IM/MI (127–128), anything else v4.
 mat_ft header_version(const std::filesystem::path& path) {
@@ -490,9 +672,12 @@ Trial make_trial(const Eigen::VectorXd& t, const Eigen::MatrixXd& samples_by_coo
 ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& options) {
   const std::string label = path.string();
   // matio takes a file for v5 or v7.3 by its header and tries anything else as v4, allocating
-  // what the first v4 header declares; so the layout is checked before matio opens the file.
+  // what the first v4 header declares, and allocates a variable's data from what it declares;
+  // so the layout is checked before matio opens the file.
   const mat_ft version = header_version(path);
-  if (version != MAT_FT_MAT73) {
+  if (version == MAT_FT_MAT73) {
+    check_mat73(path, label);
+  } else {
     const std::string bytes = detail::read_file(path);
     if (version == MAT_FT_MAT5) MatLayout(label, bytes).check_v5();
     else MatLayout(label, bytes).check_v4();
