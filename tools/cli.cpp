@@ -134,7 +134,25 @@ std::vector<ConfigEntry> read_config_file(const std::string& file) {
   return entries;
 }
 
+// Option → "FILE:LINE" of the config file line that set it, for the last parse().
+std::map<std::string, std::string>& config_origins() {
+  static std::map<std::string, std::string> origins;
+  return origins;
+}
+
 }  // namespace
+
+std::string with_config_origin(const std::string& message) {
+  const size_t equals = message.find(" = ");
+  if (equals == std::string::npos || equals == 0) return message;
+  const size_t dashes = message.rfind("--", 0) == 0 ? 2 : 0;
+  std::string name = message.substr(dashes, equals - dashes);
+  std::replace(name.begin(), name.end(), '_', '-');
+  const auto& origins = config_origins();
+  const auto found = origins.find(name);
+  if (found == origins.end() || message.rfind(found->second + ":", 0) == 0) return message;
+  return found->second + ": " + message;
+}
 
 po::typed_value<unsigned>* threads_value() {
   return po::value<unsigned>()->default_value(0)->value_name("N")->notifier([](unsigned n) {
@@ -156,6 +174,7 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
   po::positional_options_description pos;
   if (positional) pos.add(positional, -1);
 
+  config_origins().clear();
   po::variables_map vm;
   const po::parsed_options from_command_line = po::command_line_parser(args).options(all).positional(pos).run();
   for (const po::option& o : from_command_line.options) check_unsigned(all, o, "");
@@ -213,6 +232,7 @@ std::optional<po::variables_map> parse(const Command& command, const std::vector
       const bool on_command_line = std::any_of(from_command_line.options.begin(), from_command_line.options.end(),
                                                [&, &key = key](const po::option& o) { return o.string_key == key; });
       if (on_command_line) continue;
+      config_origins()[key] = file + ":" + std::to_string(line);
       try {
         all.find(key, false).semantic()->notify(vm[key].value());
       } catch (const Error& e) {

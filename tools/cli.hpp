@@ -44,6 +44,12 @@ const Command& command_named(const std::string& name);
 std::optional<po::variables_map> parse(const Command& command, const std::vector<std::string>& args,
                                        const po::options_description& options, const char* positional);
 
+// `message` (an OptionError's, thrown after parse() by a command checking its options) with
+// "FILE:LINE: " in front when it begins with "NAME = " or "--NAME = " for an option the last
+// parse() took from its --config file (NAME with '_' read as '-'; the command line's values
+// are not the file's); otherwise `message` unchanged.
+std::string with_config_origin(const std::string& message);
+
 // The reader flags (--columns, --time-unit, --unit, --to-unit, --subject, --marker,
 // --mat-variable, --mat-orientation, --rate), and the ReadOptions they give.
 po::options_description reader_options();

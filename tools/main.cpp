@@ -140,7 +140,7 @@ int main(int argc, char** argv) {
       std::cerr << "error: " << e.what() << "\n";
       return 2;
     } catch (const motionkit::OptionError& e) {
-      std::cerr << "error: " << e.what() << "\n";
+      std::cerr << "error: " << motionkit::cli::with_config_origin(e.what()) << "\n";
       return 2;
     } catch (const boost::program_options::error& e) {
       std::cerr << "error: " << program_options_message(e) << " (see motionkit " << name << " --help)\n";

@@ -58,6 +58,25 @@ TEST(ConfigFile, ByteOrderMarkCrlfCommentsAndSectionsAreRead) {
   EXPECT_DOUBLE_EQ(back.trials[0].t(2), 0.02);  // time-unit = ms; [generate]'s seed = -3 is not import's
 }
 
+// Values that parse but that a command's own option checks refuse later (ReadOptions,
+// SmoothingOptions, …) are named with their config line too; the command line's are not.
+TEST(ConfigFile, LaterOptionChecksNameTheConfigLine) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate reach -o a.csv", dir.path()).exit_code, 0);
+  dir.write("rate.ini", "# reader\nrate = nan\n");
+  auto r = run_motionkit("import a.csv -o o.h5 --config rate.ini", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err), "error: rate.ini:2: rate = nan: must be a finite number ≥ 0 (0 = time column)");
+  dir.write("stages.ini", "[denoise]\nlambda = -3\n");
+  r = run_motionkit("run a.csv -o o.h5 --config stages.ini", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err).rfind("error: stages.ini:2: lambda = -3: must be a finite number > 0", 0), 0u) << r.err;
+  r = run_motionkit("run a.csv -o o.h5 --config stages.ini --lambda -4", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(last_line(r.err).rfind("error: lambda = -4: must be", 0), 0u) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "o.h5"));
+}
+
 TEST(ConfigFile, TheCommandLineWinsOverABadFileValue) {
   TempDir dir;
   ASSERT_EQ(run_motionkit("generate reach -o a.csv", dir.path()).exit_code, 0);

@@ -64,6 +64,29 @@ TEST(Reader, ColumnMapParsing) {
   EXPECT_EQ(map.at("y"), "indexYraw");
   EXPECT_THROW(parse_column_map("t"), OptionError);
   EXPECT_THROW(parse_column_map("t=a,t=b"), OptionError);
+  EXPECT_THROW(parse_column_map("=a"), OptionError);
+  EXPECT_THROW(parse_column_map("t="), OptionError);
+  EXPECT_EQ(parse_column_map(",, t=a ,").at("t"), "a");
+}
+
+TEST(Reader, ColumnMapQuotedNamesKeepCommasAndQuotes) {
+  const auto map = parse_column_map(R"~(t=time, x="hand, x (mm)" ,y=" a=b ",z="say ""z""")~");
+  EXPECT_EQ(map.at("t"), "time");
+  EXPECT_EQ(map.at("x"), "hand, x (mm)");
+  EXPECT_EQ(map.at("y"), " a=b ");
+  EXPECT_EQ(map.at("z"), "say \"z\"");
+  EXPECT_EQ(map.size(), 4u);
+  auto message = [](const std::string& text) {
+    try {
+      parse_column_map(text);
+    } catch (const OptionError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  EXPECT_EQ(message(R"(x="hand, x)"), "columns: x=\"hand, x: the quoted name has no closing \"");
+  EXPECT_EQ(message(R"(x="a"b,y=c)"), "columns: x=\"a\": text after the closing quote (expected ',' or the end)");
+  EXPECT_EQ(message("t=a,x"), "columns: 'x' is not ROLE=NAME (e.g. t=globalTime)");
 }
 
 }  // namespace

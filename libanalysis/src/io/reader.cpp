@@ -53,21 +53,56 @@ ReadOptions::Validity parse_validity(const std::string& text) {
 
 std::map<std::string, std::string> parse_column_map(const std::string& text) {
   std::map<std::string, std::string> map;
-  size_t start = 0;
-  while (start <= text.size()) {
-    size_t end = text.find(',', start);
-    if (end == std::string::npos) end = text.size();
-    std::string entry(detail::trim(std::string_view(text).substr(start, end - start)));
-    if (!entry.empty()) {
-      size_t eq = entry.find('=');
-      if (eq == std::string::npos || eq == 0 || eq + 1 == entry.size()) {
-        throw OptionError("columns: '" + entry + "' is not ROLE=NAME (e.g. t=globalTime)");
-      }
-      std::string role(detail::trim(std::string_view(entry).substr(0, eq)));
-      std::string name(detail::trim(std::string_view(entry).substr(eq + 1)));
-      if (!map.emplace(role, name).second) throw OptionError("columns: role '" + role + "' given twice");
+  const auto blank = [](char c) { return c == ' ' || c == '\t'; };
+  size_t i = 0;
+  while (i <= text.size()) {
+    const size_t entry_start = i;
+    while (i < text.size() && blank(text[i])) ++i;
+    if (i == text.size() || text[i] == ',') {  // an empty entry
+      ++i;
+      continue;
     }
-    start = end + 1;
+    const size_t eq = text.find('=', i);
+    const size_t comma = text.find(',', i);
+    if (eq == std::string::npos || (comma != std::string::npos && comma < eq)) {
+      const std::string entry(detail::trim(std::string_view(text).substr(entry_start, comma == std::string::npos ? std::string::npos : comma - entry_start)));
+      throw OptionError("columns: '" + entry + "' is not ROLE=NAME (e.g. t=globalTime)");
+    }
+    const std::string role(detail::trim(std::string_view(text).substr(i, eq - i)));
+    i = eq + 1;
+    while (i < text.size() && blank(text[i])) ++i;
+    std::string name;
+    if (i < text.size() && text[i] == '"') {
+      // A quoted name keeps its commas, '=' and blanks; "" is one quote.
+      ++i;
+      while (true) {
+        if (i >= text.size()) throw OptionError("columns: " + role + "=" + text.substr(eq + 1) + ": the quoted name has no closing \"");
+        if (text[i] == '"') {
+          if (i + 1 < text.size() && text[i + 1] == '"') {
+            name += '"';
+            i += 2;
+            continue;
+          }
+          ++i;
+          break;
+        }
+        name += text[i++];
+      }
+      while (i < text.size() && blank(text[i])) ++i;
+      if (i < text.size() && text[i] != ',') {
+        throw OptionError("columns: " + role + "=\"" + name + "\": text after the closing quote (expected ',' or the end)");
+      }
+    } else {
+      const size_t end = std::min(text.find(',', i), text.size());
+      name = std::string(detail::trim(std::string_view(text).substr(i, end - i)));
+      i = end;
+    }
+    if (role.empty() || name.empty()) {
+      throw OptionError("columns: '" + std::string(detail::trim(std::string_view(text).substr(entry_start, i - entry_start))) +
+                        "' is not ROLE=NAME (e.g. t=globalTime)");
+    }
+    if (!map.emplace(role, name).second) throw OptionError("columns: role '" + role + "' given twice");
+    ++i;  // past the ','
   }
   return map;
 }

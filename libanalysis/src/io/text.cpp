@@ -68,6 +68,32 @@ char line_end(std::string_view text) {
 
 bool is_blank(char c) { return c == ' ' || c == '\t'; }
 
+// Calls add(field) for each field of `line` split by `delimiter` without quoting rules: ' '
+// splits at runs of blanks (blanks at the ends separate nothing), any other delimiter at each
+// occurrence (n delimiters, n + 1 fields).
+template <class Add>
+void for_each_field(std::string_view line, char delimiter, Add add) {
+  if (delimiter == ' ') {
+    size_t i = 0;
+    while (i < line.size()) {
+      while (i < line.size() && is_blank(line[i])) ++i;
+      if (i == line.size()) break;
+      size_t j = i;
+      while (j < line.size() && !is_blank(line[j])) ++j;
+      add(line.substr(i, j - i));
+      i = j;
+    }
+    return;
+  }
+  size_t start = 0;
+  while (true) {
+    const size_t end = line.find(delimiter, start);
+    add(line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start));
+    if (end == std::string_view::npos) return;
+    start = end + 1;
+  }
+}
+
 }  // namespace
 
 std::vector<std::string_view> split_lines(std::string_view text) {
@@ -102,28 +128,8 @@ std::vector<std::string_view> split_fields(std::string_view line, char delimiter
     return blanks == Blanks::trim ? inner : field;
   };
   std::vector<std::string_view> fields;
-  if (delimiter == ' ') {
-    size_t i = 0;
-    while (i < line.size()) {
-      while (i < line.size() && is_blank(line[i])) ++i;
-      if (i == line.size()) break;
-      size_t j = i;
-      while (j < line.size() && !is_blank(line[j])) ++j;
-      fields.push_back(unquote(line.substr(i, j - i)));
-      i = j;
-    }
-    return fields;
-  }
-  size_t start = 0;
-  while (true) {
-    const size_t end = line.find(delimiter, start);
-    if (end == std::string_view::npos) {
-      fields.push_back(unquote(line.substr(start)));
-      return fields;
-    }
-    fields.push_back(unquote(line.substr(start, end - start)));
-    start = end + 1;
-  }
+  for_each_field(line, delimiter, [&](std::string_view field) { fields.push_back(unquote(field)); });
+  return fields;
 }
 
 char detect_delimiter(std::string_view header) {
@@ -216,25 +222,7 @@ bool Records::next(std::vector<std::string_view>& fields, Blanks blanks) {
     }
     record_line_ = line_;
     if (line.find('"') == std::string_view::npos) {
-      if (delimiter_ == ' ') {
-        size_t i = 0;
-        while (i < line.size()) {
-          while (i < line.size() && is_blank(line[i])) ++i;
-          if (i == line.size()) break;
-          size_t j = i;
-          while (j < line.size() && !is_blank(line[j])) ++j;
-          fields.push_back(line.substr(i, j - i));
-          i = j;
-        }
-      } else {
-        size_t start = 0;
-        while (true) {
-          const size_t end = line.find(delimiter_, start);
-          fields.push_back(shape(line.substr(start, end == std::string_view::npos ? std::string_view::npos : end - start)));
-          if (end == std::string_view::npos) break;
-          start = end + 1;
-        }
-      }
+      for_each_field(line, delimiter_, [&](std::string_view field) { fields.push_back(shape(field)); });
       pos_ = eol == size ? size : eol + 1;
       ++line_;
       return true;

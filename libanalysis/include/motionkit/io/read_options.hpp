@@ -49,8 +49,9 @@ struct ReadOptions {
 // Parses "COLUMN[=VALUE]" (--invalid-when). Throws OptionError for an empty column name.
 ReadOptions::Validity parse_validity(const std::string& text);
 
-// Parses "t=globalTime,x=indexXraw" into a role → column map. Throws OptionError for an
-// unknown role or a malformed entry.
+// Parses "t=globalTime,x=indexXraw" into a role → column map. Blanks around roles and names
+// are dropped; a name in double quotes keeps its commas, '=' and blanks, with "" for a quote
+// (x="hand, x"). Throws OptionError for a malformed entry, an unclosed quote or a role given twice.
 std::map<std::string, std::string> parse_column_map(const std::string& text);
 
 // A trial that could not be read; the file's other trials still are.
