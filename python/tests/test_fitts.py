@@ -135,3 +135,31 @@ def test_empty_text_columns_stay_text(pointing):
     _, _, default, _ = pointing
     failures = mk.open_results(default).table("summary/failures")
     assert len(failures) == 0 and (failures.dtypes == object).all()
+
+
+def test_fitts_equals_run_on_the_aif_mouse_logs(datasets, cli, tmp_path):
+    """Real pointing data (Klar et al. 2025, two participants' logs, 360 trials): the Python
+    statistics equal `motionkit run`'s to the last bit, with the click times as MT."""
+    import os
+    import shutil
+    import subprocess
+    import sys
+    logs = os.path.join(datasets, "aif_pointing_mouse_fitts", "user_data")
+    if not os.path.isdir(logs):
+        pytest.skip(f"no AIF pointing logs at {logs}")
+    chosen = tmp_path / "logs"
+    chosen.mkdir()
+    for name in sorted(os.listdir(logs)):
+        if name.startswith(("P1_", "P2_")):
+            shutil.copy(os.path.join(logs, name), chosen / name)
+    converter = os.path.join(os.path.dirname(__file__), "..", "..", "datasets", "convert_aif_pointing.py")
+    subprocess.run([sys.executable, converter, chosen, tmp_path / "mouse.csv"], check=True, capture_output=True)
+    csv, sheet, out = tmp_path / "mouse.csv", tmp_path / "mouse.trials.csv", tmp_path / "mouse.h5"
+    cli("run", csv, "--trials", sheet, "--unit", "px", "--mt", "column:hit_t", "-o", out)
+    stats = mk.fitts(mk.read(csv, unit="px", trials=sheet), mt="column:hit_t")
+    pd.testing.assert_frame_equal(stats.fits, _summary(out, "fitts"), check_exact=True)
+    pd.testing.assert_frame_equal(stats.conditions, _summary(out, "fitts_conditions"), check_exact=True)
+    assert len(stats.movements) == 360 and stats.failures == []
+    shannon = stats.fits[stats.fits["model"] == "shannon"]
+    # Mouse pointing: a slope of a few tenths of a second per bit at most, a good fit.
+    assert ((shannon["b"] > 0.05) & (shannon["b"] < 0.3) & (shannon["r2"] > 0.8)).all()
