@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <limits>
 #include <map>
 
@@ -175,9 +176,38 @@ std::vector<double> within(const Eigen::VectorXd& t, const Eigen::VectorXd& valu
   return out;
 }
 
-std::string unit_per(const std::string& unit, int order) {
-  if (order == 0) return unit;
-  return unit + "/s" + (order > 1 ? "^" + std::to_string(order) : "");
+// sqrt(mean |a_i − b_i|²) over the rows [first, last) where both are finite (rows: vectors);
+// NaN without such a row.
+double rms_difference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b, Eigen::Index first = 0,
+                      Eigen::Index last = -1) {
+  if (last < 0) last = std::min(a.rows(), b.rows());
+  double sum = 0;
+  Eigen::Index n = 0;
+  for (Eigen::Index i = std::max<Eigen::Index>(first, 0); i < last; ++i) {
+    if (!a.row(i).allFinite() || !b.row(i).allFinite()) continue;
+    sum += (a.row(i) - b.row(i)).squaredNorm();
+    ++n;
+  }
+  return n ? std::sqrt(sum / static_cast<double>(n)) : kNaN;
+}
+
+// The ground truth's line in every panel that has one: black, dashed, drawn on top.
+Series truth_series(const Eigen::VectorXd& x, const Eigen::VectorXd& y) {
+  Series s = make_series(Series::Kind::line, "truth", "#000000", 1.1, true);
+  s.x = to_vector(x);
+  s.y = to_vector(y);
+  return s;
+}
+
+// "FILE.truth.h5" for a caption (the name; the folder is the input's).
+std::string truth_name(const std::string& file) { return std::filesystem::path(file).filename().string(); }
+
+// What a caption says about the ground truth: where it came from and the error, or why a
+// companion was not used; "" without one.
+std::string truth_note(const std::string& file, const std::string& missing, const std::string& error) {
+  if (file.empty()) return "";
+  if (!missing.empty()) return " Ground truth not shown: " + missing + ".";
+  return " Ground truth (black, dashed) from " + truth_name(file) + (error.empty() ? "" : ": " + error) + ".";
 }
 
 // The minimum-jerk and MACC fits over the measured speed (paper 001 Fig. 6), or why not.
@@ -195,16 +225,19 @@ Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::Vect
   fits.title = "Model fits over the speed";
   fits.x.label = "time (s)";
   fits.y.label = "speed (" + unit_per(unit, 1) + ")";
+  fits.y.min = 0.0;
   Series measured = make_series(Series::Kind::line, "measured (smoothed)", kGrey, 2.0);
   measured.x = to_vector(k.t);
   measured.y = within(k.t, speed, onsets, offsets);
   fits.series.push_back(measured);
+  // The fits never set the axes: the measured speed does (a fit marked valid can still run
+  // far outside its movement), and they are clipped to it.
   Series mj = make_series(Series::Kind::line, "minimum jerk", colours()[0], 1.5);
   Series mc = make_series(Series::Kind::line, "MACC", colours()[1], 1.5, true);
+  mj.sets_range = mc.sets_range = false;
   const Eigen::Index d = data.trial.dims();
   const char* names[3] = {"x", "y", "z"};
-  // Only valid fits are drawn (a fit that drifted off its movement would set the axes);
-  // the others are listed under the figure with the reason.
+  // Only valid fits are drawn; the others are listed under the figure with the reason.
   std::vector<std::string> not_fitted;
   auto valid_rows = [&](const Table& table, const char* model) {
     const auto valid = numbers_or_nan(table, "valid");
@@ -224,7 +257,7 @@ Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::Vect
   const std::vector<bool> mc_valid = macc ? valid_rows(*macc, "MACC") : std::vector<bool>();
   const auto t0 = numbers_or_nan(minjerk, "t0"), T = numbers_or_nan(minjerk, "T");
   for (size_t m = 0; m < minjerk.rows(); ++m) {
-    if (!mj_valid[m] || !(T[m] > 0)) continue;
+    if (!mj_valid[m] || !(T[m] > 0) || !std::isfinite(t0[m])) continue;
     MinimumJerkReach reach{Eigen::VectorXd(d), Eigen::VectorXd(d), t0[m], T[m]};
     for (Eigen::Index c = 0; c < d; ++c) {
       reach.start[c] = numbers_or_nan(minjerk, std::string("start_") + names[std::min<Eigen::Index>(c, 2)])[m];
@@ -263,7 +296,8 @@ Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::Vect
   fits.series.push_back(mj);
   if (!mc.x.empty()) fits.series.push_back(mc);
   std::string caption = "Speed of each movement's minimum-jerk fit and MACC fit (paper 001 Fig. 6) "
-                        "over the smoothed speed within the movements; only valid fits are drawn.";
+                        "over the smoothed speed within the movements; only valid fits are drawn, and the axes "
+                        "follow the measured speed (fits are clipped to them).";
   if (!not_fitted.empty()) {
     constexpr size_t kListed = 10;  // a long trial can have thousands
     caption += " Not fitted: ";
@@ -274,6 +308,80 @@ Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::Vect
   return drawn_figure(fits, id, caption);
 }
 
+// D3 of each movement on the trajectory of its invariants row (movement_d3): solid over the
+// middle of the window (the values of D3_cv), faint over its ends, which do not set the axis.
+Figure d3_figure(const TrialData& data, const std::string& unit, const std::string& id) {
+  if (!data.invariants) {
+    return missing_figure(id, "No D3 figure: the trial has no invariants table (the invariants stage did not run).");
+  }
+  const std::vector<MovementD3> rows = movement_d3(data);
+  Plot d3;
+  d3.title = "D3 over the middle of each movement";
+  d3.x.label = "time (s)";
+  d3.y.label = "D3 (" + squared_unit_per(unit, 6) + ")";
+  double lo = 0, hi = 0, first = kNaN, last = kNaN;  // the axis includes 0: D3_cv is relative to the mean
+  std::vector<std::string> listed, not_drawn;
+  bool labelled = false;
+  for (const MovementD3& r : rows) {
+    if (!r.missing.empty()) {
+      not_drawn.push_back("movement " + format_number(r.index) + ": " + r.missing);
+      continue;
+    }
+    Series ends = make_series(Series::Kind::line, labelled ? "" : "window ends", colours()[3], 1.1, true);
+    ends.opacity = 0.55;
+    ends.sets_range = false;
+    Series middle = make_series(Series::Kind::line, labelled ? "" : "middle (D3_cv)", colours()[3], 1.8);
+    for (Eigen::Index i = 0; i < r.t.size(); ++i) {
+      ends.x.push_back(r.t[i]);
+      ends.y.push_back(r.D3[i]);
+      if (r.t[i] < r.from || r.t[i] > r.to) continue;
+      middle.x.push_back(r.t[i]);
+      middle.y.push_back(r.D3[i]);
+      if (std::isfinite(r.D3[i])) {
+        lo = std::min(lo, r.D3[i]);
+        hi = std::max(hi, r.D3[i]);
+      }
+    }
+    if (middle.x.empty()) {
+      not_drawn.push_back("movement " + format_number(r.index) + ": no sample in the middle of its window");
+      continue;
+    }
+    first = std::isfinite(first) ? std::min(first, r.start_t) : r.start_t;
+    last = std::isfinite(last) ? std::max(last, r.stop_t) : r.stop_t;
+    d3.series.push_back(ends);
+    d3.series.push_back(middle);
+    labelled = true;
+    listed.push_back(format_number(r.index) + ": " + cell(r.table_cv));
+  }
+  if (listed.empty()) {
+    std::string reason = "No D3 figure: no movement's D3 could be drawn";
+    if (!not_drawn.empty()) reason += " (" + not_drawn.front() + (not_drawn.size() > 1 ? "; …" : "") + ")";
+    return missing_figure(id, reason + ".");
+  }
+  if (hi > lo) {
+    d3.y.min = lo - 0.08 * (hi - lo);
+    d3.y.max = hi + 0.08 * (hi - lo);
+  }
+  const double pad = 0.02 * std::max(last - first, 1e-3);
+  d3.x.min = first - pad;
+  d3.x.max = last + pad;
+  constexpr size_t kListed = 12;
+  std::string caption = "D3 = 2 G1 (paper 000) on the trajectory the invariants table uses for each movement (the JA "
+                        "smooth of its samples, corrected free ends, the table's λ), over its window: solid over the "
+                        "middle " + cell(100 * data.middle_fraction) + "%, the values of D3_cv = SD/|mean|; dashed and "
+                        "faint over the ends, where speed and jerk vanish (they do not set the axis). Flat (D3_cv near "
+                        "0) for a noise-free minimum-jerk movement; noise in the samples raises it. D3_cv by movement: ";
+  for (size_t i = 0; i < std::min(kListed, listed.size()); ++i) caption += (i ? "; " : "") + listed[i];
+  if (listed.size() > kListed) caption += "; and " + std::to_string(listed.size() - kListed) + " more";
+  caption += ".";
+  if (!not_drawn.empty()) {
+    caption += " Not drawn: ";
+    for (size_t i = 0; i < std::min<size_t>(3, not_drawn.size()); ++i) caption += (i ? "; " : "") + not_drawn[i];
+    if (not_drawn.size() > 3) caption += "; and " + std::to_string(not_drawn.size() - 3) + " more";
+    caption += ".";
+  }
+  return drawn_figure(d3, id, caption);
+}
 }  // namespace
 
 Figure drawn_figure(Plot plot, std::string id, std::string caption) {
@@ -425,6 +533,22 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
   return out;
 }
 
+std::string unit_per(const std::string& unit, int order) {
+  if (order == 0) return unit;
+  return unit + "/s" + (order > 1 ? superscript(order) : "");
+}
+
+std::string squared_unit_per(const std::string& unit, int order) {
+  return unit + "²" + (order == 0 ? "" : "/s" + (order > 1 ? superscript(order) : ""));
+}
+
+std::string superscript(int n) {
+  static const char* digits[10] = {"⁰", "¹", "²", "³", "⁴", "⁵", "⁶", "⁷", "⁸", "⁹"};
+  if (n < 0) return "⁻" + superscript(-n);
+  if (n < 10) return digits[n];
+  return superscript(n / 10) + digits[n % 10];
+}
+
 std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) {
   std::vector<Figure> out;
   const Trial& trial = data.trial;
@@ -440,31 +564,47 @@ std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) 
     offsets = numbers_or_nan(*data.movements, "offset_t");
   }
   const std::string unit = trial.unit.empty() ? "unit" : trial.unit;
+  // The truth is compared sample by sample: only a smooth at the trial's samples.
+  const Kinematics* truth = data.truth && data.truth->t.size() == k.t.size() ? &*data.truth : nullptr;
+  const std::string truth_missing =
+      data.truth && !truth ? "the trial was smoothed onto a resampling grid" : data.truth_missing;
 
-  // Path: raw samples and the smoothed trajectory (x–y; position against time for 1-D).
-  Plot path;
-  path.title = "Path";
-  Series raw = make_series(Series::Kind::line, "raw", kGrey, 1.0);
-  Series smooth = make_series(Series::Kind::line, "smoothed", colours()[0], 1.5);
-  if (trial.dims() >= 2) {
-    path.equal_aspect = true;
-    path.x.label = "x (" + unit + ")";
-    path.y.label = "y (" + unit + ")";
-    raw.x = to_vector(trial.positions.col(0));
-    raw.y = to_vector(trial.positions.col(1));
-    smooth.x = to_vector(k.value[0].col(0));
-    smooth.y = to_vector(k.value[0].col(1));
-  } else {
-    path.x.label = "time (s)";
-    path.y.label = "position (" + unit + ")";
-    raw.x = to_vector(trial.t);
-    raw.y = to_vector(trial.positions.col(0));
-    smooth.x = to_vector(k.t);
-    smooth.y = to_vector(k.value[0].col(0));
-  }
-  path.series = {raw, smooth};
-  out.push_back(drawn_figure(path, id + "-path",
-                             trial.dims() > 2 ? "Raw and smoothed path, x–y projection." : "Raw and smoothed path."));
+  // Path: raw samples and the smoothed trajectory, x–y (and x–z for 3-D) with equal scales;
+  // position against time for 1-D.
+  const std::string path_error =
+      truth ? "RMS distance smoothed − truth " + cell(rms_difference(k.value[0], truth->value[0])) + " " + unit : "";
+  auto path_figure = [&](Eigen::Index c, const std::string& suffix, const std::string& what) {
+    const char* names[3] = {"x", "y", "z"};
+    Plot path;
+    path.title = trial.dims() > 2 ? "Path, " + what : "Path";
+    Series raw = make_series(Series::Kind::line, "raw", kGrey, 1.0);
+    Series smooth = make_series(Series::Kind::line, "smoothed", colours()[0], 1.5);
+    if (trial.dims() >= 2) {
+      path.equal_aspect = true;
+      path.x.label = "x (" + unit + ")";
+      path.y.label = std::string(names[c]) + " (" + unit + ")";
+      raw.x = to_vector(trial.positions.col(0));
+      raw.y = to_vector(trial.positions.col(c));
+      smooth.x = to_vector(k.value[0].col(0));
+      smooth.y = to_vector(k.value[0].col(c));
+      path.series = {raw, smooth};
+      if (truth) path.series.push_back(truth_series(truth->value[0].col(0), truth->value[0].col(c)));
+    } else {
+      path.x.label = "time (s)";
+      path.y.label = "position (" + unit + ")";
+      raw.x = to_vector(trial.t);
+      raw.y = to_vector(trial.positions.col(0));
+      smooth.x = to_vector(k.t);
+      smooth.y = to_vector(k.value[0].col(0));
+      path.series = {raw, smooth};
+      if (truth) path.series.push_back(truth_series(truth->t, truth->value[0].col(0)));
+    }
+    out.push_back(drawn_figure(path, id + suffix,
+                               "Raw and smoothed path" + (trial.dims() > 2 ? ", " + what + " projection" : std::string()) +
+                                   (trial.dims() >= 2 ? ", equal scales." : ".") + truth_note(data.truth_file, truth_missing, path_error)));
+  };
+  path_figure(trial.dims() >= 2 ? 1 : 0, "-path", "x–y");
+  if (trial.dims() > 2) path_figure(2, "-path-xz", "x–z");
 
   // Speed: finite differences of the raw samples, the smoothed speed (± 2 SD when the file
   // has bands), movement onsets and offsets.
@@ -481,6 +621,7 @@ std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) 
   if (speed_sd.size() == speed.size()) {
     Series band = make_series(Series::Kind::band, "± 2 SD", colours()[0]);
     band.opacity = 0.25;
+    band.sets_range = false;  // the SD grows at the ends of the data; the speed sets the axis
     band.x = to_vector(k.t);
     band.y = to_vector((speed - 2 * speed_sd).cwiseMax(0.0));
     band.y2 = to_vector(speed + 2 * speed_sd);
@@ -505,15 +646,19 @@ std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) 
   smooth_speed.x = to_vector(k.t);
   smooth_speed.y = to_vector(speed);
   sp.series.push_back(smooth_speed);
+  if (truth) sp.series.push_back(truth_series(truth->t, row_norms(truth->value[1])));
   Series on = make_series(Series::Kind::vlines, "onset", colours()[2], 1.2);
   on.x = onsets;
   Series off = make_series(Series::Kind::vlines, "offset", colours()[1], 1.2, true);
   off.x = offsets;
   if (!onsets.empty()) sp.series.push_back(on);
   if (!offsets.empty()) sp.series.push_back(off);
+  const std::string speed_error =
+      truth ? "RMS |v − v_truth| " + cell(rms_difference(k.value[1], truth->value[1])) + " " + unit_per(unit, 1) : "";
   out.push_back(drawn_figure(sp, id + "-speed",
                              std::to_string(onsets.size()) + " movement" + (onsets.size() == 1 ? "" : "s") +
-                                 " segmented; the raw speed is the central difference of the samples."));
+                                 " segmented; the raw speed is the central difference of the samples (clipped)." +
+                                 truth_note(data.truth_file, truth_missing, speed_error)));
 
   out.push_back(fits_figure(data, k, speed, onsets, offsets, unit, id + "-fits"));
 
@@ -522,23 +667,7 @@ std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) 
     out.push_back(missing_figure(id + "-d3", "No D3 figure: no movement was segmented in this trial."));
     return out;
   }
-  const InvariantSeries s = invariant_series(k);
-  Plot d3;
-  d3.title = "D3 over each movement";
-  d3.x.label = "time (s)";
-  d3.y.label = "D3 (" + unit + "²/s^6)";
-  Series line = make_series(Series::Kind::line, "", colours()[3], 1.5);
-  line.x = to_vector(k.t);
-  line.y = within(k.t, s.D3, onsets, offsets);
-  // The ends of a movement, where speed and jerk vanish, can make D3 swing: the axis covers
-  // the 5th–95th percentile, widened by half its span.
-  const double lo = quantile(line.y, 0.05), hi = quantile(line.y, 0.95);
-  if (std::isfinite(lo) && std::isfinite(hi) && hi > lo) {
-    d3.y.min = lo - 0.5 * (hi - lo);
-    d3.y.max = hi + 0.5 * (hi - lo);
-  }
-  d3.series.push_back(line);
-  out.push_back(drawn_figure(d3, id + "-d3", "D3 within each movement (paper 000): flat for minimum-jerk movements."));
+  out.push_back(d3_figure(data, unit, id + "-d3"));
   return out;
 }
 
@@ -546,35 +675,99 @@ std::vector<Figure> derivative_figures(const DerivativeData& data) {
   std::vector<Figure> out;
   const std::string& unit = data.unit;
   const bool fir = data.fir.has_value();
+  const Eigen::Index d = data.differences.empty() ? 1 : data.differences[0].cols();
+  const Kinematics* truth = data.truth && data.truth->t.size() == data.t.size() ? &*data.truth : nullptr;
+  // The FIR's first and last half-window: the filter reaches past the recording there, and
+  // its derivatives spike; drawn, but not setting the axis, and left out of its error.
+  const Eigen::Index n = data.t.size();
+  const Eigen::Index half = fir ? std::min<Eigen::Index>(data.fir_options.taps / 2, n / 2) : 0;
+  const char* symbols[6] = {"r", "v", "a", "j", "s", "c"};
+  const char* names[3] = {"x", "y", "z"};
+  const std::string truth_file = truth || !data.truth_missing.empty() ? data.truth_file : std::string();
   for (int order = 1; order <= 5; ++order) {
     const auto o = static_cast<size_t>(order);
-    Plot p;
-    p.title = std::string(kDerivativeNames[o]) + " (x)";
-    p.x.label = "time (s)";
-    p.y.label = std::string(kDerivativeNames[o]) + " (" + unit_per(unit, order) + ")";
-    Series f = make_series(Series::Kind::line, "finite differences", kGrey, 0.8);
-    f.opacity = 0.6;
-    f.sets_range = false;
-    f.x = to_vector(data.t);
-    f.y = to_vector(data.differences[o].col(0));
-    p.series.push_back(f);
-    if (fir) {
-      Series s = make_series(Series::Kind::line, "FIR " + std::to_string(data.fir_options.taps) + " taps", colours()[1], 1.2);
-      s.x = to_vector(data.fir->t);
-      s.y = to_vector(data.fir->value[o].col(0));
-      p.series.push_back(s);
-    }
-    Series ja = make_series(Series::Kind::line, "JA", colours()[0], 1.5);
-    ja.x = to_vector(data.ja.t);
-    ja.y = to_vector(data.ja.value[o].col(0));
-    p.series.push_back(ja);
+    const std::string name = kDerivativeNames[o], u = unit_per(unit, order);
+    // One panel: the magnitude (c < 0) or coordinate c of each method.
+    auto panel = [&](Eigen::Index c) {
+      // What the panel plots of a method's N × d values, and what its error is taken over
+      // (the vectors for the magnitude, the coordinate for a component).
+      auto of = [&](const Eigen::MatrixXd& m) -> Eigen::VectorXd {
+        if (c < 0) return row_norms(m);
+        return m.col(c);
+      };
+      auto compared = [&](const Eigen::MatrixXd& m) -> Eigen::MatrixXd {
+        if (c < 0) return m;
+        return m.col(c);
+      };
+      Plot p;
+      const std::string what = c < 0 ? "|" + std::string(symbols[o]) + "|" : std::string(names[c]) + " " + name;
+      p.title = c < 0 ? name + " magnitude " + what : name + " (" + names[c] + ")";
+      p.x.label = "time (s)";
+      p.y.label = (c < 0 ? what : std::string(names[c]) + " " + name) + " (" + u + ")";
+      // A coordinate beside its magnitude: narrower (the magnitude and three coordinates fill
+      // the page's 1,400 px), and without a legend (the magnitude panel's applies).
+      const bool beside = c >= 0 && d > 1;
+      if (beside) p.width = 280;
+      Series f = make_series(Series::Kind::line, "finite differences", kGrey, 0.8);
+      f.opacity = 0.6;
+      f.sets_range = false;
+      f.x = to_vector(data.t);
+      f.y = to_vector(of(data.differences[o]));
+      p.series.push_back(f);
+      std::string errors;
+      if (fir) {
+        const Eigen::VectorXd v = of(data.fir->value[o]);
+        Series middle = make_series(Series::Kind::line, "FIR " + std::to_string(data.fir_options.taps) + " taps",
+                                    colours()[1], 1.2);
+        Series ends = make_series(Series::Kind::line, "", colours()[1], 1.0, true);
+        ends.opacity = 0.5;
+        ends.sets_range = false;
+        middle.x = ends.x = to_vector(data.fir->t);
+        for (Eigen::Index i = 0; i < v.size(); ++i) {
+          const bool end = i < half || i >= v.size() - half;
+          const bool edge = i == half - 1 || i == half || i == v.size() - half - 1 || i == v.size() - half;
+          middle.y.push_back(end ? kNaN : v[i]);
+          ends.y.push_back(end || edge ? v[i] : kNaN);  // joined to the middle at its first and last sample
+        }
+        p.series.push_back(ends);
+        p.series.push_back(middle);
+        if (truth) errors = "FIR " + cell(rms_difference(compared(data.fir->value[o]), compared(truth->value[o]), half, n - half));
+      }
+      Series ja = make_series(Series::Kind::line, "JA", colours()[0], 1.5);
+      ja.x = to_vector(data.ja.t);
+      ja.y = to_vector(of(data.ja.value[o]));
+      p.series.push_back(ja);
+      if (truth) p.series.push_back(truth_series(truth->t, of(truth->value[o])));
+      if (beside) {
+        for (Series& series : p.series) series.label.clear();
+      }
+      if (truth) {
+        errors = "JA " + cell(rms_difference(compared(data.ja.value[o]), compared(truth->value[o]))) +
+                 (errors.empty() ? "" : ", " + errors) + " " + u;
+      }
+      return std::make_pair(p, errors);
+    };
+    const std::string fir_text =
+        fir ? "windowed-sinc FIR (" + std::to_string(data.fir_options.taps) + " taps, " + cell(data.fir_options.cutoff_hz) +
+                  " Hz, zero phase) with central differences, its first and last " + std::to_string(half) +
+                  " samples (half its taps, where it runs past the recording) dashed and not setting the axis, "
+            : std::string();
+    const auto [magnitude, magnitude_error] = panel(d > 1 ? -1 : 0);
+    const std::string error_text =
+        magnitude_error.empty() ? "" : "RMS " + std::string(d > 1 ? "|smoothed − truth|" : "smoothed − truth") + ": " +
+                                           magnitude_error + (fir ? " (FIR ends left out)" : "");
     out.push_back(drawn_figure(
-        p, "order" + std::to_string(order),
-        std::string(kDerivativeNames[o]) + " of x: finite differences of the raw samples (clipped), " +
-            (fir ? "windowed-sinc FIR (" + std::to_string(data.fir_options.taps) + " taps, " +
-                       cell(data.fir_options.cutoff_hz) + " Hz, zero phase) with central differences, "
-                 : std::string()) +
-            "and the JA spline's analytic derivative (as paper 000 Fig. 5)."));
+        magnitude, "order" + std::to_string(order),
+        (d > 1 ? "Magnitude of the " + name : name + " of x") + ": finite differences of the raw samples (clipped), " +
+            fir_text + "and the JA spline's analytic derivative (as paper 000 Fig. 5)." +
+            truth_note(truth_file, truth ? "" : data.truth_missing, error_text)));
+    for (Eigen::Index c = 0; d > 1 && c < d; ++c) {
+      const auto [component, error] = panel(c);
+      // A caption no wider than the panel: the magnitude's beside it says what is drawn.
+      out.push_back(drawn_figure(component, "order" + std::to_string(order) + "-" + names[c],
+                                 std::string(names[c]) + (error.empty() ? " component (legend: the magnitude panel)."
+                                                                        : ": RMS − truth " + error + ".")));
+    }
   }
   if (!fir) out.push_back(missing_figure("fir", "No FIR comparison: " + data.fir_missing + "."));
   if (!data.tradeoff_missing.empty()) {
@@ -585,7 +778,7 @@ std::vector<Figure> derivative_figures(const DerivativeData& data) {
   jerk.title = "Total jerk against λ";
   jerk.x.label = "λ (1/s)";
   jerk.x.log = jerk.y.log = true;
-  jerk.y.label = "∫|r'''|² dt (" + unit + "²/s^5)";
+  jerk.y.label = "∫|r'''|² dt (" + squared_unit_per(unit, 5) + ")";
   error.title = "Error against λ";
   error.x.label = "λ (1/s)";
   error.x.log = error.y.log = true;
@@ -607,7 +800,6 @@ std::vector<Figure> derivative_figures(const DerivativeData& data) {
                              "the GCV λ = " + cell(data.gcv_lambda) + " 1/s."));
   return out;
 }
-
 std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<std::string>& methods,
                                     const std::string& pooled) {
   std::vector<BenchmarkRun> runs;

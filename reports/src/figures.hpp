@@ -23,6 +23,15 @@ struct Figure {
 Figure drawn_figure(Plot plot, std::string id, std::string caption);
 Figure missing_figure(std::string id, std::string reason);
 
+// `n` in Unicode superscript digits: 6 → "⁶", −1 → "⁻¹".
+std::string superscript(int n);
+// `unit` per second to the `order` (0–9), in the report's one notation: ("m", 0) → "m",
+// 1 → "m/s", 2 → "m/s²" … 5 → "m/s⁵".
+std::string unit_per(const std::string& unit, int order);
+// The squared `unit` per second to the `order`: ("m", 6) → "m²/s⁶" (D3), 5 → "m²/s⁵"
+// (the integral of |r'''|²).
+std::string squared_unit_per(const std::string& unit, int order);
+
 // The column `name` of `table` as numbers, or NaN for every row when the table has no such
 // column. Throws InputError naming the column when it holds text.
 std::vector<double> numbers_or_nan(const Table& table, const std::string& name);
@@ -43,14 +52,21 @@ std::vector<Figure> distribution_figures(const StudyData& study, const std::vect
 std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
                                   const std::string& id);
 
-// A trial's path, speed, model fits and D3 (ids `id`-path, -speed, -fits, -d3); a missing
-// figure for the smoothed path when the trial has no smooth, for fits without a fits table,
-// for D3 without movements.
+// A trial's path (x–y, and x–z for 3-D: `id`-path-xz), speed, model fits and D3 (ids
+// `id`-path, -speed, -fits, -d3); a missing figure for the smoothed path when the trial has no
+// smooth, for fits without a fits table, for D3 without movements or invariants. The ground
+// truth (TrialData::truth) is overlaid on the path and speed, with its RMS error in the
+// captions. Only valid fits are drawn, and they never set the axes. D3 is drawn per movement
+// on the trajectory of its invariants row (movement_d3), solid over the middle window whose
+// values give D3_cv.
 std::vector<Figure> trial_figures(const TrialData& data, const std::string& id);
 
-// Velocity … crackle of x (ids order1 … order5; paper 000 Fig. 5), a missing figure "fir"
-// when the FIR could not be computed, and the trade-off over λ ("lambda-jerk",
-// "lambda-error"; Fig. 7) or the reason it is missing.
+// Velocity … crackle (paper 000 Fig. 5): per order n the magnitude (id order<n>; the x
+// coordinate itself for 1-D) and for 2-D/3-D each coordinate (order<n>-x, -y, -z), each with
+// the finite differences (not setting the axis), the FIR (its first and last taps/2 samples
+// dashed, not setting the axis), the JA derivative and the ground truth when there is one
+// (RMS errors in the captions); a missing figure "fir" when the FIR could not be computed,
+// and the trade-off over λ ("lambda-jerk", "lambda-error"; Fig. 7) or the reason it is missing.
 std::vector<Figure> derivative_figures(const DerivativeData& data);
 
 // Paper 000 Fig. 8: per metric, every method's per-draw medians pooled over the perturbation

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <utility>
 
 namespace motionkit::report {
 
@@ -165,17 +166,18 @@ std::string tick_label(double value, double step) {
   return s;
 }
 
-std::string Plot::svg(const std::string& id) const {
-  const double w = width, h = height;
-  const double plot_width = w - kLeft - kRight, plot_height = h - kTop - kBottom;
+namespace {
+
+// The scales of a plot (`plot_width` × `plot_height` px of plot area).
+std::pair<Scale, Scale> scales(const Plot& p, double plot_width, double plot_height) {
   std::vector<double> xs, ys;
-  for (const Series& s : series) {
+  for (const Series& s : p.series) {
     if (!s.sets_range) continue;
     switch (s.kind) {
       case Series::Kind::bars:
         xs.insert(xs.end(), s.x.begin(), s.x.end());
         ys.insert(ys.end(), s.y.begin(), s.y.end());
-        if (!y.log) ys.push_back(0.0);
+        if (!p.y.log) ys.push_back(0.0);
         break;
       case Series::Kind::vlines:
         xs.insert(xs.end(), s.x.begin(), s.x.end());
@@ -191,15 +193,15 @@ std::string Plot::svg(const std::string& id) const {
     }
   }
   Scale X, Y;
-  X.log = x.log;
-  Y.log = y.log;
-  axis_range(x, X.lo, X.hi, xs);
-  axis_range(y, Y.lo, Y.hi, ys);
+  X.log = p.x.log;
+  Y.log = p.y.log;
+  axis_range(p.x, X.lo, X.hi, xs);
+  axis_range(p.y, Y.lo, Y.hi, ys);
   X.from = kLeft;
   X.to = kLeft + plot_width;
   Y.from = kTop + plot_height;  // y grows upwards
   Y.to = kTop;
-  if (equal_aspect && !x.log && !y.log) {
+  if (p.equal_aspect && !p.x.log && !p.y.log) {
     const double per_unit = std::min(plot_width / (X.hi - X.lo), plot_height / (Y.hi - Y.lo));
     const double cx = (X.lo + X.hi) / 2, cy = (Y.lo + Y.hi) / 2;
     X.lo = cx - plot_width / per_unit / 2;
@@ -207,6 +209,22 @@ std::string Plot::svg(const std::string& id) const {
     Y.lo = cy - plot_height / per_unit / 2;
     Y.hi = cy + plot_height / per_unit / 2;
   }
+  return {X, Y};
+}
+
+}  // namespace
+
+PlotLimits Plot::limits() const {
+  const std::pair<Scale, Scale> s = scales(*this, width - kLeft - kRight, height - kTop - kBottom);
+  auto value = [](const Scale& scale, double v) { return scale.log ? std::pow(10.0, v) : v; };
+  return {value(s.first, s.first.lo), value(s.first, s.first.hi), value(s.second, s.second.lo), value(s.second, s.second.hi)};
+}
+
+std::string Plot::svg(const std::string& id) const {
+  const double w = width, h = height;
+  const double plot_width = w - kLeft - kRight, plot_height = h - kTop - kBottom;
+  const std::pair<Scale, Scale> scaled = scales(*this, plot_width, plot_height);
+  const Scale &X = scaled.first, &Y = scaled.second;
 
   std::string out;
   out += "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"plot\" id=\"" + escape_xml(id) + "\" width=\"" + px(w) +

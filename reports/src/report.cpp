@@ -87,6 +87,7 @@ class Reporter {
   ReportOptions options_;
   ResultsReader file_;  // the results file, open for the whole report
   StudyData study_;
+  mutable TruthFiles truth_{study_.path};  // ground-truth companions of the inputs, each opened once
   std::string chosen_subject_, chosen_trial_;
   // The index page draws one Fitts panel per subject above this many subjects.
   static constexpr size_t kFittsPanelsFrom = 4;
@@ -341,7 +342,7 @@ class Reporter {
     page.body += "<h3>" + escape_xml(ref.trial) + "</h3>\n";
     TrialData data;
     try {
-      data = read_trial_data(file_, ref);
+      data = read_trial_data(file_, ref, &truth_);
     } catch (const InputError& e) {
       page.add(missing_figure(id, std::string("Not drawn: ") + e.what()));
       return;
@@ -358,7 +359,7 @@ class Reporter {
     page.body += "<h2>Derivatives and the λ trade-off: trial " + escape_xml(ref.trial) + "</h2>\n";
     DerivativeData data;
     try {
-      data = derivative_data(read_trial_data(file_, ref), options_.lambda_points);
+      data = derivative_data(read_trial_data(file_, ref, &truth_), options_.lambda_points);
     } catch (const InputError& e) {
       page.add(missing_figure("derivatives", std::string("No derivative or λ panels: ") + e.what() + "."));
       return;

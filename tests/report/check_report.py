@@ -203,6 +203,8 @@ def main():
                                    "order5", "lambda-jerk", "lambda-error", "t0-path", "t0-speed", "t0-fits", "t0-d3"},
               "benchmark/index.html": {"benchmark-push", "benchmark-target", "benchmark-generalization",
                                        "benchmark-continuous", "tradeoff-jerk", "tradeoff-error"}}
+    # The per-coordinate derivative panels of the 2-D recordings.
+    wanted["subject-S01.html"] |= {f"order{n}-{c}" for n in range(1, 6) for c in "xy"}
     for page, figures in wanted.items():
         if not figures <= ids.get(page, set()):
             print(f"{page} lacks {sorted(figures - ids.get(page, set()))}")

@@ -11,10 +11,13 @@
 #include <random>
 
 #include "motionkit/core/error.hpp"
+#include "motionkit/invariants/invariants.hpp"
+#include "motionkit/io/results.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_tradeoff.hpp"
 #include "report_data.hpp"
+#include "support/test_support.hpp"
 
 namespace motionkit::report {
 namespace {
@@ -65,7 +68,37 @@ TrialData reach(bool with_tables = true) {
   macc.add("t0", std::vector<double>{0.5});
   macc.add("u_max", std::vector<double>{1.0});
   d.macc = macc;
+  // The invariants row as the pipeline computes it (analyse_movement, default options: the
+  // movement's JA smooth with corrected ends, at the crackle λ 40 s⁻¹, capped).
+  MovementInvariants inv = analyse_movement(trial.t, trial.positions, 0.5, 1.5, 40.0, Eigen::Vector2d(0, 0),
+                                            Eigen::Vector2d(0.2, 0.05), *d.smooth, InvariantOptions{});
+  inv.index = 0;
+  d.invariants = invariants_table({inv});
   return d;
+}
+
+// The coefficient of variation SD / |mean| (SD with n − 1) of the finite values.
+double cv(const std::vector<double>& values) {
+  std::vector<double> v;
+  for (double x : values) {
+    if (std::isfinite(x)) v.push_back(x);
+  }
+  double mean = 0, ss = 0;
+  for (double x : v) mean += x / static_cast<double>(v.size());
+  for (double x : v) ss += (x - mean) * (x - mean);
+  return std::sqrt(ss / static_cast<double>(v.size() - 1)) / std::abs(mean);
+}
+
+std::vector<double> as_vector(const Eigen::VectorXd& v) { return std::vector<double>(v.data(), v.data() + v.size()); }
+
+// The series of a plot labelled `label` (the first), or a failure.
+const Series& labelled(const Plot& p, const std::string& label) {
+  for (const Series& s : p.series) {
+    if (s.label == label) return s;
+  }
+  ADD_FAILURE() << p.title << ": no series " << label;
+  static const Series none;
+  return none;
 }
 
 const Figure& named(const std::vector<Figure>& figures, const std::string& id) {
@@ -132,9 +165,12 @@ TEST(DerivativeData, TradeoffFromTheLibraryAndFirAtTheGcvCutoff) {
   EXPECT_EQ(d.tradeoff.rms_error, direct.rms_error);
 
   const std::vector<Figure> f = derivative_figures(d);
-  ASSERT_EQ(f.size(), 7u);  // order1 … order5, lambda-jerk, lambda-error
   for (const Figure& fig : f) EXPECT_TRUE(fig.drawn()) << fig.id;
-  EXPECT_EQ(named(f, "order3").plot->series.size(), 3u);  // differences, FIR, JA
+  // 2-D: per order the magnitude and the x and y components.
+  ASSERT_EQ(f.size(), 17u);
+  EXPECT_EQ(named(f, "order3").plot->series.size(), 4u);  // differences, FIR ends, FIR, JA
+  EXPECT_TRUE(named(f, "order3-x").drawn());
+  EXPECT_TRUE(named(f, "order3-y").drawn());
   const Plot& jerk = *named(f, "lambda-jerk").plot;
   EXPECT_EQ(jerk.series[0].x, d.tradeoff.lambda);
   EXPECT_EQ(jerk.series[0].y, d.tradeoff.total_jerk);
@@ -155,6 +191,7 @@ TEST(DerivativeData, UnevenSamplingHasNoFirAndSaysSo) {
   EXPECT_FALSE(fir.drawn());
   EXPECT_EQ(fir.text.rfind("No FIR comparison: fir needs even sampling; step 0.006 s at sample 1", 0), 0u) << fir.text;
   EXPECT_EQ(named(f, "order1").plot->series.size(), 2u);  // differences, JA
+  EXPECT_EQ(named(f, "order1").text.find("FIR"), std::string::npos);
   EXPECT_TRUE(named(f, "lambda-error").drawn());
 }
 
@@ -173,6 +210,224 @@ TEST(DerivativeData, NeedsASmoothAtTheSamples) {
   EXPECT_THROW(derivative_data(trial, 3), InputError);
   trial.smooth.reset();
   EXPECT_THROW(derivative_data(trial, 3), InputError);
+}
+
+TEST(Units, OneNotationWithSuperscripts) {
+  EXPECT_EQ(unit_per("m", 0), "m");
+  EXPECT_EQ(unit_per("m", 1), "m/s");
+  EXPECT_EQ(unit_per("m", 2), "m/s²");
+  EXPECT_EQ(unit_per("mm", 3), "mm/s³");
+  EXPECT_EQ(unit_per("m", 4), "m/s⁴");
+  EXPECT_EQ(unit_per("m", 5), "m/s⁵");
+  EXPECT_EQ(squared_unit_per("m", 6), "m²/s⁶");
+  EXPECT_EQ(squared_unit_per("m", 5), "m²/s⁵");
+  EXPECT_EQ(superscript(12), "¹²");
+  EXPECT_EQ(superscript(-1), "⁻¹");
+  // No axis of a trial's or the derivative figures spells a power with '^'.
+  const TrialData trial = reach();
+  std::vector<Figure> all = trial_figures(trial, "t0");
+  for (const Figure& f : derivative_figures(derivative_data(trial, 3))) all.push_back(f);
+  for (const Figure& f : all) {
+    if (!f.drawn()) continue;
+    EXPECT_EQ(f.plot->x.label.find('^'), std::string::npos) << f.id << ": " << f.plot->x.label;
+    EXPECT_EQ(f.plot->y.label.find('^'), std::string::npos) << f.id << ": " << f.plot->y.label;
+    EXPECT_EQ(f.text.find('^'), std::string::npos) << f.id;
+  }
+  EXPECT_EQ(named(all, "t0-d3").plot->y.label, "D3 (m²/s⁶)");
+  EXPECT_EQ(named(all, "order2").plot->y.label, "|a| (m/s²)");
+  EXPECT_EQ(named(all, "order5-y").plot->y.label, "y crackle (m/s⁵)");
+  EXPECT_EQ(named(all, "lambda-jerk").plot->y.label, "∫|r'''|² dt (m²/s⁵)");
+}
+
+// The D3 figure plots, per movement, the values the invariants table's D3_cv is taken over:
+// their CV is the table's, and they are the table's trajectory's D3 (movement_invariants).
+TEST(TrialFigures, D3IsTheInvariantsTablesWindow) {
+  const TrialData d = reach();
+  const std::vector<Figure> figures = trial_figures(d, "t0");
+  const Figure& f = named(figures, "t0-d3");
+  ASSERT_TRUE(f.drawn()) << f.text;
+  const Series& middle = labelled(*f.plot, "middle (D3_cv)");
+  const double table_cv = d.invariants->numbers("D3_cv")[0];
+  ASSERT_GT(middle.y.size(), 50u);
+  EXPECT_NEAR(cv(middle.y), table_cv, 1e-9 * table_cv);
+  // Inside the middle 80% of [start_t, start_t + T] only; the faint series covers the window.
+  const double start = d.invariants->numbers("start_t")[0], T = d.invariants->numbers("T_measured")[0];
+  EXPECT_GE(middle.x.front(), start + 0.1 * T);
+  EXPECT_LE(middle.x.back(), start + 0.9 * T);
+  const Series& ends = labelled(*f.plot, "window ends");
+  EXPECT_FALSE(ends.sets_range);
+  EXPECT_LT(ends.x.front(), start + 0.1 * T);
+  // The caption gives the table's value; the y axis holds every middle value (and 0).
+  EXPECT_NE(f.text.find("D3_cv by movement: 0: " + cell(table_cv) + "."), std::string::npos) << f.text;
+  const PlotLimits lim = f.plot->limits();
+  const auto [lo, hi] = std::minmax_element(middle.y.begin(), middle.y.end());
+  EXPECT_LE(lim.y_lo, std::min(0.0, *lo));
+  EXPECT_GE(lim.y_hi, *hi);
+  EXPECT_LT(lim.y_hi, 1.2 * std::max(std::abs(*lo), std::abs(*hi)));
+
+  // A row without λ (rest-to-rest ends) is named, not drawn from another trajectory.
+  TrialData rest = d;
+  Table& t = *rest.invariants;
+  for (size_t c = 0; c < t.names.size(); ++c) {
+    if (t.names[c] == "lambda") t.columns[c] = std::vector<double>{kNaN};
+  }
+  const std::vector<Figure> without_lambda = trial_figures(rest, "t1");
+  const Figure& none = named(without_lambda, "t1-d3");
+  EXPECT_FALSE(none.drawn());
+  EXPECT_NE(none.text.find("rest-to-rest"), std::string::npos) << none.text;
+}
+
+// Invalid fits, and valid ones far off their movement, never set the axes of the fits figure.
+TEST(TrialFigures, FitsNeverSetTheAxes) {
+  TrialData d = reach();
+  Table minjerk;
+  minjerk.add("index", std::vector<int64_t>{0, 1});
+  minjerk.add("valid", std::vector<int64_t>{0, 1});
+  minjerk.add("reason", std::vector<std::string>{"T = 120 at or beyond its upper bound", ""});
+  minjerk.add("t0", std::vector<double>{-120.0, 0.4});
+  minjerk.add("T", std::vector<double>{120.0, 0.05});  // valid, and 8 m in 50 ms: 300 m/s
+  minjerk.add("start_x", std::vector<double>{0.0, 0.0});
+  minjerk.add("start_y", std::vector<double>{0.0, 0.0});
+  minjerk.add("end_x", std::vector<double>{8.0, 8.0});
+  minjerk.add("end_y", std::vector<double>{0.0, 0.0});
+  d.minjerk = minjerk;
+  d.macc.reset();
+  const std::vector<Figure> figures = trial_figures(d, "t0");
+  const Figure& f = named(figures, "t0-fits");
+  ASSERT_TRUE(f.drawn());
+  const PlotLimits lim = f.plot->limits();
+  const Eigen::VectorXd speed = d.smooth->value[1].rowwise().norm();
+  EXPECT_GE(lim.x_lo, -0.1);  // the trial's 0–2 s, padded
+  EXPECT_LE(lim.x_hi, 2.1);
+  EXPECT_LE(lim.y_hi, 1.1 * speed.maxCoeff());
+  EXPECT_EQ(lim.y_lo, 0.0);
+  EXPECT_NE(f.text.find("movement 0 minimum jerk: T = 120 at or beyond its upper bound"), std::string::npos);
+  EXPECT_FALSE(labelled(*f.plot, "minimum jerk").sets_range);
+}
+
+// The FIR's first and last taps/2 samples are drawn but do not set the derivative axes, and
+// the caption says so.
+TEST(DerivativeFigures, FirEndsDoNotSetTheAxes) {
+  const DerivativeData d = derivative_data(reach(), 3);
+  ASSERT_TRUE(d.fir);
+  const Eigen::Index half = d.fir_options.taps / 2, n = d.t.size();
+  const std::vector<Figure> f = derivative_figures(d);
+  for (const char* id : {"order3", "order5", "order5-x"}) {
+    const Plot& p = *named(f, id).plot;
+    // differences, FIR ends, FIR, JA; a coordinate panel has no legend (its magnitude's applies).
+    ASSERT_EQ(p.series.size(), 4u);
+    const Series& fir = p.series[2];
+    EXPECT_EQ(fir.label, std::string(id).find('-') == std::string::npos
+                             ? "FIR " + std::to_string(d.fir_options.taps) + " taps" : "");
+    ASSERT_EQ(fir.y.size(), static_cast<size_t>(n));
+    EXPECT_TRUE(std::isnan(fir.y[0]) && std::isnan(fir.y[static_cast<size_t>(half - 1)]));
+    EXPECT_TRUE(std::isnan(fir.y[static_cast<size_t>(n - half)]));
+    EXPECT_TRUE(std::isfinite(fir.y[static_cast<size_t>(half)]));
+    // The dashed series before it holds the ends; without it the axes are the same.
+    const Series& ends = p.series[1];
+    EXPECT_FALSE(ends.sets_range);
+    EXPECT_TRUE(std::isfinite(ends.y[0]));
+    EXPECT_TRUE(std::isnan(ends.y[static_cast<size_t>(n / 2)]));
+    Plot without = p;
+    without.series.erase(without.series.begin() + 1);
+    without.series.erase(without.series.begin());  // the finite differences: they set nothing either
+    const PlotLimits a = p.limits(), b = without.limits();
+    EXPECT_EQ(a.y_lo, b.y_lo);
+    EXPECT_EQ(a.y_hi, b.y_hi);
+  }
+  EXPECT_NE(named(f, "order5").text.find("its first and last " + std::to_string(half) + " samples (half its taps"),
+            std::string::npos);
+  // The magnitude panel plots |JA crackle|, the component panels its coordinates.
+  EXPECT_EQ(labelled(*named(f, "order5").plot, "JA").y, as_vector(d.ja.value[5].rowwise().norm()));
+  EXPECT_EQ(named(f, "order5-y").plot->series[3].y, as_vector(d.ja.value[5].col(1)));
+}
+
+// A 3-D trial: the path in x–y and x–z with equal scales, and a z panel per order.
+TEST(TrialFigures, ThreeDimensionsInTwoProjections) {
+  TrialData d = reach();
+  Eigen::MatrixXd p3(d.trial.t.size(), 3);
+  p3 << d.trial.positions, 0.5 * d.trial.positions.col(0);
+  d.trial.positions = p3;
+  JaOptions o;
+  o.lambda = 40.0;
+  d.smooth = ja_smooth(d.trial.t, d.trial.positions, o).kinematics;
+  d.invariants.reset();
+  const std::vector<Figure> f = trial_figures(d, "t0");
+  const Plot& xz = *named(f, "t0-path-xz").plot;
+  EXPECT_TRUE(xz.equal_aspect);
+  EXPECT_TRUE(named(f, "t0-path").plot->equal_aspect);
+  EXPECT_EQ(xz.y.label, "z (m)");
+  EXPECT_EQ(xz.series[1].y, as_vector(d.smooth->value[0].col(2)));
+  EXPECT_EQ(named(f, "t0-d3").text.rfind("No D3 figure: the trial has no invariants table", 0), 0u);
+  const std::vector<Figure> g = derivative_figures(derivative_data(d, 3));
+  EXPECT_EQ(named(g, "order1-z").plot->series[3].y, as_vector(d.smooth->value[1].col(2)));  // differences, FIR ×2, JA
+  EXPECT_EQ(labelled(*named(g, "order1").plot, "JA").y, as_vector(d.smooth->value[1].rowwise().norm()));
+}
+
+// A generated study (motionkit generate writes recording.truth.h5 beside recording.csv) run
+// and read back: every figure of a few kinds plots the file's values, the truth among them.
+TEST(GeneratedStudy, FiguresPlotTheFilesValuesAndTheTruth) {
+  test::TempDir dir;
+  ASSERT_EQ(test::run_motionkit("generate recording -o rec.csv --subjects 1 --trials 2 --movements 3 --noise-sd 0.0005 "
+                                "--seed 4",
+                                dir.path())
+                .exit_code,
+            0);
+  const auto run = test::run_motionkit("run rec.csv -o results.h5", dir.path());
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const ResultsReader file(dir / "results.h5");
+  const ResultsReader truth_file(dir / "rec.truth.h5");
+  const StudyData study = read_study(file);
+  TruthFiles truth(dir / "results.h5");
+  for (const TrialRef& ref : study.trials_of.at("S01")) {
+    const TrialData d = read_trial_data(file, ref, &truth);
+    ASSERT_TRUE(d.truth) << d.truth_missing;
+    EXPECT_EQ(std::filesystem::path(d.truth_file).filename(), "rec.truth.h5");
+    const Kinematics expected = *truth_file.trial_kinematics(d.trial, "truth");
+    const std::vector<Figure> f = trial_figures(d, "t");
+    // Path: the raw samples, the smooth and the truth, x against y.
+    const Plot& path = *named(f, "t-path").plot;
+    EXPECT_EQ(path.series[0].x, as_vector(d.trial.positions.col(0)));
+    EXPECT_EQ(path.series[1].y, as_vector(d.smooth->value[0].col(1)));
+    EXPECT_EQ(labelled(path, "truth").y, as_vector(expected.value[0].col(1)));
+    const double rms = std::sqrt((d.smooth->value[0] - expected.value[0]).rowwise().squaredNorm().mean());
+    EXPECT_NE(named(f, "t-path").text.find("RMS distance smoothed − truth " + cell(rms) + " m"), std::string::npos)
+        << named(f, "t-path").text;
+    // Speed: |v| of the smooth and of the truth.
+    const Plot& speed = *named(f, "t-speed").plot;
+    EXPECT_EQ(labelled(speed, "smoothed").y, as_vector(d.smooth->value[1].rowwise().norm()));
+    EXPECT_EQ(labelled(speed, "truth").y, as_vector(expected.value[1].rowwise().norm()));
+    EXPECT_NE(named(f, "t-speed").text.find(" m/s."), std::string::npos);
+    // D3: per movement, the CV of the plotted middle values is the invariants table's D3_cv.
+    const Figure& d3 = named(f, "t-d3");
+    ASSERT_TRUE(d3.drawn()) << d3.text;
+    const std::vector<double> table_cv = d.invariants->numbers("D3_cv");
+    std::vector<double> plotted;
+    for (const Series& s : d3.plot->series) {
+      if (s.sets_range) plotted.push_back(cv(s.y));
+    }
+    ASSERT_EQ(plotted.size(), table_cv.size());
+    for (size_t m = 0; m < plotted.size(); ++m) EXPECT_NEAR(plotted[m], table_cv[m], 1e-6 * table_cv[m] + 1e-15) << m;
+    // Derivatives: the JA acceleration's magnitude and x, and the truth's.
+    const std::vector<Figure> g = derivative_figures(derivative_data(d, 3));
+    EXPECT_EQ(labelled(*named(g, "order2").plot, "JA").y, as_vector(d.smooth->value[2].rowwise().norm()));
+    EXPECT_EQ(named(g, "order2-x").plot->series[4].y, as_vector(expected.value[2].col(0)));  // differences, FIR ×2, JA, truth
+    EXPECT_NE(named(g, "order2-x").text.find("x: RMS − truth JA "), std::string::npos) << named(g, "order2-x").text;
+    EXPECT_NE(named(g, "order2").text.find("RMS |smoothed − truth|: JA "), std::string::npos) << named(g, "order2").text;
+    EXPECT_NE(named(g, "order2").text.find(" m/s² (FIR ends left out)"), std::string::npos) << named(g, "order2").text;
+  }
+  // Without the companion nothing changes: no truth series, no word of it.
+  std::filesystem::remove(dir / "rec.truth.h5");
+  TruthFiles none(dir / "results.h5");
+  const TrialData d = read_trial_data(file, study.trials_of.at("S01").front(), &none);
+  EXPECT_FALSE(d.truth);
+  EXPECT_TRUE(d.truth_file.empty());
+  for (const Figure& fig : trial_figures(d, "t")) {
+    EXPECT_EQ(fig.text.find("truth"), std::string::npos) << fig.id;
+    if (fig.drawn()) {
+      for (const Series& s : fig.plot->series) EXPECT_NE(s.label, "truth");
+    }
+  }
 }
 
 StudyData study_with_movements(std::vector<double> u_norm, std::vector<double> d3_cv) {

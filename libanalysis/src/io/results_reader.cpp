@@ -304,4 +304,8 @@ std::string ResultsReader::command_line() const {
   return impl_->named([&] { return detail::read_string_attribute(impl_->file.get(), "command_line"); });
 }
 
+std::string ResultsReader::config() const {
+  return impl_->named([&] { return detail::read_string_attribute(impl_->file.get(), "config"); });
+}
+
 }  // namespace motionkit

@@ -96,6 +96,8 @@ class ResultsReader {
   bool has_stage(const std::string& stage) const;
   // The root `command_line` attribute ("motionkit <command> …").
   std::string command_line() const;
+  // The root `config` attribute: JSON of the writing command's effective options ("" when absent).
+  std::string config() const;
 
  private:
   friend struct detail::ResultsReaderAccess;

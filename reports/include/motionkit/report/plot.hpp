@@ -33,6 +33,11 @@ struct Axis {
   std::optional<double> min, max;  // fixed ends; otherwise from the data, padded 4%
 };
 
+// The ends of a plot's axes, in data units (not log10 of them).
+struct PlotLimits {
+  double x_lo = 0, x_hi = 1, y_lo = 0, y_hi = 1;
+};
+
 struct Plot {
   std::string title;
   Axis x, y;
@@ -45,6 +50,9 @@ struct Plot {
   // Lines longer than about four points per pixel are thinned to each pixel column's first,
   // lowest, highest and last point, which keeps their look and their extremes.
   std::string svg(const std::string& id) const;
+  // The axes' ends svg() draws: from the series that set the range (padded 4%), the fixed
+  // ends, and equal_aspect.
+  PlotLimits limits() const;
 };
 
 // Round tick positions covering [lo, hi]: about `target` of them at 1, 2 or 5 × 10^k steps.
