@@ -155,11 +155,12 @@ TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref, TruthF
   if (auto flags = file.trial_flags(d.trial, "quality/flags")) d.quality_flags = std::move(*flags);
   const double fraction = config_number(file.config(), "middle-fraction");
   if (fraction > 0 && fraction <= 1) d.middle_fraction = fraction;
-  TruthFiles own(file.label());
-  const TruthFiles::Found found = (truth ? *truth : own).of(d.trial);
-  d.truth = found.truth;
-  d.truth_file = found.file;
-  d.truth_missing = found.missing;
+  if (truth) {
+    TruthFiles::Found found = truth->of(d.trial);
+    d.truth = std::move(found.truth);
+    d.truth_file = std::move(found.file);
+    d.truth_missing = std::move(found.missing);
+  }
   return d;
 }
 

@@ -81,8 +81,9 @@ struct TrialData {
   std::string truth_missing;                       // a companion without usable truth: why
 };
 
-// Throws InputError when the trial cannot be read. The ground truth is looked up in `truth`
-// (nullptr: a TruthFiles for this call alone, which opens the companion again each time).
+// Throws InputError when the trial cannot be read. The ground truth is looked up in `truth`,
+// the report's one TruthFiles; nullptr: not looked up (opening a companion checks the whole
+// file, too slow to repeat per trial).
 TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref, TruthFiles* truth = nullptr);
 
 // The samples the run's fits and invariants saw: the trial's positions with the samples the

@@ -13,6 +13,7 @@
 #include "motionkit/core/error.hpp"
 #include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
+#include "motionkit/models/minimum_jerk.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_tradeoff.hpp"
@@ -342,6 +343,22 @@ TEST(DerivativeFigures, FirEndsDoNotSetTheAxes) {
   EXPECT_EQ(named(f, "order5-y").plot->series[3].y, as_vector(d.ja.value[5].col(1)));
 }
 
+// A 1-D trial: position against time, and one signed panel per order (no magnitude).
+TEST(DerivativeFigures, OneDimensionIsTheCoordinateItself) {
+  TrialData d = reach();
+  d.trial.positions = d.trial.positions.col(0).eval();
+  JaOptions o;
+  o.lambda = 40.0;
+  d.smooth = ja_smooth(d.trial.t, d.trial.positions, o).kinematics;
+  const std::vector<Figure> f = derivative_figures(derivative_data(d, 3));
+  EXPECT_EQ(f.size(), 7u);  // order1 … order5, lambda-jerk, lambda-error
+  EXPECT_EQ(named(f, "order2").plot->series[3].y, as_vector(d.smooth->value[2].col(0)));
+  EXPECT_EQ(named(f, "order2").plot->y.label, "x acceleration (m/s²)");
+  const std::vector<Figure> g = trial_figures(d, "t0");
+  EXPECT_EQ(named(g, "t0-path").plot->x.label, "time (s)");
+  EXPECT_FALSE(named(g, "t0-path").plot->equal_aspect);
+}
+
 // A 3-D trial: the path in x–y and x–z with equal scales, and a z panel per order.
 TEST(TrialFigures, ThreeDimensionsInTwoProjections) {
   TrialData d = reach();
@@ -398,6 +415,32 @@ TEST(GeneratedStudy, FiguresPlotTheFilesValuesAndTheTruth) {
     EXPECT_EQ(labelled(speed, "smoothed").y, as_vector(d.smooth->value[1].rowwise().norm()));
     EXPECT_EQ(labelled(speed, "truth").y, as_vector(expected.value[1].rowwise().norm()));
     EXPECT_NE(named(f, "t-speed").text.find(" m/s."), std::string::npos);
+    // Fits: the measured speed within the movements, and the first valid minimum-jerk fit's
+    // speed profile from its row of fits/minjerk.
+    const Plot& fits = *named(f, "t-fits").plot;
+    const Series& measured = labelled(fits, "measured (smoothed)");
+    const std::vector<double> onset = d.movements->numbers("onset_t"), offset = d.movements->numbers("offset_t");
+    for (Eigen::Index i = 0; i < d.trial.t.size(); ++i) {
+      bool inside = false;
+      for (size_t m = 0; m < onset.size(); ++m) inside |= d.trial.t[i] >= onset[m] && d.trial.t[i] <= offset[m];
+      if (inside) {
+        EXPECT_EQ(measured.y[static_cast<size_t>(i)], d.smooth->value[1].row(i).norm());
+      } else {
+        EXPECT_TRUE(std::isnan(measured.y[static_cast<size_t>(i)]));
+      }
+    }
+    const Table& mj = *d.minjerk;
+    const std::vector<double> valid = mj.numbers("valid");
+    const size_t row = static_cast<size_t>(std::find(valid.begin(), valid.end(), 1.0) - valid.begin());
+    ASSERT_LT(row, mj.rows());
+    MinimumJerkReach reach{Eigen::Vector2d(mj.numbers("start_x")[row], mj.numbers("start_y")[row]),
+                           Eigen::Vector2d(mj.numbers("end_x")[row], mj.numbers("end_y")[row]), mj.numbers("t0")[row],
+                           mj.numbers("T")[row]};
+    const Eigen::VectorXd tt = Eigen::VectorXd::LinSpaced(120, reach.t0, reach.t0 + reach.T);
+    const Eigen::VectorXd profile = evaluate(reach, tt, 1).rowwise().norm();
+    const Series& line = labelled(fits, "minimum jerk");
+    ASSERT_GE(line.y.size(), 120u);
+    for (Eigen::Index i = 0; i < 120; ++i) EXPECT_EQ(line.y[static_cast<size_t>(i)], profile[i]);
     // D3: per movement, the CV of the plotted middle values is the invariants table's D3_cv.
     const Figure& d3 = named(f, "t-d3");
     ASSERT_TRUE(d3.drawn()) << d3.text;
