@@ -131,6 +131,36 @@ TEST(Plot, EqualAspectGivesBothAxesOneScale) {
   EXPECT_NEAR(dy / dx, 0.1, 0.01);
 }
 
+// limits() is what svg() draws: the series that set the range, padded 4%; a series with
+// sets_range = false (a spike) and fixed ends change nothing but what they say; a log axis in
+// data units.
+TEST(Plot, LimitsComeFromTheSeriesThatSetTheRange) {
+  Plot p;
+  Series s;
+  s.x = {0, 10};
+  s.y = {0, 1};
+  Series spike = s;
+  spike.y = {0, 1000};
+  spike.sets_range = false;
+  p.series = {s, spike};
+  PlotLimits l = p.limits();
+  EXPECT_NEAR(l.x_lo, -0.4, 1e-12);
+  EXPECT_NEAR(l.x_hi, 10.4, 1e-12);
+  EXPECT_NEAR(l.y_lo, -0.04, 1e-12);
+  EXPECT_NEAR(l.y_hi, 1.04, 1e-12);
+  p.y.min = 0.0;
+  EXPECT_EQ(p.limits().y_lo, 0.0);
+  p.series[1].sets_range = true;
+  EXPECT_NEAR(p.limits().y_hi, 1040.0, 1e-9);
+  Plot log;
+  log.y.log = true;
+  s.y = {1, 100};
+  log.series = {s};
+  l = log.limits();
+  EXPECT_NEAR(l.y_lo, std::pow(10.0, -0.08), 1e-12);
+  EXPECT_NEAR(l.y_hi, std::pow(10.0, 2.08), 1e-9);
+}
+
 TEST(Html, SubjectPageNamesAreSafeAndDistinct) {
   EXPECT_EQ(subject_page_name("S01"), "subject-S01.html");
   EXPECT_EQ(subject_page_name("a b/c"), "subject-a~20b~2Fc.html");
