@@ -322,6 +322,10 @@ Figure d3_figure(const TrialData& data, const std::string& unit, const std::stri
   double lo = 0, hi = 0, first = kNaN, last = kNaN;  // the axis includes 0: D3_cv is relative to the mean
   std::vector<std::string> listed, not_drawn;
   bool labelled = false;
+  // The truth's D3 over the same middles (constant for a minimum-jerk reach).
+  const bool truth = data.truth && data.truth->t.size() == data.trial.t.size();
+  Series truth_d3 = make_series(Series::Kind::line, "truth", "#000000", 1.1, true);
+  const Eigen::VectorXd truth_values = truth ? invariant_series(*data.truth).D3 : Eigen::VectorXd();
   for (const MovementD3& r : rows) {
     if (!r.missing.empty()) {
       not_drawn.push_back("movement " + format_number(r.index) + ": " + r.missing);
@@ -351,6 +355,19 @@ Figure d3_figure(const TrialData& data, const std::string& unit, const std::stri
     d3.series.push_back(ends);
     d3.series.push_back(middle);
     labelled = true;
+    for (Eigen::Index i = 0; truth && i < data.trial.t.size(); ++i) {
+      if (data.trial.t[i] < r.from || data.trial.t[i] > r.to) continue;
+      truth_d3.x.push_back(data.trial.t[i]);
+      truth_d3.y.push_back(truth_values[i]);
+      if (std::isfinite(truth_values[i])) {
+        lo = std::min(lo, truth_values[i]);
+        hi = std::max(hi, truth_values[i]);
+      }
+    }
+    if (truth) {
+      truth_d3.x.push_back(kNaN);
+      truth_d3.y.push_back(kNaN);
+    }
     listed.push_back(format_number(r.index) + ": " + cell(r.table_cv));
   }
   if (listed.empty()) {
@@ -358,6 +375,7 @@ Figure d3_figure(const TrialData& data, const std::string& unit, const std::stri
     if (!not_drawn.empty()) reason += " (" + not_drawn.front() + (not_drawn.size() > 1 ? "; …" : "") + ")";
     return missing_figure(id, reason + ".");
   }
+  if (!truth_d3.x.empty()) d3.series.push_back(truth_d3);
   if (hi > lo) {
     d3.y.min = lo - 0.08 * (hi - lo);
     d3.y.max = hi + 0.08 * (hi - lo);
@@ -374,6 +392,7 @@ Figure d3_figure(const TrialData& data, const std::string& unit, const std::stri
   for (size_t i = 0; i < std::min(kListed, listed.size()); ++i) caption += (i ? "; " : "") + listed[i];
   if (listed.size() > kListed) caption += "; and " + std::to_string(listed.size() - kListed) + " more";
   caption += ".";
+  if (!truth_d3.x.empty()) caption += " Black, dashed: the ground truth's D3 over the same middles (" + truth_name(data.truth_file) + ").";
   if (!not_drawn.empty()) {
     caption += " Not drawn: ";
     for (size_t i = 0; i < std::min<size_t>(3, not_drawn.size()); ++i) caption += (i ? "; " : "") + not_drawn[i];

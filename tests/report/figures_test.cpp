@@ -447,8 +447,19 @@ TEST(GeneratedStudy, FiguresPlotTheFilesValuesAndTheTruth) {
     const std::vector<double> table_cv = d.invariants->numbers("D3_cv");
     std::vector<double> plotted;
     for (const Series& s : d3.plot->series) {
-      if (s.sets_range) plotted.push_back(cv(s.y));
+      if (s.sets_range && s.label != "truth") plotted.push_back(cv(s.y));
     }
+    // … and the truth's D3 (invariant_series of the truth file's derivatives) over the same middles.
+    const Series& true_d3 = labelled(*d3.plot, "truth");
+    const Eigen::VectorXd expected_d3 = invariant_series(expected).D3;
+    size_t compared = 0;
+    for (size_t i = 0; i < true_d3.x.size(); ++i) {
+      if (std::isnan(true_d3.x[i])) continue;
+      const auto at = std::find(d.trial.t.data(), d.trial.t.data() + d.trial.t.size(), true_d3.x[i]) - d.trial.t.data();
+      EXPECT_EQ(true_d3.y[i], expected_d3[at]);
+      ++compared;
+    }
+    EXPECT_GT(compared, 50u);
     ASSERT_EQ(plotted.size(), table_cv.size());
     for (size_t m = 0; m < plotted.size(); ++m) EXPECT_NEAR(plotted[m], table_cv[m], 1e-6 * table_cv[m] + 1e-15) << m;
     // Derivatives: the JA acceleration's magnitude and x, and the truth's.
