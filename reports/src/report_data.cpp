@@ -55,7 +55,7 @@ TruthFiles::~TruthFiles() = default;
 
 TruthFiles::Found TruthFiles::of(const Trial& trial) {
   Found found;
-  if (trial.source_file.empty()) return found;
+  if (trial.source_file.empty() || trial.t.size() == 0) return found;
   // FILE.truth.h5 beside the source FILE.csv (datasets' truth_path_for): as recorded, else in
   // the results file's folder.
   const std::filesystem::path recorded = std::filesystem::path(trial.source_file).replace_extension(".truth.h5");
