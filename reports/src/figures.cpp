@@ -45,73 +45,6 @@ std::vector<double> finite(const std::vector<double>& v) {
   return out;
 }
 
-// Shared bin edges over every group's finite values: about sqrt(n) bins, 6 to 30.
-std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups, double cap) {
-  std::vector<double> all;
-  for (const auto& g : groups) {
-    for (double v : finite(g)) all.push_back(v);
-  }
-  if (all.empty()) return {};
-  // The 1st–99th percentile, so that a few wild values do not squeeze the rest into one bin;
-  // no further than `cap`.
-  double lo = quantile(all, 0.01), hi = std::min(quantile(all, 0.99), cap);
-  lo = std::min(lo, hi);
-  if (!(hi > lo)) {
-    lo -= 0.5;
-    hi += 0.5;
-  }
-  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(all.size()))), 6, 30);
-  std::vector<double> edges;
-  for (int i = 0; i <= bins; ++i) edges.push_back(lo + (hi - lo) * i / bins);
-  return edges;
-}
-
-std::vector<double> histogram(const std::vector<double>& values, const std::vector<double>& edges) {
-  std::vector<double> counts(edges.size() - 1, 0.0);
-  for (double v : finite(values)) {
-    const double clamped = std::clamp(v, edges.front(), edges.back());
-    size_t i = static_cast<size_t>(std::upper_bound(edges.begin(), edges.end(), clamped) - edges.begin());
-    i = std::clamp<size_t>(i, 1, counts.size()) - 1;
-    counts[i] += 1;
-  }
-  return counts;
-}
-
-// A histogram figure of `groups` (one colour each; the legend names them) on shared bins that
-// end at `cap` at the latest (larger values are counted in the last bin); nullopt without a
-// finite value.
-std::optional<Plot> distribution(const std::string& title, const std::string& x_label,
-                                 const std::vector<std::pair<std::string, std::vector<double>>>& groups,
-                                 double cap = std::numeric_limits<double>::infinity()) {
-  std::vector<std::vector<double>> values;
-  for (const auto& g : groups) values.push_back(g.second);
-  const auto edges = bin_edges(values, cap);
-  if (edges.empty()) return std::nullopt;
-  Plot p;
-  p.title = title;
-  p.x.label = x_label;
-  p.y.label = "movements";
-  const bool many = groups.size() > colours().size();
-  if (many) {
-    std::vector<double> all;
-    for (const auto& g : groups) all.insert(all.end(), g.second.begin(), g.second.end());
-    Series s = make_series(Series::Kind::bars, "all subjects", colours()[0]);
-    s.opacity = 0.7;
-    s.x = edges;
-    s.y = histogram(all, edges);
-    p.series.push_back(s);
-    return p;
-  }
-  for (size_t i = 0; i < groups.size(); ++i) {
-    Series s = make_series(Series::Kind::bars, groups[i].first, colours()[i % colours().size()]);
-    s.opacity = groups.size() > 1 ? 0.45 : 0.75;
-    s.x = edges;
-    s.y = histogram(groups[i].second, edges);
-    p.series.push_back(s);
-  }
-  return p;
-}
-
 // Rows of /summary/movements of `subject` ("" = all) for column `name`.
 std::vector<double> movement_column(const StudyData& study, const std::string& subject, const std::string& name) {
   const auto values = numbers_or_nan(study.movements, name);
@@ -140,9 +73,10 @@ std::string fitts_caption(const StudyData& study, bool panels) {
   for (size_t r = 0; r < model.size(); ++r) {
     if (model[r] == "shannon" && fit_on[r] == "trials") on = "trials";
   }
-  return std::string("Mean movement time per condition (± 1 SE over its trials) against the ") +
-         (nominal ? "nominal ID = log2(A/W + 1)" : "effective IDe = log2(Ae/We + 1) (ISO 9241-9)") +
-         ", the ID of the regressions, with the Shannon fit over the " + on + (panels ? "; one panel per subject." : ".");
+  return std::string("Mean movement time per condition ± 1 SE over its trials (capped bars) against the ") +
+         (nominal ? "nominal ID = log2(A/W + 1) on the x-axis" : "effective IDe = log2(Ae/We + 1) (ISO 9241-9) on the x-axis") +
+         ", the ID of the regressions, with the Shannon fit MT = a + b·ID over the " + on +
+         (panels ? "; one panel per subject, on the same axes." : ".");
 }
 
 // Speed and its posterior SD (delta method: sd|v| = sqrt(Σ (v_c / |v|)² sd_c²)).
@@ -310,39 +244,249 @@ double quantile(std::vector<double> v, double q) {
   return i + 1 < v.size() ? v[i] + (at - static_cast<double>(i)) * (v[i + 1] - v[i]) : v[i];
 }
 
-std::vector<Figure> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
-                                         const std::string& prefix) {
-  std::vector<std::pair<std::string, std::vector<double>>> u, d3;
-  for (const auto& s : subjects) {
-    u.emplace_back(s, movement_column(study, s, "macc_u_norm"));
-    d3.emplace_back(s, movement_column(study, s, "inv_D3_cv"));
+std::vector<DistributionMetric> distribution_metrics(const std::string& unit) {
+  const std::string speed = unit_per(unit, 1);
+  return {
+      {"u-norm", "macc_u_norm", "MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)",
+       "u_norm of every movement's MACC fit (paper 001): at least 24 (the feasibility limit, u = 24 L/T³); the fit flags "
+       "values below 27 or above 65 as outliers. Bins span the 1st–99th percentile, up to 100; values outside fall in "
+       "the end bins.",
+       100.0},
+      {"d3-cv", "inv_D3_cv", "Coefficient of variation of D3", "D3_cv (1)",
+       "D3_cv over the middle 80% of each movement (paper 000): near 0 when D3 is constant, as for minimum-jerk "
+       "movements. Bins span the 1st–99th percentile; values outside fall in the end bins."},
+      {"peak-speed", "peak_speed", "Peak speed", "peak speed (" + speed + ")",
+       "Peak speed of every movement (the smoothed speed's maximum between onset and offset). Bins span the 1st–99th "
+       "percentile; values outside fall in the end bins."},
+      {"duration", "duration", "Movement duration", "duration (s)",
+       "Duration of every movement, offset − onset of the speed threshold segmentation. Bins span the 1st–99th "
+       "percentile; values outside fall in the end bins."},
+      {"sparc", "inv_sparc", "Smoothness: SPARC", "SPARC (1)",
+       "Spectral arc length of every movement's speed (Balasubramanian et al.): closer to 0 is smoother. Bins span the "
+       "1st–99th percentile; values outside fall in the end bins."},
+      {"ldlj", "inv_ldlj", "Smoothness: LDLJ", "LDLJ (1)",
+       "Log dimensionless jerk of every movement (speed-based, Balasubramanian et al.): closer to 0 is smoother. Bins "
+       "span the 1st–99th percentile; values outside fall in the end bins."},
+  };
+}
+
+std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups, double cap) {
+  std::vector<double> all;
+  for (const auto& g : groups) {
+    for (double v : finite(g)) all.push_back(v);
   }
-  const auto pu = distribution("MACC normalised jerk limit u_norm", "u_norm = u T³ / L (1)", u, 100.0);
-  const auto pd = distribution("Coefficient of variation of D3", "D3_cv (1)", d3);
-  std::vector<Figure> out;
-  if (!pu && !pd) return out;
-  if (pu) {
-    out.push_back(drawn_figure(*pu, prefix + "u-norm",
-                               "u_norm of every movement's MACC fit (paper 001): at least 24 (the feasibility limit, u = "
-                               "24 L/T³); the fit flags values below 27 or above 65 as outliers. Bins span the 1st–99th "
-                               "percentile, up to 100; values outside fall in the end bins."));
-  } else {
-    out.push_back(missing_figure(prefix + "u-norm", "No u_norm distribution: no movement has a MACC fit."));
+  if (all.empty()) return {};
+  // The 1st–99th percentile, so that a few wild values do not squeeze the rest into one bin;
+  // no further than `cap`.
+  double lo = quantile(all, 0.01), hi = std::min(quantile(all, 0.99), cap);
+  lo = std::min(lo, hi);
+  if (!(hi > lo)) {
+    const double half = lo != 0 ? 0.05 * std::abs(lo) : 0.5;
+    lo -= half;
+    hi += half;
   }
-  if (pd) {
-    out.push_back(drawn_figure(*pd, prefix + "d3-cv",
-                               "D3_cv over the middle of each movement (paper 000): near 0 when D3 is constant, as for "
-                               "minimum-jerk movements. Bins span the 1st–99th percentile."));
+  const int bins = std::clamp(static_cast<int>(std::sqrt(static_cast<double>(all.size()))), 6, 30);
+  std::vector<double> edges;
+  for (int i = 0; i <= bins; ++i) edges.push_back(lo + (hi - lo) * i / bins);
+  return edges;
+}
+
+std::vector<double> histogram(const std::vector<double>& values, const std::vector<double>& edges) {
+  if (edges.size() < 2) return {};
+  std::vector<double> counts(edges.size() - 1, 0.0);
+  for (double v : finite(values)) {
+    const double clamped = std::clamp(v, edges.front(), edges.back());
+    size_t i = static_cast<size_t>(std::upper_bound(edges.begin(), edges.end(), clamped) - edges.begin());
+    i = std::clamp<size_t>(i, 1, counts.size()) - 1;
+    counts[i] += 1;
+  }
+  return counts;
+}
+
+namespace {
+
+// Bars of `counts` on `edges`, the bin split into `of` equal parts and these bars in part
+// `part` (side-by-side groups): x holds each bar's left and right edge, y the count and a 0
+// for the gap to the next bar (Series::Kind::bars draws no bar of height 0).
+Series dodged_bars(const std::string& label, const std::string& colour, const std::vector<double>& edges,
+                   const std::vector<double>& counts, size_t part, size_t of) {
+  Series s = make_series(Series::Kind::bars, label, colour);
+  s.opacity = 0.85;
+  if (of <= 1) {
+    s.x = edges;
+    s.y = counts;
+    return s;
+  }
+  for (size_t i = 0; i < counts.size(); ++i) {
+    const double w = (edges[i + 1] - edges[i]) / static_cast<double>(of);
+    s.x.push_back(edges[i] + w * static_cast<double>(part));
+    s.x.push_back(edges[i] + w * static_cast<double>(part + 1));
+    s.y.push_back(counts[i]);
+    if (i + 1 < counts.size()) s.y.push_back(0.0);
+  }
+  return s;
+}
+
+// The distribution of one metric over `groups` (subject, its values) as a row of figures: one
+// figure for up to kOverlaidSubjects groups (side by side in each bin), else one panel per
+// group on the same bins and axes, or (above kPanelSubjects) one figure of all pooled.
+FigureRow distribution(const DistributionMetric& metric, const std::vector<std::pair<std::string, std::vector<double>>>& groups,
+                       const std::string& id, const std::string& what) {
+  std::vector<std::vector<double>> values;
+  for (const auto& g : groups) values.push_back(g.second);
+  const auto edges = bin_edges(values, metric.cap);
+  FigureRow row;
+  if (edges.empty()) {
+    row.figures.push_back(missing_figure(id, "No " + metric.title + " distribution: no movement has a value (" +
+                                                 metric.column + " of /summary/movements)."));
+    return row;
+  }
+  auto base = [&](const std::string& title) {
+    Plot p;
+    p.title = title;
+    p.x.label = metric.axis;
+    p.y.label = what;
+    p.x.min = edges.front();
+    p.x.max = edges.back();
+    return p;
+  };
+  if (groups.size() <= kOverlaidSubjects) {
+    Plot p = base(metric.title);
+    for (size_t i = 0; i < groups.size(); ++i) {
+      p.series.push_back(dodged_bars(groups[i].first, colours()[i], edges, histogram(groups[i].second, edges), i, groups.size()));
+    }
+    if (groups.size() == 1) p.series[0].label = "";  // the page names its subject
+    if (groups.size() > 1) {  // bars fill the corners: the legend beside them
+      p.legend_outside = true;
+      p.width = 448;
+    }
+    std::string caption = metric.caption;
+    if (groups.size() > 1) caption += " Side by side in each bin, one colour each.";
+    row.figures.push_back(drawn_figure(p, id, caption));
+    return row;
+  }
+  if (groups.size() > kPanelSubjects) {
+    std::vector<double> all;
+    for (const auto& g : groups) all.insert(all.end(), g.second.begin(), g.second.end());
+    Plot p = base(metric.title);
+    p.series.push_back(dodged_bars("", colours()[0], edges, histogram(all, edges), 0, 1));
+    row.figures.push_back(drawn_figure(p, id, metric.caption + " All " + std::to_string(groups.size()) +
+                                                  " subjects pooled (one panel each up to " +
+                                                  std::to_string(kPanelSubjects) + ")."));
+    return row;
+  }
+  // Small multiples: the same bins and the same count axis in every panel.
+  std::vector<std::vector<double>> counts;
+  double top = 0;
+  for (const auto& g : groups) {
+    counts.push_back(histogram(g.second, edges));
+    for (double c : counts.back()) top = std::max(top, c);
+  }
+  row.caption = metric.caption + " One panel per subject, on the same bins and axes.";
+  // Up to six panels in one row of the page (1,360 px).
+  const size_t per_row = std::min<size_t>(groups.size(), 6);
+  const int panel_width = std::min(330, static_cast<int>((1360 - 12 * (per_row - 1)) / per_row));
+  for (size_t i = 0; i < groups.size(); ++i) {
+    const std::string panel_id = id + "-" + std::to_string(i);
+    const auto n = finite(groups[i].second).size();
+    if (n == 0) {
+      row.figures.push_back(missing_figure(panel_id, groups[i].first + ": no value."));
+      continue;
+    }
+    Plot p = base(groups[i].first);
+    p.width = panel_width;
+    p.height = 200;
+    p.y.min = 0;
+    p.y.max = top * 1.05;
+    p.series.push_back(dodged_bars("", colours()[0], edges, counts[i], 0, 1));
+    row.figures.push_back(drawn_figure(p, panel_id, groups[i].first + ": " + std::to_string(n) + " " + what + "."));
+  }
+  return row;
+}
+
+// The share of valid fits per model (minimum jerk, MACC, submovements) of each group's
+// movements, as bars per model (side by side per subject), or nullopt when no movement has a
+// fit.
+std::optional<Figure> validity_figure(const StudyData& study, const std::vector<std::string>& subjects,
+                                      const std::string& id) {
+  const std::vector<std::pair<std::string, std::string>> models = {
+      {"minjerk_valid", "minimum jerk"}, {"macc_valid", "MACC"}, {"submovements_valid", "submovements"}};
+  std::vector<std::pair<std::string, std::string>> present;
+  for (const auto& m : models) {
+    if (!finite(numbers_or_nan(study.movements, m.first)).empty()) present.push_back(m);
+  }
+  if (present.empty()) return std::nullopt;
+  const bool pooled = subjects.size() > colours().size();
+  const std::vector<std::string> groups = pooled ? std::vector<std::string>{""} : subjects;
+  Plot p;
+  p.title = "Valid fits";
+  p.y.label = "valid fits (% of movements)";
+  p.y.min = 0;
+  p.y.max = 105;
+  p.x.min = 0.5;
+  p.x.max = static_cast<double>(present.size()) + 0.5;
+  for (const auto& m : present) p.x.categories.push_back(m.second);
+  p.x.label = "model";
+  if (groups.size() > 1) {  // the bars reach the top: the legend beside them
+    p.legend_outside = true;
+    p.width = 448;
+  }
+  std::string counts;
+  double valid_all = 0, fitted_all = 0;
+  for (size_t g = 0; g < groups.size(); ++g) {
+    Series s = make_series(Series::Kind::bars, groups.size() > 1 ? groups[g] : "", colours()[g % colours().size()]);
+    s.opacity = 0.85;
+    const double width = 0.8 / static_cast<double>(groups.size());
+    for (size_t k = 0; k < present.size(); ++k) {
+      const auto flags = movement_column(study, groups[g], present[k].first);
+      double valid = 0, fitted = 0;
+      for (double f : flags) {
+        if (!std::isfinite(f)) continue;
+        ++fitted;
+        valid += f == 1.0;
+      }
+      const double left = static_cast<double>(k + 1) - 0.4 + width * static_cast<double>(g);
+      s.x.push_back(left);
+      s.x.push_back(left + width);
+      s.y.push_back(fitted > 0 ? 100 * valid / fitted : kNaN);
+      if (k + 1 < present.size()) s.y.push_back(0.0);
+      if (g == 0) counts += std::string(k ? ", " : "") + present[k].second;
+      valid_all += valid;
+      fitted_all += fitted;
+    }
+    p.series.push_back(s);
+  }
+  std::string caption = "Share of each model's fits that are valid (converged, no parameter at its bound, r² ≥ 0.9; "
+                        "MACC also u_norm inside its limits; docs/fitting.md) of the movements fitted";
+  caption += pooled ? ", all " + std::to_string(subjects.size()) + " subjects pooled: " : ": ";
+  caption += cell(valid_all) + " of " + cell(fitted_all) + " fits (" + counts + ") valid.";
+  return drawn_figure(p, id, caption);
+}
+
+}  // namespace
+
+std::vector<FigureRow> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
+                                            const std::string& prefix) {
+  std::vector<FigureRow> out;
+  bool any = false;
+  for (const auto& metric : distribution_metrics(study.unit.empty() ? "unit" : study.unit)) {
+    std::vector<std::pair<std::string, std::vector<double>>> groups;
+    for (const auto& s : subjects) groups.emplace_back(s, movement_column(study, s, metric.column));
+    out.push_back(distribution(metric, groups, prefix + metric.key, "movements"));
+    for (const auto& f : out.back().figures) any |= f.drawn();
+  }
+  if (!any) return {};
+  if (auto validity = validity_figure(study, subjects, prefix + "validity")) {
+    out.push_back({"", {*validity}});
   } else {
-    out.push_back(missing_figure(prefix + "d3-cv", "No D3_cv distribution: no movement has D3."));
+    out.push_back({"", {missing_figure(prefix + "validity", "No fit validity figure: no movement has a fit.")}});
   }
   return out;
 }
 
-std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
-                                  const std::string& id) {
+FigureRow fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
+                        const std::string& id) {
   const Table& conditions = study.fitts_conditions;
-  std::vector<Plot> plots;
   const auto c_subject = strings_or_empty(conditions, "subject"), c_group = strings_or_empty(conditions, "group");
   const auto ID = numbers_or_nan(conditions, "ID"), IDe = numbers_or_nan(conditions, "IDe"),
              MT = numbers_or_nan(conditions, "MT"), MT_sd = numbers_or_nan(conditions, "MT_sd"),
@@ -352,13 +496,49 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
   const auto a = numbers_or_nan(study.fitts, "a"), b = numbers_or_nan(study.fitts, "b");
   const std::string id_kind = fitts_id(study);
   const bool effective = id_kind != "nominal";
+  // The --by groups of the selection: with more than one, every subject gets its own plot
+  // (a panel on the study page) with one colour per group.
+  std::vector<std::string> all_groups;
+  for (size_t r = 0; r < c_subject.size(); ++r) {
+    if (std::find(subjects.begin(), subjects.end(), c_subject[r]) != subjects.end() &&
+        std::find(all_groups.begin(), all_groups.end(), c_group[r]) == all_groups.end()) {
+      all_groups.push_back(c_group[r]);
+    }
+  }
+  const bool grouped = all_groups.size() > 1;
+  panels = panels || (grouped && subjects.size() > 1);
+  // The x half-width of an error bar's caps: 1% of the ID range of the selection.
+  double x_lo = std::numeric_limits<double>::infinity(), x_hi = -x_lo;
+  for (size_t r = 0; r < c_subject.size(); ++r) {
+    const double x = effective ? IDe[r] : ID[r];
+    if (std::isfinite(x) && std::find(subjects.begin(), subjects.end(), c_subject[r]) != subjects.end()) {
+      x_lo = std::min(x_lo, x);
+      x_hi = std::max(x_hi, x);
+    }
+  }
+  const double cap = x_hi > x_lo ? 0.01 * (x_hi - x_lo) : 0.02;
   auto new_plot = [&](const std::string& title) {
     Plot p;
     p.title = title;
     p.x.label = effective ? "effective IDe = log2(Ae/We + 1) (bits)" : "nominal ID = log2(A/W + 1) (bits)";
     p.y.label = "movement time (s)";
+    p.width = panels ? 440 : 660;
+    p.height = panels ? 300 : 400;
     return p;
   };
+  // "; MT = a + b·ID: a = … s, b = … s/bit, R² = …" of the subject's pooled Shannon fit.
+  const auto r2 = numbers_or_nan(study.fitts, "r2");
+  auto fitted = [&](const std::string& subject) {
+    for (size_t r = 0; r < f_model.size(); ++r) {
+      if (f_subject[r] == subject && f_model[r] == "shannon" && f_group[r] == "all") {
+        return ": MT = a + b·ID, a = " + cell(a[r]) + " s, b = " + cell(b[r]) + " s/bit, R² = " + cell(r2[r]) +
+               (grouped ? " (all groups)" : "");
+      }
+    }
+    return std::string();
+  };
+  std::vector<Plot> plots;
+  std::vector<std::string> plot_subject;  // each panel's caption
   Plot shared = new_plot("Fitts' law (Shannon form, " + id_kind + " ID)");
   for (size_t i = 0; i < subjects.size(); ++i) {
     Plot own = new_plot(subjects[i] + ": Fitts' law (" + id_kind + " ID)");
@@ -371,14 +551,15 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
     }
     for (size_t g = 0; g < groups.size(); ++g) {
       const bool by_group = panels || subjects.size() == 1;
-      // One colour per group on a subject's own plot, else per subject (× group).
-      const size_t colour_index = by_group ? g : groups.size() > 1 ? i * groups.size() + g : i;
-      const std::string colour = colours()[colour_index % colours().size()];
-      std::string label = by_group ? groups[g] : subjects[i];
-      if (groups.size() > 1 && !by_group) label = subjects[i] + " " + groups[g];
-      if (label.empty()) label = "condition means ± 1 SE";
+      // One colour per group on a subject's own plot (the same group the same colour in every
+      // panel), else one per subject.
+      const size_t group_index =
+          static_cast<size_t>(std::find(all_groups.begin(), all_groups.end(), groups[g]) - all_groups.begin());
+      const std::string colour = colours()[(by_group ? group_index : i) % colours().size()];
+      // A subject's plot without groups needs no legend: the caption says what is drawn.
+      const std::string label = by_group ? (grouped ? groups[g] : std::string()) : subjects[i];
       Series points = make_series(Series::Kind::points, label, colour, 2.0);
-      Series bars = make_series(Series::Kind::line, "", colour, 1.0);
+      Series bars = make_series(Series::Kind::line, "", colour, 1.5);
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
       for (size_t r = 0; r < c_subject.size(); ++r) {
         if (c_subject[r] != subjects[i] || c_group[r] != groups[g]) continue;
@@ -387,9 +568,9 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
         points.x.push_back(x);
         points.y.push_back(MT[r]);
         const double se = n[r] > 1 ? MT_sd[r] / std::sqrt(n[r]) : 0.0;
-        if (std::isfinite(se)) {
-          bars.x.insert(bars.x.end(), {x, x, kNaN});
-          bars.y.insert(bars.y.end(), {MT[r] - se, MT[r] + se, kNaN});
+        if (std::isfinite(se) && se > 0) {  // the bar and its caps
+          bars.x.insert(bars.x.end(), {x, x, kNaN, x - cap, x + cap, kNaN, x - cap, x + cap, kNaN});
+          bars.y.insert(bars.y.end(), {MT[r] - se, MT[r] + se, kNaN, MT[r] - se, MT[r] - se, kNaN, MT[r] + se, MT[r] + se, kNaN});
         }
         lo = std::min(lo, x);
         hi = std::max(hi, x);
@@ -398,7 +579,7 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
       p.series.push_back(points);
       p.series.push_back(bars);
       // The group's Shannon fit (its own group; "all" without groups).
-      const std::string fit_group = groups.size() == 1 ? "all" : groups[g];
+      const std::string fit_group = groups.size() == 1 && !grouped ? "all" : groups[g];
       for (size_t r = 0; r < f_model.size(); ++r) {
         if (f_subject[r] != subjects[i] || f_model[r] != "shannon" || f_group[r] != fit_group || !(hi > lo)) continue;
         Series line = make_series(Series::Kind::line, "", colour, 1.5);
@@ -407,20 +588,58 @@ std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std:
         p.series.push_back(line);
       }
     }
-    if (panels && !own.series.empty()) plots.push_back(own);
+    own.legend_outside = grouped;
+    if (panels && !own.series.empty()) {
+      plots.push_back(own);
+      plot_subject.push_back(subjects[i] + fitted(subjects[i]));
+    }
   }
+  shared.legend_outside = subjects.size() > 1 || grouped;
   if (!panels && !shared.series.empty()) plots.push_back(shared);
-  std::vector<Figure> out;
+  FigureRow out;
   if (plots.empty()) {
-    out.push_back(missing_figure(id, conditions.rows() ? "No Fitts' law figure: no condition of /summary/fitts_conditions "
-                                                         "has a finite ID and movement time for this selection."
-                                                       : "No Fitts' law figure: the file has no Fitts conditions "
-                                                         "(/summary/fitts_conditions, written by motionkit fitts, or "
-                                                         "run with a trial sheet giving target_width)."));
+    out.figures.push_back(missing_figure(id, conditions.rows() ? "No Fitts' law figure: no condition of /summary/fitts_conditions "
+                                                                 "has a finite ID and movement time for this selection."
+                                                               : "No Fitts' law figure: the file has no Fitts conditions "
+                                                                 "(/summary/fitts_conditions, written by motionkit fitts, or "
+                                                                 "run with a trial sheet giving target_width)."));
     return out;
   }
+  if (plots.size() > 1) {
+    // Panels on the same axes: the range of every panel's data, padded 4%.
+    double xl = std::numeric_limits<double>::infinity(), xh = -xl, yl = xl, yh = -xl;
+    for (const Plot& p : plots) {
+      for (const Series& s : p.series) {
+        for (size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+          if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+          xl = std::min(xl, s.x[k]);
+          xh = std::max(xh, s.x[k]);
+          yl = std::min(yl, s.y[k]);
+          yh = std::max(yh, s.y[k]);
+        }
+      }
+    }
+    const double px = xh > xl ? 0.04 * (xh - xl) : 0.5, py = yh > yl ? 0.04 * (yh - yl) : 0.05;
+    for (Plot& p : plots) {
+      p.x.min = xl - px;
+      p.x.max = xh + px;
+      p.y.min = yl - py;
+      p.y.max = yh + py;
+    }
+  }
+  std::string caption = fitts_caption(study, plots.size() > 1);
+  if (grouped) caption += " One colour per --by group, each with its own Shannon fit.";
+  if (plots.size() == 1) {
+    if (subjects.size() == 1) {
+      const std::string fit = fitted(subjects[0]);
+      if (!fit.empty()) caption += " " + subjects[0] + fit + ".";
+    }
+    out.figures.push_back(drawn_figure(plots[0], id, caption));
+    return out;
+  }
+  out.caption = caption;
   for (size_t k = 0; k < plots.size(); ++k) {
-    out.push_back(drawn_figure(plots[k], id + (k ? "-" + std::to_string(k) : std::string()), fitts_caption(study, panels)));
+    out.figures.push_back(drawn_figure(plots[k], id + (k ? "-" + std::to_string(k) : std::string()), plot_subject[k] + "."));
   }
   return out;
 }
@@ -674,13 +893,23 @@ std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<st
   return out;
 }
 
-Figure benchmark_spread_figure(const std::string& scenario,
-                               const std::vector<std::pair<std::string, std::vector<double>>>& spread) {
+FigureRow benchmark_spread_figure(const std::string& scenario,
+                                  const std::vector<std::pair<std::string, std::vector<double>>>& spread) {
   const std::string id = "benchmark-" + scenario;
-  auto p = distribution("Spatial error: " + scenario, "mean distance to the demonstration (% of extent)", spread);
-  if (!p) return missing_figure(id, "No spatial error distribution: no run of scenario " + scenario + " has a finite spatial error.");
-  p->y.label = "runs";
-  return drawn_figure(*p, id, "Spatial error of every run (paper 000 §V-C), per method.");
+  bool any = false;
+  for (const auto& [method, values] : spread) any |= !finite(values).empty();
+  if (!any) {
+    return {"", {missing_figure(id, "No spatial error distribution: no run of scenario " + scenario +
+                                        " has a finite spatial error.")}};
+  }
+  DistributionMetric metric;
+  metric.title = "Spatial error: " + scenario;
+  metric.axis = "mean distance to the demonstration (% of extent)";
+  metric.caption = "Spatial error of every run (paper 000 §V-C), per method. Bins span the 1st–99th percentile; "
+                   "values outside fall in the end bins.";
+  FigureRow row = distribution(metric, spread, id, "runs");
+  if (!row.caption.empty()) row.caption = metric.caption + " One panel per method, on the same bins and axes.";
+  return row;
 }
 
 std::vector<Figure> benchmark_tradeoff_figures(const Table& t) {

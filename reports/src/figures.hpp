@@ -3,6 +3,8 @@
 // (plot.hpp): no file is read and no HTML written here. A figure that cannot be drawn comes
 // back with the reason instead of a plot, for the page to show in its place.
 
+#include <cstddef>
+#include <limits>
 #include <optional>
 #include <string>
 #include <utility>
@@ -31,17 +33,50 @@ std::vector<std::string> strings_or_empty(const Table& table, const std::string&
 // The q-quantile (linear interpolation) of the finite values; NaN when there are none.
 double quantile(std::vector<double> values, double q);
 
-// Histograms of u_norm (`prefix` + "u-norm") and D3_cv (`prefix` + "d3-cv") of the movements
-// of `subjects` in /summary/movements, one colour per subject on shared bins (pooled above the
-// palette's size). Empty when neither has a value (the page then says so once).
-std::vector<Figure> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
-                                         const std::string& prefix);
+// Figures shown side by side under one caption: small multiples, one panel per subject.
+struct FigureRow {
+  std::string caption;          // "" when the row has one figure (with its own caption)
+  std::vector<Figure> figures;
+};
+
+// Subjects overlaid in one distribution figure at most; above, one panel per subject.
+inline constexpr size_t kOverlaidSubjects = 3;
+// One panel per subject up to this many subjects; above, every subject pooled in one figure.
+inline constexpr size_t kPanelSubjects = 12;
+
+// One value per movement of /summary/movements, its histogram and its caption.
+struct DistributionMetric {
+  std::string key;      // figure id after the prefix: "u-norm", "peak-speed", …
+  std::string column;   // in /summary/movements
+  std::string title, axis, caption;  // axis: with its unit
+  double cap = std::numeric_limits<double>::infinity();  // bins end here at the latest
+};
+// u_norm, D3_cv, peak speed, duration, SPARC, LDLJ; `unit` is the trials' position unit.
+std::vector<DistributionMetric> distribution_metrics(const std::string& unit);
+
+// Shared bin edges over every group's finite values: about sqrt(n) bins, 6 to 30, over the
+// 1st–99th percentile and no further than `cap`; empty without a finite value.
+std::vector<double> bin_edges(const std::vector<std::vector<double>>& groups, double cap);
+// Counts of the finite values per bin [edges[i], edges[i+1]) (the last bin closed); values
+// outside the edges are counted in the end bins.
+std::vector<double> histogram(const std::vector<double>& values, const std::vector<double>& edges);
+
+// Per metric of distribution_metrics (ids `prefix` + key) the distribution of the movements of
+// `subjects` on shared bins: one figure, up to kOverlaidSubjects subjects side by side in each
+// bin (one colour each, no overlap); up to kPanelSubjects one panel per subject (id
+// `prefix` + key + "-" + its index) on shared bins and axes; above, all pooled. Then the share
+// of valid fits per model (`prefix` + "validity"). A metric without a value is one missing
+// figure; empty when no metric has a value (the page then says so once).
+std::vector<FigureRow> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
+                                            const std::string& prefix);
 
 // Fitts' law: per condition the mean MT ± 1 SE against the ID of the regressions, with the
-// Shannon fit; one plot for all `subjects`, or one per subject (`panels`). Ids: `id`, then
+// Shannon fit; one plot for all `subjects` (one colour each), or one panel per subject on the
+// same axes (`panels`, and always for several subjects with more than one --by group: one
+// colour per group of /summary/fitts_conditions, each with its group's fit). Ids: `id`, then
 // `id`-1, `id`-2, …. One missing figure when no subject has Fitts conditions.
-std::vector<Figure> fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
-                                  const std::string& id);
+FigureRow fitts_figures(const StudyData& study, const std::vector<std::string>& subjects, bool panels,
+                        const std::string& id);
 
 // A trial's path, speed, model fits and D3 (ids `id`-path, -speed, -fits, -d3); a missing
 // figure for the smoothed path when the trial has no smooth, for fits without a fits table,
@@ -59,9 +94,11 @@ std::vector<Figure> derivative_figures(const DerivativeData& data);
 std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<std::string>& methods,
                                     const std::string& pooled);
 
-// The spatial error of every run of one scenario, per method ("benchmark-<scenario>").
-Figure benchmark_spread_figure(const std::string& scenario,
-                               const std::vector<std::pair<std::string, std::vector<double>>>& spread);
+// The spatial error of every run of one scenario, per method ("benchmark-<scenario>"; above
+// kOverlaidSubjects methods one panel per method, "benchmark-<scenario>-<index>", as
+// distribution_figures does for subjects).
+FigureRow benchmark_spread_figure(const std::string& scenario,
+                                  const std::vector<std::pair<std::string, std::vector<double>>>& spread);
 
 // The benchmark's Fig. 7 trade-off from /benchmark/tradeoff ("tradeoff-jerk", "tradeoff-error").
 std::vector<Figure> benchmark_tradeoff_figures(const Table& tradeoff);

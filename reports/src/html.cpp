@@ -20,8 +20,9 @@ th, td { border: 1px solid #ddd; padding: 3px 8px; text-align: left; }
 th { background: #f3f3f3; }
 td.n { text-align: right; font-variant-numeric: tabular-nums; }
 .figures { display: flex; flex-wrap: wrap; gap: 12px; }
-figure.figure { margin: 0; }
-figure.figure figcaption { font-size: 12px; color: #555; max-width: 440px; }
+figure.figure { margin: 0; width: min-content; }
+figure.figure figcaption { font-size: 12px; color: #555; }
+p.row-caption { font-size: 12px; color: #555; max-width: 1000px; margin: 4px 0 16px; }
 p.note { font-size: 13px; color: #555; }
 p.missing { max-width: 440px; margin: 0; padding: 8px; border: 1px dashed #bbb; }
 code { background: #f3f3f3; padding: 0 3px; }
@@ -43,11 +44,11 @@ std::string html_page(const std::string& title, const std::string& body) {
 
 std::string html_figure(const Plot& plot, const std::string& id, const std::string& caption) {
   return "<figure class=\"figure\" data-figure=\"" + escape_xml(id) + "\">" + plot.svg(id) + "<figcaption>" +
-         escape_xml(caption) + "</figcaption></figure>\n";
+         escape_xml(readable_numbers(caption)) + "</figcaption></figure>\n";
 }
 
 std::string html_missing_figure(const std::string& id, const std::string& reason) {
-  return "<p class=\"note missing\" data-figure-missing=\"" + escape_xml(id) + "\">" + escape_xml(reason) + "</p>\n";
+  return "<p class=\"note missing\" data-figure-missing=\"" + escape_xml(id) + "\">" + escape_xml(readable_numbers(reason)) + "</p>\n";
 }
 
 std::string html_table(const std::vector<std::string>& header, const std::vector<std::vector<std::string>>& rows) {
@@ -86,6 +87,72 @@ std::string cell(double value) {
   char buffer[32];
   std::snprintf(buffer, sizeof buffer, "%.4g", value);
   return buffer;
+}
+
+std::string cell_ci(double mean, double lo, double hi) {
+  const double half = (hi - lo) / 2;
+  if (!std::isfinite(mean) || !std::isfinite(half) || !(half > 0)) return cell(mean);
+  char buffer[96];
+  const double size = std::max({std::abs(mean), std::abs(lo), std::abs(hi)});
+  if (size < 1e-3 || size >= 1e6) {
+    std::snprintf(buffer, sizeof buffer, "%.4g [%.4g, %.4g]", mean, lo, hi);
+  } else {
+    const int decimals = std::clamp(1 - static_cast<int>(std::floor(std::log10(half))), 0, 9);
+    std::snprintf(buffer, sizeof buffer, "%.*f [%.*f, %.*f]", decimals, mean, decimals, lo, decimals, hi);
+  }
+  return buffer;
+}
+
+std::string readable_numbers(const std::string& text) {
+  auto digit = [&](size_t i) { return i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); };
+  auto word = [&](size_t i) {
+    const unsigned char c = static_cast<unsigned char>(text[i]);
+    return std::isalnum(c) || c == '_' || c == '.' || c >= 0x80;
+  };
+  std::string out;
+  size_t i = 0;
+  while (i < text.size()) {
+    if (!digit(i) || (i > 0 && word(i - 1))) {
+      out += text[i++];
+      continue;
+    }
+    // A number starts here: digits, a fraction, an exponent.
+    size_t end = i;
+    while (digit(end)) ++end;
+    bool decimal = false;
+    if (end < text.size() && text[end] == '.' && digit(end + 1)) {
+      decimal = true;
+      ++end;
+      while (digit(end)) ++end;
+    }
+    if (end < text.size() && (text[end] == 'e' || text[end] == 'E')) {
+      size_t e = end + 1;
+      if (e < text.size() && (text[e] == '+' || text[e] == '-')) ++e;
+      if (digit(e)) {
+        decimal = true;
+        end = e;
+        while (digit(end)) ++end;
+      }
+    }
+    const std::string number = text.substr(i, end - i);
+    size_t significant = 0;
+    bool leading = true;
+    for (char c : number) {
+      if (c == 'e' || c == 'E') break;
+      if (!std::isdigit(static_cast<unsigned char>(c))) continue;
+      leading = leading && c == '0';
+      if (!leading) ++significant;
+    }
+    if (decimal && significant > 6 && (end >= text.size() || !word(end) || text[end] == '.')) {
+      char buffer[32];
+      std::snprintf(buffer, sizeof buffer, "%.4g", std::strtod(number.c_str(), nullptr));
+      out += buffer;
+    } else {
+      out += number;
+    }
+    i = end;
+  }
+  return out;
 }
 
 }  // namespace motionkit::report

@@ -167,7 +167,16 @@ std::string tick_label(double value, double step) {
 
 std::string Plot::svg(const std::string& id) const {
   const double w = width, h = height;
-  const double plot_width = w - kLeft - kRight, plot_height = h - kTop - kBottom;
+  // The legend's entries and size; outside the plot area it takes its width from it.
+  std::vector<const Series*> entries;
+  for (const Series& s : series) {
+    if (!s.label.empty()) entries.push_back(&s);
+  }
+  size_t longest = 0;
+  for (const auto* s : entries) longest = std::max(longest, s->label.size());
+  const double box_w = 30 + 6.2 * static_cast<double>(longest), box_h = 6 + 15 * static_cast<double>(entries.size());
+  const bool outside = legend_outside && !entries.empty();
+  const double plot_width = w - kLeft - kRight - (outside ? box_w + 8 : 0.0), plot_height = h - kTop - kBottom;
   std::vector<double> xs, ys;
   for (const Series& s : series) {
     if (!s.sets_range) continue;
@@ -240,7 +249,8 @@ std::string Plot::svg(const std::string& id) const {
     }
     return ticks;
   };
-  auto label_of = [](const Scale& s, const std::vector<double>& ticks, double v) {
+  auto label_of = [](const Scale& s, const std::vector<double>& ticks, double v, const Axis& axis) {
+    if (!axis.categories.empty()) return axis.categories[static_cast<size_t>(v) - 1];
     if (s.log) {
       char buffer[32];
       std::snprintf(buffer, sizeof buffer, "%.4g", v);
@@ -248,18 +258,24 @@ std::string Plot::svg(const std::string& id) const {
     }
     return tick_label(v, ticks.size() > 1 ? ticks[1] - ticks[0] : 0.0);
   };
-  const auto xt = ticks_of(X), yt = ticks_of(Y);
+  auto categorical = [](const Axis& axis, std::vector<double> ticks) {
+    if (axis.categories.empty()) return ticks;
+    ticks.clear();
+    for (size_t i = 1; i <= axis.categories.size(); ++i) ticks.push_back(static_cast<double>(i));
+    return ticks;
+  };
+  const auto xt = categorical(x, ticks_of(X)), yt = categorical(y, ticks_of(Y));
   out += "<g stroke=\"#e4e4e4\" stroke-width=\"1\">";
   for (double v : xt) out += "<line x1=\"" + px(X(v)) + "\" y1=\"" + px(kTop) + "\" x2=\"" + px(X(v)) + "\" y2=\"" + px(kTop + plot_height) + "\"/>";
   for (double v : yt) out += "<line x1=\"" + px(kLeft) + "\" y1=\"" + px(Y(v)) + "\" x2=\"" + px(kLeft + plot_width) + "\" y2=\"" + px(Y(v)) + "\"/>";
   out += "</g><g fill=\"#333333\">";
   for (double v : xt) {
     out += "<text x=\"" + px(X(v)) + "\" y=\"" + px(kTop + plot_height + 14) + "\" text-anchor=\"middle\">" +
-           escape_xml(label_of(X, xt, v)) + "</text>";
+           escape_xml(label_of(X, xt, v, x)) + "</text>";
   }
   for (double v : yt) {
     out += "<text x=\"" + px(kLeft - 5) + "\" y=\"" + px(Y(v) + 4) + "\" text-anchor=\"end\">" +
-           escape_xml(label_of(Y, yt, v)) + "</text>";
+           escape_xml(label_of(Y, yt, v, y)) + "</text>";
   }
   out += "<text x=\"" + px(kLeft + plot_width / 2) + "\" y=\"" + px(h - 8) + "\" text-anchor=\"middle\">" +
          escape_xml(x.label) + "</text>";
@@ -327,22 +343,17 @@ std::string Plot::svg(const std::string& id) const {
   }
   out += "</g>";
 
-  // Legend, inside the plot area.
-  std::vector<const Series*> entries;
-  for (const Series& s : series) {
-    if (!s.label.empty()) entries.push_back(&s);
-  }
+  // Legend: to the right of the plot area (legend_outside), else inside it.
   if (!entries.empty()) {
-    size_t longest = 0;
-    for (const auto* s : entries) longest = std::max(longest, s->label.size());
-    const double box_w = 30 + 6.2 * static_cast<double>(longest), box_h = 6 + 15 * static_cast<double>(entries.size());
-    // The corner where the legend covers the fewest data points (top right on a tie).
-    double bx = kLeft + plot_width - box_w - 6, by = kTop + 6;
+    // Outside: beside the plot area's top; inside: the corner where the legend covers the
+    // fewest data points (top right on a tie).
+    double bx = outside ? kLeft + plot_width + 8 : kLeft + plot_width - box_w - 6, by = outside ? kTop : kTop + 6;
     size_t fewest = std::numeric_limits<size_t>::max();
     for (const auto& [cx, cy] : {std::pair<double, double>{kLeft + plot_width - box_w - 6, kTop + 6},
                                  {kLeft + 6, kTop + 6},
                                  {kLeft + plot_width - box_w - 6, kTop + plot_height - box_h - 6},
                                  {kLeft + 6, kTop + plot_height - box_h - 6}}) {
+      if (outside) break;
       size_t covered = 0;
       for (const Series& s : series) {
         const size_t n = std::min(s.x.size(), std::max(s.y.size(), s.y2.size()));

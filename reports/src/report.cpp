@@ -7,6 +7,7 @@
 #include <cmath>
 #include <optional>
 
+#include "conditions.hpp"
 #include "figures.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/output.hpp"
@@ -43,6 +44,11 @@ struct Page {
     body += "<div class=\"figures\">";
     for (const Figure& f : figures) add(f);
     body += "</div>\n";
+  }
+  // A row of small multiples, with its caption under it.
+  void row(const FigureRow& r) {
+    row(r.figures);
+    if (!r.caption.empty()) body += "<p class=\"row-caption\">" + escape_xml(readable_numbers(r.caption)) + "</p>\n";
   }
 };
 
@@ -115,12 +121,80 @@ class Reporter {
   }
 
   void distributions(Page& page, const std::vector<std::string>& subjects, const std::string& prefix) const {
-    const std::vector<Figure> figures = distribution_figures(study_, subjects, prefix);
-    if (figures.empty()) {
-      page.body += "<p class=\"note\">No movement has a MACC fit or D3: no distributions to draw.</p>\n";
+    const std::vector<FigureRow> rows = distribution_figures(study_, subjects, prefix);
+    if (rows.empty()) {
+      page.body += "<p class=\"note\">No movement has a value to draw: no distributions.</p>\n";
       return;
     }
-    page.row(figures);
+    // Overlaid figures share rows; small multiples have a row of their own.
+    std::vector<Figure> pending;
+    for (const FigureRow& r : rows) {
+      if (r.figures.size() == 1 && r.caption.empty()) {
+        pending.push_back(r.figures.front());
+        continue;
+      }
+      if (!pending.empty()) page.row(pending);
+      pending.clear();
+      page.row(r);
+    }
+    if (!pending.empty()) page.row(pending);
+  }
+
+  // The speed unit of the study's movements.
+  std::string speed_unit() const { return study_.unit + "/s"; }
+
+  // The summary columns of a subject (its row of /summary/subjects), with their headers.
+  std::vector<std::string> summary_header() const {
+    return {"trials", "failed", "movements", "median T (s)", "median peak speed (" + speed_unit() + ")",
+            "median u_norm", "median D3_cv", "median SPARC", "Fitts a (s)", "Fitts b (s/bit)", "Fitts R²",
+            "throughput (bits/s)"};
+  }
+  std::vector<std::string> summary_cells(const std::string& s) const {
+    return {cell(subject_value(s, "trials")), cell(subject_value(s, "failed_trials")),
+            cell(subject_value(s, "movements")), cell(subject_value(s, "median_minjerk_T")),
+            cell(subject_value(s, "median_peak_speed")), cell(subject_value(s, "median_macc_u_norm")),
+            cell(subject_value(s, "median_inv_D3_cv")), cell(subject_value(s, "median_inv_sparc")),
+            cell(subject_value(s, "fitts_shannon_a")), cell(subject_value(s, "fitts_shannon_b")),
+            cell(subject_value(s, "fitts_shannon_r2")), cell(subject_value(s, "fitts_throughput"))};
+  }
+
+  // Per condition column (condition_columns) a table of each value's trials and the means with
+  // 95% CIs of condition_measures(), over the trials of `subject` ("" = all subjects).
+  void conditions(Page& page, const std::string& subject) const {
+    const std::vector<ConditionColumn> columns = condition_columns(study_);
+    if (columns.empty()) return;
+    page.body += "<h2>Conditions</h2>\n<p class=\"note\">Per condition, the trials with a movement, each counted once "
+                 "by its main movement (the largest amplitude, as the Fitts statistics take it); mean [95% CI: mean ± "
+                 "t(0.975, n − 1) · SD/√n] over the trials with a value, with n where fewer trials have one (a MACC "
+                 "fit that is not valid has no u_norm)" +
+                 std::string(subject.empty() ? "; every subject's trials pooled." : ".") + "</p>\n";
+    for (const ConditionColumn& column : columns) {
+      size_t without = 0;
+      const std::vector<ConditionRow> rows = condition_summary(study_, column, subject, &without);
+      if (rows.empty()) continue;
+      std::vector<std::string> header = {column.name, "trials"};
+      if (subject.empty()) header.push_back("subjects");
+      for (const auto& m : condition_measures()) {
+        const std::string unit = m.per_second_of_position ? speed_unit() : m.unit;
+        header.push_back(m.label + (unit.empty() ? std::string() : " (" + unit + ")"));
+      }
+      std::vector<std::vector<std::string>> cells;
+      for (const ConditionRow& r : rows) {
+        std::vector<std::string> row = {r.value, std::to_string(r.trials)};
+        if (subject.empty()) row.push_back(std::to_string(r.subjects));
+        for (const MeanCi& m : r.measures) {
+          std::string text = cell_ci(m.mean, m.lo, m.hi);
+          if (m.n > 0 && m.n < r.trials) text += " (n = " + std::to_string(m.n) + ")";
+          row.push_back(text);
+        }
+        cells.push_back(row);
+      }
+      page.body += "<h3>By " + escape_xml(column.name) + "</h3>\n" + html_table(header, cells);
+      if (without) {
+        page.body += "<p class=\"note\">" + std::to_string(without) + " trial" + (without == 1 ? " has" : "s have") +
+                     " no " + escape_xml(column.name) + " and " + (without == 1 ? "is" : "are") + " left out.</p>\n";
+      }
+    }
   }
 
   // Paper 000 Fig. 8 (figure8_figures) with the table of means ± SE and the Wilcoxon tests that
@@ -219,7 +293,7 @@ class Reporter {
       page.body += html_table({"method", "runs", "spatial error (%)", "speed error (unit/s)", "mean jerk", "max jerk",
                                "final error (%)"},
                               rows);
-      page.row({benchmark_spread_figure(scenario, spread)});
+      page.row(benchmark_spread_figure(scenario, spread));
     }
     if (study_.tradeoff) {
       page.body += "<h3>Smoothness against accuracy (paper 000 Fig. 7)</h3>\n";
@@ -255,15 +329,13 @@ class Reporter {
     page.body += "<h2>Subjects</h2>\n";
     std::vector<std::vector<std::string>> rows;
     for (const auto& s : study_.subject_order) {
-      rows.push_back({s, cell(subject_value(s, "trials")), cell(subject_value(s, "failed_trials")),
-                      cell(subject_value(s, "movements")), cell(subject_value(s, "median_minjerk_T")),
-                      cell(subject_value(s, "median_peak_speed")), cell(subject_value(s, "median_macc_u_norm")),
-                      cell(subject_value(s, "median_inv_D3_cv")), cell(subject_value(s, "fitts_shannon_b")),
-                      cell(subject_value(s, "fitts_throughput"))});
+      std::vector<std::string> row = {s};
+      for (auto& c : summary_cells(s)) row.push_back(std::move(c));
+      rows.push_back(std::move(row));
     }
-    std::string table = html_table({"subject", "trials", "failed", "movements", "median T (s)", "median peak speed",
-                                    "median u_norm", "median D3_cv", "Fitts b (s/bit)", "throughput (bits/s)"},
-                                   rows);
+    std::vector<std::string> header = {"subject"};
+    for (auto& h : summary_header()) header.push_back(std::move(h));
+    std::string table = html_table(header, rows);
     // Link each subject to its page.
     for (const auto& s : study_.subject_order) {
       const std::string plain = "<tr><td>" + escape_xml(s) + "</td>";
@@ -274,8 +346,11 @@ class Reporter {
       }
     }
     page.body += table;
+    page.body += "<p class=\"note\">Medians over each subject's movements (T: the minimum-jerk fit's duration; "
+                 "invalid fits left out); Fitts: the pooled Shannon fit MT = a + b·ID and the throughput.</p>\n";
     page.body += "<h2>Distributions</h2>\n";
     distributions(page, study_.subject_order, "all-");
+    conditions(page, "");
     const std::vector<std::string> subjects = fitts_subjects();
     page.body += "<h2>Fitts' law</h2>\n";
     page.row(fitts_figures(study_, subjects, subjects.size() > kFittsPanelsFrom, "fitts-all"));
@@ -286,7 +361,9 @@ class Reporter {
       std::vector<std::vector<std::string>> f;
       const auto subject = strings_or_empty(failures, "subject"), trial = strings_or_empty(failures, "trial"),
                  stage = strings_or_empty(failures, "stage"), message = strings_or_empty(failures, "message");
-      for (size_t i = 0; i < failures.rows() && i < 500; ++i) f.push_back({subject[i], trial[i], stage[i], message[i]});
+      for (size_t i = 0; i < failures.rows() && i < 500; ++i) {
+        f.push_back({subject[i], trial[i], stage[i], readable_numbers(message[i])});
+      }
       page.body += html_table({"subject", "trial", "stage", "message"}, f);
       if (failures.rows() > 500) {
         page.body += "<p class=\"note\">First 500 of " + std::to_string(failures.rows()) +
@@ -300,12 +377,11 @@ class Reporter {
     Page page;
     const auto& refs = study_.trials_of.at(subject);
     page.body += "<p><a href=\"index.html\">← study overview</a></p>\n<h1>Subject " + escape_xml(subject) + "</h1>\n";
-    page.body += html_table({"trials", "failed", "movements", "median T (s)", "median u_norm", "median D3_cv"},
-                            {{cell(subject_value(subject, "trials")), cell(subject_value(subject, "failed_trials")),
-                              cell(subject_value(subject, "movements")), cell(subject_value(subject, "median_minjerk_T")),
-                              cell(subject_value(subject, "median_macc_u_norm")),
-                              cell(subject_value(subject, "median_inv_D3_cv"))}});
+    page.body += html_table(summary_header(), {summary_cells(subject)});
+    page.body += "<h2>Distributions</h2>\n";
     distributions(page, {subject}, "subject-");
+    conditions(page, subject);
+    page.body += "<h2>Fitts' law</h2>\n";
     page.row(fitts_figures(study_, {subject}, false, "fitts"));
 
     // The trial of the derivative and λ panels.

@@ -33,6 +33,17 @@ StudyData read_study(const ResultsReader& file) {
     if (!s.trials_of.count(tc.subject)) s.subject_order.push_back(tc.subject);
     s.trials_of[tc.subject].push_back({tc.subject, tc.trial, i});
   }
+  std::string unit;
+  for (const auto& subject : s.subject_order) {
+    const ReadResult first = file.trials({}, s.trials_of[subject].front().index, 1);
+    const std::string u = first.trials.empty() ? std::string() : first.trials.front().unit;
+    if (u.empty() || (!unit.empty() && u != unit)) {
+      unit.clear();
+      break;
+    }
+    unit = u;
+  }
+  if (!unit.empty()) s.unit = unit;
   return s;
 }
 

@@ -33,6 +33,8 @@ struct StudyData {
   std::optional<Table> tradeoff, benchmark_summary, benchmark_tests;  // /benchmark/{tradeoff,summary,wilcoxon}
   std::vector<std::string> subject_order;                        // subjects in file order
   std::map<std::string, std::vector<TrialRef>> trials_of;        // subject → its trials in file order
+  // The trials' position unit (of each subject's first trial); "unit" when they differ or have none.
+  std::string unit = "unit";
 };
 
 // Reads the contents and tables of the file `file` has open (its label is StudyData::path).

@@ -9,7 +9,10 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <set>
+#include <stdexcept>
 
+#include "conditions.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/smoothing/ja.hpp"
@@ -186,64 +189,403 @@ StudyData study_with_movements(std::vector<double> u_norm, std::vector<double> d
   return s;
 }
 
-TEST(DistributionFigures, OneColourPerSubjectOnSharedBins) {
-  const StudyData s = study_with_movements({30, 31, 32, 40, 41, 45, 50, 200}, {0.1, 0.2, 0.1, 0.3, 0.2, 0.4, 0.1, 0.2});
-  const std::vector<Figure> f = distribution_figures(s, s.subject_order, "all-");
-  ASSERT_EQ(f.size(), 2u);
-  const Plot& u = *named(f, "all-u-norm").plot;
-  ASSERT_EQ(u.series.size(), 2u);
-  EXPECT_EQ(u.series[0].label, "A");
-  EXPECT_EQ(u.series[0].x, u.series[1].x);  // shared edges
-  EXPECT_LE(u.series[0].x.back(), 100.0);   // capped
-  double counted = 0;
-  for (const auto& s2 : u.series) {
-    for (double c : s2.y) counted += c;
+// The row of `figures` whose first figure's id is `id` (or starts with `id` + "-").
+const FigureRow& row_of(const std::vector<FigureRow>& rows, const std::string& id) {
+  for (const auto& r : rows) {
+    if (!r.figures.empty() && (r.figures[0].id == id || r.figures[0].id.rfind(id + "-", 0) == 0)) return r;
   }
-  EXPECT_EQ(counted, 8.0);  // the value above the cap is in the last bin
+  throw std::runtime_error("no row " + id);
+}
+
+// Independent binning: `bins` equal bins over [lo, hi], values outside in the end bins.
+std::vector<double> binned(const std::vector<double>& values, double lo, double hi, size_t bins) {
+  std::vector<double> counts(bins, 0.0);
+  for (double v : values) {
+    if (!std::isfinite(v)) continue;
+    long i = static_cast<long>(std::floor((v - lo) / (hi - lo) * static_cast<double>(bins)));
+    counts[static_cast<size_t>(std::clamp<long>(i, 0, static_cast<long>(bins) - 1))] += 1;
+  }
+  return counts;
+}
+
+// The heights of the bins of a side-by-side series: y at the even places (the odd ones are
+// the gaps to the next bin's bar).
+std::vector<double> dodged_counts(const Series& s, size_t groups) {
+  if (groups == 1) return s.y;
+  std::vector<double> out;
+  for (size_t i = 0; i < s.y.size(); i += 2) out.push_back(s.y[i]);
+  return out;
+}
+
+TEST(DistributionFigures, CountsAreTheMovementsBinnedSideBySideUpToThreeSubjects) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  StudyData s;
+  s.subject_order = {"A", "B", "C"};
+  std::vector<std::string> subject;
+  std::vector<double> speed, duration;
+  for (size_t i = 0; i < 90; ++i) {
+    subject.push_back(s.subject_order[i % 3]);
+    speed.push_back(0.5 + 0.1 * static_cast<double>(i % 3) + 0.05 * normal(rng));
+    duration.push_back(i == 7 ? kNaN : 0.6 + 0.1 * normal(rng));
+  }
+  speed[4] = 40.0;  // a wild value: counted in the last bin, not setting the bins
+  s.movements.add("subject", subject);
+  s.movements.add("peak_speed", speed);
+  s.movements.add("duration", duration);
+  s.unit = "m";
+  const std::vector<FigureRow> rows = distribution_figures(s, s.subject_order, "all-");
+  const FigureRow& row = row_of(rows, "all-peak-speed");
+  ASSERT_EQ(row.figures.size(), 1u);
+  ASSERT_TRUE(row.figures[0].drawn());
+  const Plot& p = *row.figures[0].plot;
+  EXPECT_EQ(p.x.label, "peak speed (m/s)");
+  ASSERT_EQ(p.series.size(), 3u);
+  const std::vector<double> edges = bin_edges({speed}, std::numeric_limits<double>::infinity());
+  ASSERT_GE(edges.size(), 7u);
+  EXPECT_LT(edges.back(), 40.0);
+  EXPECT_EQ(*p.x.min, edges.front());
+  EXPECT_EQ(*p.x.max, edges.back());
+  std::set<std::string> colours;
+  std::vector<std::pair<double, double>> spans;
+  for (size_t g = 0; g < 3; ++g) {
+    const Series& series = p.series[g];
+    EXPECT_EQ(series.label, s.subject_order[g]);
+    colours.insert(series.color);
+    std::vector<double> own;
+    for (size_t i = 0; i < speed.size(); ++i) {
+      if (subject[i] == s.subject_order[g]) own.push_back(speed[i]);
+    }
+    EXPECT_EQ(dodged_counts(series, 3), binned(own, edges.front(), edges.back(), edges.size() - 1)) << g;
+    for (size_t i = 0; i + 1 < series.x.size(); i += 2) spans.emplace_back(series.x[i], series.x[i + 1]);
+  }
+  EXPECT_EQ(colours.size(), 3u);
+  // No bar overlaps another: the three groups sit side by side in each bin.
+  std::sort(spans.begin(), spans.end());
+  for (size_t i = 0; i + 1 < spans.size(); ++i) EXPECT_LE(spans[i].second, spans[i + 1].first + 1e-12);
+  // Duration: the NaN is left out.
+  const Plot& d = *row_of(rows, "all-duration").figures[0].plot;
+  double counted = 0;
+  for (const auto& series : d.series) {
+    for (double c : dodged_counts(series, 3)) counted += c;
+  }
+  EXPECT_EQ(counted, 89.0);
+  EXPECT_EQ(d.x.label, "duration (s)");
+  // Metrics without values say so; the validity figure has no fits to show.
+  EXPECT_FALSE(row_of(rows, "all-sparc").figures[0].drawn());
+  EXPECT_EQ(row_of(rows, "all-sparc").figures[0].text,
+            "No Smoothness: SPARC distribution: no movement has a value (inv_sparc of /summary/movements).");
+  EXPECT_FALSE(row_of(rows, "all-validity").figures[0].drawn());
+}
+
+TEST(DistributionFigures, SmallMultiplesAboveThreeSubjectsPooledAboveTwelve) {
+  StudyData s;
+  std::vector<std::string> subject;
+  std::vector<double> u;
+  for (size_t k = 0; k < 5; ++k) s.subject_order.push_back("S" + std::to_string(k));
+  for (size_t i = 0; i < 100; ++i) {
+    subject.push_back(s.subject_order[i % 5]);
+    // Off the bin edges (round numbers), which floating point could put either side.
+    u.push_back(28 + static_cast<double>((i * 37) % 23) + 2.0 * static_cast<double>(i % 5) + 0.1 * std::sqrt(i + 2.0));
+  }
+  s.movements.add("subject", subject);
+  s.movements.add("macc_u_norm", u);
+  std::vector<FigureRow> rows = distribution_figures(s, s.subject_order, "all-");
+  const FigureRow& row = row_of(rows, "all-u-norm");
+  ASSERT_EQ(row.figures.size(), 5u);
+  EXPECT_NE(row.caption.find("One panel per subject, on the same bins and axes."), std::string::npos);
+  const std::vector<double> edges = bin_edges({u}, 100.0);
+  double top = 0;
+  std::vector<std::vector<double>> expected;
+  for (size_t k = 0; k < 5; ++k) {
+    std::vector<double> own;
+    for (size_t i = 0; i < u.size(); ++i) {
+      if (subject[i] == s.subject_order[k]) own.push_back(u[i]);
+    }
+    expected.push_back(binned(own, edges.front(), edges.back(), edges.size() - 1));
+    for (double c : expected.back()) top = std::max(top, c);
+  }
+  for (size_t k = 0; k < 5; ++k) {
+    const Figure& f = row.figures[k];
+    EXPECT_EQ(f.id, "all-u-norm-" + std::to_string(k));
+    ASSERT_TRUE(f.drawn());
+    const Plot& p = *f.plot;
+    EXPECT_EQ(p.title, s.subject_order[k]);
+    ASSERT_EQ(p.series.size(), 1u);  // one panel, one histogram: nothing overlaps
+    EXPECT_EQ(p.series[0].x, edges);
+    EXPECT_EQ(p.series[0].y, expected[k]);
+    EXPECT_EQ(*p.x.min, edges.front());  // the same axes in every panel
+    EXPECT_EQ(*p.x.max, edges.back());
+    EXPECT_EQ(*p.y.min, 0.0);
+    EXPECT_NEAR(*p.y.max, 1.05 * top, 1e-12);
+    EXPECT_EQ(f.text, s.subject_order[k] + ": 20 movements.");
+  }
+  // Thirteen subjects: pooled into one histogram.
+  s = StudyData();
+  subject.clear();
+  for (size_t k = 0; k < 13; ++k) s.subject_order.push_back("S" + std::to_string(k));
+  for (size_t i = 0; i < 100; ++i) subject.push_back(s.subject_order[i % 13]);
+  s.movements.add("subject", subject);
+  s.movements.add("macc_u_norm", u);
+  rows = distribution_figures(s, s.subject_order, "all-");
+  const FigureRow& pooled = row_of(rows, "all-u-norm");
+  ASSERT_EQ(pooled.figures.size(), 1u);
+  ASSERT_EQ(pooled.figures[0].plot->series.size(), 1u);
+  EXPECT_EQ(pooled.figures[0].plot->series[0].y, binned(u, edges.front(), edges.back(), edges.size() - 1));
+  EXPECT_NE(pooled.figures[0].text.find("All 13 subjects pooled"), std::string::npos);
+}
+
+TEST(DistributionFigures, ShareOfValidFitsPerModel) {
+  StudyData s;
+  s.subject_order = {"A", "B"};
+  s.movements.add("subject", std::vector<std::string>{"A", "A", "A", "A", "B", "B"});
+  s.movements.add("macc_u_norm", std::vector<double>{30, 31, kNaN, 33, 40, 41});
+  s.movements.add("minjerk_valid", std::vector<double>{1, 1, 1, 0, 1, 1});
+  s.movements.add("macc_valid", std::vector<double>{1, 1, 0, 1, 1, kNaN});
+  const std::vector<FigureRow> rows = distribution_figures(s, s.subject_order, "subject-");
+  const Figure& f = row_of(rows, "subject-validity").figures[0];
+  ASSERT_TRUE(f.drawn());
+  const Plot& p = *f.plot;
+  EXPECT_EQ(p.x.categories, (std::vector<std::string>{"minimum jerk", "MACC"}));
+  ASSERT_EQ(p.series.size(), 2u);
+  EXPECT_EQ(dodged_counts(p.series[0], 2), (std::vector<double>{75, 75}));   // A: 3 of 4, 3 of 4
+  EXPECT_EQ(dodged_counts(p.series[1], 2), (std::vector<double>{100, 100}));  // B: 2 of 2, 1 of 1
+  EXPECT_NE(f.text.find(": 9 of 11 fits (minimum jerk, MACC) valid."), std::string::npos) << f.text;
 }
 
 TEST(DistributionFigures, MissingOneSaysWhichAndNoneIsEmpty) {
   StudyData s = study_with_movements({kNaN, kNaN}, {0.1, 0.2});
-  std::vector<Figure> f = distribution_figures(s, s.subject_order, "subject-");
-  ASSERT_EQ(f.size(), 2u);
-  EXPECT_FALSE(named(f, "subject-u-norm").drawn());
-  EXPECT_EQ(named(f, "subject-u-norm").text, "No u_norm distribution: no movement has a MACC fit.");
-  EXPECT_TRUE(named(f, "subject-d3-cv").drawn());
+  std::vector<FigureRow> f = distribution_figures(s, s.subject_order, "subject-");
+  EXPECT_FALSE(row_of(f, "subject-u-norm").figures[0].drawn());
+  EXPECT_EQ(row_of(f, "subject-u-norm").figures[0].text,
+            "No MACC normalised jerk limit u_norm distribution: no movement has a value (macc_u_norm of "
+            "/summary/movements).");
+  EXPECT_TRUE(row_of(f, "subject-d3-cv").figures[0].drawn());
   s = study_with_movements({kNaN, kNaN}, {kNaN, kNaN});
   EXPECT_TRUE(distribution_figures(s, s.subject_order, "all-").empty());
+}
+
+// The Fitts conditions of subject `name` in groups `groups` (3 IDs each), with Shannon fits.
+void add_fitts(StudyData& s, const std::vector<std::string>& names, const std::vector<std::string>& groups) {
+  std::vector<std::string> subject, group, f_subject, f_group, model, id;
+  std::vector<double> IDe, MT, sd, n, a, b;
+  for (const auto& name : names) {
+    for (size_t g = 0; g < groups.size(); ++g) {
+      for (int k = 0; k < 3; ++k) {
+        subject.push_back(name);
+        group.push_back(groups[g]);
+        IDe.push_back(2 + k);
+        MT.push_back(0.2 + 0.1 * (2 + k) + 0.05 * static_cast<double>(g));
+        sd.push_back(0.04);
+        n.push_back(4);
+      }
+      f_subject.push_back(name);
+      f_group.push_back(groups.size() == 1 ? "all" : groups[g]);
+      model.push_back("shannon");
+      id.push_back("effective");
+      a.push_back(0.2 + 0.05 * static_cast<double>(g));
+      b.push_back(0.1);
+    }
+    if (groups.size() > 1) {  // the pooled fit
+      f_subject.push_back(name);
+      f_group.push_back("all");
+      model.push_back("shannon");
+      id.push_back("effective");
+      a.push_back(0.225);
+      b.push_back(0.1);
+    }
+  }
+  s.fitts_conditions.add("subject", subject);
+  s.fitts_conditions.add("group", group);
+  s.fitts_conditions.add("IDe", IDe);
+  s.fitts_conditions.add("MT", MT);
+  s.fitts_conditions.add("MT_sd", sd);
+  s.fitts_conditions.add("n", n);
+  s.fitts.add("subject", f_subject);
+  s.fitts.add("model", model);
+  s.fitts.add("group", f_group);
+  s.fitts.add("id", id);
+  s.fitts.add("a", a);
+  s.fitts.add("b", b);
+  s.fitts.add("r2", std::vector<double>(a.size(), 0.95));
 }
 
 TEST(FittsFigures, ConditionsWithTheShannonLineOrTheReason) {
   StudyData s;
   s.subject_order = {"A"};
-  std::vector<Figure> f = fitts_figures(s, {"A"}, false, "fitts");
-  ASSERT_EQ(f.size(), 1u);
-  EXPECT_FALSE(f[0].drawn());
-  EXPECT_EQ(f[0].text.rfind("No Fitts' law figure: the file has no Fitts conditions", 0), 0u);
+  FigureRow f = fitts_figures(s, {"A"}, false, "fitts");
+  ASSERT_EQ(f.figures.size(), 1u);
+  EXPECT_FALSE(f.figures[0].drawn());
+  EXPECT_EQ(f.figures[0].text.rfind("No Fitts' law figure: the file has no Fitts conditions", 0), 0u);
 
-  s.fitts_conditions.add("subject", std::vector<std::string>{"A", "A", "A"});
-  s.fitts_conditions.add("group", std::vector<std::string>{"", "", ""});
-  s.fitts_conditions.add("IDe", std::vector<double>{2, 3, 4});
-  s.fitts_conditions.add("MT", std::vector<double>{0.4, 0.5, 0.6});
-  s.fitts_conditions.add("MT_sd", std::vector<double>{0.04, 0.04, 0.04});
-  s.fitts_conditions.add("n", std::vector<double>{4, 4, 4});
-  s.fitts.add("subject", std::vector<std::string>{"A"});
-  s.fitts.add("model", std::vector<std::string>{"shannon"});
-  s.fitts.add("group", std::vector<std::string>{"all"});
-  s.fitts.add("id", std::vector<std::string>{"effective"});
-  s.fitts.add("a", std::vector<double>{0.2});
-  s.fitts.add("b", std::vector<double>{0.1});
+  add_fitts(s, {"A"}, {""});
   f = fitts_figures(s, {"A"}, false, "fitts");
-  ASSERT_EQ(f.size(), 1u);
-  ASSERT_TRUE(f[0].drawn());
-  const Plot& p = *f[0].plot;
-  ASSERT_EQ(p.series.size(), 3u);  // points, SE bars, Shannon line
-  EXPECT_EQ(p.series[0].y, (std::vector<double>{0.4, 0.5, 0.6}));
-  EXPECT_NEAR(p.series[1].y[1] - p.series[1].y[0], 2 * 0.04 / 2, 1e-12);  // ± SD/sqrt(n)
+  ASSERT_EQ(f.figures.size(), 1u);
+  ASSERT_TRUE(f.figures[0].drawn());
+  const Plot& p = *f.figures[0].plot;
+  EXPECT_GE(p.width, 600);  // wide enough for several subjects
+  ASSERT_EQ(p.series.size(), 3u);  // points, SE bars with caps, Shannon line
+  EXPECT_EQ(p.series[0].y, s.fitts_conditions.numbers("MT"));  // what the table holds
+  // The bar of the first condition: ± SD/√n, then its two caps at the bar's ends.
+  const Series& bars = p.series[1];
+  ASSERT_EQ(bars.y.size(), 27u);
+  EXPECT_NEAR(bars.y[0], 0.4 - 0.04 / 2, 1e-12);
+  EXPECT_NEAR(bars.y[1], 0.4 + 0.04 / 2, 1e-12);
+  EXPECT_EQ(bars.y[3], bars.y[0]);
+  EXPECT_EQ(bars.y[6], bars.y[1]);
+  EXPECT_LT(bars.x[3], 2.0);
+  EXPECT_GT(bars.x[4], 2.0);
   ASSERT_EQ(p.series[2].y.size(), 2u);
   EXPECT_NEAR(p.series[2].y[0], 0.4, 1e-12);
   EXPECT_NEAR(p.series[2].y[1], 0.6, 1e-12);
   EXPECT_EQ(p.x.label, "effective IDe = log2(Ae/We + 1) (bits)");
+  EXPECT_NE(f.figures[0].text.find("against the effective IDe = log2(Ae/We + 1) (ISO 9241-9) on the x-axis"),
+            std::string::npos);
+}
+
+TEST(FittsFigures, PanelsOnTheSameAxesAndOneColourPerGroup) {
+  StudyData s;
+  add_fitts(s, {"A", "B"}, {"fast", "slow"});
+  const FigureRow f = fitts_figures(s, {"A", "B"}, false, "fitts-all");
+  ASSERT_EQ(f.figures.size(), 2u);  // several groups: a panel per subject
+  EXPECT_EQ(f.figures[0].id, "fitts-all");
+  EXPECT_EQ(f.figures[1].id, "fitts-all-1");
+  EXPECT_NE(f.caption.find("One colour per --by group"), std::string::npos);
+  EXPECT_EQ(f.figures[1].text, "B: MT = a + b·ID, a = 0.225 s, b = 0.1 s/bit, R² = 0.95 (all groups).");
+  for (const Figure& panel : f.figures) {
+    const Plot& p = *panel.plot;
+    EXPECT_EQ(*p.x.min, *f.figures[0].plot->x.min);
+    EXPECT_EQ(*p.y.max, *f.figures[0].plot->y.max);
+    ASSERT_EQ(p.series.size(), 6u);  // per group: points, bars, fit
+    EXPECT_EQ(p.series[0].label, "fast");
+    EXPECT_EQ(p.series[3].label, "slow");
+    EXPECT_NE(p.series[0].color, p.series[3].color);
+    EXPECT_EQ(p.series[2].color, p.series[0].color);
+    EXPECT_NEAR(p.series[5].y[0], 0.2 + 0.05 + 0.1 * 2, 1e-12);  // slow's own fit
+  }
+  // Every value of every panel inside the shared axes.
+  for (const Figure& panel : f.figures) {
+    for (const Series& series : panel.plot->series) {
+      for (double y : series.y) {
+        if (std::isfinite(y)) {
+          EXPECT_GE(y, *panel.plot->y.min);
+          EXPECT_LE(y, *panel.plot->y.max);
+        }
+      }
+    }
+  }
+}
+
+// Against scipy.stats.t.interval(0.95, n - 1, loc=mean, scale=sd/sqrt(n)) (scipy 1.10).
+TEST(Conditions, MeanCiIsTheTInterval) {
+  MeanCi m = mean_ci({0.41, 0.44, 0.39, 0.47, 0.45, kNaN});
+  EXPECT_EQ(m.n, 5u);
+  EXPECT_NEAR(m.mean, 0.432, 1e-12);
+  EXPECT_NEAR(m.lo, 0.39234443199090363, 1e-9);
+  EXPECT_NEAR(m.hi, 0.47165556800909647, 1e-9);
+  m = mean_ci({1.0, 2.0});
+  EXPECT_NEAR(m.lo, -4.853102368216048, 1e-9);
+  EXPECT_NEAR(m.hi, 7.853102368216048, 1e-9);
+  m = mean_ci({12.5, 13.1, 11.8, 12.9, 13.4, 12.2, 12.7, 13.0, 12.1, 12.6});
+  EXPECT_NEAR(m.lo, 12.276237706633744, 1e-9);
+  EXPECT_NEAR(m.hi, 12.983762293366254, 1e-9);
+  m = mean_ci({3.0});
+  EXPECT_EQ(m.mean, 3.0);
+  EXPECT_TRUE(std::isnan(m.lo) && std::isnan(m.hi));
+  EXPECT_TRUE(std::isnan(mean_ci({kNaN}).mean));
+  EXPECT_EQ(cell_ci(0.432, 0.39234443199090363, 0.47165556800909647), "0.432 [0.392, 0.472]");
+  EXPECT_EQ(cell_ci(1234.6, 1178.2, 1290.8), "1235 [1178, 1291]");
+  EXPECT_EQ(cell_ci(3.0, kNaN, kNaN), "3");
+}
+
+// Two subjects, six trials, two movements each (the second larger: the main movement).
+StudyData study_with_conditions() {
+  StudyData s;
+  s.subject_order = {"A", "B"};
+  std::vector<std::string> subject, trial, condition, marker, note;
+  std::vector<double> amplitude, duration, W, A, block;
+  for (int t = 0; t < 6; ++t) {
+    for (int m = 0; m < 2; ++m) {
+      subject.push_back(t < 3 ? "A" : "B");
+      trial.push_back("t" + std::to_string(t));
+      condition.push_back(t == 5 ? "" : t % 2 ? "W100" : "W20");
+      marker.push_back("hand");
+      note.push_back("note" + std::to_string(t));
+      amplitude.push_back(m ? 0.3 : 0.01);
+      duration.push_back(m ? 0.5 + 0.1 * t : 9.0);  // the small movements' 9 s must not count
+      W.push_back(t % 2 ? 0.02 : 0.01);
+      A.push_back(0.3);
+      block.push_back(t < 2 ? 1 : 2);
+    }
+  }
+  s.movements.add("subject", subject);
+  s.movements.add("trial", trial);
+  s.movements.add("amplitude", amplitude);
+  s.movements.add("duration", duration);
+  s.movements.add("meta_condition", condition);
+  s.movements.add("meta_marker", marker);
+  s.movements.add("meta_note", note);
+  s.movements.add("meta_target_width", W);
+  s.movements.add("meta_amplitude", A);
+  s.movements.add("meta_block", block);
+  return s;
+}
+
+TEST(Conditions, ColumnsFromTheSheetAndByAndMainMovementsPerTrial) {
+  StudyData s = study_with_conditions();
+  std::vector<ConditionColumn> columns = condition_columns(s);
+  // Text columns with repeated values; not the reader's marker, not a note per trial; numbers
+  // only when --by names them; no A × W beside a text condition.
+  ASSERT_EQ(columns.size(), 1u);
+  EXPECT_EQ(columns[0].name, "condition");
+  s.contents.command_line = "motionkit run rec.csv --trials sheet.csv --by block -o results.h5";
+  columns = condition_columns(s);
+  ASSERT_EQ(columns.size(), 2u);
+  EXPECT_EQ(columns[1].name, "block");
+  EXPECT_EQ(columns[1].values[0], "1");
+
+  size_t without = 0;
+  const std::vector<ConditionRow> rows = condition_summary(s, columns[0], "", &without);
+  EXPECT_EQ(without, 1u);  // trial t5 has no condition
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].value, "W20");  // natural order: 20 before 100
+  EXPECT_EQ(rows[1].value, "W100");
+  EXPECT_EQ(rows[0].trials, 3u);  // t0, t2, t4
+  EXPECT_EQ(rows[0].subjects, 2u);
+  const size_t duration = 0;
+  ASSERT_EQ(condition_measures()[duration].column, "duration");
+  const MeanCi expected = mean_ci({0.5, 0.7, 0.9});
+  EXPECT_NEAR(rows[0].measures[duration].mean, 0.7, 1e-12);
+  EXPECT_EQ(rows[0].measures[duration].lo, expected.lo);
+  EXPECT_EQ(rows[1].trials, 2u);  // t1, t3
+  EXPECT_NEAR(rows[1].measures[duration].mean, 0.7, 1e-12);
+  const std::vector<ConditionRow> a = condition_summary(s, columns[0], "A");
+  ASSERT_EQ(a.size(), 2u);
+  EXPECT_EQ(a[0].trials, 2u);  // t0, t2
+  EXPECT_NEAR(a[0].measures[duration].mean, 0.6, 1e-12);
+
+  // Without a text condition: amplitude × width, named as the Fitts statistics name it.
+  s = study_with_conditions();
+  Table m;
+  for (size_t c = 0; c < s.movements.names.size(); ++c) {
+    if (s.movements.names[c] != "meta_condition") m.add(s.movements.names[c], s.movements.columns[c]);
+  }
+  s.movements = m;
+  columns = condition_columns(s);
+  ASSERT_EQ(columns.size(), 1u);
+  EXPECT_EQ(columns[0].name, "A × W");
+  const auto by_aw = condition_summary(s, columns[0], "");
+  ASSERT_EQ(by_aw.size(), 2u);
+  EXPECT_EQ(by_aw[0].value, "A0.3_W0.01");
+  EXPECT_EQ(by_aw[1].value, "A0.3_W0.02");
+}
+
+TEST(Html, LongNumbersInMessagesAreShortened) {
+  EXPECT_EQ(readable_numbers("differs from the mean step 0.016999408571428575 s (use ja)"),
+            "differs from the mean step 0.017 s (use ja)");
+  EXPECT_EQ(readable_numbers("T = 2.951 at 2.95; -123.45678912 and 1.234567891e-05."), "T = 2.951 at 2.95; -123.5 and 1.235e-05.");
+  EXPECT_EQ(readable_numbers("S01 recording001 trial_0.123456789 sample 1234567890"),
+            "S01 recording001 trial_0.123456789 sample 1234567890");
 }
 
 TEST(Columns, AbsentIsNaNTextIsAnError) {

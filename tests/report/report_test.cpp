@@ -5,10 +5,15 @@
 
 #include <gtest/gtest.h>
 
+#include <cctype>
+#include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "motionkit/core/error.hpp"
+#include "motionkit/io/results.hpp"
+#include "motionkit/report/html.hpp"
 #include "motionkit/report/report.hpp"
 #include "support/test_support.hpp"
 
@@ -95,6 +100,108 @@ TEST(Report, AFigureThatCannotBeDrawnSaysWhy) {
     EXPECT_NE(page.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
   }
   EXPECT_EQ(page.find("windowed-sinc FIR ("), std::string::npos);  // no caption names a FIR drawn
+}
+
+// Where `text` has a digit, a point and 7 or more digits ("0.016999408571428575"), or npos.
+size_t long_number(const std::string& text) {
+  auto digit = [&](size_t i) { return i < text.size() && std::isdigit(static_cast<unsigned char>(text[i])); };
+  for (size_t i = 1; i + 1 < text.size(); ++i) {
+    if (text[i] != '.' || !digit(i - 1)) continue;
+    size_t n = 0;
+    while (digit(i + 1 + n)) ++n;
+    if (n >= 7) return i - 1;
+  }
+  return std::string::npos;
+}
+
+// The 0.975 quantile of Student's t with `dof` degrees of freedom, by bisection on the CDF
+// integrated from the density (Simpson, 20,000 intervals over [0, x]): independent of the
+// report's Boost quantile.
+double t_975(double dof) {
+  const double c = std::exp(std::lgamma((dof + 1) / 2) - std::lgamma(dof / 2)) / std::sqrt(dof * M_PI);
+  auto density = [&](double x) { return c * std::pow(1 + x * x / dof, -(dof + 1) / 2); };
+  auto cdf = [&](double x) {
+    const int n = 20000;
+    const double h = x / n;
+    double sum = density(0) + density(x);
+    for (int i = 1; i < n; ++i) sum += (i % 2 ? 4 : 2) * density(i * h);
+    return 0.5 + sum * h / 3;
+  };
+  double lo = 0, hi = 100;
+  for (int i = 0; i < 60; ++i) {
+    const double mid = (lo + hi) / 2;
+    (cdf(mid) < 0.975 ? lo : hi) = mid;
+  }
+  return (lo + hi) / 2;
+}
+
+// A Fitts block of two subjects with a text sheet column `instruction` and --by instruction:
+// the index and subject pages show per-condition tables whose numbers are the trials' main
+// movements' means and t intervals, the Fitts figure per --by group, and no page holds a
+// number printed to all its digits.
+TEST(Report, ConditionsDistributionsAndReadableNumbers) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate fitts -o fitts.csv --subjects 2 --trials 4 --noise-sd 0.0005 --seed 2", dir.path())
+                .exit_code,
+            0);
+  // The sheet with an instruction per trial: fast for odd trial numbers, accurate for even.
+  std::istringstream sheet(read(dir / "fitts.trials.csv"));
+  std::ofstream out(dir / "sheet.csv");
+  std::string line;
+  std::getline(sheet, line);
+  out << line << ",instruction\n";
+  size_t rows = 0;
+  while (std::getline(sheet, line)) out << line << (rows++ % 2 ? ",accurate\n" : ",fast\n");
+  out.close();
+  auto r = run_motionkit("run fitts.csv --trials sheet.csv --by instruction -o results.h5", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  r = run_motionkit("report results.h5 -o report --max-trials 1", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string index = read(dir / "report" / "index.html");
+  const std::string s01 = read(dir / "report" / "subject-S01.html");
+
+  // The instruction table of the index, recomputed from /summary/movements.
+  const Table m = *ResultsReader(dir / "results.h5").table("summary/movements");
+  const auto subject = m.strings("subject"), trial = m.strings("trial"), instruction = m.strings("meta_instruction");
+  const auto amplitude = m.numbers("amplitude"), duration = m.numbers("duration");
+  std::map<std::string, size_t> main;  // trial → its row of largest amplitude
+  for (size_t i = 0; i < m.rows(); ++i) {
+    const std::string key = subject[i] + "/" + trial[i];
+    if (!main.count(key) || amplitude[i] > amplitude[main[key]]) main[key] = i;
+  }
+  for (const std::string value : {"accurate", "fast"}) {
+    std::vector<double> v;
+    for (const auto& [key, row] : main) {
+      if (instruction[row] == value) v.push_back(duration[row]);
+    }
+    ASSERT_GE(v.size(), 2u);
+    double mean = 0, ss = 0;
+    for (double x : v) mean += x / static_cast<double>(v.size());
+    for (double x : v) ss += (x - mean) * (x - mean);
+    const double n = static_cast<double>(v.size());
+    const double half = t_975(n - 1) * std::sqrt(ss / (n - 1) / n);
+    const std::string expected = "<tr><td>" + value + "</td><td class=\"n\">" + std::to_string(v.size()) +
+                                 "</td><td class=\"n\">2</td><td>" + report::cell_ci(mean, mean - half, mean + half) +
+                                 "</td>";
+    EXPECT_NE(index.find(expected), std::string::npos) << expected;
+  }
+  EXPECT_NE(index.find("<h3>By instruction</h3>"), std::string::npos);
+  EXPECT_NE(index.find("<h3>By condition</h3>"), std::string::npos);  // the generator's A × W names
+  EXPECT_NE(s01.find("<h3>By instruction</h3>"), std::string::npos);
+  // Units on the columns; the Fitts figure per group, a panel per subject on the index.
+  EXPECT_NE(index.find("<th>median peak speed (m/s)</th>"), std::string::npos);
+  EXPECT_NE(index.find("<th>peak speed (m/s)</th>"), std::string::npos);
+  for (const char* id : {"fitts-all", "fitts-all-1", "all-peak-speed", "all-duration", "all-sparc", "all-ldlj",
+                         "all-validity"}) {
+    EXPECT_NE(index.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
+  }
+  EXPECT_NE(s01.find(">accurate</text>"), std::string::npos);  // a legend entry per group
+  // No number printed to all its digits anywhere (tables, captions, notes, axes).
+  for (const auto& entry : std::filesystem::directory_iterator(dir / "report")) {
+    const std::string page = read(entry.path());
+    const size_t at = long_number(page);
+    EXPECT_EQ(at, std::string::npos) << entry.path().filename() << ": …" << page.substr(at < 80 ? 0 : at - 80, 160);
+  }
 }
 
 TEST(ReportOptions, ValidateNamesTheField) {

@@ -31,6 +31,7 @@ struct Axis {
   std::string label;             // with its unit, e.g. "time (s)"
   bool log = false;              // base-10 scale; values ≤ 0 are left out
   std::optional<double> min, max;  // fixed ends; otherwise from the data, padded 4%
+  std::vector<std::string> categories;  // non-empty: the tick labels at 1, 2, …, n instead of numbers
 };
 
 struct Plot {
@@ -40,8 +41,10 @@ struct Plot {
   int width = 440;               // px
   int height = 280;              // px
   bool equal_aspect = false;     // one unit is as long on both axes (paths)
+  bool legend_outside = false;   // the legend right of the plot area, which narrows by its width (bars fill corners)
   // The plot as an <svg> element. `id` must be unique in the page (it names the clip path).
-  // The legend goes in the corner of the plot area that hides the fewest data points.
+  // The legend goes in the corner of the plot area that hides the fewest data points, or
+  // right of it (legend_outside).
   // Lines longer than about four points per pixel are thinned to each pixel column's first,
   // lowest, highest and last point, which keeps their look and their extremes.
   std::string svg(const std::string& id) const;
