@@ -387,7 +387,7 @@ FigureRow distribution(const DistributionMetric& metric, const std::vector<std::
   const size_t per_row = std::min<size_t>(groups.size(), 6);
   const int panel_width = std::min(330, static_cast<int>((1360 - 12 * (per_row - 1)) / per_row));
   for (size_t i = 0; i < groups.size(); ++i) {
-    const std::string panel_id = id + "-" + std::to_string(i);
+    const std::string panel_id = i ? id + "-" + std::to_string(i) : id;
     const auto n = finite(groups[i].second).size();
     if (n == 0) {
       row.figures.push_back(missing_figure(panel_id, groups[i].first + ": no value."));

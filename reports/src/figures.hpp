@@ -63,8 +63,8 @@ std::vector<double> histogram(const std::vector<double>& values, const std::vect
 
 // Per metric of distribution_metrics (ids `prefix` + key) the distribution of the movements of
 // `subjects` on shared bins: one figure, up to kOverlaidSubjects subjects side by side in each
-// bin (one colour each, no overlap); up to kPanelSubjects one panel per subject (id
-// `prefix` + key + "-" + its index) on shared bins and axes; above, all pooled. Then the share
+// bin (one colour each, no overlap); up to kPanelSubjects one panel per subject (ids
+// `prefix` + key, then `prefix` + key + "-1", "-2", …) on shared bins and axes; above, all pooled. Then the share
 // of valid fits per model (`prefix` + "validity"). A metric without a value is one missing
 // figure; empty when no metric has a value (the page then says so once).
 std::vector<FigureRow> distribution_figures(const StudyData& study, const std::vector<std::string>& subjects,
@@ -95,7 +95,7 @@ std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<st
                                     const std::string& pooled);
 
 // The spatial error of every run of one scenario, per method ("benchmark-<scenario>"; above
-// kOverlaidSubjects methods one panel per method, "benchmark-<scenario>-<index>", as
+// kOverlaidSubjects methods one panel per method, then "benchmark-<scenario>-1", …, as
 // distribution_figures does for subjects).
 FigureRow benchmark_spread_figure(const std::string& scenario,
                                   const std::vector<std::pair<std::string, std::vector<double>>>& spread);

@@ -307,7 +307,7 @@ TEST(DistributionFigures, SmallMultiplesAboveThreeSubjectsPooledAboveTwelve) {
   }
   for (size_t k = 0; k < 5; ++k) {
     const Figure& f = row.figures[k];
-    EXPECT_EQ(f.id, "all-u-norm-" + std::to_string(k));
+    EXPECT_EQ(f.id, k ? "all-u-norm-" + std::to_string(k) : "all-u-norm");
     ASSERT_TRUE(f.drawn());
     const Plot& p = *f.plot;
     EXPECT_EQ(p.title, s.subject_order[k]);

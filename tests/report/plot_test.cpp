@@ -131,6 +131,41 @@ TEST(Plot, EqualAspectGivesBothAxesOneScale) {
   EXPECT_NEAR(dy / dx, 0.1, 0.01);
 }
 
+// A legend beside the plot area (legend_outside) starts right of it, and the area narrows;
+// a categorical axis labels its ticks 1 … n with the names.
+TEST(Plot, LegendOutsideAndCategoricalTicks) {
+  Plot p;
+  p.x.categories = {"minimum jerk", "MACC"};
+  p.x.min = 0.5;
+  p.x.max = 2.5;
+  Series bars;
+  bars.kind = Series::Kind::bars;
+  bars.label = "S01";
+  bars.x = {0.6, 1.4, 1.6, 2.4};
+  bars.y = {100, 0, 100};
+  p.series = {bars};
+  auto number = [](const std::string& svg, const std::string& pattern) {
+    std::smatch m;
+    EXPECT_TRUE(std::regex_search(svg, m, std::regex(pattern))) << pattern;
+    return m.empty() ? NAN : std::stod(m[1]);
+  };
+  const std::string inside = p.svg("a");
+  p.legend_outside = true;
+  const std::string outside = p.svg("b");
+  const double area_in = number(inside, "class=\"plot-area\" x=\"[0-9.]+\" y=\"[0-9.]+\" width=\"([0-9.]+)\"");
+  const double area_x = number(outside, "class=\"plot-area\" x=\"([0-9.]+)\""),
+               area_w = number(outside, "class=\"plot-area\" x=\"[0-9.]+\" y=\"[0-9.]+\" width=\"([0-9.]+)\"");
+  const double legend_x = number(outside, "<g class=\"legend\"><rect x=\"([0-9.]+)\"");
+  EXPECT_LT(area_w, area_in);
+  EXPECT_GE(legend_x, area_x + area_w);
+  EXPECT_LT(number(inside, "<g class=\"legend\"><rect x=\"([0-9.]+)\""), area_x + area_in);
+  for (const std::string& svg : {inside, outside}) {
+    EXPECT_NE(svg.find(">minimum jerk</text>"), std::string::npos);
+    EXPECT_NE(svg.find(">MACC</text>"), std::string::npos);
+    EXPECT_EQ(svg.find(">1.5</text>"), std::string::npos);  // no numeric ticks
+  }
+}
+
 TEST(Html, SubjectPageNamesAreSafeAndDistinct) {
   EXPECT_EQ(subject_page_name("S01"), "subject-S01.html");
   EXPECT_EQ(subject_page_name("a b/c"), "subject-a~20b~2Fc.html");

@@ -1,7 +1,8 @@
 #pragma once
 // `motionkit report`: a self-contained HTML report of a results file (docs/report.md).
 // index.html has the study overview, the per-subject statistics, the distributions of
-// u_norm and D3_cv and the Fitts regressions; subject-<name>.html a page per subject with,
+// u_norm, D3_cv, peak speed, duration, SPARC, LDLJ and fit validity, the per-condition means
+// with 95% CIs when the trials carry conditions, and the Fitts regressions; subject-<name>.html a page per subject with,
 // for each drawn trial, the raw and smoothed path, the speed with movement onsets and
 // offsets (and bands when the file has them), the minimum-jerk and MACC fits over the
 // measured speed and D3 over each movement; and for one trial per subject the derivative
