@@ -383,8 +383,8 @@ FigureRow distribution(const DistributionMetric& metric, const std::vector<std::
     for (double c : counts.back()) top = std::max(top, c);
   }
   row.caption = metric.caption + " One panel per subject, on the same bins and axes.";
-  // Up to six panels in one row of the page (1,360 px).
-  const size_t per_row = std::min<size_t>(groups.size(), 6);
+  // Up to six panels in one row of the page (1,360 px), the rows evenly filled.
+  const size_t rows = (groups.size() + 5) / 6, per_row = (groups.size() + rows - 1) / rows;
   const int panel_width = std::min(330, static_cast<int>((1360 - 12 * (per_row - 1)) / per_row));
   for (size_t i = 0; i < groups.size(); ++i) {
     const std::string panel_id = i ? id + "-" + std::to_string(i) : id;
@@ -904,9 +904,9 @@ FigureRow benchmark_spread_figure(const std::string& scenario,
   }
   DistributionMetric metric;
   metric.title = "Spatial error: " + scenario;
-  metric.axis = "mean distance to the demonstration (% of extent)";
-  metric.caption = "Spatial error of every run (paper 000 §V-C), per method. Bins span the 1st–99th percentile; "
-                   "values outside fall in the end bins.";
+  metric.axis = "spatial error (% of extent)";
+  metric.caption = "Spatial error (mean distance to the demonstration, % of its extent) of every run (paper 000 "
+                   "§V-C), per method. Bins span the 1st–99th percentile; values outside fall in the end bins.";
   FigureRow row = distribution(metric, spread, id, "runs");
   if (!row.caption.empty()) row.caption = metric.caption + " One panel per method, on the same bins and axes.";
   return row;

@@ -290,8 +290,8 @@ class Reporter {
         spread.emplace_back(m, relative);
       }
       page.body += "<h3>Scenario " + escape_xml(scenario) + "</h3>\n";
-      page.body += html_table({"method", "runs", "spatial error (%)", "speed error (unit/s)", "mean jerk", "max jerk",
-                               "final error (%)"},
+      page.body += html_table({"method", "runs", "spatial error (%)", "speed error (unit/s)", "mean jerk (unit/s³)",
+                               "max jerk (unit/s³)", "final error (%)"},
                               rows);
       page.row(benchmark_spread_figure(scenario, spread));
     }
