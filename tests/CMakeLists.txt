@@ -91,6 +91,7 @@ motionkit_test(report/plot_test.cpp motionkit::report)
 motionkit_test(report/report_test.cpp motionkit::report)
 motionkit_test(report/figures_test.cpp motionkit::report)
 target_include_directories(motionkit_report_figures_test PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
+target_include_directories(motionkit_report_report_test PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
 add_dependencies(motionkit_report_report_test motionkit)
 
 # The report drawn in headless Chromium (Debian chromium; scripts/test installs it): every

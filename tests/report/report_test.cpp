@@ -5,16 +5,20 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <sstream>
 
+#include "figures.hpp"
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/report/report.hpp"
+#include "report_data.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -196,6 +200,55 @@ TEST(Report, ConditionsDistributionsAndReadableNumbers) {
     EXPECT_NE(index.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
   }
   EXPECT_NE(s01.find(">accurate</text>"), std::string::npos);  // a legend entry per group
+  // The figures of the study plot what the file holds: each subject's peak speeds binned, and
+  // each condition's mean MT at its IDe.
+  const ResultsReader file(dir / "results.h5");
+  const report::StudyData study = report::read_study(file);
+  EXPECT_EQ(study.unit, "m");
+  const auto distributions = report::distribution_figures(study, study.subject_order, "all-");
+  const auto peak = m.numbers("peak_speed");
+  const std::vector<double> edges = report::bin_edges({peak}, std::numeric_limits<double>::infinity());
+  bool found = false;
+  for (const auto& row : distributions) {
+    if (row.figures.empty() || row.figures[0].id != "all-peak-speed") continue;
+    found = true;
+    const report::Plot& p = *row.figures[0].plot;
+    ASSERT_EQ(p.series.size(), 2u);
+    for (size_t g = 0; g < 2; ++g) {
+      std::vector<double> counts(edges.size() - 1, 0.0);
+      for (size_t i = 0; i < m.rows(); ++i) {
+        if (subject[i] != study.subject_order[g] || !std::isfinite(peak[i])) continue;
+        const double at = (peak[i] - edges.front()) / (edges.back() - edges.front()) * static_cast<double>(counts.size());
+        counts[static_cast<size_t>(std::clamp(static_cast<long>(std::floor(at)), 0L, static_cast<long>(counts.size()) - 1))] += 1;
+      }
+      std::vector<double> drawn;  // side by side: the bars at even places, gaps between
+      for (size_t i = 0; i < p.series[g].y.size(); i += 2) drawn.push_back(p.series[g].y[i]);
+      EXPECT_EQ(drawn, counts) << study.subject_order[g];
+    }
+  }
+  EXPECT_TRUE(found);
+  const Table c = *file.table("summary/fitts_conditions");
+  const auto fitts = report::fitts_figures(study, study.subject_order, false, "fitts-all");
+  ASSERT_EQ(fitts.figures.size(), 2u);
+  const auto c_subject = c.strings("subject"), c_group = c.strings("group");
+  const auto IDe = c.numbers("IDe"), MT = c.numbers("MT");
+  for (size_t k = 0; k < 2; ++k) {
+    const report::Plot& p = *fitts.figures[k].plot;
+    for (const auto& series : p.series) {
+      if (series.kind != report::Series::Kind::points) continue;
+      std::vector<double> x, y;
+      for (size_t r = 0; r < c.rows(); ++r) {
+        if (c_subject[r] == study.subject_order[k] && c_group[r] == series.label) {
+          x.push_back(IDe[r]);
+          y.push_back(MT[r]);
+        }
+      }
+      EXPECT_EQ(series.x, x) << series.label;
+      EXPECT_EQ(series.y, y) << series.label;
+      EXPECT_FALSE(x.empty());
+    }
+  }
+
   // No number printed to all its digits anywhere (tables, captions, notes, axes).
   for (const auto& entry : std::filesystem::directory_iterator(dir / "report")) {
     const std::string page = read(entry.path());
