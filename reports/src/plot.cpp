@@ -168,6 +168,32 @@ std::string tick_label(double value, double step) {
 
 namespace {
 
+// The legend's entries and box (px); `outside` (Plot::legend_outside with entries): drawn to
+// the right of the plot area, which gives up its width.
+struct LegendBox {
+  std::vector<const Series*> entries;
+  double w = 0, h = 0;
+  bool outside = false;
+};
+
+LegendBox legend_box(const Plot& p) {
+  LegendBox box;
+  for (const Series& s : p.series) {
+    if (!s.label.empty()) box.entries.push_back(&s);
+  }
+  size_t longest = 0;
+  for (const auto* s : box.entries) longest = std::max(longest, s->label.size());
+  box.w = 30 + 6.2 * static_cast<double>(longest);
+  box.h = 6 + 15 * static_cast<double>(box.entries.size());
+  box.outside = p.legend_outside && !box.entries.empty();
+  return box;
+}
+
+// The plot area's width (px).
+double plot_area_width(const Plot& p, const LegendBox& legend) {
+  return p.width - kLeft - kRight - (legend.outside ? legend.w + 8 : 0.0);
+}
+
 // The scales of a plot (`plot_width` × `plot_height` px of plot area).
 std::pair<Scale, Scale> scales(const Plot& p, double plot_width, double plot_height) {
   std::vector<double> xs, ys;
@@ -215,14 +241,18 @@ std::pair<Scale, Scale> scales(const Plot& p, double plot_width, double plot_hei
 }  // namespace
 
 PlotLimits Plot::limits() const {
-  const std::pair<Scale, Scale> s = scales(*this, width - kLeft - kRight, height - kTop - kBottom);
+  const std::pair<Scale, Scale> s = scales(*this, plot_area_width(*this, legend_box(*this)), height - kTop - kBottom);
   auto value = [](const Scale& scale, double v) { return scale.log ? std::pow(10.0, v) : v; };
   return {value(s.first, s.first.lo), value(s.first, s.first.hi), value(s.second, s.second.lo), value(s.second, s.second.hi)};
 }
 
 std::string Plot::svg(const std::string& id) const {
   const double w = width, h = height;
-  const double plot_width = w - kLeft - kRight, plot_height = h - kTop - kBottom;
+  const LegendBox legend = legend_box(*this);
+  const std::vector<const Series*>& entries = legend.entries;
+  const double box_w = legend.w, box_h = legend.h;
+  const bool outside = legend.outside;
+  const double plot_width = plot_area_width(*this, legend), plot_height = h - kTop - kBottom;
   const std::pair<Scale, Scale> scaled = scales(*this, plot_width, plot_height);
   const Scale &X = scaled.first, &Y = scaled.second;
 
@@ -258,7 +288,8 @@ std::string Plot::svg(const std::string& id) const {
     }
     return ticks;
   };
-  auto label_of = [](const Scale& s, const std::vector<double>& ticks, double v) {
+  auto label_of = [](const Scale& s, const std::vector<double>& ticks, double v, const Axis& axis) {
+    if (!axis.categories.empty()) return axis.categories[static_cast<size_t>(v) - 1];
     if (s.log) {
       char buffer[32];
       std::snprintf(buffer, sizeof buffer, "%.4g", v);
@@ -266,18 +297,24 @@ std::string Plot::svg(const std::string& id) const {
     }
     return tick_label(v, ticks.size() > 1 ? ticks[1] - ticks[0] : 0.0);
   };
-  const auto xt = ticks_of(X), yt = ticks_of(Y);
+  auto categorical = [](const Axis& axis, std::vector<double> ticks) {
+    if (axis.categories.empty()) return ticks;
+    ticks.clear();
+    for (size_t i = 1; i <= axis.categories.size(); ++i) ticks.push_back(static_cast<double>(i));
+    return ticks;
+  };
+  const auto xt = categorical(x, ticks_of(X)), yt = categorical(y, ticks_of(Y));
   out += "<g stroke=\"#e4e4e4\" stroke-width=\"1\">";
   for (double v : xt) out += "<line x1=\"" + px(X(v)) + "\" y1=\"" + px(kTop) + "\" x2=\"" + px(X(v)) + "\" y2=\"" + px(kTop + plot_height) + "\"/>";
   for (double v : yt) out += "<line x1=\"" + px(kLeft) + "\" y1=\"" + px(Y(v)) + "\" x2=\"" + px(kLeft + plot_width) + "\" y2=\"" + px(Y(v)) + "\"/>";
   out += "</g><g fill=\"#333333\">";
   for (double v : xt) {
     out += "<text x=\"" + px(X(v)) + "\" y=\"" + px(kTop + plot_height + 14) + "\" text-anchor=\"middle\">" +
-           escape_xml(label_of(X, xt, v)) + "</text>";
+           escape_xml(label_of(X, xt, v, x)) + "</text>";
   }
   for (double v : yt) {
     out += "<text x=\"" + px(kLeft - 5) + "\" y=\"" + px(Y(v) + 4) + "\" text-anchor=\"end\">" +
-           escape_xml(label_of(Y, yt, v)) + "</text>";
+           escape_xml(label_of(Y, yt, v, y)) + "</text>";
   }
   out += "<text x=\"" + px(kLeft + plot_width / 2) + "\" y=\"" + px(h - 8) + "\" text-anchor=\"middle\">" +
          escape_xml(x.label) + "</text>";
@@ -345,22 +382,17 @@ std::string Plot::svg(const std::string& id) const {
   }
   out += "</g>";
 
-  // Legend, inside the plot area.
-  std::vector<const Series*> entries;
-  for (const Series& s : series) {
-    if (!s.label.empty()) entries.push_back(&s);
-  }
+  // Legend: to the right of the plot area (legend_outside), else inside it.
   if (!entries.empty()) {
-    size_t longest = 0;
-    for (const auto* s : entries) longest = std::max(longest, s->label.size());
-    const double box_w = 30 + 6.2 * static_cast<double>(longest), box_h = 6 + 15 * static_cast<double>(entries.size());
-    // The corner where the legend covers the fewest data points (top right on a tie).
-    double bx = kLeft + plot_width - box_w - 6, by = kTop + 6;
+    // Outside: beside the plot area's top; inside: the corner where the legend covers the
+    // fewest data points (top right on a tie).
+    double bx = outside ? kLeft + plot_width + 8 : kLeft + plot_width - box_w - 6, by = outside ? kTop : kTop + 6;
     size_t fewest = std::numeric_limits<size_t>::max();
     for (const auto& [cx, cy] : {std::pair<double, double>{kLeft + plot_width - box_w - 6, kTop + 6},
                                  {kLeft + 6, kTop + 6},
                                  {kLeft + plot_width - box_w - 6, kTop + plot_height - box_h - 6},
                                  {kLeft + 6, kTop + plot_height - box_h - 6}}) {
+      if (outside) break;
       size_t covered = 0;
       for (const Series& s : series) {
         const size_t n = std::min(s.x.size(), std::max(s.y.size(), s.y2.size()));
