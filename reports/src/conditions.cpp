@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -57,26 +58,48 @@ std::pair<size_t, size_t> distinct(const std::vector<std::string>& values, const
   return {v.size(), t.size()};
 }
 
-// The `--by` columns of the command line ("--by a,b" or "--by=a,b").
-std::vector<std::string> by_columns(const std::string& command_line) {
-  std::istringstream words(command_line);
+// The string value of `"key":"..."` in the compact JSON of a config attribute (\" and \\
+// unescaped), or nullopt when the key is absent or not a string.
+std::optional<std::string> config_string(const std::string& json, const std::string& key) {
+  const std::string quoted = "\"" + key + "\":\"";
+  const size_t at = json.find(quoted);
+  if (at == std::string::npos) return std::nullopt;
+  std::string value;
+  for (size_t i = at + quoted.size(); i < json.size(); ++i) {
+    if (json[i] == '"') return value;
+    if (json[i] == '\\' && i + 1 < json.size()) ++i;
+    value += json[i];
+  }
+  return std::nullopt;
+}
+
+// The `--by` columns of the run: its effective options (the `config` attribute, which holds
+// a --config file's too), else its command line ("--by a,b" or "--by=a,b").
+std::vector<std::string> by_columns(const StudyData& study) {
   std::vector<std::string> out;
-  std::string word, list;
+  auto add = [&](const std::string& list) {
+    std::stringstream names(list);
+    for (std::string name; std::getline(names, name, ',');) {
+      if (!name.empty() && std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+    }
+  };
+  if (const auto by = config_string(study.config, "by")) {
+    add(*by);
+    return out;
+  }
+  std::istringstream words(study.contents.command_line);
+  std::string word;
   bool next = false;
   while (words >> word) {
     if (next) {
-      list = word;
+      add(word);
     } else if (word.rfind("--by=", 0) == 0) {
-      list = word.substr(5);
+      add(word.substr(5));
     } else {
       next = word == "--by";
       continue;
     }
     next = false;
-    std::stringstream names(list);
-    for (std::string name; std::getline(names, name, ',');) {
-      if (!name.empty() && std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
-    }
   }
   return out;
 }
@@ -151,7 +174,7 @@ std::vector<ConditionColumn> condition_columns(const StudyData& study) {
     if (name.rfind("meta_", 0) != 0 || name == "meta_marker") continue;
     if (std::holds_alternative<std::vector<std::string>>(m.columns[c])) take(name.substr(5), as_text(m, c));
   }
-  for (const auto& by : by_columns(study.contents.command_line)) {
+  for (const auto& by : by_columns(study)) {
     const auto at = std::find(m.names.begin(), m.names.end(), "meta_" + by);
     if (at != m.names.end()) take(by, as_text(m, static_cast<size_t>(at - m.names.begin())));
   }

@@ -31,7 +31,8 @@ struct ConditionColumn {
 // The condition columns of the study's movements, in this order:
 // - every text metadata column (a trial sheet's `condition`, `instruction`, …; not the readers'
 //   `marker`) with 2 to 30 distinct values and fewer distinct values than trials;
-// - metadata columns named by `--by` on the file's command line (numbers too);
+// - metadata columns named by the run's `--by` (its `config` attribute, which holds a --config
+//   file's options too; else its command line), numbers too;
 // - without a text `condition` column, the amplitude × width condition of the Fitts statistics
 //   (`A<amplitude>_W<target_width>`, or `W<target_width>` without amplitudes) when it has 2 or
 //   more values.

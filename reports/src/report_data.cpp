@@ -19,6 +19,7 @@ StudyData read_study(const ResultsReader& file) {
   StudyData s;
   s.path = file.label();
   s.contents = file.contents();
+  s.config = file.config();
   for (const char* scenario : {"none", "push", "target", "generalization", "continuous"}) {
     if (auto t = file.table(std::string("benchmark/") + scenario)) s.benchmark.emplace_back(scenario, std::move(*t));
   }

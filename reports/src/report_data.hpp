@@ -37,6 +37,7 @@ struct StudyData {
   std::map<std::string, std::vector<TrialRef>> trials_of;        // subject → its trials in file order
   // The trials' position unit (of each subject's first trial); "unit" when they differ or have none.
   std::string unit = "unit";
+  std::string config;  // the root `config` attribute: the run's effective options as compact JSON ("" when absent)
 };
 
 // Reads the contents and tables of the file `file` has open (its label is StudyData::path).

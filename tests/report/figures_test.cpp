@@ -852,6 +852,19 @@ TEST(Conditions, ColumnsFromTheSheetAndByAndMainMovementsPerTrial) {
   ASSERT_EQ(columns.size(), 2u);
   EXPECT_EQ(columns[1].name, "block");
   EXPECT_EQ(columns[1].values[0], "1");
+  // The run's effective options win over its command line (a --by from a --config file).
+  s.contents.command_line = "motionkit run --config study.ini";
+  s.config = R"({"bands":false,"by":"block","force":true})";
+  columns = condition_columns(s);
+  ASSERT_EQ(columns.size(), 2u);
+  EXPECT_EQ(columns[1].name, "block");
+  s.config = R"({"bands":false,"force":true})";
+  s.contents.command_line = "motionkit run rec.csv --by=block";
+  EXPECT_EQ(condition_columns(s).size(), 2u);
+  s.contents.command_line = "motionkit run rec.csv";
+  EXPECT_EQ(condition_columns(s).size(), 1u);
+  s.contents.command_line = "motionkit run rec.csv --trials sheet.csv --by block -o results.h5";
+  s.config.clear();
 
   size_t without = 0;
   const std::vector<ConditionRow> rows = condition_summary(s, columns[0], "", &without);
