@@ -3,7 +3,7 @@
 
 MOTIONKIT_PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libeigen3-dev libceres-dev libboost-program-options-dev libhdf5-dev libmatio-dev
+  libeigen3-dev libceres-dev libboost-program-options-dev libhdf5-dev libmatio-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-pandas
   python3-dev pybind11-dev

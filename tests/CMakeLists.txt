@@ -92,6 +92,10 @@ motionkit_test(report/report_test.cpp motionkit::report)
 motionkit_test(report/figures_test.cpp motionkit::report)
 target_include_directories(motionkit_report_figures_test PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
 add_dependencies(motionkit_report_report_test motionkit)
+# report_test unpacks the trial list's packed figures (trial_list.hpp) with zlib.
+find_package(ZLIB REQUIRED)
+target_include_directories(motionkit_report_report_test PRIVATE ${PROJECT_SOURCE_DIR}/reports/src)
+target_link_libraries(motionkit_report_report_test PRIVATE ZLIB::ZLIB)
 
 # The report drawn in headless Chromium (Debian chromium; scripts/test installs it): every
 # figure's plot area has coloured pixels, and a control page without data is flagged.

@@ -16,7 +16,7 @@ int run_report(const std::vector<std::string>& args) {
     ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"), "a results file written by motionkit run")
     ("output,o", po::value<std::string>()->value_name("DIR"), "report directory to write (index.html and a page per subject)")
     ("max-trials", po::value<size_t>()->default_value(defaults.max_trials)->value_name("N"),
-     "trials drawn per subject page")
+     "trials per subject page with their figures inline; the others' are drawn when opened")
     ("trial", po::value<std::string>()->value_name("SUBJECT/TRIAL"),
      "the trial of the derivative and λ panels (default: each subject's first trial with a movement)")
     ("lambda-points", po::value<int>()->default_value(defaults.lambda_points)->value_name("N"),
@@ -38,7 +38,12 @@ int run_report(const std::vector<std::string>& args) {
   const std::filesystem::path output = vm["output"].as<std::string>();
   const report::ReportSummary summary = report::write_report(input, output, o);
   std::cout << "wrote " << summary.pages.front().string() << " (" << summary.pages.size() << " pages, "
-            << summary.figures << " figures)\n";
+            << summary.figures << " figures";
+  if (summary.deferred_trials) {
+    std::cout << "; " << summary.deferred_trials << " more trials' figures in " << summary.scripts.size()
+              << " scripts, drawn when opened";
+  }
+  std::cout << ")\n";
   return 0;
 }
 

@@ -25,6 +25,20 @@ figure.figure figcaption { font-size: 12px; color: #555; max-width: 440px; }
 p.note { font-size: 13px; color: #555; }
 p.missing { max-width: 440px; margin: 0; padding: 8px; border: 1px dashed #bbb; }
 code { background: #f3f3f3; padding: 0 3px; }
+.trial-head, details.trial > summary { font-size: 13px; white-space: nowrap; }
+.trial-head { padding-left: 16px; font-weight: bold; border-bottom: 1px solid #ddd; }
+.trial-head span, details.trial > summary span { display: inline-block; width: 6.5em; padding: 1px 6px;
+  vertical-align: bottom; text-align: right; font-variant-numeric: tabular-nums; }
+.trial-head span { white-space: normal; }
+.trial-head span:nth-child(1), details.trial > summary span:nth-child(1) { width: 3.5em; }
+.trial-head span:nth-child(2), details.trial > summary span:nth-child(2) { width: 16em; text-align: left;
+  overflow: hidden; text-overflow: ellipsis; }
+.trial-head span:nth-child(8), details.trial > summary span:nth-child(8) { width: auto; max-width: 36em;
+  text-align: left; white-space: normal; }
+details.trial > summary { cursor: pointer; }
+details.trial[open] > summary { background: #f3f3f3; }
+details.trial > .trial-figures { margin: 6px 0 18px 16px; }
+details.trial-group > summary { font-weight: bold; font-size: 14px; margin: 8px 0 4px; cursor: pointer; }
 )";
 
 bool numeric_text(const std::string& s) {

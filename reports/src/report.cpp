@@ -5,7 +5,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
 #include <optional>
+#include <thread>
 
 #include "figures.hpp"
 #include "motionkit/core/error.hpp"
@@ -13,6 +18,7 @@
 #include "motionkit/regeneration/benchmark.hpp"
 #include "motionkit/report/html.hpp"
 #include "report_data.hpp"
+#include "trial_list.hpp"
 
 namespace motionkit::report {
 
@@ -30,6 +36,9 @@ namespace {
 struct Page {
   std::string body;
   size_t figures = 0;
+  // Files beside the page (the packed figures of its trial list): name, content.
+  std::vector<std::pair<std::string, std::string>> files;
+  size_t deferred_trials = 0;  // trials whose figures are in `files`, drawn when opened
   void add(const Figure& f) {
     if (f.drawn()) {
       body += html_figure(*f.plot, f.id, f.text);
@@ -49,7 +58,10 @@ struct Page {
 class Reporter {
  public:
   Reporter(std::filesystem::path results, const ReportOptions& options)
-      : options_(options), file_(results), study_(read_study(file_)) {
+      : options_(options),
+        file_(results),
+        study_(read_study(file_)),
+        trial_rows_(trial_rows(study_, file_.table("summary/trials").value_or(Table()))) {
     if (!options_.trial.empty()) {
       const size_t slash = options_.trial.find('/');
       chosen_subject_ = options_.trial.substr(0, slash);
@@ -74,6 +86,11 @@ class Reporter {
         const Page page = subject_page(subject);
         pages.emplace_back(subject_page_name(subject), html_page("motionkit report: " + subject, page.body));
         summary.figures += page.figures;
+        summary.deferred_trials += page.deferred_trials;
+        for (const auto& [name, script] : page.files) {
+          directory.write_file(name, script);
+          summary.scripts.push_back(directory.path() / name);
+        }
       }
     }
     for (const auto& [name, html] : pages) {
@@ -87,6 +104,7 @@ class Reporter {
   ReportOptions options_;
   ResultsReader file_;  // the results file, open for the whole report
   StudyData study_;
+  std::map<std::string, std::vector<TrialRow>> trial_rows_;  // subject → the key numbers of its trials
   std::string chosen_subject_, chosen_trial_;
   // The index page draws one Fitts panel per subject above this many subjects.
   static constexpr size_t kFittsPanelsFrom = 4;
@@ -328,24 +346,161 @@ class Reporter {
     }
 
     page.body += "<h2>Trials</h2>\n";
-    const size_t shown = std::min(options_.max_trials, refs.size());
-    if (shown < refs.size()) {
-      page.body += "<p class=\"note\">The first " + std::to_string(shown) + " of " + std::to_string(refs.size()) +
-                   " trials (motionkit report --max-trials N shows more).</p>\n";
-    }
-    for (size_t i = 0; i < shown; ++i) trial_section(page, refs[i], std::string("t") + std::to_string(i));
+    trial_list(page, subject, refs);
     return page;
   }
 
-  void trial_section(Page& page, const TrialRef& ref, const std::string& id) const {
-    page.body += "<h3>" + escape_xml(ref.trial) + "</h3>\n";
-    TrialData data;
+  // Trials per collapsible group of the list.
+  static constexpr size_t kGroupTrials = 100;
+
+  // Every trial of the subject in a list (trial_list.hpp), in groups of kGroupTrials: the
+  // first max_trials with their figures inline and open, the others' figures packed into
+  // scripts beside the page and drawn when the trial is opened.
+  void trial_list(Page& page, const std::string& subject, const std::vector<TrialRef>& refs) const {
+    const size_t inline_trials = std::min(options_.max_trials, refs.size());
+    std::vector<TrialRow> rows = trial_rows_.at(subject);
+    const std::string page_name = subject_page_name(subject);
+    std::string files = chunk_file_name(page_name, 0);
+    files.replace(files.rfind("0000"), 4, "NNNN");
+    page.body += "<p class=\"note\">" + std::to_string(refs.size()) + (refs.size() == 1 ? " trial" : " trials") +
+                 "; open one to see its figures" +
+                 (inline_trials < refs.size()
+                      ? " (the first " + (inline_trials == 1 ? std::string("is") : std::to_string(inline_trials) + " are") +
+                            " open, motionkit report --max-trials N sets how many; the others are drawn when opened, " +
+                            "from the files " + files + " beside this page, which needs JavaScript)"
+                      : "") +
+                 ".</p>\n";
+
+    // The trials are read here (HDF5, one thread) and drawn on a second thread, which turns
+    // each read trial into its figures' HTML: kept for the inline ones, packed (compact_paths,
+    // chunk_script) for the others, kChunkTrials at a time into page.files, as they come.
+    struct Drawn {
+      std::string html;  // inline trials, and the notes of trials that cannot be read
+      size_t figures = 0;
+    };
+    std::vector<Drawn> drawn(refs.size());
+    std::vector<std::string> packed;  // the current chunk's figures
+    size_t chunks = 0;
+    auto flush = [&] {
+      if (packed.empty()) return;
+      const std::string name = chunk_file_name(page_name, chunks++);
+      page.files.emplace_back(name, chunk_script(name, packed));
+      packed.clear();
+    };
+    struct Job {
+      size_t trial = 0;                // refs.size(): the end
+      std::optional<TrialData> data;   // nullopt: the trial could not be read (its note is in `drawn`)
+    };
+    std::deque<Job> queue;
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::exception_ptr failure;
+    std::thread drawer([&] {
+      for (;;) {
+        std::unique_lock lock(mutex);
+        changed.wait(lock, [&] { return !queue.empty(); });
+        auto [i, data] = std::move(queue.front());
+        queue.pop_front();
+        lock.unlock();
+        changed.notify_all();
+        try {
+          if (i == refs.size()) {
+            flush();
+            return;
+          }
+          Page figures;
+          if (data) draw_trial(figures, *data, "t" + std::to_string(i));
+          if (i < inline_trials) {
+            if (data) drawn[i] = {std::move(figures.body), figures.figures};
+          } else {
+            packed.push_back(data ? compact_paths(figures.body) : "");  // a slot for every trial
+            if (packed.size() == kChunkTrials) flush();
+          }
+        } catch (...) {
+          const std::lock_guard guard(mutex);
+          if (!failure) failure = std::current_exception();
+        }
+      }
+    });
+    std::string unit;
+    auto hand_over = [&](size_t i, std::optional<TrialData> data) {
+      std::unique_lock lock(mutex);
+      changed.wait(lock, [&] { return queue.size() < 8; });  // a few trials read ahead, not the study
+      queue.push_back({i, std::move(data)});
+      lock.unlock();
+      changed.notify_all();
+    };
+    // The samples of kChunkTrials trials at a time in one call (each call lists the file's
+    // trials); a trial not among them is read alone, which names why it cannot be read.
+    std::map<std::string, Trial> block;  // trial id → samples, of the trials of the current block
+    auto read = [&](size_t i) {
+      if (i % kChunkTrials == 0) {
+        block.clear();
+        const size_t n = std::min(kChunkTrials, refs.size() - i);
+        if (refs[i + n - 1].index == refs[i].index + n - 1) {  // consecutive in the file
+          for (Trial& trial : file_.trials({}, refs[i].index, n).trials) block[trial.id] = std::move(trial);
+        }
+      }
+      const auto found = block.find(refs[i].trial);
+      if (found == block.end()) return read_trial_data(file_, refs[i]);
+      TrialData data = trial_data(file_, refs[i], std::move(found->second));
+      block.erase(found);
+      return data;
+    };
     try {
-      data = read_trial_data(file_, ref);
-    } catch (const InputError& e) {
-      page.add(missing_figure(id, std::string("Not drawn: ") + e.what()));
-      return;
+      for (size_t i = 0; i < refs.size(); ++i) {
+        try {
+          TrialData data = read(i);
+          const auto& t = data.trial.t;
+          if (t.size() > 0) rows[i].duration = t(t.size() - 1) - t(0);
+          if (unit.empty()) unit = data.trial.unit;
+          hand_over(i, std::move(data));
+        } catch (const InputError& e) {
+          Page note;
+          note.add(missing_figure("t" + std::to_string(i), std::string("Not drawn: ") + e.what()));
+          {
+            const std::lock_guard guard(mutex);
+            drawn[i] = {note.body, 0};
+          }
+          hand_over(i, std::nullopt);
+        }
+      }
+    } catch (...) {
+      hand_over(refs.size(), std::nullopt);
+      drawer.join();
+      throw;
     }
+    hand_over(refs.size(), std::nullopt);
+    drawer.join();
+    if (failure) std::rethrow_exception(failure);
+
+    std::string list;
+    for (size_t i = 0; i < refs.size(); ++i) {
+      if (refs.size() > kGroupTrials && i % kGroupTrials == 0) {
+        if (i) list += "</details>\n";
+        const size_t last = std::min(refs.size(), i + kGroupTrials);
+        list += std::string("<details class=\"trial-group\"") + (i == 0 ? " open" : "") + "><summary>Trials " +
+                std::to_string(i + 1) + "–" + std::to_string(last) + "</summary>\n";
+      }
+      const std::string id = "t" + std::to_string(i);
+      if (i < inline_trials) {
+        list += trial_details(i + 1, rows[i], id, drawn[i].html, "", 0);
+        page.figures += drawn[i].figures;
+      } else if (!drawn[i].html.empty()) {  // not read: the note in the list
+        list += trial_details(i + 1, rows[i], id, drawn[i].html, "", 0);
+      } else {
+        const size_t k = i - inline_trials;
+        list += trial_details(i + 1, rows[i], id, "", chunk_file_name(page_name, k / kChunkTrials), k % kChunkTrials);
+        ++page.deferred_trials;
+      }
+    }
+    if (refs.size() > kGroupTrials) list += "</details>\n";
+    page.body += "<div class=\"trial-list\">\n" + trial_list_header(unit.empty() ? "unit" : unit) + list + "</div>\n";
+    if (inline_trials < refs.size()) page.body += trial_list_script();
+  }
+
+  // One read trial's figures into `page` (no file is read: safe on the drawing thread).
+  static void draw_trial(Page& page, const TrialData& data, const std::string& id) {
     const std::vector<Figure> figures = trial_figures(data, id);
     if (figures.size() == 1 && !figures.front().drawn()) {  // nothing to draw: the reason alone
       page.add(figures.front());

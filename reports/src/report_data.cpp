@@ -39,9 +39,13 @@ StudyData read_study(const ResultsReader& file) {
 TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref) {
   ReadResult r = file.trials({}, ref.index, 1);
   if (r.trials.empty()) throw InputError(file.label() + ": trial " + ref.subject + "/" + ref.trial + " cannot be read");
+  return trial_data(file, ref, std::move(r.trials.front()));
+}
+
+TrialData trial_data(const ResultsReader& file, const TrialRef& ref, Trial trial) {
   TrialData d;
   d.ref = ref;
-  d.trial = std::move(r.trials.front());
+  d.trial = std::move(trial);
   d.smooth = file.trial_kinematics(d.trial, "smooth");
   d.movements = file.trial_table(d.trial, "movements");
   d.minjerk = file.trial_table(d.trial, "fits/minjerk");

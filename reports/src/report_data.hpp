@@ -49,6 +49,9 @@ struct TrialData {
 
 // Throws InputError when the trial cannot be read.
 TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref);
+// The data of `ref` whose samples `trial` were read (e.g. by one ResultsReader::trials call
+// for many trials): its stored stages read here.
+TrialData trial_data(const ResultsReader& file, const TrialRef& ref, Trial trial);
 
 // Whether the trial has a movements table with at least one row (read_trial_table; cheap).
 bool has_movements(const ResultsReader& file, const TrialRef& ref);

@@ -12,10 +12,14 @@ and requires, inside every figure's plot area, at least MIN_INK coloured pixels 
 drawn in colour; axes, grid and text are grey). As a control it blanks the data of one page's
 figures and requires the check to flag every one of them. A figure the report could not draw
 is a note naming the reason (data-figure-missing): each must be laid out visibly, with text.
+Each subject page is then checked again with every trial beyond --max-trials opened (its
+figures unpacked by the page's script from the files beside it): every trial is listed, and
+each opened one draws its figures, with the same ink check.
 
 usage: check_report.py MOTIONKIT_BINARY WORK_DIR
 exit 0 when all figures are drawn, 1 otherwise, 77 (skipped) when Chromium is not installed.
 """
+import csv
 import json
 import os
 import re
@@ -33,6 +37,7 @@ WIDTH = 1400
 MIN_INK = 40  # coloured pixels a drawn figure has at least (a short thin curve has hundreds)
 
 LAYOUT_SCRIPT = """<script>
+function layout() {
 const figures = [...document.querySelectorAll('figure.figure')].map(f => {
   const box = r => ({x: r.left + scrollX, y: r.top + scrollY, w: r.width, h: r.height});
   const legend = f.querySelector('svg g.legend rect');
@@ -47,7 +52,16 @@ const pre = document.createElement('pre');
 pre.id = 'layout';
 pre.textContent = JSON.stringify({figures: figures, missing: missing, height: document.documentElement.scrollHeight});
 document.body.appendChild(pre);
+}
+%s
 </script>"""
+# Opens every trial of the list whose figures are packed beside the page (and the groups
+# holding them), then calls `then` once all are drawn.
+OPEN_TRIALS = """const packed = [...document.querySelectorAll('details.trial[data-chunk]')];
+for (const d of packed) for (let p = d; p; p = p.parentElement && p.parentElement.closest('details')) p.open = true;
+const wait = () => packed.every(d => d.dataset.drawn) ? %s : setTimeout(wait, 50);
+wait();"""
+VIRTUAL_TIME = "--virtual-time-budget=20000"  # lets the packed scripts load and draw before the dump
 
 
 def run(args, cwd):
@@ -125,13 +139,16 @@ def ink(image, box):
     return count
 
 
-def check_page(page, profile):
-    """(figures, the ids of blank ones, the notes of figures not drawn) of one report page."""
+def check_page(page, profile, open_trials=False):
+    """(figures, the ids of blank ones, the notes of figures not drawn) of one report page;
+    with `open_trials`, after opening every trial whose figures are drawn on opening."""
     directory, name = os.path.split(page)
     layout_page = os.path.join(directory, "layout-" + name)
     html = open(page, encoding="utf-8").read()
-    open(layout_page, "w", encoding="utf-8").write(html.replace("</body>", LAYOUT_SCRIPT + "</body>"))
-    dom = chromium([f"--window-size={WIDTH},1000", "--dump-dom", "file://" + layout_page], profile).stdout
+    script = LAYOUT_SCRIPT % (OPEN_TRIALS % "layout()" if open_trials else "layout();")
+    open(layout_page, "w", encoding="utf-8").write(html.replace("</body>", script + "</body>"))
+    timing = [VIRTUAL_TIME] if open_trials else []
+    dom = chromium([f"--window-size={WIDTH},1000", *timing, "--dump-dom", "file://" + layout_page], profile).stdout
     os.remove(layout_page)
     match = re.search(r'<pre id="layout">(.*?)</pre>', dom, re.S)
     if not match:
@@ -139,7 +156,14 @@ def check_page(page, profile):
     layout = json.loads(match.group(1).replace("&quot;", '"').replace("&amp;", "&"))
     height = min(16000, int(layout["height"]) + 20)
     shot = os.path.join(directory, "shot-" + name + ".png")
-    chromium([f"--window-size={WIDTH},{height}", f"--screenshot={shot}", "file://" + page], profile)
+    shown = page
+    if open_trials:
+        shown = os.path.join(directory, "open-" + name)
+        open(shown, "w", encoding="utf-8").write(
+            html.replace("</body>", "<script>" + OPEN_TRIALS % "0" + "</script></body>"))
+    chromium([f"--window-size={WIDTH},{height}", *timing, f"--screenshot={shot}", "file://" + shown], profile)
+    if open_trials:
+        os.remove(shown)
     image = read_png(shot)
     os.remove(shot)
     blank = [f["id"] for f in layout["figures"] if f["y"] + f["h"] <= height and ink(image, f) < MIN_INK]
@@ -207,6 +231,28 @@ def main():
         if not figures <= ids.get(page, set()):
             print(f"{page} lacks {sorted(figures - ids.get(page, set()))}")
             failed = True
+    # Every trial beyond --max-trials is in its subject's list and, opened, draws its figures
+    # from the packed scripts beside the page (the same four figures as an inline trial).
+    inputs = {}  # subject → its trials in the inputs
+    for name in ("rec.csv", "fitts.csv"):
+        with open(os.path.join(work, name), encoding="utf-8") as f:
+            for row in csv.DictReader(f):
+                inputs.setdefault(row["subject"], set()).add(row["trial"])
+    for subject_page in [p for p in pages if os.path.basename(p).startswith("subject-")]:
+        rel = os.path.relpath(subject_page, os.path.join(work, "report"))
+        trials = len(inputs[re.match(r"subject-(.*)\.html", os.path.basename(subject_page)).group(1)])
+        html = open(subject_page, encoding="utf-8").read()
+        listed = re.findall(r'<details class="trial" data-trial="(t\d+)"', html)
+        packed = re.findall(r'<details class="trial" data-trial="(t\d+)" data-chunk=', html)
+        figures, blank, missing = check_page(subject_page, profile, open_trials=True)
+        drawn = {f["id"] for f in figures}
+        lacking = [t for t in packed if not {t + "-path", t + "-speed"} <= drawn and
+                   not any(m["id"].startswith(t) for m in missing)]
+        print(f"{rel}: {len(listed)} trials listed, {len(packed)} drawn on opening: {len(figures)} figures "
+              f"after opening; blank: {blank or 'none'}; lacking figures: {lacking or 'none'}")
+        if len(listed) != trials or len(packed) != trials - 3 or blank or lacking:
+            failed = True
+        total += len(figures)
     # The figure that cannot be drawn says so.
     if "fir" not in notes.get("subject-S01.html", set()):
         print("subject-S01.html lacks the note in place of its FIR comparison (uneven sampling)")

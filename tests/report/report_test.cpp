@@ -4,13 +4,16 @@
 // checked in Chromium by check_report.py; how they are built, in figures_test.cpp.
 
 #include <gtest/gtest.h>
+#include <zlib.h>
 
 #include <fstream>
+#include <regex>
 #include <sstream>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/report/report.hpp"
 #include "support/test_support.hpp"
+#include "trial_list.hpp"
 
 namespace motionkit {
 namespace {
@@ -43,13 +46,18 @@ TEST(Report, PagesFiguresAndErrors) {
   for (const char* id : {"order1", "order5", "lambda-jerk", "lambda-error", "t0-path", "t0-speed", "t0-fits", "t0-d3"}) {
     EXPECT_NE(s01.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
   }
-  EXPECT_NE(s01.find("The first 1 of 2 trials"), std::string::npos);
-  // Offline: nothing is fetched.
+  EXPECT_NE(s01.find("2 trials; open one to see its figures (the first is open, motionkit report --max-trials N "
+                     "sets how many; the others are drawn when opened, from the files subject-S01.trials-NNNN.js"),
+            std::string::npos);
+  // Offline: nothing is fetched; the only script file a page names is its own packed trials.
+  EXPECT_EQ(index.find("<script"), std::string::npos);
   for (const std::string& page : {index, s01}) {
     EXPECT_EQ(page.find("src=\"http"), std::string::npos);
     EXPECT_EQ(page.find("<link"), std::string::npos);
-    EXPECT_EQ(page.find("<script"), std::string::npos);
+    EXPECT_EQ(page.find("<script src"), std::string::npos);
+    EXPECT_EQ(page.find("http://", page.find("<script")), std::string::npos);
   }
+  EXPECT_TRUE(std::filesystem::exists(dir / "report" / "subject-S01.trials-0000.js"));
   for (const auto& entry : std::filesystem::directory_iterator(dir.path())) {
     EXPECT_EQ(entry.path().filename().string().find(".tmp-"), std::string::npos) << entry.path();
   }
@@ -95,6 +103,159 @@ TEST(Report, AFigureThatCannotBeDrawnSaysWhy) {
     EXPECT_NE(page.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << id;
   }
   EXPECT_EQ(page.find("windowed-sinc FIR ("), std::string::npos);  // no caption names a FIR drawn
+}
+
+std::string base64_decode(const std::string& text) {
+  const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  unsigned bits = 0;
+  int count = 0;
+  for (char c : text) {
+    if (c == '=') break;
+    const size_t v = alphabet.find(c);
+    if (v == std::string::npos) ADD_FAILURE() << "not base64: " << c;
+    bits = bits << 6 | static_cast<unsigned>(v);
+    count += 6;
+    if (count >= 8) {
+      count -= 8;
+      out += static_cast<char>(bits >> count & 0xff);
+    }
+  }
+  return out;
+}
+
+std::string inflate(const std::string& packed) {
+  std::string out(16 << 20, '\0');
+  uLongf size = out.size();
+  EXPECT_EQ(uncompress(reinterpret_cast<Bytef*>(out.data()), &size, reinterpret_cast<const Bytef*>(packed.data()),
+                       packed.size()),
+            Z_OK);
+  out.resize(size);
+  return out;
+}
+
+// The figures' HTML a packed script holds (its JSON array, unescaped enough to search).
+std::string unpacked(const std::filesystem::path& script) {
+  const std::string text = read(script);
+  const size_t at = text.find(",\"");
+  EXPECT_NE(at, std::string::npos) << script;
+  const std::string data = text.substr(at + 2, text.rfind('"') - at - 2);
+  return std::regex_replace(inflate(base64_decode(data)), std::regex(R"(\\")"), "\"");
+}
+
+// Every trial of a study is in its subject's list with its key numbers, in file order; the
+// first --max-trials have their figures inline, every other one's are packed in a script
+// beside the page (the same figure ids), and names are escaped in the list.
+TEST(Report, EveryTrialIsListedAndItsFiguresPacked) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate recording -o rec.csv --subjects 2 --trials 5 --noise-sd 0.0003 --seed 9", dir.path())
+                .exit_code,
+            0);
+  std::string csv = read(dir / "rec.csv");
+  const std::string name = "<script>alert(\"x&y\")";
+  csv = std::regex_replace(csv, std::regex("\nS02,recording003,"), "\nS02,\"<script>alert(\"\"x&y\"\")\",");
+  std::ofstream(dir / "named.csv") << csv;
+  ASSERT_EQ(run_motionkit("run named.csv -o results.h5", dir.path()).exit_code, 0);
+  const auto r = run_motionkit("report results.h5 -o report --max-trials 2", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("; 6 more trials' figures in 2 scripts, drawn when opened)"), std::string::npos) << r.out;
+  for (const std::string subject : {"S01", "S02"}) {
+    const std::string page = read(dir / "report" / ("subject-" + subject + ".html"));
+    const std::regex details(R"re(<details class="trial" data-trial="(t\d+)"( data-chunk="([^"]+)" data-slot="(\d+)")?( open)?><summary><span>(\d+)</span><span title="([^"]*)">)re");
+    std::vector<std::string> names;
+    std::string packed_ids;
+    for (auto m = std::sregex_iterator(page.begin(), page.end(), details); m != std::sregex_iterator(); ++m) {
+      const size_t i = names.size();
+      names.push_back((*m)[7]);
+      EXPECT_EQ((*m)[1], "t" + std::to_string(i));
+      EXPECT_EQ((*m)[6], std::to_string(i + 1));
+      if (i < 2) {
+        EXPECT_TRUE((*m)[5].matched) << subject << " trial " << i << " is not open";
+        EXPECT_NE(page.find("data-figure=\"t" + std::to_string(i) + "-path\""), std::string::npos);
+      } else {
+        ASSERT_TRUE((*m)[2].matched) << subject << " trial " << i << " has no packed figures";
+        EXPECT_EQ((*m)[3], "subject-" + subject + ".trials-0000.js");
+        EXPECT_EQ((*m)[4], std::to_string(i - 2));
+        EXPECT_EQ(page.find("data-figure=\"t" + std::to_string(i) + "-path\""), std::string::npos);
+      }
+    }
+    const std::vector<std::string> expected =
+        subject == "S01" ? std::vector<std::string>{"recording001", "recording002", "recording003", "recording004",
+                                                    "recording005"}
+                         : std::vector<std::string>{"&lt;script&gt;alert(&quot;x&amp;y&quot;)", "recording001",
+                                                    "recording002", "recording004", "recording005"};  // file order
+    EXPECT_EQ(names, expected) << subject;
+    const std::string figures = unpacked(dir / "report" / ("subject-" + subject + ".trials-0000.js"));
+    for (const char* id : {"t2-path", "t2-speed", "t2-fits", "t2-d3", "t4-path", "t4-d3"}) {
+      EXPECT_NE(figures.find("data-figure=\"" + std::string(id) + "\""), std::string::npos) << subject << " " << id;
+    }
+    EXPECT_EQ(figures.find("t1-path"), std::string::npos);
+    EXPECT_NE(page.find("5 trials; open one to see its figures (the first 2 are open"), std::string::npos);
+  }
+  const std::string s02 = read(dir / "report" / "subject-S02.html");
+  EXPECT_EQ(s02.find(name), std::string::npos);
+  // Key numbers: every trial has samples, a duration, movements, their median duration and peak speed.
+  const std::regex row(R"re(</span><span>(\d+)</span><span>([0-9.]+)</span><span>([1-9]\d*)</span><span>([0-9.]+)</span><span>([0-9.]+)</span><span>–</span></summary>)re");
+  EXPECT_EQ(std::distance(std::sregex_iterator(s02.begin(), s02.end(), row), std::sregex_iterator()), 5) << s02;
+}
+
+TEST(TrialList, CompactPathsKeepsTheShapeWithinTheTolerance) {
+  using report::compact_paths;
+  // Collinear points collapse to the ends; a 2 px bump stays; coordinates become relative, on
+  // the half-pixel grid.
+  EXPECT_EQ(compact_paths("<path d=\"M10.0 20.0L11.0 21.0L12.0 22.0L13.0 23.0\"/>"), "<path d=\"M10,20l3,3\"/>");
+  EXPECT_EQ(compact_paths("<path d=\"M10.0,20.0L11.0,22.0L12.0,20.0\"/>"), "<path d=\"M10,20l1,2 1-2\"/>");
+  EXPECT_EQ(compact_paths("<path d=\"M10.0,20.0L11.0,20.4L12.0,20.0\"/>"), "<path d=\"M10,20l2,0\"/>");
+  EXPECT_EQ(compact_paths("<path d=\"M10.2,20.0L11.0,20.9L12.1,20.0\"/>"), "<path d=\"M10,20l1,1 1-1\"/>");
+  EXPECT_EQ(compact_paths("<path d=\"M0.5,0.5L1.0,3.0L1.5,0.5Z\" fill=\"red\"/>"),
+            "<path d=\"M.5,.5l.5,2.5 .5-2.5Z\" fill=\"red\"/>");
+  // Any other form is left as it is.
+  EXPECT_EQ(compact_paths("<path d=\"M1,1 C 2,2 3,3 4,4\"/><p d=\"x\">"), "<path d=\"M1,1 C 2,2 3,3 4,4\"/><p d=\"x\">");
+
+  // A noisy line: every original point within 0.5 + 0.36 px of the simplified one, drawn from fewer points.
+  std::string d = "M0.0 50.0";
+  std::vector<std::pair<double, double>> original = {{0, 50}};
+  for (int i = 1; i < 400; ++i) {
+    const double x = i * 0.5, y = std::round(500 + 300 * std::sin(i / 40.0) + (i * 7919 % 7) - 3) / 10;
+    char buffer[64];
+    std::snprintf(buffer, sizeof buffer, "L%.1f %.1f", x, y);
+    d += buffer;
+    original.emplace_back(x, y);
+  }
+  const std::string out = compact_paths("<path d=\"" + d + "\"/>");
+  const std::regex number(R"(-?(\d+\.?\d*|\.\d+))");
+  std::vector<double> values;
+  const std::string body = out.substr(10, out.size() - 13);
+  for (auto m = std::sregex_iterator(body.begin(), body.end(), number); m != std::sregex_iterator(); ++m) {
+    values.push_back(std::stod(m->str()));
+  }
+  ASSERT_EQ(values.size() % 2, 0u);
+  std::vector<std::pair<double, double>> kept = {{values[0], values[1]}};
+  for (size_t i = 2; i < values.size(); i += 2) kept.emplace_back(kept.back().first + values[i], kept.back().second + values[i + 1]);
+  EXPECT_LT(kept.size(), original.size() / 2);
+  EXPECT_NEAR(kept.back().first, original.back().first, 0.25 + 1e-9);
+  EXPECT_NEAR(kept.back().second, original.back().second, 0.25 + 1e-9);
+  for (const auto& [x, y] : original) {
+    double nearest = 1e9;
+    for (size_t k = 0; k + 1 < kept.size(); ++k) {
+      const auto [ax, ay] = kept[k];
+      const auto [bx, by] = kept[k + 1];
+      const double dx = bx - ax, dy = by - ay;
+      const double t = std::clamp(((x - ax) * dx + (y - ay) * dy) / (dx * dx + dy * dy), 0.0, 1.0);
+      nearest = std::min(nearest, std::hypot(x - (ax + t * dx), y - (ay + t * dy)));
+    }
+    EXPECT_LE(nearest, 0.5 + std::sqrt(0.5) / 2 + 1e-9) << "at x = " << x;
+  }
+}
+
+TEST(TrialList, PackingRoundTrips) {
+  const std::string html = "<figure data-figure=\"t1-path\">\\ \"quoted\" \n\t é</figure>";
+  EXPECT_EQ(report::json_string(html), "\"<figure data-figure=\\\"t1-path\\\">\\\\ \\\"quoted\\\" \\n\\t é</figure>\"");
+  std::string large;
+  for (int i = 0; i < 5000; ++i) large += html;
+  EXPECT_EQ(inflate(base64_decode(report::deflate_base64(large))), large);
+  EXPECT_EQ(inflate(base64_decode(report::deflate_base64("a"))), "a");
+  EXPECT_EQ(report::chunk_file_name("subject-S~2F1.html", 12), "subject-S~2F1.trials-0012.js");
 }
 
 TEST(ReportOptions, ValidateNamesTheField) {

@@ -1,8 +1,10 @@
 #pragma once
 // `motionkit report`: a self-contained HTML report of a results file (docs/report.md).
 // index.html has the study overview, the per-subject statistics, the distributions of
-// u_norm and D3_cv and the Fitts regressions; subject-<name>.html a page per subject with,
-// for each drawn trial, the raw and smoothed path, the speed with movement onsets and
+// u_norm and D3_cv and the Fitts regressions; subject-<name>.html a page per subject with
+// the list of all its trials (key numbers; figures inline for the first max_trials, packed
+// into subject-<name>.trials-NNNN.js beside the page and drawn on opening for the others):
+// the raw and smoothed path, the speed with movement onsets and
 // offsets (and bands when the file has them), the minimum-jerk and MACC fits over the
 // measured speed and D3 over each movement; and for one trial per subject the derivative
 // panels (finite differences, FIR, JA; paper 000 Fig. 5) and the JA jerk-vs-error trade-off
@@ -16,7 +18,9 @@
 namespace motionkit::report {
 
 struct ReportOptions {
-  size_t max_trials = 12;  // trials drawn per subject page, ≥ 1 (the page says when it shows fewer than it has)
+  // Trials per subject page whose figures are inline (open in the list), ≥ 1; every other
+  // trial's figures are packed beside the page and drawn when it is opened.
+  size_t max_trials = 12;
   // "SUBJECT/TRIAL": the trial of the derivative and λ panels on its subject's page; "" =
   // each subject's first trial with a movement.
   std::string trial;
@@ -28,7 +32,9 @@ struct ReportOptions {
 
 struct ReportSummary {
   std::vector<std::filesystem::path> pages;  // written, index.html first
-  size_t figures = 0;  // drawn (the notes of figures not drawn are not counted)
+  size_t figures = 0;  // drawn inline (the notes of figures not drawn are not counted)
+  std::vector<std::filesystem::path> scripts;  // the packed figures of the trials not inline
+  size_t deferred_trials = 0;                  // trials whose figures are in `scripts`
 };
 
 // Writes the report for `results` into `directory` through an OutputDirectory
