@@ -199,6 +199,43 @@ TEST(Report, EveryTrialIsListedAndItsFiguresPacked) {
   EXPECT_EQ(std::distance(std::sregex_iterator(s02.begin(), s02.end(), row), std::sregex_iterator()), 5) << s02;
 }
 
+// Above 100 trials the list is in groups of 100 (the first open), the packed figures in
+// scripts of 64 trials, and the trials are read 64 per call: every trial is listed once, in
+// order, in its group, and every packed one is in its script's slot.
+TEST(Report, ManyTrialsAreGroupedAndPackedInChunks) {
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate reach -o r.csv --trials 130 --rate 200 --rest 0.2 --duration 0.4 --noise-sd 0.0002",
+                          dir.path())
+                .exit_code,
+            0);
+  ASSERT_EQ(run_motionkit("run r.csv -o results.h5", dir.path()).exit_code, 0);
+  const auto r = run_motionkit("report results.h5 -o report --max-trials 3", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string page = read(dir / "report" / "subject-S01.html");
+  const size_t second = page.find("<details class=\"trial-group\"><summary>Trials 101–130</summary>");
+  ASSERT_NE(second, std::string::npos);
+  EXPECT_NE(page.find("<details class=\"trial-group\" open><summary>Trials 1–100</summary>"), std::string::npos);
+  const std::regex details(R"re(<details class="trial" data-trial="t(\d+)"(?: data-chunk="([^"]+)" data-slot="(\d+)")?)re");
+  size_t n = 0;
+  for (auto m = std::sregex_iterator(page.begin(), page.end(), details); m != std::sregex_iterator(); ++m, ++n) {
+    EXPECT_EQ((*m)[1], std::to_string(n));
+    EXPECT_EQ(static_cast<size_t>(m->position()) > second, n >= 100) << n;
+    if (n < 3) {
+      EXPECT_FALSE((*m)[2].matched);
+      continue;
+    }
+    EXPECT_EQ((*m)[2], (n - 3) < 64 ? "subject-S01.trials-0000.js" : "subject-S01.trials-0001.js") << n;
+    EXPECT_EQ((*m)[3], std::to_string((n - 3) % 64)) << n;
+  }
+  EXPECT_EQ(n, 130u);
+  const std::string first = unpacked(dir / "report" / "subject-S01.trials-0000.js"),
+                    last = unpacked(dir / "report" / "subject-S01.trials-0001.js");
+  EXPECT_NE(first.find("data-figure=\"t66-d3\""), std::string::npos);
+  EXPECT_NE(last.find("data-figure=\"t67-path\""), std::string::npos);
+  EXPECT_NE(last.find("data-figure=\"t129-d3\""), std::string::npos);
+  EXPECT_FALSE(std::filesystem::exists(dir / "report" / "subject-S01.trials-0002.js"));
+}
+
 TEST(TrialList, CompactPathsKeepsTheShapeWithinTheTolerance) {
   using report::compact_paths;
   // Collinear points collapse to the ends; a 2 px bump stays; coordinates become relative, on
