@@ -88,6 +88,9 @@ struct TrialData {
 // the report's one TruthFiles; nullptr: not looked up (opening a companion checks the whole
 // file, too slow to repeat per trial).
 TrialData read_trial_data(const ResultsReader& file, const TrialRef& ref, TruthFiles* truth = nullptr);
+// The data of `ref` whose samples `trial` were read (e.g. by one ResultsReader::trials call
+// for many trials): its stored stages read here, its truth looked up in `truth` as above.
+TrialData trial_data(const ResultsReader& file, const TrialRef& ref, Trial trial, TruthFiles* truth = nullptr);
 
 // The samples the run's fits and invariants saw: the trial's positions with the samples the
 // quality step removed (quality/flags: invalid, held, spike) set to NaN.
