@@ -1071,14 +1071,19 @@ std::vector<Figure> figure8_figures(const StudyData& study, const std::vector<st
   for (size_t k = 0; k < kBenchmarkMetrics.size(); ++k) {
     Plot p;
     p.title = titles[k];
-    p.x.label = "method (legend)";
+    p.x.label = "method";
+    p.x.categories = methods;  // named ticks: no legend over the points
+    size_t longest = 0;
+    for (const auto& m : methods) longest = std::max(longest, m.size());
+    // Room for each name under its column (≈ 6.2 px a character at the tick font).
+    p.width = std::max(p.width, static_cast<int>(80 + methods.size() * (12 + 6.2 * static_cast<double>(longest))));
     p.y.label = titles[k] + " (" + units_of[k] + ")";
     p.y.log = true;
     p.x.min = 0.3;
     p.x.max = static_cast<double>(methods.size()) + 0.7;
     for (size_t m = 0; m < methods.size(); ++m) {
       const std::string& colour = colours()[m % colours().size()];
-      Series dots = make_series(Series::Kind::points, methods[m], colour, 1.0);
+      Series dots = make_series(Series::Kind::points, "", colour, 1.0);
       dots.opacity = 0.35;
       std::vector<double> v;
       for (const auto& u : units) {

@@ -1,6 +1,7 @@
 #include "motionkit/report/plot.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -12,10 +13,12 @@ namespace {
 
 constexpr double kLeft = 64, kRight = 14, kTop = 30, kBottom = 44;  // margins, px
 
+// `v` with one decimal, as "%.1f" writes it (std::to_chars: the same digits, without printf's
+// parsing of a format; a report of 10,000 trials writes hundreds of millions of them).
 std::string px(double v) {
   char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%.1f", v);
-  return buffer;
+  const auto end = std::to_chars(buffer, buffer + sizeof buffer, v, std::chars_format::fixed, 1);
+  return end.ec == std::errc() ? std::string(buffer, end.ptr) : std::string("0");
 }
 
 struct Scale {

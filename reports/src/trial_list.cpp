@@ -3,6 +3,7 @@
 #include <zlib.h>
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -29,9 +30,9 @@ bool parse_path(const std::string& d, std::vector<Point>& points, bool& closed) 
   size_t i = 0;
   auto number = [&](long& out) {
     const char* begin = d.c_str() + i;
-    char* end = nullptr;
-    const double v = std::strtod(begin, &end);
-    if (end == begin || !std::isfinite(v)) return false;
+    double v = 0;
+    const auto [end, ec] = std::from_chars(begin, d.c_str() + d.size(), v);
+    if (ec != std::errc() || !std::isfinite(v)) return false;
     i += static_cast<size_t>(end - begin);
     out = 5 * std::lround(v * 2);  // to the nearest half pixel, in tenths
     return true;

@@ -3,6 +3,7 @@
 // which figures are drawn, what they hold, and the reason given for each one that is not.
 
 #include "figures.hpp"
+#include "motionkit/regeneration/benchmark.hpp"
 
 #include <gtest/gtest.h>
 
@@ -908,6 +909,57 @@ TEST(Html, LongNumbersInMessagesAreShortened) {
   EXPECT_EQ(readable_numbers("T = 2.951 at 2.95; -123.45678912 and 1.234567891e-05."), "T = 2.951 at 2.95; -123.5 and 1.235e-05.");
   EXPECT_EQ(readable_numbers("S01 recording001 trial_0.123456789 sample 1234567890"),
             "S01 recording001 trial_0.123456789 sample 1234567890");
+}
+
+// Paper 000 Fig. 8: one column of points per method, named on the x-axis (no legend to cover
+// them), with the summary's mean ± SE bar.
+TEST(Figure8, MethodsAreNamedOnTheAxisAndTheBarsAreTheSummary) {
+  StudyData study;
+  Table runs;
+  runs.add("method", std::vector<std::string>{"rtjamg", "rtjamg", "dmp", "dmp"});
+  runs.add("shape", std::vector<std::string>{"s1", "s1", "s1", "s1"});
+  runs.add("draw", std::vector<double>{0, 1, 0, 1});
+  for (const auto& name : kBenchmarkMetrics) runs.add(name, std::vector<double>{1, 2, 10, 20});
+  study.benchmark.emplace_back("push", runs);
+  Table summary;
+  std::vector<std::string> scenario, metric, method;
+  std::vector<double> mean, se;
+  for (const auto& name : kBenchmarkMetrics) {
+    for (const char* m : {"rtjamg", "dmp"}) {
+      scenario.push_back("all");
+      metric.push_back(name);
+      method.push_back(m);
+      mean.push_back(std::string(m) == "rtjamg" ? 1.5 : 15.0);
+      se.push_back(0.5);
+    }
+  }
+  summary.add("scenario", scenario);
+  summary.add("metric", metric);
+  summary.add("method", method);
+  summary.add("mean", mean);
+  summary.add("se", se);
+  study.benchmark_summary = summary;
+  const std::vector<Figure> figures = figure8_figures(study, {"rtjamg", "dmp"}, "all");
+  ASSERT_EQ(figures.size(), kBenchmarkMetrics.size());
+  for (const Figure& f : figures) {
+    ASSERT_TRUE(f.drawn()) << f.id;
+    EXPECT_EQ(f.plot->x.categories, (std::vector<std::string>{"rtjamg", "dmp"}));
+    for (const Series& s : f.plot->series) EXPECT_EQ(s.label, "") << f.id;
+    const std::string svg = f.plot->svg(f.id);
+    EXPECT_NE(svg.find(">rtjamg</text>"), std::string::npos);
+    EXPECT_EQ(svg.find("class=\"legend\""), std::string::npos);
+    // The bar of method 2 (x = 2): its mean and mean ± SE from the summary.
+    bool bar = false;
+    for (const Series& s : f.plot->series) {
+      if (s.kind == Series::Kind::line && s.x.size() == 5 && s.x[3] == 2.0) {
+        EXPECT_EQ(s.y[0], 15.0);
+        EXPECT_EQ(s.y[3], 14.5);
+        EXPECT_EQ(s.y[4], 15.5);
+        bar = true;
+      }
+    }
+    EXPECT_TRUE(bar) << f.id;
+  }
 }
 
 TEST(Columns, AbsentIsNaNTextIsAnError) {
