@@ -15,6 +15,9 @@
 
 namespace motionkit::report {
 
+// Z85 (ZeroMQ RFC 32): 4 bytes as 5 of these characters, none of them a quote or a backslash.
+constexpr char kZ85[] = "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
+
 namespace {
 
 using Key = std::pair<std::string, std::string>;  // subject, trial
@@ -194,7 +197,7 @@ std::string chunk_script(const std::string& file_name, const std::vector<std::st
   std::string json = "[";
   for (size_t i = 0; i < fragments.size(); ++i) json += (i ? "," : "") + json_string(fragments[i]);
   json += "]";
-  return "motionkitTrials(" + json_string(file_name) + ",\"" + deflate_base64(json) + "\");\n";
+  return "motionkitTrials(" + json_string(file_name) + ",\"" + deflate_z85(json) + "\");\n";
 }
 
 std::string trial_list_header(const std::string& unit) {
@@ -229,8 +232,19 @@ std::string trial_list_script() {
 (function () {
   var chunks = {}, waiting = {};
   function say(d, text) { d.querySelector('.trial-figures').innerHTML = '<p class="note missing">' + text + '</p>'; }
+  var Z85 = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#', value = [];
+  for (var i = 0; i < 85; i++) value[Z85.charCodeAt(i)] = i;
+  function z85(text) {  // "<pad>" + Z85 of the bytes and <pad> zeros
+    var n = (text.length - 1) / 5 * 4, out = new Uint8Array(n);
+    for (var i = 1, o = 0; i < text.length; i += 5) {
+      var v = 0;
+      for (var k = 0; k < 5; k++) v = v * 85 + value[text.charCodeAt(i + k)];
+      out[o++] = v >>> 24; out[o++] = v >>> 16 & 255; out[o++] = v >>> 8 & 255; out[o++] = v & 255;
+    }
+    return out.subarray(0, n - +text[0]);
+  }
   function inflate(data) {
-    var bytes = Uint8Array.from(atob(data), function (c) { return c.charCodeAt(0); });
+    var bytes = z85(data);
     var stream = new Blob([bytes]).stream().pipeThrough(new DecompressionStream('deflate'));
     return new Response(stream).text().then(JSON.parse);
   }
@@ -294,25 +308,26 @@ std::string compact_paths(const std::string& html, double tolerance) {
   return out;
 }
 
-std::string deflate_base64(const std::string& bytes) {
+std::string deflate_z85(const std::string& bytes) {
   uLongf size = compressBound(static_cast<uLong>(bytes.size()));
   std::string packed(size, '\0');
   const int status = compress2(reinterpret_cast<Bytef*>(packed.data()), &size,
-                               reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uLong>(bytes.size()), 6);
+                               reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uLong>(bytes.size()), 9);
   if (status != Z_OK) throw Error("internal: zlib compress2 failed (" + std::to_string(status) + ")");
   packed.resize(size);
-  static const char* kAlphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((packed.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < packed.size(); i += 3) {
-    const unsigned b0 = static_cast<unsigned char>(packed[i]);
-    const unsigned b1 = i + 1 < packed.size() ? static_cast<unsigned char>(packed[i + 1]) : 0;
-    const unsigned b2 = i + 2 < packed.size() ? static_cast<unsigned char>(packed[i + 2]) : 0;
-    const unsigned triple = b0 << 16 | b1 << 8 | b2;
-    out += kAlphabet[triple >> 18 & 63];
-    out += kAlphabet[triple >> 12 & 63];
-    out += i + 1 < packed.size() ? kAlphabet[triple >> 6 & 63] : '=';
-    out += i + 2 < packed.size() ? kAlphabet[triple & 63] : '=';
+  const size_t pad = (4 - packed.size() % 4) % 4;
+  packed.append(pad, '\0');
+  std::string out = std::to_string(pad);
+  out.reserve(1 + packed.size() / 4 * 5);
+  char group[5];
+  for (size_t i = 0; i < packed.size(); i += 4) {
+    std::uint32_t v = 0;
+    for (size_t k = 0; k < 4; ++k) v = v << 8 | static_cast<unsigned char>(packed[i + k]);  // big-endian
+    for (int k = 4; k >= 0; --k) {
+      group[k] = kZ85[v % 85];
+      v /= 85;
+    }
+    out.append(group, 5);
   }
   return out;
 }

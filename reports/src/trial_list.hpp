@@ -3,7 +3,7 @@
 // per trial whose summary line holds the trial's key numbers; the figures of the first
 // --max-trials trials inline, those of the others packed into scripts in the report folder
 // ("<page stem>.trials-NNNN.js", `kChunkTrials` trials each: the figures' HTML as a JSON array,
-// deflated and base64-encoded) and drawn by the page's inline script when the trial is opened.
+// deflated and Z85-encoded) and drawn by the page's inline script when the trial is opened.
 // The packed figures are the same HTML as the inline ones (trial_figures, Plot::svg) with
 // each SVG path rewritten by compact_paths.
 
@@ -44,7 +44,7 @@ inline constexpr size_t kChunkTrials = 64;
 std::string chunk_file_name(const std::string& page, size_t chunk);
 
 // The script file holding `fragments` (one trial's figures' HTML each, in slot order):
-// `motionkitTrials("<file name>", "<base64 of deflate(JSON array)>");`.
+// `motionkitTrials("<file name>", "<deflate_z85(JSON array)>");`.
 std::string chunk_script(const std::string& file_name, const std::vector<std::string>& fragments);
 
 // One trial of the list. `figures` is its figures' HTML (inline, `open`) or "" for a trial
@@ -65,9 +65,11 @@ std::string trial_list_script();
 // coordinates ("M12.5,4l1.5-.5 …"). A `d` of any other form is kept.
 std::string compact_paths(const std::string& html, double tolerance = 0.5);
 
-// zlib-format deflate (RFC 1950, what DecompressionStream("deflate") reads) and base64
-// (RFC 4648, with padding). Throws Error when zlib fails.
-std::string deflate_base64(const std::string& bytes);
+// zlib-format deflate at level 9 (RFC 1950, what DecompressionStream("deflate") reads) in
+// Z85 (ZeroMQ RFC 32: 5 characters per 4 bytes, 25% over the bytes where base64 takes 33%),
+// after one digit: the zero bytes (0–3) appended to make the length a multiple of 4, which the
+// reader drops. Throws Error when zlib fails.
+std::string deflate_z85(const std::string& bytes);
 
 // `text` as a JSON string literal (quotes, backslashes and control characters escaped).
 std::string json_string(const std::string& text);

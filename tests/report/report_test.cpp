@@ -13,6 +13,7 @@
 #include <limits>
 #include <map>
 #include <regex>
+#include <set>
 #include <sstream>
 
 #include "figures.hpp"
@@ -276,22 +277,26 @@ TEST(Report, ConditionsDistributionsAndReadableNumbers) {
   }
 }
 
-std::string base64_decode(const std::string& text) {
-  const std::string alphabet = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+// deflate_z85's text back to the deflated bytes (an independent decoder: the alphabet of
+// ZeroMQ RFC 32, big-endian groups, the leading pad digit).
+std::string z85_decode(const std::string& text) {
+  const std::string alphabet = "0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.-:+=^!/*?&<>()[]{}@%$#";
+  EXPECT_FALSE(text.empty());
+  EXPECT_EQ((text.size() - 1) % 5, 0u) << "not 1 + 5k characters";
   std::string out;
-  unsigned bits = 0;
-  int count = 0;
-  for (char c : text) {
-    if (c == '=') break;
-    const size_t v = alphabet.find(c);
-    if (v == std::string::npos) ADD_FAILURE() << "not base64: " << c;
-    bits = bits << 6 | static_cast<unsigned>(v);
-    count += 6;
-    if (count >= 8) {
-      count -= 8;
-      out += static_cast<char>(bits >> count & 0xff);
+  for (size_t i = 1; i + 5 <= text.size(); i += 5) {
+    unsigned long long v = 0;
+    for (size_t k = 0; k < 5; ++k) {
+      const size_t d = alphabet.find(text[i + k]);
+      if (d == std::string::npos) ADD_FAILURE() << "not Z85: " << text[i + k];
+      v = v * 85 + d;
     }
+    EXPECT_LT(v, 1ull << 32);
+    for (int shift = 24; shift >= 0; shift -= 8) out += static_cast<char>(v >> shift & 0xff);
   }
+  const size_t pad = static_cast<size_t>(text[0] - '0');
+  EXPECT_LE(pad, 3u);
+  out.resize(out.size() - std::min(pad, out.size()));
   return out;
 }
 
@@ -311,7 +316,7 @@ std::string unpacked(const std::filesystem::path& script) {
   const size_t at = text.find(",\"");
   EXPECT_NE(at, std::string::npos) << script;
   const std::string data = text.substr(at + 2, text.rfind('"') - at - 2);
-  return std::regex_replace(inflate(base64_decode(data)), std::regex(R"(\\")"), "\"");
+  return std::regex_replace(inflate(z85_decode(data)), std::regex(R"(\\")"), "\"");
 }
 
 // Every trial of a study is in its subject's list with its key numbers, in file order; the
@@ -461,8 +466,18 @@ TEST(TrialList, PackingRoundTrips) {
   EXPECT_EQ(report::json_string(html), "\"<figure data-figure=\\\"t1-path\\\">\\\\ \\\"quoted\\\" \\n\\t é</figure>\"");
   std::string large;
   for (int i = 0; i < 5000; ++i) large += html;
-  EXPECT_EQ(inflate(base64_decode(report::deflate_base64(large))), large);
-  EXPECT_EQ(inflate(base64_decode(report::deflate_base64("a"))), "a");
+  EXPECT_EQ(inflate(z85_decode(report::deflate_z85(large))), large);
+  EXPECT_EQ(inflate(z85_decode(report::deflate_z85("a"))), "a");
+  // Every padding (the deflated lengths vary with the input); never a quote or a backslash.
+  std::set<char> pads;
+  for (int n = 0; n < 64; ++n) {
+    const std::string input = std::string(static_cast<size_t>(n), 'x') + std::to_string(n * 7919) + html.substr(0, n % 17);
+    const std::string packed = report::deflate_z85(input);
+    pads.insert(packed[0]);
+    EXPECT_EQ(packed.find_first_of("\"\\"), std::string::npos);
+    EXPECT_EQ(inflate(z85_decode(packed)), input) << n;
+  }
+  EXPECT_EQ(pads, (std::set<char>{'0', '1', '2', '3'}));
   EXPECT_EQ(report::chunk_file_name("subject-S~2F1.html", 12), "subject-S~2F1.trials-0012.js");
 }
 
