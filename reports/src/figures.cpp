@@ -20,6 +20,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* kGrey = "#a0a0a0";
+// Width (px) of a figure whose legend stands beside its plot area: the default 440 plus the
+// legend of the speed and fits figures ("measured (smoothed)", "raw (differences)").
+constexpr int kWideWithLegend = 600;
 
 const std::vector<std::string>& colours() { return palette(); }
 
@@ -157,6 +160,9 @@ Figure fits_figure(const TrialData& data, const Kinematics& k, const Eigen::Vect
   const std::optional<Table>& macc = data.macc;
   Plot fits;
   fits.title = "Model fits over the speed";
+  // Speed peaks fill every corner: the legend goes beside the plot area, which keeps its width.
+  fits.legend_outside = true;
+  fits.width = kWideWithLegend;
   fits.x.label = "time (s)";
   fits.y.label = "speed (" + unit_per(unit, 1) + ")";
   fits.y.min = 0.0;
@@ -849,6 +855,8 @@ std::vector<Figure> trial_figures(const TrialData& data, const std::string& id) 
   const auto [speed, speed_sd] = speed_with_sd(k);
   Plot sp;
   sp.title = "Speed";
+  sp.legend_outside = true;
+  sp.width = kWideWithLegend;
   sp.x.label = "time (s)";
   sp.y.label = "speed (" + unit_per(unit, 1) + ")";
   Series raw_speed = make_series(Series::Kind::line, "raw (differences)", kGrey, 1.0);

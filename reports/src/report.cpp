@@ -429,6 +429,9 @@ class Reporter {
 
   // Trials per collapsible group of the list.
   static constexpr size_t kGroupTrials = 100;
+  // px: how far compact_paths may move a packed trial's line points (plus ≤ 0.36 px for the
+  // half-pixel grid), under the 1–2 px width of the lines.
+  static constexpr double kPackedTolerance = 0.65;
 
   // Every trial of the subject in a list (trial_list.hpp), in groups of kGroupTrials: the
   // first max_trials with their figures inline and open, the others' figures packed into
@@ -490,7 +493,7 @@ class Reporter {
           if (i < inline_trials) {
             if (data) drawn[i] = {std::move(figures.body), figures.figures};
           } else {
-            packed.push_back(data ? compact_paths(figures.body) : "");  // a slot for every trial
+            packed.push_back(data ? compact_paths(figures.body, kPackedTolerance) : "");  // a slot for every trial
             if (packed.size() == kChunkTrials) flush();
           }
         } catch (...) {

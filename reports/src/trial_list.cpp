@@ -312,7 +312,7 @@ std::string deflate_z85(const std::string& bytes) {
   uLongf size = compressBound(static_cast<uLong>(bytes.size()));
   std::string packed(size, '\0');
   const int status = compress2(reinterpret_cast<Bytef*>(packed.data()), &size,
-                               reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uLong>(bytes.size()), 9);
+                               reinterpret_cast<const Bytef*>(bytes.data()), static_cast<uLong>(bytes.size()), 6);
   if (status != Z_OK) throw Error("internal: zlib compress2 failed (" + std::to_string(status) + ")");
   packed.resize(size);
   const size_t pad = (4 - packed.size() % 4) % 4;

@@ -65,7 +65,7 @@ std::string trial_list_script();
 // coordinates ("M12.5,4l1.5-.5 …"). A `d` of any other form is kept.
 std::string compact_paths(const std::string& html, double tolerance = 0.5);
 
-// zlib-format deflate at level 9 (RFC 1950, what DecompressionStream("deflate") reads) in
+// zlib-format deflate at level 6 (RFC 1950, what DecompressionStream("deflate") reads) in
 // Z85 (ZeroMQ RFC 32: 5 characters per 4 bytes, 25% over the bytes where base64 takes 33%),
 // after one digit: the zero bytes (0–3) appended to make the length a multiple of 4, which the
 // reader drops. Throws Error when zlib fails.
