@@ -10,6 +10,7 @@
 
 #include "figures.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/core/json.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/report/plot.hpp"
 
@@ -195,9 +196,9 @@ std::string chunk_file_name(const std::string& page, size_t chunk) {
 
 std::string chunk_script(const std::string& file_name, const std::vector<std::string>& fragments) {
   std::string json = "[";
-  for (size_t i = 0; i < fragments.size(); ++i) json += (i ? "," : "") + json_string(fragments[i]);
+  for (size_t i = 0; i < fragments.size(); ++i) json += (i ? "," : "") + json_quote(fragments[i]);
   json += "]";
-  return "motionkitTrials(" + json_string(file_name) + ",\"" + deflate_z85(json) + "\");\n";
+  return "motionkitTrials(" + json_quote(file_name) + ",\"" + deflate_z85(json) + "\");\n";
 }
 
 std::string trial_list_header(const std::string& unit) {
@@ -330,27 +331,6 @@ std::string deflate_z85(const std::string& bytes) {
     out.append(group, 5);
   }
   return out;
-}
-
-std::string json_string(const std::string& text) {
-  std::string out = "\"";
-  for (unsigned char c : text) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (c < 0x20) {
-          char buffer[8];
-          std::snprintf(buffer, sizeof buffer, "\\u%04x", c);
-          out += buffer;
-        } else {
-          out += static_cast<char>(c);
-        }
-    }
-  }
-  return out + "\"";
 }
 
 }  // namespace motionkit::report

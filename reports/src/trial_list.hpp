@@ -71,7 +71,4 @@ std::string compact_paths(const std::string& html, double tolerance = 0.5);
 // reader drops. Throws Error when zlib fails.
 std::string deflate_z85(const std::string& bytes);
 
-// `text` as a JSON string literal (quotes, backslashes and control characters escaped).
-std::string json_string(const std::string& text);
-
 }  // namespace motionkit::report

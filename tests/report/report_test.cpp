@@ -18,6 +18,7 @@
 
 #include "figures.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/core/json.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/report/report.hpp"
@@ -463,7 +464,7 @@ TEST(TrialList, CompactPathsKeepsTheShapeWithinTheTolerance) {
 
 TEST(TrialList, PackingRoundTrips) {
   const std::string html = "<figure data-figure=\"t1-path\">\\ \"quoted\" \n\t é</figure>";
-  EXPECT_EQ(report::json_string(html), "\"<figure data-figure=\\\"t1-path\\\">\\\\ \\\"quoted\\\" \\n\\t é</figure>\"");
+  EXPECT_EQ(json_quote(html), "\"<figure data-figure=\\\"t1-path\\\">\\\\ \\\"quoted\\\" \\n\\t é</figure>\"");
   std::string large;
   for (int i = 0; i < 5000; ++i) large += html;
   EXPECT_EQ(inflate(z85_decode(report::deflate_z85(large))), large);
