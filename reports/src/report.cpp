@@ -463,9 +463,10 @@ class Reporter {
     size_t chunks = 0;
     auto flush = [&] {
       if (packed.empty()) return;
+      std::vector<std::string> chunk;
+      chunk.swap(packed);  // emptied even when packing throws
       const std::string name = chunk_file_name(page_name, chunks++);
-      page.files.emplace_back(name, chunk_script(name, packed));
-      packed.clear();
+      page.files.emplace_back(name, chunk_script(name, chunk));
     };
     struct Job {
       size_t trial = 0;                // refs.size(): the end
@@ -483,8 +484,10 @@ class Reporter {
         queue.pop_front();
         lock.unlock();
         changed.notify_all();
+        // The end marker ends the thread whatever flush() does (nothing else will be queued).
+        const bool end = i == refs.size();
         try {
-          if (i == refs.size()) {
+          if (end) {
             flush();
             return;
           }
@@ -500,6 +503,7 @@ class Reporter {
           const std::lock_guard guard(mutex);
           if (!failure) failure = std::current_exception();
         }
+        if (end) return;
       }
     });
     std::string unit;

@@ -128,6 +128,15 @@ TruthFiles::Found TruthFiles::of(const Trial& trial) {
       found.missing = found.file + ": trial " + trial.subject + "/" + trial.id + " has no truth/ group";
       return found;
     }
+    // The truth's coordinates are the trial's only when they are as many (a 3-D truth read
+    // as a 2-D trial through --columns is not compared).
+    for (const auto& v : k->value) {
+      if (v.rows() != trial.t.size() || v.cols() != trial.dims()) {
+        found.missing = found.file + ": the truth of " + trial.subject + "/" + trial.id + " has " +
+                        std::to_string(v.cols()) + " coordinates, the trial " + std::to_string(trial.dims());
+        return found;
+      }
+    }
     const double factor = unit_conversion_factor(generated.unit, trial.unit);
     for (auto& v : k->value) v *= factor;
     k->t = trial.t;

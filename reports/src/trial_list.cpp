@@ -273,7 +273,11 @@ std::string trial_list_script() {
       waiting[name] = [];
       var s = document.createElement('script');
       s.src = name;
-      s.onerror = function () { (waiting[name] || []).forEach(function (w) { say(w, 'Missing file: ' + name); }); };
+      s.onerror = function () {  // said to every trial waiting; a later opening tries again
+        (waiting[name] || []).forEach(function (w) { say(w, 'Missing file: ' + name); delete w.dataset.requested; });
+        delete waiting[name];
+        s.remove();
+      };
       document.head.appendChild(s);
     }
     waiting[name].push(d);

@@ -328,6 +328,48 @@ TEST(MatHostile, Mat73DatasetsMustStoreWhatTheyDeclare) {
   }
 }
 
+// Links other than hard ones (HDF5 would follow them where matio opens a variable by name, an
+// external one into another file) and references nested beyond the v4/v5 limit are refused.
+TEST(MatHostile, Mat73SoftAndExternalLinksAndDeepReferencesAreRefused) {
+  TempDir dir;
+  for (const bool external : {false, true}) {
+    const auto path = dir / (external ? "external.mat" : "soft.mat");
+    write_mat(path, {matrix_var("data", Eigen::MatrixXd::Random(5, 3))}, MAT_FT_MAT73);
+    const hid_t f = H5Fopen(path.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+    ASSERT_GE(f, 0);
+    if (external) H5Lcreate_external("other.h5", "/data", f, "alias", H5P_DEFAULT, H5P_DEFAULT);
+    else H5Lcreate_soft("/data", f, "alias", H5P_DEFAULT, H5P_DEFAULT);
+    H5Fclose(f);
+    EXPECT_NE(mat_error(path).find(path.filename().string() +
+                                   ": /alias: soft or external link; a MAT file's objects are linked by hard links only"),
+              std::string::npos)
+        << mat_error(path);
+  }
+  // r0 → r1 → … → r69 → doubles, each a dataset of one object reference.
+  const auto path = dir / "deep.mat";
+  write_mat(path, {matrix_var("data", Eigen::MatrixXd::Random(5, 3))}, MAT_FT_MAT73);
+  const hid_t f = H5Fopen(path.string().c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  ASSERT_GE(f, 0);
+  const hsize_t one = 1;
+  const hid_t space = H5Screate_simple(1, &one, nullptr);
+  const double value = 1.0;
+  hid_t last = H5Dcreate2(f, "leaf", H5T_IEEE_F64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+  H5Dwrite(last, H5T_NATIVE_DOUBLE, H5S_ALL, H5S_ALL, H5P_DEFAULT, &value);
+  std::string target = "leaf";
+  for (int i = 69; i >= 0; --i) {
+    hobj_ref_t ref;
+    ASSERT_GE(H5Rcreate(&ref, f, target.c_str(), H5R_OBJECT, -1), 0);
+    target = "r" + std::to_string(i);
+    const hid_t set = H5Dcreate2(f, target.c_str(), H5T_STD_REF_OBJ, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    H5Dwrite(set, H5T_STD_REF_OBJ, H5S_ALL, H5S_ALL, H5P_DEFAULT, &ref);
+    H5Dclose(set);
+  }
+  H5Dclose(last);
+  H5Sclose(space);
+  H5Fclose(f);
+  EXPECT_NE(mat_error(path).find("object references nested deeper than 64"), std::string::npos) << mat_error(path);
+}
+
 TEST(Mat, Mat73DeflatedVariablesRead) {
   TempDir dir;
   const auto path = dir / "zeros.mat";

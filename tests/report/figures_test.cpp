@@ -3,12 +3,12 @@
 // which figures are drawn, what they hold, and the reason given for each one that is not.
 
 #include "figures.hpp"
-#include "motionkit/regeneration/benchmark.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <random>
 #include <set>
 #include <stdexcept>
@@ -18,6 +18,7 @@
 #include "motionkit/invariants/invariants.hpp"
 #include "motionkit/io/results.hpp"
 #include "motionkit/models/minimum_jerk.hpp"
+#include "motionkit/regeneration/benchmark.hpp"
 #include "motionkit/report/html.hpp"
 #include "motionkit/smoothing/ja.hpp"
 #include "motionkit/smoothing/lambda_tradeoff.hpp"
@@ -473,6 +474,23 @@ TEST(GeneratedStudy, FiguresPlotTheFilesValuesAndTheTruth) {
     EXPECT_NE(named(g, "order2-x").text.find("x: RMS − truth JA "), std::string::npos) << named(g, "order2-x").text;
     EXPECT_NE(named(g, "order2").text.find("RMS |smoothed − truth|: JA "), std::string::npos) << named(g, "order2").text;
     EXPECT_NE(named(g, "order2").text.find(" m/s² (FIR ends left out)"), std::string::npos) << named(g, "order2").text;
+  }
+  // The x column alone (a 1-D trial) is not compared with the 2-D truth: named, not drawn.
+  {
+    std::ifstream in(dir / "rec.csv");
+    std::ofstream out(dir / "one.csv");
+    for (std::string line; std::getline(in, line);) out << line.substr(0, line.rfind(',')) << "\n";
+  }
+  std::filesystem::copy_file(dir / "rec.truth.h5", dir / "one.truth.h5");
+  const auto one = test::run_motionkit("run one.csv -o one.h5", dir.path());
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  {
+    const ResultsReader one_file(dir / "one.h5");
+    TruthFiles one_truth(dir / "one.h5");
+    const TrialData d = read_trial_data(one_file, read_study(one_file).trials_of.at("S01").front(), &one_truth);
+    EXPECT_FALSE(d.truth);
+    EXPECT_NE(d.truth_missing.find("has 2 coordinates, the trial 1"), std::string::npos) << d.truth_missing;
+    EXPECT_NO_THROW(trial_figures(d, "t"));
   }
   // Without the companion nothing changes: no truth series, no word of it.
   std::filesystem::remove(dir / "rec.truth.h5");

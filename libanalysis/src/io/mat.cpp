@@ -363,8 +363,9 @@ class Mat73Storage {
  public:
   Mat73Storage(const std::string& label, std::uint64_t file_size) : label_(label), file_size_(file_size) {}
 
-  // Checks every dataset of the open file. Throws InputError "<label>: <dataset>: <rule>".
+  // Checks every link and dataset of the open file. Throws InputError "<label>: <object>: <rule>".
   void check(hid_t file) {
+    hard_links_only(file);
     visit(file, "");
     if (!error_.empty()) throw InputError(error_);
   }
@@ -403,6 +404,20 @@ class Mat73Storage {
     if (!error_.empty()) throw InputError(error_);
   }
 
+  // MATLAB links its variables and #refs# by hard links only; HDF5 would follow a soft or
+  // external link where matio opens a variable by name (an external one into another file).
+  void hard_links_only(hid_t file) {
+    auto each = [](hid_t, const char* name, const H5L_info_t* info, void* data) -> herr_t {
+      if (info->type == H5L_TYPE_HARD) return 0;
+      *static_cast<std::string*>(data) = std::string("/") + name;
+      return 1;
+    };
+    std::string link;
+    const herr_t status = H5Lvisit(file, H5_INDEX_NAME, H5_ITER_NATIVE, each, &link);
+    if (!link.empty()) fail(link, "soft or external link; a MAT file's objects are linked by hard links only");
+    if (status < 0) fail("/", "its links cannot be listed (damaged)");
+  }
+
   void dataset(hid_t set, const std::string& where) {
     detail::Hdf5Handle type(H5Dget_type(set), H5Tclose);
     detail::Hdf5Handle space(H5Dget_space(set), H5Sclose);
@@ -423,7 +438,9 @@ class Mat73Storage {
     }
     const std::string declared = (rank ? shape : std::string("scalar")) + " elements of " + std::to_string(element) +
                                  " bytes";
-    if (H5Pget_external_count(create.get()) != 0) fail(where, "raw data in external files; never read");
+    const int external = H5Pget_external_count(create.get());
+    if (external < 0) fail(where, "its storage properties cannot be read");
+    if (external != 0) fail(where, "raw data in external files; never read");
     const H5D_layout_t layout = H5Pget_layout(create.get());
     if (layout == H5D_VIRTUAL) fail(where, "virtual dataset (data from other datasets or files); never read");
     if (layout != H5D_CONTIGUOUS && layout != H5D_COMPACT && layout != H5D_CHUNKED) fail(where, "unknown storage layout");
@@ -483,7 +500,14 @@ class Mat73Storage {
   // The objects the references of `set` (a cell's cells, a struct's fields) name: datasets are
   // checked, groups visited, each once.
   void references(hid_t set, hid_t type, std::uint64_t count, const std::string& where) {
-    if (!H5Tequal(type, H5T_STD_REF_OBJ)) fail(where, "references other than object references; never read");
+    if (H5Tequal(type, H5T_STD_REF_OBJ) <= 0) fail(where, "references other than object references; never read");
+    // Each level recurses (a cell of cells of …): as deep as the v4/v5 walk allows, no deeper.
+    struct Depth {
+      int& depth;
+      explicit Depth(int& d) : depth(++d) {}
+      ~Depth() { --depth; }
+    } nested(depth_);
+    if (depth_ > kMaxDepth) fail(where, "object references nested deeper than " + std::to_string(kMaxDepth));
     if (count > static_cast<std::uint64_t>(kMaxMat73References - references_)) {
       fail(where, "more than " + std::to_string(kMaxMat73References) + " object references in the file");
     }
@@ -508,6 +532,7 @@ class Mat73Storage {
   std::uint64_t file_size_;
   std::set<haddr_t> seen_;  // object header addresses checked
   int references_ = 0;
+  int depth_ = 0;  // references() levels open
   std::string error_;
 };
 
