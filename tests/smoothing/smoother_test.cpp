@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <functional>
+#include <thread>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/datasets/synthetic.hpp"
@@ -200,6 +201,79 @@ TEST(Smoother, ShortGapsAreBridgedAndLongOnesSplitTheTrial) {
   const SmoothingResult broken = smooth(trial, o, {n / 8});
   ASSERT_EQ(broken.segments.size(), 3u);
   EXPECT_EQ(broken.segments[1].first, n / 8);
+}
+
+// Equal entries, NaN where the other has NaN.
+bool same(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return a.rows() == b.rows() && a.cols() == b.cols() &&
+         (a.array() == b.array() || (a.array().isNaN() && b.array().isNaN())).all();
+}
+
+void expect_same(const SmoothingResult& a, const SmoothingResult& b, const std::string& name) {
+  EXPECT_EQ(a.summary.lambda, b.summary.lambda) << name;
+  EXPECT_EQ(a.summary.dof, b.summary.dof) << name;
+  EXPECT_EQ(a.summary.noise_sd, b.summary.noise_sd) << name;
+  EXPECT_EQ(a.support, b.support) << name;
+  EXPECT_TRUE(same(a.kinematics.t, b.kinematics.t)) << name;
+  for (size_t k = 0; k < 6; ++k) {
+    EXPECT_TRUE(same(a.kinematics.value[k], b.kinematics.value[k])) << name << ", order " << k;
+    EXPECT_TRUE(same(a.kinematics.sd[k], b.kinematics.sd[k])) << name << ", band of order " << k;
+  }
+}
+
+// smooth() keeps its buffers on the thread from one call to the next: a call after other
+// trials (other lengths, dimensions, gaps, boundaries, bands, resampling, pieces, a refused
+// trial) gives the result of the same call on a fresh thread, bit for bit.
+TEST(Smoother, ACallAfterOtherTrialsOnTheThreadGivesTheFreshThreadsResult) {
+  struct Case {
+    std::string name;
+    Trial trial;
+    SmoothingOptions options;
+  };
+  std::vector<Case> cases;
+  GenerateOptions g;
+  g.kind = "via";
+  g.rate_hz = 100;
+  g.noise_sd = 0.0005;
+  cases.push_back({"via, auto", generate(g).front().trial, {}});
+  g.dims = 3;
+  g.seed = 2;
+  cases.push_back({"3-D, bands, free ends", generate(g).front().trial, {}});
+  cases.back().options.bands = true;
+  cases.back().options.boundary = JaBoundary::free;
+  g.dims = 1;
+  g.rate_hz = 250;
+  cases.push_back({"1-D, fixed λ, resampled", generate(g).front().trial, {}});
+  cases.back().options.lambda = Lambda::fixed(30);
+  cases.back().options.resample_hz = 180;
+  g.kind = "recording";
+  g.dims = 2;
+  g.rate_hz = 200;
+  g.movements = 12;
+  Trial gaps = generate(g).front().trial;
+  for (Eigen::Index i = 300; i < 330; ++i) gaps.positions.row(i).setConstant(std::nan(""));
+  for (Eigen::Index i = 900; i < 1100; ++i) gaps.positions.row(i).setConstant(std::nan(""));
+  cases.push_back({"gaps bridged and split, bands", gaps, {}});
+  cases.back().options.bands = true;
+  cases.push_back({"in pieces", generate(g).front().trial, {}});
+  cases.back().options.selection_samples = 1200;
+  cases.back().options.piece_samples = 500;
+  Trial refused = cases.front().trial;
+  refused.positions.setConstant(std::nan(""));
+
+  std::vector<SmoothingResult> fresh(cases.size());
+  for (size_t i = 0; i < cases.size(); ++i) {
+    std::thread([&, i] { fresh[i] = smooth(cases[i].trial, cases[i].options); }).join();
+  }
+  std::thread([&] {
+    for (int round = 0; round < 2; ++round) {
+      for (size_t j = 0; j < cases.size(); ++j) {
+        const size_t i = round == 0 ? j : cases.size() - 1 - j;
+        expect_same(smooth(cases[i].trial, cases[i].options), fresh[i], cases[i].name);
+        EXPECT_THROW(smooth(refused, {}), InputError);
+      }
+    }
+  }).join();
 }
 
 TEST(Smoother, LongTrialsAreFittedInPiecesThatJoinToRounding) {

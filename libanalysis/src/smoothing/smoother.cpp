@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#include <optional>
 #include <tuple>
 
 #include "core/shapes.hpp"
@@ -20,6 +19,45 @@ Eigen::VectorXd resampling_grid(const Eigen::VectorXd& t, double rate_hz) {
   const double span = t(t.size() - 1) - t(0);
   const auto m = static_cast<Eigen::Index>(std::floor(span * rate_hz + 1e-9)) + 1;
   return Eigen::VectorXd::LinSpaced(m, t(0), t(0) + static_cast<double>(m - 1) / rate_hz);
+}
+
+// What smooth() keeps on its thread from one call to the next: the last system (whose buffers
+// the next system takes over) and the per-λ results the pieces are copied from. A fresh 4 KB
+// page costs a fault on its first write (microseconds on a VM, under the process's address-space
+// lock, so concurrent calls wait for each other's faults): without reuse a 250,000 × 2 smooth with
+// automatic λ touched ≈ 125 MB of fresh buffers besides its output (bench/RESULTS.md, "Per-thread
+// workspace"). Held until the thread ends; a system over kKeptKnots knots is not kept, so a thread
+// keeps at most ≈ 60 MB (d = 3).
+struct Workspace {
+  std::unique_ptr<detail::JaSystem> spare;
+  JaResult fit;    // ja_result of a piece at one λ
+  Kinematics at;   // kinematics_at_knots of a piece at a further λ
+  JaSpline spline; // with resampling: the piece's spline at that λ
+};
+
+constexpr Eigen::Index kKeptKnots = (Eigen::Index{1} << 18) + (Eigen::Index{1} << 16);
+
+Workspace& workspace() {
+  thread_local Workspace w;
+  return w;
+}
+
+// Gives `system` back to the thread's workspace (or frees it when too large to keep).
+void keep_spare(std::unique_ptr<detail::JaSystem> system) {
+  Workspace& w = workspace();
+  if (system && system->knots() <= kKeptKnots) {
+    w.spare = std::move(system);
+  } else {
+    w.spare.reset();
+  }
+}
+
+// Frees the workspace's per-λ results when they are larger than a kept system's.
+void trim_workspace() {
+  Workspace& w = workspace();
+  if (w.fit.kinematics.t.size() > kKeptKnots) w.fit = JaResult();
+  if (w.at.t.size() > kKeptKnots) w.at = Kinematics();
+  if (w.spline.knots.size() > kKeptKnots) w.spline = JaSpline();
 }
 
 }  // namespace
@@ -147,33 +185,35 @@ PieceTotals fit_piece(detail::JaSystem& system, const Eigen::VectorXd& t, const 
     int last = k;  // the orders sharing this λ: k … last
     while (last + 1 < 6 && lambda[static_cast<size_t>(last + 1)] == lambda[order]) ++last;
     system.solve(ja.lambda);
-    JaSpline spline;
-    Kinematics at;
+    Workspace& w = workspace();
+    const Kinematics* at = &w.at;
+    const JaSpline* spline = &w.spline;
     if (k == 0 || bands) {
       system.compute_marginals(bands);
-      JaResult fit = detail::ja_result(system, t, ja, resample);
+      detail::ja_result(system, t, ja, resample, w.fit);
       if (k == 0) {
         const double share = static_cast<double>(keep) / static_cast<double>(t.size());
-        totals.dof = fit.summary.dof * share;
-        totals.rss = fit.summary.rss * share;
-        totals.observed = static_cast<Eigen::Index>(std::llround(static_cast<double>(fit.summary.samples) * share));
+        totals.dof = w.fit.summary.dof * share;
+        totals.rss = w.fit.summary.rss * share;
+        totals.observed = static_cast<Eigen::Index>(std::llround(static_cast<double>(w.fit.summary.samples) * share));
       }
-      at = std::move(fit.kinematics);
-      spline = std::move(fit.spline);
+      at = &w.fit.kinematics;
+      spline = &w.fit.spline;
     } else {
-      at = detail::kinematics_at_knots(system, t, resample ? &spline : nullptr, resample ? 2 : last);
+      detail::kinematics_at_knots(system, t, w.at, resample ? &w.spline : nullptr, resample ? 2 : last, nullptr,
+                                  detail::EndPrecision::full);
     }
     if (resample) {
-      at = evaluate(spline, grid->segment(grid_first, grid_last - grid_first + 1));
+      const Kinematics on_grid = evaluate(*spline, grid->segment(grid_first, grid_last - grid_first + 1));
       for (int j = k; j <= last; ++j) {
-        out.value[static_cast<size_t>(j)].middleRows(grid_first, at.t.size()) = at.value[static_cast<size_t>(j)];
+        out.value[static_cast<size_t>(j)].middleRows(grid_first, on_grid.t.size()) = on_grid.value[static_cast<size_t>(j)];
       }
       continue;
     }
     for (int j = k; j <= last; ++j) {
       const auto o = static_cast<size_t>(j);
-      out.value[o].middleRows(out_row, keep) = at.value[o].middleRows(keep_first, keep);
-      if (bands) out.sd[o].middleRows(out_row, keep) = at.sd[o].middleRows(keep_first, keep);
+      out.value[o].middleRows(out_row, keep) = at->value[o].middleRows(keep_first, keep);
+      if (bands) out.sd[o].middleRows(out_row, keep) = at->sd[o].middleRows(keep_first, keep);
     }
   }
   return totals;
@@ -276,7 +316,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
       const Eigen::MatrixXd ys = whole ? Eigen::MatrixXd() : Eigen::MatrixXd(y.middleRows(selection_first, selection_n));
       const Eigen::VectorXd& tsel = whole ? t : ts;
       const Eigen::MatrixXd& ysel = whole ? y : ys;
-      selection = std::make_unique<detail::JaSystem>(tsel, ysel, ja.boundary, ja.start, ja.end);
+      selection = std::make_unique<detail::JaSystem>(tsel, ysel, ja.boundary, ja.start, ja.end, workspace().spare.get());
       if (options.lambda.is_fixed()) {
         s.lambda.fill(options.lambda.value);
         s.lambda_mode = "fixed";
@@ -291,7 +331,7 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
         s.lambda_mode = lambda_mode_name(choice.mode);
         if (!one_piece && options.bands && !(ja.noise_sd > 0)) ja.noise_sd = choice.noise_sd;
       }
-      if (!one_piece) selection.reset();
+      if (!one_piece) keep_spare(std::move(selection));
     }
     const bool resample = options.resample_hz > 0;
     Kinematics& out = result.kinematics;
@@ -320,14 +360,15 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
         const Eigen::Index fit_last = std::min(n - 1, core_last + margin);
         const Eigen::Index m = fit_last - fit_first + 1;
         const Eigen::Index first = g.first + fit_first;
-        std::optional<detail::JaSystem> own;
+        std::unique_ptr<detail::JaSystem> own;
         const Eigen::VectorXd tp = whole ? Eigen::VectorXd() : Eigen::VectorXd(t.segment(first, m));
         const Eigen::MatrixXd yp = whole ? Eigen::MatrixXd() : Eigen::MatrixXd(y.middleRows(first, m));
         const Eigen::VectorXd& tpiece = whole ? t : tp;
         detail::JaSystem* system = selection.get();
         if (!one_piece) {
-          own.emplace(tpiece, whole ? y : yp, ja.boundary, ja.start, ja.end);
-          system = &*own;
+          own = std::make_unique<detail::JaSystem>(tpiece, whole ? y : yp, ja.boundary, ja.start, ja.end,
+                                                   workspace().spare.get());
+          system = own.get();
         }
         // The samples this piece keeps, and in a resampled output the grid points between them
         // (up to the next piece's first sample).
@@ -340,12 +381,15 @@ SmoothingResult smooth(const Trial& trial, const SmoothingOptions& options, cons
         }
         const PieceTotals p = fit_piece(*system, tpiece, s.lambda, ja, options.bands, keep_first, keep_last,
                                         g.first + core, resample ? &grid : nullptr, grid_first, grid_last, out);
+        if (own) keep_spare(std::move(own));
         total.dof += p.dof;
         total.rss += p.rss;
         total.observed += p.observed;
         if (options.progress && n > options.selection_samples) options.progress("smoothing", g.first + core_last + 1, t.size());
       }
     }
+    if (selection) keep_spare(std::move(selection));
+    trim_workspace();
     s.dof = total.dof;
     const double dof_left = std::max(1.0, static_cast<double>(total.observed) - total.dof);
     s.noise_sd = options.noise_sd > 0 ? options.noise_sd : std::sqrt(total.rss / (static_cast<double>(d) * dof_left));
