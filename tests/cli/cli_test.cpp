@@ -209,7 +209,7 @@ TEST(Cli, H5pyReadsTheResultsFile) {
             "import h5py, json\n"
             "f = h5py.File('a.h5', 'r')\n"
             "assert f.attrs['format'] == 'motionkit', f.attrs['format']\n"
-            "assert int(f.attrs['format_version']) == 2\n"
+            "assert int(f.attrs['format_version']) == 3\n"
             "json.loads(f.attrs['config'])\n"
             "g = f['subjects/P%2F1/trials/t.1']\n"
             "assert g.attrs['name'] == 't.1' and f['subjects/P%2F1'].attrs['name'] == 'P/1'\n"

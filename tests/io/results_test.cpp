@@ -67,6 +67,72 @@ TEST(Results, RoundTripKeepsSamplesNamesUnitsAndMetadata) {
   EXPECT_EQ(contents.trials.size(), 3u);
 }
 
+TEST(Results, ChannelsAndEventsRoundTripAndAreNotStages) {
+  std::mt19937 rng(11);
+  TempDir dir;
+  const auto path = dir / "out.h5";
+  Trial trial = make_trial(rng, "S1", "t1", 2);
+  Channel pressure{"pressure", "device", {}, Eigen::VectorXd::LinSpaced(25, 0, 1023)};
+  pressure.values(3) = std::numeric_limits<double>::quiet_NaN();
+  Channel force{"Force/Fz", "N", Eigen::VectorXd::LinSpaced(97, 0.0, 0.24), Eigen::VectorXd::Random(97)};
+  trial.channels = {pressure, force};
+  trial.events = {{0.05, 0.0, "Foot Strike"}, {0.1, 0.04, "start, left"}};
+  {
+    ResultsWriter w(path, {"motionkit", "motionkit import in.c3d -o out.h5", "{}"});
+    w.write_trial(trial);
+    w.commit();
+  }
+  const ReadResult back = read_results(path, {});
+  ASSERT_TRUE(back.failures.empty()) << back.failures.front().message;
+  ASSERT_EQ(back.trials.size(), 1u);
+  const Trial& got = back.trials.front();
+  ASSERT_EQ(got.channels.size(), 2u);
+  for (const Channel& want : trial.channels) {
+    const Channel* c = got.channel(want.name);
+    ASSERT_NE(c, nullptr) << want.name;
+    EXPECT_EQ(c->unit, want.unit);
+    EXPECT_EQ(c->t, want.t);
+    ASSERT_EQ(c->values.size(), want.values.size());
+    EXPECT_TRUE((c->values.array() == want.values.array() || (c->values.array().isNaN() && want.values.array().isNaN())).all());
+  }
+  ASSERT_EQ(got.events.size(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(got.events[i].t, trial.events[i].t);
+    EXPECT_EQ(got.events[i].duration, trial.events[i].duration);
+    EXPECT_EQ(got.events[i].label, trial.events[i].label);
+  }
+  EXPECT_TRUE(inspect_results(path).trials.front().stages.empty());
+}
+
+TEST(Results, ChannelAndEventRulesAreNamed) {
+  std::mt19937 rng(12);
+  const Trial base = make_trial(rng, "S1", "t1", 2);
+  auto message = [](const Trial& t) {
+    try {
+      t.validate();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  Trial t = base;
+  t.channels = {{"p", "", {}, Eigen::VectorXd::Zero(24)}};
+  EXPECT_NE(message(t).find("channel 'p' has 24 values for 25 sample times"), std::string::npos) << message(t);
+  t.channels = {{"p", "", {}, Eigen::VectorXd::Zero(25)}, {"p", "", {}, Eigen::VectorXd::Zero(25)}};
+  EXPECT_NE(message(t).find("channel 'p' appears twice"), std::string::npos) << message(t);
+  t.channels = {{"a", "V", Eigen::Vector3d(0, 0.1, 0.1), Eigen::Vector3d::Zero()}};
+  EXPECT_NE(message(t).find("channel 'a': time 0.1 s at sample 2 does not increase"), std::string::npos) << message(t);
+  t.channels = {{"a", "V", {}, Eigen::VectorXd::Constant(25, std::numeric_limits<double>::infinity())}};
+  EXPECT_NE(message(t).find("channel 'a': value at sample 0 is infinite"), std::string::npos) << message(t);
+  t.channels.clear();
+  t.events = {{0.1, -1, "x"}};
+  EXPECT_NE(message(t).find("event 0 ('x'): duration -1 s"), std::string::npos) << message(t);
+  t.events = {{std::nan(""), 0, "x"}};
+  EXPECT_NE(message(t).find("event 0 ('x'): time nan s"), std::string::npos) << message(t);
+  t.events = {{0.1, 0, ""}};
+  EXPECT_NE(message(t).find("event 0 has an empty label"), std::string::npos) << message(t);
+}
+
 TEST(Results, NothingStandsUnderTheFinalNameWithoutCommit) {
   std::mt19937 rng(2);
   TempDir dir;

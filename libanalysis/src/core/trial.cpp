@@ -23,12 +23,20 @@ double Trial::duration() const { return t.size() < 2 ? 0.0 : t(t.size() - 1) - t
 
 std::string Trial::label() const { return subject + "/" + id; }
 
+const Channel* Trial::channel(const std::string& name) const {
+  for (const Channel& c : channels) {
+    if (c.name == name) return &c;
+  }
+  return nullptr;
+}
+
 Trial Trial::description() const {
   Trial d;
   d.subject = subject;
   d.id = id;
   d.unit = unit;
   d.metadata = metadata;
+  d.events = events;
   d.source_file = source_file;
   d.source_columns = source_columns;
   return d;
@@ -63,6 +71,33 @@ void Trial::validate() const {
              "finite or NaN (gap)");
       }
     }
+  }
+  for (size_t c = 0; c < channels.size(); ++c) {
+    const Channel& ch = channels[c];
+    const std::string name = "channel '" + ch.name + "'";
+    if (ch.name.empty()) fail("channel " + std::to_string(c) + " has an empty name");
+    for (size_t o = 0; o < c; ++o) {
+      if (channels[o].name == ch.name) fail(name + " appears twice; channel names must be unique");
+    }
+    const Eigen::Index times = ch.t.size() > 0 ? ch.t.size() : t.size();
+    if (ch.values.size() != times) {
+      fail(name + " has " + std::to_string(ch.values.size()) + " values for " + std::to_string(times) +
+           (ch.t.size() > 0 ? " of its own times" : " sample times"));
+    }
+    for (Eigen::Index i = 0; i < ch.t.size(); ++i) {
+      const std::string broken = check_time(i, ch.t(i), i > 0 ? ch.t(i - 1) : 0.0);
+      if (!broken.empty()) fail(name + ": " + broken);
+    }
+    for (Eigen::Index i = 0; i < ch.values.size(); ++i) {
+      if (std::isinf(ch.values(i))) fail(name + ": value at sample " + std::to_string(i) + " is infinite; values must be finite or NaN");
+    }
+  }
+  for (size_t e = 0; e < events.size(); ++e) {
+    const Event& ev = events[e];
+    const std::string name = "event " + std::to_string(e) + " ('" + ev.label + "')";
+    if (ev.label.empty()) fail("event " + std::to_string(e) + " has an empty label");
+    if (!std::isfinite(ev.t) || std::abs(ev.t) > kMaxTime) fail(name + ": time " + format_number(ev.t) + " s is not a finite time within ±" + format_number(kMaxTime) + " s");
+    if (!(ev.duration >= 0) || !std::isfinite(ev.duration)) fail(name + ": duration " + format_number(ev.duration) + " s; must be finite and ≥ 0");
   }
 }
 

@@ -61,7 +61,8 @@ bool object_facts(hid_t group, const char* name, ObjectFacts& facts) {
 }
 
 // What the layout (docs/hdf5-schema.md) puts at a place: the roles the walk checks.
-enum class Role { root, subjects, subject, trials, trial, t, raw, invalid, summary, other };
+// channel_data: a channel's values or t (float64 vectors).
+enum class Role { root, subjects, subject, trials, trial, t, raw, invalid, channels, channel, channel_data, summary, other };
 
 struct Link {
   std::string name;
@@ -98,8 +99,13 @@ class Walker {
                                                   "command_line", "config"};
     static const std::vector<std::string> named = {"name"};
     static const std::vector<std::string> trial = {"name", "unit", "source_file", "source_columns", "metadata_keys"};
+    static const std::vector<std::string> channel = {"name", "unit"};
     static const std::vector<std::string> none;
-    return role == Role::root ? root : role == Role::subject ? named : role == Role::trial ? trial : none;
+    return role == Role::root      ? root
+           : role == Role::subject ? named
+           : role == Role::trial   ? trial
+           : role == Role::channel ? channel
+                                   : none;
   }
 
   // Opens the file's bytes for the structures read from them, with the global heap objects
@@ -473,8 +479,9 @@ class Walker {
 
   void expect_kind(const std::string& where, H5O_type_t type, Role role) const {
     const bool wants_group = role == Role::subjects || role == Role::subject || role == Role::trials ||
-                             role == Role::trial || role == Role::summary;
-    const bool wants_dataset = role == Role::t || role == Role::raw || role == Role::invalid;
+                             role == Role::trial || role == Role::channels || role == Role::channel ||
+                             role == Role::summary;
+    const bool wants_dataset = role == Role::t || role == Role::raw || role == Role::invalid || role == Role::channel_data;
     if (wants_group && type != H5O_TYPE_GROUP) fail(where, "is a " + kind(type) + "; the layout needs a group here");
     if (wants_dataset && type != H5O_TYPE_DATASET) fail(where, "is a " + kind(type) + "; the layout needs a dataset here");
     if (type != H5O_TYPE_GROUP && type != H5O_TYPE_DATASET) fail(where, "is a " + kind(type) + "; only groups and datasets are read");
@@ -496,7 +503,13 @@ class Walker {
       case Role::subject: return name == "trials" ? Role::trials : Role::other;
       case Role::trials: return Role::trial;
       case Role::trial:
-        return name == "t" ? Role::t : name == "raw" ? Role::raw : name == "invalid" ? Role::invalid : Role::other;
+        return name == "t"          ? Role::t
+               : name == "raw"      ? Role::raw
+               : name == "invalid"  ? Role::invalid
+               : name == "channels" ? Role::channels
+                                    : Role::other;
+      case Role::channels: return Role::channel;
+      case Role::channel: return name == "values" || name == "t" ? Role::channel_data : Role::other;
       default: return Role::other;
     }
   }
@@ -600,11 +613,11 @@ class Walker {
         continue;
       }
       const auto [rank, cls] = dataset(handle, link.name, at);
-      if ((role_here == Role::t || role_here == Role::raw) && cls != H5T_FLOAT) {
+      if ((role_here == Role::t || role_here == Role::raw || role_here == Role::channel_data) && cls != H5T_FLOAT) {
         fail(at, class_name(cls) + "; " + link.name + " is float64");
       }
       if (role_here == Role::invalid && cls != H5T_INTEGER) fail(at, class_name(cls) + "; invalid is uint8");
-      if ((role_here == Role::t || role_here == Role::invalid) && rank != 1) {
+      if ((role_here == Role::t || role_here == Role::invalid || role_here == Role::channel_data) && rank != 1) {
         fail(at, "rank " + std::to_string(rank) + "; " + link.name + " is a vector");
       }
       if (role_here == Role::raw && rank < 1) fail(at, "rank 0; raw is N x d");

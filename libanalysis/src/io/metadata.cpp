@@ -105,4 +105,21 @@ SheetMatch apply_trial_sheet(const TrialSheet& sheet, std::vector<Trial>& trials
   return match;
 }
 
+Table events_table(const std::vector<Event>& events) {
+  Table table;
+  table.add_column("t", events, [](const Event& e) { return e.t; });
+  table.add_column("duration", events, [](const Event& e) { return e.duration; });
+  table.add_column("label", events, [](const Event& e) { return e.label; });
+  return table;
+}
+
+std::vector<Event> events_from_table(const Table& table) {
+  const std::vector<double> t = table.numbers("t"), duration = table.numbers("duration");
+  const std::vector<std::string>& label = table.strings("label");
+  std::vector<Event> events(t.size());
+  for (size_t i = 0; i < t.size(); ++i) events[i] = {t[i], duration[i], label[i]};
+  return events;
+}
+
 }  // namespace motionkit
+

@@ -6,6 +6,7 @@
 #include "hdf5_handle.hpp"
 #include "hdf5_untrusted.hpp"
 #include "motionkit/core/error.hpp"
+#include "motionkit/io/metadata.hpp"
 #include "motionkit/io/names.hpp"
 #include "results_file.hpp"
 #include "text.hpp"
@@ -172,6 +173,31 @@ ReadResult ResultsReader::trials(const ReadOptions& options, size_t first, size_
           else
             trial.metadata[key] = detail::read_string_attribute(group.get(), key);
         }
+        if (H5Lexists(group.get(), "channels", H5P_DEFAULT) > 0) {
+          Hdf5Handle channels(H5Gopen2(group.get(), "channels", H5P_DEFAULT), H5Gclose);
+          if (!channels.valid()) throw InputError(where + "/channels: not a group");
+          for (const std::string& link : detail::child_links(channels.get())) {
+            const std::string at = where + "/channels/" + link;
+            Hdf5Handle g(H5Gopen2(channels.get(), link.c_str(), H5P_DEFAULT), H5Gclose);
+            if (!g.valid()) throw InputError(at + ": not a group");
+            Channel c;
+            c.name = detail::read_string_attribute(g.get(), "name");
+            if (c.name.empty()) c.name = unescape_link_name(link);
+            c.unit = detail::read_string_attribute(g.get(), "unit");
+            const Eigen::MatrixXd values = detail::read_matrix(g.get(), "values", at);
+            if (values.cols() != 1) throw InputError(at + "/values: must be one column");
+            c.values = values.col(0);
+            if (H5Lexists(g.get(), "t", H5P_DEFAULT) > 0) {
+              const Eigen::MatrixXd ct = detail::read_matrix(g.get(), "t", at);
+              if (ct.cols() != 1) throw InputError(at + "/t: must be one column");
+              c.t = ct.col(0);
+            }
+            trial.channels.push_back(std::move(c));
+          }
+        }
+        if (H5Lexists(group.get(), "events", H5P_DEFAULT) > 0) {
+          trial.events = events_from_table(detail::read_compound(group.get(), "events", where + "/events"));
+        }
         trials.push_back(std::move(trial));
       } catch (const Error& e) {
         result.failures.push_back({label, subject_name, unescape_link_name(trial_link), e.what()});
@@ -281,7 +307,9 @@ ResultsContents ResultsReader::contents() const {
       }
       TrialContents entry{unescape_link_name(subject_link), unescape_link_name(trial_link), {}};
       for (const auto& child : detail::child_links(group.get())) {
-        if (child != "t" && child != "raw" && child != "invalid") entry.stages.push_back(child);
+        if (child != "t" && child != "raw" && child != "invalid" && child != "channels" && child != "events") {
+          entry.stages.push_back(child);
+        }
       }
       contents.trials.push_back(std::move(entry));
     }

@@ -154,6 +154,16 @@ void ResultsWriter::write_trial(const Trial& trial) {
       keys.push_back(key);
     }
     write_attribute(group.get(), "metadata_keys", keys);
+    if (!trial.channels.empty()) {
+      Hdf5Handle channels = open_or_create_group(group.get(), "channels");
+      for (const Channel& c : trial.channels) {
+        Hdf5Handle g = open_or_create_group(channels.get(), escape_link_name(c.name), c.name);
+        write_dataset(g.get(), "values", c.values, true);
+        if (c.t.size() > 0) write_dataset(g.get(), "t", c.t, true);
+        write_attribute(g.get(), "unit", c.unit);
+      }
+    }
+    if (!trial.events.empty()) write_compound(group.get(), "events", events_table(trial.events));
   });
 }
 

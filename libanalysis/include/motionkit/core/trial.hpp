@@ -13,6 +13,23 @@ namespace motionkit {
 // A metadata value: a number or a string.
 using MetaValue = std::variant<double, std::string>;
 
+// A signal recorded beside the positions: pen pressure or pen status, a force plate, EMG, a
+// robot's torque (docs/formats.md says which reader keeps which). Its samples are at the
+// trial's times (t empty) or at its own (an analog channel at its own rate).
+struct Channel {
+  std::string name;        // unique within the trial, non-empty
+  std::string unit;        // e.g. "N", "V", "device"; "" = dimensionless
+  Eigen::VectorXd t;       // s, strictly increasing; empty = the trial's t
+  Eigen::VectorXd values;  // one per time; NaN = missing, ±inf refused
+};
+
+// Something that happened during the trial: a C3D EVENT, a row of a BIDS events.tsv.
+struct Event {
+  double t = 0.0;         // s, on the trial's clock (the same origin as Trial::t)
+  double duration = 0.0;  // s, ≥ 0 (0 = an instant)
+  std::string label;      // non-empty, e.g. "Foot Strike", "start"
+};
+
 // One trial of one subject.
 //
 // Rules (checked by validate()):
@@ -22,7 +39,10 @@ using MetaValue = std::variant<double, std::string>;
 //  - positions is N × d with d ∈ {1, 2, 3};
 //  - a position entry is finite or NaN; NaN marks a gap (missing sample) and is kept as is,
 //    never dropped; ±inf is refused;
-//  - invalid is empty or has N entries (0 or 1).
+//  - invalid is empty or has N entries (0 or 1);
+//  - channels have distinct non-empty names and as many values as times (their own, or N),
+//    their own times strictly increasing and finite, values finite or NaN;
+//  - events have finite times, finite durations ≥ 0 and non-empty labels.
 struct Trial {
   std::string subject = "subject";
   std::string id;
@@ -34,6 +54,8 @@ struct Trial {
   // quality step treats such samples as gaps (quality/quality.hpp); positions keep the values read.
   std::vector<std::uint8_t> invalid;
   std::map<std::string, MetaValue> metadata;
+  std::vector<Channel> channels;  // signals beside the positions (none for most formats)
+  std::vector<Event> events;      // in time order as read
   std::string source_file;     // where the samples came from
   std::string source_columns;  // which columns / markers / variables, e.g. "t=globalTime,x=indexXraw"
 
@@ -50,8 +72,11 @@ struct Trial {
   void validate() const;
   // "<subject>/<id>", how messages name the trial.
   std::string label() const;
-  // The trial without its samples (t, positions and invalid empty): subject, id, unit,
-  // metadata and source, for a derived trial (a cleaned copy, a window, a resampled grid).
+  // The channel named `name`, or nullptr.
+  const Channel* channel(const std::string& name) const;
+  // The trial without its samples (t, positions, invalid and channels empty): subject, id,
+  // unit, metadata, events and source, for a derived trial (a cleaned copy, a window, a
+  // resampled grid).
   Trial description() const;
 };
 

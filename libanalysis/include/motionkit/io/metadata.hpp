@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "motionkit/core/table.hpp"
 #include "motionkit/core/trial.hpp"
 
 namespace motionkit {
@@ -44,5 +45,10 @@ struct SheetMatch {
 
 // Copies each row's values into the metadata of the trials it matches.
 SheetMatch apply_trial_sheet(const TrialSheet& sheet, std::vector<Trial>& trials);
+
+// A trial's events as the `events` table of docs/hdf5-schema.md (t, duration in s; label),
+// and back (InputError naming the column when one is missing or of the wrong kind).
+Table events_table(const std::vector<Event>& events);
+std::vector<Event> events_from_table(const Table& table);
 
 }  // namespace motionkit

@@ -19,7 +19,7 @@
 
 namespace motionkit {
 
-inline constexpr int kResultsFormatVersion = 2;  // 2: quality/, smooth/support and segments, /summary/trials, invalid (version 1 files are read as well)
+inline constexpr int kResultsFormatVersion = 3;  // 3: channels/, events; 2: quality/, smooth/support and segments, /summary/trials, invalid (earlier files are read as well)
 
 // Root attributes of a results file.
 struct ResultsHeader {
