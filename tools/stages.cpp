@@ -354,7 +354,8 @@ void write_prepared(ResultsWriter& writer, const Trial& trial, const Analysed& a
                              {{"rejected_short", MetaValue(static_cast<double>(r.segmented->rejected_short))},
                               {"rejected_small", MetaValue(static_cast<double>(r.segmented->rejected_small))},
                               {"merged", MetaValue(static_cast<double>(r.segmented->merged))},
-                              {"rejected_held", MetaValue(static_cast<double>(r.segmented->rejected_held))}});
+                              {"rejected_held", MetaValue(static_cast<double>(r.segmented->rejected_held))},
+                              {"rejected_unsupported", MetaValue(static_cast<double>(r.segmented->rejected_unsupported))}});
   } else {
     writer.copy_trial_object(input, trial, "movements");
   }

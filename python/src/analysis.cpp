@@ -249,6 +249,7 @@ py::dict pipeline_to_python(PipelineResult&& r, Eigen::Index dims, Until until) 
     counts["rejected_small"] = r.segmented->rejected_small;
     counts["merged"] = r.segmented->merged;
     counts["rejected_held"] = r.segmented->rejected_held;
+    counts["rejected_unsupported"] = r.segmented->rejected_unsupported;
     out["segmentation"] = counts;
   }
   out["warnings"] = r.warnings;

@@ -132,6 +132,52 @@ TEST(Segmentation, TrialWindowFromOptions) {
   EXPECT_THROW(segment(exact(g), s), InputError);
 }
 
+// Given windows are the movements, described from the trajectory as the other rules' are:
+// amplitude between the positions at the window's ends, the peak speed inside it.
+TEST(Segmentation, GivenWindowsAreTheMovements) {
+  GenerateOptions o;
+  o.kind = "recording";
+  o.movements = 3;
+  const GeneratedTrial g = generate(o).front();
+  const Kinematics k = exact(g);
+  SegmentOptions s;
+  s.method = "windows";
+  s.windows_label = "pen";
+  for (auto it = g.movements.rbegin(); it != g.movements.rend(); ++it) s.windows.emplace_back(it->onset_t, it->offset_t);
+  s.windows.emplace_back(k.t(k.t.size() - 1) + 1, k.t(k.t.size() - 1) + 2);  // after the recording
+  const SegmentationResult r = segment(k, s);
+  ASSERT_EQ(r.movements.size(), g.movements.size());
+  EXPECT_EQ(r.rejected_unsupported, 1);
+  for (size_t i = 0; i < g.movements.size(); ++i) {
+    const Movement& m = r.movements[i];
+    EXPECT_EQ(m.index, static_cast<int>(i));
+    EXPECT_EQ(m.method, "pen");
+    EXPECT_EQ(m.onset_t, g.movements[i].onset_t);
+    EXPECT_EQ(m.offset_t, g.movements[i].offset_t);
+    EXPECT_NEAR(m.amplitude, g.movements[i].amplitude, 1e-6 * g.movements[i].amplitude);
+    EXPECT_FALSE(m.truncated);
+  }
+  // A window reaching beyond the recording is cut to it and marked truncated.
+  s.windows = {{k.t(0) - 1, g.movements[0].offset_t}};
+  const Movement cut = segment(k, s).movements.at(0);
+  EXPECT_EQ(cut.onset_t, k.t(0));
+  EXPECT_TRUE(cut.truncated);
+  s.windows = {{0.5, 0.5}};
+  EXPECT_THROW(
+      {
+        try {
+          s.validate();
+        } catch (const OptionError& e) {
+          EXPECT_STREQ(e.what(), "windows[0] = [0.5, 0.5] s: onset and offset must be finite with onset < offset");
+          throw;
+        }
+      },
+      OptionError);
+  s.method = "speed";
+  s.windows = {{0.1, 0.5}};
+  EXPECT_THROW(s.validate(), OptionError);
+}
+
 TEST(Segmentation, OptionsNameTheFieldAndRule) {
   auto message = [](SegmentOptions o) {
     try {
@@ -146,7 +192,7 @@ TEST(Segmentation, OptionsNameTheFieldAndRule) {
   EXPECT_EQ(message(o), "threshold = 1.5: must be in (0, 1)");
   o = SegmentOptions{};
   o.method = "peaks";
-  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc or trial");
+  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc, trial or windows");
   o = SegmentOptions{};
   o.min_rest = -1;
   EXPECT_EQ(message(o), "min-rest = -1: must be ≥ 0 s");

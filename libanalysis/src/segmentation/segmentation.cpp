@@ -11,8 +11,8 @@
 namespace motionkit {
 
 void SegmentOptions::validate() const {
-  if (method != "speed" && method != "macc" && method != "trial") {
-    throw OptionError("method = '" + method + "': must be speed, macc or trial");
+  if (method != "speed" && method != "macc" && method != "trial" && method != "windows") {
+    throw OptionError("method = '" + method + "': must be speed, macc, trial or windows");
   }
   if (!(threshold > 0 && threshold < 1)) throw OptionError("threshold = " + format_number(threshold) + ": must be in (0, 1)");
   if (!(hysteresis >= 0 && hysteresis < 1)) {
@@ -30,6 +30,17 @@ void SegmentOptions::validate() const {
   }
   if (!(max_deviation > 0 && max_deviation < M_PI)) {
     throw OptionError("max-deviation = " + format_number(max_deviation) + ": must be in (0, π) rad");
+  }
+  for (size_t i = 0; i < windows.size(); ++i) {
+    const auto [a, b] = windows[i];
+    if (!std::isfinite(a) || !std::isfinite(b) || !(a < b)) {
+      throw OptionError("windows[" + std::to_string(i) + "] = [" + format_number(a) + ", " + format_number(b) +
+                        "] s: onset and offset must be finite with onset < offset");
+    }
+  }
+  if (method != "windows" && !windows.empty()) {
+    throw OptionError("windows: " + std::to_string(windows.size()) + " given with method '" + method +
+                      "'; they are used by method windows only");
   }
   if (!std::isnan(window_start) && !std::isnan(window_stop) && !(window_start < window_stop)) {
     throw OptionError("trial window [" + format_number(window_start) + ", " + format_number(window_stop) +
@@ -243,6 +254,25 @@ SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
                        "] s holds no stretch the data support");
     }
     result.movements.push_back(describe(k, speed, a, b, a > start || b < stop, "trial"));
+    return result;
+  }
+  if (o.method == "windows") {
+    std::vector<std::pair<double, double>> windows = o.windows;
+    std::sort(windows.begin(), windows.end());
+    for (const auto& [start, stop] : windows) {
+      double best = 0, a = 0, b = 0;
+      for (const auto& [first, last] : runs) {
+        const double lo = std::max(start, k.t(first)), hi = std::min(stop, k.t(last));
+        if (hi - lo > best) best = hi - lo, a = lo, b = hi;
+      }
+      if (!(best > 0)) {
+        ++result.rejected_unsupported;
+        continue;
+      }
+      Movement m = describe(k, speed, a, b, a > start || b < stop, o.windows_label);
+      m.index = static_cast<int>(result.movements.size());
+      result.movements.push_back(std::move(m));
+    }
     return result;
   }
   for (const auto& [first, last] : runs) {

@@ -1,7 +1,8 @@
 #pragma once
 // Movement segmentation of a smoothed trajectory (docs/segmentation.md): where each movement
-// starts and ends. Three rules: speed threshold relative to each movement's peak speed; the
-// MACC onset rule of paper 001 §4.2; or the whole trial / a metadata window.
+// starts and ends. Four rules: speed threshold relative to each movement's peak speed; the
+// MACC onset rule of paper 001 §4.2; the whole trial / a metadata window; or windows given
+// (pen strokes, event pairs, movements found elsewhere).
 
 #include <limits>
 #include <string>
@@ -15,7 +16,7 @@
 namespace motionkit {
 
 struct SegmentOptions {
-  std::string method = "speed";  // speed | macc | trial
+  std::string method = "speed";  // speed | macc | trial | windows
   // speed, macc: onset and offset where the speed crosses threshold × the movement's peak speed.
   double threshold = 0.05;       // fraction of peak speed, in (0, 1)
   // Two movements are split only when the speed between them falls below
@@ -29,6 +30,11 @@ struct SegmentOptions {
   // trial: the window [window_start, window_stop] in s (NaN = the trial's first/last time).
   double window_start = std::numeric_limits<double>::quiet_NaN();
   double window_stop = std::numeric_limits<double>::quiet_NaN();
+  // windows: each [onset, offset] (s, onset < offset, finite) is one movement, in time order
+  // after sorting; a window is cut to the stretch of supported trajectory it overlaps most
+  // (truncated when cut), and one that overlaps none is counted in rejected_unsupported.
+  std::vector<std::pair<double, double>> windows;
+  std::string windows_label = "windows";  // the movements' `method`, e.g. "pen", "events"
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
@@ -53,6 +59,7 @@ struct SegmentationResult {
   int rejected_small = 0;     // candidates with amplitude and path length below min_amplitude
   int merged = 0;             // candidates merged into a neighbour (touching it, or the rest between too short or shallow)
   int rejected_held = 0;      // candidates inside a hold of an event-driven recording
+  int rejected_unsupported = 0;  // windows (method windows) over no supported trajectory
 };
 
 // `options` with its lengths given in metres (min_peak_speed in m/s, min_amplitude in m)
