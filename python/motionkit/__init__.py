@@ -17,7 +17,7 @@ import numpy as np
 
 from . import _motionkit
 from ._motionkit import Error, InputError, IoError, OptionError, Trial
-from ._tables import to_frame
+from ._tables import summary_integers, to_frame
 
 __version__ = _motionkit.__version__
 
@@ -229,7 +229,9 @@ class Results:
         raise KeyError(f"{self.path}: no trial {subject}/{id}")
 
     def table(self, path="summary/movements"):
-        return to_frame(_motionkit._read_table(self.path, path))
+        """The table at `path` (e.g. "summary/movements", "summary/trials") as a DataFrame;
+        the /summary count and flag columns as nullable Int64 (float64 with NaN in the file)."""
+        return summary_integers(path, to_frame(_motionkit._read_table(self.path, path)))
 
     def subject_table(self, subject, relative="fitts"):
         return to_frame(_motionkit._read_subject_table(self.path, subject, relative))
@@ -275,7 +277,7 @@ def _describe(defaults):
     return "\n".join(f"        {k} = {v!r}" for k, v in defaults.items())
 
 
-def analyse(trial, **options):
+def analyse(trial, *, movements=None, smoothed=None, **options):
     """Analyse one trial: data quality step, smoothing, segmentation, the minimum-jerk, MACC
     and submovement fits of every movement and its invariants (motionkit/pipeline.hpp).
 
@@ -296,62 +298,109 @@ def analyse(trial, **options):
         min_submovement_fraction, threads;
       invariants: middle_fraction, invariants_ends, invariants_lambda, lambda_factor,
         metrics_smoothing.
+    smoothed: a trajectory computed elsewhere instead of the pipeline's smoothing — a Smoothed
+      (smooth(trial, ...)) or a dict of arrays t (s) and position … crackle (N × d, the
+      trial's unit / s^k), on any time grid; the data quality step still runs for the samples
+      the fits see.
+    movements: movements found elsewhere instead of the segmentation — a DataFrame with
+      onset_t and offset_t columns (s; e.g. segment()'s, or a hand-made table) or a sequence
+      of (onset_t, offset_t) pairs; each window is described from the trajectory (peak speed,
+      amplitude, path length; method "given"), cut to the supported stretch it overlaps most,
+      and a window over none is counted in ``segmentation["rejected_unsupported"]``.
 
     Returns an Analysis. Raises OptionError for an unknown or bad option, InputError for data
     a stage cannot use.
 
     Defaults:
 """
-    return _stages(trial, options, "all")
+    return _stages(trial, options, "all", movements, smoothed)
 
 
-def _stages(trial, options, until):
+def _windows(movements):
+    """[(onset_t, offset_t), ...] from a movements DataFrame (its onset_t and offset_t columns)
+    or a sequence of pairs."""
+    if movements is None:
+        return None
+    if hasattr(movements, "columns"):
+        missing = {"onset_t", "offset_t"} - set(movements.columns)
+        if missing:
+            raise OptionError(f"movements: the table has no column {', '.join(sorted(missing))}; "
+                              "it needs onset_t and offset_t (s)")
+        pairs = zip(movements["onset_t"], movements["offset_t"])
+    else:
+        pairs = movements
+    out = []
+    for i, pair in enumerate(pairs):
+        try:
+            onset, offset = (float(v) for v in pair)
+        except (TypeError, ValueError):
+            raise OptionError(f"movements[{i}] = {pair!r}: must be a pair (onset_t, offset_t) of numbers (s)") from None
+        out.append((onset, offset))
+    return out
+
+
+def _trajectory(smoothed):
+    """The arrays of a Smoothed (or a dict with t and position … crackle) for the library."""
+    if smoothed is None:
+        return None
+    if isinstance(smoothed, Smoothed):
+        return {name: getattr(smoothed, name) for name in ("t",) + _DERIVATIVES}
+    if isinstance(smoothed, dict):
+        return smoothed
+    raise OptionError(f"smoothed = {type(smoothed).__name__}: must be a Smoothed (smooth()) or a dict of arrays "
+                      "t, position … crackle")
+
+
+def _stages(trial, options, until, movements=None, smoothed=None):
     if not isinstance(trial, Trial):
         raise TypeError("a Trial is needed (see read() and from_arrays())")
     options["sampling"] = _sampling(trial, options.get("sampling", "auto"))
-    return Analysis(_motionkit._analyse(trial, options, until))
+    return Analysis(_motionkit._analyse(trial, options, until, _windows(movements), _trajectory(smoothed)))
 
 
-def segment(trial, **options):
+def segment(trial, *, smoothed=None, **options):
     """The trial's movements (a DataFrame: index, onset_t, offset_t, peak_speed_t, peak_speed,
     amplitude, path_length, duration, method, truncated; s and the trial's unit) after the data
     quality step and the movement-analysis smoothing. Keywords as analyse()'s; the rejected and
-    merged candidates are in the frame's ``attrs["segmentation"]``."""
-    a = _stages(trial, options, "segment")
+    merged candidates are in the frame's ``attrs["segmentation"]``.
+    smoothed: as for analyse()."""
+    a = _stages(trial, options, "segment", smoothed=smoothed)
     a.movements.attrs["segmentation"] = a.segmentation
     return a.movements
 
 
-def fit(trial, **options):
+def fit(trial, *, movements=None, smoothed=None, **options):
     """Smoothing, segmentation and the model fits of every movement (``models``: any of
     "minjerk", "macc", "submovements"; all by default): an Analysis with movements, minjerk,
-    macc and submovements (no invariants). Keywords as analyse()'s."""
-    return _stages(trial, options, "fit")
+    macc and submovements (no invariants). Keywords as analyse()'s, movements and smoothed
+    too."""
+    return _stages(trial, options, "fit", movements, smoothed)
 
 
-def fit_minimum_jerk(trial, **options):
+def fit_minimum_jerk(trial, *, movements=None, smoothed=None, **options):
     """The minimum-jerk fit of each movement (docs/fitting.md): a DataFrame of the fits/minjerk
     columns (t0, T, their SEs, start and end positions, rmse, r2, valid, reason, …). Keywords as
-    analyse()'s."""
-    return fit(trial, **options, models=["minjerk"]).minjerk
+    analyse()'s, movements and smoothed too."""
+    return fit(trial, movements=movements, smoothed=smoothed, **options, models=["minjerk"]).minjerk
 
 
-def fit_macc(trial, **options):
+def fit_macc(trial, *, movements=None, smoothed=None, **options):
     """The MACC fit of each movement (fits/macc columns: L, T, t0, u_max, u_norm, t1, t2, c0,
-    vmax_pred, …, r2, valid). Keywords as analyse()'s."""
-    return fit(trial, **options, models=["macc"]).macc
+    vmax_pred, …, r2, valid). Keywords as analyse()'s, movements and smoothed too."""
+    return fit(trial, movements=movements, smoothed=smoothed, **options, models=["macc"]).macc
 
 
-def fit_submovements(trial, **options):
+def fit_submovements(trial, *, movements=None, smoothed=None, **options):
     """The submovement decomposition of each movement (fits/submovements: one row per
-    submovement, with K chosen by BIC). Keywords as analyse()'s."""
-    return fit(trial, **options, models=["submovements"]).submovements
+    submovement, with K chosen by BIC). Keywords as analyse()'s, movements and smoothed too."""
+    return fit(trial, movements=movements, smoothed=smoothed, **options, models=["submovements"]).submovements
 
 
-def invariants(trial, **options):
+def invariants(trial, *, movements=None, smoothed=None, **options):
     """Each movement's constants of motion and duration predictions, SPARC and LDLJ
-    (docs/invariants.md; the invariants columns). Keywords as analyse()'s."""
-    return analyse(trial, **options).invariants
+    (docs/invariants.md; the invariants columns). Keywords as analyse()'s, movements and
+    smoothed too."""
+    return analyse(trial, movements=movements, smoothed=smoothed, **options).invariants
 
 
 def _as_trials(data):

@@ -356,6 +356,32 @@ std::vector<FittsMovement> fitts_movements_from(const py::dict& columns, const s
   return out;
 }
 
+// A trajectory from Python ({"t": [N], "position": N × d, … "crackle"}; jerk, snap and crackle
+// may be missing or None). Throws InputError naming the array whose shape does not fit.
+Kinematics kinematics_from_python(const py::dict& arrays, Eigen::Index dims) {
+  static const char* names[6] = {"position", "velocity", "acceleration", "jerk", "snap", "crackle"};
+  if (!arrays.contains("t")) throw InputError("smoothed: no array 't' (times, s)");
+  Kinematics k;
+  k.t = to_vector(arrays["t"].cast<py::array>(), "t");
+  for (size_t order = 0; order < 6; ++order) {
+    if (!arrays.contains(names[order]) || arrays[names[order]].is_none()) {
+      if (order < 3) throw InputError(std::string("smoothed: no array '") + names[order] + "'; segmentation needs position, velocity and acceleration");
+      continue;
+    }
+    k.value[order] = to_matrix(arrays[names[order]].cast<py::array>(), names[order]);
+    if (k.value[order].rows() != k.t.size() || k.value[order].cols() != dims) {
+      throw InputError(std::string("smoothed: ") + names[order] + " is " + std::to_string(k.value[order].rows()) + " × " +
+                       std::to_string(k.value[order].cols()) + "; must be " + std::to_string(k.t.size()) +
+                       " (the times) × " + std::to_string(dims) + " (the trial's coordinates)");
+    }
+  }
+  for (Eigen::Index i = 1; i < k.t.size(); ++i) {
+    if (!(k.t(i) > k.t(i - 1))) throw InputError("smoothed: t is not strictly increasing at sample " + std::to_string(i));
+  }
+  if (k.t.size() < 2) throw InputError("smoothed: needs at least 2 samples");
+  return k;
+}
+
 }  // namespace
 
 void bind_analysis(py::module_& m) {
@@ -386,27 +412,40 @@ void bind_analysis(py::module_& m) {
       py::arg("trial"), py::arg("options"));
   m.def(
       "_analyse",
-      [](const Trial& given, const py::dict& kw, const std::string& until_text) {
+      [](const Trial& given, const py::dict& kw, const std::string& until_text, const py::object& windows,
+         const py::object& trajectory) {
         const Until until = parse_until(until_text);
         PipelineOptions o;
         apply(o, kw, pipeline_fields(), "analyse");
         const Trial trial = given;
         o.segmentation = segmentation_for_trial(o.segmentation, trial);
+        if (until == Until::all && !o.fits.wants("minjerk")) o.fits.models.push_back("minjerk");
+        o.validate();
         PipelineResult r;
+        // Movements found elsewhere: segmentation by the given windows.
+        PipelineOptions segmentation = o;
+        if (!windows.is_none()) {
+          segmentation.segmentation.method = "windows";
+          segmentation.segmentation.windows = windows.cast<std::vector<std::pair<double, double>>>();
+          segmentation.segmentation.windows_label = "given";
+          segmentation.segmentation.validate();
+        }
+        if (!trajectory.is_none()) r.given = kinematics_from_python(trajectory.cast<py::dict>(), trial.dims());
         {
           py::gil_scoped_release release;
-          if (until == Until::all) {
-            analyse_trial(trial, o, r);
-          } else {
-            o.validate();
+          if (trajectory.is_none()) {
             smooth_stage(trial, o, r);
-            segment_stage(trial, o, r);
-            if (until == Until::fit) fit_stage(trial, o, r);
+          } else {
+            r.checked = check_recording(trial, o.quality);
           }
+          segment_stage(trial, segmentation, r);
+          if (until != Until::segment) fit_stage(trial, o, r);
+          if (until == Until::all) invariants_stage(trial, o, r);
         }
         return pipeline_to_python(std::move(r), trial.dims(), until);
       },
-      py::arg("trial"), py::arg("options"), py::arg("until") = "all");
+      py::arg("trial"), py::arg("options"), py::arg("until") = "all", py::arg("windows") = py::none(),
+      py::arg("trajectory") = py::none());
   m.def(
       "_fitts_movements",
       [](const std::vector<Trial>& trials, const std::vector<std::string>& sampling, const py::dict& kw,

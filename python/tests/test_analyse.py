@@ -103,3 +103,81 @@ def test_stages_alone_equal_the_pipeline(study):
     assert fitted.minjerk is None and fitted.invariants is None and fitted.macc is not None
     with pytest.raises(mk.OptionError, match="until = 'everything'"):
         mk._motionkit._analyse(trial, {}, "everything")
+
+
+def test_summary_counts_are_integers(study):
+    # Every /summary/movements column that comes from an int64 column of a per-trial table is
+    # Int64 and holds that column's values, the trial counts too.
+    csv, results = study
+    summary = results.table("summary/movements")
+    trial = mk.read(csv)[0]
+    rows = summary[summary["trial"] == trial.id].reset_index(drop=True)
+    sources = {"": results.trial_table(trial, "movements"), "minjerk_": results.trial_table(trial, "fits/minjerk"),
+               "macc_": results.trial_table(trial, "fits/macc")}
+    checked = 0
+    for prefix, table in sources.items():
+        for column in table.columns:
+            name = "movement" if (prefix, column) == ("", "index") else prefix + column
+            if table[column].dtype != np.int64 or name not in rows.columns:
+                continue
+            assert str(rows[name].dtype) == "Int64", name
+            assert list(rows[name]) == list(table[column]), name
+            checked += 1
+    assert checked >= 10
+    assert str(summary["submovements_K"].dtype) == "Int64"
+    trials = results.table("summary/trials")
+    for name in ("failed", "samples", "missing", "segments", "movements"):
+        assert str(trials[name].dtype) == "Int64", name
+    assert list(trials["samples"]) == [t.samples for t in mk.read(csv)]
+    subjects = results.table("summary/subjects")
+    assert str(subjects["trials"].dtype) == "Int64" and int(subjects["trials"].sum()) == 3
+    assert subjects["median_minjerk_T"].dtype == np.float64
+
+
+def test_movements_found_elsewhere_are_fitted_as_the_segmentation_s(study):
+    # The segmentation's own windows, given back: the same movements (method "given") and the
+    # same fits, bit for bit.
+    csv, _ = study
+    trial = mk.read(csv)[2]
+    own = mk.fit(trial, models=["minjerk", "macc"])
+    given = mk.fit(trial, movements=own.movements, models=["minjerk", "macc"])
+    assert list(given.movements["method"]) == ["given"] * len(own.movements)
+    pd.testing.assert_frame_equal(given.movements.drop(columns="method"), own.movements.drop(columns="method"),
+                                  check_exact=True)
+    pd.testing.assert_frame_equal(given.minjerk, own.minjerk, check_exact=True)
+    pd.testing.assert_frame_equal(given.macc, own.macc, check_exact=True)
+    # Pairs in any order; a window after the recording is counted, not fitted.
+    m = own.movements
+    end = float(trial.t[-1])
+    pairs = [(end + 1, end + 2)] + list(zip(m["onset_t"], m["offset_t"]))[::-1]
+    fits = mk.fit_minimum_jerk(trial, movements=pairs)
+    pd.testing.assert_frame_equal(fits, own.minjerk, check_exact=True)
+    assert mk.fit(trial, movements=pairs).segmentation["rejected_unsupported"] == 1
+    with pytest.raises(mk.OptionError, match="movements: the table has no column offset_t"):
+        mk.fit(trial, movements=m.drop(columns="offset_t"))
+    with pytest.raises(mk.OptionError, match=r"movements\[0\] = 'ab': must be a pair"):
+        mk.fit(trial, movements=["ab"])
+    with pytest.raises(mk.OptionError, match=r"windows\[0\] = \[0.5, 0.2\] s: onset and offset"):
+        mk.fit(trial, movements=[(0.5, 0.2)])
+
+
+def test_a_trajectory_smoothed_elsewhere_is_segmented_and_fitted(study):
+    # smooth() with the pipeline's movement smoothing (free ends, 12 Hz cap) is the trajectory
+    # analyse() makes itself: given, it gives the same movements and fits.
+    csv, _ = study
+    trial = mk.read(csv)[0]
+    own = mk.analyse(trial)
+    s = mk.smooth(trial, boundary="free", max_cutoff_hz=12.0)
+    given = mk.analyse(trial, smoothed=s)
+    assert given.smoothed is None and given.quality["samples"] == trial.samples
+    for name in ("movements", "minjerk", "macc"):
+        pd.testing.assert_frame_equal(getattr(given, name), getattr(own, name), check_exact=True, obj=name)
+    pd.testing.assert_frame_equal(mk.segment(trial, smoothed=s), own.movements, check_exact=True)
+    arrays = {"t": s.t, "position": s.position, "velocity": s.velocity, "acceleration": s.acceleration}
+    pd.testing.assert_frame_equal(mk.fit_minimum_jerk(trial, smoothed=arrays), own.minjerk, check_exact=True)
+    with pytest.raises(mk.InputError, match=rf"smoothed: velocity is 10 × 2; must be {trial.samples} \(the times\) × 2"):
+        mk.segment(trial, smoothed=dict(arrays, velocity=s.velocity[:10]))
+    with pytest.raises(mk.InputError, match="smoothed: no array 'acceleration'"):
+        mk.segment(trial, smoothed={"t": s.t, "position": s.position, "velocity": s.velocity})
+    with pytest.raises(mk.OptionError, match="smoothed = list: must be a Smoothed"):
+        mk.segment(trial, smoothed=[1, 2])
