@@ -59,8 +59,11 @@ void describe(const std::vector<Trial>& trials, bool per_trial, const QualityOpt
   std::set<Eigen::Index> dims;
   std::vector<TrialQuality> checks;
   TrialQuality total;
-  size_t event_trials = 0;
+  size_t event_trials = 0, marked_events = 0;
+  std::map<std::string, std::string> channels;  // name → unit, over every trial
   for (const Trial& t : trials) {
+    for (const Channel& c : t.channels) channels.emplace(c.name, c.unit);
+    marked_events += t.events.size();
     subjects.insert(t.subject);
     units.insert(t.unit);
     dims.insert(t.dims());
@@ -115,6 +118,12 @@ void describe(const std::vector<Trial>& trials, bool per_trial, const QualityOpt
             << " invalid, " << total.report.held << " held values, " << total.report.spikes << " spike samples, "
             << total.report.jumps << " jumps; " << total.bridged << " samples bridged, " << total.unsupported
             << " without support; " << total.segments << " segments; " << event_trials << " event-driven trials\n";
+  if (!channels.empty()) {
+    std::cout << "  channels:";
+    for (const auto& [name, unit] : channels) std::cout << " " << name << (unit.empty() ? "" : " (" + unit + ")");
+    std::cout << "\n";
+  }
+  if (marked_events > 0) std::cout << "  events: " << marked_events << " (the trials' events tables)\n";
   if (per_trial) {
     std::cout << "  subject\ttrial\tsamples\tduration_s\trate_hz\tgaps\tinvalid\theld\tspikes\tjumps\tbridged\t"
                  "unsupported\tsegments\tevents\tunit\n";

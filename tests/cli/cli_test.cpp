@@ -165,7 +165,7 @@ TEST(Cli, InfoDescribesRecordingsAndResults) {
   ASSERT_EQ(run_motionkit("import gappy.csv -o g.h5", dir.path()).exit_code, 0);
   r = run_motionkit("info g.h5 --per-trial", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("format: motionkit version 2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("format: motionkit version 3"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("stages: raw only"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("subject\tgappy\t4\t0.0400"), std::string::npos) << r.out;
   r = run_motionkit("info missing.csv", dir.path());
