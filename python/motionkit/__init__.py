@@ -14,6 +14,7 @@ import subprocess
 import warnings
 
 import numpy as np
+import pandas as pd
 
 from . import _motionkit
 from ._motionkit import Error, InputError, IoError, OptionError, Trial
@@ -27,6 +28,23 @@ __all__ = [
     "fit_submovements", "invariants", "analyse", "fitts_movements", "fitts", "FittsStatistics", "run",
     "open_results",
 ]
+
+
+def _trial_events(self):
+    """The trial's events (C3D EVENT parameters, a BIDS events.tsv): a DataFrame of t (s, the
+    trial's clock), duration (s) and label; assign a DataFrame with those columns or a list
+    of (t, duration, label) to change them."""
+    return pd.DataFrame(self._events, columns=["t", "duration", "label"]).astype(
+        {"t": "float64", "duration": "float64", "label": object})
+
+
+def _set_trial_events(self, events):
+    if hasattr(events, "columns"):
+        events = zip(events["t"], events["duration"], events["label"])
+    self._events = [(float(t), float(d), str(label)) for t, d, label in events]
+
+
+Trial.events = property(_trial_events, _set_trial_events)
 
 
 class Study(list):

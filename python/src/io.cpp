@@ -88,6 +88,53 @@ py::dict kinematics_to_python(Kinematics&& k) {
   return out;
 }
 
+py::dict channels_to_python(const std::vector<Channel>& channels) {
+  py::dict out;
+  for (const Channel& c : channels) {
+    py::dict d;
+    d["unit"] = c.unit;
+    d["t"] = c.t.size() > 0 ? py::object(read_only(to_numpy(Eigen::VectorXd(c.t)))) : py::object(py::none());
+    d["values"] = read_only(to_numpy(Eigen::VectorXd(c.values)));
+    out[py::str(c.name)] = d;
+  }
+  return out;
+}
+
+// {name: {"values": [M], "unit": str (optional), "t": [M] or None (optional)}} → channels.
+std::vector<Channel> channels_from_python(const py::dict& channels) {
+  std::vector<Channel> out;
+  for (const auto& [k, v] : channels) {
+    Channel c;
+    c.name = py::str(k).cast<std::string>();
+    if (!py::isinstance<py::dict>(v)) {
+      throw OptionError("channels['" + c.name + "']: must be a dict with values (and unit, t)");
+    }
+    const py::dict d = v.cast<py::dict>();
+    if (!d.contains("values")) throw OptionError("channels['" + c.name + "']: no 'values'");
+    c.values = to_vector(d["values"].cast<py::array>(), "values");
+    if (d.contains("unit")) c.unit = d["unit"].cast<std::string>();
+    if (d.contains("t") && !d["t"].is_none()) c.t = to_vector(d["t"].cast<py::array>(), "t");
+    out.push_back(std::move(c));
+  }
+  return out;
+}
+
+py::list events_to_python(const std::vector<Event>& events) {
+  py::list out;
+  for (const Event& e : events) out.append(py::make_tuple(e.t, e.duration, e.label));
+  return out;
+}
+
+std::vector<Event> events_from_python(const py::iterable& events) {
+  std::vector<Event> out;
+  for (const auto& item : events) {
+    const auto row = item.cast<py::sequence>();
+    if (row.size() != 3) throw OptionError("events: each is (t, duration, label); one has " + std::to_string(row.size()) + " fields");
+    out.push_back({row[0].cast<double>(), row[1].cast<double>(), row[2].cast<std::string>()});
+  }
+  return out;
+}
+
 }  // namespace
 
 void bind_io(py::module_& m) {
@@ -136,6 +183,14 @@ copy; assigning one replaces the trial's (copied in).)doc")
             }
           },
           "metadata values (float or str) by name (a copy: assign a whole dict to change it)")
+      .def_property(
+          "channels", [](const Trial& trial) { return channels_to_python(trial.channels); },
+          [](Trial& trial, const py::dict& d) { trial.channels = channels_from_python(d); },
+          "signals beside the positions (pen pressure, analog channels): {name: {\"unit\": str, \"t\": its own "
+          "times in s or None (the trial's t), \"values\": [M]}} (a copy: assign a whole dict to change them)")
+      .def_property(
+          "_events", [](const Trial& trial) { return events_to_python(trial.events); },
+          [](Trial& trial, const py::iterable& e) { trial.events = events_from_python(e); })
       .def_property_readonly("samples", &Trial::samples)
       .def_property_readonly("dims", &Trial::dims)
       .def_property_readonly("duration", &Trial::duration, "t[-1] − t[0], s")
@@ -149,10 +204,10 @@ copy; assigning one replaces the trial's (copied in).)doc")
             return py::make_tuple(t.subject, t.id, t.unit, to_numpy(Eigen::VectorXd(t.t)),
                                   to_numpy(Eigen::MatrixXd(t.positions)), to_numpy(std::vector<std::uint8_t>(t.invalid)),
                                   metadata_to_python(t.metadata), t.source_file, t.source_columns,
-                                  self.attr("__dict__"));
+                                  self.attr("__dict__"), channels_to_python(t.channels), events_to_python(t.events));
           },
           [](const py::tuple& state) {
-            if (state.size() != 10) throw InputError("Trial: a pickled state of " + std::to_string(state.size()) + " fields; 10 expected");
+            if (state.size() != 12) throw InputError("Trial: a pickled state of " + std::to_string(state.size()) + " fields; 12 expected");
             Trial t;
             t.subject = state[0].cast<std::string>();
             t.id = state[1].cast<std::string>();
@@ -167,6 +222,8 @@ copy; assigning one replaces the trial's (copied in).)doc")
             }
             t.source_file = state[7].cast<std::string>();
             t.source_columns = state[8].cast<std::string>();
+            t.channels = channels_from_python(state[10].cast<py::dict>());
+            t.events = events_from_python(state[11].cast<py::iterable>());
             return std::make_pair(std::move(t), state[9].cast<py::dict>());
           }))
       .def("__repr__", [](const Trial& t) {

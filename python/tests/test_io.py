@@ -1,6 +1,7 @@
 """Trials from arrays and files, results files, errors."""
 
 import numpy as np
+import pandas as pd
 import pytest
 
 import motionkit as mk
@@ -39,12 +40,33 @@ def test_trials_pickle_with_every_field(tmp_path):
     trial = mk.from_arrays(t, x, subject="s2", id=7, unit="mm", metadata={"w": 2.0, "hand": "left"},
                            invalid=np.eye(1, 11, 3, dtype=np.uint8)[0])
     trial.file_sampling = "regular"
+    trial.channels = {"pressure": {"unit": "device", "values": np.arange(11.0)},
+                      "Fz": {"unit": "N", "t": np.linspace(0, 1, 41), "values": np.sin(np.arange(41.0))}}
+    trial.events = [(0.2, 0.0, "start"), (0.8, 0.1, "Left Foot Strike")]
     for other in (pickle.loads(pickle.dumps(trial)), copy.deepcopy(trial)):
         assert (other.label, other.unit, other.metadata, other.source_file) == (trial.label, "mm", trial.metadata, "<arrays>")
         np.testing.assert_array_equal(other.t, trial.t)
         np.testing.assert_array_equal(other.positions, trial.positions)  # NaN kept
         np.testing.assert_array_equal(other.invalid, trial.invalid)
         assert other.file_sampling == "regular"
+        assert set(other.channels) == {"pressure", "Fz"} and other.channels["Fz"]["unit"] == "N"
+        assert other.channels["pressure"]["t"] is None
+        np.testing.assert_array_equal(other.channels["Fz"]["t"], trial.channels["Fz"]["t"])
+        np.testing.assert_array_equal(other.channels["Fz"]["values"], trial.channels["Fz"]["values"])
+        pd.testing.assert_frame_equal(other.events, trial.events)
+
+
+def test_channels_and_events_are_assigned_and_validated():
+    t = np.linspace(0, 1, 21)
+    trial = mk.from_arrays(t, np.column_stack([t, -t]), id="a")
+    trial.channels = {"pressure": {"unit": "device", "values": np.linspace(0, 1023, 21)}}
+    trial.events = pd.DataFrame({"t": [0.25], "duration": [0.5], "label": ["stroke"]})
+    assert list(trial.events.dtypes) == [np.float64, np.float64, object]
+    assert trial.events["label"].tolist() == ["stroke"] and trial.channels["pressure"]["values"][-1] == 1023
+    trial.validate()
+    with pytest.raises(mk.InputError, match="channel 'p' has 3 values for 21 sample times"):
+        trial.channels = {"p": {"values": np.zeros(3)}}
+        trial.validate()
 
 
 def test_errors_are_python_exceptions_with_the_library_message():
