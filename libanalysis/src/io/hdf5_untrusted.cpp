@@ -129,6 +129,37 @@ class Walker {
     group(root.get(), "", Role::root, 0);
   }
 
+  // The header messages (header_messages, attributes included) of every object of the file,
+  // found by H5Ovisit (each object once, through hard links: the caller has refused others).
+  void every_header() {
+    std::vector<std::pair<std::string, ObjectFacts>> objects;
+#if H5_VERSION_GE(1, 12, 0)
+    const herr_t status = H5Ovisit3(
+        file_, H5_INDEX_NAME, H5_ITER_INC,
+        [](hid_t, const char* name, const H5O_info2_t* info, void* out) -> herr_t {
+          ObjectFacts facts;
+          facts.type = info->type;
+          facts.key.bytes.assign(reinterpret_cast<const char*>(&info->token), sizeof info->token);
+          static_cast<std::vector<std::pair<std::string, ObjectFacts>>*>(out)->emplace_back(name, facts);
+          return 0;
+        },
+        &objects, H5O_INFO_BASIC);
+#else
+    const herr_t status = H5Ovisit2(
+        file_, H5_INDEX_NAME, H5_ITER_INC,
+        [](hid_t, const char* name, const H5O_info_t* info, void* out) -> herr_t {
+          ObjectFacts facts;
+          facts.type = info->type;
+          facts.key.bytes.assign(reinterpret_cast<const char*>(&info->addr), sizeof info->addr);
+          static_cast<std::vector<std::pair<std::string, ObjectFacts>>*>(out)->emplace_back(name, facts);
+          return 0;
+        },
+        &objects, H5O_INFO_BASIC);
+#endif
+    if (status < 0) damaged("/", "its objects cannot be listed (damaged group)");
+    for (const auto& [name, facts] : objects) header_messages(facts, std::string(name == "." ? "/" : "/" + name), true);
+  }
+
   // The root group's attributes `names`, with the variable-length values in its header.
   void root_attributes(const std::vector<std::string>& names) {
     Hdf5Handle root(H5Gopen2(file_, "/", H5P_DEFAULT), H5Gclose);
@@ -790,6 +821,13 @@ void check_root_attributes(hid_t file, const std::string& label, std::uint64_t f
   Walker walker(file, label, file_size);
   walker.prepare(&heaps);
   walker.root_attributes({"format"});
+}
+
+void check_object_headers(hid_t file, const std::string& label, std::uint64_t file_size,
+                          const GlobalHeapObjects& heaps) {
+  Walker walker(file, label, file_size);
+  walker.prepare(&heaps);
+  walker.every_header();
 }
 
 bool passed_before(const std::filesystem::path& path) {

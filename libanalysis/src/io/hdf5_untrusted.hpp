@@ -55,6 +55,15 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path);
 void check_root_attributes(hid_t file, const std::string& label, std::uint64_t file_size,
                            const GlobalHeapObjects& heaps);
 
+// Checks, from the file's bytes, the object header of every object of the open file `file`
+// (`file_size` bytes) as check_untrusted_file checks those it walks: symbol table addresses
+// inside the file, attribute names NUL-terminated within their message, variable-length
+// attribute values naming one of `heaps`. For a file whose attributes another library opens
+// by name (matio reading MAT 7.3). Precondition: the file has hard links only. Throws
+// InputError "<label>: <object path>: <rule>".
+void check_object_headers(hid_t file, const std::string& label, std::uint64_t file_size,
+                          const GlobalHeapObjects& heaps);
+
 // Checks the whole open file `file`, read from `path`: every link (hard links only, or soft
 // links that stay inside their group through hard links; no external or user-defined link, no
 // object reached by two hard links), the object kind at each place of the layout

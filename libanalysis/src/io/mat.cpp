@@ -539,7 +539,7 @@ class Mat73Storage {
 // Checks a MAT 7.3 file's datasets (Mat73Storage) and, from its bytes first, its heaps. A file
 // HDF5 cannot open is left to matio, which reports why.
 void check_mat73(const std::filesystem::path& path, const std::string& label) {
-  detail::check_heaps(path);
+  const detail::GlobalHeapObjects heaps = detail::check_heaps(path);
   std::error_code ec;
   const std::uint64_t size = std::filesystem::file_size(path, ec);
   if (ec) return;
@@ -547,6 +547,7 @@ void check_mat73(const std::filesystem::path& path, const std::string& label) {
   detail::Hdf5Handle file(H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
   if (!file.valid()) return;
   Mat73Storage(label, size).check(file.get());
+  detail::check_object_headers(file.get(), label, size, heaps);
 }
 
 // The version a file's first 128 bytes declare, as matio decides it: v5 or v7.3 by the version
@@ -660,6 +661,9 @@ Eigen::MatrixXd to_matrix(const matvar_t* var, const std::string& where) {
   if (var->rank != 2) throw InputError(where + ": has " + std::to_string(var->rank) + " dimensions; expected a 2-D matrix");
   if (var->isComplex) throw InputError(where + ": is complex; expected real numbers");
   const size_t n = element_count(var, where);
+  // An empty matrix holds no sample; its other dimension may be anything (0 × 2⁶² is a valid
+  // header), which Eigen would loop over.
+  if (n == 0) throw InputError(where + ": is empty (" + shape(var) + "); expected samples");
   const auto too_big = static_cast<size_t>(std::numeric_limits<Eigen::Index>::max());
   if (var->dims[0] > too_big || var->dims[1] > too_big) throw InputError(where + ": dimensions " + shape(var) + " are too large");
   if (n > 0 && (!var->data || static_cast<size_t>(var->data_size) != size || var->nbytes / size < n)) {
