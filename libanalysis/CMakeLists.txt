@@ -23,6 +23,7 @@ add_library(motionkit_analysis
   src/io/results.cpp
   src/io/results_reader.cpp
   src/io/results_writer.cpp
+  src/io/derive.cpp
   src/io/reader.cpp
   src/models/minimum_jerk.cpp
   src/models/macc.cpp

@@ -269,7 +269,12 @@ po::options_description reader_options() {
      "with --rate: the time of each trial's first sample, s")
     ("invalid-when", po::value<std::vector<std::string>>()->value_name("COLUMN[=VALUE]"),
      "CSV/TSV: samples whose COLUMN equals VALUE (without one: is nonzero/true) are invalid and treated as gaps, "
-     "e.g. fingersOccluded=1 (repeatable)");
+     "e.g. fingersOccluded=1 (repeatable)")
+    ("derive", po::value<std::vector<std::string>>()->value_name("NAME=OP(A,B,...)"),
+     "a trial derived from markers of each recording: NAME=distance(A,B) (1-D |A - B|), NAME=relative(A,B) "
+     "(A - B), NAME=centroid(A,B,...) (mean position), e.g. aperture=distance(index,thumb) (repeatable; "
+     "trial id <recording>_NAME)")
+    ("derive-only", po::bool_switch(), "keep only the derived trials, not the markers they come from");
   return o;
 }
 
@@ -288,6 +293,10 @@ ReadOptions read_options_from(const po::variables_map& vm) {
   if (vm.count("invalid-when")) {
     for (const auto& rule : vm["invalid-when"].as<std::vector<std::string>>()) r.invalid_when.push_back(parse_validity(rule));
   }
+  if (vm.count("derive")) {
+    for (const auto& spec : vm["derive"].as<std::vector<std::string>>()) r.derive.push_back(parse_derive(spec));
+  }
+  r.derive_only = vm.count("derive-only") && vm["derive-only"].as<bool>();
   r.validate();
   return r;
 }

@@ -50,7 +50,7 @@ class Study(list):
 
 def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="s", markers=None,
          mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None,
-         trials=None):
+         derive=None, derive_only=False, trials=None):
     """Read trials from files or folders, in any format the command line reads: CSV/TSV, TRC,
     C3D, MATLAB .mat and motionkit HDF5 results (the format from the file's first bytes, else
     its extension). A folder stands for the files in it.
@@ -65,6 +65,10 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
     mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
     rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
     invalid_when: "COLUMN[=VALUE]" (or a list of them): CSV samples marked unreliable.
+    derive: "NAME=distance(A,B)", "NAME=relative(A,B)" or "NAME=centroid(A,B,...)" (or a list
+        of them): a trial "<recording>_NAME" formed from the markers of each recording (TRC/C3D
+        markers, CSV marker columns such as columns="t=time,index.x=ix,index.y=iy,thumb.x=tx,
+        thumb.y=ty"; docs/formats.md). derive_only: keep only the derived trials.
     trials: a trial sheet (CSV with columns trial, optional subject, and any others such as
         target_width, amplitude, condition, target_x, hit_t; docs/cli.md --trials) whose rows
         become the matching trials' metadata. Trials without a row and rows matching no trial
@@ -77,7 +81,8 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
         raise TypeError("read() needs at least one path")
     options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
                    markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
-                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
+                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when, derive=derive,
+                   derive_only=derive_only)
     sheet_path = "" if trials is None else os.fspath(trials)
     read_trials, sampling, failures, sheet = _motionkit._read([os.fspath(p) for p in paths], options, sheet_path)
     for trial, decided in zip(read_trials, sampling):

@@ -44,7 +44,11 @@ ReadOptions read_options(const py::dict& kw) {
     else if (key == "invalid_when") {
       if (py::isinstance<py::str>(value)) o.invalid_when.push_back(parse_validity(value.cast<std::string>()));
       else for (const auto& v : value) o.invalid_when.push_back(parse_validity(v.cast<std::string>()));
-    } else {
+    } else if (key == "derive") {
+      if (py::isinstance<py::str>(value)) o.derive.push_back(parse_derive(value.cast<std::string>()));
+      else for (const auto& v : value) o.derive.push_back(parse_derive(v.cast<std::string>()));
+    } else if (key == "derive_only") o.derive_only = value.cast<bool>();
+    else {
       throw OptionError("read: unknown option '" + key + "'");
     }
   }

@@ -95,11 +95,26 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
     }
     validity_cols.push_back(c);
   }
-  std::vector<int> pos_cols;
-  for (const char* role : {"x", "y", "z"}) {
-    int c = column_for(role);
-    if (c < 0) break;
-    pos_cols.push_back(c);
+  // Marker column groups (MARKER.x, ...) in the map's order, else one unnamed marker (x, y, z).
+  std::vector<std::string> marker_names;
+  for (const auto& [role, name] : options.columns) {
+    const size_t dot = role.rfind('.');
+    if (dot == std::string::npos || dot == 0) continue;
+    const std::string marker = role.substr(0, dot);
+    if (std::find(marker_names.begin(), marker_names.end(), marker) == marker_names.end()) marker_names.push_back(marker);
+  }
+  std::vector<size_t> chosen = {0};
+  if (!marker_names.empty()) chosen = detail::choose_markers(marker_names, options.markers, label);
+  std::vector<int> pos_cols;               // every chosen marker's columns, marker after marker
+  std::vector<size_t> marker_first = {0};  // marker m's columns: [marker_first[m], marker_first[m + 1])
+  for (size_t m : chosen) {
+    const std::string prefix = marker_names.empty() ? std::string() : marker_names[m] + ".";
+    for (const char* axis : {"x", "y", "z"}) {
+      int c = column_for(prefix + axis);
+      if (c < 0) break;
+      pos_cols.push_back(c);
+    }
+    marker_first.push_back(pos_cols.size());
   }
   if (pos_cols.empty()) {
     throw InputError(label + ": no x column; columns are: " + detail::join(header) +
@@ -119,15 +134,24 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
 
   std::string source_columns = t_col >= 0 ? "t=" + header[static_cast<size_t>(t_col)]
                                           : "t=" + format_number(options.start_time) + "+i/" + format_number(options.rate_hz);
-  const char* axis_names[] = {"x", "y", "z"};
-  for (size_t k = 0; k < d; ++k) {
-    source_columns += std::string(",") + axis_names[k] + "=" + header[static_cast<size_t>(pos_cols[k])];
-  }
-  if (trial_col >= 0) source_columns += ",trial=" + header[static_cast<size_t>(trial_col)];
-  if (subject_col >= 0) source_columns += ",subject=" + header[static_cast<size_t>(subject_col)];
+  std::string identity_columns;
+  if (trial_col >= 0) identity_columns += ",trial=" + header[static_cast<size_t>(trial_col)];
+  if (subject_col >= 0) identity_columns += ",subject=" + header[static_cast<size_t>(subject_col)];
   for (size_t r = 0; r < validity_cols.size(); ++r) {
-    source_columns += ",invalid=" + header[static_cast<size_t>(validity_cols[r])] +
-                      (options.invalid_when[r].value.empty() ? "" : "==" + options.invalid_when[r].value);
+    identity_columns += ",invalid=" + header[static_cast<size_t>(validity_cols[r])] +
+                        (options.invalid_when[r].value.empty() ? "" : "==" + options.invalid_when[r].value);
+  }
+  // Per marker: t, its coordinates as x, y, z, the identity and validity columns, and its name.
+  std::vector<std::string> marker_columns;
+  const char* axis_names[] = {"x", "y", "z"};
+  for (size_t m = 0; m + 1 < marker_first.size(); ++m) {
+    std::string s = source_columns;
+    for (size_t k = marker_first[m]; k < marker_first[m + 1]; ++k) {
+      s += std::string(",") + axis_names[k - marker_first[m]] + "=" + header[static_cast<size_t>(pos_cols[k])];
+    }
+    s += identity_columns;
+    if (!marker_names.empty()) s += ",marker=" + marker_names[chosen[m]];
+    marker_columns.push_back(std::move(s));
   }
 
   std::vector<TrialRows> groups;
@@ -222,20 +246,24 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
       result.failures.push_back({label, g.subject, g.id, g.error + " (trial '" + g.id + "' skipped)"});
       continue;
     }
-    Trial trial;
-    trial.subject = g.subject;
-    trial.id = g.id;
-    trial.unit = options.unit.empty() ? "m" : options.unit;
-    trial.source_file = label;
-    trial.source_columns = source_columns;
     const Eigen::Index n = static_cast<Eigen::Index>(g.t.size());
-    trial.t = Eigen::Map<const Eigen::VectorXd>(g.t.data(), n);
-    trial.positions = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+    const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> all(
         g.xyz.data(), n, static_cast<Eigen::Index>(d));
-    if (std::any_of(g.invalid.begin(), g.invalid.end(), [](std::uint8_t v) { return v != 0; })) {
-      trial.invalid = std::move(g.invalid);
+    const bool any_invalid = std::any_of(g.invalid.begin(), g.invalid.end(), [](std::uint8_t v) { return v != 0; });
+    for (size_t m = 0; m + 1 < marker_first.size(); ++m) {
+      Trial trial;
+      trial.subject = g.subject;
+      trial.id = marker_names.empty() ? g.id : g.id + "_" + marker_names[chosen[m]];
+      if (!marker_names.empty()) trial.metadata["marker"] = marker_names[chosen[m]];
+      trial.unit = options.unit.empty() ? "m" : options.unit;
+      trial.source_file = label;
+      trial.source_columns = marker_columns[m];
+      trial.t = Eigen::Map<const Eigen::VectorXd>(g.t.data(), n);
+      trial.positions = all.middleCols(static_cast<Eigen::Index>(marker_first[m]),
+                                       static_cast<Eigen::Index>(marker_first[m + 1] - marker_first[m]));
+      if (any_invalid) trial.invalid = g.invalid;
+      trials.push_back(std::move(trial));
     }
-    trials.push_back(std::move(trial));
   }
   detail::finish_trials(std::move(trials), options, result);
   return result;

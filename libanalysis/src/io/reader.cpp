@@ -33,13 +33,32 @@ void ReadOptions::validate() const {
     if (v.column.empty()) throw OptionError("invalid-when: empty column name; give COLUMN or COLUMN=VALUE");
   }
   static const std::vector<std::string> roles = {"t", "x", "y", "z", "trial", "subject"};
+  std::vector<std::string> groups;  // markers with MARKER.x/y/z roles
   for (const auto& [role, name] : columns) {
-    if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
-      throw OptionError("columns: unknown role '" + role + "'; roles are t, x, y, z, trial, subject");
+    const size_t dot = role.rfind('.');
+    const bool grouped = dot != std::string::npos && dot > 0 &&
+                         (role.substr(dot + 1) == "x" || role.substr(dot + 1) == "y" || role.substr(dot + 1) == "z");
+    if (grouped) {
+      if (std::find(groups.begin(), groups.end(), role.substr(0, dot)) == groups.end()) groups.push_back(role.substr(0, dot));
+    } else if (std::find(roles.begin(), roles.end(), role) == roles.end()) {
+      throw OptionError("columns: unknown role '" + role +
+                        "'; roles are t, x, y, z, trial, subject, or MARKER.x, MARKER.y, MARKER.z for marker columns");
     }
     if (name.empty()) throw OptionError("columns: role '" + role + "' maps to an empty column name");
   }
   if (columns.count("z") && !columns.count("y")) throw OptionError("columns: z is mapped but y is not");
+  if (!groups.empty() && (columns.count("x") || columns.count("y") || columns.count("z"))) {
+    throw OptionError("columns: x, y, z and marker columns (" + groups.front() +
+                      ".x, ...) are both mapped; give one or the other");
+  }
+  for (const std::string& g : groups) {
+    if (!columns.count(g + ".x")) throw OptionError("columns: marker '" + g + "' has no " + g + ".x column");
+    if (columns.count(g + ".z") && !columns.count(g + ".y")) {
+      throw OptionError("columns: " + g + ".z is mapped but " + g + ".y is not");
+    }
+  }
+  validate_derive_list(derive);
+  if (derive_only && derive.empty()) throw OptionError("derive-only: true needs at least one derive");
 }
 
 ReadOptions::Validity parse_validity(const std::string& text) {
@@ -138,7 +157,9 @@ InputFormat detect_format(const std::filesystem::path& path) {
                    "'); expected .csv, .tsv, .txt, .mat, .trc, .c3d or a motionkit .h5 file");
 }
 
-ReadResult read_input(const std::filesystem::path& path, const ReadOptions& options) {
+namespace {
+
+ReadResult read_format(const std::filesystem::path& path, const ReadOptions& options) {
   switch (detect_format(path)) {
     case InputFormat::csv: return read_csv(path, options);
     case InputFormat::mat: return read_mat(path, options);
@@ -147,6 +168,24 @@ ReadResult read_input(const std::filesystem::path& path, const ReadOptions& opti
     case InputFormat::results: return read_results(path, options);
   }
   throw Error("internal: unhandled input format");
+}
+
+}  // namespace
+
+ReadResult read_input(const std::filesystem::path& path, const ReadOptions& options) {
+  if (options.derive.empty()) return read_format(path, options);
+  // With a marker choice, the markers the derivations name are read too.
+  ReadOptions reading = options;
+  if (!reading.markers.empty()) {
+    for (const DeriveSpec& spec : options.derive) {
+      for (const std::string& m : spec.markers) {
+        if (std::find(reading.markers.begin(), reading.markers.end(), m) == reading.markers.end()) reading.markers.push_back(m);
+      }
+    }
+  }
+  ReadResult result = read_format(path, reading);
+  apply_derive(result, options.derive, options.derive_only, options.markers);
+  return result;
 }
 
 std::vector<std::filesystem::path> expand_inputs(const std::vector<std::string>& arguments) {

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "motionkit/core/trial.hpp"
+#include "motionkit/io/derive.hpp"
 
 namespace motionkit {
 
@@ -20,10 +21,18 @@ struct ReadOptions {
   // Unit of time columns in CSV/TSV and .mat: "s" or "ms".
   std::string time_unit = "s";
   // CSV/TSV: role → column name, roles t, x, y, z, trial, subject. A role not given maps to
-  // the column of the same name.
+  // the column of the same name. Marker column groups instead of x, y, z: roles MARKER.x,
+  // MARKER.y, MARKER.z (e.g. index.x=indexXraw), one trial per marker and recording, with id
+  // "<trial>_<MARKER>" and metadata "marker" (as TRC/C3D markers).
   std::map<std::string, std::string> columns;
-  // TRC/C3D: markers to import; empty = every marker, one trial each.
+  // TRC/C3D markers, CSV marker groups: markers to import; empty = every marker, one trial each.
   std::vector<std::string> markers;
+  // Derived signals formed from the markers of each recording right after reading
+  // (motionkit/io/derive.hpp); empty = none. With `markers` given, the markers the derivations
+  // name are read too and dropped after deriving unless `markers` names them.
+  std::vector<DeriveSpec> derive;
+  // Keep only the derived trials (not the markers they come from). Needs `derive`.
+  bool derive_only = false;
   // .mat: variable to read; empty = `demos` when present (LASA layout), else the only
   // numeric matrix in the file.
   std::string mat_variable;
