@@ -99,11 +99,14 @@ TEST(CliDerive, RepeatableInAConfigFileAndMarkersKept) {
   auto r = run_motionkit("import g.csv --config study.ini -o g.h5", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   ReadResult back = read_results(dir / "g.h5", {});
-  std::vector<std::string> ids;
-  for (const Trial& t : back.trials) ids.push_back(t.id);
-  EXPECT_EQ(ids, (std::vector<std::string>{"1_index", "1_thumb", "1_wrist", "1_aperture", "1_hand"}));
-  EXPECT_EQ(back.trials[3].positions(1, 0), 10.0);
-  EXPECT_DOUBLE_EQ(back.trials[4].positions(1, 1), 3.0);
+  std::map<std::string, const Trial*> by_id;
+  for (const Trial& t : back.trials) by_id[t.id] = &t;
+  ASSERT_EQ(by_id.size(), 5u);  // the markers kept beside the derived trials
+  for (const char* id : {"1_index", "1_thumb", "1_wrist", "1_aperture", "1_hand"}) ASSERT_TRUE(by_id.count(id)) << id;
+  EXPECT_EQ(by_id["1_aperture"]->positions(1, 0), 10.0);
+  EXPECT_EQ(by_id["1_aperture"]->dims(), 1);
+  EXPECT_DOUBLE_EQ(by_id["1_hand"]->positions(1, 1), 3.0);
+  EXPECT_EQ(by_id["1_hand"]->source_columns, "hand=centroid(index,thumb,wrist)");
 
   r = run_motionkit("import g.csv --config study.ini --derive 'a=distance(index,toe)' -o h.h5", dir.path());
   EXPECT_EQ(r.exit_code, 2);
