@@ -103,3 +103,24 @@ def test_results_file_tables_are_dataframes(tmp_path, cli):
     assert results.trial_table(trial, "fits/minjerk") is not None
     assert results.table("summary/none") is None
     assert results.command_line.startswith("motionkit run")
+
+
+def test_read_derives_signals_from_marker_columns(tmp_path):
+    path = tmp_path / "grasp.csv"
+    path.write_text("trial,t,ix,iy,tx,ty\n1,0,3,4,0,0\n1,0.01,6,8,0,0\n1,0.02,,8,0,0\n")
+    columns = "t=t,trial=trial,index.x=ix,index.y=iy,thumb.x=tx,thumb.y=ty"
+    study = mk.read(path, columns=columns, unit="mm", derive="aperture=distance(index,thumb)")
+    assert [t.id for t in study] == ["1_index", "1_thumb", "1_aperture"]
+    aperture = study[2]
+    assert aperture.dims == 1 and aperture.unit == "mm"
+    assert aperture.source_columns == "aperture=distance(index,thumb)"
+    np.testing.assert_array_equal(aperture.positions[:2, 0], [5.0, 10.0])
+    assert np.isnan(aperture.positions[2, 0])
+    only = mk.read(path, columns=columns, derive=["a=distance(index,thumb)", "m=centroid(index,thumb)"],
+                   derive_only=True)
+    assert [t.id for t in only] == ["1_a", "1_m"]
+    np.testing.assert_array_equal(only[1].positions[1], [3.0, 4.0])
+    with pytest.raises(mk.OptionError, match=r"derive = 'a=distance\(index\)': distance takes exactly 2 markers"):
+        mk.read(path, columns=columns, derive="a=distance(index)")
+    with pytest.raises(mk.InputError, match="no marker 'toe'; markers are: index, thumb"):
+        mk.read(path, columns=columns, derive="a=distance(index,toe)")
