@@ -61,7 +61,7 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
     unit: the position unit of CSV/.mat (which state none; default m); for TRC/C3D it
         overrides the file's. to_unit: convert lengths to m, cm or mm.
     time_unit: "s" or "ms" (CSV/.mat time columns).
-    markers: TRC/C3D markers to read (default all, one trial each).
+    markers: TRC/C3D markers (or CSV marker column groups) to read (default all, one trial each).
     mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
     rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
     invalid_when: "COLUMN[=VALUE]" (or a list of them): CSV samples marked unreliable.

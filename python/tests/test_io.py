@@ -122,5 +122,7 @@ def test_read_derives_signals_from_marker_columns(tmp_path):
     np.testing.assert_array_equal(only[1].positions[1], [3.0, 4.0])
     with pytest.raises(mk.OptionError, match=r"derive = 'a=distance\(index\)': distance takes exactly 2 markers"):
         mk.read(path, columns=columns, derive="a=distance(index)")
-    with pytest.raises(mk.InputError, match="no marker 'toe'; markers are: index, thumb"):
-        mk.read(path, columns=columns, derive="a=distance(index,toe)")
+    # As for any file that cannot be read: listed in the failures, the other files read.
+    missing = mk.read(path, columns=columns, derive="a=distance(index,toe)")
+    assert len(missing) == 0
+    assert "derive a=distance(index,toe): no marker 'toe'; markers are: index, thumb" in missing.failures[0]["message"]
