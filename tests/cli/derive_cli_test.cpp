@@ -82,6 +82,8 @@ TEST(CliDerive, ReachToGraspApertureThroughEveryStage) {
   for (const char* table : {"summary/trials", "summary/movements"}) {
     EXPECT_TRUE(read_table(dir / "rtg.h5", table).has_value()) << table;
   }
+  const auto report = run_motionkit("report rtg.h5 -o report", dir.path());
+  EXPECT_EQ(report.exit_code, 0) << report.err;
 }
 
 TEST(CliDerive, RepeatableInAConfigFileAndMarkersKept) {
