@@ -4,10 +4,12 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <fstream>
 #include <random>
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/reader.hpp"
+#include "support/c3d_writer.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -254,6 +256,34 @@ TEST(DeriveRead, TrcMarkersKeptBesideTheDerivedTrial) {
   ASSERT_EQ(r.trials.size(), 3u);
   EXPECT_EQ(r.trials[0].id, "rec_wrist");
   EXPECT_EQ(r.trials[1].id, "rec_aperture");
+}
+
+TEST(DeriveRead, C3dMarkersWithGaps) {
+  TempDir dir;
+  test::C3dSpec spec;
+  spec.float_storage = true;
+  spec.labels = {"LASI", "RASI", "SACR"};
+  Eigen::MatrixXd l(4, 3), r(4, 3), s(4, 3);
+  l << 0, 0, 0, 1, 0, 0, 2, 0, 0, 3, 0, 0;
+  r = l.rowwise() + Eigen::RowVector3d(0, 200, 0);
+  s = l.rowwise() + Eigen::RowVector3d(-100, 100, 0);
+  r.row(2).setConstant(NAN);  // RASI missing in frame 3
+  spec.coordinates = {l, r, s};
+  std::ofstream(dir / "walk.c3d", std::ios::binary) << test::make_c3d(spec);
+  ReadOptions o;
+  o.derive = {parse_derive("pelvis=centroid(LASI,RASI,SACR)"), parse_derive("width=distance(LASI,RASI)")};
+  o.derive_only = true;
+  const ReadResult result = read_input(dir / "walk.c3d", o);
+  ASSERT_EQ(result.trials.size(), 2u);
+  const Trial& pelvis = result.trials[0];
+  EXPECT_EQ(pelvis.id, "walk_pelvis");
+  EXPECT_EQ(pelvis.unit, "mm");
+  EXPECT_NEAR(pelvis.positions(1, 0), 1 - 100.0 / 3, 1e-4);
+  EXPECT_NEAR(pelvis.positions(1, 1), 100.0, 1e-4);
+  EXPECT_TRUE(std::isnan(pelvis.positions(2, 0)));
+  EXPECT_EQ(pelvis.gap_samples(), 1);
+  EXPECT_EQ(result.trials[1].id, "walk_width");
+  EXPECT_NEAR(result.trials[1].positions(3, 0), 200.0, 1e-4);
 }
 
 std::string read_error(const std::filesystem::path& path, const ReadOptions& o) {
