@@ -12,6 +12,7 @@ add_library(motionkit_analysis
   src/io/csv.cpp
   src/io/metadata.cpp
   src/io/mat.cpp
+  src/io/svc.cpp
   src/io/trc.cpp
   src/io/c3d.cpp
   src/io/names.cpp

@@ -250,9 +250,13 @@ po::options_description reader_options() {
     ("columns", po::value<std::string>()->value_name("MAP"),
      "CSV/TSV column roles, e.g. t=globalTime,x=indexXraw,y=indexYraw,z=indexZraw,trial=trialN,subject=subjName "
      "(roles t, x, y, z, trial, subject; default: columns named so)")
-    ("time-unit", po::value<std::string>()->default_value("s")->value_name("s|ms"), "unit of CSV/TSV and .mat time values")
-    ("unit", po::value<std::string>()->value_name("m|cm|mm|px"),
-     "position unit of CSV/TSV and .mat inputs (default m); overrides the unit stated by TRC/C3D files")
+    ("time-unit", po::value<std::string>()->value_name("s|ms"),
+     "unit of CSV/TSV, .mat and SVC time values (default s; SVC: ms when the median time step is ≥ 0.1, else s)")
+    ("unit", po::value<std::string>()->value_name("m|cm|mm|px|device"),
+     "position unit of CSV/TSV and .mat inputs (default m); overrides the unit stated by TRC/C3D files and the one "
+     "SVC files imply (device with times in ms, mm with times in s)")
+    ("scale", po::value<double>()->value_name("UNITS_PER_MM"),
+     "SVC positions in device units: device units per mm (> 0); positions are divided by it and read in mm")
     ("to-unit", po::value<std::string>()->value_name("m|cm|mm"), "convert lengths to this unit")
     ("subject", po::value<std::string>()->default_value("subject")->value_name("ID"),
      "subject id for inputs without a subject column")
@@ -276,7 +280,11 @@ po::options_description reader_options() {
 ReadOptions read_options_from(const po::variables_map& vm) {
   ReadOptions r;
   if (vm.count("columns")) r.columns = parse_column_map(vm["columns"].as<std::string>());
-  r.time_unit = vm["time-unit"].as<std::string>();
+  if (vm.count("time-unit")) r.time_unit = vm["time-unit"].as<std::string>();
+  if (vm.count("scale")) {
+    r.scale = vm["scale"].as<double>();
+    if (!(r.scale > 0)) throw OptionError("--scale = " + format_number(r.scale) + ": must be > 0 (device units per mm)");
+  }
   if (vm.count("unit")) r.unit = vm["unit"].as<std::string>();
   if (vm.count("to-unit")) r.to_unit = vm["to-unit"].as<std::string>();
   r.subject = vm["subject"].as<std::string>();

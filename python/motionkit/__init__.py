@@ -48,19 +48,23 @@ class Study(list):
         return f"<motionkit.Study: {len(self)} trials of {len(self.subjects())} subjects, {len(self.failures)} failed>"
 
 
-def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="s", markers=None,
+def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="", markers=None,
          mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None,
-         trials=None):
+         scale=0.0, trials=None):
     """Read trials from files or folders, in any format the command line reads: CSV/TSV, TRC,
-    C3D, MATLAB .mat and motionkit HDF5 results (the format from the file's first bytes, else
+    C3D, MATLAB .mat, SVC pen-tablet files and motionkit HDF5 results (the format from the file's first bytes, else
     its extension). A folder stands for the files in it.
 
     columns: role → column name for CSV (roles t, x, y, z, trial, subject), a dict or the
         command line's "t=time,x=px,y=py".
     subject: the subject id of trials whose file names none.
     unit: the position unit of CSV/.mat (which state none; default m); for TRC/C3D it
-        overrides the file's. to_unit: convert lengths to m, cm or mm.
-    time_unit: "s" or "ms" (CSV/.mat time columns).
+        overrides the file's, for SVC the one its time unit implies ("device" with ms, "mm"
+        with s). to_unit: convert lengths to m, cm or mm.
+    time_unit: "s" or "ms" (CSV/.mat/SVC times); "" = s for CSV/.mat, detected from the time
+        steps for SVC (docs/formats.md).
+    scale: SVC positions in device units: device units per mm (> 0); positions are divided by
+        it and read in mm. 0 = not given.
     markers: TRC/C3D markers to read (default all, one trial each).
     mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
     rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
@@ -77,7 +81,7 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
         raise TypeError("read() needs at least one path")
     options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
                    markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
-                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
+                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when, scale=scale)
     sheet_path = "" if trials is None else os.fspath(trials)
     read_trials, sampling, failures, sheet = _motionkit._read([os.fspath(p) for p in paths], options, sheet_path)
     for trial, decided in zip(read_trials, sampling):

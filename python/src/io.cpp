@@ -33,6 +33,7 @@ ReadOptions read_options(const py::dict& kw) {
     else if (key == "unit") o.unit = value.cast<std::string>();
     else if (key == "to_unit") o.to_unit = value.cast<std::string>();
     else if (key == "time_unit") o.time_unit = value.cast<std::string>();
+    else if (key == "scale") o.scale = value.cast<double>();
     else if (key == "columns") {
       if (py::isinstance<py::str>(value)) o.columns = parse_column_map(value.cast<std::string>());
       else o.columns = value.cast<std::map<std::string, std::string>>();

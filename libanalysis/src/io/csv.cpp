@@ -114,7 +114,7 @@ ReadResult read_csv(const std::filesystem::path& path, const ReadOptions& option
     if (c >= 0) used.push_back(header[static_cast<size_t>(c)]);
   }
   detail::require_unique_columns(header, used, label, header_line);
-  const double time_scale = seconds_per_time_unit(options.time_unit);
+  const double time_scale = seconds_per_time_unit(options.time_unit.empty() ? "s" : options.time_unit);
   const size_t d = pos_cols.size();
 
   std::string source_columns = t_col >= 0 ? "t=" + header[static_cast<size_t>(t_col)]

@@ -751,7 +751,7 @@ ReadResult read_mat(const std::filesystem::path& path, const ReadOptions& option
   check_log(("reading " + name).c_str());
   if (!var) throw InputError(label + ": variable '" + name + "' cannot be read");
   const std::string unit = options.unit.empty() ? "m" : options.unit;
-  const double time_scale = seconds_per_time_unit(options.time_unit);
+  const double time_scale = seconds_per_time_unit(options.time_unit.empty() ? "s" : options.time_unit);
   const std::string stem = path.stem().string();
   std::vector<Trial> trials;
   ReadResult result;

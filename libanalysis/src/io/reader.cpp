@@ -11,6 +11,7 @@
 #include "motionkit/io/csv.hpp"
 #include "motionkit/io/mat.hpp"
 #include "motionkit/io/results.hpp"
+#include "motionkit/io/svc.hpp"
 #include "motionkit/io/trc.hpp"
 #include "text.hpp"
 
@@ -18,7 +19,10 @@ namespace motionkit {
 
 void ReadOptions::validate() const {
   if (subject.empty()) throw OptionError("subject = '': must be a non-empty subject id");
-  seconds_per_time_unit(time_unit);
+  if (!time_unit.empty()) seconds_per_time_unit(time_unit);
+  if (!(scale >= 0) || !std::isfinite(scale)) {
+    throw OptionError("scale = " + format_number(scale) + ": must be a finite number > 0 (device units per mm; 0 = not given)");
+  }
   if (!to_unit.empty() && !metres_per_unit(to_unit)) {
     throw OptionError("to-unit = '" + to_unit + "': must be m, cm or mm");
   }
@@ -113,6 +117,7 @@ const char* format_name(InputFormat format) {
     case InputFormat::mat: return "mat";
     case InputFormat::trc: return "trc";
     case InputFormat::c3d: return "c3d";
+    case InputFormat::svc: return "svc";
     case InputFormat::results: return "motionkit-hdf5";
   }
   return "unknown";
@@ -132,10 +137,11 @@ InputFormat detect_format(const std::filesystem::path& path) {
   if (ext == ".c3d") return InputFormat::c3d;
   if (ext == ".mat") return InputFormat::mat;
   if (ext == ".trc") return InputFormat::trc;
+  if (ext == ".svc") return InputFormat::svc;
   if (ext == ".csv" || ext == ".tsv" || ext == ".txt" || ext == ".dat") return InputFormat::csv;
   if (got >= 2 && static_cast<unsigned char>(head[1]) == 0x50 && ext.empty()) return InputFormat::c3d;
   throw InputError(path.string() + ": unknown format (extension '" + ext +
-                   "'); expected .csv, .tsv, .txt, .mat, .trc, .c3d or a motionkit .h5 file");
+                   "'); expected .csv, .tsv, .txt, .mat, .trc, .c3d, .svc or a motionkit .h5 file");
 }
 
 ReadResult read_input(const std::filesystem::path& path, const ReadOptions& options) {
@@ -144,6 +150,7 @@ ReadResult read_input(const std::filesystem::path& path, const ReadOptions& opti
     case InputFormat::mat: return read_mat(path, options);
     case InputFormat::trc: return read_trc(path, options);
     case InputFormat::c3d: return read_c3d(path, options);
+    case InputFormat::svc: return read_svc(path, options);
     case InputFormat::results: return read_results(path, options);
   }
   throw Error("internal: unhandled input format");

@@ -13,12 +13,17 @@ struct ReadOptions {
   // Subject id for trials whose file names none (no subject column). Non-empty.
   std::string subject = "subject";
   // Position unit of CSV/TSV and .mat inputs (they do not state one). For TRC and C3D, which
-  // state their own, a non-empty value overrides the file. Empty: "m" for CSV/.mat.
+  // state their own, a non-empty value overrides the file. Empty: "m" for CSV/.mat; for SVC
+  // "device" or "mm" by the file's time unit (io/svc.hpp).
   std::string unit;
   // Convert lengths to this unit (m, cm or mm). Empty: keep the input's unit.
   std::string to_unit;
-  // Unit of time columns in CSV/TSV and .mat: "s" or "ms".
-  std::string time_unit = "s";
+  // Unit of the times in CSV/TSV, .mat and SVC files: "s", "ms", or empty: "s" for CSV/TSV and
+  // .mat, detected from the time steps for SVC (io/svc.hpp).
+  std::string time_unit;
+  // SVC positions in device units: device units per mm (> 0); positions are divided by it and
+  // read in mm. 0 = not given (positions stay in device units).
+  double scale = 0.0;
   // CSV/TSV: role → column name, roles t, x, y, z, trial, subject. A role not given maps to
   // the column of the same name.
   std::map<std::string, std::string> columns;

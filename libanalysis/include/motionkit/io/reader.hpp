@@ -9,10 +9,10 @@
 
 namespace motionkit {
 
-enum class InputFormat { csv, mat, trc, c3d, results };
+enum class InputFormat { csv, mat, trc, c3d, svc, results };
 
 // Format from the file's first bytes (HDF5 signature → results, MATLAB header → mat, C3D key
-// → c3d, "PathFileType" → trc) and else its extension (.csv .tsv .txt .dat → csv). Throws
+// → c3d, "PathFileType" → trc) and else its extension (.csv .tsv .txt .dat → csv, .svc → svc). Throws
 // InputError when neither tells.
 InputFormat detect_format(const std::filesystem::path& path);
 const char* format_name(InputFormat format);
