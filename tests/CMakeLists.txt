@@ -128,6 +128,8 @@ add_dependencies(motionkit_cli_outputs_cli_test motionkit motionkit_io_shim)
 target_compile_definitions(motionkit_cli_outputs_cli_test PRIVATE MOTIONKIT_IO_SHIM="$<TARGET_FILE:motionkit_io_shim>")
 motionkit_test(cli/real_recordings_cli_test.cpp)
 add_dependencies(motionkit_cli_real_recordings_cli_test motionkit)
+motionkit_test(cli/svc_cli_test.cpp)
+add_dependencies(motionkit_cli_svc_cli_test motionkit)
 target_compile_definitions(motionkit_cli_real_recordings_cli_test PRIVATE MOTIONKIT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The Python package's tests (python/tests, pytest), when the package is built.

@@ -31,7 +31,7 @@ int run_benchmark_mg(const std::vector<std::string>& args);
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"import", "motionkit import INPUT... -o OUT.h5 [reader options] [--trials META.csv] [--force]",
-       "Read recordings (CSV/TSV, .mat, TRC, C3D, motionkit HDF5) into a motionkit HDF5 results file.", run_import},
+       "Read recordings (CSV/TSV, .mat, TRC, C3D, SVC, motionkit HDF5) into a motionkit HDF5 results file.", run_import},
       {"info", "motionkit info FILE... [reader options] [--per-trial]",
        "Describe recordings or results files: trials, subjects, samples, duration, sample rate, gaps, unit, stages.",
        run_info},
@@ -41,7 +41,7 @@ const std::vector<Command>& commands() {
        run_generate},
       {"denoise", "motionkit denoise INPUT... -o OUT.h5 [--lambda auto|gcv|ml|discrepancy|L] [--bands] [...]",
        "Smooth every trial with the jerk-accuracy model: position and derivatives 1-5 in smooth/.", run_denoise},
-      {"segment", "motionkit segment INPUT... -o OUT.h5 [--segment-method speed|macc|trial] [--threshold F] [...]",
+      {"segment", "motionkit segment INPUT... -o OUT.h5 [--segment-method speed|macc|trial|pen] [--threshold F] [...]",
        "Find movements (onset, offset, peak speed, amplitude) in every trial: the movements table.", run_segment},
       {"fit", "motionkit fit INPUT... -o OUT.h5 [--model minjerk,macc,submovements] [...]",
        "Fit minimum-jerk, MACC and submovement models to every movement: the fits/ tables.", run_fit},

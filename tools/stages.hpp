@@ -48,7 +48,8 @@ QualityOptions quality_for(const po::variables_map& vm, const std::filesystem::p
 // --max-deviation.
 po::options_description segmentation_flags();
 // The options for one trial: --min-peak-speed (m/s) converted to the trial's unit (taken as
-// unit/s when the unit is not a length); the trial window from metadata start_t / stop_t.
+// unit/s when the unit is not a length); the trial window from metadata start_t / stop_t;
+// without --segment-method, default_segment_method(trial) (pen for pen recordings).
 SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial);
 
 // --model, --fit-data, --margin, --loss, --loss-scale, --macc-fit-timing, --max-submovements.

@@ -291,7 +291,8 @@ def analyse(trial, **options):
         ("auto": as the file's trials look, for a trial from read(); "regular"; "events"),
         event_rate_hz;
       segmentation: segment_method ("speed", "macc", "trial": the window from the trial's
-        metadata start_t, stop_t), threshold (fraction of the peak speed), hysteresis,
+        metadata start_t, stop_t; "pen": each pen-down stroke; not given: "pen" for a trial
+        with a pen_status channel (SVC), else "speed"), threshold (fraction of the peak speed), hysteresis,
         min_duration (s), min_rest (s), min_peak_speed (m/s) and min_amplitude (m) —
         converted to the trial's unit as on the command line —, max_deviation (rad);
       fits: models (a list of "minjerk", "macc", "submovements"), fit_data ("raw" or

@@ -391,6 +391,9 @@ void bind_analysis(py::module_& m) {
         PipelineOptions o;
         apply(o, kw, pipeline_fields(), "analyse");
         const Trial trial = given;
+        if (!kw.contains("segment_method") || kw["segment_method"].is_none()) {
+          o.segmentation.method = default_segment_method(trial);  // pen for a pen recording (SVC)
+        }
         o.segmentation = segmentation_for_trial(o.segmentation, trial);
         PipelineResult r;
         {

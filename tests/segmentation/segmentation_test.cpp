@@ -178,6 +178,73 @@ TEST(Segmentation, GivenWindowsAreTheMovements) {
   EXPECT_THROW(s.validate(), OptionError);
 }
 
+// Method pen: one window per run of pen-down samples of the trial's pen_status channel, from
+// the run's first sample to its last; a one-sample run has no duration and is counted short.
+TEST(Segmentation, PenStrokesAreTheRunsOfPenDownSamples) {
+  GenerateOptions o;
+  o.kind = "recording";
+  o.movements = 3;
+  const GeneratedTrial g = generate(o).front();
+  Trial trial = g.trial;
+  const Eigen::Index n = trial.samples();
+  ASSERT_GT(n, 100);
+  // Down over samples [10, 40] (sample 25 with status 2, which counts as down), [43, 43] (a
+  // tap) and [60, n − 1] (to the end); up elsewhere.
+  Eigen::VectorXd pen = Eigen::VectorXd::Zero(n);
+  pen.segment(10, 31).setOnes();
+  pen(25) = 2;
+  pen(43) = 1;
+  pen.segment(60, n - 60).setOnes();
+  trial.channels = {{"pressure", "device", {}, Eigen::VectorXd::Zero(n)}, {"pen_status", "", {}, pen}};
+  EXPECT_EQ(default_segment_method(trial), "pen");
+  SegmentOptions s;
+  s.method = "pen";
+  const SegmentOptions got = segmentation_for_trial(s, trial);
+  EXPECT_EQ(got.method, "windows");
+  EXPECT_EQ(got.windows_label, "pen");
+  ASSERT_EQ(got.windows.size(), 2u);
+  EXPECT_EQ(got.windows[0], std::make_pair(trial.t(10), trial.t(40)));
+  EXPECT_EQ(got.windows[1], std::make_pair(trial.t(60), trial.t(n - 1)));
+  EXPECT_EQ(got.single_sample_strokes, 1);
+  const SegmentationResult r = segment(exact(g), got);
+  ASSERT_EQ(r.movements.size(), 2u);
+  EXPECT_EQ(r.rejected_short, 1);
+  EXPECT_EQ(r.movements[0].onset_t, trial.t(10));
+  EXPECT_EQ(r.movements[0].offset_t, trial.t(40));
+  EXPECT_EQ(r.movements[1].offset_t, trial.t(n - 1));
+  for (const Movement& m : r.movements) EXPECT_EQ(m.method, "pen");
+  // The pen channel at its own times: the windows are at those times.
+  Trial own = trial;
+  own.channels[1].t = (trial.t.array() + 0.25).matrix();
+  EXPECT_EQ(segmentation_for_trial(s, own).windows[0].first, trial.t(10) + 0.25);
+  // segment() itself takes the windows, not the method.
+  EXPECT_THROW(segment(exact(g), s), OptionError);
+}
+
+TEST(Segmentation, PenWithoutAPenStatusChannelNamesTheTrial) {
+  GenerateOptions o;
+  o.kind = "reach";
+  Trial trial = generate(o).front().trial;
+  trial.subject = "S1";
+  trial.id = "reach";
+  EXPECT_EQ(default_segment_method(trial), "speed");
+  SegmentOptions s;
+  s.method = "pen";
+  try {
+    segmentation_for_trial(s, trial);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "S1/reach: segment method pen needs a pen_status channel (an SVC recording); the trial has no channels");
+  }
+  trial.channels = {{"pressure", "device", {}, Eigen::VectorXd::Zero(trial.samples())}};
+  try {
+    segmentation_for_trial(s, trial);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_STREQ(e.what(), "S1/reach: segment method pen needs a pen_status channel (an SVC recording); the trial has channels pressure");
+  }
+}
+
 TEST(Segmentation, OptionsNameTheFieldAndRule) {
   auto message = [](SegmentOptions o) {
     try {
@@ -192,7 +259,7 @@ TEST(Segmentation, OptionsNameTheFieldAndRule) {
   EXPECT_EQ(message(o), "threshold = 1.5: must be in (0, 1)");
   o = SegmentOptions{};
   o.method = "peaks";
-  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc, trial or windows");
+  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc, trial, windows or pen");
   o = SegmentOptions{};
   o.min_rest = -1;
   EXPECT_EQ(message(o), "min-rest = -1: must be ≥ 0 s");

@@ -11,8 +11,8 @@
 namespace motionkit {
 
 void SegmentOptions::validate() const {
-  if (method != "speed" && method != "macc" && method != "trial" && method != "windows") {
-    throw OptionError("method = '" + method + "': must be speed, macc, trial or windows");
+  if (method != "speed" && method != "macc" && method != "trial" && method != "windows" && method != "pen") {
+    throw OptionError("method = '" + method + "': must be speed, macc, trial, windows or pen");
   }
   if (!(threshold > 0 && threshold < 1)) throw OptionError("threshold = " + format_number(threshold) + ": must be in (0, 1)");
   if (!(hysteresis >= 0 && hysteresis < 1)) {
@@ -37,6 +37,9 @@ void SegmentOptions::validate() const {
       throw OptionError("windows[" + std::to_string(i) + "] = [" + format_number(a) + ", " + format_number(b) +
                         "] s: onset and offset must be finite with onset < offset");
     }
+  }
+  if (single_sample_strokes < 0) {
+    throw OptionError("single_sample_strokes = " + std::to_string(single_sample_strokes) + ": must be ≥ 0");
   }
   if (method != "windows" && !windows.empty()) {
     throw OptionError("windows: " + std::to_string(windows.size()) + " given with method '" + method +
@@ -220,6 +223,10 @@ double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) 
 SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
                            const std::vector<std::pair<double, double>>& holds) {
   o.validate();
+  if (o.method == "pen") {
+    throw OptionError("method = 'pen': segmentation_for_trial() turns it into the trial's pen-down windows; segment() "
+                      "takes them as method windows");
+  }
   detail::check_kinematics("segment", "k", k, 1);
   const Eigen::Index n = k.t.size();
   if (n < 2) throw InputError("segmentation needs at least 2 samples, got " + std::to_string(n));
@@ -257,6 +264,7 @@ SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
     return result;
   }
   if (o.method == "windows") {
+    result.rejected_short = o.single_sample_strokes;
     std::vector<std::pair<double, double>> windows = o.windows;
     std::sort(windows.begin(), windows.end());
     for (const auto& [start, stop] : windows) {
@@ -356,9 +364,41 @@ SegmentOptions segmentation_for_trial(SegmentOptions o, const Trial& trial) {
     o.window_start = window("start_t");
     o.window_stop = window("stop_t");
   }
+  if (o.method == "pen") {
+    o.validate();  // names the other fields' rules before the trial's
+    const Channel* pen = trial.channel("pen_status");
+    if (!pen) {
+      std::string names;
+      for (const Channel& c : trial.channels) names += (names.empty() ? "" : ", ") + c.name;
+      throw InputError(trial.label() + ": segment method pen needs a pen_status channel (an SVC recording); the trial has " +
+                       (names.empty() ? std::string("no channels") : "channels " + names));
+    }
+    const Eigen::VectorXd& t = pen->t.size() > 0 ? pen->t : trial.t;
+    if (t.size() != pen->values.size()) {
+      throw InputError(trial.label() + ": channel pen_status has " + std::to_string(pen->values.size()) + " values for " +
+                       std::to_string(t.size()) + " times");
+    }
+    o.windows.clear();
+    o.single_sample_strokes = 0;
+    for (Eigen::Index i = 0; i < t.size();) {
+      if (!(pen->values(i) > 0)) {
+        ++i;
+        continue;
+      }
+      Eigen::Index last = i;
+      while (last + 1 < t.size() && pen->values(last + 1) > 0) ++last;
+      if (last > i) o.windows.emplace_back(t(i), t(last));
+      else ++o.single_sample_strokes;
+      i = last + 1;
+    }
+    o.method = "windows";
+    o.windows_label = "pen";
+  }
   o.validate();
   return o;
 }
+
+std::string default_segment_method(const Trial& trial) { return trial.channel("pen_status") ? "pen" : "speed"; }
 
 std::vector<Movement> movements_from_table(const Table& table) {
   const auto index = table.numbers("index"), onset = table.numbers("onset_t"), offset = table.numbers("offset_t"),

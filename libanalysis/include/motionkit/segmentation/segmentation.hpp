@@ -16,7 +16,9 @@
 namespace motionkit {
 
 struct SegmentOptions {
-  std::string method = "speed";  // speed | macc | trial | windows
+  // speed | macc | trial | windows | pen. pen (pen strokes) is turned into windows by
+  // segmentation_for_trial(); default_segment_method() gives it for pen recordings.
+  std::string method = "speed";
   // speed, macc: onset and offset where the speed crosses threshold × the movement's peak speed.
   double threshold = 0.05;       // fraction of peak speed, in (0, 1)
   // Two movements are split only when the speed between them falls below
@@ -35,6 +37,9 @@ struct SegmentOptions {
   // (truncated when cut), and one that overlaps none is counted in rejected_unsupported.
   std::vector<std::pair<double, double>> windows;
   std::string windows_label = "windows";  // the movements' `method`, e.g. "pen", "events"
+  // windows: strokes found before segment() that have no duration (method pen: a run of a single
+  // pen-down sample) and so are no window; segment() counts them in rejected_short. ≥ 0.
+  int single_sample_strokes = 0;
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
@@ -65,9 +70,20 @@ struct SegmentationResult {
 // `options` with its lengths given in metres (min_peak_speed in m/s, min_amplitude in m)
 // converted to the trial's unit (kept as given when the unit is not a length: unit/s, unit),
 // and for method trial its window from the trial's metadata start_t and stop_t (s; NaN when
-// absent), validated. What the commands (and the Python package) give segment(). Throws
-// InputError naming the trial for a window value that is not a number.
+// absent), and for method pen the windows of its strokes, validated. What the commands (and the
+// Python package) give segment(). Throws InputError naming the trial for a window value that is
+// not a number.
+//
+// pen: one window per run of pen-down samples (channel pen_status > 0), from the run's first
+// sample time to its last; pen-up (hover) samples between runs belong to no movement. A run of
+// one sample has no duration and is counted in single_sample_strokes. The result has method
+// windows and windows_label "pen". Throws InputError naming the trial when it has no pen_status
+// channel.
 SegmentOptions segmentation_for_trial(SegmentOptions options, const Trial& trial);
+
+// The segmentation method of a trial for which none is given: "pen" (its strokes) when it has a
+// pen_status channel (SVC recordings, and results files read from them), else "speed".
+std::string default_segment_method(const Trial& trial);
 
 // Segments `k` (position, velocity, acceleration used; N ≥ 2 samples). Samples with NaN (no
 // support from the data) separate runs that are segmented on their own: no movement spans
