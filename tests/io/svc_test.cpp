@@ -152,6 +152,10 @@ TEST(Svc, ScaleOnPositionsInMillimetresIsRefused) {
   EXPECT_EQ(error_of(path, o), path.string() +
                                    ": scale = 200 converts positions in device units, but these are in mm (times in s: a "
                                    "converted file); give unit device to read them as device units");
+  o.unit = "cm";
+  EXPECT_EQ(error_of(path, o), path.string() +
+                                   ": scale = 200 converts positions in device units, but unit is cm; give unit device to "
+                                   "read them as device units");
   o.unit = "device";
   EXPECT_EQ(read_svc(path, o).trials.at(0).unit, "mm");
   EXPECT_DOUBLE_EQ(read_svc(path, o).trials.at(0).positions(0, 0), 52.81 / 200);

@@ -74,11 +74,12 @@ ReadResult read_svc(const std::filesystem::path& path, const ReadOptions& option
   if (options.scale > 0) {
     if (unit != "device") {
       throw InputError(label + ": scale = " + format_number(options.scale) + " converts positions in device units, but " +
-                       "these are in " + unit + (options.unit.empty() ? " (times in s: a converted file)" : " (unit)") +
+                       (options.unit.empty() ? "these are in mm (times in s: a converted file)" : "unit is " + unit) +
                        "; give unit device to read them as device units");
     }
     unit = "mm";
   }
+  const double units_per_position = options.scale > 0 ? options.scale : 1.0;  // device units per mm, or 1
 
   Trial trial;
   trial.subject = options.subject;
@@ -97,9 +98,8 @@ ReadResult read_svc(const std::filesystem::path& path, const ReadOptions& option
     const std::string broken = check_time(i, t, i == 0 ? 0.0 : trial.t(i - 1));
     if (!broken.empty()) throw InputError(label + ":" + std::to_string(line_of[k]) + ": " + broken);
     trial.t(i) = t;
-    const double per_mm = options.scale > 0 ? options.scale : 1.0;
-    trial.positions(i, 0) = columns[0][k] / per_mm;
-    trial.positions(i, 1) = columns[1][k] / per_mm;
+    trial.positions(i, 0) = columns[0][k] / units_per_position;
+    trial.positions(i, 1) = columns[1][k] / units_per_position;
   }
   auto channel = [&](const char* name, const char* channel_unit, size_t column) {
     Channel c;
