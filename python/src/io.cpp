@@ -137,6 +137,21 @@ copy; assigning one replaces the trial's (copied in).)doc")
             }
           },
           "metadata values (float or str) by name (a copy: assign a whole dict to change it)")
+      .def_property_readonly(
+          "channels",
+          [](const Trial& trial) {
+            py::dict out;
+            for (const Channel& c : trial.channels) {
+              py::dict d;
+              d["unit"] = c.unit;
+              d["t"] = read_only(to_numpy(Eigen::VectorXd(c.t.size() > 0 ? c.t : trial.t)));
+              d["values"] = read_only(to_numpy(Eigen::VectorXd(c.values)));
+              out[py::str(c.name)] = d;
+            }
+            return out;
+          },
+          "signals beside the positions (SVC: pen_status, pressure, azimuth, altitude) by name: {unit, t (s), "
+          "values} (read-only copies)")
       .def_property_readonly("samples", &Trial::samples)
       .def_property_readonly("dims", &Trial::dims)
       .def_property_readonly("duration", &Trial::duration, "t[-1] − t[0], s")

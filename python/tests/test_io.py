@@ -103,3 +103,27 @@ def test_results_file_tables_are_dataframes(tmp_path, cli):
     assert results.trial_table(trial, "fits/minjerk") is not None
     assert results.table("summary/none") is None
     assert results.command_line.startswith("motionkit run")
+
+
+def test_svc_pen_tablet_file_and_its_strokes(tmp_path):
+    # Raw convention (device units, ms); the pen is lifted for samples 3 and 4 of 8.
+    rows = [(4000 + 40 * i, 7500 + 30 * i * i, 354642400 + 8 * i, 0 if i in (3, 4) else 1, 1190, 720, 9000 + i)
+            for i in range(8)]
+    path = tmp_path / "pen.svc"
+    path.write_text(f"{len(rows)}\n" + "".join(" ".join(map(str, r)) + "\n" for r in rows))
+    trial = mk.read(path)[0]
+    assert trial.unit == "device" and trial.samples == 8 and trial.dims == 2
+    np.testing.assert_allclose(trial.t, [r[2] * 1e-3 for r in rows])
+    assert sorted(trial.channels) == ["altitude", "azimuth", "pen_status", "pressure"]
+    np.testing.assert_array_equal(trial.channels["pen_status"]["values"], [r[3] for r in rows])
+    np.testing.assert_array_equal(trial.channels["pressure"]["values"], [r[6] for r in rows])
+    scaled = mk.read(path, scale=200)[0]
+    assert scaled.unit == "mm"
+    np.testing.assert_allclose(scaled.positions[:, 0], [r[0] / 200 for r in rows])
+    # Without segment_method the strokes are the movements: samples 0–2 and 5–7.
+    movements = mk.segment(trial)
+    assert list(movements["method"]) == ["pen", "pen"]
+    np.testing.assert_allclose(movements["onset_t"], [rows[0][2] * 1e-3, rows[5][2] * 1e-3])
+    np.testing.assert_allclose(movements["offset_t"], [rows[2][2] * 1e-3, rows[7][2] * 1e-3])
+    with pytest.raises(mk.InputError, match="needs a pen_status channel"):
+        mk.segment(mk.from_arrays(trial.t, trial.positions), segment_method="pen")
