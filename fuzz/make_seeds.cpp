@@ -124,6 +124,18 @@ void trc_seeds(const fs::path& dir) {
              "1\t0\t0.1\t0.2\t0.3\n2\t0.00833\t\t\t\n3\t0.01667\t0.11\t0.21\t0.31\n4\t0.025\t0.12\t0.22\t0.32\n");
 }
 
+void svc_seeds(const fs::path& dir) {
+  // The two BDALab layouts: raw (device units, ms; a count one short of the rows) and converted
+  // (mm, s, CRLF), each with a pen lift.
+  write_text(dir / "raw.svc",
+             "3\n4034 7509 354642400 1 1190 720 10852\n4034 7510 354642408 0 1180 700 0\n"
+             "4150 7582 354642416 1 1170 690 11061\n4241 7639 354642423 1 1150 670 11077\n");
+  write_text(dir / "converted.svc",
+             "3\r\n52.810000 81.310000 0.000000 1 510.000000 520.000000 0.000000\r\n"
+             "52.830000 81.310000 0.007000 0 510.000000 520.000000 0.011730\r\n"
+             "52.855000\t81.310000 0.015000 1 510.000000 520.000000 0.022483\r\n");
+}
+
 void c3d_seeds(const fs::path& dir) {
   test::C3dSpec spec;
   spec.labels = {"M1", "RFHD"};
@@ -255,6 +267,7 @@ int main(int argc, char** argv) {
     } targets[] = {{"csv", csv_seeds},
                    {"sheet", sheet_seeds},
                    {"trc", trc_seeds},
+                   {"svc", svc_seeds},
                    {"c3d", c3d_seeds},
                    {"mat", mat_seeds},
                    {"results", results_seeds},
