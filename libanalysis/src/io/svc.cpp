@@ -116,7 +116,7 @@ ReadResult read_svc(const std::filesystem::path& path, const ReadOptions& option
   ReadResult result;
   if (static_cast<double>(n) != declared) {
     result.warnings.push_back(label + ": line 1 declares " + std::string(count_field) + " samples but the file holds " +
-                              std::to_string(n) + (n < declared ? " (truncated?)" : "") + "; the " + std::to_string(n) +
+                              std::to_string(n) + (static_cast<double>(n) < declared ? " (truncated?)" : "") + "; the " + std::to_string(n) +
                               " held are read");
   }
   std::vector<Trial> trials;
