@@ -416,6 +416,7 @@ void bind_analysis(py::module_& m) {
          const std::string& mt, const std::string& mt_from, const std::vector<std::string>& by, unsigned threads) {
         PipelineOptions o;
         apply(o, kw, pipeline_fields(), "fitts");
+        const bool method_given = kw.contains("segment_method") && !kw["segment_method"].is_none();
         FittsMovementOptions fitts;
         fitts.mt = mt;
         fitts.mt_from = mt_from;
@@ -432,7 +433,9 @@ void bind_analysis(py::module_& m) {
             own.quality.sampling = sampling[i];
             PipelineResult r;
             try {
-              own.segmentation = segmentation_for_trial(o.segmentation, trial);
+              SegmentOptions segmentation = o.segmentation;
+              if (!method_given) segmentation.method = default_segment_method(trial);
+              own.segmentation = segmentation_for_trial(segmentation, trial);
               analyse_trial(trial, own, r);
             } catch (const InputError& e) {
               out[i] = {std::nullopt, "analysis", e.what()};
