@@ -60,7 +60,7 @@ struct Movement {
 
 struct SegmentationResult {
   std::vector<Movement> movements;
-  int rejected_short = 0;     // candidates shorter than min_duration
+  int rejected_short = 0;     // candidates shorter than min_duration; windows: single_sample_strokes
   int rejected_small = 0;     // candidates with amplitude and path length below min_amplitude
   int merged = 0;             // candidates merged into a neighbour (touching it, or the rest between too short or shallow)
   int rejected_held = 0;      // candidates inside a hold of an event-driven recording
