@@ -122,6 +122,16 @@ std::string c3d_error(const TempDir& dir, const std::string& bytes) {
 
 void patch(std::string& bytes, size_t offset, const std::string& with) { bytes.replace(offset, with.size(), with); }
 
+// The message of the InputError that reading `path` throws; "" when it reads.
+std::string c3d_error_of(const std::filesystem::path& path, bool with_analog) {
+  try {
+    read_c3d_points(path, with_analog);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return {};
+}
+
 // The file made by make_c3d has the header in block 1, the parameters in block 2 and the
 // frames from block 3 (byte 1024).
 constexpr size_t kData = 1024;
@@ -249,6 +259,198 @@ TEST(C3dHostile, FloatResidualOutsideSixteenBitsIsAnError) {
   }
 }
 
+// Two analog channels at 4 samples per frame, two EVENT events; every value exact in float.
+C3dSpec analog_spec(C3dProcessor processor, bool float_storage) {
+  std::mt19937 rng(9);
+  C3dSpec spec = random_spec(rng, processor, float_storage);
+  spec.analog_labels = {"FZ1", "EMG"};
+  spec.analog_units = {"N", "V"};
+  spec.analog_scale = {0.25, -1.5};
+  spec.analog_offset = {2048, -3};
+  spec.analog_gen_scale = 0.5;
+  spec.analog_ratio = 4;
+  spec.analog_raw.resize(40 * 4, 2);
+  for (Eigen::Index j = 0; j < spec.analog_raw.rows(); ++j) spec.analog_raw.row(j) << 2048 + 7 * j, static_cast<double>(j % 13) - 6;
+  spec.events = {{61.25, "Right", "Foot Off", "toe leaves the ground"}, {0.125, "Left", "Foot Strike", ""}};
+  return spec;
+}
+
+class C3dEventsAnalog : public ::testing::TestWithParam<std::tuple<C3dProcessor, bool>> {};
+
+TEST_P(C3dEventsAnalog, RoundTripWithScalingAndTimes) {
+  const auto [processor, float_storage] = GetParam();
+  const C3dSpec spec = analog_spec(processor, float_storage);
+  TempDir dir;
+  const auto path = dir.write("gait.c3d", test::make_c3d(spec));
+  const C3dPoints points = read_c3d_points(path, true);
+  ASSERT_EQ(points.events.size(), 2u);
+  EXPECT_EQ(points.events[0].t, 0.125);  // in time order
+  EXPECT_EQ(points.events[0].name(), "Left Foot Strike");
+  EXPECT_EQ(points.events[1].t, 61.25);  // 1 min 1.25 s
+  EXPECT_EQ(points.events[1].name(), "Right Foot Off");
+  EXPECT_EQ(points.events[1].description, "toe leaves the ground");
+  EXPECT_EQ(points.analog_rate_hz, 1000.0);
+  EXPECT_EQ(points.analog_samples_per_frame, 4);
+  ASSERT_EQ(points.analog.rows(), 160);
+  ASSERT_EQ(points.analog.cols(), 2);
+  for (Eigen::Index j = 0; j < 160; ++j) {
+    // (raw − offset) × scale × gen_scale
+    ASSERT_EQ(points.analog(j, 0), (7.0 * static_cast<double>(j)) * 0.25 * 0.5) << j;
+    ASSERT_EQ(points.analog(j, 1), (static_cast<double>(j % 13) - 6 + 3) * -1.5 * 0.5) << j;
+  }
+  // The points are unchanged by the analog words between them.
+  EXPECT_EQ(points.coordinates[1].row(0).hasNaN(), false);
+  EXPECT_NEAR(points.coordinates[1](0, 0), spec.coordinates[1](0, 0), float_storage ? 1e-3 : 0.05);
+
+  ReadOptions o;
+  o.markers = {"HAND"};
+  o.analog = {"EMG", "FZ1"};
+  const ReadResult r = read_c3d(path, o);
+  ASSERT_EQ(r.trials.size(), 1u);
+  const Trial& trial = r.trials[0];
+  ASSERT_EQ(trial.events.size(), 2u);
+  EXPECT_EQ(trial.events[0].label, "Left Foot Strike");
+  EXPECT_EQ(trial.events[0].t, 0.125);
+  EXPECT_EQ(trial.events[0].duration, 0.0);
+  ASSERT_EQ(trial.channels.size(), 2u);
+  const Channel& emg = trial.channels[0];
+  EXPECT_EQ(emg.name, "EMG");
+  EXPECT_EQ(emg.unit, "V");
+  ASSERT_EQ(emg.t.size(), 160);
+  // The trial's clock: frame 7 (the first) is at 6 / 250 s, analog samples 1 ms apart.
+  EXPECT_EQ(trial.t(0), 6.0 / 250.0);
+  EXPECT_DOUBLE_EQ(emg.t(0), 6.0 / 250.0);
+  EXPECT_DOUBLE_EQ(emg.t(5), 6.0 / 250.0 + 0.005);
+  EXPECT_EQ(emg.values(5), points.analog(5, 1));
+  EXPECT_EQ(trial.channels[1].unit, "N");
+}
+
+INSTANTIATE_TEST_SUITE_P(AllEncodings, C3dEventsAnalog,
+                         ::testing::Combine(::testing::Values(C3dProcessor::intel, C3dProcessor::dec, C3dProcessor::mips),
+                                            ::testing::Bool()));
+
+TEST(C3d, AnalogChannelsOnRequestOnly) {
+  C3dSpec spec = analog_spec(C3dProcessor::intel, false);
+  TempDir dir;
+  const auto path = dir.write("a.c3d", test::make_c3d(spec));
+  ReadOptions o;
+  o.markers = {"HAND"};
+  EXPECT_TRUE(read_c3d(path, o).trials.at(0).channels.empty());
+  o.analog = {"all"};
+  EXPECT_EQ(read_c3d(path, o).trials.at(0).channels.size(), 2u);
+  o.analog = {"FZ2"};
+  try {
+    read_c3d(path, o);
+    ADD_FAILURE() << "unknown channel";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("a.c3d: no analog channel 'FZ2'; analog channels are: FZ1, EMG"), std::string::npos)
+        << e.what();
+  }
+  // Broken scaling is an error when the channels are read, not otherwise.
+  spec.extra_parameters = {{"ANALOG", "SCALE", test::c3d_parameter_body(4, {1}, test::c3d_float(C3dProcessor::intel, 1))}};
+  const auto broken = dir.write("b.c3d", test::make_c3d(spec));
+  EXPECT_EQ(read_c3d_points(broken).frames(), 40);
+  EXPECT_NE(c3d_error_of(broken, true).find("b.c3d: ANALOG:SCALE has 1 values for 2 channels (ANALOG:USED)"), std::string::npos);
+}
+
+TEST(C3dHostile, MalformedEventAndAnalogParametersNameTheParameter) {
+  TempDir dir;
+  const C3dSpec base = analog_spec(C3dProcessor::intel, true);
+  auto error_with = [&](const std::string& group, const std::string& name, const std::string& body) {
+    C3dSpec spec = base;
+    spec.extra_parameters = {{group, name, body}};
+    return c3d_error_of(dir.write("bad.c3d", test::make_c3d(spec)), true);
+  };
+  const auto f = [](double v) { return test::c3d_float(C3dProcessor::intel, v); };
+  EXPECT_NE(error_with("EVENT", "TIMES", test::c3d_parameter_body(4, {3, 2}, f(0) + f(1) + f(2) + f(0) + f(1) + f(2)))
+                .find("bad.c3d: EVENT:TIMES (type 4, dimensions 3 × 2) must be a 2 × n REAL array (minutes, seconds) "
+                      "with n ≥ EVENT:USED = 2"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "TIMES", test::c3d_parameter_body(4, {2, 1}, f(0) + f(1))).find("EVENT:TIMES (type 4, dimensions 2 × 1)"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "TIMES", test::c3d_parameter_body(2, {2, 2}, std::string(8, '\0'))).find("EVENT:TIMES (type 2"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "TIMES", test::c3d_parameter_body(4, {2, 2}, f(0) + f(NAN) + f(0) + f(1)))
+                .find("bad.c3d: EVENT:TIMES: event 1 at 0 min " + format_number(NAN) + " s; must be finite"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "LABELS", test::c3d_parameter_body(2, {2}, std::string(4, '\0')))
+                .find("bad.c3d: EVENT:LABELS (type 2, dimensions 2) must be characters"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "USED", test::c3d_parameter_body(4, {}, f(2))).find("bad.c3d: EVENT:USED has data type 4"),
+            std::string::npos);
+  EXPECT_NE(error_with("EVENT", "USED", test::c3d_parameter_body(2, {0}, "")).find("bad.c3d: EVENT:USED has no value"),
+            std::string::npos);
+  EXPECT_NE(error_with("ANALOG", "GEN_SCALE", test::c3d_parameter_body(4, {}, f(0)))
+                .find("bad.c3d: ANALOG:GEN_SCALE is 0; must be a nonzero finite number"),
+            std::string::npos);
+  EXPECT_NE(error_with("ANALOG", "SCALE", test::c3d_parameter_body(4, {2}, f(1) + f(INFINITY)))
+                .find("bad.c3d: ANALOG:SCALE value 2 is " + format_number(INFINITY) + "; must be finite"),
+            std::string::npos);
+  EXPECT_NE(error_with("ANALOG", "OFFSET", test::c3d_parameter_body(-1, {2}, "ab"))
+                .find("bad.c3d: ANALOG:OFFSET is a character parameter; expected numbers"),
+            std::string::npos);
+  EXPECT_NE(error_with("ANALOG", "RATE", test::c3d_parameter_body(4, {}, f(333)))
+                .find("bad.c3d: ANALOG:RATE 333 Hz is not a whole multiple (1…65535) of POINT:RATE 250 Hz"),
+            std::string::npos);
+  // With ANALOG:USED 3 the frames would hold 12 analog words; the header's 8 fit the file.
+  EXPECT_NE(error_with("ANALOG", "USED", test::c3d_parameter_body(2, {}, test::c3d_int16(C3dProcessor::intel, 3)))
+                .find("bad.c3d: ANALOG:USED × ANALOG:RATE / POINT:RATE = 12 analog words per frame, but the header says 8"),
+            std::string::npos);
+  // Without --analog the ANALOG group only sizes the frames: a bad rate falls back to the header.
+  C3dSpec spec = base;
+  spec.extra_parameters = {{"ANALOG", "RATE", test::c3d_parameter_body(4, {}, f(333))}};
+  EXPECT_EQ(read_c3d_points(dir.write("rate.c3d", test::make_c3d(spec))).frames(), 40);
+}
+
+TEST(C3d, HeaderEventsWhenNoEventGroup) {
+  std::mt19937 rng(5);
+  C3dSpec spec = random_spec(rng, C3dProcessor::mips, false);
+  spec.header_events = {{5.4, "RHS"}, {2.72, "RIC"}, {7.32, ""}};
+  TempDir dir;
+  C3dPoints points = read_c3d_points(dir.write("h.c3d", test::make_c3d(spec)));
+  ASSERT_EQ(points.events.size(), 3u);
+  EXPECT_EQ(points.events[0].t, static_cast<double>(2.72f));
+  EXPECT_EQ(points.events[0].label, "RIC");
+  EXPECT_TRUE(points.events[0].from_header);
+  EXPECT_EQ(points.events[2].label, "EVENT3");
+  // The EVENT group, when present, replaces the header's events.
+  spec.events = {{1.5, "", "Start", ""}};
+  points = read_c3d_points(dir.write("both.c3d", test::make_c3d(spec)));
+  ASSERT_EQ(points.events.size(), 1u);
+  EXPECT_EQ(points.events[0].name(), "Start");
+  EXPECT_FALSE(points.events[0].from_header);
+  // A header event count outside 0–18 is warned about and the header's events ignored.
+  spec.events.clear();
+  std::string bytes = test::make_c3d(spec);
+  patch(bytes, 300, test::c3d_int16(C3dProcessor::mips, 19));
+  ReadResult r = read_c3d(dir.write("count.c3d", bytes), ReadOptions{});
+  ASSERT_EQ(r.warnings.size(), 1u);
+  EXPECT_NE(r.warnings[0].find("count.c3d: header event count 19 is not 0–18"), std::string::npos);
+  EXPECT_TRUE(r.trials.at(0).events.empty());
+}
+
+TEST(C3d, KinarmEventsGroupAndActualStartField) {
+  std::mt19937 rng(5);
+  C3dSpec spec = random_spec(rng, C3dProcessor::intel, true);
+  const auto f = [](double v) { return test::c3d_float(C3dProcessor::intel, v); };
+  spec.extra_parameters = {
+      {"EVENTS", "USED", test::c3d_parameter_body(2, {1}, test::c3d_int16(C3dProcessor::intel, 2))},
+      {"EVENTS", "TIMES", test::c3d_parameter_body(4, {2, 2}, f(0) + f(0) + f(0) + f(1.5))},
+      {"EVENTS", "LABELS", test::c3d_labels_body({"STAY_CENTRE", "TARGET_ON"})},
+      // First frame 70,000 = 4464 + 1 × 65536 (low word, high word).
+      {"TRIAL", "ACTUAL_START_FIELD",
+       test::c3d_parameter_body(2, {2}, test::c3d_int16(C3dProcessor::intel, 4464) + test::c3d_int16(C3dProcessor::intel, 1))}};
+  TempDir dir;
+  const auto path = dir.write("kinarm.c3d", test::make_c3d(spec));
+  const C3dPoints points = read_c3d_points(path);
+  EXPECT_EQ(points.first_frame, 70000);
+  ASSERT_EQ(points.events.size(), 2u);
+  EXPECT_EQ(points.events[1].name(), "TARGET_ON");
+  EXPECT_EQ(points.events[1].t, 1.5);
+  const ReadResult r = read_c3d(path, ReadOptions{});
+  EXPECT_DOUBLE_EQ(r.trials.at(0).t(0), 69999.0 / 250.0);
+}
+
 TEST(C3d, SharedEb015EncodingsAgree) {
   MOTIONKIT_REQUIRE_DATASET(folder, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample01");
   const C3dPoints reference = read_c3d_points(folder / "Eb015pr.c3d");
@@ -294,6 +496,91 @@ TEST(C3d, SharedKinarmRightHand) {
   EXPECT_GE(hand.positions.col(1).minCoeff(), 0.39);
   EXPECT_LE(hand.positions.col(1).maxCoeff(), 0.78);
   EXPECT_EQ(hand.positions.col(2).cwiseAbs().maxCoeff(), 0.0);
+}
+
+// Expected values below were read independently with a Python struct script over the
+// parameter section and the frames ((raw − ANALOG:OFFSET) × ANALOG:SCALE × ANALOG:GEN_SCALE).
+TEST(C3d, SharedKinarmAnalogChannelsAndEvents) {
+  MOTIONKIT_REQUIRE_DATASET(file, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample22/BKINtechnologies.c3d");
+  ReadOptions o;
+  o.markers = {"Right_Hand"};
+  o.analog = {"all"};
+  const ReadResult r = read_c3d(file, o);
+  ASSERT_EQ(r.trials.size(), 1u);
+  const Trial& hand = r.trials[0];
+  // ANALOG:USED 20 at ANALOG:RATE 1000 Hz = POINT:RATE: one sample per frame.
+  ASSERT_EQ(hand.channels.size(), 20u);
+  const Channel& angle = hand.channels[1];
+  EXPECT_EQ(angle.name, "Right_L1Ang");
+  EXPECT_EQ(angle.unit, "Rad");
+  ASSERT_EQ(angle.values.size(), 5065);
+  EXPECT_NEAR(sampling_summary(angle.t).median_hz, 1000.0, 1e-6);
+  EXPECT_EQ(angle.t(0), hand.t(0));
+  EXPECT_DOUBLE_EQ(angle.values(0), 0.5400795340538025);
+  EXPECT_DOUBLE_EQ(angle.values(100), 0.5451134443283081);
+  EXPECT_NEAR(hand.channels[0].values.mean(), -0.03129174848252809, 1e-12);
+  EXPECT_EQ(hand.channels[16].name, "a1_M1TorMSRD");
+  EXPECT_EQ(hand.channels[16].unit, "V");
+  // KINARM's EVENTS group: STAY_CENTRE at 0 s, TARGET_ON at 0 min 1.614 s.
+  ASSERT_EQ(hand.events.size(), 2u);
+  EXPECT_EQ(hand.events[0].label, "STAY_CENTRE");
+  EXPECT_EQ(hand.events[0].t, 0.0);
+  EXPECT_EQ(hand.events[1].label, "TARGET_ON");
+  EXPECT_EQ(hand.events[1].t, static_cast<double>(1.614f));
+}
+
+TEST(C3d, SharedEb015HeaderEventsAndForcePlatesAgreeAcrossEncodings) {
+  MOTIONKIT_REQUIRE_DATASET(folder, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample01");
+  const C3dPoints reference = read_c3d_points(folder / "Eb015pi.c3d", true);
+  // No EVENT group; the header's event block holds three events.
+  ASSERT_EQ(reference.events.size(), 3u);
+  EXPECT_EQ(reference.events[0].label, "RIC");
+  EXPECT_EQ(reference.events[0].t, static_cast<double>(2.72f));
+  EXPECT_EQ(reference.events[1].label, "RHS");
+  EXPECT_EQ(reference.events[1].t, static_cast<double>(5.40f));
+  EXPECT_EQ(reference.events[2].label, "RTO");
+  EXPECT_EQ(reference.events[2].t, static_cast<double>(7.32f));
+  // ANALOG:USED 16 of the 32 labels, 200 Hz: 4 samples per 50 Hz frame, offset 2048.
+  ASSERT_EQ(reference.analog_channels.size(), 16u);
+  EXPECT_EQ(reference.analog_rate_hz, 200.0);
+  EXPECT_EQ(reference.analog_samples_per_frame, 4);
+  ASSERT_EQ(reference.analog.rows(), 1800);
+  EXPECT_EQ(reference.analog_channels[2].label, "FZ1");
+  EXPECT_EQ(reference.analog_channels[2].unit, "nt");
+  EXPECT_EQ(reference.analog_channels[15].label, "CH16");
+  EXPECT_NEAR(reference.analog.col(2).minCoeff(), -838.4880198836327, 1e-9);
+  EXPECT_NEAR(reference.analog.col(0).mean(), -26.340605993701352, 1e-9);
+  for (const char* name : {"Eb015pr.c3d", "Eb015sr.c3d", "Eb015vr.c3d"}) {
+    const C3dPoints other = read_c3d_points(folder / name, true);
+    ASSERT_EQ(other.events.size(), 3u) << name;
+    for (size_t i = 0; i < 3; ++i) {
+      EXPECT_EQ(other.events[i].label, reference.events[i].label) << name;
+      EXPECT_NEAR(other.events[i].t, reference.events[i].t, 1e-6) << name;
+    }
+    ASSERT_EQ(other.analog.rows(), reference.analog.rows()) << name;
+    ASSERT_EQ(other.analog.cols(), reference.analog.cols()) << name;
+    EXPECT_LE((other.analog - reference.analog).cwiseAbs().maxCoeff(), 1e-3) << name;
+  }
+}
+
+// Header word 3 says 16 analog words per frame, but ANALOG:USED 16 × (980 / 140 Hz) = 112 fit
+// the file exactly; the points of frame 840 (values from the Python script) show the frames
+// are read at their true size.
+TEST(C3d, SharedMotionMonitorFramesSizedByTheAnalogGroup) {
+  MOTIONKIT_REQUIRE_DATASET(file, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample24/MotionMonitorC3D.c3d");
+  const C3dPoints points = read_c3d_points(file, true);
+  ASSERT_EQ(points.frames(), 840);
+  EXPECT_DOUBLE_EQ(points.coordinates[0](839, 0), -0.058950383216142654);
+  EXPECT_DOUBLE_EQ(points.coordinates[0](839, 1), 1.476584553718567);
+  EXPECT_DOUBLE_EQ(points.coordinates[0](839, 2), 0.07185450196266174);
+  ASSERT_EQ(points.analog_channels.size(), 16u);
+  EXPECT_EQ(points.analog_rate_hz, 980.0);
+  EXPECT_EQ(points.analog.rows(), 5880);
+  EXPECT_EQ(points.analog_channels[0].label, "A1");
+  EXPECT_EQ(points.analog_channels[8].label, "ANALOG9");  // an empty label
+  EXPECT_EQ(points.analog_channels[5].unit, "V");         // ANALOG:UNITS holds one unit for all
+  EXPECT_DOUBLE_EQ(points.analog(0, 0), -0.005371093830035534);
+  EXPECT_TRUE(points.events.empty());
 }
 
 }  // namespace

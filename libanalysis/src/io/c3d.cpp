@@ -73,7 +73,7 @@ class C3dParser {
  public:
   C3dParser(const std::filesystem::path& path) : label_(path.string()), bytes_(detail::read_file(path)) {}
 
-  C3dPoints parse() {
+  C3dPoints parse(bool with_analog) {
     if (bytes_.size() < kBlock) fail("shorter than the 512-byte header; not a C3D file");
     const auto* h = data(0);
     if (h[1] != 0x50) fail("byte 2 is " + std::to_string(h[1]) + ", not the C3D key 80; not a C3D file");
@@ -109,6 +109,15 @@ class C3dParser {
     const float header_rate = dec_.f32(h + 20);
 
     out.first_frame = first_frame;
+    // TRIAL:ACTUAL_START_FIELD: the first frame as two unsigned 16-bit words (low, high), for
+    // recordings whose frame numbers pass the header word's 65535.
+    if (const Parameter* p = find("TRIAL", "ACTUAL_START_FIELD"); p && p->type == 2 && p->elements >= 2) {
+      const long long f = dec_.u16(p->data) + 65536LL * dec_.u16(p->data + 2);
+      if (f < 1 || f > std::numeric_limits<int32_t>::max()) {
+        fail("TRIAL:ACTUAL_START_FIELD = " + std::to_string(f) + "; the first frame must be 1…2147483647");
+      }
+      out.first_frame = static_cast<int>(f);
+    }
     double scale = header_scale;
     if (const Parameter* p = find("POINT", "SCALE"); p && p->type == 4) scale = scalar(*p);
     if (!std::isfinite(scale) || scale == 0) {
@@ -155,9 +164,22 @@ class C3dParser {
     }
 
     const size_t word = out.float_storage ? 4 : 2;
-    const size_t frame_bytes = (4 * static_cast<size_t>(points) + static_cast<size_t>(analog_per_frame)) * word;
     const size_t dstart = (data_block - 1) * kBlock;
-    const size_t available = bytes_.size() > dstart ? (bytes_.size() - dstart) / std::max<size_t>(frame_bytes, 1) : 0;
+    auto frames_held = [&](size_t analog_words) {
+      const size_t frame_bytes = (4 * static_cast<size_t>(points) + analog_words) * word;
+      return bytes_.size() > dstart ? (bytes_.size() - dstart) / std::max<size_t>(frame_bytes, 1) : 0;
+    };
+    // Analog words per frame: header word 3 (channels × samples per frame), unless the ANALOG
+    // group gives another whole number (ANALOG:USED > 0 × ANALOG:RATE / POINT:RATE) for which
+    // the file holds every frame (some writers put the channel count in word 3).
+    const AnalogLayout layout = analog_layout(out.rate_hz, header_h10(h));
+    size_t analog_words = static_cast<size_t>(analog_per_frame);
+    if (layout.channels > 0 && layout.problem.empty() && layout.words() != analog_words &&
+        frames_held(layout.words()) >= static_cast<size_t>(frames)) {
+      analog_words = layout.words();
+    }
+    const size_t frame_bytes = (4 * static_cast<size_t>(points) + analog_words) * word;
+    const size_t available = frames_held(analog_words);
     if (available < static_cast<size_t>(frames)) {
       fail("truncated: " + std::to_string(frames) + " frames declared, data for " + std::to_string(available));
     }
@@ -189,11 +211,211 @@ class C3dParser {
         else row << xyz[0], xyz[1], xyz[2];
       }
     }
+    read_events(out, h);
+    if (with_analog && layout.channels > 0) {
+      if (!layout.problem.empty()) fail(layout.problem);
+      if (layout.words() != analog_words) {
+        fail("ANALOG:USED × ANALOG:RATE / POINT:RATE = " + std::to_string(layout.words()) +
+             " analog words per frame, but the header says " + std::to_string(analog_per_frame) +
+             " and the file holds the frames only with that");
+      }
+      read_analog(out, layout, frames, dstart + 4 * static_cast<size_t>(points) * word, frame_bytes);
+    }
     return out;
   }
 
  private:
   [[noreturn]] void fail(const std::string& rule) const { throw InputError(label_ + ": " + rule); }
+
+  // Header word 10: analog samples per frame.
+  int header_h10(const unsigned char* h) const { return dec_.u16(h + 18); }
+
+  struct AnalogLayout {
+    size_t channels = 0;   // ANALOG:USED
+    size_t per_frame = 0;  // samples of each channel per frame
+    double rate_hz = 0.0;
+    std::string problem;   // why the ANALOG group gives no layout; "" when it does
+    size_t words() const { return channels * per_frame; }
+  };
+
+  // ANALOG:USED channels (else none) at ANALOG:RATE (else header word 10 × POINT:RATE), which
+  // must be a whole multiple (1…65535) of POINT:RATE (C3D User Guide, ANALOG:RATE).
+  AnalogLayout analog_layout(double point_rate, int header_per_frame) const {
+    AnalogLayout a;
+    const Parameter* used = find("ANALOG", "USED");
+    if (!used || used->type != 2 || used->elements == 0) return a;
+    a.channels = count(*used);
+    if (a.channels == 0) return a;
+    a.rate_hz = point_rate * header_per_frame;
+    if (const Parameter* rate = find("ANALOG", "RATE"); rate && rate->type != -1 && rate->elements > 0) a.rate_hz = scalar(*rate);
+    const double ratio = a.rate_hz / point_rate;
+    if (!(ratio >= 1 && ratio <= 65535) || std::abs(ratio - std::round(ratio)) > 1e-6 * ratio) {
+      a.problem = "ANALOG:RATE " + format_number(a.rate_hz) + " Hz is not a whole multiple (1…65535) of POINT:RATE " +
+                  format_number(point_rate) + " Hz";
+      return a;
+    }
+    a.per_frame = static_cast<size_t>(std::lround(ratio));
+    a.rate_hz = point_rate * static_cast<double>(a.per_frame);
+    return a;
+  }
+
+  // Element `i` (< p.elements) of a numeric parameter.
+  double number(const Parameter& p, size_t i) const {
+    switch (p.type) {
+      case 1: return static_cast<int8_t>(p.data[i]);
+      case 2: return dec_.i16(p.data + 2 * i);
+      case 4: return dec_.f32(p.data + 4 * i);
+      default: fail(p.name + " is a character parameter; expected numbers");
+    }
+  }
+
+  // Elements 0…n−1 of GROUP:LABELS, LABELS2, ... (character parameters of dims[1] labels each),
+  // "" past the labels given.
+  std::vector<std::string> labels(const std::string& group, size_t n) const {
+    std::vector<std::string> out;
+    for (const char* name : {"LABELS", "LABELS2", "LABELS3", "LABELS4"}) {
+      const Parameter* p = find(group, name);
+      if (!p || p->type != -1 || p->dims.size() != 2) continue;
+      for (int i = 0; i < p->dims[1] && out.size() < n; ++i) out.push_back(text(*p, static_cast<size_t>(i)));
+    }
+    out.resize(n);
+    return out;
+  }
+
+  // EVENT:USED events from EVENT:TIMES, LABELS, CONTEXTS, DESCRIPTIONS (KINARM: group EVENTS);
+  // when the file has none there, the header's event block (words 151–234).
+  void read_events(C3dPoints& out, const unsigned char* h) const {
+    std::string group = "EVENT";
+    if (!find(group, "USED") && !find(group, "TIMES") && (find("EVENTS", "USED") || find("EVENTS", "TIMES"))) group = "EVENTS";
+    const Parameter* used = find(group, "USED");
+    const Parameter* times = find(group, "TIMES");
+    size_t n = 0;
+    if (used) {
+      if (used->type != 2) fail(used->name + " has data type " + std::to_string(used->type) + "; must be 2 (integer)");
+      n = count(*used);
+    } else if (times && times->dims.size() == 2) {
+      n = static_cast<size_t>(times->dims[1]);
+    }
+    if (n > 0) {
+      const std::string g = group + ":";
+      if (!times) fail(g + "TIMES is missing; " + g + "USED = " + std::to_string(n));
+      if (times->type != 4 || times->dims.size() != 2 || times->dims[0] != 2 || static_cast<size_t>(times->dims[1]) < n) {
+        fail(times->name + " (type " + std::to_string(times->type) + ", dimensions " + dims_text(times->dims) +
+             ") must be a 2 × n REAL array (minutes, seconds) with n ≥ " + g + "USED = " + std::to_string(n));
+      }
+      auto characters = [&](const char* name) {
+        const Parameter* p = find(group, name);
+        if (p && (p->type != -1 || p->dims.size() > 2)) {
+          fail(p->name + " (type " + std::to_string(p->type) + ", dimensions " + dims_text(p->dims) +
+               ") must be characters, one label per column");
+        }
+        return p;
+      };
+      const Parameter* labels = characters("LABELS");
+      const Parameter* contexts = characters("CONTEXTS");
+      const Parameter* descriptions = characters("DESCRIPTIONS");
+      for (size_t i = 0; i < n; ++i) {
+        C3dEvent e;
+        const double minutes = dec_.f32(times->data + 8 * i), seconds = dec_.f32(times->data + 8 * i + 4);
+        e.t = minutes * 60.0 + seconds;
+        if (!std::isfinite(e.t) || std::abs(e.t) > kMaxTime) {
+          fail(times->name + ": event " + std::to_string(i + 1) + " at " + format_number(minutes) + " min " +
+               format_number(seconds) + " s; must be finite");
+        }
+        if (labels) e.label = text(*labels, i);
+        if (contexts) e.context = text(*contexts, i);
+        if (descriptions) e.description = text(*descriptions, i);
+        if (e.label.empty()) e.label = "EVENT" + std::to_string(i + 1);
+        out.events.push_back(std::move(e));
+      }
+    } else {
+      // Header words 151 (count, 0–18), 153–188 (times, s), 199–234 (labels, 4 characters).
+      const int header_events = dec_.i16(h + 300);
+      if (header_events < 0 || header_events > 18) {
+        out.warnings.push_back(label_ + ": header event count " + std::to_string(header_events) +
+                               " is not 0–18; the header's events are ignored");
+      } else {
+        for (int i = 0; i < header_events; ++i) {
+          C3dEvent e;
+          e.t = dec_.f32(h + 304 + 4 * i);
+          if (!std::isfinite(e.t) || std::abs(e.t) > kMaxTime) {
+            out.warnings.push_back(label_ + ": header event " + std::to_string(i + 1) + " at " + format_number(e.t) +
+                                   " s is ignored; its time must be finite");
+            continue;
+          }
+          std::string label(reinterpret_cast<const char*>(h + 396 + 4 * i), 4);
+          for (char& c : label) {
+            if (c == '\0') c = ' ';
+          }
+          e.label = detail::ascii_printable(label);
+          while (!e.label.empty() && e.label.back() == ' ') e.label.pop_back();
+          while (!e.label.empty() && e.label.front() == ' ') e.label.erase(0, 1);
+          if (e.label.empty()) e.label = "EVENT" + std::to_string(i + 1);
+          e.from_header = true;
+          out.events.push_back(std::move(e));
+        }
+      }
+    }
+    std::stable_sort(out.events.begin(), out.events.end(), [](const C3dEvent& a, const C3dEvent& b) { return a.t < b.t; });
+  }
+
+  // The analog samples after the points of each frame (`first` = byte of frame 0's first analog
+  // word; frames `frame_bytes` apart): per frame, samples_per_frame rows of ANALOG:USED words,
+  // int16 (uint16 when ANALOG:FORMAT is UNSIGNED) or float as the points. Real value per the C3D
+  // User Guide (ANALOG:SCALE): (raw − ANALOG:OFFSET) × ANALOG:SCALE × ANALOG:GEN_SCALE.
+  void read_analog(C3dPoints& out, const AnalogLayout& layout, long frames, size_t first, size_t frame_bytes) const {
+    const size_t n = layout.channels;
+    const size_t word = out.float_storage ? 4 : 2;
+    bool unsigned_words = false;
+    if (const Parameter* p = find("ANALOG", "FORMAT"); p && p->type == -1) unsigned_words = upper(text(*p, 0)) == "UNSIGNED";
+    auto per_channel = [&](const char* name, double fallback) {
+      std::vector<double> v(n, fallback);
+      const Parameter* p = find("ANALOG", name);
+      if (!p) return v;
+      if (p->type == -1) fail(p->name + " is a character parameter; expected numbers");
+      if (p->elements < n) {
+        fail(p->name + " has " + std::to_string(p->elements) + " values for " + std::to_string(n) + " channels (ANALOG:USED)");
+      }
+      for (size_t i = 0; i < n; ++i) {
+        v[i] = unsigned_words && p->type == 2 ? dec_.u16(p->data + 2 * i) : number(*p, i);
+        if (!std::isfinite(v[i])) fail(p->name + " value " + std::to_string(i + 1) + " is " + format_number(v[i]) + "; must be finite");
+      }
+      return v;
+    };
+    const std::vector<double> scale = per_channel("SCALE", 1.0);
+    const std::vector<double> offset = per_channel("OFFSET", 0.0);
+    out.analog_gen_scale = 1.0;
+    if (const Parameter* p = find("ANALOG", "GEN_SCALE")) out.analog_gen_scale = scalar(*p);
+    if (!std::isfinite(out.analog_gen_scale) || out.analog_gen_scale == 0) {
+      fail("ANALOG:GEN_SCALE is " + format_number(out.analog_gen_scale) + "; must be a nonzero finite number");
+    }
+    const std::vector<std::string> names = labels("ANALOG", n);
+    const Parameter* units = find("ANALOG", "UNITS");
+    if (units && units->type != -1) units = nullptr;
+    const size_t unit_count = units ? (units->dims.size() == 2 ? static_cast<size_t>(units->dims[1]) : 1) : 0;
+    out.analog_channels.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      C3dAnalogChannel& c = out.analog_channels[i];
+      c.label = names[i].empty() ? "ANALOG" + std::to_string(i + 1) : names[i];
+      if (units) c.unit = text(*units, unit_count == 1 ? 0 : i);
+      c.scale = scale[i];
+      c.offset = offset[i];
+    }
+    out.analog_rate_hz = layout.rate_hz;
+    out.analog_samples_per_frame = static_cast<int>(layout.per_frame);
+    out.analog.resize(frames * static_cast<Eigen::Index>(layout.per_frame), static_cast<Eigen::Index>(n));
+    for (long f = 0; f < frames; ++f) {
+      const unsigned char* frame = data(first + static_cast<size_t>(f) * frame_bytes);
+      for (size_t s = 0; s < layout.per_frame; ++s) {
+        const Eigen::Index row = f * static_cast<Eigen::Index>(layout.per_frame) + static_cast<Eigen::Index>(s);
+        for (size_t c = 0; c < n; ++c) {
+          const unsigned char* q = frame + (s * n + c) * word;
+          const double raw = out.float_storage ? dec_.f32(q) : unsigned_words ? dec_.u16(q) : dec_.i16(q);
+          out.analog(row, static_cast<Eigen::Index>(c)) = (raw - offset[c]) * scale[c] * out.analog_gen_scale;
+        }
+      }
+    }
+  }
   void need(size_t end, const char* what) const {
     if (end > bytes_.size()) fail(std::string("truncated in the ") + what);
   }
@@ -313,11 +535,52 @@ class C3dParser {
 
 }  // namespace
 
-C3dPoints read_c3d_points(const std::filesystem::path& path) { return C3dParser(path).parse(); }
+C3dPoints read_c3d_points(const std::filesystem::path& path, bool with_analog) { return C3dParser(path).parse(with_analog); }
+
+namespace {
+
+// The analog channels named in `wanted` ("all": every one), as Channels at their own times.
+std::vector<Channel> analog_channels(const C3dPoints& points, const std::vector<std::string>& wanted,
+                                     const std::string& label) {
+  std::vector<std::string> names;
+  for (const auto& c : points.analog_channels) names.push_back(c.label);
+  std::vector<size_t> chosen;
+  if (std::find(wanted.begin(), wanted.end(), "all") != wanted.end()) {
+    for (size_t i = 0; i < names.size(); ++i) chosen.push_back(i);
+  } else {
+    for (const auto& name : wanted) {
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end()) {
+        throw InputError(label + ": no analog channel '" + name + "'; analog channels are: " +
+                         (names.empty() ? std::string("none") : detail::join(names)));
+      }
+      chosen.push_back(static_cast<size_t>(it - names.begin()));
+    }
+  }
+  const Eigen::Index rows = points.analog.rows();
+  Eigen::VectorXd t(rows);
+  const double start = (points.first_frame - 1) / points.rate_hz;
+  for (Eigen::Index j = 0; j < rows; ++j) t(j) = start + static_cast<double>(j) / points.analog_rate_hz;
+  std::vector<Channel> out;
+  for (size_t i : chosen) {
+    for (size_t k : chosen) {
+      if (k < i && names[k] == names[i]) throw InputError(label + ": analog channels " + std::to_string(k + 1) + " and " +
+                                                          std::to_string(i + 1) + " are both labelled '" + names[i] + "'");
+    }
+    out.push_back({names[i], points.analog_channels[i].unit, t, points.analog.col(static_cast<Eigen::Index>(i))});
+  }
+  return out;
+}
+
+}  // namespace
 
 ReadResult read_c3d(const std::filesystem::path& path, const ReadOptions& options) {
-  const C3dPoints points = read_c3d_points(path);
+  const C3dPoints points = read_c3d_points(path, !options.analog.empty());
   const std::vector<size_t> chosen = detail::choose_markers(points.labels, options.markers, path.string());
+  const std::vector<Channel> channels =
+      options.analog.empty() ? std::vector<Channel>{} : analog_channels(points, options.analog, path.string());
+  std::vector<Event> events;
+  for (const C3dEvent& e : points.events) events.push_back({e.t, 0.0, e.name()});
   const Eigen::Index n = points.frames();
   Eigen::VectorXd t(n);
   for (Eigen::Index i = 0; i < n; ++i) t(i) = (points.first_frame - 1 + static_cast<double>(i)) / points.rate_hz;
@@ -333,9 +596,12 @@ ReadResult read_c3d(const std::filesystem::path& path, const ReadOptions& option
     trial.metadata["rate_hz"] = points.rate_hz;
     trial.t = t;
     trial.positions = points.coordinates[m];
+    trial.channels = channels;
+    trial.events = events;
     trials.push_back(std::move(trial));
   }
   ReadResult result;
+  result.warnings = points.warnings;
   detail::finish_trials(std::move(trials), options, result);
   return result;
 }

@@ -24,6 +24,9 @@ struct ReadOptions {
   std::map<std::string, std::string> columns;
   // TRC/C3D: markers to import; empty = every marker, one trial each.
   std::vector<std::string> markers;
+  // C3D: analog channels to read into Trial::channels, by ANALOG:LABELS ("all": every one);
+  // empty = none. Other formats have none.
+  std::vector<std::string> analog;
   // .mat: variable to read; empty = `demos` when present (LASA layout), else the only
   // numeric matrix in the file.
   std::string mat_variable;
