@@ -178,6 +178,58 @@ TEST(Segmentation, GivenWindowsAreTheMovements) {
   EXPECT_THROW(s.validate(), OptionError);
 }
 
+// events:START,END: each START event to the next END event after it are one window; starts
+// replaced by a later start, ends without a start and a start left open are counted.
+TEST(Segmentation, EventPairsAreTheWindows) {
+  GenerateOptions o;
+  o.kind = "recording";
+  o.movements = 3;
+  const GeneratedTrial g = generate(o).front();
+  const Kinematics k = exact(g);
+  Trial trial = g.trial;
+  const auto& mv = g.movements;
+  trial.events = {{mv[2].onset_t, 0, "Left Go"},   {mv[0].onset_t, 0, "Left Go"}, {mv[0].offset_t, 0, "Left Stop"},
+                  {mv[1].onset_t - 0.01, 0, "Left Go"}, {mv[1].onset_t, 0, "Left Go"}, {mv[1].offset_t, 0, "Left Stop"},
+                  {mv[1].offset_t + 0.01, 0, "Left Stop"}, {mv[2].offset_t, 0, "Left Stop"}, {k.t(0) - 1, 0, "Right Go"}};
+  SegmentOptions s;
+  s.set_method("events: Left Go , Left Stop");
+  EXPECT_EQ(s.method, "events");
+  EXPECT_EQ(s.event_start, "Left Go");
+  EXPECT_EQ(s.event_end, "Left Stop");
+  EXPECT_EQ(s.method_spelling(), "events:Left Go,Left Stop");
+  EXPECT_THROW(segment(k, s), OptionError);  // the windows come from a trial
+  const SegmentOptions made = segmentation_for_trial(s, trial);
+  EXPECT_EQ(made.method, "windows");
+  EXPECT_EQ(made.windows_label, "events");
+  // The start 0.01 s before movement 1's is replaced; the second stop after it has no start.
+  EXPECT_EQ(made.unpaired_events, 2);
+  const SegmentationResult r = segment(k, made);
+  ASSERT_EQ(r.movements.size(), 3u);
+  EXPECT_EQ(r.rejected_unsupported, 2);
+  for (size_t i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.movements[i].method, "events");
+    EXPECT_EQ(r.movements[i].onset_t, mv[i].onset_t);
+    EXPECT_EQ(r.movements[i].offset_t, mv[i].offset_t);
+  }
+  // One label for both ends: consecutive events (foot strike to foot strike), none unpaired.
+  s.set_method("events:Left Go,Left Go");
+  const SegmentOptions cycles = segmentation_for_trial(s, trial);
+  EXPECT_EQ(cycles.windows.size(), 3u);
+  EXPECT_EQ(cycles.unpaired_events, 0);
+  s.set_method("events:Right Go,Right Stop");
+  try {
+    segmentation_for_trial(s, trial);
+    ADD_FAILURE() << "no pair";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), trial.label() + ": no event 'Right Go' followed by an event 'Right Stop'; its events are "
+                                                     "'Right Go', 'Left Go', 'Left Stop'");
+  }
+  trial.events.clear();
+  EXPECT_THROW(segmentation_for_trial(s, trial), InputError);
+  EXPECT_THROW(s.set_method("events:Left Go"), OptionError);
+  EXPECT_THROW(s.set_method("events:A,B,C"), OptionError);
+}
+
 TEST(Segmentation, OptionsNameTheFieldAndRule) {
   auto message = [](SegmentOptions o) {
     try {
@@ -192,7 +244,7 @@ TEST(Segmentation, OptionsNameTheFieldAndRule) {
   EXPECT_EQ(message(o), "threshold = 1.5: must be in (0, 1)");
   o = SegmentOptions{};
   o.method = "peaks";
-  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc, trial or windows");
+  EXPECT_EQ(message(o), "method = 'peaks': must be speed, macc, trial, windows or events:START,END");
   o = SegmentOptions{};
   o.min_rest = -1;
   EXPECT_EQ(message(o), "min-rest = -1: must be ≥ 0 s");

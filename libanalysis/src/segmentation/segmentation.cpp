@@ -1,6 +1,7 @@
 #include "motionkit/segmentation/segmentation.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <numeric>
 
@@ -10,9 +11,34 @@
 
 namespace motionkit {
 
+void SegmentOptions::set_method(const std::string& spelling) {
+  method = spelling;
+  if (spelling.rfind("events:", 0) != 0) return;
+  method = "events";
+  const std::string labels = spelling.substr(7);
+  const size_t comma = labels.find(',');
+  auto trim = [](std::string s) {
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.back()))) s.pop_back();
+    while (!s.empty() && std::isspace(static_cast<unsigned char>(s.front()))) s.erase(0, 1);
+    return s;
+  };
+  event_start = trim(labels.substr(0, comma));
+  event_end = comma == std::string::npos ? "" : trim(labels.substr(comma + 1));
+  if (event_start.empty() || event_end.empty() || event_end.find(',') != std::string::npos) {
+    throw OptionError("method = '" + spelling + "': events takes two event labels, events:START,END");
+  }
+}
+
+std::string SegmentOptions::method_spelling() const {
+  return method == "events" ? "events:" + event_start + "," + event_end : method;
+}
+
 void SegmentOptions::validate() const {
-  if (method != "speed" && method != "macc" && method != "trial" && method != "windows") {
-    throw OptionError("method = '" + method + "': must be speed, macc, trial or windows");
+  if (method != "speed" && method != "macc" && method != "trial" && method != "windows" && method != "events") {
+    throw OptionError("method = '" + method + "': must be speed, macc, trial, windows or events:START,END");
+  }
+  if (method == "events" && (event_start.empty() || event_end.empty())) {
+    throw OptionError("method events: needs a start and an end event label (events:START,END)");
   }
   if (!(threshold > 0 && threshold < 1)) throw OptionError("threshold = " + format_number(threshold) + ": must be in (0, 1)");
   if (!(hysteresis >= 0 && hysteresis < 1)) {
@@ -220,6 +246,7 @@ double macc_onset(const Kinematics& k, Eigen::Index peak, double max_deviation) 
 SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
                            const std::vector<std::pair<double, double>>& holds) {
   o.validate();
+  if (o.method == "events") throw OptionError("method events: segmentation_for_trial turns the trial's events into windows");
   detail::check_kinematics("segment", "k", k, 1);
   const Eigen::Index n = k.t.size();
   if (n < 2) throw InputError("segmentation needs at least 2 samples, got " + std::to_string(n));
@@ -234,6 +261,7 @@ SegmentationResult segment(const Kinematics& k, const SegmentOptions& o,
     runs.back().second = i;
   }
   SegmentationResult result;
+  result.rejected_unsupported = o.unpaired_events;
   if (runs.empty()) return result;
   if (o.method == "trial") {
     const double start = std::isnan(o.window_start) ? k.t(0) : o.window_start;
@@ -340,6 +368,51 @@ Table movements_table(const std::vector<Movement>& movements) {
   return t;
 }
 
+namespace {
+
+// Method events → windows. In time order (stable), an event_start opens a window and the next
+// event_end after it closes it; a start while one is open replaces it, and that start, an end
+// with none open and a start left open are unpaired. With event_start = event_end (foot strike
+// to foot strike), each event closes the open window and opens the next.
+void event_windows(SegmentOptions& o, const Trial& trial) {
+  std::vector<Event> events = trial.events;
+  std::stable_sort(events.begin(), events.end(), [](const Event& a, const Event& b) { return a.t < b.t; });
+  const bool same = o.event_start == o.event_end;
+  bool is_open = false;
+  double open = 0.0;  // s, the open window's start
+  int unpaired = 0;
+  for (const Event& e : events) {
+    const bool is_start = e.label == o.event_start, is_end = e.label == o.event_end;
+    if (is_end && is_open && e.t > open) {
+      o.windows.emplace_back(open, e.t);
+      is_open = false;
+    } else if (is_end && !same) {
+      ++unpaired;
+    }
+    if (is_start) {
+      if (is_open) ++unpaired;
+      is_open = true;
+      open = e.t;
+    }
+  }
+  if (is_open && !same) ++unpaired;
+  if (o.windows.empty()) {
+    std::vector<std::string> labels;
+    for (const Event& e : events) {
+      if (std::find(labels.begin(), labels.end(), e.label) == labels.end()) labels.push_back(e.label);
+    }
+    std::string have;
+    for (const auto& l : labels) have += (have.empty() ? "'" : ", '") + l + "'";
+    throw InputError(trial.label() + ": no event '" + o.event_start + "' followed by an event '" + o.event_end +
+                     "'; its events are " + (have.empty() ? std::string("none") : have));
+  }
+  o.method = "windows";
+  o.windows_label = "events";
+  o.unpaired_events = unpaired;
+}
+
+}  // namespace
+
 SegmentOptions segmentation_for_trial(SegmentOptions o, const Trial& trial) {
   if (const auto metres = metres_per_unit(trial.unit)) {
     o.min_peak_speed /= *metres;
@@ -356,6 +429,7 @@ SegmentOptions segmentation_for_trial(SegmentOptions o, const Trial& trial) {
     o.window_start = window("start_t");
     o.window_stop = window("stop_t");
   }
+  if (o.method == "events") event_windows(o, trial);
   o.validate();
   return o;
 }

@@ -2,7 +2,7 @@
 // Movement segmentation of a smoothed trajectory (docs/segmentation.md): where each movement
 // starts and ends. Four rules: speed threshold relative to each movement's peak speed; the
 // MACC onset rule of paper 001 §4.2; the whole trial / a metadata window; or windows given
-// (pen strokes, event pairs, movements found elsewhere).
+// (pen strokes, event pairs, movements found elsewhere), or made from the trial's events.
 
 #include <limits>
 #include <string>
@@ -16,7 +16,7 @@
 namespace motionkit {
 
 struct SegmentOptions {
-  std::string method = "speed";  // speed | macc | trial | windows
+  std::string method = "speed";  // speed | macc | trial | windows | events
   // speed, macc: onset and offset where the speed crosses threshold × the movement's peak speed.
   double threshold = 0.05;       // fraction of peak speed, in (0, 1)
   // Two movements are split only when the speed between them falls below
@@ -35,6 +35,17 @@ struct SegmentOptions {
   // (truncated when cut), and one that overlaps none is counted in rejected_unsupported.
   std::vector<std::pair<double, double>> windows;
   std::string windows_label = "windows";  // the movements' `method`, e.g. "pen", "events"
+  // events (spelled "events:START,END"): segmentation_for_trial makes the windows from the
+  // trial's events, each event labelled event_start to the next labelled event_end, and counts
+  // the events it could not pair in unpaired_events (added to rejected_unsupported by segment()).
+  std::string event_start, event_end;
+  int unpaired_events = 0;
+
+  // Sets method from its spelling: "speed", "macc", ..., or "events:START,END" (labels trimmed;
+  // a label may hold blanks, not commas). Throws OptionError for events without two labels.
+  void set_method(const std::string& spelling);
+  // The spelling set_method reads: method, or "events:START,END".
+  std::string method_spelling() const;
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
@@ -65,7 +76,9 @@ struct SegmentationResult {
 // `options` with its lengths given in metres (min_peak_speed in m/s, min_amplitude in m)
 // converted to the trial's unit (kept as given when the unit is not a length: unit/s, unit),
 // and for method trial its window from the trial's metadata start_t and stop_t (s; NaN when
-// absent), validated. What the commands (and the Python package) give segment(). Throws
+// absent), for method events the windows from the trial's events (method windows, label
+// "events"; docs/segmentation.md gives the pairing rule), validated. An events trial without a
+// pair is an InputError naming the trial and the event labels it has. What the commands (and the Python package) give segment(). Throws
 // InputError naming the trial for a window value that is not a number.
 SegmentOptions segmentation_for_trial(SegmentOptions options, const Trial& trial);
 
