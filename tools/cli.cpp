@@ -258,6 +258,9 @@ po::options_description reader_options() {
      "subject id for inputs without a subject column")
     ("marker", po::value<std::vector<std::string>>()->value_name("NAME"),
      "TRC/C3D marker to import (repeatable; default: every marker, one trial each)")
+    ("analog", po::value<std::string>()->value_name("NAME[,NAME...]|all"),
+     "C3D analog channels (ANALOG:LABELS) to read as channels beside the positions, at their own rate; "
+     "all: every one")
     ("mat-variable", po::value<std::string>()->value_name("NAME"),
      ".mat variable (default: demos when present, else the only numeric matrix)")
     ("mat-orientation", po::value<std::string>()->default_value("auto")->value_name("auto|rows|columns"),
@@ -281,6 +284,18 @@ ReadOptions read_options_from(const po::variables_map& vm) {
   if (vm.count("to-unit")) r.to_unit = vm["to-unit"].as<std::string>();
   r.subject = vm["subject"].as<std::string>();
   if (vm.count("marker")) r.markers = vm["marker"].as<std::vector<std::string>>();
+  if (vm.count("analog")) {
+    const std::string list = vm["analog"].as<std::string>();
+    for (size_t from = 0; from <= list.size();) {
+      const size_t comma = std::min(list.find(',', from), list.size());
+      std::string name = list.substr(from, comma - from);
+      name.erase(0, name.find_first_not_of(" \t"));
+      name.erase(name.find_last_not_of(" \t") + 1);
+      if (name.empty()) throw OptionError("--analog '" + list + "': an empty channel name; give NAME[,NAME...] or all");
+      r.analog.push_back(name);
+      from = comma + 1;
+    }
+  }
   if (vm.count("mat-variable")) r.mat_variable = vm["mat-variable"].as<std::string>();
   r.mat_orientation = vm["mat-orientation"].as<std::string>();
   r.rate_hz = vm["rate"].as<double>();

@@ -115,9 +115,10 @@ po::options_description segmentation_flags() {
   const SegmentOptions d;
   po::options_description options("Segmentation options");
   options.add_options()
-    ("segment-method", po::value<std::string>()->default_value(d.method)->value_name("speed|macc|trial"),
+    ("segment-method", po::value<std::string>()->default_value(d.method)->value_name("speed|macc|trial|events:START,END"),
      "speed: threshold on each movement's peak speed; macc: the onset rule of paper 001 §4.2 with "
-     "T = 2 (t_peak − onset); trial: the whole trial, or metadata start_t..stop_t")
+     "T = 2 (t_peak − onset); trial: the whole trial, or metadata start_t..stop_t; events:START,END: from each "
+     "event START to the next event END (e.g. C3D events:Left Foot Strike,Left Foot Off)")
     ("threshold", po::value<double>()->default_value(d.threshold, format_number(d.threshold))->value_name("F"),
      "onset and offset at this fraction of the movement's peak speed")
     ("hysteresis", po::value<double>()->default_value(d.hysteresis, format_number(d.hysteresis))->value_name("H"),
@@ -136,9 +137,11 @@ po::options_description segmentation_flags() {
   return options;
 }
 
-SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial) {
+// The segmentation flags as given (lengths in metres; method events not yet turned into a
+// trial's windows).
+static SegmentOptions segmentation_flag_values(const po::variables_map& vm) {
   SegmentOptions o;
-  o.method = vm["segment-method"].as<std::string>();
+  o.set_method(vm["segment-method"].as<std::string>());
   o.threshold = vm["threshold"].as<double>();
   o.hysteresis = vm["hysteresis"].as<double>();
   o.min_duration = vm["min-duration"].as<double>();
@@ -146,7 +149,11 @@ SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial
   o.max_deviation = vm["max-deviation"].as<double>();
   o.min_peak_speed = vm["min-peak-speed"].as<double>();  // m/s
   o.min_amplitude = vm["min-amplitude"].as<double>();    // m
-  return segmentation_for_trial(o, trial);
+  return o;
+}
+
+SegmentOptions segmentation_from(const po::variables_map& vm, const Trial& trial) {
+  return segmentation_for_trial(segmentation_flag_values(vm), trial);
 }
 
 po::options_description fit_flags() {
@@ -214,7 +221,7 @@ po::options_description analysis_options(const std::string& title, const std::st
 
 SmoothingOptions analysis_smoothing(const po::variables_map& vm) {
   const SmoothingOptions smoothing = smoothing_from(vm, "smoother");
-  segmentation_from(vm, Trial{});
+  segmentation_flag_values(vm).validate();
   quality_from(vm);
   return smoothing;
 }

@@ -102,6 +102,43 @@ TEST(RealRecordings, EveryMarkerOfTheType1C3dIsSmoothedOnlyWhereObserved) {
   EXPECT_EQ(checked, 28u);
 }
 
+// The KINARM file's events STAY_CENTRE (0 s) and TARGET_ON (1.614 s) make the one movement of
+// --segment-method events:...; the analog channels asked for are kept in the results file.
+TEST(RealRecordings, KinarmEventsDriveSegmentationAndAnalogChannelsAreKept) {
+  MOTIONKIT_REQUIRE_DATASET(c3d, "btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample22/BKINtechnologies.c3d");
+  TempDir dir;
+  const auto r = run_motionkit("run '" + c3d.string() +
+                                   "' --marker Right_Hand --analog 'Right_L1Ang, Right_M1TorCMD' "
+                                   "--segment-method 'events:STAY_CENTRE,TARGET_ON' -o out.h5 --threads 1",
+                               dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto trials = read_results(dir / "out.h5", {}).trials;
+  ASSERT_EQ(trials.size(), 1u);
+  const Trial& hand = trials[0];
+  ASSERT_EQ(hand.channels.size(), 2u);
+  EXPECT_EQ(hand.channels[1].name, "Right_M1TorCMD");
+  EXPECT_EQ(hand.channels[1].unit, "Nm");
+  EXPECT_EQ(hand.channels[0].values.size(), 5065);
+  ASSERT_EQ(hand.events.size(), 2u);
+  const auto movements = read_trial_table(dir / "out.h5", hand, "movements");
+  ASSERT_TRUE(movements.has_value());
+  ASSERT_EQ(movements->rows(), 1u);
+  EXPECT_EQ(movements->strings("method")[0], "events");
+  EXPECT_EQ(movements->numbers("onset_t")[0], 0.0);
+  EXPECT_NEAR(movements->numbers("offset_t")[0], 1.614, 1e-6);
+
+  const auto unknown = run_motionkit("import '" + c3d.string() + "' --marker Right_Hand --analog Right_L9Ang -o bad.h5", dir.path());
+  EXPECT_NE(unknown.exit_code, 0);
+  EXPECT_NE(unknown.err.find("no analog channel 'Right_L9Ang'; analog channels are: Right_L1Acc, Right_L1Ang"), std::string::npos)
+      << unknown.err;
+  const auto unpaired = run_motionkit("run '" + c3d.string() + "' --marker Right_Hand --segment-method 'events:TARGET_ON,STAY_CENTRE' -o none.h5",
+                                      dir.path());
+  EXPECT_NE(unpaired.exit_code, 0);
+  EXPECT_NE(unpaired.err.find("no event 'TARGET_ON' followed by an event 'STAY_CENTRE'; its events are 'STAY_CENTRE', 'TARGET_ON'"),
+            std::string::npos)
+      << unpaired.err;
+}
+
 TEST(RealRecordings, ReachToGraspHeldValuesAndOcclusionsNeverBecomeMovements) {
   MOTIONKIT_REQUIRE_DATASET(rtg, "kinesis_reach_to_grasp/rtgData.txt");
   TempDir dir;
