@@ -144,6 +144,16 @@ void c3d_seeds(const fs::path& dir) {
     spec.float_storage = kind.float_storage;
     write_text(dir / kind.name, test::make_c3d(spec));
   }
+  spec.processor = C3dProcessor::intel;
+  spec.analog_labels = {"FZ1", "EMG"};
+  spec.analog_units = {"N", "V"};
+  spec.analog_scale = {0.5, 2};
+  spec.analog_offset = {2048, 0};
+  spec.analog_ratio = 2;
+  spec.analog_raw = Eigen::MatrixXd::Constant(6, 2, 2050);
+  spec.events = {{0.01, "Left", "Foot Strike", "heel"}, {0.02, "Left", "Foot Off", ""}};
+  spec.header_events = {{0.01, "LHS"}};
+  write_text(dir / "events_analog.c3d", test::make_c3d(spec));
   test::C3dSpec empty;
   empty.frames = 2;
   empty.analog_per_frame = 0;
