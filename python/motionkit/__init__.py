@@ -50,7 +50,7 @@ class Study(list):
 
 def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit="s", markers=None,
          mat_variable="", mat_orientation="auto", rate_hz=0.0, start_time=0.0, invalid_when=None,
-         trials=None):
+         trials=None, analog=None):
     """Read trials from files or folders, in any format the command line reads: CSV/TSV, TRC,
     C3D, MATLAB .mat and motionkit HDF5 results (the format from the file's first bytes, else
     its extension). A folder stands for the files in it.
@@ -62,6 +62,8 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
         overrides the file's. to_unit: convert lengths to m, cm or mm.
     time_unit: "s" or "ms" (CSV/.mat time columns).
     markers: TRC/C3D markers to read (default all, one trial each).
+    analog: C3D analog channels (ANALOG:LABELS; a list, or "all") to read as the trials'
+        channels, at their own rate (docs/formats.md, C3D).
     mat_variable, mat_orientation ("auto", "rows", "columns"): which .mat matrix, and how.
     rate_hz, start_time: for inputs without times, sample i at start_time + i / rate_hz s.
     invalid_when: "COLUMN[=VALUE]" (or a list of them): CSV samples marked unreliable.
@@ -77,7 +79,7 @@ def read(*paths, columns=None, subject="subject", unit="", to_unit="", time_unit
         raise TypeError("read() needs at least one path")
     options = dict(columns=columns, subject=subject, unit=unit, to_unit=to_unit, time_unit=time_unit,
                    markers=markers, mat_variable=mat_variable, mat_orientation=mat_orientation,
-                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when)
+                   rate_hz=rate_hz, start_time=start_time, invalid_when=invalid_when, analog=analog)
     sheet_path = "" if trials is None else os.fspath(trials)
     read_trials, sampling, failures, sheet = _motionkit._read([os.fspath(p) for p in paths], options, sheet_path)
     for trial, decided in zip(read_trials, sampling):
@@ -287,7 +289,8 @@ def analyse(trial, **options):
         ("auto": as the file's trials look, for a trial from read(); "regular"; "events"),
         event_rate_hz;
       segmentation: segment_method ("speed", "macc", "trial": the window from the trial's
-        metadata start_t, stop_t), threshold (fraction of the peak speed), hysteresis,
+        metadata start_t, stop_t; "events:START,END": from each event START to the next END,
+        e.g. C3D events), threshold (fraction of the peak speed), hysteresis,
         min_duration (s), min_rest (s), min_peak_speed (m/s) and min_amplitude (m) —
         converted to the trial's unit as on the command line —, max_deviation (rad);
       fits: models (a list of "minjerk", "macc", "submovements"), fit_data ("raw" or

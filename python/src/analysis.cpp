@@ -154,7 +154,8 @@ const Fields<PipelineOptions>& pipeline_fields() {
     nest(f, smoothing_fields(), [](auto& p) -> auto& { return p.smoothing; });
     nest(f, quality_fields(), [](auto& p) -> auto& { return p.quality; });
     const Fields<P> own = {
-        plain<P>("segment_method", [](auto& p) -> auto& { return p.segmentation.method; }),
+        {"segment_method", [](P& p, H v) { p.segmentation.set_method(v.cast<std::string>()); },
+         [](const P& p) { return py::cast(p.segmentation.method_spelling()); }},
         plain<P>("threshold", [](auto& p) -> auto& { return p.segmentation.threshold; }),
         plain<P>("hysteresis", [](auto& p) -> auto& { return p.segmentation.hysteresis; }),
         plain<P>("min_duration", [](auto& p) -> auto& { return p.segmentation.min_duration; }),

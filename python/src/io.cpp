@@ -37,6 +37,10 @@ ReadOptions read_options(const py::dict& kw) {
       if (py::isinstance<py::str>(value)) o.columns = parse_column_map(value.cast<std::string>());
       else o.columns = value.cast<std::map<std::string, std::string>>();
     } else if (key == "markers") o.markers = value.cast<std::vector<std::string>>();
+    else if (key == "analog") {
+      if (py::isinstance<py::str>(value)) o.analog = {value.cast<std::string>()};
+      else o.analog = value.cast<std::vector<std::string>>();
+    }
     else if (key == "mat_variable") o.mat_variable = value.cast<std::string>();
     else if (key == "mat_orientation") o.mat_orientation = value.cast<std::string>();
     else if (key == "rate_hz") o.rate_hz = value.cast<double>();

@@ -103,3 +103,21 @@ def test_stages_alone_equal_the_pipeline(study):
     assert fitted.minjerk is None and fitted.invariants is None and fitted.macc is not None
     with pytest.raises(mk.OptionError, match="until = 'everything'"):
         mk._motionkit._analyse(trial, {}, "everything")
+
+
+def test_c3d_analog_channels_and_event_windows(datasets):
+    # The KINARM file's EVENTS: STAY_CENTRE at 0 s, TARGET_ON at 1.614 s (docs/formats.md).
+    path = f"{datasets}/btkdata_c3d_trc_samples/C3DSamples/c3d.org/sample22/BKINtechnologies.c3d"
+    study = mk.read(path, markers=["Right_Hand"], analog="all")
+    assert len(study) == 1
+    unknown = mk.read(path, markers=["Right_Hand"], analog=["Right_L9Ang"])  # the file fails, as for a marker
+    assert len(unknown) == 0
+    assert "no analog channel 'Right_L9Ang'; analog channels are: Right_L1Acc" in unknown.failures[0]["message"]
+    a = mk.analyse(study[0], segment_method="events:STAY_CENTRE,TARGET_ON")
+    assert list(a.movements["method"]) == ["events"]
+    assert a.movements["onset_t"][0] == 0.0
+    assert abs(a.movements["offset_t"][0] - 1.614) < 1e-6
+    with pytest.raises(mk.InputError, match="no event 'TARGET_ON' followed by an event 'STAY_CENTRE'"):
+        mk.analyse(study[0], segment_method="events:TARGET_ON,STAY_CENTRE")
+    with pytest.raises(mk.OptionError, match="events takes two event labels"):
+        mk.analyse(study[0], segment_method="events:TARGET_ON")
