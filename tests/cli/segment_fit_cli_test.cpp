@@ -4,12 +4,14 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
 
 #include "motionkit/io/results.hpp"
 #include "motionkit/segmentation/segmentation.hpp"
+#include "support/c3d_writer.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -26,6 +28,60 @@ const char* kRecording =
     "--jerk-limit 34 --jerk-limit-max 60 --seed 77";
 
 bool have_h5py() { return std::system("/usr/bin/python3 -c 'import h5py, pandas' >/dev/null 2>&1") == 0; }
+
+// A C3D file of two 150 mm reaches (minimum jerk, 200 Hz) with EVENT pairs around them and
+// one more stop event: --segment-method events:... gives the two reaches and counts the stop.
+TEST(CliSegment, C3dEventPairsAreTheMovements) {
+  test::C3dSpec spec;
+  spec.float_storage = true;
+  spec.rate_hz = 200;
+  spec.labels = {"HAND"};
+  Eigen::MatrixXd xyz = Eigen::MatrixXd::Zero(600, 3);
+  const double reaches[2][2] = {{0.5, 1.1}, {1.8, 2.4}};
+  for (Eigen::Index i = 0; i < 600; ++i) {
+    const double t = i / 200.0;
+    double x = 0;
+    for (const auto& r : reaches) {
+      const double u = std::clamp((t - r[0]) / (r[1] - r[0]), 0.0, 1.0);
+      x += 150 * (10 * std::pow(u, 3) - 15 * std::pow(u, 4) + 6 * std::pow(u, 5));
+    }
+    xyz.row(i) << x, 200, 0;
+  }
+  spec.coordinates = {xyz};
+  spec.analog_labels = {"FZ1"};
+  spec.analog_units = {"N"};
+  spec.analog_scale = {0.5};
+  spec.analog_offset = {0};
+  spec.analog_ratio = 2;
+  spec.analog_raw = Eigen::MatrixXd::Constant(1200, 1, 40);
+  spec.events = {{0.5, "Left", "Go", ""}, {1.1, "Left", "Stop", ""}, {1.8, "Left", "Go", ""},
+                 {2.4, "Left", "Stop", ""}, {2.8, "Left", "Stop", ""}};
+  TempDir dir;
+  dir.write("reach.c3d", test::make_c3d(spec));
+  const auto r = run_motionkit("run reach.c3d --analog FZ1 --segment-method 'events:Left Go,Left Stop' -o out.h5", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Trial trial = trial_named("subject", "reach_HAND");
+  const auto movements = read_trial_table(dir / "out.h5", trial, "movements");
+  ASSERT_TRUE(movements.has_value());
+  ASSERT_EQ(movements->rows(), 2u);
+  for (size_t i = 0; i < 2; ++i) {
+    EXPECT_EQ(movements->strings("method")[i], "events");
+    EXPECT_NEAR(movements->numbers("onset_t")[i], reaches[i][0], 1e-6);
+    EXPECT_NEAR(movements->numbers("offset_t")[i], reaches[i][1], 1e-6);
+    EXPECT_NEAR(movements->numbers("amplitude")[i], 150.0, 0.5);  // mm, of the smoothed trajectory
+  }
+  const auto read = read_results(dir / "out.h5", {}).trials;
+  ASSERT_EQ(read.size(), 1u);
+  ASSERT_EQ(read[0].channels.size(), 1u);
+  EXPECT_EQ(read[0].channels[0].values(0), 20.0);  // 40 × 0.5 N
+  EXPECT_EQ(read[0].events.size(), 5u);
+  if (!have_h5py()) GTEST_SKIP() << "python3-h5py not installed: rejected_unsupported not checked";
+  dir.write("check.py",
+            "import h5py\n"
+            "m = h5py.File('out.h5')['subjects/subject/trials/reach_HAND/movements']\n"
+            "assert m.attrs['rejected_unsupported'] == 1, m.attrs['rejected_unsupported']\n");
+  EXPECT_EQ(std::system(("cd '" + dir.path().string() + "' && /usr/bin/python3 check.py").c_str()), 0);
+}
 
 TEST(CliSegment, WritesTheMovementsTableAndFitReusesIt) {
   TempDir dir;
