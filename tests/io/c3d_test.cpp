@@ -353,6 +353,19 @@ TEST(C3d, AnalogChannelsOnRequestOnly) {
   EXPECT_NE(c3d_error_of(broken, true).find("b.c3d: ANALOG:SCALE has 1 values for 2 channels (ANALOG:USED)"), std::string::npos);
 }
 
+// ANALOG:FORMAT UNSIGNED: the words and ANALOG:OFFSET are 0–65535, not int16.
+TEST(C3d, UnsignedAnalogWords) {
+  C3dSpec spec = analog_spec(C3dProcessor::mips, false);
+  spec.analog_offset = {32768, 0};
+  spec.analog_raw.col(0).setConstant(40000);
+  spec.extra_parameters = {{"ANALOG", "FORMAT", test::c3d_labels_body({"UNSIGNED"})}};
+  TempDir dir;
+  const C3dPoints points = read_c3d_points(dir.write("u.c3d", test::make_c3d(spec)), true);
+  EXPECT_EQ(points.analog(0, 0), (40000.0 - 32768.0) * 0.25 * 0.5);
+  spec.extra_parameters.clear();  // signed: 40000 is −25536, the offset −32768
+  EXPECT_EQ(read_c3d_points(dir.write("s.c3d", test::make_c3d(spec)), true).analog(0, 0), (-25536.0 + 32768.0) * 0.25 * 0.5);
+}
+
 TEST(C3dHostile, MalformedEventAndAnalogParametersNameTheParameter) {
   TempDir dir;
   const C3dSpec base = analog_spec(C3dProcessor::intel, true);
