@@ -115,10 +115,11 @@ po::options_description segmentation_flags() {
   const SegmentOptions d;
   po::options_description options("Segmentation options");
   options.add_options()
-    ("segment-method", po::value<std::string>()->value_name("speed|macc|trial|pen"),
+    ("segment-method", po::value<std::string>()->value_name("speed|macc|trial|pen|events:START,END"),
      "speed: threshold on each movement's peak speed; macc: the onset rule of paper 001 §4.2 with "
      "T = 2 (t_peak − onset); trial: the whole trial, or metadata start_t..stop_t; pen: each pen-down stroke "
-     "(pen_status channel). Default: pen for trials with a pen_status channel (SVC), else speed")
+     "(pen_status channel); events:START,END: from each event START to the next event END (e.g. C3D "
+     "events:Left Foot Strike,Left Foot Off). Default: pen for trials with a pen_status channel (SVC), else speed")
     ("threshold", po::value<double>()->default_value(d.threshold, format_number(d.threshold))->value_name("F"),
      "onset and offset at this fraction of the movement's peak speed")
     ("hysteresis", po::value<double>()->default_value(d.hysteresis, format_number(d.hysteresis))->value_name("H"),
@@ -139,10 +140,11 @@ po::options_description segmentation_flags() {
 
 namespace {
 
-// The segmentation flags as given (lengths in m); without --segment-method, `method`.
+// The segmentation flags as given (lengths in m; method events not yet turned into a trial's
+// windows); without --segment-method, `method`.
 SegmentOptions segmentation_flags_from(const po::variables_map& vm, const std::string& method) {
   SegmentOptions o;
-  o.method = vm.count("segment-method") ? vm["segment-method"].as<std::string>() : method;
+  o.set_method(vm.count("segment-method") ? vm["segment-method"].as<std::string>() : method);
   o.threshold = vm["threshold"].as<double>();
   o.hysteresis = vm["hysteresis"].as<double>();
   o.min_duration = vm["min-duration"].as<double>();

@@ -38,6 +38,9 @@ struct ReadOptions {
   std::vector<DeriveSpec> derive;
   // Keep only the derived trials (not the markers they come from). Needs `derive`.
   bool derive_only = false;
+  // C3D: analog channels to read into Trial::channels, by ANALOG:LABELS ("all": every one);
+  // empty = none. Other formats have none.
+  std::vector<std::string> analog;
   // .mat: variable to read; empty = `demos` when present (LASA layout), else the only
   // numeric matrix in the file.
   std::string mat_variable;

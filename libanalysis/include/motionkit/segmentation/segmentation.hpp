@@ -2,7 +2,7 @@
 // Movement segmentation of a smoothed trajectory (docs/segmentation.md): where each movement
 // starts and ends. Four rules: speed threshold relative to each movement's peak speed; the
 // MACC onset rule of paper 001 §4.2; the whole trial / a metadata window; or windows given
-// (pen strokes, event pairs, movements found elsewhere).
+// (pen strokes, event pairs, movements found elsewhere), or made from the trial's events.
 
 #include <limits>
 #include <string>
@@ -16,8 +16,9 @@
 namespace motionkit {
 
 struct SegmentOptions {
-  // speed | macc | trial | windows | pen. pen (pen strokes) is turned into windows by
-  // segmentation_for_trial(); default_segment_method() gives it for pen recordings.
+  // speed | macc | trial | windows | pen | events. pen (pen strokes) and events (spelled
+  // "events:START,END") are turned into windows by segmentation_for_trial();
+  // default_segment_method() gives pen for pen recordings.
   std::string method = "speed";
   // speed, macc: onset and offset where the speed crosses threshold × the movement's peak speed.
   double threshold = 0.05;       // fraction of peak speed, in (0, 1)
@@ -40,6 +41,17 @@ struct SegmentOptions {
   // windows: strokes found before segment() that have no duration (method pen: a run of a single
   // pen-down sample) and so are no window; segment() counts them in rejected_short. ≥ 0.
   int single_sample_strokes = 0;
+  // events (spelled "events:START,END"): segmentation_for_trial makes the windows from the
+  // trial's events, each event labelled event_start to the next labelled event_end, and counts
+  // the events it could not pair in unpaired_events (added to rejected_unsupported by segment()).
+  std::string event_start, event_end;
+  int unpaired_events = 0;
+
+  // Sets method from its spelling: "speed", "macc", ..., or "events:START,END" (labels trimmed;
+  // a label may hold blanks, not commas). Throws OptionError for events without two labels.
+  void set_method(const std::string& spelling);
+  // The spelling set_method reads: method, or "events:START,END".
+  std::string method_spelling() const;
 
   // Throws OptionError naming the field, the value and the rule.
   void validate() const;
@@ -70,15 +82,16 @@ struct SegmentationResult {
 // `options` with its lengths given in metres (min_peak_speed in m/s, min_amplitude in m)
 // converted to the trial's unit (kept as given when the unit is not a length: unit/s, unit),
 // and for method trial its window from the trial's metadata start_t and stop_t (s; NaN when
-// absent), and for method pen the windows of its strokes, validated. What the commands (and the
-// Python package) give segment(). Throws InputError naming the trial for a window value that is
-// not a number.
+// absent), for method pen the windows of its strokes and for method events the windows from the
+// trial's events (method windows, labels "pen" and "events"; docs/segmentation.md gives the
+// pairing rule), validated. What the commands (and the Python package) give segment(). Throws
+// InputError naming the trial for a window value that is not a number, and for an events trial
+// without a pair (naming the event labels it has).
 //
 // pen: one window per run of pen-down samples (channel pen_status > 0), from the run's first
 // sample time to its last; pen-up (hover) samples between runs belong to no movement. A run of
-// one sample has no duration and is counted in single_sample_strokes. The result has method
-// windows and windows_label "pen". Throws InputError naming the trial when it has no pen_status
-// channel.
+// one sample has no duration and is counted in single_sample_strokes. Throws InputError naming
+// the trial when it has no pen_status channel.
 SegmentOptions segmentation_for_trial(SegmentOptions options, const Trial& trial);
 
 // The segmentation method of a trial for which none is given: "pen" (its strokes) when it has a
