@@ -14,6 +14,7 @@ add_library(motionkit_analysis
   src/io/mat.cpp
   src/io/trc.cpp
   src/io/c3d.cpp
+  src/io/bids.cpp
   src/io/names.cpp
   src/io/hdf5_driver.cpp
   src/io/output.cpp

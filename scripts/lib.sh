@@ -33,6 +33,32 @@ ensure_packages() {
   DEBIAN_FRONTEND=noninteractive "${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >&2
 }
 
+# The official BIDS validator, for the test that validates motionkit export --bids
+# (tests/cli/bids_cli_test.cpp): the legacy 1.x command line from the npm registry (1.15.0 needs
+# Node ≥ 18; Debian 12's nodejs is 18.20), installed under MOTIONKIT_BIDS_VALIDATOR_PREFIX.
+MOTIONKIT_BIDS_VALIDATOR_VERSION=1.15.0
+MOTIONKIT_BIDS_PACKAGES=(nodejs npm)
+MOTIONKIT_BIDS_VALIDATOR_PREFIX=${MOTIONKIT_BIDS_VALIDATOR_PREFIX:-/opt/bids-validator}
+
+# ensure_bids_validator: installs Node (Debian's nodejs and npm, when no node/npm is there: a
+# Node from elsewhere carries its own npm, and conflicts with Debian's npm package) and the
+# validator when missing, and exports MOTIONKIT_BIDS_VALIDATOR, the path the test runs.
+ensure_bids_validator() {
+  local bin="$MOTIONKIT_BIDS_VALIDATOR_PREFIX/node_modules/.bin/bids-validator"
+  if [[ ! -x $bin || $("$bin" --version 2>/dev/null) != "$MOTIONKIT_BIDS_VALIDATOR_VERSION" ]]; then
+    if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+      ensure_packages "${MOTIONKIT_BIDS_PACKAGES[@]}"
+    fi
+    local sudo=()
+    [[ $(id -u) -ne 0 ]] && sudo=(sudo)
+    echo "installing bids-validator@$MOTIONKIT_BIDS_VALIDATOR_VERSION into $MOTIONKIT_BIDS_VALIDATOR_PREFIX" >&2
+    "${sudo[@]}" npm install --prefix "$MOTIONKIT_BIDS_VALIDATOR_PREFIX" --no-audit --no-fund --loglevel=error \
+      "bids-validator@$MOTIONKIT_BIDS_VALIDATOR_VERSION" >&2
+  fi
+  "$bin" --version >/dev/null
+  export MOTIONKIT_BIDS_VALIDATOR=$bin
+}
+
 # build_tree DIR BUILD_TYPE [cmake -D options...]
 build_tree() {
   local dir=$1 type=$2

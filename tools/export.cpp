@@ -3,11 +3,16 @@
 // holds a comma, quote or line break, its quotes doubled), written through an OutputFile
 // (synced, marked, renamed into place). Text cells that a spreadsheet would take for a formula
 // (beginning with =, +, -, @, tab or carriage return) get a leading ' unless --raw-text.
+// With --bids DIR: the trials (raw samples, channels, events; the smoothed trajectory as a
+// derivative dataset) as a BIDS motion dataset (io/bids.hpp), written through an
+// OutputDirectory (built under a temporary name, synced, put in place whole).
 
 #include <cmath>
 #include <iostream>
 
 #include "cli.hpp"
+#include "motionkit/io/bids.hpp"
+#include "motionkit/io/reader.hpp"
 
 namespace motionkit::cli {
 
@@ -20,6 +25,35 @@ std::string csv_field(const std::string& text, bool raw) {
   for (char c : s) out += c == '"' ? std::string("\"\"") : std::string(1, c);
   return out + "\"";
 }
+
+int export_bids(const Command& command, const std::filesystem::path& input, const std::filesystem::path& output, bool force) {
+  claim_output(output, {input}, force, command.name, OutputKind::directory);
+  const BidsExportOptions options;
+  options.validate();
+  ReadResult read = read_input(input, ReadOptions{});
+  for (const auto& failure : read.failures) std::cerr << "warning: " << failure.message << " (not exported)\n";
+  if (read.trials.empty()) throw InputError(input.string() + ": holds no trials to export");
+  const bool smoothed = detect_format(input) == InputFormat::results && results_have_stage(input, "smooth");
+  std::vector<BidsTrialData> trials;
+  size_t with_smooth = 0;
+  for (auto& trial : read.trials) {
+    BidsTrialData d;
+    if (smoothed) d.smooth = read_trial_kinematics(input, trial);
+    with_smooth += d.smooth.has_value();
+    d.trial = std::move(trial);
+    trials.push_back(std::move(d));
+  }
+  const BidsFiles files = bids_dataset(trials, options);
+  for (const auto& warning : files.warnings) std::cerr << "warning: " << warning << "\n";
+  OutputDirectory dir(output, command.name);
+  for (const auto& file : files.files) dir.write_file(file.first, file.second);
+  dir.commit();
+  std::cout << "wrote " << output.string() << ": BIDS motion dataset of " << trials.size() << " trial"
+            << (trials.size() == 1 ? "" : "s") << " (" << files.files.size() << " files)";
+  if (with_smooth) std::cout << ", " << with_smooth << " smoothed in derivatives/motionkit/";
+  std::cout << "\n";
+  return 0;
+}
 }  // namespace
 
 int run_export(const std::vector<std::string>& args) {
@@ -30,6 +64,9 @@ int run_export(const std::vector<std::string>& args) {
     ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|trials|failures|fitts|fitts_conditions"),
      "which /summary table")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"), "CSV file to write")
+    ("bids", po::value<std::string>()->value_name("DIR"),
+     "instead of a table: write the trials as a BIDS motion dataset (BIDS 1.9.0) in the new directory DIR, with "
+     "their smoothed data (when the file has smooth/) under DIR/derivatives/motionkit/ (docs/formats.md)")
     ("raw-text", po::bool_switch(), "write text cells as they are (by default a cell beginning with =, +, -, @, tab "
                                     "or carriage return gets a leading ' so that a spreadsheet shows it as text)")
     ("force", po::bool_switch(), "overwrite an existing output");
@@ -39,7 +76,11 @@ int run_export(const std::vector<std::string>& args) {
   if (!vm.count("input") || vm["input"].as<std::vector<std::string>>().size() != 1) {
     throw OptionError("give one results file; see motionkit export --help");
   }
-  if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv");
+  if (vm.count("bids")) {
+    if (vm.count("output")) throw OptionError("--bids writes a directory; give either --bids DIR or -o FILE.csv");
+    return export_bids(command, vm["input"].as<std::vector<std::string>>()[0], vm["bids"].as<std::string>(), vm["force"].as<bool>());
+  }
+  if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv (or --bids DIR)");
   const std::string name = vm["table"].as<std::string>();
   if (name != "movements" && name != "subjects" && name != "trials" && name != "failures" && name != "fitts" &&
       name != "fitts_conditions") {

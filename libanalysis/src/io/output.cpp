@@ -8,6 +8,7 @@
 #include <sys/xattr.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <chrono>
 #include <cstring>
@@ -126,16 +127,59 @@ std::vector<std::string> marker_lines(const fs::path& dir) {
   return lines;
 }
 
-// The entries of `dir` that its marker does not list (the marker itself aside).
+// Whether `name` is a relative path a directory output may list: components separated by '/',
+// none empty, "." or "..".
+bool is_listable_name(const std::string& name) {
+  if (name.empty() || name.front() == '/' || name.back() == '/') return false;
+  size_t start = 0;
+  while (true) {
+    const size_t slash = name.find('/', start);
+    const std::string part = name.substr(start, slash == std::string::npos ? std::string::npos : slash - start);
+    if (part.empty() || part == "." || part == "..") return false;
+    if (slash == std::string::npos) return true;
+    start = slash + 1;
+  }
+}
+
+// The folders a list of files implies ("a/b/c.tsv" → "a", "a/b"), parents first.
+std::vector<std::string> implied_directories(const std::vector<std::string>& files) {
+  std::vector<std::string> dirs;
+  std::set<std::string> seen;
+  for (const auto& name : files) {
+    for (size_t slash = name.find('/'); slash != std::string::npos; slash = name.find('/', slash + 1)) {
+      const std::string dir = name.substr(0, slash);
+      if (seen.insert(dir).second) dirs.push_back(dir);
+    }
+  }
+  return dirs;
+}
+
+// The entries of `dir` that its marker does not list (the marker itself aside), at any depth:
+// a folder is listed when a listed file lies in it; a symbolic link never is.
 std::vector<std::string> unlisted_entries(const fs::path& dir) {
   const auto lines = marker_lines(dir);
-  const std::set<std::string> listed(lines.empty() ? lines.end() : lines.begin() + 1, lines.end());
-  std::vector<std::string> unlisted;
-  std::error_code ec;
-  for (const auto& entry : fs::directory_iterator(dir, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name != kOutputMarkerFile && !listed.count(name)) unlisted.push_back(name);
+  std::vector<std::string> files;
+  for (size_t i = 1; i < lines.size(); ++i) {
+    if (is_listable_name(lines[i])) files.push_back(lines[i]);
   }
+  const std::set<std::string> listed(files.begin(), files.end());
+  const auto folders = implied_directories(files);
+  const std::set<std::string> listed_dirs(folders.begin(), folders.end());
+  std::vector<std::string> unlisted;
+  std::vector<std::string> pending = {""};
+  while (!pending.empty()) {
+    const std::string prefix = pending.back();
+    pending.pop_back();
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(prefix.empty() ? dir : dir / prefix, ec)) {
+      const std::string name = (prefix.empty() ? "" : prefix + "/") + entry.path().filename().string();
+      if (prefix.empty() && name == kOutputMarkerFile) continue;
+      const fs::file_status status = entry.symlink_status(ec);
+      if (fs::is_directory(status) && listed_dirs.count(name)) pending.push_back(name);
+      else if (!fs::is_regular_file(status) || !listed.count(name)) unlisted.push_back(name);
+    }
+  }
+  std::sort(unlisted.begin(), unlisted.end());
   return unlisted;
 }
 
@@ -144,13 +188,25 @@ bool directory_is_empty(const fs::path& dir) {
   return fs::directory_iterator(dir, ec) == fs::directory_iterator();
 }
 
-// Removes the files `dir`'s marker lists, the marker and `dir` itself; true when `dir` is gone.
+// Removes the files `dir`'s marker lists (never through a symbolic link), the folders they
+// imply once empty, the marker and `dir` itself; true when `dir` is gone.
 bool remove_listed(const fs::path& dir) {
   const auto lines = marker_lines(dir);
   std::error_code ec;
+  std::vector<std::string> files;
   for (size_t i = 1; i < lines.size(); ++i) {
-    if (lines[i].empty() || lines[i].find('/') != std::string::npos || lines[i] == "." || lines[i] == "..") continue;
+    if (!is_listable_name(lines[i])) continue;
+    bool through_link = false;
+    for (size_t slash = lines[i].find('/'); slash != std::string::npos; slash = lines[i].find('/', slash + 1)) {
+      if (!fs::is_directory(fs::symlink_status(dir / lines[i].substr(0, slash), ec))) through_link = true;
+    }
+    if (through_link) continue;
+    files.push_back(lines[i]);
     fs::remove(dir / lines[i], ec);
+  }
+  const auto folders = implied_directories(files);
+  for (auto it = folders.rbegin(); it != folders.rend(); ++it) {
+    if (fs::is_directory(fs::symlink_status(dir / *it, ec))) fs::remove(dir / *it, ec);
   }
   fs::remove(dir / kOutputMarkerFile, ec);
   return fs::remove(dir, ec) && !ec;
@@ -321,6 +377,7 @@ struct OutputDirectory::Impl {
   fs::path path, temp;
   std::string command;
   std::vector<std::string> files;
+  std::vector<std::string> directories;  // created under temp, parents first
   bool committed = false;
 };
 
@@ -340,6 +397,7 @@ OutputDirectory::~OutputDirectory() {
   if (!impl_ || impl_->committed) return;
   std::error_code ec;
   for (const auto& name : impl_->files) fs::remove(impl_->temp / name, ec);
+  for (auto it = impl_->directories.rbegin(); it != impl_->directories.rend(); ++it) fs::remove(impl_->temp / *it, ec);
   fs::remove(impl_->temp / kOutputMarkerFile, ec);
   fs::remove(impl_->temp, ec);
 }
@@ -348,8 +406,17 @@ const fs::path& OutputDirectory::path() const { return impl_->path; }
 
 void OutputDirectory::write_file(const std::string& name, std::string_view bytes) {
   Impl& d = *impl_;
-  if (name.empty() || name.find('/') != std::string::npos || name == "." || name == ".." || name == kOutputMarkerFile) {
+  if (!is_listable_name(name) || name == kOutputMarkerFile) {
     throw Error("internal: '" + name + "' is not a file name for " + d.path.string());
+  }
+  for (size_t slash = name.find('/'); slash != std::string::npos; slash = name.find('/', slash + 1)) {
+    const std::string dir = name.substr(0, slash);
+    if (std::find(d.directories.begin(), d.directories.end(), dir) != d.directories.end()) continue;
+    const fs::path folder = d.temp / dir;
+    if (::mkdir(folder.c_str(), 0777) != 0) {
+      throw IoError(os_error_message(d.path, "cannot create the folder " + folder.string(), errno));
+    }
+    d.directories.push_back(dir);
   }
   const fs::path file = d.temp / name;
   const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
@@ -377,6 +444,7 @@ void OutputDirectory::commit() {
     if (::close(fd) != 0 && !error) error = errno;
     if (error) throw IoError(os_error_message(d.path, "writing " + file.string() + " failed", error));
   }
+  for (auto it = d.directories.rbegin(); it != d.directories.rend(); ++it) sync_directory(d.temp / *it, d.path);
   sync_directory(d.temp, d.path);
   std::error_code ec;
   const bool replacing = fs::exists(fs::symlink_status(d.path, ec)) && !directory_is_empty(d.path);

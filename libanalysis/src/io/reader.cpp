@@ -7,6 +7,7 @@
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/core/units.hpp"
+#include "motionkit/io/bids.hpp"
 #include "motionkit/io/c3d.hpp"
 #include "motionkit/io/csv.hpp"
 #include "motionkit/io/mat.hpp"
@@ -114,6 +115,7 @@ const char* format_name(InputFormat format) {
     case InputFormat::trc: return "trc";
     case InputFormat::c3d: return "c3d";
     case InputFormat::results: return "motionkit-hdf5";
+    case InputFormat::bids: return "bids";
   }
   return "unknown";
 }
@@ -132,6 +134,7 @@ InputFormat detect_format(const std::filesystem::path& path) {
   if (ext == ".c3d") return InputFormat::c3d;
   if (ext == ".mat") return InputFormat::mat;
   if (ext == ".trc") return InputFormat::trc;
+  if (is_bids_motion_file(path)) return InputFormat::bids;
   if (ext == ".csv" || ext == ".tsv" || ext == ".txt" || ext == ".dat") return InputFormat::csv;
   if (got >= 2 && static_cast<unsigned char>(head[1]) == 0x50 && ext.empty()) return InputFormat::c3d;
   throw InputError(path.string() + ": unknown format (extension '" + ext +
@@ -145,6 +148,7 @@ ReadResult read_input(const std::filesystem::path& path, const ReadOptions& opti
     case InputFormat::trc: return read_trc(path, options);
     case InputFormat::c3d: return read_c3d(path, options);
     case InputFormat::results: return read_results(path, options);
+    case InputFormat::bids: return read_bids(path, options);
   }
   throw Error("internal: unhandled input format");
 }
@@ -158,6 +162,11 @@ std::vector<std::filesystem::path> expand_inputs(const std::vector<std::string>&
     if (!fs::exists(path, ec)) throw InputError(argument + ": no such file or directory");
     if (!fs::is_directory(path, ec)) {
       files.push_back(path);
+      continue;
+    }
+    if (is_bids_directory(path)) {
+      const auto recordings = bids_motion_files(path);
+      files.insert(files.end(), recordings.begin(), recordings.end());
       continue;
     }
     std::vector<fs::path> found;

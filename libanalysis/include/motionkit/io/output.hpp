@@ -11,7 +11,8 @@
 // system that keeps no extended attributes the file carries none, and --force refuses to
 // replace it); motionkit HDF5 files are also recognised by their root attributes (`format`
 // "motionkit…" and `command_line` "motionkit <command> …"); a directory carries the file
-// `.motionkit-output` (its first line "motionkit <command>", then one written file per line).
+// `.motionkit-output` (its first line "motionkit <command>", then one written file per line,
+// by its path relative to the directory).
 
 #include <filesystem>
 #include <memory>
@@ -87,7 +88,11 @@ class OutputDirectory {
   OutputDirectory& operator=(const OutputDirectory&) = delete;
 
   const std::filesystem::path& path() const;
-  // Writes the file `name` (a plain file name, no '/') into the directory. Throws IoError.
+  // Writes the file `name` into the directory: a file name, or a relative path whose folders
+  // ("sub-01/motion/x.tsv") are created as needed (components non-empty, not "." or "..").
+  // The marker lists every file by its relative path; --force's check and the removal of a
+  // replaced output go into the folders the listed files imply, and never through a symbolic
+  // link. Throws IoError.
   void write_file(const std::string& name, std::string_view bytes);
   void commit();
 
