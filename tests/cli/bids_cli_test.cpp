@@ -67,6 +67,20 @@ std::string validate(const std::string& command, const fs::path& dir, const fs::
   return slurp(summary);
 }
 
+// A BIDS dataset of our own with what generated data lack: a gap, a channel, events, a LATENCY.
+void write_input_dataset(const TempDir& dir) {
+  fs::create_directories(dir / "in/sub-07/motion");
+  dir.write("in/dataset_description.json", R"({"Name": "in", "BIDSVersion": "1.9.0", "DatasetType": "raw"})");
+  dir.write("in/participants.tsv", "participant_id\tage\nsub-07\t44\n");
+  const std::string stem = "in/sub-07/motion/sub-07_task-draw_tracksys-tablet_run-2";
+  dir.write(stem + "_motion.tsv", "0\t0.1\t0.2\t0.5\n0.0071\tn/a\tn/a\t0.25\n0.0153\t0.30000000000000004\t1e-7\t0\n");
+  dir.write(stem + "_channels.tsv",
+            "name\tcomponent\ttype\ttracked_point\tunits\nt\tn/a\tLATENCY\tn/a\ts\npen_x\tx\tPOS\tpen\tmm\n"
+            "pen_y\ty\tPOS\tpen\tmm\npressure\tn/a\tMISC\tpen\tn/a\n");
+  dir.write(stem + "_motion.json", R"({"TaskName": "draw", "SamplingFrequency": 133})");
+  dir.write(stem + "_events.tsv", "onset\tduration\ttrial_type\n0.0071\t0.008\tpen down\n");
+}
+
 TEST(BidsCli, ExportPassesTheOfficialValidator) {
   const std::string command = validator();
   if (command.empty()) {
@@ -90,6 +104,19 @@ TEST(BidsCli, ExportPassesTheOfficialValidator) {
   std::istringstream(summary) >> errors >> warnings;
   EXPECT_EQ(errors, 0) << summary;
   EXPECT_GE(warnings, 0) << summary;
+
+  // Channels, events, a gap and uneven times (a LATENCY channel).
+  write_input_dataset(dir);
+  ASSERT_EQ(run_motionkit("import in -o in.h5", dir.path()).exit_code, 0);
+  const auto events = run_motionkit("export --bids bids2 in.h5", dir.path());
+  ASSERT_EQ(events.exit_code, 0) << events.err;
+  ASSERT_TRUE(fs::exists(dir / "bids2/sub-07/motion/sub-07_task-draw_tracksys-tablet_run-1_events.tsv"));
+  const std::string summary2 = validate(command, dir / "bids2", dir.path());
+  std::cout << "bids-validator on the export of a dataset with events, a MISC channel and a LATENCY channel:\n" << summary2;
+  errors = warnings = -1;
+  std::istringstream(summary2) >> errors >> warnings;
+  EXPECT_EQ(errors, 0) << summary2;
+  EXPECT_GE(warnings, 0) << summary2;
 }
 
 bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0 || (std::isnan(a) && std::isnan(b)); }
@@ -102,17 +129,7 @@ std::vector<Trial> trials_of(const fs::path& file) {
 
 TEST(BidsCli, ImportExportImportKeepsEverySample) {
   TempDir dir;
-  // A BIDS dataset of our own with what generated data lack: a gap, a channel, events, a LATENCY.
-  fs::create_directories(dir / "in/sub-07/motion");
-  dir.write("in/dataset_description.json", R"({"Name": "in", "BIDSVersion": "1.9.0", "DatasetType": "raw"})");
-  dir.write("in/participants.tsv", "participant_id\tage\nsub-07\t44\n");
-  const std::string stem = "in/sub-07/motion/sub-07_task-draw_tracksys-tablet_run-2";
-  dir.write(stem + "_motion.tsv", "0\t0.1\t0.2\t0.5\n0.0071\tn/a\tn/a\t0.25\n0.0153\t0.30000000000000004\t1e-7\t0\n");
-  dir.write(stem + "_channels.tsv",
-            "name\tcomponent\ttype\ttracked_point\tunits\nt\tn/a\tLATENCY\tn/a\ts\npen_x\tx\tPOS\tpen\tmm\n"
-            "pen_y\ty\tPOS\tpen\tmm\npressure\tn/a\tMISC\tpen\tn/a\n");
-  dir.write(stem + "_motion.json", R"({"TaskName": "draw", "SamplingFrequency": 133})");
-  dir.write(stem + "_events.tsv", "onset\tduration\ttrial_type\n0.0071\t0.008\tpen down\n");
+  write_input_dataset(dir);
   // And generated data through the whole CLI path.
   ASSERT_EQ(run_motionkit("generate reach --trials 2 --noise-sd 0.0003 --seed 4 -o r.csv", dir.path()).exit_code, 0);
   const auto a = run_motionkit("import in r.csv -o a.h5", dir.path());

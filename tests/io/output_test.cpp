@@ -223,6 +223,46 @@ TEST(OutputDirectory, ReplacesAnEarlierOutputWholeAndKeepsFilesItDidNotWrite) {
   EXPECT_TRUE(kept);
 }
 
+TEST(OutputDirectory, NestedFilesAreListedCheckedAndReplacedWhole) {
+  TempDir dir;
+  const fs::path out = dir / "bids";
+  {
+    OutputDirectory d(out, "export");
+    d.write_file("dataset_description.json", "{}");
+    d.write_file("sub-a/motion/x.tsv", "1");
+    d.write_file("sub-a/motion/y.tsv", "2");
+    d.write_file("sub-b/z.tsv", "3");
+    EXPECT_THROW(d.write_file("sub-a/../up.tsv", ""), Error);
+    EXPECT_THROW(d.write_file("sub-a//x.tsv", ""), Error);
+    EXPECT_THROW(d.write_file("/abs.tsv", ""), Error);
+    d.commit();
+  }
+  EXPECT_EQ(slurp(out / "sub-a/motion/y.tsv"), "2");
+  EXPECT_NO_THROW(check_output_path(out, {}, true, "export", OutputKind::directory));
+  // A file of the user's inside a written folder: --force refuses, naming it.
+  std::ofstream(out / "sub-a/motion/notes.txt") << "mine";
+  try {
+    check_output_path(out, {}, true, "export", OutputKind::directory);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("'sub-a/motion/notes.txt'"), std::string::npos) << e.what();
+  }
+  fs::remove(out / "sub-a/motion/notes.txt");
+  {
+    OutputDirectory d(out, "export");
+    d.write_file("sub-c/w.tsv", "4");
+    d.write_file("dataset_description.json", "{\"n\": 2}");
+  }  // not committed: nothing changes, no temporary is left
+  EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"bids"});
+  {
+    OutputDirectory d(out, "export");
+    d.write_file("sub-c/w.tsv", "4");
+    d.commit();
+  }
+  EXPECT_EQ(names_in(out), (std::vector<std::string>{".motionkit-output", "sub-c"}));
+  EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"bids"});
+}
+
 TEST(OutputFile, StaleTemporariesOfDeadProcessesAreRemovedAndLiveOnesKept) {
   TempDir dir;
   const auto path = dir / "res.h5";

@@ -866,16 +866,19 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
     const std::string ses = session.empty() ? "" : bids_label(session);
     const std::string task_name = meta_text(trial.metadata, "task").empty() ? options.task : meta_text(trial.metadata, "task");
     const std::string task = bids_label(task_name);
-    const int run = ++runs[sub + "/" + ses + "/" + task];
+    const int run = ++runs[sub + "/" + ses + "/" + task + "/" + (meta_text(trial.metadata, "tracksys").empty() ? options.tracksys : bids_label(meta_text(trial.metadata, "tracksys")))];
     std::string point = meta_text(trial.metadata, "tracked_point");
     if (point.empty()) point = meta_text(trial.metadata, "marker");
     if (point.empty()) point = options.tracked_point;
     point = tsv_field(point);
     const std::string folder = "sub-" + sub + "/" + (ses.empty() ? "" : "ses-" + ses + "/") + "motion/";
-    const std::string entities = "sub-" + sub + (ses.empty() ? "" : "_ses-" + ses) + "_task-" + task + "_tracksys-" + options.tracksys +
+    const std::string tracksys_name = meta_text(trial.metadata, "tracksys");
+    const std::string tracksys = tracksys_name.empty() ? options.tracksys : bids_label(tracksys_name);
+    const std::string entities = "sub-" + sub + (ses.empty() ? "" : "_ses-" + ses) + "_task-" + task + "_tracksys-" + tracksys +
                                  "_run-" + std::to_string(run);
 
-    const std::vector<std::pair<std::string, std::string>> original = {{"TrackingSystemName", json_quote(options.tracksys)}};
+    const std::vector<std::pair<std::string, std::string>> original = {
+        {"TrackingSystemName", json_quote(tracksys_name.empty() ? options.tracksys : tracksys_name)}};
     {
       JsonObject meta;
       for (const auto& [key, value] : trial.metadata) {

@@ -102,8 +102,8 @@ struct BidsFiles {
 // original subject, and every metadata key whose value all of the subject's trials share), and
 // per trial sub-<S>/[ses-<session>/]motion/sub-<S>[_ses-…]_task-<T>_tracksys-<K>_run-<R>_
 // {motion.tsv, channels.tsv, motion.json[, events.tsv]}: S = bids_labels of the subjects, T the
-// label of metadata "task" (else options.task), R = 1, 2, … per subject, session and task in
-// input order. Positions are POS channels <tp>_x/_y/_z in the trial's unit; channels at the
+// label of metadata "task" (else options.task), K that of metadata "tracksys" (else
+// options.tracksys), R = 1, 2, … per subject, session, task and tracksys in input order. Positions are POS channels <tp>_x/_y/_z in the trial's unit; channels at the
 // trial's times are MISC columns in their unit (own-time channels are not written: a warning);
 // samples are printed with 17 significant digits (exact), NaN as n/a. Times: a trial sampled
 // exactly at i / f (t(0) = 0, every t(i) equal to i / f in double arithmetic, f = (N − 1) /
