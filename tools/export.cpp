@@ -60,7 +60,8 @@ int run_export(const std::vector<std::string>& args) {
   const Command& command = command_named("export");
   po::options_description options("Export options");
   options.add_options()
-    ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"), "a results file written by motionkit run or fitts")
+    ("input", po::value<std::vector<std::string>>()->value_name("RESULTS.h5"),
+     "a results file written by motionkit run or fitts (with --bids: any input a reader takes)")
     ("table", po::value<std::string>()->default_value("movements")->value_name("movements|subjects|trials|failures|fitts|fitts_conditions"),
      "which /summary table")
     ("output,o", po::value<std::string>()->value_name("FILE.csv"), "CSV file to write")

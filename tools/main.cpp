@@ -31,7 +31,7 @@ int run_benchmark_mg(const std::vector<std::string>& args);
 const std::vector<Command>& commands() {
   static const std::vector<Command> list = {
       {"import", "motionkit import INPUT... -o OUT.h5 [reader options] [--trials META.csv] [--force]",
-       "Read recordings (CSV/TSV, .mat, TRC, C3D, motionkit HDF5) into a motionkit HDF5 results file.", run_import},
+       "Read recordings (CSV/TSV, .mat, TRC, C3D, BIDS motion, motionkit HDF5) into a motionkit HDF5 results file.", run_import},
       {"info", "motionkit info FILE... [reader options] [--per-trial]",
        "Describe recordings or results files: trials, subjects, samples, duration, sample rate, gaps, unit, stages.",
        run_info},
@@ -56,8 +56,10 @@ const std::vector<Command>& commands() {
        "The whole job: denoise, segment, fit, invariants, Fitts per subject, and the /summary tables.", run_run,
        {"import", "denoise", "segment", "fit", "invariants", "fitts"}},
       {"export",
-       "motionkit export results.h5 --table movements|subjects|trials|failures|fitts|fitts_conditions -o FILE.csv",
-       "Write a /summary table of a results file as tidy CSV (pandas and R read it as is).", run_export},
+       "motionkit export results.h5 --table movements|subjects|trials|failures|fitts|fitts_conditions -o FILE.csv\n"
+       "       motionkit export INPUT --bids DIR",
+       "Write a /summary table of a results file as tidy CSV (pandas and R read it as is), or the trials as a BIDS "
+       "motion dataset.", run_export},
       {"report", "motionkit report results.h5 -o report/ [options]",
        "Write a self-contained HTML report with figures (index.html and a page per subject).", run_report},
       {"regenerate", "motionkit regenerate TEMPLATE... -o OUT.h5 [--lambda L] [--start x,y] [--end x,y] [options]",
