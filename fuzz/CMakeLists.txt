@@ -5,7 +5,7 @@
 #  - MOTIONKIT_BUILD_TESTS=ON (any compiler): motionkit_fuzz_<target>_replay, the same harness
 #    with replay_main.cpp's main, and the test fuzz.regressions.<target>, which replays every
 #    file of fuzz/regressions/<target>/ (under ASan + UBSan in the MOTIONKIT_SANITIZE tree).
-set(MOTIONKIT_FUZZ_TARGETS csv sheet trc c3d mat results ini)
+set(MOTIONKIT_FUZZ_TARGETS csv sheet trc c3d mat results ini bids)
 
 # The CLI's option parsing (tools/cli.cpp, tools/stages.cpp) for the ini harness and the seeds,
 # with commands.cpp standing in for tools/main.cpp's command table.

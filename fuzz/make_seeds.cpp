@@ -103,6 +103,27 @@ void sheet_seeds(const fs::path& dir) {
   write_text(dir / "tabs.tsv", "trial\tstart_t\tstop_t\n1\t0.1\t0.5\n2\t0\t1e3\n");
 }
 
+// fuzz/bids_fuzz.cpp's layout: motion.tsv, channels.tsv, motion.json, events.tsv, scans.tsv
+// separated by "====" lines; as motionkit export --bids writes them and as BIDS 1.9 examples do.
+void bids_seeds(const fs::path& dir) {
+  const std::string channels = "name\tcomponent\ttype\ttracked_point\tunits\n";
+  write_text(dir / "exported.bids",
+             "0\t0.1\t0.2\t0.5\n0.0071\tn/a\tn/a\t0.25\n0.0153\t0.30000000000000004\t1e-7\t0\n"
+             "====\n" + channels + "latency\tn/a\tLATENCY\tn/a\ts\nhand_x\tx\tPOS\thand\tmm\nhand_y\ty\tPOS\thand\tmm\n"
+             "pressure\tn/a\tMISC\thand\tn/a\n"
+             "====\n{\n  \"TaskName\": \"x\",\n  \"SamplingFrequency\": 133,\n  \"SamplingFrequencyEffective\": 130.7\n}\n"
+             "====\nonset\tduration\ttrial_type\n0.0071\t0.008\tpen down\n"
+             "====\nfilename\tmotionkit_subject\tmotionkit_trial\tmotionkit_metadata\n"
+             "sub-a_task-x_tracksys-k_motion.tsv\tP 1\treach 1\t{\"age\": 31, \"group\": \"a\\tb\", \"w\": null}\n");
+  write_text(dir / "imu.bids",
+             "1\t2\t3\t0.1\t0.2\t0.3\t1\t0\t0\t0\n2\t3\t4\t0.1\tn/a\t0.3\t0.5\t0.5\t0.5\t0.5\n"
+             "====\n" + channels + "p_x\tx\tPOS\tLeftFoot\tm\np_y\ty\tPOS\tLeftFoot\tm\np_z\tz\tPOS\tLeftFoot\tm\n"
+             "a_x\tx\tACCEL\tLeftFoot\tm/s^2\na_y\ty\tACCEL\tLeftFoot\tm/s^2\na_z\tz\tACCEL\tLeftFoot\tm/s^2\n"
+             "q_w\tquat_w\tORNT\tRightWrist\tn/a\nq_x\tquat_x\tORNT\tRightWrist\tn/a\nq_y\tquat_y\tORNT\tRightWrist\tn/a\n"
+             "q_z\tquat_z\tORNT\tRightWrist\tn/a\n"
+             "====\n{\"TaskName\": \"walk\", \"SamplingFrequency\": 60, \"TrackingSystemName\": \"IMU \\u00e9\"}\n");
+}
+
 void trc_seeds(const fs::path& dir) {
   // The Knee.trc / Gait.trc header: tab-separated, 5 lines, frame and time columns.
   write_text(dir / "knee_like.trc",
@@ -258,7 +279,8 @@ int main(int argc, char** argv) {
                    {"c3d", c3d_seeds},
                    {"mat", mat_seeds},
                    {"results", results_seeds},
-                   {"ini", [&](const fs::path& d) { ini_seeds(d, options); }}};
+                   {"ini", [&](const fs::path& d) { ini_seeds(d, options); }},
+                   {"bids", bids_seeds}};
     for (const auto& t : targets) {
       fs::create_directories(out / t.target);
       t.write(out / t.target);

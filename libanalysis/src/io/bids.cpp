@@ -22,21 +22,16 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // ---- JSON (the sidecars) ----
 
-struct JsonValue;
-using JsonMembers = std::vector<std::pair<std::string, JsonValue>>;
 struct JsonValue {
   enum class Kind { null, boolean, number, string, array, object } kind = Kind::null;
   bool boolean = false;
   double number = 0.0;
   std::string string;
   std::vector<JsonValue> array;
-  JsonMembers object;
-  const JsonValue* find(const std::string& key) const {
-    for (const auto& member : object) {
-      if (member.first == key) return &member.second;
-    }
-    return nullptr;
-  }
+  // An object's members, in file order: keys[i] → values[i] (two vectors, as a vector of
+  // pairs of this incomplete type is not allowed).
+  std::vector<std::string> keys;
+  std::vector<JsonValue> values;
 };
 
 // RFC 8259 JSON; throws InputError "<label>:<line>: <rule>".
@@ -146,7 +141,9 @@ class JsonParser {
         std::string key = string();
         blanks();
         if (!take(":")) fail("':' expected after the key \"" + key + "\"");
-        v.object.emplace_back(std::move(key), value(depth + 1));
+        JsonValue member = value(depth + 1);
+        v.keys.push_back(std::move(key));
+        v.values.push_back(std::move(member));
         blanks();
         if (take(",")) continue;
         if (take("}")) return v;
@@ -384,7 +381,6 @@ bool is_bids_directory(const fs::path& path) {
   if (normal.filename().empty()) normal = normal.parent_path();
   const std::string name = normal.filename().string();
   if (name.rfind("sub-", 0) == 0 || name.rfind("ses-", 0) == 0) return true;
-  if (name != "motion") return false;
   for (const auto& entry : fs::directory_iterator(path, ec)) {
     if (entry.is_regular_file(ec) && is_bids_motion_file(entry.path())) return true;
   }
@@ -456,7 +452,8 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
   std::map<std::string, JsonValue> sidecar;
   const auto json_files = sidecars(folder, root, entities, "motion", ".json");
   for (const auto& file : json_files) {
-    for (auto& member : read_json(file).object) sidecar[member.first] = std::move(member.second);
+    JsonValue json = read_json(file);
+    for (size_t m = 0; m < json.keys.size(); ++m) sidecar[json.keys[m]] = std::move(json.values[m]);
   }
   const std::string json_label = json_files.empty() ? label : json_files.back().string();
   long latency = -1;
@@ -669,12 +666,13 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     }
     trial.events = events;
     if (original_metadata) {
-      for (const auto& member : original_metadata->object) {
-        const JsonValue& v = member.second;
-        if (v.kind == JsonValue::Kind::number) trial.metadata[member.first] = v.number;
-        else if (v.kind == JsonValue::Kind::null) trial.metadata[member.first] = kNaN;
-        else if (v.kind == JsonValue::Kind::string) trial.metadata[member.first] = v.string;
-        else if (v.kind == JsonValue::Kind::boolean) trial.metadata[member.first] = v.boolean ? 1.0 : 0.0;
+      for (size_t m = 0; m < original_metadata->keys.size(); ++m) {
+        const std::string& key = original_metadata->keys[m];
+        const JsonValue& v = original_metadata->values[m];
+        if (v.kind == JsonValue::Kind::number) trial.metadata[key] = v.number;
+        else if (v.kind == JsonValue::Kind::null) trial.metadata[key] = kNaN;
+        else if (v.kind == JsonValue::Kind::string) trial.metadata[key] = v.string;
+        else if (v.kind == JsonValue::Kind::boolean) trial.metadata[key] = v.boolean ? 1.0 : 0.0;
       }
     } else {
       trial.metadata = participant;
@@ -753,11 +751,6 @@ std::string tsv_field(const std::string& text) {
 }
 
 std::string tsv_number(double v) { return std::isnan(v) ? "n/a" : format_number(v); }
-
-std::string metadata_json(const MetaValue& v) {
-  if (const double* d = std::get_if<double>(&v)) return json_number(*d);
-  return json_quote(std::get<std::string>(v));
-}
 
 std::string meta_text(const std::map<std::string, MetaValue>& metadata, const std::string& key) {
   const auto it = metadata.find(key);

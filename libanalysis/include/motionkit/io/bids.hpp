@@ -27,8 +27,9 @@ namespace motionkit {
 bool is_bids_motion_file(const std::filesystem::path& path);
 
 // Whether the directory `path` is read as BIDS: it holds dataset_description.json (a dataset
-// root), its name begins with "sub-" or "ses-" (a subject or session folder), or it is a
-// "motion" folder holding a *_motion.tsv file.
+// root), its name begins with "sub-" or "ses-" (a subject or session folder), or it holds a
+// *_motion.tsv file (a motion folder), so that its channels.tsv and events.tsv are read as
+// sidecars, not as CSV inputs.
 bool is_bids_directory(const std::filesystem::path& path);
 
 // The *_motion.tsv files under a BIDS directory, at any depth, sorted by path; the folders
