@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <iterator>
 #include <limits>
 
 #include "motionkit/core/error.hpp"
@@ -157,6 +158,11 @@ TEST(Bids, LabelsAreAlphanumericAndUnique) {
   EXPECT_EQ(bids_labels({"a-1", "a1", "a_1"}), (std::vector<std::string>{"a1", "a1n2", "a1n3"}));
 }
 
+std::string slurp_text(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
 void write_files(const BidsFiles& files, const fs::path& root) {
   for (const auto& f : files.files) {
     fs::create_directories((root / f.first).parent_path());
@@ -250,6 +256,28 @@ TEST(Bids, WrittenDatasetReadsBackBitForBit) {
   }();
   EXPECT_EQ(channels.substr(0, channels.find('\n', channels.find('\n') + 1)),
             "name\tcomponent\ttype\ttracked_point\tunits\nlatency\tn/a\tLATENCY\tn/a\ts");
+}
+
+TEST(Bids, SessionsGetTheirFolderAndReadBack) {
+  Trial a;
+  a.subject = "s1";
+  a.id = "t";
+  a.t = Eigen::VectorXd::LinSpaced(3, 0, 0.2);
+  a.positions = Eigen::MatrixXd::Ones(3, 3);
+  a.metadata["session"] = std::string("pre 1");
+  a.metadata["task"] = std::string("finger tapping");
+  a.metadata["tracked_point"] = std::string("index tip");
+  const BidsFiles files = bids_dataset({{a, std::nullopt}}, {});
+  TempDir dir;
+  write_files(files, dir / "out");
+  const fs::path stem = dir / "out/sub-s1/ses-pre1/motion/sub-s1_ses-pre1_task-fingertapping_tracksys-motionkit_run-1";
+  ASSERT_TRUE(fs::exists(fs::path(stem.string() + "_motion.tsv")));
+  EXPECT_TRUE(fs::exists(dir / "out/sub-s1/ses-pre1/sub-s1_ses-pre1_scans.tsv"));
+  EXPECT_NE(test::last_line(slurp_text(fs::path(stem.string() + "_channels.tsv"))).find("index tip_z\tz\tPOS\tindex tip\tm"),
+            std::string::npos);
+  ReadResult r = read_input(fs::path(stem.string() + "_motion.tsv"), {});
+  ASSERT_EQ(r.trials.size(), 1u);
+  expect_same(a, r.trials[0]);
 }
 
 TEST(Bids, SmoothGoesToTheDerivativeDataset) {

@@ -830,7 +830,11 @@ std::string description_json(const std::string& name, bool derivative) {
                                                                                    : "motionkit export --bids: the raw samples")}},
                                             "    ");
   members.emplace_back("GeneratedBy", "[\n    " + generated + "\n  ]");
-  if (derivative) members.emplace_back("SourceDatasets", "[\n    {\"URL\": \"../../\"}\n  ]");
+  if (derivative) {
+    // BIDS URI of the raw dataset two folders up (DatasetLinks names it).
+    members.emplace_back("DatasetLinks", json_object({{"raw", json_quote("../../")}}, "  "));
+    members.emplace_back("SourceDatasets", "[\n    {\"URL\": \"bids:raw:\"}\n  ]");
+  }
   return json_object(members) + "\n";
 }
 
@@ -1004,6 +1008,15 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
   for (auto& [file, text] : scans) out.files.emplace_back(file, std::move(text));
   if (any_smooth) {
     out.files.emplace_back("derivatives/motionkit/dataset_description.json", description_json(options.name + " (smoothed)", true));
+    out.files.emplace_back("derivatives/motionkit/README",
+                           "Smoothed recordings of the dataset two folders up, by motionkit denoise (motionkit export --bids).\n\n"
+                           "Each *_desc-smooth_motion.tsv holds a trial's smoothed position (POS), velocity (VEL) and acceleration\n"
+                           "(ACCEL), n/a where the smoother had no data support.\n");
+    std::string scans_json;
+    for (const auto& f : out.files) {
+      if (f.first == "scans.json") scans_json = f.second;
+    }
+    out.files.emplace_back("derivatives/motionkit/scans.json", std::move(scans_json));
     for (auto& f : derived.files) out.files.emplace_back("derivatives/motionkit/" + f.first, std::move(f.second));
     for (auto& [file, text] : derived_scans) out.files.emplace_back("derivatives/motionkit/" + file, std::move(text));
   }
