@@ -132,7 +132,9 @@ TEST(Bids, BrokenFilesNameTheFileLineAndRule) {
   const fs::path motion = put(dir, stem + "_motion.tsv", "1\t2\n3\n");
   EXPECT_NE(error_of(motion).find("no *_channels.tsv"), std::string::npos) << error_of(motion);
   put(dir, stem + "_channels.tsv", "name\tcomponent\ttype\ttracked_point\tunits\np_x\tx\tPOS\tp\tm\np_y\ty\tPOS\tp\tm\n");
-  EXPECT_NE(error_of(motion).find("no SamplingFrequency (REQUIRED"), std::string::npos) << error_of(motion);
+  EXPECT_NE(error_of(motion).find("no *_motion.json beside it"), std::string::npos) << error_of(motion);
+  put(dir, stem + "_motion.json", R"({"TaskName": "x"})");
+  EXPECT_NE(error_of(motion).find("_motion.json: no SamplingFrequency (REQUIRED"), std::string::npos) << error_of(motion);
   put(dir, stem + "_motion.json", R"({"TaskName": "x", "SamplingFrequency": 10})");
   const std::string rows = error_of(motion);
   EXPECT_NE(rows.find(motion.string() + ":2: has 1 tab-separated fields but"), std::string::npos) << rows;

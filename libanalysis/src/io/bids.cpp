@@ -6,7 +6,6 @@
 #include <limits>
 #include <map>
 #include <set>
-#include <sstream>
 #include <variant>
 
 #include "motionkit/core/error.hpp"
@@ -455,7 +454,10 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     JsonValue json = read_json(file);
     for (size_t m = 0; m < json.keys.size(); ++m) sidecar[json.keys[m]] = std::move(json.values[m]);
   }
-  const std::string json_label = json_files.empty() ? label : json_files.back().string();
+  if (json_files.empty()) {
+    throw InputError(label + ": no *_motion.json beside it (REQUIRED for motion: SamplingFrequency, TaskName)");
+  }
+  const std::string json_label = json_files.back().string();
   long latency = -1;
   for (size_t c = 0; c < channels.size(); ++c) {
     if (channels[c].type == "LATENCY") {
@@ -519,8 +521,7 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
   // Events.
   std::vector<Event> events;
   {
-    auto event_entities = entities;
-    const auto event_files = sidecars(folder, root, event_entities, "events", ".tsv");
+    const auto event_files = sidecars(folder, root, entities, "events", ".tsv");
     if (!event_files.empty()) {
       const Tsv ev = read_tsv(event_files.back());
       const long c_onset = require_column(ev, "onset", "REQUIRED in *_events.tsv: onset, duration");
