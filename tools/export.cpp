@@ -79,6 +79,9 @@ int run_export(const std::vector<std::string>& args) {
   }
   if (vm.count("bids")) {
     if (vm.count("output")) throw OptionError("--bids writes a directory; give either --bids DIR or -o FILE.csv");
+    if (!vm["table"].defaulted() || vm["raw-text"].as<bool>()) {
+      throw OptionError("--table and --raw-text are for -o FILE.csv; --bids writes every trial, not a table");
+    }
     return export_bids(command, vm["input"].as<std::vector<std::string>>()[0], vm["bids"].as<std::string>(), vm["force"].as<bool>());
   }
   if (!vm.count("output")) throw OptionError("no output given; pass -o FILE.csv (or --bids DIR)");

@@ -199,6 +199,10 @@ TEST(BidsCli, ExportRefusesToOverwriteAndReplacesItsOwnWithForce) {
   EXPECT_TRUE(fs::exists(dir / "out/dataset_description.json"));
   const auto into_input = run_motionkit("export --bids . r.h5 --force", dir.path());
   EXPECT_EQ(into_input.exit_code, 2);
+  EXPECT_NE(into_input.err.find("holds the input"), std::string::npos) << into_input.err;
+  EXPECT_EQ(run_motionkit("export --bids other r.h5 -o x.csv", dir.path()).exit_code, 2);
+  EXPECT_EQ(run_motionkit("export --bids other r.h5 --table trials", dir.path()).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir / "other"));
 }
 
 }  // namespace
