@@ -505,8 +505,8 @@ TEST(MatHostile, VariablesOfAnotherKindNameTheRule) {
   EXPECT_NE(mat_error(dir / "sparse.mat", o).find("sparse.mat: v: is a sparse matrix; expected a numeric matrix"), std::string::npos);
   size_t empty[2] = {0, 3};
   write_mat(dir / "empty.mat", {Mat_VarCreate("v", MAT_C_DOUBLE, MAT_T_DOUBLE, 2, empty, nullptr, 0)});
-  EXPECT_NE(mat_error(dir / "empty.mat", o).find("empty.mat: v is 0 × 3; with samples in columns that gives -1 coordinates"),
-            std::string::npos);
+  EXPECT_NE(mat_error(dir / "empty.mat", o).find("empty.mat: v: is empty (0 × 3); expected samples"), std::string::npos)
+      << mat_error(dir / "empty.mat", o);
   std::vector<int16_t> counts(30);
   for (size_t i = 0; i < counts.size(); ++i) counts[i] = static_cast<int16_t>(i);
   write_mat(dir / "int16.mat", {Mat_VarCreate("v", MAT_C_INT16, MAT_T_INT16, 2, dims, counts.data(), 0)});

@@ -234,12 +234,15 @@ class Walker {
     off += pad(type_size);
     const size_t space_at = off;
     off += pad(space_size);
-    if (off > size || name_size == 0 || type_size < 8 || space_size < 4) return;
-    if ((data[type_at] & 0x0f) != 9) return;  // not variable-length
-    // The base type's size (a string's character, a sequence's element) follows the
-    // variable-length type's 8-byte head; HDF5 allocates length × that size.
-    const std::uint64_t element = type_size >= 16 ? u32(data + type_at + 12) : 0;
     const std::string name(reinterpret_cast<const char*>(data + name_at), strnlen(reinterpret_cast<const char*>(data + name_at), name_size));
+    const std::string at = where + ": attribute '" + printable(name) + "'";
+    // HDF5 1.10.8 steps over the datatype and dataspace by their declared sizes and copies the
+    // value from there, unchecked against the message's end.
+    if (off > size) {
+      fail(at, "its name, datatype and dataspace take " + std::to_string(off) + " bytes of a message of " +
+                   std::to_string(size));
+    }
+    if (type_size < 8 || space_size < 4) return;
     const unsigned char* space = data + space_at;
     const unsigned space_version = space[0], rank = space[1];
     std::uint64_t count = 1;
@@ -248,11 +251,22 @@ class Walker {
     if (rank > 32 || dims_at + 8 * size_t{rank} > space_size) return;
     for (unsigned r = 0; r < rank; ++r) {
       const std::uint64_t dim = u64(space + dims_at + 8 * r);
-      if (dim && count > (size - off) / 16 / dim) return;
+      if (dim && count > (size - off) / dim) {
+        fail(at, "its dataspace declares more elements than its message's " + std::to_string(size - off) +
+                     " bytes of value hold");
+      }
       count *= dim;
     }
+    const std::uint64_t element_bytes = u32(data + type_at + 4);  // the datatype's size in the file
+    if (element_bytes > 0 && count > (size - off) / element_bytes) {
+      fail(at, "its value of " + std::to_string(count) + " elements of " + std::to_string(element_bytes) +
+                   " bytes exceeds the message's " + std::to_string(size - off) + " bytes after its dataspace");
+    }
+    if ((data[type_at] & 0x0f) != 9) return;  // not variable-length
+    // The base type's size (a string's character, a sequence's element) follows the
+    // variable-length type's 8-byte head; HDF5 allocates length × that size.
+    const std::uint64_t element = type_size >= 16 ? u32(data + type_at + 12) : 0;
     if (count > (size - off) / 16) return;
-    const std::string at = where + ": attribute '" + name + "'";
     for (std::uint64_t k = 0; k < count; ++k) {
       const unsigned char* value = data + off + 16 * k;
       const std::uint32_t length = u32(value), index = u32(value + 12);
