@@ -41,7 +41,7 @@ const std::vector<Command>& commands() {
        run_generate},
       {"denoise", "motionkit denoise INPUT... -o OUT.h5 [--lambda auto|gcv|ml|discrepancy|L] [--bands] [...]",
        "Smooth every trial with the jerk-accuracy model: position and derivatives 1-5 in smooth/.", run_denoise},
-      {"segment", "motionkit segment INPUT... -o OUT.h5 [--segment-method speed|macc|trial|pen] [--threshold F] [...]",
+      {"segment", "motionkit segment INPUT... -o OUT.h5 [--segment-method speed|macc|trial|pen|events:START,END] [--threshold F] [...]",
        "Find movements (onset, offset, peak speed, amplitude) in every trial: the movements table.", run_segment},
       {"fit", "motionkit fit INPUT... -o OUT.h5 [--model minjerk,macc,submovements] [...]",
        "Fit minimum-jerk, MACC and submovement models to every movement: the fits/ tables.", run_fit},
