@@ -234,7 +234,7 @@ SmoothingOptions analysis_smoothing(const po::variables_map& vm) {
 void write_smoothing(ResultsWriter& writer, const Trial& trial, const SmoothingResult& result, const std::string& group) {
   const Kinematics& k = result.kinematics;
   const SmoothingSummary& s = result.summary;
-  if (k.t.size() != trial.t.size() || k.t != trial.t) writer.write_trial_dataset(trial, group + "/t", k.t);
+  if (k.t.size() != trial.t.size() || k.t != trial.t) writer.write_trial_vector(trial, group + "/t", k.t);
   for (size_t order = 0; order < 6; ++order) {
     writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order], k.value[order]);
     if (k.sd[order].size()) writer.write_trial_dataset(trial, group + "/" + kDerivativeNames[order] + "_sd", k.sd[order]);
@@ -442,12 +442,12 @@ void write_analysed(ResultsWriter& writer, const Trial& trial, const Analysed& a
   if (!series) return;
   const InvariantSeries s = invariant_series(a.result.kinematics());
   if (a.result.kinematics().t.size() != trial.t.size() || a.result.kinematics().t != trial.t) {
-    writer.write_trial_dataset(trial, "invariant_series/t", a.result.kinematics().t);
+    writer.write_trial_vector(trial, "invariant_series/t", a.result.kinematics().t);
   }
-  writer.write_trial_dataset(trial, "invariant_series/G5", s.G5);
-  writer.write_trial_dataset(trial, "invariant_series/G3", s.G3);
-  writer.write_trial_dataset(trial, "invariant_series/G1", s.G1);
-  writer.write_trial_dataset(trial, "invariant_series/D3", s.D3);
+  writer.write_trial_vector(trial, "invariant_series/G5", s.G5);
+  writer.write_trial_vector(trial, "invariant_series/G3", s.G3);
+  writer.write_trial_vector(trial, "invariant_series/G1", s.G1);
+  writer.write_trial_vector(trial, "invariant_series/D3", s.D3);
 }
 
 po::options_description fitts_flags() {

@@ -484,7 +484,7 @@ void write_truth(ResultsWriter& writer, const std::vector<GeneratedTrial>& trial
     writer.write_trial_table(g.trial, "truth/movements", events);
     const Eigen::VectorXd breakpoints =
         Eigen::Map<const Eigen::VectorXd>(g.breakpoints.data(), static_cast<Eigen::Index>(g.breakpoints.size()));
-    writer.write_trial_dataset(g.trial, "truth/breakpoints", breakpoints);
+    writer.write_trial_vector(g.trial, "truth/breakpoints", breakpoints);
     if (!g.submovements.empty()) {
       Table parts;
       std::vector<int64_t> index;

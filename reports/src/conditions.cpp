@@ -58,8 +58,8 @@ std::pair<size_t, size_t> distinct(const std::vector<std::string>& values, const
   return {v.size(), t.size()};
 }
 
-// The string value of `"key":"..."` in the compact JSON of a config attribute (\" and \\
-// unescaped), or nullopt when the key is absent or not a string.
+// The string value of `"key":"..."` in the compact JSON of a config attribute (its escaped
+// quotes and backslashes unescaped), or nullopt when the key is absent or not a string.
 std::optional<std::string> config_string(const std::string& json, const std::string& key) {
   const std::string quoted = "\"" + key + "\":\"";
   const size_t at = json.find(quoted);

@@ -220,6 +220,33 @@ TEST(Cli, H5pyReadsTheResultsFile) {
   EXPECT_EQ(std::system(command.c_str()), 0);
 }
 
+// A 1-D trial's derivatives are [M, 1] like its raw positions (hdf5-schema.md: [M, d]), the
+// series beside them [M].
+TEST(Cli, OneDimensionalTrialsKeepTheirColumnInEveryMatrix) {
+  if (std::system("/usr/bin/python3 -c 'import h5py' >/dev/null 2>&1") != 0) {
+    GTEST_SKIP() << "python3-h5py not installed";
+  }
+  TempDir dir;
+  ASSERT_EQ(run_motionkit("generate reach -o r.csv --dims 1 --rate 100 --noise-sd 0.0002", dir.path()).exit_code, 0);
+  const auto r = run_motionkit("run r.csv -o r.h5 --resample 50 --series", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  dir.write("check.py",
+            "import h5py\n"
+            "f = h5py.File('r.h5', 'r')\n"
+            "s = f['subjects']\n"
+            "g = s[list(s)[0]]['trials']\n"
+            "g = g[list(g)[0]]\n"
+            "n, m = g['t'].shape[0], g['smooth/t'].shape[0]\n"
+            "assert g['raw'].shape == (n, 1), g['raw'].shape\n"
+            "for k in ('position', 'velocity', 'acceleration', 'jerk', 'snap', 'crackle'):\n"
+            "    assert g['smooth/' + k].shape == (m, 1), (k, g['smooth/' + k].shape)\n"
+            "assert g['smooth/t'].shape == (m,) and m != n\n"
+            "assert g['invariant_series/G5'].shape == (m,), g['invariant_series/G5'].shape\n"
+            "print('ok')\n");
+  const std::string command = "cd '" + dir.path().string() + "' && /usr/bin/python3 check.py";
+  EXPECT_EQ(std::system(command.c_str()), 0);
+}
+
 }  // namespace
 }  // namespace motionkit
 

@@ -172,7 +172,15 @@ void ResultsWriter::write_trial_dataset(const Trial& trial, const std::string& r
   return impl_->named([&] {
     const auto [parent, leaf] = split_path(relative);
     Hdf5Handle group = open_or_create_chain(impl_->trial_group(trial), parent);
-    write_dataset(group.get(), leaf, values, values.cols() == 1);
+    write_dataset(group.get(), leaf, values, false);
+  });
+}
+
+void ResultsWriter::write_trial_vector(const Trial& trial, const std::string& relative, const Eigen::VectorXd& values) {
+  return impl_->named([&] {
+    const auto [parent, leaf] = split_path(relative);
+    Hdf5Handle group = open_or_create_chain(impl_->trial_group(trial), parent);
+    write_dataset(group.get(), leaf, values, true);
   });
 }
 

@@ -124,8 +124,11 @@ class ResultsWriter {
   // a trial already written (same subject and id).
   void write_trial(const Trial& trial);
   // Writes a float64 dataset at `relative` (e.g. "truth/velocity") under a written trial's
-  // group, creating intermediate groups; a matrix is stored rows × cols, a vector as [N].
+  // group, creating intermediate groups, stored rows × cols (an N × 1 matrix — a 1-D trial's
+  // positions — as [N, 1], as raw).
   void write_trial_dataset(const Trial& trial, const std::string& relative, const Eigen::MatrixXd& values);
+  // The same for a series (e.g. "smooth/t", "invariant_series/G5"), stored as [N].
+  void write_trial_vector(const Trial& trial, const std::string& relative, const Eigen::VectorXd& values);
   // A uint8 [N] dataset at `relative` (e.g. "smooth/support") under a written trial's group.
   void write_trial_flags(const Trial& trial, const std::string& relative, const std::vector<std::uint8_t>& values);
   // Sets an attribute on the group `relative` ("" = the trial group) of a written trial.
