@@ -18,6 +18,7 @@
 #include "motionkit/io/bids.hpp"
 #include "motionkit/io/reader.hpp"
 #include "motionkit/io/results.hpp"
+#include "support/file_text.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -26,13 +27,6 @@ namespace {
 namespace fs = std::filesystem;
 using test::run_motionkit;
 using test::TempDir;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 // The validator's command, or "" when none is installed.
 std::string validator() {
@@ -61,10 +55,10 @@ std::string validate(const std::string& command, const fs::path& dir, const fs::
       "    print(kind[:-1]+':', i.get('key'), '-', i.get('reason'), files)\n"
       "\" '" + report.string() + "' > '" + summary.string() + "' 2>&1";
   if (std::system(py.c_str()) != 0) {
-    return "unreadable report: " + slurp(summary) + "\nvalidator stdout: " + slurp(report).substr(0, 2000) +
-           "\nvalidator stderr: " + slurp(scratch / "validator.err").substr(0, 2000);
+    return "unreadable report: " + test::file_text(summary) + "\nvalidator stdout: " + test::file_text(report).substr(0, 2000) +
+           "\nvalidator stderr: " + test::file_text(scratch / "validator.err").substr(0, 2000);
   }
-  return slurp(summary);
+  return test::file_text(summary);
 }
 
 // A BIDS dataset of our own with what generated data lack: a gap, a channel, events, a LATENCY.

@@ -9,6 +9,7 @@
 
 #include <sys/wait.h>
 
+#include "support/file_text.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -17,17 +18,10 @@ namespace {
 using test::run_motionkit;
 using test::TempDir;
 
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream all;
-  all << in.rdbuf();
-  return all.str();
-}
-
 // r.csv: two generated reaches whose subject is `subject`.
 void reaches_of(const TempDir& dir, const std::string& subject, const std::string& name = "r.csv") {
   ASSERT_EQ(run_motionkit("generate reach --trials 2 -o g.csv", dir.path()).exit_code, 0);
-  std::string text = slurp(dir / "g.csv"), out;
+  std::string text = test::file_text(dir / "g.csv"), out;
   std::istringstream lines(text);
   std::getline(lines, out);
   out += "\n";
@@ -62,7 +56,7 @@ TEST(CliHygiene, CsvExportKeepsFormulasInertAndIsRfc4180) {
   ASSERT_EQ(run_motionkit("run r.csv -o r.h5", dir.path()).exit_code, 0);
   ASSERT_EQ(run_motionkit("export r.h5 -o m.csv", dir.path()).exit_code, 0);
   ASSERT_EQ(run_motionkit("export r.h5 -o raw.csv --raw-text", dir.path()).exit_code, 0);
-  const std::string safe = slurp(dir / "m.csv"), raw = slurp(dir / "raw.csv");
+  const std::string safe = test::file_text(dir / "m.csv"), raw = test::file_text(dir / "raw.csv");
   // A quoted field (it holds quotes), its quotes doubled, a ' before the =.
   EXPECT_NE(safe.find("\n\"'=HYPERLINK(\"\"http://x\"\";\"\"y\"\")\",reach001,"), std::string::npos) << safe.substr(0, 400);
   EXPECT_NE(raw.find("\n\"=HYPERLINK(\"\"http://x\"\";\"\"y\"\")\",reach001,"), std::string::npos) << raw.substr(0, 400);
@@ -81,7 +75,7 @@ TEST(CliHygiene, CsvExportKeepsFormulasInertAndIsRfc4180) {
     reaches_of(d, std::string(lead) + "S1");
     ASSERT_EQ(run_motionkit("run r.csv -o r.h5", d.path()).exit_code, 0);
     ASSERT_EQ(run_motionkit("export r.h5 -o m.csv --table subjects", d.path()).exit_code, 0);
-    EXPECT_NE(slurp(d / "m.csv").find("\n'" + std::string(lead) + "S1,"), std::string::npos) << lead;
+    EXPECT_NE(test::file_text(d / "m.csv").find("\n'" + std::string(lead) + "S1,"), std::string::npos) << lead;
   }
 }
 
@@ -96,13 +90,13 @@ TEST(CliHygiene, TheReportEscapesEveryName) {
   for (const auto& entry : std::filesystem::directory_iterator(dir / "rep")) {
     if (entry.path().extension() != ".html") continue;
     ++pages;
-    const std::string html = slurp(entry.path());
+    const std::string html = test::file_text(entry.path());
     EXPECT_EQ(html.find("<img src=x"), std::string::npos) << entry.path();
     EXPECT_EQ(html.find("<script>alert"), std::string::npos) << entry.path();
     EXPECT_EQ(html.find("onerror=alert(1)>"), std::string::npos) << entry.path();
   }
   EXPECT_GE(pages, 2u);
-  EXPECT_NE(slurp(dir / "rep" / "index.html").find("&lt;img src=x onerror=alert(1)&gt;&lt;script&gt;alert(2)"),
+  EXPECT_NE(test::file_text(dir / "rep" / "index.html").find("&lt;img src=x onerror=alert(1)&gt;&lt;script&gt;alert(2)"),
             std::string::npos);
 }
 
@@ -118,7 +112,7 @@ TEST(CliHygiene, AValueHoldingAMessagePlaceholderEndsWithAnError) {
     const int status = std::system(command.c_str());
     ASSERT_TRUE(WIFEXITED(status)) << args;
     EXPECT_EQ(WEXITSTATUS(status), 2) << args << " (124: it hung)";
-    EXPECT_NE(slurp(dir / "err.txt").find("%value"), std::string::npos) << args << ": " << slurp(dir / "err.txt");
+    EXPECT_NE(test::file_text(dir / "err.txt").find("%value"), std::string::npos) << args << ": " << test::file_text(dir / "err.txt");
   }
 }
 

@@ -14,6 +14,7 @@
 #include "motionkit/io/output.hpp"
 #include "motionkit/io/results.hpp"
 #include "support/c3d_writer.hpp"
+#include "support/file_text.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -24,20 +25,13 @@ using test::last_line;
 using test::run_motionkit;
 using test::TempDir;
 
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 // Every file under `dir` with its contents, to show that a refused command changed nothing.
 std::map<std::string, std::string> snapshot(const fs::path& dir) {
   std::map<std::string, std::string> files;
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     const std::string name = e.path().filename().string();
     if (name == ".stdout" || name == ".stderr") continue;
-    files[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? slurp(e.path()) : "(directory)";
+    files[fs::relative(e.path(), dir).string()] = e.is_regular_file() ? test::file_text(e.path()) : "(directory)";
   }
   return files;
 }
@@ -102,7 +96,7 @@ TEST(CliOutputs, ForceReplacesOnlyAnEarlierOutputOfTheSameCommand) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(last_line(r.err).find("holds 'my-figure.svg', which motionkit report did not write"), std::string::npos)
       << r.err;
-  EXPECT_EQ(slurp(dir / "rep/my-figure.svg"), "<svg/>");
+  EXPECT_EQ(test::file_text(dir / "rep/my-figure.svg"), "<svg/>");
   EXPECT_TRUE(fs::exists(dir / "rep/index.html"));
   // An empty folder the user made is taken without --force.
   fs::create_directories(dir / "empty");
@@ -122,8 +116,8 @@ TEST(CliOutputs, ForceReplacesOnlyAnEarlierOutputOfTheSameCommand) {
     EXPECT_EQ(r.exit_code, 2) << arguments;
     EXPECT_NE(last_line(r.err).find(message), std::string::npos) << arguments << "\n" << r.err;
   }
-  EXPECT_EQ(slurp(dir / "mine.csv"), "subject,trial\nmy,own\n");
-  EXPECT_EQ(slurp(dir / "mine.h5"), "not even HDF5");
+  EXPECT_EQ(test::file_text(dir / "mine.csv"), "subject,trial\nmy,own\n");
+  EXPECT_EQ(test::file_text(dir / "mine.h5"), "not even HDF5");
   ASSERT_EQ(run_motionkit("import d/rec.csv -o imported.h5", dir.path()).exit_code, 0);
   r = run_motionkit("denoise d/rec.csv -o imported.h5 --force", dir.path());
   EXPECT_EQ(r.exit_code, 2);
@@ -149,12 +143,12 @@ TEST(CliOutputs, AnInterruptedRunsPartsAreDiscardedOnlyWithForce) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_EQ(last_line(r.err), "error: out.h5.parts: holds an interrupted run (1 complete parts); pass --resume to "
                               "finish it, or --force to discard it and start over");
-  EXPECT_EQ(slurp(dir / "out.h5.parts/part-000000.h5"), "a part");
+  EXPECT_EQ(test::file_text(dir / "out.h5.parts/part-000000.h5"), "a part");
   dir.write("out.h5.parts/keep.txt", "mine");
   r = run_motionkit("run rec.csv -o out.h5 --force", dir.path());
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(last_line(r.err).find("holds 'keep.txt', which motionkit run did not write"), std::string::npos) << r.err;
-  EXPECT_EQ(slurp(dir / "out.h5.parts/keep.txt"), "mine");
+  EXPECT_EQ(test::file_text(dir / "out.h5.parts/keep.txt"), "mine");
   fs::remove(dir / "out.h5.parts/keep.txt");
   r = run_motionkit("run rec.csv -o out.h5 --force", dir.path());
   EXPECT_EQ(r.exit_code, 0) << r.err;
@@ -441,7 +435,7 @@ TEST(CliOutputs, InvalidFittsWidthsAreErrorsNamingTheTrialAndCounted) {
   TempDir dir;
   ASSERT_EQ(run_motionkit("generate fitts -o f.csv --trials 2 --noise-sd 0.0003 --seed 4", dir.path()).exit_code, 0);
   // Three rows of the generator's sheet get a width of 0, −0.01 and NaN.
-  std::stringstream sheet(slurp(dir / "f.trials.csv"));
+  std::stringstream sheet(test::file_text(dir / "f.trials.csv"));
   std::string header, line, edited;
   std::getline(sheet, header);
   edited = header + "\n";
@@ -494,7 +488,7 @@ TEST(CliOutputs, IdsKeepTheirSpacesAndLongNamesGetShortPageNames) {
   const auto r = run_motionkit("report res.h5 -o rep", dir.path());
   ASSERT_EQ(r.exit_code, 0) << r.err;
   for (const auto& e : fs::directory_iterator(dir / "rep")) EXPECT_LE(e.path().filename().string().size(), 255u);
-  EXPECT_NE(slurp(dir / "rep/index.html").find(long_name), std::string::npos);
+  EXPECT_NE(test::file_text(dir / "rep/index.html").find(long_name), std::string::npos);
 }
 
 TEST(CliOutputs, NegativeAndAbsurdNumbersAreRefusedNamingTheOption) {

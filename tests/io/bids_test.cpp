@@ -10,6 +10,7 @@
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/reader.hpp"
+#include "support/file_text.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -160,11 +161,6 @@ TEST(Bids, LabelsAreAlphanumericAndUnique) {
   EXPECT_EQ(bids_labels({"a-1", "a1", "a_1"}), (std::vector<std::string>{"a1", "a1n2", "a1n3"}));
 }
 
-std::string slurp_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 void write_files(const BidsFiles& files, const fs::path& root) {
   for (const auto& f : files.files) {
     fs::create_directories((root / f.first).parent_path());
@@ -275,7 +271,7 @@ TEST(Bids, SessionsGetTheirFolderAndReadBack) {
   const fs::path stem = dir / "out/sub-s1/ses-pre1/motion/sub-s1_ses-pre1_task-fingertapping_tracksys-motionkit_run-1";
   ASSERT_TRUE(fs::exists(fs::path(stem.string() + "_motion.tsv")));
   EXPECT_TRUE(fs::exists(dir / "out/sub-s1/ses-pre1/sub-s1_ses-pre1_scans.tsv"));
-  EXPECT_NE(test::last_line(slurp_text(fs::path(stem.string() + "_channels.tsv"))).find("index tip_z\tz\tPOS\tindex tip\tm"),
+  EXPECT_NE(test::last_line(test::file_text(fs::path(stem.string() + "_channels.tsv"))).find("index tip_z\tz\tPOS\tindex tip\tm"),
             std::string::npos);
   ReadResult r = read_input(fs::path(stem.string() + "_motion.tsv"), {});
   ASSERT_EQ(r.trials.size(), 1u);

@@ -11,6 +11,7 @@
 
 #include "motionkit/core/error.hpp"
 #include "motionkit/io/results.hpp"
+#include "support/file_text.hpp"
 #include "support/test_support.hpp"
 
 namespace motionkit {
@@ -18,13 +19,6 @@ namespace {
 
 namespace fs = std::filesystem;
 using test::TempDir;
-
-std::string slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
 
 std::vector<std::string> names_in(const fs::path& dir) {
   std::vector<std::string> names;
@@ -144,16 +138,16 @@ TEST(OutputFile, CommitPutsTheWholeFileInPlaceAndAnAbortLeavesNothing) {
   {
     OutputFile file(path, "export");
     file.stream() << "new contents\n";
-    EXPECT_EQ(slurp(path), "old");  // nothing under the final name until commit
+    EXPECT_EQ(test::file_text(path), "old");  // nothing under the final name until commit
     EXPECT_EQ(file.temp_path().parent_path(), path.parent_path());
     EXPECT_NE(file.temp_path().filename().string().find("out.csv.tmp-" + std::to_string(::getpid()) + "-"),
               std::string::npos);
   }
-  EXPECT_EQ(slurp(path), "old");
+  EXPECT_EQ(test::file_text(path), "old");
   EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"out.csv"});
   std::string big(300000, 'x');
   write_marked(path, "export", big);
-  EXPECT_EQ(slurp(path), big);
+  EXPECT_EQ(test::file_text(path), big);
   EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"out.csv"});
   EXPECT_EQ(fs::status(path).permissions() & fs::perms::owner_read, fs::perms::owner_read);
 }
@@ -196,17 +190,17 @@ TEST(OutputDirectory, ReplacesAnEarlierOutputWholeAndKeepsFilesItDidNotWrite) {
   {
     OutputDirectory d(out, "report");
     d.write_file("index.html", "two");
-    EXPECT_EQ(slurp(out / "index.html"), "one");  // the earlier report stands until commit
+    EXPECT_EQ(test::file_text(out / "index.html"), "one");  // the earlier report stands until commit
     d.commit();
   }
   EXPECT_EQ(names_in(out), (std::vector<std::string>{".motionkit-output", "index.html"}));
-  EXPECT_EQ(slurp(out / "index.html"), "two");
+  EXPECT_EQ(test::file_text(out / "index.html"), "two");
   EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"report"});
   {
     OutputDirectory d(out, "report");
     d.write_file("index.html", "never committed");
   }
-  EXPECT_EQ(slurp(out / "index.html"), "two");
+  EXPECT_EQ(test::file_text(out / "index.html"), "two");
   EXPECT_EQ(names_in(dir.path()), std::vector<std::string>{"report"});
   // A file that appeared after the check: the replaced directory is kept aside, not emptied.
   std::ofstream(out / "late.txt") << "mine";
@@ -215,10 +209,10 @@ TEST(OutputDirectory, ReplacesAnEarlierOutputWholeAndKeepsFilesItDidNotWrite) {
     d.write_file("index.html", "three");
     d.commit();
   }
-  EXPECT_EQ(slurp(out / "index.html"), "three");
+  EXPECT_EQ(test::file_text(out / "index.html"), "three");
   bool kept = false;
   for (const auto& e : fs::directory_iterator(dir.path())) {
-    if (e.path() != out && fs::exists(e.path() / "late.txt")) kept = slurp(e.path() / "late.txt") == "mine";
+    if (e.path() != out && fs::exists(e.path() / "late.txt")) kept = test::file_text(e.path() / "late.txt") == "mine";
   }
   EXPECT_TRUE(kept);
 }
@@ -237,7 +231,7 @@ TEST(OutputDirectory, NestedFilesAreListedCheckedAndReplacedWhole) {
     EXPECT_THROW(d.write_file("/abs.tsv", ""), Error);
     d.commit();
   }
-  EXPECT_EQ(slurp(out / "sub-a/motion/y.tsv"), "2");
+  EXPECT_EQ(test::file_text(out / "sub-a/motion/y.tsv"), "2");
   EXPECT_NO_THROW(check_output_path(out, {}, true, "export", OutputKind::directory));
   // A file of the user's inside a written folder: --force refuses, naming it.
   std::ofstream(out / "sub-a/motion/notes.txt") << "mine";
