@@ -102,6 +102,7 @@ py::dict channels_to_python(const std::vector<Channel>& channels) {
   for (const Channel& c : channels) {
     py::dict d;
     d["unit"] = c.unit;
+    d["type"] = c.type;
     d["t"] = c.t.size() > 0 ? py::object(read_only(to_numpy(Eigen::VectorXd(c.t)))) : py::object(py::none());
     d["values"] = read_only(to_numpy(Eigen::VectorXd(c.values)));
     out[py::str(c.name)] = d;
@@ -109,19 +110,21 @@ py::dict channels_to_python(const std::vector<Channel>& channels) {
   return out;
 }
 
-// {name: {"values": [M], "unit": str (optional), "t": [M] or None (optional)}} → channels.
+// {name: {"values": [M], "unit": str, "type": str, "t": [M] or None (all but values optional)}}
+// → channels.
 std::vector<Channel> channels_from_python(const py::dict& channels) {
   std::vector<Channel> out;
   for (const auto& [k, v] : channels) {
     Channel c;
     c.name = py::str(k).cast<std::string>();
     if (!py::isinstance<py::dict>(v)) {
-      throw OptionError("channels['" + c.name + "']: must be a dict with values (and unit, t)");
+      throw OptionError("channels['" + c.name + "']: must be a dict with values (and unit, type, t)");
     }
     const py::dict d = v.cast<py::dict>();
     if (!d.contains("values")) throw OptionError("channels['" + c.name + "']: no 'values'");
     c.values = to_vector(d["values"].cast<py::array>(), "values");
     if (d.contains("unit")) c.unit = d["unit"].cast<std::string>();
+    if (d.contains("type")) c.type = d["type"].cast<std::string>();
     if (d.contains("t") && !d["t"].is_none()) c.t = to_vector(d["t"].cast<py::array>(), "t");
     out.push_back(std::move(c));
   }
@@ -195,7 +198,7 @@ copy; assigning one replaces the trial's (copied in).)doc")
       .def_property(
           "channels", [](const Trial& trial) { return channels_to_python(trial.channels); },
           [](Trial& trial, const py::dict& d) { trial.channels = channels_from_python(d); },
-          "signals beside the positions (pen pressure, analog channels): {name: {\"unit\": str, \"t\": its own "
+          "signals beside the positions (pen pressure, analog channels): {name: {\"unit\": str, \"type\": str (a BIDS channel type or \"\"), \"t\": its own "
           "times in s or None (the trial's t), \"values\": [M]}} (a copy: assign a whole dict to change them)")
       .def_property(
           "_events", [](const Trial& trial) { return events_to_python(trial.events); },

@@ -41,7 +41,7 @@ def test_trials_pickle_with_every_field(tmp_path):
                            invalid=np.eye(1, 11, 3, dtype=np.uint8)[0])
     trial.file_sampling = "regular"
     trial.channels = {"pressure": {"unit": "device", "values": np.arange(11.0)},
-                      "Fz": {"unit": "N", "t": np.linspace(0, 1, 41), "values": np.sin(np.arange(41.0))}}
+                      "Fz": {"unit": "N", "type": "MISC", "t": np.linspace(0, 1, 41), "values": np.sin(np.arange(41.0))}}
     trial.events = [(0.2, 0.0, "start"), (0.8, 0.1, "Left Foot Strike")]
     for other in (pickle.loads(pickle.dumps(trial)), copy.deepcopy(trial)):
         assert (other.label, other.unit, other.metadata, other.source_file) == (trial.label, "mm", trial.metadata, "<arrays>")
@@ -51,6 +51,7 @@ def test_trials_pickle_with_every_field(tmp_path):
         assert other.file_sampling == "regular"
         assert set(other.channels) == {"pressure", "Fz"} and other.channels["Fz"]["unit"] == "N"
         assert other.channels["pressure"]["t"] is None
+        assert (other.channels["pressure"]["type"], other.channels["Fz"]["type"]) == ("", "MISC")
         np.testing.assert_array_equal(other.channels["Fz"]["t"], trial.channels["Fz"]["t"])
         np.testing.assert_array_equal(other.channels["Fz"]["values"], trial.channels["Fz"]["values"])
         pd.testing.assert_frame_equal(other.events, trial.events)

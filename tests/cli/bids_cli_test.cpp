@@ -61,18 +61,25 @@ std::string validate(const std::string& command, const fs::path& dir, const fs::
   return test::file_text(summary);
 }
 
-// A BIDS dataset of our own with what generated data lack: a gap, a channel, events, a LATENCY.
+// A BIDS dataset of our own with what generated data lack: a gap, channels (MISC, VEL),
+// per-sample flags, events, a LATENCY, and a force plate's recording at its own rate.
 void write_input_dataset(const TempDir& dir) {
   fs::create_directories(dir / "in/sub-07/motion");
   dir.write("in/dataset_description.json", R"({"Name": "in", "BIDSVersion": "1.9.0", "DatasetType": "raw"})");
   dir.write("in/participants.tsv", "participant_id\tage\nsub-07\t44\n");
   const std::string stem = "in/sub-07/motion/sub-07_task-draw_tracksys-tablet_run-2";
-  dir.write(stem + "_motion.tsv", "0\t0.1\t0.2\t0.5\n0.0071\tn/a\tn/a\t0.25\n0.0153\t0.30000000000000004\t1e-7\t0\n");
+  dir.write(stem + "_motion.tsv",
+            "0\t0.1\t0.2\t0.5\t0\t0\n0.0071\tn/a\tn/a\t0.25\t1.5\t1\n0.0153\t0.30000000000000004\t1e-7\t0\t-2\t0\n");
   dir.write(stem + "_channels.tsv",
             "name\tcomponent\ttype\ttracked_point\tunits\nt\tn/a\tLATENCY\tn/a\ts\npen_x\tx\tPOS\tpen\tmm\n"
-            "pen_y\ty\tPOS\tpen\tmm\npressure\tn/a\tMISC\tpen\tn/a\n");
+            "pen_y\ty\tPOS\tpen\tmm\npressure\tn/a\tMISC\tpen\tn/a\npen_vx\tx\tVEL\tpen\tmm/s\n"
+            "motionkit_invalid\tn/a\tMISC\tpen\tn/a\n");
   dir.write(stem + "_motion.json", R"({"TaskName": "draw", "SamplingFrequency": 133})");
   dir.write(stem + "_events.tsv", "onset\tduration\ttrial_type\n0.0071\t0.008\tpen down\n");
+  const std::string plate = "in/sub-07/motion/sub-07_task-draw_tracksys-forceplate_run-2";
+  dir.write(plate + "_motion.tsv", "1.25\t0.5\n1.5\t0.25\nn/a\t0.125\n2\t0\n2.5\t-0.125\n");
+  dir.write(plate + "_channels.tsv", "name\tcomponent\ttype\ttracked_point\tunits\nFz\tz\tMISC\tplate\tN\nMx\tx\tMISC\tplate\tN*m\n");
+  dir.write(plate + "_motion.json", R"({"TaskName": "draw", "SamplingFrequency": 1000})");
 }
 
 TEST(BidsCli, ExportPassesTheOfficialValidator) {
@@ -98,15 +105,23 @@ TEST(BidsCli, ExportPassesTheOfficialValidator) {
   std::istringstream(summary) >> errors >> warnings;
   EXPECT_EQ(errors, 0) << summary;
   EXPECT_GE(warnings, 0) << summary;
+  // The derivative dataset alone (the raw dataset's validation skips derivatives/).
+  const std::string derivative = validate(command, dir / "bids/derivatives/motionkit", dir.path());
+  std::cout << "bids-validator on derivatives/motionkit:\n" << derivative;
+  errors = warnings = -1;
+  std::istringstream(derivative) >> errors >> warnings;
+  EXPECT_EQ(errors, 0) << derivative;
+  EXPECT_GE(warnings, 0) << derivative;
 
-  // Channels, events, a gap and uneven times (a LATENCY channel).
+  // Channels (MISC, VEL, at their own times), flags, events, a gap and uneven times (LATENCY).
   write_input_dataset(dir);
   ASSERT_EQ(run_motionkit("import in -o in.h5", dir.path()).exit_code, 0);
   const auto events = run_motionkit("export --bids bids2 in.h5", dir.path());
   ASSERT_EQ(events.exit_code, 0) << events.err;
   ASSERT_TRUE(fs::exists(dir / "bids2/sub-07/motion/sub-07_task-draw_tracksys-tablet_run-1_events.tsv"));
+  ASSERT_TRUE(fs::exists(dir / "bids2/sub-07/motion/sub-07_task-draw_tracksys-tabletanalog_run-1_motion.tsv"));
   const std::string summary2 = validate(command, dir / "bids2", dir.path());
-  std::cout << "bids-validator on the export of a dataset with events, a MISC channel and a LATENCY channel:\n" << summary2;
+  std::cout << "bids-validator on the export of a dataset with events, channels (MISC, VEL, own times), flags and a LATENCY channel:\n" << summary2;
   errors = warnings = -1;
   std::istringstream(summary2) >> errors >> warnings;
   EXPECT_EQ(errors, 0) << summary2;
@@ -152,10 +167,14 @@ TEST(BidsCli, ImportExportImportKeepsEverySample) {
       for (Eigen::Index k = 0; k < x.dims(); ++k) EXPECT_TRUE(same_bits(x.positions(i, k), y->positions(i, k)));
       ++samples;
     }
+    EXPECT_EQ(x.invalid, y->invalid);
     ASSERT_EQ(x.channels.size(), y->channels.size());
     for (size_t k = 0; k < x.channels.size(); ++k) {
       EXPECT_EQ(x.channels[k].name, y->channels[k].name);
       EXPECT_EQ(x.channels[k].unit, y->channels[k].unit);
+      EXPECT_EQ(x.channels[k].type, y->channels[k].type);
+      ASSERT_EQ(x.channels[k].t.size(), y->channels[k].t.size());
+      for (Eigen::Index i = 0; i < x.channels[k].t.size(); ++i) EXPECT_TRUE(same_bits(x.channels[k].t(i), y->channels[k].t(i)));
       ASSERT_EQ(x.channels[k].values.size(), y->channels[k].values.size());
       for (Eigen::Index i = 0; i < x.channels[k].values.size(); ++i) EXPECT_TRUE(same_bits(x.channels[k].values(i), y->channels[k].values(i)));
       ++channels;
@@ -169,8 +188,14 @@ TEST(BidsCli, ImportExportImportKeepsEverySample) {
     }
     EXPECT_EQ(x.metadata, y->metadata);
   }
-  EXPECT_EQ(channels, 1u);
+  EXPECT_EQ(channels, 4u);  // pressure, pen_vx, and the force plate's Fz and Mx
   EXPECT_EQ(events, 1u);
+  const Trial& pen = before.front().subject == "07" ? before.front() : before.back();
+  ASSERT_EQ(pen.subject, "07");
+  EXPECT_EQ(pen.invalid, (std::vector<std::uint8_t>{0, 1, 0}));
+  ASSERT_NE(pen.channel("Mx"), nullptr);
+  EXPECT_EQ(pen.channel("Mx")->t.size(), 5);
+  EXPECT_EQ(pen.channel("pen_vx")->type, "VEL");
   EXPECT_GT(samples, 100u);
 }
 

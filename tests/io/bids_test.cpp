@@ -69,6 +69,8 @@ TEST(Bids, ReadsOneTrialPerTrackedPoint) {
   ASSERT_EQ(hand.channels.size(), 1u);  // trigger (n/a point); the pen's POS are another trial
   EXPECT_EQ(hand.channels[0].name, "trigger");
   EXPECT_EQ(hand.channels[0].unit, "V");
+  EXPECT_EQ(hand.channels[0].type, "MISC");
+  EXPECT_EQ(hand.channels[0].t.size(), 0);
   EXPECT_TRUE(std::isnan(hand.channels[0].values(2)));
   ASSERT_EQ(hand.events.size(), 2u);
   EXPECT_EQ(hand.events[0].label, "start");
@@ -127,6 +129,65 @@ std::string error_of(const fs::path& path) {
   return "(no error)";
 }
 
+TEST(Bids, AnotherTrackingSystemsRecordingGivesChannelsAtItsOwnTimes) {
+  TempDir dir;
+  write_dataset(dir);
+  const std::string imu = "ds/sub-01/motion/sub-01_task-reach_tracksys-imu_run-1";
+  put(dir, imu + "_motion.tsv", "0.5\t-1\n0.25\t-2\n0\t-3\n0.125\t-4\n0.0625\t-5\n");
+  put(dir, imu + "_channels.tsv",
+      "name\tcomponent\ttype\ttracked_point\tunits\nacc_x\tx\tACCEL\twrist\tm/s^2\ntrigger\tn/a\tmisc\tn/a\tV\n");
+  put(dir, imu + "_motion.json", R"({"TaskName": "reach", "SamplingFrequency": 200})");
+  // Another run's recording is not this acquisition's.
+  put(dir, "ds/sub-01/motion/sub-01_task-reach_tracksys-imu_run-2_motion.tsv", "7\n");
+  put(dir, "ds/sub-01/motion/sub-01_task-reach_tracksys-imu_run-2_channels.tsv", "name\tcomponent\ttype\ttracked_point\tunits\ng\tx\tGYRO\twrist\trad/s\n");
+  put(dir, "ds/sub-01/motion/sub-01_task-reach_tracksys-imu_run-2_motion.json", R"({"TaskName": "reach", "SamplingFrequency": 200})");
+  const auto files = expand_inputs({(dir / "ds").string()});
+  ASSERT_EQ(files.size(), 2u);  // omc run 1, and imu run 2 (no positions, no companion: its error is read_bids')
+  EXPECT_NE(files[0].string().find("tracksys-imu_run-2"), std::string::npos);
+  ReadResult r = read_input(files[1], {});
+  ASSERT_EQ(r.trials.size(), 2u);
+  for (const Trial& trial : r.trials) {
+    ASSERT_EQ(trial.channels.size(), 3u) << trial.label();
+    const Channel* acc = trial.channel("acc_x");
+    ASSERT_NE(acc, nullptr);
+    EXPECT_EQ(acc->type, "ACCEL");
+    EXPECT_EQ(acc->unit, "m/s^2");
+    ASSERT_EQ(acc->t.size(), 5);
+    EXPECT_EQ(acc->t(4), 4.0 / 200);
+    EXPECT_EQ(acc->values(4), 0.0625);
+    const Channel* other = trial.channel("imu_trigger");  // named like the omc recording's trigger
+    ASSERT_NE(other, nullptr);
+    EXPECT_EQ(other->type, "MISC");
+    EXPECT_EQ(other->values(0), -1.0);
+  }
+  const std::string alone = error_of(dir / (imu + "_motion.tsv"));
+  EXPECT_NE(alone.find("no POS channel; its channels are read, at their own times, as channels of the trials of "
+                       "sub-01_task-reach_tracksys-omc_run-1_motion.tsv"),
+            std::string::npos)
+      << alone;
+  const std::string lonely = error_of(files[0]);
+  EXPECT_NE(lonely.find("_channels.tsv: no POS channel; motionkit reads positions"), std::string::npos) << lonely;
+}
+
+TEST(Bids, InvalidFlagsAndChannelTypesAreChecked) {
+  TempDir dir;
+  const std::string stem = "sub-a_task-x_tracksys-k";
+  const fs::path motion = put(dir, stem + "_motion.tsv", "1\t0\n2\t2\n");
+  put(dir, stem + "_channels.tsv", "name\tcomponent\ttype\ttracked_point\tunits\np_x\tx\tPOS\tp\tm\nmotionkit_invalid\tn/a\tMISC\tp\tn/a\n");
+  put(dir, stem + "_motion.json", R"({"TaskName": "x", "SamplingFrequency": 10})");
+  EXPECT_NE(error_of(motion).find(motion.string() + ":2: column 2 (motionkit_invalid): 2; the flags of motionkit_invalid are 0 or 1"),
+            std::string::npos)
+      << error_of(motion);
+  put(dir, stem + "_motion.tsv", "1\t0\n2\t1\n");
+  ReadResult r = read_bids(motion, {});
+  ASSERT_EQ(r.trials.size(), 1u);
+  EXPECT_EQ(r.trials[0].invalid, (std::vector<std::uint8_t>{0, 1}));
+  EXPECT_TRUE(r.trials[0].channels.empty());
+  put(dir, stem + "_channels.tsv", "name\tcomponent\ttype\ttracked_point\tunits\np_x\tx\tPOS\tp\tm\nq\tn/a\tVEL X\tp\tn/a\n");
+  EXPECT_NE(error_of(motion).find("_channels.tsv:3: channel 'q': type 'VEL X' is not a BIDS channel type"), std::string::npos)
+      << error_of(motion);
+}
+
 TEST(Bids, BrokenFilesNameTheFileLineAndRule) {
   TempDir dir;
   const std::string stem = "sub-a_task-x_tracksys-k";
@@ -183,9 +244,13 @@ void expect_same(const Trial& a, const Trial& b) {
     for (Eigen::Index k = 0; k < a.dims(); ++k) EXPECT_TRUE(same_bits(a.positions(i, k), b.positions(i, k))) << i << "," << k;
   }
   ASSERT_EQ(a.channels.size(), b.channels.size());
+  EXPECT_EQ(a.invalid, b.invalid);
   for (size_t c = 0; c < a.channels.size(); ++c) {
     EXPECT_EQ(a.channels[c].name, b.channels[c].name);
     EXPECT_EQ(a.channels[c].unit, b.channels[c].unit);
+    EXPECT_EQ(a.channels[c].type.empty() ? "MISC" : a.channels[c].type, b.channels[c].type);  // written as MISC when unspecified
+    ASSERT_EQ(a.channels[c].t.size(), b.channels[c].t.size()) << a.channels[c].name;
+    for (Eigen::Index i = 0; i < a.channels[c].t.size(); ++i) EXPECT_TRUE(same_bits(a.channels[c].t(i), b.channels[c].t(i)));
     ASSERT_EQ(a.channels[c].values.size(), b.channels[c].values.size());
     for (Eigen::Index i = 0; i < a.channels[c].values.size(); ++i) EXPECT_TRUE(same_bits(a.channels[c].values(i), b.channels[c].values(i)));
   }
@@ -218,6 +283,13 @@ TEST(Bids, WrittenDatasetReadsBackBitForBit) {
     Channel pressure{"pressure", "N", {}, Eigen::VectorXd(4)};
     pressure.values << 0.5, kNaN, 1.0 / 3, 2;
     a.channels.push_back(pressure);
+    a.channels.push_back({"speed", "mm/s", {}, Eigen::Vector4d(0, 1, 2, 3), "VEL"});
+    // Channels at their own times: two at 1 kHz from 0 (one recording, SamplingFrequency), one
+    // at uneven times (another, LATENCY).
+    a.channels.push_back({"Fz", "N", Eigen::VectorXd::LinSpaced(6, 0, 5) / 1000.0, Eigen::VectorXd::LinSpaced(6, 0.5, 3)});
+    a.channels.push_back({"Fx", "N", a.channels.back().t, Eigen::VectorXd::LinSpaced(6, -1, 1)});
+    a.channels.push_back({"emg", "mV", Eigen::Vector3d(0.0125, 0.5, 0.75), Eigen::Vector3d(1e-3, kNaN, 2e-3)});
+    a.invalid = {0, 1, 1, 0};
     a.events = {{0.1, 0.0, "start"}, {1.0 / 3, 0.25, "Foot Strike"}};
     trials.push_back({a, std::nullopt});
   }
@@ -232,10 +304,19 @@ TEST(Bids, WrittenDatasetReadsBackBitForBit) {
     trials.push_back({b, std::nullopt});
   }
   const BidsFiles files = bids_dataset(trials, {});
-  EXPECT_TRUE(files.warnings.empty());
+  EXPECT_TRUE(files.warnings.empty()) << files.warnings.front();
   TempDir dir;
   write_files(files, dir / "out");
   ASSERT_TRUE(fs::exists(dir / "out/sub-P01/motion/sub-P01_task-motion_tracksys-motionkit_run-1_motion.tsv"));
+  const std::string analog = test::file_text(dir / "out/sub-P01/motion/sub-P01_task-motion_tracksys-motionkitanalog_run-1_channels.tsv");
+  EXPECT_EQ(analog, "name\tcomponent\ttype\ttracked_point\tunits\nFz\tn/a\tMISC\tn/a\tN\nFx\tn/a\tMISC\tn/a\tN\n");
+  EXPECT_NE(test::file_text(dir / "out/sub-P01/motion/sub-P01_task-motion_tracksys-motionkitanalog_run-1_motion.json")
+                .find("\"SamplingFrequency\": 1000"),
+            std::string::npos);
+  EXPECT_TRUE(fs::exists(dir / "out/sub-P01/motion/sub-P01_task-motion_tracksys-motionkitanalog2_run-1_motion.tsv"));
+  const std::string main_channels = test::file_text(dir / "out/sub-P01/motion/sub-P01_task-motion_tracksys-motionkit_run-1_channels.tsv");
+  EXPECT_NE(main_channels.find("speed\tn/a\tVEL\tpoint\tmm/s\tn/a\n"), std::string::npos) << main_channels;
+  EXPECT_NE(main_channels.find("motionkit_invalid\tn/a\tMISC\tpoint\tn/a\tmotionkit's per-sample flags"), std::string::npos) << main_channels;
   ASSERT_TRUE(fs::exists(dir / "out/sub-P01n2/motion/sub-P01n2_task-motion_tracksys-motionkit_run-1_motion.tsv"));
   std::vector<Trial> back;
   for (const auto& f : expand_inputs({(dir / "out").string()})) {
@@ -243,7 +324,7 @@ TEST(Bids, WrittenDatasetReadsBackBitForBit) {
     ASSERT_TRUE(r.failures.empty()) << r.failures[0].message;
     for (auto& t : r.trials) back.push_back(std::move(t));
   }
-  ASSERT_EQ(back.size(), 2u);
+  ASSERT_EQ(back.size(), 2u);  // the analog recordings are the first trial's channels, not trials
   expect_same(trials[0].trial, back[0]);
   expect_same(trials[1].trial, back[1]);
   const std::string channels = [&] {
@@ -292,7 +373,7 @@ TEST(Bids, SmoothGoesToTheDerivativeDataset) {
     if (f.first == "derivatives/motionkit/dataset_description.json") {
       description = f.second.find("\"DatasetType\": \"derivative\"") != std::string::npos;
     }
-    if (f.first == "derivatives/motionkit/sub-subject/motion/sub-subject_task-motion_tracksys-motionkit_run-1_desc-smooth_channels.tsv") {
+    if (f.first == "derivatives/motionkit/sub-subject/motion/sub-subject_task-motion_tracksys-motionkit_run-1_channels.tsv") {
       smooth = f.second.find("point_vel_x\tx\tVEL\tpoint\tm/s\n") != std::string::npos &&
                f.second.find("point_acc_x\tx\tACCEL\tpoint\tm/s^2\n") != std::string::npos;
     }

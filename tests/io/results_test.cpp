@@ -74,7 +74,7 @@ TEST(Results, ChannelsAndEventsRoundTripAndAreNotStages) {
   Trial trial = make_trial(rng, "S1", "t1", 2);
   Channel pressure{"pressure", "device", {}, Eigen::VectorXd::LinSpaced(25, 0, 1023)};
   pressure.values(3) = std::numeric_limits<double>::quiet_NaN();
-  Channel force{"Force/Fz", "N", Eigen::VectorXd::LinSpaced(97, 0.0, 0.24), Eigen::VectorXd::Random(97)};
+  Channel force{"Force/Fz", "N", Eigen::VectorXd::LinSpaced(97, 0.0, 0.24), Eigen::VectorXd::Random(97), "MISC"};
   trial.channels = {pressure, force};
   trial.events = {{0.05, 0.0, "Foot Strike"}, {0.1, 0.04, "start, left"}};
   {
@@ -91,6 +91,7 @@ TEST(Results, ChannelsAndEventsRoundTripAndAreNotStages) {
     const Channel* c = got.channel(want.name);
     ASSERT_NE(c, nullptr) << want.name;
     EXPECT_EQ(c->unit, want.unit);
+    EXPECT_EQ(c->type, want.type);
     EXPECT_EQ(c->t, want.t);
     ASSERT_EQ(c->values.size(), want.values.size());
     EXPECT_TRUE((c->values.array() == want.values.array() || (c->values.array().isNaN() && want.values.array().isNaN())).all());
@@ -124,6 +125,8 @@ TEST(Results, ChannelAndEventRulesAreNamed) {
   EXPECT_NE(message(t).find("channel 'a': time 0.1 s at sample 2 does not increase"), std::string::npos) << message(t);
   t.channels = {{"a", "V", {}, Eigen::VectorXd::Constant(25, std::numeric_limits<double>::infinity())}};
   EXPECT_NE(message(t).find("channel 'a': value at sample 0 is infinite"), std::string::npos) << message(t);
+  t.channels = {{"a", "V", {}, Eigen::VectorXd::Zero(25), "VEL x"}};
+  EXPECT_NE(message(t).find("channel 'a': its type has character 4 other than an ASCII letter, digit or '_'"), std::string::npos) << message(t);
   t.channels.clear();
   t.events = {{0.1, -1, "x"}};
   EXPECT_NE(message(t).find("event 0 ('x'): duration -1 s"), std::string::npos) << message(t);

@@ -1,6 +1,7 @@
 #include "motionkit/core/trial.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "motionkit/core/error.hpp"
@@ -78,6 +79,12 @@ void Trial::validate() const {
     if (ch.name.empty()) fail("channel " + std::to_string(c) + " has an empty name");
     for (size_t o = 0; o < c; ++o) {
       if (channels[o].name == ch.name) fail(name + " appears twice; channel names must be unique");
+    }
+    for (size_t k = 0; k < ch.type.size(); ++k) {
+      const unsigned char c = static_cast<unsigned char>(ch.type[k]);
+      if (!(c < 128 && (std::isalnum(c) || c == '_'))) {
+        fail(name + ": its type has character " + std::to_string(k + 1) + " other than an ASCII letter, digit or '_' (types are e.g. VEL, MISC)");
+      }
     }
     const Eigen::Index times = ch.t.size() > 0 ? ch.t.size() : t.size();
     if (ch.values.size() != times) {

@@ -6,6 +6,7 @@
 #include <limits>
 #include <map>
 #include <set>
+#include <string_view>
 #include <variant>
 
 #include "motionkit/core/error.hpp"
@@ -18,6 +19,11 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// The MISC channel holding Trial::invalid (0 or 1 per sample) in the recordings motionkit writes.
+constexpr const char* kInvalidChannel = "motionkit_invalid";
+
+std::string tsv_number(double v) { return std::isnan(v) ? "n/a" : format_number(v); }
 
 // ---- JSON (the sidecars) ----
 
@@ -386,43 +392,39 @@ bool is_bids_directory(const fs::path& path) {
   return false;
 }
 
-std::vector<fs::path> bids_motion_files(const fs::path& directory) {
-  std::vector<fs::path> files;
-  std::error_code ec;
-  fs::recursive_directory_iterator it(directory, fs::directory_options::none, ec), end;
-  if (ec) throw InputError(directory.string() + ": cannot list the directory: " + ec.message());
-  for (; it != end; it.increment(ec)) {
-    if (ec) throw InputError(directory.string() + ": cannot list the directory: " + ec.message());
-    const std::string name = it->path().filename().string();
-    if (it->is_directory(ec)) {
-      if (name == "derivatives" || name == "sourcedata" || name == "code" || (!name.empty() && name[0] == '.')) {
-        it.disable_recursion_pending();
-      }
-      continue;
-    }
-    if (it->is_regular_file(ec) && is_bids_motion_file(it->path())) files.push_back(it->path());
-  }
-  std::sort(files.begin(), files.end());
-  if (files.empty()) throw InputError(directory.string() + ": a BIDS folder without any *_motion.tsv recording");
-  return files;
-}
+namespace {
 
-ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
-  const std::string label = path.string();
+// One recording as its files give it: channels (channels.tsv), sidecar (motion.json merged down
+// the inheritance chain), times and columns (motion.tsv).
+struct Recording {
+  fs::path path;
+  std::string label;
   std::vector<Entity> entities;
-  std::string suffix;
-  if (!parse_name(path.filename().string(), ".tsv", entities, suffix) || suffix != "motion") {
-    throw InputError(label + ": not a BIDS motion file name (sub-<label>_..._motion.tsv: key-value entities joined by '_')");
-  }
-  const fs::path folder = fs::absolute(path).parent_path();
-  const fs::path root = dataset_root(path);
+  fs::path folder, root;
+  std::string channels_label;
+  std::vector<ChannelRow> channels;
+  long latency = -1;  // the LATENCY channel's column, or -1
+  Eigen::VectorXd t;
+  std::vector<std::vector<double>> columns;
 
-  // channels.tsv: REQUIRED, one row per motion.tsv column.
+};
+
+// What motionkit wrote in a scans.tsv row for a recording: the original subject, trial and metadata.
+struct ScansEntry {
+  std::string subject, trial;
+  std::optional<JsonValue> metadata;
+};
+
+// The rows of the channels.tsv that applies to the recording `label` (REQUIRED: one row per
+// motion.tsv column); `channels_label` gets that file's name.
+std::vector<ChannelRow> channel_rows(const std::string& label, const fs::path& folder, const fs::path& root,
+                                     const std::vector<Entity>& entities, std::string& channels_label) {
   const auto channel_files = sidecars(folder, root, entities, "channels", ".tsv");
   if (channel_files.empty()) {
     throw InputError(label + ": no *_channels.tsv beside it (REQUIRED for motion: one row per column of the motion.tsv)");
   }
   const Tsv channels_tsv = read_tsv(channel_files.back());
+  channels_label = channels_tsv.label;
   const std::string rule = "REQUIRED in a motion *_channels.tsv: name, component, type, tracked_point, units";
   const long c_name = require_column(channels_tsv, "name", rule);
   const long c_component = require_column(channels_tsv, "component", rule);
@@ -439,6 +441,10 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     if (ch.name.empty() || ch.name == "n/a") throw InputError(where + "a channel needs a name");
     if (!names.insert(ch.name).second) throw InputError(where + "channel name '" + ch.name + "' appears twice (names are unique)");
     std::transform(ch.type.begin(), ch.type.end(), ch.type.begin(), [](unsigned char c) { return static_cast<char>(std::toupper(c)); });
+    if (!std::all_of(ch.type.begin(), ch.type.end(), [](unsigned char c) { return c < 0x80 && (std::isalnum(c) || c == '_'); })) {
+      throw InputError(where + "channel '" + ch.name + "': type '" + detail::printable(ch.type, 40) +
+                       "' is not a BIDS channel type (letters and digits, e.g. POS, VEL, MISC)");
+    }
     if (ch.type == "POS" && ch.component != "x" && ch.component != "y" && ch.component != "z") {
       throw InputError(where + "POS channel '" + ch.name + "' has component '" + ch.component + "'; POS components are x, y or z");
     }
@@ -446,10 +452,28 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     channels.push_back(std::move(ch));
   }
   if (channels.empty()) throw InputError(channels_tsv.label + ": lists no channels");
+  return channels;
+}
+
+Recording load_recording(const fs::path& path) {
+  Recording rec;
+  rec.path = path;
+  rec.label = path.string();
+  const std::string& label = rec.label;
+  std::string suffix;
+  if (!parse_name(path.filename().string(), ".tsv", rec.entities, suffix) || suffix != "motion") {
+    throw InputError(label + ": not a BIDS motion file name (sub-<label>_..._motion.tsv: key-value entities joined by '_')");
+  }
+  rec.folder = fs::absolute(path).parent_path();
+  rec.root = dataset_root(path);
+  const auto& entities = rec.entities;
+
+  rec.channels = channel_rows(rec.label, rec.folder, rec.root, entities, rec.channels_label);
+  const auto& channels = rec.channels;
 
   // motion.json: REQUIRED, SamplingFrequency and TaskName; merged down the inheritance chain.
   std::map<std::string, JsonValue> sidecar;
-  const auto json_files = sidecars(folder, root, entities, "motion", ".json");
+  const auto json_files = sidecars(rec.folder, rec.root, entities, "motion", ".json");
   for (const auto& file : json_files) {
     JsonValue json = read_json(file);
     for (size_t m = 0; m < json.keys.size(); ++m) sidecar[json.keys[m]] = std::move(json.values[m]);
@@ -458,11 +482,10 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     throw InputError(label + ": no *_motion.json beside it (REQUIRED for motion: SamplingFrequency, TaskName)");
   }
   const std::string json_label = json_files.back().string();
-  long latency = -1;
   for (size_t c = 0; c < channels.size(); ++c) {
     if (channels[c].type == "LATENCY") {
-      if (latency >= 0) throw InputError(channels_tsv.label + ": more than one LATENCY channel");
-      latency = static_cast<long>(c);
+      if (rec.latency >= 0) throw InputError(rec.channels_label + ": more than one LATENCY channel");
+      rec.latency = static_cast<long>(c);
     }
   }
   double rate = 0;
@@ -472,7 +495,7 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
       throw InputError(json_label + ": no SamplingFrequency (REQUIRED in *_motion.json: the nominal sampling frequency, Hz)");
     }
     if (it->second.kind == JsonValue::Kind::number) rate = it->second.number;
-    if (latency < 0 && !(rate > 0 && std::isfinite(rate))) {
+    if (rec.latency < 0 && !(rate > 0 && std::isfinite(rate))) {
       throw InputError(json_label + ": SamplingFrequency must be a positive number of Hz (the samples have no LATENCY channel)");
     }
   }
@@ -481,13 +504,14 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
   const std::string bytes = detail::read_file(path);
   detail::require_text(bytes, label);
   const auto lines = detail::split_lines(bytes);
-  std::vector<std::vector<double>> columns(channels.size());
+  auto& columns = rec.columns;
+  columns.resize(channels.size());
   for (size_t i = 0; i < lines.size(); ++i) {
     if (detail::trim(lines[i]).empty()) continue;
     const auto fields = detail::split_fields(lines[i], '\t', detail::Blanks::trim);
     if (fields.size() != channels.size()) {
       throw InputError(label + ":" + std::to_string(i + 1) + ": has " + std::to_string(fields.size()) + " tab-separated fields but " +
-                       channels_tsv.label + " lists " + std::to_string(channels.size()) +
+                       rec.channels_label + " lists " + std::to_string(channels.size()) +
                        " channels (the columns of *_motion.tsv match the rows of *_channels.tsv, in order)");
     }
     for (size_t c = 0; c < fields.size(); ++c) {
@@ -505,17 +529,149 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
   const size_t n = columns[0].size();
   if (n == 0) throw InputError(label + ": holds no samples");
 
-  Eigen::VectorXd t(static_cast<Eigen::Index>(n));
+  rec.t.resize(static_cast<Eigen::Index>(n));
   for (size_t i = 0; i < n; ++i) {
-    t(static_cast<Eigen::Index>(i)) = latency >= 0 ? columns[static_cast<size_t>(latency)][i] : static_cast<double>(i) / rate;
+    rec.t(static_cast<Eigen::Index>(i)) = rec.latency >= 0 ? columns[static_cast<size_t>(rec.latency)][i] : static_cast<double>(i) / rate;
   }
-  if (latency >= 0) {
+  if (rec.latency >= 0) {
     for (size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(t(static_cast<Eigen::Index>(i)))) {
-        throw InputError(label + ":" + std::to_string(i + 1) + ": LATENCY channel '" + channels[static_cast<size_t>(latency)].name +
+      if (!std::isfinite(rec.t(static_cast<Eigen::Index>(i)))) {
+        throw InputError(label + ":" + std::to_string(i + 1) + ": LATENCY channel '" + channels[static_cast<size_t>(rec.latency)].name +
                          "' is n/a or not finite; every sample needs its time");
       }
     }
+  }
+  return rec;
+}
+
+ScansEntry scans_entry(const Recording& rec) {
+  ScansEntry entry;
+  for (const auto& file : sidecars(rec.folder, rec.root, rec.entities, "scans", ".tsv")) {
+    const Tsv scans = read_tsv(file);
+    const long c_file = require_column(scans, "filename", "REQUIRED in *_scans.tsv");
+    const std::string relative = fs::absolute(rec.path).lexically_normal().lexically_relative(fs::absolute(file).parent_path().lexically_normal()).generic_string();
+    for (size_t r = 0; r < scans.rows.size(); ++r) {
+      if (scans.rows[r][static_cast<size_t>(c_file)] != relative) continue;
+      const auto field = [&scans, &scans_row = scans.rows[r]](const std::string& name) {
+        const long c = scans.column(name);
+        return c < 0 || scans_row[static_cast<size_t>(c)] == "n/a" ? std::string() : scans_row[static_cast<size_t>(c)];
+      };
+      entry.subject = field("motionkit_subject");
+      entry.trial = field("motionkit_trial");
+      const std::string meta = field("motionkit_metadata");
+      if (!meta.empty()) {
+        JsonValue v = JsonParser(meta, scans.label + ":" + std::to_string(scans.lines[r]) + ": motionkit_metadata").document();
+        if (v.kind != JsonValue::Kind::object) {
+          throw InputError(scans.label + ":" + std::to_string(scans.lines[r]) + ": motionkit_metadata must be a JSON object");
+        }
+        entry.metadata = std::move(v);
+      }
+    }
+  }
+  return entry;
+}
+
+// Whether two recordings' entities are equal but for tracksys (which differs): recordings of
+// one acquisition by two tracking systems.
+bool same_acquisition(const std::vector<Entity>& a, const std::vector<Entity>& b) {
+  if (a.size() != b.size()) return false;
+  bool other_system = false;
+  for (const auto& e : a) {
+    if (std::none_of(b.begin(), b.end(), [&e](const Entity& f) { return f.key == e.key; })) return false;
+    const std::string v = entity_value(b, e.key);
+    if (e.key == "tracksys") other_system = v != e.value;
+    else if (v != e.value) return false;
+  }
+  return other_system;
+}
+
+bool has_positions(const std::vector<ChannelRow>& channels) {
+  return std::any_of(channels.begin(), channels.end(), [](const ChannelRow& c) { return c.type == "POS"; });
+}
+
+// The recordings in `folder` of the acquisition `entities` by other tracking systems, those
+// with POS channels or those without, as `with_positions` asks (from their channels.tsv).
+std::vector<fs::path> companions(const fs::path& folder, const fs::path& root, const std::vector<Entity>& entities, bool with_positions) {
+  std::vector<std::pair<std::string, fs::path>> paths;  // tracksys label, recording
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(folder, ec)) {
+    if (!entry.is_regular_file(ec) || !is_bids_motion_file(entry.path())) continue;
+    std::vector<Entity> e;
+    std::string s;
+    if (!parse_name(entry.path().filename().string(), ".tsv", e, s) || !same_acquisition(entities, e)) continue;
+    std::string channels_label;
+    if (has_positions(channel_rows(entry.path().string(), folder, root, e, channels_label)) == with_positions) {
+      paths.emplace_back(entity_value(e, "tracksys"), entry.path());
+    }
+  }
+  // Shorter labels first, then in character order: <K>analog, <K>analog2, ..., <K>analog10.
+  std::sort(paths.begin(), paths.end(), [](const auto& a, const auto& b) {
+    return a.first.size() != b.first.size() ? a.first.size() < b.first.size() : a.first < b.first;
+  });
+  std::vector<fs::path> out;
+  for (auto& p : paths) out.push_back(std::move(p.second));
+  return out;
+}
+
+// Whether `path` is a recording without positions beside one of the same acquisition with them
+// (read as that one's channels, not as trials of its own).
+bool is_companion(const fs::path& path) {
+  std::vector<Entity> entities;
+  std::string suffix;
+  if (!parse_name(path.filename().string(), ".tsv", entities, suffix)) return false;
+  const fs::path folder = fs::absolute(path).parent_path();
+  const fs::path root = dataset_root(path);
+  std::string channels_label;
+  try {
+    if (has_positions(channel_rows(path.string(), folder, root, entities, channels_label))) return false;
+    return !companions(folder, root, entities, true).empty();
+  } catch (const InputError&) {
+    return false;  // read_bids says what is broken
+  }
+}
+
+}  // namespace
+
+std::vector<fs::path> bids_motion_files(const fs::path& directory) {
+  std::vector<fs::path> files;
+  std::error_code ec;
+  fs::recursive_directory_iterator it(directory, fs::directory_options::none, ec), end;
+  if (ec) throw InputError(directory.string() + ": cannot list the directory: " + ec.message());
+  for (; it != end; it.increment(ec)) {
+    if (ec) throw InputError(directory.string() + ": cannot list the directory: " + ec.message());
+    const std::string name = it->path().filename().string();
+    if (it->is_directory(ec)) {
+      if (name == "derivatives" || name == "sourcedata" || name == "code" || (!name.empty() && name[0] == '.')) {
+        it.disable_recursion_pending();
+      }
+      continue;
+    }
+    if (it->is_regular_file(ec) && is_bids_motion_file(it->path()) && !is_companion(it->path())) files.push_back(it->path());
+  }
+  std::sort(files.begin(), files.end());
+  if (files.empty()) throw InputError(directory.string() + ": a BIDS folder without any *_motion.tsv recording");
+  return files;
+}
+
+ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
+  const Recording rec = load_recording(path);
+  const std::string& label = rec.label;
+  const auto& entities = rec.entities;
+  const auto& channels = rec.channels;
+  const auto& columns = rec.columns;
+  const auto& t = rec.t;
+  const size_t n = columns[0].size();
+  const fs::path& folder = rec.folder;
+  const fs::path& root = rec.root;
+
+  if (!has_positions(channels)) {
+    const auto with_positions = companions(folder, root, entities, true);
+    if (with_positions.empty()) {
+      throw InputError(rec.channels_label + ": no POS channel; motionkit reads positions (type POS, components x, y, z), and no "
+                       "recording of the same acquisition by another tracking system (the same entities but tracksys) has them");
+    }
+    throw InputError(label + ": no POS channel; its channels are read, at their own times, as channels of the trials of " +
+                     with_positions.front().filename().string() + " (the same acquisition by another tracking system): read that");
   }
 
   // Events.
@@ -574,29 +730,25 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     }
   }
 
-  // What motionkit wrote in the scans.tsv: the original subject, trial and metadata.
-  std::string original_subject, original_trial;
-  std::optional<JsonValue> original_metadata;
-  for (const auto& file : sidecars(folder, root, entities, "scans", ".tsv")) {
-    const Tsv scans = read_tsv(file);
-    const long c_file = require_column(scans, "filename", "REQUIRED in *_scans.tsv");
-    const std::string relative = fs::absolute(path).lexically_normal().lexically_relative(fs::absolute(file).parent_path().lexically_normal()).generic_string();
-    for (size_t r = 0; r < scans.rows.size(); ++r) {
-      if (scans.rows[r][static_cast<size_t>(c_file)] != relative) continue;
-      const auto field = [&scans, &scans_row = scans.rows[r]](const std::string& name) {
-        const long c = scans.column(name);
-        return c < 0 || scans_row[static_cast<size_t>(c)] == "n/a" ? std::string() : scans_row[static_cast<size_t>(c)];
-      };
-      original_subject = field("motionkit_subject");
-      original_trial = field("motionkit_trial");
-      const std::string meta = field("motionkit_metadata");
-      if (!meta.empty()) {
-        JsonValue v = JsonParser(meta, scans.label + ":" + std::to_string(scans.lines[r]) + ": motionkit_metadata").document();
-        if (v.kind != JsonValue::Kind::object) {
-          throw InputError(scans.label + ":" + std::to_string(scans.lines[r]) + ": motionkit_metadata must be a JSON object");
-        }
-        original_metadata = std::move(v);
-      }
+  const ScansEntry original = scans_entry(rec);
+
+  // Channels recorded by other tracking systems of the same acquisition (an analog system at
+  // its own rate): every channel but their LATENCY, at their own times. A recording motionkit
+  // wrote names its trial in scans.tsv; one naming another trial is not this one's.
+  std::vector<std::pair<std::string, Channel>> companion_channels;  // tracksys label, channel
+  for (const fs::path& companion : companions(folder, root, entities, false)) {
+    const Recording other = load_recording(companion);
+    const ScansEntry names = scans_entry(other);
+    if (!original.trial.empty() && !names.trial.empty() && (names.trial != original.trial || names.subject != original.subject)) continue;
+    for (size_t c = 0; c < other.channels.size(); ++c) {
+      if (static_cast<long>(c) == other.latency) continue;
+      Channel ch;
+      ch.name = other.channels[c].name;
+      ch.unit = other.channels[c].units;
+      ch.type = other.channels[c].type;
+      ch.t = other.t;
+      ch.values = Eigen::Map<const Eigen::VectorXd>(other.columns[c].data(), other.t.size());
+      companion_channels.emplace_back(entity_value(other.entities, "tracksys"), std::move(ch));
     }
   }
 
@@ -604,9 +756,6 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
   std::vector<std::string> points;
   for (const auto& ch : channels) {
     if (ch.type == "POS" && std::find(points.begin(), points.end(), ch.tracked_point) == points.end()) points.push_back(ch.tracked_point);
-  }
-  if (points.empty()) {
-    throw InputError(channels_tsv.label + ": no POS channel; motionkit reads positions (type POS, components x, y, z)");
   }
   const std::set<std::string> position_points(points.begin(), points.end());
   std::string id_stem;
@@ -631,10 +780,10 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
       if (ch.type != "POS" || ch.tracked_point != point) continue;
       const size_t axis = static_cast<size_t>(ch.component[0] - 'x');
       if (pos[axis] != channels.size()) {
-        throw InputError(channels_tsv.label + ": tracked point '" + point + "' has two POS channels of component " + ch.component);
+        throw InputError(rec.channels_label + ": tracked point '" + point + "' has two POS channels of component " + ch.component);
       }
       if (unit_set && ch.units != unit) {
-        throw InputError(channels_tsv.label + ": tracked point '" + point + "': POS channels in units '" + unit + "' and '" +
+        throw InputError(rec.channels_label + ": tracked point '" + point + "': POS channels in units '" + unit + "' and '" +
                          ch.units + "'; a tracked point's coordinates share one unit");
       }
       unit = ch.units;
@@ -657,19 +806,38 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
     for (size_t c = 0; c < channels.size(); ++c) {
       const auto& ch = channels[c];
       if (ch.type == "POS" && ch.tracked_point == point) continue;
-      if (static_cast<long>(c) == latency) continue;
+      if (static_cast<long>(c) == rec.latency) continue;
       if (ch.tracked_point != point && position_points.count(ch.tracked_point)) continue;
+      if (ch.name == kInvalidChannel && ch.tracked_point == point) {
+        // motionkit's per-sample flags (Trial::invalid): 0 or 1 in every row.
+        trial.invalid.resize(n);
+        for (size_t i = 0; i < n; ++i) {
+          const double v = columns[c][i];
+          if (v != 0.0 && v != 1.0) {
+            throw InputError(label + ":" + std::to_string(i + 1) + ": column " + std::to_string(c + 1) + " (" + ch.name + "): " +
+                             tsv_number(v) + "; the flags of motionkit_invalid are 0 or 1");
+          }
+          trial.invalid[i] = static_cast<std::uint8_t>(v);
+        }
+        continue;
+      }
       Channel out;
       out.name = ch.name;
       out.unit = ch.units;
+      out.type = ch.type;
       out.values = Eigen::Map<const Eigen::VectorXd>(columns[c].data(), static_cast<Eigen::Index>(n));
       trial.channels.push_back(std::move(out));
     }
+    for (const auto& [system, ch] : companion_channels) {
+      Channel copy = ch;
+      while (trial.channel(copy.name)) copy.name = system + "_" + copy.name;  // unique: names grow
+      trial.channels.push_back(std::move(copy));
+    }
     trial.events = events;
-    if (original_metadata) {
-      for (size_t m = 0; m < original_metadata->keys.size(); ++m) {
-        const std::string& key = original_metadata->keys[m];
-        const JsonValue& v = original_metadata->values[m];
+    if (original.metadata) {
+      for (size_t m = 0; m < original.metadata->keys.size(); ++m) {
+        const std::string& key = original.metadata->keys[m];
+        const JsonValue& v = original.metadata->values[m];
         if (v.kind == JsonValue::Kind::number) trial.metadata[key] = v.number;
         else if (v.kind == JsonValue::Kind::null) trial.metadata[key] = kNaN;
         else if (v.kind == JsonValue::Kind::string) trial.metadata[key] = v.string;
@@ -685,8 +853,8 @@ ReadResult read_bids(const fs::path& path, const ReadOptions& options) {
       }
       trial.metadata["tracked_point"] = point;
     }
-    if (points.size() == 1 && !original_trial.empty()) trial.id = original_trial;
-    if (!original_subject.empty()) trial.subject = original_subject;
+    if (points.size() == 1 && !original.trial.empty()) trial.id = original.trial;
+    if (!original.subject.empty()) trial.subject = original.subject;
     trials.push_back(std::move(trial));
   }
   ReadResult result;
@@ -751,7 +919,6 @@ std::string tsv_field(const std::string& text) {
   return out.empty() ? "n/a" : out;
 }
 
-std::string tsv_number(double v) { return std::isnan(v) ? "n/a" : format_number(v); }
 
 std::string meta_text(const std::map<std::string, MetaValue>& metadata, const std::string& key) {
   const auto it = metadata.find(key);
@@ -779,6 +946,7 @@ struct Column {
   std::string name, component, type, tracked_point, units;
   const double* values = nullptr;  // n values, stride `stride`
   Eigen::Index stride = 1;
+  std::string description;  // channels.tsv's optional description ("" = n/a)
 };
 
 // One recording's files: motion.tsv, channels.tsv, motion.json.
@@ -786,7 +954,7 @@ void write_recording(BidsFiles& out, const std::string& stem, const Eigen::Vecto
                      std::vector<std::pair<std::string, std::string>> json, const std::string& task_name) {
   const double f = exact_rate(t);
   std::vector<Column> columns;
-  if (f == 0.0) columns.push_back({"latency", "n/a", "LATENCY", "n/a", "s", t.data(), 1});
+  if (f == 0.0) columns.push_back({"latency", "n/a", "LATENCY", "n/a", "s", t.data(), 1, ""});
   columns.insert(columns.end(), data.begin(), data.end());
   std::string motion;
   for (Eigen::Index i = 0; i < t.size(); ++i) {
@@ -795,11 +963,13 @@ void write_recording(BidsFiles& out, const std::string& stem, const Eigen::Vecto
     }
     motion += "\n";
   }
-  std::string channels = "name\tcomponent\ttype\ttracked_point\tunits\n";
+  const bool described = std::any_of(columns.begin(), columns.end(), [](const Column& c) { return !c.description.empty(); });
+  std::string channels = std::string("name\tcomponent\ttype\ttracked_point\tunits") + (described ? "\tdescription\n" : "\n");
   std::map<std::string, int> counts;
   std::set<std::string> points;
   for (const auto& c : columns) {
-    channels += tsv_field(c.name) + "\t" + c.component + "\t" + c.type + "\t" + tsv_field(c.tracked_point) + "\t" + tsv_field(c.units) + "\n";
+    channels += tsv_field(c.name) + "\t" + c.component + "\t" + c.type + "\t" + tsv_field(c.tracked_point) + "\t" + tsv_field(c.units) +
+                (described ? "\t" + tsv_field(c.description) : "") + "\n";
     ++counts[c.type];
     if (c.type != "LATENCY" && c.tracked_point != "n/a") points.insert(c.tracked_point);
   }
@@ -839,6 +1009,26 @@ std::string description_json(const std::string& name, bool derivative) {
   return json_object(members) + "\n";
 }
 
+// BIDS motion's channel types for channels beside the positions (POS needs x/y/z components
+// of a tracked point; LATENCY is the times).
+constexpr std::string_view kChannelTypes[] = {"ACCEL", "ANGACCEL", "GYRO", "JNTANG", "MAGN", "MISC", "ORNT", "VEL"};
+
+// The trial's channels with their own times, grouped by equal times (in order of first appearance).
+std::vector<std::vector<size_t>> own_time_groups(const Trial& trial) {
+  std::vector<std::vector<size_t>> groups;
+  for (size_t c = 0; c < trial.channels.size(); ++c) {
+    const Eigen::VectorXd& t = trial.channels[c].t;
+    if (t.size() == 0) continue;
+    auto it = std::find_if(groups.begin(), groups.end(), [&](const std::vector<size_t>& g) {
+      const Eigen::VectorXd& other = trial.channels[g.front()].t;
+      return other.size() == t.size() && other == t;
+    });
+    if (it == groups.end()) groups.push_back({c});
+    else it->push_back(c);
+  }
+  return groups;
+}
+
 }  // namespace
 
 BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExportOptions& options) {
@@ -874,6 +1064,11 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
     const std::string tracksys = tracksys_name.empty() ? options.tracksys : bids_label(tracksys_name);
     const std::string entities = "sub-" + sub + (ses.empty() ? "" : "_ses-" + ses) + "_task-" + task + "_tracksys-" + tracksys +
                                  "_run-" + std::to_string(run);
+    // The recording of the g-th time base of the trial's own-time channels.
+    const auto companion_entities = [&](size_t g) {
+      return "sub-" + sub + (ses.empty() ? "" : "_ses-" + ses) + "_task-" + task + "_tracksys-" + tracksys + "analog" +
+             (g ? std::to_string(g + 1) : "") + "_run-" + std::to_string(run);
+    };
 
     const std::vector<std::pair<std::string, std::string>> original = {
         {"TrackingSystemName", json_quote(tracksys_name.empty() ? options.tracksys : tracksys_name)}};
@@ -890,10 +1085,11 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
       std::string& table = scans[scans_file];
       if (table.empty()) table = header;
       table += "motion/" + entities + "_motion.tsv" + names;
+      for (size_t g = 0; g < own_time_groups(trial).size(); ++g) table += "motion/" + companion_entities(g) + "_motion.tsv" + names;
       if (d.smooth) {
         std::string& derived_table = derived_scans[scans_file];
         if (derived_table.empty()) derived_table = header;
-        derived_table += "motion/" + entities + "_desc-smooth_motion.tsv" + names;
+        derived_table += "motion/" + entities + "_motion.tsv" + names;
       }
     }
 
@@ -901,26 +1097,48 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
     std::vector<Column> data;
     std::set<std::string> used;
     for (Eigen::Index k = 0; k < trial.dims(); ++k) {
-      data.push_back({point + "_" + axes[k], axes[k], "POS", point, trial.unit, trial.positions.data() + k * trial.positions.rows(), 1});
+      data.push_back({point + "_" + axes[k], axes[k], "POS", point, trial.unit, trial.positions.data() + k * trial.positions.rows(), 1, ""});
       used.insert(data.back().name);
     }
     used.insert("latency");
-    for (const auto& ch : trial.channels) {
-      const bool own_times = ch.t.size() > 0 && !(ch.t.size() == trial.t.size() && ch.t == trial.t);
-      if (own_times) {
-        out.warnings.push_back(trial.label() + ": channel '" + ch.name +
-                               "' has its own times; BIDS motion columns share the recording's samples: not written");
-        continue;
-      }
+    // A column for channel `ch`: its name made unique, its type if BIDS motion has it (else MISC).
+    const auto channel_column = [&](const Channel& ch, const std::string& tracked_point) {
       std::string name = tsv_field(ch.name);
-      if (used.count(name)) {
+      while (used.count(name)) {
         out.warnings.push_back(trial.label() + ": channel '" + ch.name + "' is named like another column: written as 'channel_" + name + "'");
         name = "channel_" + name;
       }
       used.insert(name);
-      data.push_back({name, "n/a", "MISC", point, ch.unit, ch.values.data(), 1});
+      std::string type = ch.type.empty() ? "MISC" : ch.type;
+      if (std::find(std::begin(kChannelTypes), std::end(kChannelTypes), type) == std::end(kChannelTypes)) {
+        out.warnings.push_back(trial.label() + ": channel '" + ch.name + "' of type '" + ch.type +
+                               "' is written as MISC (BIDS motion channel types: ACCEL ANGACCEL GYRO JNTANG MAGN MISC ORNT VEL)");
+        type = "MISC";
+      }
+      return Column{name, "n/a", type, tracked_point, ch.unit, ch.values.data(), 1, ""};
+    };
+    for (const auto& ch : trial.channels) {
+      if (ch.t.size() == 0) data.push_back(channel_column(ch, point));
+    }
+    std::vector<double> flags;
+    if (!trial.invalid.empty()) {
+      flags.assign(trial.invalid.begin(), trial.invalid.end());
+      std::string name = kInvalidChannel;
+      while (used.count(name)) name = "channel_" + name;
+      used.insert(name);
+      data.push_back({name, "n/a", "MISC", point, "n/a", flags.data(), 1,
+                      "motionkit's per-sample flags: 1 where the source marks the sample unreliable though it holds a position"});
     }
     write_recording(out, folder + entities, trial.t, data, original, task_name);
+    // Channels with their own times: one recording per time base, by tracking system
+    // <K>analog[2, 3, ...] of the same run, its own sampling (or LATENCY).
+    const auto groups = own_time_groups(trial);
+    for (size_t g = 0; g < groups.size(); ++g) {
+      std::vector<Column> own;
+      for (const size_t c : groups[g]) own.push_back(channel_column(trial.channels[c], "n/a"));
+      write_recording(out, folder + companion_entities(g), trial.channels[groups[g].front()].t, own,
+                      {{"TrackingSystemName", json_quote((tracksys_name.empty() ? options.tracksys : tracksys_name) + " analog")}}, task_name);
+    }
 
     if (!trial.events.empty()) {
       std::string events = "onset\tduration\ttrial_type\n";
@@ -939,10 +1157,10 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
         const Eigen::MatrixXd& m = k.value[static_cast<size_t>(order)];
         if (m.rows() != k.t.size()) continue;
         for (Eigen::Index c = 0; c < m.cols() && c < 3; ++c) {
-          smooth.push_back({point + names[order] + "_" + axes[c], axes[c], types[order], point, units[order], m.data() + c * m.rows(), 1});
+          smooth.push_back({point + names[order] + "_" + axes[c], axes[c], types[order], point, units[order], m.data() + c * m.rows(), 1, ""});
         }
       }
-      write_recording(derived, folder + entities + "_desc-smooth", k.t, smooth, original, task_name);
+      write_recording(derived, folder + entities, k.t, smooth, original, task_name);
     }
   }
 
@@ -993,10 +1211,13 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
   std::vector<std::pair<std::string, std::string>> head = {
       {"dataset_description.json", description_json(options.name, false)},
       {"README", "Motion recordings exported by motionkit (motionkit export --bids).\n\n"
-                 "Each sub-*/motion/*_motion.tsv holds one motionkit trial: its positions (POS channels), the signals\n"
-                 "recorded beside them (MISC channels) and, when the times are not evenly spaced, a LATENCY channel\n"
-                 "with the sample times in seconds. The motion.json sidecars keep motionkit's subject and trial names\n"
-                 "(MotionkitSubject, MotionkitTrial) and metadata (MotionkitMetadata).\n"},
+                 "Each sub-*/motion/*_tracksys-<K>_run-<R>_motion.tsv holds one motionkit trial: its positions (POS\n"
+                 "channels), the signals recorded beside them at its samples (their BIDS type, else MISC), the column\n"
+                 "motionkit_invalid (1 = a sample the source marks unreliable) when the trial has such flags and, when\n"
+                 "the times are not i / SamplingFrequency, a LATENCY channel with the times in seconds. Signals at\n"
+                 "their own times (C3D analog channels) are in the recording of tracking system <K>analog of the same\n"
+                 "run. Each subject's scans.tsv keeps motionkit's subject, trial name and metadata for every recording\n"
+                 "(motionkit_subject, motionkit_trial, motionkit_metadata; scans.json describes them).\n"},
       {"participants.tsv", participants},
       {"participants.json", json_object(columns) + "\n"},
   };
@@ -1011,8 +1232,8 @@ BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExpor
     out.files.emplace_back("derivatives/motionkit/dataset_description.json", description_json(options.name + " (smoothed)", true));
     out.files.emplace_back("derivatives/motionkit/README",
                            "Smoothed recordings of the dataset two folders up, by motionkit denoise (motionkit export --bids).\n\n"
-                           "Each *_desc-smooth_motion.tsv holds a trial's smoothed position (POS), velocity (VEL) and acceleration\n"
-                           "(ACCEL), n/a where the smoother had no data support.\n");
+                           "Each *_motion.tsv holds the smoothed position (POS), velocity (VEL) and acceleration (ACCEL) of the\n"
+                           "raw dataset's recording of the same name, n/a where the smoother had no data support.\n");
     std::string scans_json;
     for (const auto& f : out.files) {
       if (f.first == "scans.json") scans_json = f.second;

@@ -567,7 +567,7 @@ std::vector<Channel> analog_channels(const C3dPoints& points, const std::vector<
       if (k < i && names[k] == names[i]) throw InputError(label + ": analog channels " + std::to_string(k + 1) + " and " +
                                                           std::to_string(i + 1) + " are both labelled '" + names[i] + "'");
     }
-    out.push_back({names[i], points.analog_channels[i].unit, t, points.analog.col(static_cast<Eigen::Index>(i))});
+    out.push_back({names[i], points.analog_channels[i].unit, t, points.analog.col(static_cast<Eigen::Index>(i)), ""});
   }
   return out;
 }

@@ -184,6 +184,7 @@ ReadResult ResultsReader::trials(const ReadOptions& options, size_t first, size_
             c.name = detail::read_string_attribute(g.get(), "name");
             if (c.name.empty()) c.name = unescape_link_name(link);
             c.unit = detail::read_string_attribute(g.get(), "unit");
+            c.type = detail::read_string_attribute(g.get(), "type");
             const Eigen::MatrixXd values = detail::read_matrix(g.get(), "values", at);
             if (values.cols() != 1) throw InputError(at + "/values: must be one column");
             c.values = values.col(0);

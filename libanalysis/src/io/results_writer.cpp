@@ -161,6 +161,7 @@ void ResultsWriter::write_trial(const Trial& trial) {
         write_dataset(g.get(), "values", c.values, true);
         if (c.t.size() > 0) write_dataset(g.get(), "t", c.t, true);
         write_attribute(g.get(), "unit", c.unit);
+        if (!c.type.empty()) write_attribute(g.get(), "type", c.type);
       }
     }
     if (!trial.events.empty()) write_compound(group.get(), "events", events_table(trial.events));

@@ -21,6 +21,9 @@ struct Channel {
   std::string unit;        // e.g. "N", "V", "device"; "" = dimensionless
   Eigen::VectorXd t;       // s, strictly increasing; empty = the trial's t
   Eigen::VectorXd values;  // one per time; NaN = missing, ±inf refused
+  // What the signal is, as a BIDS motion channel type (VEL, ACCEL, ORNT, GYRO, MISC, ...) when
+  // the source says; "" = unspecified. ASCII letters, digits and '_' only.
+  std::string type;
 };
 
 // Something that happened during the trial: a C3D EVENT, a row of a BIDS events.tsv.
@@ -40,7 +43,8 @@ struct Event {
 //  - a position entry is finite or NaN; NaN marks a gap (missing sample) and is kept as is,
 //    never dropped; ±inf is refused;
 //  - invalid is empty or has N entries (0 or 1);
-//  - channels have distinct non-empty names and as many values as times (their own, or N),
+//  - channels have distinct non-empty names, a type of letters, digits and '_' (or none), and
+//    as many values as times (their own, or N),
 //    their own times strictly increasing and finite, values finite or NaN;
 //  - events have finite times, finite durations ≥ 0 and non-empty labels.
 struct Trial {

@@ -34,7 +34,9 @@ bool is_bids_directory(const std::filesystem::path& path);
 
 // The *_motion.tsv files under a BIDS directory, at any depth, sorted by path; the folders
 // derivatives/, sourcedata/, code/ and hidden ones are not entered (a derivative dataset is
-// read by naming its own root). Throws InputError when there is none.
+// read by naming its own root). A recording without POS channels beside one of the same
+// acquisition with them (the same entities but tracksys, e.g. an analog system) is left out:
+// read_bids reads it as that one's channels. Throws InputError when there is none.
 std::vector<std::filesystem::path> bids_motion_files(const std::filesystem::path& directory);
 
 // Reads one *_motion.tsv with its sidecars: one trial per tracked point that has POS channels
@@ -43,7 +45,13 @@ std::vector<std::filesystem::path> bids_motion_files(const std::filesystem::path
 // ReadOptions::markers selects tracked points). Times: the LATENCY channel when there is one
 // (s, on the recording's clock), else sample i at i / SamplingFrequency. The other channels of
 // the trial's tracked point and of tracked points without POS channels become Trial::channels
-// (at the trial's times). Events: one per events.tsv row, t = onset, label = trial_type, else
+// (at the trial's times, Channel::type = the BIDS type), but for a MISC channel
+// "motionkit_invalid" of the tracked point, which gives Trial::invalid (0 or 1 in every row).
+// The channels (but LATENCY) of every recording in the same folder of the same acquisition by
+// another tracking system without POS channels (the same entities but tracksys; one whose
+// scans.tsv row names another motionkit trial excepted) are added at their own times (shorter
+// tracksys labels first, then in character order: K, K2, ..., K10), a name
+// that is taken prefixed with that tracksys label and '_'. Events: one per events.tsv row, t = onset, label = trial_type, else
 // value, else "event". Subject = the sub- label, id = the entities after sub- joined by "_"
 // then the tracked point ("task-reach_tracksys-motionkit_run-1_pen"); metadata: session, task,
 // acq, run, tracksys, desc, tracked_point and the subject's participants.tsv columns (numbers as
@@ -53,7 +61,7 @@ std::vector<std::filesystem::path> bids_motion_files(const std::filesystem::path
 // one tracked point) and metadata, in place of the above.
 // Throws InputError "<file>:<line>: <rule>" for a broken file (a row whose field count differs
 // from the channels.tsv's rows, a missing channels.tsv or SamplingFrequency, a field that is
-// not a number or n/a, ...).
+// not a number or n/a, a recording without POS channels, ...).
 ReadResult read_bids(const std::filesystem::path& motion_tsv, const ReadOptions& options);
 
 // ---- Labels ----
@@ -86,7 +94,7 @@ struct BidsExportOptions {
 };
 
 // A trial to write, with its smoothed trajectory when the results file holds one (written to
-// derivatives/motionkit/ as POS, VEL and ACCEL channels, desc-smooth).
+// derivatives/motionkit/ as POS, VEL and ACCEL channels under the raw recording's name).
 struct BidsTrialData {
   Trial trial;
   std::optional<Kinematics> smooth;
@@ -104,9 +112,15 @@ struct BidsFiles {
 // per trial sub-<S>/[ses-<session>/]motion/sub-<S>[_ses-…]_task-<T>_tracksys-<K>_run-<R>_
 // {motion.tsv, channels.tsv, motion.json[, events.tsv]}: S = bids_labels of the subjects, T the
 // label of metadata "task" (else options.task), K that of metadata "tracksys" (else
-// options.tracksys), R = 1, 2, … per subject, session, task and tracksys in input order. Positions are POS channels <tp>_x/_y/_z in the trial's unit; channels at the
-// trial's times are MISC columns in their unit (own-time channels are not written: a warning);
-// samples are printed with 17 significant digits (exact), NaN as n/a. Times: a trial sampled
+// options.tracksys), R = 1, 2, … per subject, session, task and tracksys in input order.
+// Positions are POS channels <tp>_x/_y/_z in the trial's unit; channels at the trial's times
+// are columns of their Channel::type when BIDS motion has it for such a channel (ACCEL,
+// ANGACCEL, GYRO, JNTANG, MAGN, MISC, ORNT, VEL; others are written as MISC with a warning),
+// else MISC, in their unit; Trial::invalid, when set, is the MISC column motionkit_invalid
+// (0/1, with a description column in channels.tsv). Channels with their own times go to one
+// recording per distinct time base, tracksys-<K>analog (then <K>analog2, ...) of the same run,
+// tracked_point n/a. Samples are
+// printed in the shortest form that reads back exactly, NaN as n/a. Times: a trial sampled
 // exactly at i / f (t(0) = 0, every t(i) equal to i / f in double arithmetic, f = (N − 1) /
 // t(N − 1) or its nearest integer) gets SamplingFrequency f and no time column; any other gets
 // a LATENCY channel (first column) holding t as is, SamplingFrequency = the median rate and
@@ -115,8 +129,9 @@ struct BidsFiles {
 // motionkit subject, trial id and metadata (JSON), for read_bids; scans.json at the root
 // describes those columns (motion.json admits no fields beyond the spec's: the validator's
 // schema forbids them). Trials with a smooth also give
-// derivatives/motionkit/ (DatasetType derivative, GeneratedBy motionkit) with desc-smooth
-// recordings on the smooth's times.
+// derivatives/motionkit/ (DatasetType derivative, GeneratedBy motionkit) with a recording of
+// the raw one's name on the smooth's times (no desc- entity: bids-validator 1.15 names
+// derivative motion files by the raw rules and refuses it).
 BidsFiles bids_dataset(const std::vector<BidsTrialData>& trials, const BidsExportOptions& options);
 
 }  // namespace motionkit
