@@ -350,14 +350,15 @@ std::string command_line(const std::string& command, const std::vector<std::stri
 }
 
 void Tally::fail(const std::string& message) {
-  std::cerr << "error: " << message << "\n";
+  if (!quiet) std::cerr << "error: " << message << "\n";
   messages.push_back(message);
+  positions.push_back(position);
   ++failed;
   ++total;
 }
 
 void Tally::fail_other(const std::string& message) {
-  std::cerr << "error: " << message << "\n";
+  if (!quiet) std::cerr << "error: " << message << "\n";
   ++other_failures;
 }
 
@@ -506,6 +507,18 @@ Batch::Batch(const Command& command, const std::vector<std::string>& args, const
   if (!defer_output) writer_.emplace(output_, header_);
 }
 
+std::vector<Batch::Listed> Batch::list_trials() const {
+  std::vector<Listed> out;
+  Tally quiet;
+  quiet.quiet = true;
+  TrialSheetLoader sheet = sheet_;
+  for_each_input(inputs_, read_options_, quiet, [&](std::vector<Trial>& trials, const std::filesystem::path&, size_t, size_t) {
+    sheet.apply(trials);
+    for (const Trial& t : trials) out.push_back({t.subject, t.id, static_cast<size_t>(t.samples())});
+  });
+  return out;
+}
+
 ResultsWriter& Batch::writer() {
   if (!writer_) writer_.emplace(output_, header_);
   return *writer_;
@@ -587,9 +600,9 @@ void Batch::mark_failed(const std::string& message) {
   ++tally_.failed;
 }
 
-int Batch::finish(const std::string& what) {
+int Batch::finish(const std::string& what, bool even_empty) {
   const size_t written = done_;
-  if (written == 0) {
+  if (written == 0 && !even_empty) {
     std::cout << output_.string() << " not written: no trial could be " << what << "\n";
     return tally_.finish();
   }

@@ -76,6 +76,12 @@ struct Tally {
   size_t failed = 0;
   size_t other_failures = 0;              // results missing that belong to no one trial (a subject's Fitts statistics)
   std::vector<std::string> messages;      // the messages of fail(), in order (reading and processing)
+  // Per message, where in the run it arose: 2 × s for a file or trial not read, s the number
+  // of trials read before it; 2 × s + 1 for trial number s not processed or written. (A shard
+  // records them so that a merge orders the failures as one process would.)
+  std::vector<size_t> positions;
+  size_t position = 0;                    // the position of the next fail()
+  bool quiet = false;                     // fail() and fail_other() print nothing
   void fail(const std::string& message);  // prints "error: <message>" to stderr, counts one
   void fail_other(const std::string& message);  // prints "error: <message>", counts one other failure
   // Prints "processed K of M trials; F failed" (and "; N other failures") and returns the exit
@@ -181,6 +187,16 @@ class Batch {
       unsigned threads,
       const std::function<Result(const Trial&, const std::filesystem::path&, size_t sequence)>& compute,
       const std::function<void(const Trial&, Result&, size_t sequence)>& write);
+  // The trials the inputs give (the sheet applied) in sequence order, read but not processed;
+  // nothing is counted or printed (the processing pass reports what cannot be read).
+  struct Listed {
+    std::string subject, id;
+    size_t samples = 0;
+  };
+  std::vector<Listed> list_trials() const;
+  // Reads the inputs in path order (a run's shards: the same trial numbers in every shard,
+  // whatever order each was given its inputs in).
+  void sort_inputs() { std::sort(inputs_.begin(), inputs_.end()); }
   ResultsWriter& writer();
   const std::filesystem::path& output() const { return output_; }
   const std::vector<std::filesystem::path>& inputs() const { return inputs_; }
@@ -195,9 +211,9 @@ class Batch {
   // A result of the batch that is missing though no trial failed (Tally::fail_other).
   void fail_other(const std::string& message) { tally_.fail_other(message); }
   const Tally& tally() const { return tally_; }
-  // Commits the file when a trial was done (else says it was not written), prints the
-  // closing line and returns the exit code. `what`: "imported", "smoothed", ...
-  int finish(const std::string& what);
+  // Commits the file when a trial was done or `even_empty` (else says it was not written),
+  // prints the closing line and returns the exit code. `what`: "imported", "smoothed", ...
+  int finish(const std::string& what, bool even_empty = false);
 
  private:
   ReadOptions read_options_;
@@ -233,6 +249,7 @@ void Batch::for_each_numbered_trial(
   // whatever the number of trials.
   const size_t window = 16 * static_cast<size_t>(resolve_threads(threads));
   size_t sequence = 0;
+  tally_.position = 0;
   for_each_input(inputs_, read_options_, tally_, [&](std::vector<Trial>& trials, const std::filesystem::path& input,
                                                     size_t first, size_t total) {
     sheet_.apply(trials);
@@ -256,6 +273,7 @@ void Batch::for_each_numbered_trial(
             if (!errors[slot].empty()) throw InputError(errors[slot]);
             write(trials[j], *results[slot], sequence + j);
           } catch (const InputError& e) {
+            tally_.position = 2 * (sequence + j) + 1;
             tally_.fail(e.what());
           }
           results[slot].reset();
@@ -263,6 +281,7 @@ void Batch::for_each_numbered_trial(
           progress_.update(input, first + j + 1, std::max(total, first + trials.size()));
         });
     sequence += trials.size();
+    tally_.position = 2 * sequence;
   });
   progress_.finish();
   sheet_.report();

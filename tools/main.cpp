@@ -23,6 +23,7 @@ int run_fit(const std::vector<std::string>& args);
 int run_invariants(const std::vector<std::string>& args);
 int run_fitts(const std::vector<std::string>& args);
 int run_run(const std::vector<std::string>& args);
+int run_merge(const std::vector<std::string>& args);
 int run_export(const std::vector<std::string>& args);
 int run_report(const std::vector<std::string>& args);
 int run_regenerate(const std::vector<std::string>& args);
@@ -55,6 +56,8 @@ const std::vector<Command>& commands() {
       {"run", "motionkit run INPUT... [--trials META.csv] [--config study.ini] -o results.h5 [...]",
        "The whole job: denoise, segment, fit, invariants, Fitts per subject, and the /summary tables.", run_run,
        {"import", "denoise", "segment", "fit", "invariants", "fitts"}},
+      {"merge", "motionkit merge OUT.h5 SHARD.h5... [--allow-partial] [--force]",
+       "Merge the shard files of motionkit run --shard K/N into the results file one process would write.", run_merge},
       {"export",
        "motionkit export results.h5 --table movements|subjects|trials|failures|fitts|fitts_conditions -o FILE.csv\n"
        "       motionkit export INPUT --bids DIR",

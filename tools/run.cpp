@@ -15,10 +15,14 @@
 #include <cerrno>
 #include <cmath>
 #include <csignal>
+#include <cstdint>
+#include <cstdlib>
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 
 #include "cli.hpp"
@@ -260,29 +264,44 @@ const std::vector<std::string> kTrialColumns = {"subject",  "trial",     "failed
                                                 "bridged",  "unsupported", "segments",  "movements", "lambda",
                                                 "noise_sd"};
 
+const std::vector<std::string> kFailureColumns = {"subject", "trial", "stage", "message"};
+
 // The part being written: its trials through a ResultsWriter, and the rows the summary needs
-// (movements, failures, trials, Fitts movements) as tables under /part.
+// (movements, failures, trials, Fitts movements) recorded in a RowLog, kept as part/rows.
 struct Part {
   size_t index;
   std::filesystem::path path;
   ResultsWriter writer;
-  RowSet movements, failures, trials, fitts;
+  RowLog rows;
   Part(const std::filesystem::path& file, size_t i, const ResultsHeader& header)
       : index(i), path(file), writer(file, header) {}
   void commit() {
-    writer.write_table("part/movements", movements.table({"subject", "trial", "movement"}, {"subject", "trial"}));
-    writer.write_table("part/failures", failures.table({"subject", "trial", "stage", "message"},
-                                                       {"subject", "trial", "stage", "message"}));
-    writer.write_table("part/trials", trials.table(kTrialColumns, {"subject", "trial"}));
-    writer.write_table("part/fitts", fitts.table(kFittsColumns, kFittsText));
+    writer.write_bytes("part/rows", rows.bytes());
     writer.commit();
   }
 };
 
+// The summary tables of one part (its trials' rows, in sequence order).
+struct PartTables {
+  Table movements, failures, trials, fitts;
+};
+
+// The tables of the RowSets the records' add calls give, as a part of a single run has them.
+PartTables replay(const std::vector<RowLog::Record>& records) {
+  RowSet movements, failures, trials, fitts;
+  RowSet* sets[] = {&movements, &failures, &trials, &fitts};
+  for (const auto& r : records) sets[static_cast<size_t>(r.table)]->add(r.row, r.order);
+  return {movements.table({"subject", "trial", "movement"}, {"subject", "trial"}), failures.table(kFailureColumns, kFailureColumns),
+          trials.table(kTrialColumns, {"subject", "trial"}), fitts.table(kFittsColumns, kFittsText)};
+}
+
+RowSet::Row failure_row(const std::string& subject, const std::string& trial, const std::string& stage, const std::string& message) {
+  return {{"subject", subject}, {"trial", trial}, {"stage", stage}, {"message", message}};
+}
+
 void add_failure(RowSet& failures, const std::string& subject, const std::string& trial, const std::string& stage,
                  const std::string& message) {
-  failures.add({{"subject", subject}, {"trial", trial}, {"stage", stage}, {"message", message}},
-               {"subject", "trial", "stage", "message"});
+  failures.add(failure_row(subject, trial, stage, message), kFailureColumns);
 }
 
 // A trial's row of /summary/trials (`failed`: 1 when a stage failed).
@@ -313,13 +332,13 @@ RowSet::Row trial_row(const Trial& trial, const RunTrial& r, bool failed) {
   return row;
 }
 
-// The summary rows of one written trial go to `part`.
+// The summary rows of one written trial (number `sequence`) go to `part`.
 void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r,
-                     const FittsSettings& fitts_settings) {
-  auto& failed = part.trials;
+                     const FittsSettings& fitts_settings, size_t sequence) {
+  RowLog& log = part.rows;
   if (!r.complete) {
-    failed.add(trial_row(trial, r, true), kTrialColumns);
-    add_failure(part.failures, trial.subject, trial.id, r.failed_stage, r.message);
+    log.add(SummaryTable::trials, sequence, trial_row(trial, r, true), kTrialColumns);
+    log.add(SummaryTable::failures, sequence, failure_row(trial.subject, trial.id, r.failed_stage, r.message), kFailureColumns);
     batch.mark_failed(trial.label() + ": " + r.failed_stage + ": " + r.message);
     return;
   }
@@ -346,7 +365,7 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
       row["meta_" + key] = value;
       order.push_back("meta_" + key);
     }
-    part.movements.add(row, order);
+    log.add(SummaryTable::movements, sequence, row, order);
   }
   bool fitts_failed = false;
   if (trial.metadata.count("target_width")) {
@@ -364,15 +383,15 @@ void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTria
           row[std::string("target") + axes[k]] = fm->target[k];
           row[std::string("end") + axes[k]] = fm->end[k];
         }
-        part.fitts.add(row, kFittsColumns);
+        log.add(SummaryTable::fitts, sequence, row, kFittsColumns);
       }
     } catch (const InputError& e) {
       fitts_failed = true;
-      add_failure(part.failures, trial.subject, trial.id, "fitts", e.what());
+      log.add(SummaryTable::failures, sequence, failure_row(trial.subject, trial.id, "fitts", e.what()), kFailureColumns);
       batch.mark_failed(trial.label() + ": fitts: " + e.what());
     }
   }
-  failed.add(trial_row(trial, r, fitts_failed), kTrialColumns);
+  log.add(SummaryTable::trials, sequence, trial_row(trial, r, fitts_failed), kTrialColumns);
 }
 
 double median(std::vector<double>& v) {
@@ -388,26 +407,22 @@ struct Assembled {
   size_t movements = 0, subjects = 0, failures = 0;
 };
 
-// `parts` by index; the trials of those in `earlier` (a resumed run's) are copied here, the
-// others were copied as they completed.
-Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const std::set<size_t>& earlier,
+// The summary of the parts `indices` (in order), their tables from `tables_of`; the trials
+// are in the output already. `messages`: the batch's own failures (files or trials that could
+// not be read or written), as /summary/failures rows of stage import.
+Assembled assemble(ResultsWriter& w, Batch* batch, const std::vector<size_t>& indices,
+                   const std::function<PartTables(size_t)>& tables_of, const std::vector<std::string>& messages,
                    const FittsSettings& fitts_settings) {
-  ResultsWriter& w = batch.writer();
   // Two passes over the parts: the tables' layout (columns, string widths) and the Fitts
   // movements first, then the rows.
   TableLayout movements, failures, trials;
   std::map<std::string, std::vector<FittsMovement>> fitts_movements;
-  Progress progress;  // copying the trials of a large study takes a while (≈ 1.4 ms per trial)
-  size_t copied = 0;
-  for (const auto& [index, part] : parts) {
-    if (earlier.count(index)) {
-      copied += w.copy_trials(part);
-      progress.update(batch.output(), copied, batch.tally().total);
-    }
-    movements.add(*read_table(part, "part/movements"));
-    failures.add(*read_table(part, "part/failures"));
-    trials.add(*read_table(part, "part/trials"));
-    const Table fitts = *read_table(part, "part/fitts");
+  for (const size_t index : indices) {
+    const PartTables part = tables_of(index);
+    movements.add(part.movements);
+    failures.add(part.failures);
+    trials.add(part.trials);
+    const Table& fitts = part.fitts;
     const auto &subject = fitts.strings("subject"), &trial = fitts.strings("trial"),
                &condition = fitts.strings("condition"), &group = fitts.strings("group"),
                &endpoint = fitts.strings("endpoint");
@@ -442,7 +457,6 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
       fitts_movements[subject[i]].push_back(fm);
     }
   }
-  progress.finish();
   // Per subject the Fitts statistics; a subject without them is a failure of stage fitts.
   std::map<std::string, FittsResult> fitts_results;
   RowSet other_failures;
@@ -451,11 +465,12 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
       fitts_results[subject] = fitts_statistics(list, fitts_settings.statistics);
     } catch (const InputError& e) {
       add_failure(other_failures, subject, "", "fitts", std::string("no Fitts statistics: ") + e.what());
-      batch.fail_other("subject " + subject + ": no Fitts statistics: " + e.what());
+      if (batch) batch->fail_other("subject " + subject + ": no Fitts statistics: " + e.what());
+      else std::cerr << "error: subject " << subject << ": no Fitts statistics: " << e.what() << "\n";
     }
   }
   // The batch's own failures: files or trials that could not be read or written (stage import).
-  for (const auto& message : batch.tally().messages) add_failure(other_failures, "", "", "import", message);
+  for (const auto& message : messages) add_failure(other_failures, "", "", "import", message);
   const Table other_table =
       other_failures.table({"subject", "trial", "stage", "message"}, {"subject", "trial", "stage", "message"});
   failures.add(other_table);
@@ -465,14 +480,15 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   Assembled out;
   out.failures = other_table.rows();
   std::map<std::string, std::pair<int, int>> trial_counts;  // subject → (trials, failed)
-  for (const auto& [index, part] : parts) {
-    const Table m = *read_table(part, "part/movements");
+  for (const size_t index : indices) {
+    const PartTables part = tables_of(index);
+    const Table& m = part.movements;
     out.movements += m.rows();
     w.append_table("summary/movements", movements, m);
-    const Table f = *read_table(part, "part/failures");
+    const Table& f = part.failures;
     out.failures += f.rows();
     w.append_table("summary/failures", failures, f);
-    const Table t = *read_table(part, "part/trials");
+    const Table& t = part.trials;
     w.append_table("summary/trials", trials, t);
     const auto& subjects = t.strings("subject");
     const auto failed = t.numbers("failed");
@@ -550,11 +566,113 @@ Assembled assemble(Batch& batch, const std::map<size_t, std::filesystem::path>& 
   return out;
 }
 
+// A run's share (--shard K/N): which trials, by sequence number, this process computes.
+struct Shard {
+  size_t index = 0, count = 0;        // K (1-based) of N
+  std::string run;                    // the identity of the whole run (run_identity)
+  std::vector<Batch::Listed> listed;  // every trial of the run, in sequence order
+  std::vector<std::uint32_t> owner;   // by sequence: the shard (1-based) that computes it
+  bool owns(size_t sequence) const { return sequence < owner.size() && owner[sequence] == index; }
+};
+
+// The shard of each trial: longest trials first (samples, then subject and id: an order that
+// does not depend on the inputs' order), each to the shard with the fewest samples so far (the
+// lowest index on a tie) — the LPT rule, within 4/3 of the best balance by samples.
+std::vector<std::uint32_t> assign_shards(const std::vector<Batch::Listed>& trials, size_t count) {
+  std::vector<size_t> order(trials.size());
+  for (size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) {
+    const auto& x = trials[a];
+    const auto& y = trials[b];
+    if (x.samples != y.samples) return x.samples > y.samples;
+    if (x.subject != y.subject) return x.subject < y.subject;
+    if (x.id != y.id) return x.id < y.id;
+    return a < b;  // the same trial twice: the second is a failure (duplicate id) either way
+  });
+  std::vector<size_t> load(count, 0);
+  std::vector<std::uint32_t> owner(trials.size(), 0);
+  for (const size_t i : order) {
+    const size_t k = static_cast<size_t>(std::min_element(load.begin(), load.end()) - load.begin());
+    owner[i] = static_cast<std::uint32_t>(k + 1);
+    load[k] += std::max<size_t>(trials[i].samples, 1);
+  }
+  return owner;
+}
+
+// What makes shards one run's, hashed: the effective options but those that differ between
+// its processes (output, shard, threads, force, resume), the inputs as a set (name, size,
+// modification time), the trial sheet's content and the software version.
+std::string run_identity(const po::variables_map& vm, const std::vector<std::string>& manifest) {
+  std::vector<std::string> lines = {"config " + config_json(vm, {"force", "output", "shard", "threads", "input"}).dump(),
+                                    std::string("software ") + MOTIONKIT_VERSION};
+  for (const auto& line : manifest) {
+    if (line.rfind("input ", 0) == 0 || line.rfind("sheet ", 0) == 0) lines.push_back(line);
+  }
+  std::sort(lines.begin() + 2, lines.end());
+  uint64_t h = 14695981039346656037ull;
+  for (const auto& line : lines) {
+    for (const char c : line + "\n") h = (h ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  }
+  char text[17];
+  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
+  return text;
+}
+
+std::vector<std::uint8_t> part_rows(const std::filesystem::path& part) {
+  auto bytes = ResultsReader(part).bytes("part/rows");
+  if (!bytes) throw InputError(part.string() + ": no part/rows (not a part file of this motionkit version)");
+  return std::move(*bytes);
+}
+
+// The name of part `index`'s rows in a shard file.
+std::string shard_part_name(size_t index) {
+  char name[48];
+  std::snprintf(name, sizeof name, "shard/parts/part-%06zu", index);
+  return name;
+}
+
+// The Fitts settings a merge needs, as the shard keeps them (attributes of shard/trials).
+const std::vector<std::string> kFittsSettingKeys = {"mt", "mt-from", "by", "id", "fit-on", "deviation", "misses"};
+
+// The shard file's own part (docs/scale-out.md): the rows of each of its parts, the batch's
+// failures with their positions, and its trials with the run's identity.
+void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const Shard& shard,
+                 size_t part_size, const po::variables_map& vm) {
+  for (const auto& [index, part] : parts) w.write_bytes(shard_part_name(index), part_rows(part), {{"index", static_cast<double>(index)}});
+  Table messages;
+  messages.add("position", std::vector<int64_t>(batch.tally().positions.begin(), batch.tally().positions.end()));
+  messages.add("message", batch.tally().messages);
+  w.write_table("shard/messages", messages);
+  std::vector<int64_t> sequence, samples;
+  std::vector<std::string> subject, trial;
+  for (size_t i = 0; i < shard.listed.size(); ++i) {
+    if (!shard.owns(i)) continue;
+    sequence.push_back(static_cast<int64_t>(i));
+    subject.push_back(shard.listed[i].subject);
+    trial.push_back(shard.listed[i].id);
+    samples.push_back(static_cast<int64_t>(shard.listed[i].samples));
+  }
+  Table trials;
+  trials.add("sequence", std::move(sequence));
+  trials.add("subject", std::move(subject));
+  trials.add("trial", std::move(trial));
+  trials.add("samples", std::move(samples));
+  std::map<std::string, MetaValue> attributes = {{"run", shard.run},
+                                                 {"shard", static_cast<double>(shard.index)},
+                                                 {"shards", static_cast<double>(shard.count)},
+                                                 {"run_trials", static_cast<double>(shard.listed.size())},
+                                                 {"part_size", static_cast<double>(part_size)}};
+  for (const auto& key : kFittsSettingKeys) attributes["fitts_" + key] = vm.count(key) ? vm[key].as<std::string>() : std::string();
+  w.write_table("shard/trials", trials, attributes);
+}
+
 // Computes every trial into parts, assembles the output and removes the parts; returns the
-// exit code (130 when interrupted).
+// exit code (130 when interrupted). With a shard, only its trials, and the output is a shard
+// file for motionkit merge.
 int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<size_t>& done_parts,
               const po::variables_map& vm, const PipelineOptions& options, unsigned threads, size_t part_size,
-              const FittsSettings& fitts_settings, const Command& command, const std::vector<std::string>& args) {
+              const FittsSettings& fitts_settings, const Command& command, const std::vector<std::string>& args,
+              const Shard* shard) {
   const ResultsHeader part_header{"motionkit-part", command_line(command.name, args), config_json(vm).dump()};
   std::optional<Part> part;
   std::set<std::pair<std::string, std::string>> seen;  // trial ids must be unique per subject
@@ -574,7 +692,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
     batch.for_each_numbered_trial<RunTrial>(
         threads,
         [&](const Trial& trial, const std::filesystem::path& input, size_t sequence) {
-          if (done_parts.count(sequence / part_size)) {
+          if (done_parts.count(sequence / part_size) || (shard && !shard->owns(sequence))) {
             RunTrial skipped;
             skipped.skipped = true;
             return skipped;
@@ -587,7 +705,9 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
         },
         [&](const Trial& trial, RunTrial& r, size_t sequence) {
           if (interrupted) throw Interrupted{};
-          if (!seen.insert({trial.subject, trial.id}).second) throw InputError(duplicate_trial_message(trial));
+          const bool ours = !shard || shard->owns(sequence);  // another shard's trial is its to report
+          if (!seen.insert({trial.subject, trial.id}).second && ours) throw InputError(duplicate_trial_message(trial));
+          if (!ours) return;
           if (r.skipped) {
             batch.count_done();
             return;
@@ -604,7 +724,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
             write_quality(part->writer, trial, *r.analysed.result.checked);
           }
           batch.count_done();
-          summarise_trial(*part, batch, trial, r, fitts_settings);
+          summarise_trial(*part, batch, trial, r, fitts_settings, sequence);
         });
     if (interrupted) throw Interrupted{};
     if (part) commit_part();
@@ -621,12 +741,37 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
   const std::map<size_t, std::filesystem::path> parts = complete_parts(dir);
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
-  const Assembled summary = parts.empty() ? Assembled{} : assemble(batch, parts, done_parts, fitts_settings);
-  const int code = batch.finish("analysed");
+  {
+    Progress progress;  // copying the trials of a large study takes a while (≈ 1.4 ms per trial)
+    size_t copied = 0;
+    for (const auto& [index, path] : parts) {
+      if (!done_parts.count(index)) continue;
+      copied += batch.writer().copy_trials(path);
+      progress.update(batch.output(), copied, batch.tally().total);
+    }
+    progress.finish();
+  }
+  Assembled summary;
+  if (shard) {
+    write_shard(batch.writer(), batch, parts, *shard, part_size, vm);
+  } else if (!parts.empty()) {
+    std::vector<size_t> indices;
+    for (const auto& entry : parts) indices.push_back(entry.first);
+    const auto tables_of = [&parts](size_t index) {
+      const std::filesystem::path& part = parts.at(index);
+      return replay(RowLog::parse(part_rows(part), part.string() + ": part/rows"));
+    };
+    summary = assemble(batch.writer(), &batch, indices, tables_of, batch.tally().messages, fitts_settings);
+  }
+  const int code = batch.finish("analysed", shard != nullptr);
   if (!remove_parts(dir)) {
     std::cerr << "warning: " << dir.string() << " holds files that motionkit run did not write; it is kept\n";
   }
-  if (!parts.empty()) {
+  if (shard) {
+    std::cout << "shard " << shard->index << "/" << shard->count << " of run " << shard->run << ": "
+              << std::count(shard->owner.begin(), shard->owner.end(), shard->index) << " of " << shard->owner.size()
+              << " trials; merge the shards with motionkit merge OUT.h5 SHARD...\n";
+  } else if (!parts.empty()) {
     std::cout << "summary: " << summary.movements << " movements, " << summary.subjects << " subjects, "
               << summary.failures << " failures (/summary/movements, /summary/subjects, /summary/failures)\n";
   }
@@ -646,12 +791,73 @@ bool finish_completed_run(const std::filesystem::path& output, const po::variabl
                      " does not: the run is complete, nothing to resume (pass --force to run it again)");
   }
   if (output_owner(output) != "run" || !vm.count("input")) return false;
-  const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
-  if (read_lines(dir / "run.manifest") != manifest_lines(vm, inputs)) return false;
+  auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
+  if (vm.count("shard")) std::sort(inputs.begin(), inputs.end());  // as run_run reads a shard's
+  std::vector<std::string> stored = read_lines(dir / "run.manifest");
+  if (!stored.empty() && stored.back().rfind("shard ", 0) == 0) stored.pop_back();  // a shard's (run_run adds it)
+  if (stored != manifest_lines(vm, inputs)) return false;
   if (!remove_parts(dir)) throw IoError(dir.string() + ": cannot remove the completed run's parts");
   std::cerr << output.string() << " is complete (its run was stopped after writing it); removed " << dir.string()
             << "\n";
   return true;
+}
+
+// K and N of --shard K/N or auto: a Slurm array task's place in its array
+// (SLURM_ARRAY_TASK_ID, _MIN, _STEP, _COUNT), else the rank and size of an MPI launch
+// (OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/SIZE, PMIX_RANK with OMPI_COMM_WORLD_SIZE), else of an
+// srun step (SLURM_PROCID/SLURM_NTASKS). Throws OptionError naming the rule broken.
+std::pair<size_t, size_t> shard_spec(const std::string& text) {
+  const auto number = [&text](const char* name, const char* value) {
+    size_t used = 0;
+    long long v = -1;
+    try {
+      v = std::stoll(value, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || value[used] != '\0' || v < 0) {
+      throw OptionError("--shard " + text + ": " + name + " = '" + value + "' is not a whole number ≥ 0");
+    }
+    return static_cast<size_t>(v);
+  };
+  size_t k = 0, n = 0;
+  if (text == "auto") {
+    const auto env = [](const char* name) { return std::getenv(name); };
+    if (env("SLURM_ARRAY_TASK_ID") && env("SLURM_ARRAY_TASK_COUNT")) {
+      const size_t id = number("SLURM_ARRAY_TASK_ID", env("SLURM_ARRAY_TASK_ID"));
+      const size_t first = env("SLURM_ARRAY_TASK_MIN") ? number("SLURM_ARRAY_TASK_MIN", env("SLURM_ARRAY_TASK_MIN")) : 0;
+      const size_t step = env("SLURM_ARRAY_TASK_STEP") ? number("SLURM_ARRAY_TASK_STEP", env("SLURM_ARRAY_TASK_STEP")) : 1;
+      n = number("SLURM_ARRAY_TASK_COUNT", env("SLURM_ARRAY_TASK_COUNT"));
+      if (step == 0 || id < first || (id - first) % step != 0) {
+        throw OptionError("--shard auto: SLURM_ARRAY_TASK_ID " + std::to_string(id) + " is not SLURM_ARRAY_TASK_MIN " +
+                          std::to_string(first) + " plus a multiple of SLURM_ARRAY_TASK_STEP " + std::to_string(step));
+      }
+      k = (id - first) / step + 1;
+    } else if (env("OMPI_COMM_WORLD_RANK") && env("OMPI_COMM_WORLD_SIZE")) {
+      k = number("OMPI_COMM_WORLD_RANK", env("OMPI_COMM_WORLD_RANK")) + 1;
+      n = number("OMPI_COMM_WORLD_SIZE", env("OMPI_COMM_WORLD_SIZE"));
+    } else if (env("PMI_RANK") && env("PMI_SIZE")) {
+      k = number("PMI_RANK", env("PMI_RANK")) + 1;
+      n = number("PMI_SIZE", env("PMI_SIZE"));
+    } else if (env("SLURM_PROCID") && env("SLURM_NTASKS")) {
+      k = number("SLURM_PROCID", env("SLURM_PROCID")) + 1;
+      n = number("SLURM_NTASKS", env("SLURM_NTASKS"));
+    } else {
+      throw OptionError("--shard auto: neither a Slurm array task (SLURM_ARRAY_TASK_ID, SLURM_ARRAY_TASK_COUNT), an MPI "
+                        "launch (OMPI_COMM_WORLD_RANK/SIZE, PMI_RANK/SIZE) nor an srun step (SLURM_PROCID, SLURM_NTASKS) "
+                        "is in the environment; pass --shard K/N");
+    }
+  } else {
+    const size_t slash = text.find('/');
+    if (slash == std::string::npos) throw OptionError("--shard " + text + ": must be K/N (1 ≤ K ≤ N) or auto");
+    k = number("K", text.substr(0, slash).c_str());
+    n = number("N", text.substr(slash + 1).c_str());
+  }
+  if (n < 1 || k < 1 || k > n) {
+    throw OptionError("--shard " + text + ": shard " + std::to_string(k) + " of " + std::to_string(n) +
+                      "; shards are numbered 1 to N, N ≥ 1");
+  }
+  return {k, n};
 }
 
 }  // namespace
@@ -668,6 +874,12 @@ int run_run(const std::vector<std::string>& args) {
     ("part-size", po::value<size_t>()->default_value(64)->value_name("N"),
      "trials per part file in OUT.h5.parts/ (what an interruption can lose)");
   own.add(resumable);
+  po::options_description scale("Scaling out (docs/scale-out.md)");
+  scale.add_options()
+    ("shard", po::value<std::string>()->value_name("K/N|auto"),
+     "compute shard K of N (1 ≤ K ≤ N) of the trials, balanced by samples, into a shard file for motionkit merge; "
+     "auto: K and N of the Slurm array task, MPI rank or srun step");
+  own.add(scale);
   const po::options_description options =
       analysis_options("Run options", "trial sheet (target_width etc. for Fitts; start_t/stop_t)", false, own);
   const auto parsed = parse(command, args, options, "input");
@@ -685,10 +897,23 @@ int run_run(const std::vector<std::string>& args) {
       finish_completed_run(vm["output"].as<std::string>(), vm)) {
     return 0;
   }
+  std::optional<std::pair<size_t, size_t>> spec;
+  if (vm.count("shard")) spec = shard_spec(vm["shard"].as<std::string>());
   Batch batch(command, args, vm, true);
+  if (spec) batch.sort_inputs();
   const std::filesystem::path dir = parts_directory(batch.output());
-  const std::set<size_t> done_parts =
-      prepare_parts(dir, manifest_lines(vm, batch.inputs()), vm["resume"].as<bool>(), vm["force"].as<bool>());
+  std::vector<std::string> manifest = manifest_lines(vm, batch.inputs());
+  std::optional<Shard> shard;
+  if (spec) {
+    shard.emplace();
+    shard->index = spec->first;
+    shard->count = spec->second;
+    shard->run = run_identity(vm, manifest);
+    shard->listed = batch.list_trials();
+    shard->owner = assign_shards(shard->listed, shard->count);
+    manifest.push_back("shard " + std::to_string(shard->index) + "/" + std::to_string(shard->count) + " of " + shard->run);
+  }
+  const std::set<size_t> done_parts = prepare_parts(dir, manifest, vm["resume"].as<bool>(), vm["force"].as<bool>());
   if (!done_parts.empty()) {
     std::cerr << "resuming: " << done_parts.size() << " complete part" << (done_parts.size() == 1 ? "" : "s") << " in "
               << dir.string() << "\n";
@@ -697,7 +922,7 @@ int run_run(const std::vector<std::string>& args) {
   // parts directory goes, and the error says which.
   try {
     return run_parts(batch, dir, done_parts, vm, pipeline_options(smoothing, fits, invariants), threads, part_size,
-                     fitts_settings, command, args);
+                     fitts_settings, command, args, shard ? &*shard : nullptr);
   } catch (const IoError& e) {
     const size_t kept = complete_parts(dir).size();
     if (kept == 0) {
@@ -707,6 +932,227 @@ int run_run(const std::vector<std::string>& args) {
     throw IoError(std::string(e.what()) + " (the " + std::to_string(kept) + " complete parts are kept in " +
                   dir.string() + "; rerun with --resume once the cause is fixed)");
   }
+}
+
+}  // namespace motionkit::cli
+
+namespace motionkit::cli {
+
+namespace {
+
+// One shard file as motionkit merge reads it.
+struct ShardFile {
+  std::filesystem::path path;
+  std::string run;
+  size_t index = 0, count = 0, run_trials = 0, part_size = 0;
+  std::map<std::string, std::string> fitts;  // kFittsSettingKeys → value
+  std::vector<int64_t> sequences;            // its trials
+  std::vector<std::string> subjects, trials;
+  std::vector<int64_t> positions;            // its failures' (Tally::positions)
+  std::vector<std::string> messages;
+  std::string config;
+};
+
+ShardFile read_shard(const std::filesystem::path& path) {
+  ShardFile f;
+  f.path = path;
+  const ResultsReader reader(path);
+  const std::string where = path.string();
+  const auto table = reader.table("shard/trials");
+  if (!table) throw InputError(where + ": not a shard (no /shard/trials): write shards with motionkit run --shard K/N");
+  const auto text = [&](const std::string& key) {
+    const auto v = reader.attribute("shard/trials", key);
+    if (!v || !std::holds_alternative<std::string>(*v)) throw InputError(where + ": /shard/trials has no text attribute '" + key + "'");
+    return std::get<std::string>(*v);
+  };
+  const auto count = [&](const std::string& key) {
+    const auto v = reader.attribute("shard/trials", key);
+    if (!v || !std::holds_alternative<double>(*v) || !(std::get<double>(*v) >= 0) || std::get<double>(*v) > 1e15 ||
+        std::get<double>(*v) != std::floor(std::get<double>(*v))) {
+      throw InputError(where + ": /shard/trials attribute '" + key + "' must be a whole number ≥ 0");
+    }
+    return static_cast<size_t>(std::get<double>(*v));
+  };
+  f.run = text("run");
+  f.index = count("shard");
+  f.count = count("shards");
+  f.run_trials = count("run_trials");
+  f.part_size = count("part_size");
+  if (f.count < 1 || f.index < 1 || f.index > f.count || f.part_size < 1) {
+    throw InputError(where + ": shard " + std::to_string(f.index) + " of " + std::to_string(f.count) + " with part size " +
+                     std::to_string(f.part_size) + "; shards are numbered 1 to N and parts hold at least 1 trial");
+  }
+  for (const auto& key : kFittsSettingKeys) f.fitts[key] = text("fitts_" + key);
+  if (!table->has("sequence") || !table->has("subject") || !table->has("trial")) {
+    throw InputError(where + ": /shard/trials needs columns sequence, subject and trial");
+  }
+  const auto* sequence = std::get_if<std::vector<int64_t>>(&table->columns[static_cast<size_t>(
+      std::find(table->names.begin(), table->names.end(), "sequence") - table->names.begin())]);
+  if (!sequence) throw InputError(where + ": /shard/trials: sequence must be int64");
+  f.sequences = *sequence;
+  for (size_t i = 0; i < f.sequences.size(); ++i) {
+    if (f.sequences[i] < 0 || static_cast<size_t>(f.sequences[i]) >= f.run_trials || (i > 0 && f.sequences[i] <= f.sequences[i - 1])) {
+      throw InputError(where + ": /shard/trials row " + std::to_string(i) + ": sequence " + std::to_string(f.sequences[i]) +
+                       " must increase and lie in [0, " + std::to_string(f.run_trials) + ")");
+    }
+  }
+  f.subjects = table->strings("subject");
+  f.trials = table->strings("trial");
+  if (const auto m = reader.table("shard/messages")) {
+    if (m->rows() > 0) {
+      const auto* p = std::get_if<std::vector<int64_t>>(&m->columns[0]);
+      if (!p || m->names[0] != "position") throw InputError(where + ": /shard/messages: position must be its int64 first column");
+      f.positions = *p;
+      f.messages = m->strings("message");
+    }
+  }
+  f.config = reader.config();
+  return f;
+}
+
+std::string shard_label(const ShardFile& f) {
+  return f.path.string() + " (shard " + std::to_string(f.index) + "/" + std::to_string(f.count) + ")";
+}
+
+}  // namespace
+
+int run_merge(const std::vector<std::string>& args) {
+  const Command& command = command_named("merge");
+  po::options_description options("Merge options");
+  options.add_options()
+    ("files", po::value<std::vector<std::string>>()->value_name("OUT.h5 SHARD.h5..."),
+     "the results file to write, then the shard files of one motionkit run --shard K/N (all N of them)")
+    ("allow-partial", po::bool_switch(), "merge the shards there are when some are missing (the file's /merge table "
+                                         "says which; its summaries cover only their trials)")
+    ("force", po::bool_switch(), "overwrite an existing output of motionkit run or merge");
+  const auto parsed = parse(command, args, options, "files");
+  if (!parsed) return 0;
+  const po::variables_map& vm = *parsed;
+  const auto files = vm.count("files") ? vm["files"].as<std::vector<std::string>>() : std::vector<std::string>();
+  if (files.size() < 2) throw OptionError("give the output, then the shard files: motionkit merge OUT.h5 SHARD.h5...");
+  const std::filesystem::path output = files[0];
+  std::vector<std::filesystem::path> inputs(files.begin() + 1, files.end());
+  claim_output(output, inputs, vm["force"].as<bool>(), "run");
+
+  // The shards: one run's, each index once, together every trial once.
+  std::vector<ShardFile> shards;
+  for (const auto& path : inputs) shards.push_back(read_shard(path));
+  std::sort(shards.begin(), shards.end(), [](const ShardFile& a, const ShardFile& b) { return a.index < b.index; });
+  const ShardFile& first = shards.front();
+  for (const ShardFile& f : shards) {
+    if (f.run != first.run || f.count != first.count || f.run_trials != first.run_trials || f.part_size != first.part_size) {
+      throw InputError(shard_label(f) + " is not of the run of " + shard_label(first) + " (run " + f.run + " of " +
+                       std::to_string(f.count) + " shards, " + std::to_string(f.run_trials) + " trials, part size " +
+                       std::to_string(f.part_size) + "; the other: run " + first.run + ", " + std::to_string(first.count) +
+                       ", " + std::to_string(first.run_trials) + ", " + std::to_string(first.part_size) +
+                       "): shards of one run share the inputs, the options and the software version");
+    }
+  }
+  for (size_t i = 1; i < shards.size(); ++i) {
+    if (shards[i].index == shards[i - 1].index) {
+      throw InputError(shards[i - 1].path.string() + " and " + shards[i].path.string() + " are both shard " +
+                       std::to_string(shards[i].index) + "/" + std::to_string(shards[i].count) + "; give each shard once");
+    }
+  }
+  std::vector<size_t> missing;
+  for (size_t k = 1, s = 0; k <= first.count; ++k) {
+    if (s < shards.size() && shards[s].index == k) ++s;
+    else missing.push_back(k);
+  }
+  std::string missing_text;
+  for (const size_t k : missing) missing_text += (missing_text.empty() ? "" : ", ") + std::to_string(k);
+  if (!missing.empty() && !vm["allow-partial"].as<bool>()) {
+    throw InputError("shard" + std::string(missing.size() == 1 ? " " : "s ") + missing_text + " of " + std::to_string(first.count) +
+                     " of run " + first.run + " missing; give every shard, or --allow-partial to merge those there are");
+  }
+  std::vector<std::uint32_t> owner(first.run_trials, 0);
+  for (const ShardFile& f : shards) {
+    for (const int64_t q : f.sequences) {
+      if (owner[static_cast<size_t>(q)]) {
+        throw InputError(shard_label(f) + " and shard " + std::to_string(owner[static_cast<size_t>(q)]) + " both hold trial " +
+                         std::to_string(q) + " of the run; the shards overlap");
+      }
+      owner[static_cast<size_t>(q)] = static_cast<std::uint32_t>(f.index);
+    }
+  }
+  const size_t covered = static_cast<size_t>(std::count_if(owner.begin(), owner.end(), [](std::uint32_t o) { return o != 0; }));
+  if (missing.empty() && covered != first.run_trials) {
+    throw InputError("the shards of run " + first.run + " hold " + std::to_string(covered) + " of its " +
+                     std::to_string(first.run_trials) + " trials; each trial belongs to one shard");
+  }
+
+  FittsSettings fitts_settings = fitts_settings_from(first.fitts);
+  ResultsWriter w(output, {"motionkit", command_line(command.name, args), first.config});
+  Progress progress;
+  size_t copied = 0;
+  for (const ShardFile& f : shards) {
+    copied += w.copy_trials(f.path);
+    progress.update(f.path, copied, covered);
+  }
+  progress.finish();
+
+  // The parts of a single run (sequence / part size), each from the rows of the shards that
+  // computed its trials, in sequence order.
+  std::map<size_t, std::vector<size_t>> part_shards;  // part → shards (positions in `shards`)
+  for (size_t s = 0; s < shards.size(); ++s) {
+    for (const int64_t q : shards[s].sequences) {
+      auto& list = part_shards[static_cast<size_t>(q) / first.part_size];
+      if (list.empty() || list.back() != s) list.push_back(s);
+    }
+  }
+  std::vector<size_t> indices;
+  for (const auto& entry : part_shards) indices.push_back(entry.first);
+  std::vector<ResultsReader> readers;
+  for (const ShardFile& f : shards) readers.emplace_back(f.path);
+  const auto tables_of = [&](size_t index) {
+    std::vector<RowLog::Record> records;
+    for (const size_t s : part_shards.at(index)) {
+      const std::string name = shard_part_name(index);
+      const auto bytes = readers[s].bytes(name);
+      if (!bytes) throw InputError(shard_label(shards[s]) + ": no /" + name + ", though it holds trials of that part");
+      auto more = RowLog::parse(*bytes, shards[s].path.string() + ": /" + name);
+      records.insert(records.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+    }
+    std::stable_sort(records.begin(), records.end(), [](const RowLog::Record& a, const RowLog::Record& b) { return a.sequence < b.sequence; });
+    return replay(records);
+  };
+  // The failures of reading (even positions), which every shard met, from the first; those of
+  // processing a trial (odd) from the shard that did; in the order one process meets them.
+  std::vector<std::pair<int64_t, std::string>> failures;
+  for (size_t s = 0; s < shards.size(); ++s) {
+    for (size_t i = 0; i < shards[s].messages.size() && i < shards[s].positions.size(); ++i) {
+      if (shards[s].positions[i] % 2 == 0 && s != 0) continue;
+      failures.emplace_back(shards[s].positions[i], shards[s].messages[i]);
+    }
+  }
+  std::stable_sort(failures.begin(), failures.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<std::string> messages;
+  for (auto& f : failures) messages.push_back(std::move(f.second));
+  const Assembled summary = assemble(w, nullptr, indices, tables_of, messages, fitts_settings);
+  readers.clear();
+  if (!missing.empty()) {
+    Table merged;
+    std::vector<int64_t> index;
+    std::vector<std::string> file;
+    for (const ShardFile& f : shards) {
+      index.push_back(static_cast<int64_t>(f.index));
+      file.push_back(f.path.string());
+    }
+    merged.add("shard", std::move(index));
+    merged.add("file", std::move(file));
+    w.write_table("merge/shards", merged,
+                  {{"partial", 1.0}, {"missing_shards", missing_text}, {"missing_trials", static_cast<double>(first.run_trials - covered)},
+                   {"run", first.run}, {"shards", static_cast<double>(first.count)}});
+  }
+  w.commit();
+  std::cout << "wrote " << output.string() << ": " << shards.size() << " of " << first.count << " shards of run " << first.run << ", "
+            << covered << " of " << first.run_trials << " trials; summary: " << summary.movements << " movements, "
+            << summary.subjects << " subjects, " << summary.failures << " failures\n";
+  if (!missing.empty()) {
+    std::cerr << "warning: shard" << (missing.size() == 1 ? " " : "s ") << missing_text << " missing (--allow-partial): "
+              << (first.run_trials - covered) << " trials are not in " << output.string() << " (its /merge/shards says so)\n";
+  }
+  return 0;
 }
 
 }  // namespace motionkit::cli

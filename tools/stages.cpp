@@ -472,21 +472,35 @@ po::options_description fitts_flags() {
 }
 
 FittsSettings fitts_settings_from(const po::variables_map& vm) {
+  std::map<std::string, std::string> values;
+  for (const char* key : {"mt", "mt-from", "by", "id", "fit-on", "deviation", "misses"}) {
+    if (vm.count(key)) values[key] = vm[key].as<std::string>();
+  }
+  if (vm.count("by") && values["by"].empty()) throw OptionError("by = '': must name columns, e.g. --by instruction");
+  return fitts_settings_from(values);
+}
+
+FittsSettings fitts_settings_from(const std::map<std::string, std::string>& values) {
+  const auto value = [&values](const std::string& key) {
+    const auto it = values.find(key);
+    return it == values.end() ? std::string() : it->second;
+  };
   FittsSettings s;
-  s.mt = vm["mt"].as<std::string>();
-  s.mt_from = vm["mt-from"].as<std::string>();
-  if (vm.count("by")) {
-    std::stringstream list(vm["by"].as<std::string>());
+  s.mt = value("mt");
+  s.mt_from = value("mt-from");
+  const std::string by = value("by");
+  if (!by.empty()) {
+    std::stringstream list(by);
     for (std::string name; std::getline(list, name, ',');) {
-      if (name.empty()) throw OptionError("by = '" + vm["by"].as<std::string>() + "': an empty column name");
+      if (name.empty()) throw OptionError("by = '" + by + "': an empty column name");
       s.by.push_back(name);
     }
-    if (s.by.empty()) throw OptionError("by = '': must name columns, e.g. --by instruction");
+    if (s.by.empty()) throw OptionError("by = '" + by + "': must name columns, e.g. --by instruction");
   }
-  s.statistics.id = vm["id"].as<std::string>();
-  s.statistics.fit_on = vm["fit-on"].as<std::string>();
-  s.statistics.deviation = vm["deviation"].as<std::string>();
-  s.statistics.misses = vm["misses"].as<std::string>();
+  s.statistics.id = value("id");
+  s.statistics.fit_on = value("fit-on");
+  s.statistics.deviation = value("deviation");
+  s.statistics.misses = value("misses");
   s.validate();
   s.statistics.validate();
   return s;

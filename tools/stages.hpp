@@ -128,6 +128,9 @@ struct FittsSettings : FittsMovementOptions {
   FittsOptions statistics;
 };
 FittsSettings fitts_settings_from(const po::variables_map& vm);
+// The same from the options' values as text (keys mt, mt-from, by, id, fit-on, deviation,
+// misses; by "" = none), as a run's shard keeps them.
+FittsSettings fitts_settings_from(const std::map<std::string, std::string>& values);
 
 // One subject's Fitts statistics (fitts_statistics), written as /subjects/<s>/fitts (with
 // attributes We, throughput, mt, id, fit_on, deviation, by) and fitts_conditions, their rows

@@ -286,6 +286,28 @@ std::optional<Table> ResultsReader::table(const std::string& path, const std::ve
   });
 }
 
+std::optional<std::vector<std::uint8_t>> ResultsReader::bytes(const std::string& path) const {
+  return impl_->named([&]() -> std::optional<std::vector<std::uint8_t>> {
+    if (!detail::chain_exists(impl_->file.get(), path)) return std::nullopt;
+    const size_t slash = path.rfind('/');
+    const std::string parent = slash == std::string::npos ? "/" : "/" + path.substr(0, slash);
+    Hdf5Handle group(H5Oopen(impl_->file.get(), parent.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!group.valid()) throw InputError(impl_->label + ": cannot open " + parent);
+    return detail::read_flags(group.get(), slash == std::string::npos ? path : path.substr(slash + 1), impl_->label + parent);
+  });
+}
+
+std::optional<MetaValue> ResultsReader::attribute(const std::string& path, const std::string& key) const {
+  return impl_->named([&]() -> std::optional<MetaValue> {
+    if (!path.empty() && path != "/" && !detail::chain_exists(impl_->file.get(), path)) return std::nullopt;
+    Hdf5Handle object(H5Oopen(impl_->file.get(), path.empty() ? "/" : path.c_str(), H5P_DEFAULT), H5Oclose);
+    if (!object.valid() || H5Aexists(object.get(), key.c_str()) <= 0) return std::nullopt;
+    double number = 0;
+    if (detail::read_number_attribute(object.get(), key, number)) return MetaValue(number);
+    return MetaValue(detail::read_string_attribute(object.get(), key));
+  });
+}
+
 ResultsContents ResultsReader::contents() const {
   return impl_->named([&] {
     const hid_t file = impl_->file.get();

@@ -251,6 +251,17 @@ void ResultsWriter::write_table(const std::string& path, const Table& table,
   });
 }
 
+void ResultsWriter::write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
+                                const std::map<std::string, MetaValue>& attributes) {
+  return impl_->named([&] {
+    const auto [parent, leaf] = split_path(path);
+    Hdf5Handle group = open_or_create_chain(impl_->root(), parent);
+    write_flags(group.get(), leaf, bytes);
+    Hdf5Handle set(check(H5Dopen2(group.get(), leaf.c_str(), H5P_DEFAULT), "open dataset " + path), H5Dclose);
+    for (const auto& [key, value] : attributes) write_attribute(set.get(), key, value);
+  });
+}
+
 bool ResultsWriter::copy_trial_object(const std::filesystem::path& source, const Trial& trial,
                                       const std::string& relative, bool required) {
   return impl_->named([&] {

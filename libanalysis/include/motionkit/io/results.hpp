@@ -90,6 +90,12 @@ class ResultsReader {
   // Only the columns of it named in `columns`, in the table's order, in one read (names it
   // lacks are skipped): a few columns of a large table without the whole of it in memory.
   std::optional<Table> table(const std::string& path, const std::vector<std::string>& columns) const;
+  // The bytes of the uint8 vector at the file path `path`, or nullopt when absent (a byte
+  // record a command keeps for itself, e.g. run's summary rows in its part files).
+  std::optional<std::vector<std::uint8_t>> bytes(const std::string& path) const;
+  // The attribute `key` of the object (group or dataset) at the file path `path`: a number
+  // when it holds one, else its text; nullopt when the object or the attribute is absent.
+  std::optional<MetaValue> attribute(const std::string& path, const std::string& key) const;
   // The root attributes, the trials and their stages.
   ResultsContents contents() const;
   // Whether any trial has a child `stage` (smooth, movements, …); stops at the first.
@@ -152,6 +158,10 @@ class ResultsWriter {
   // Writes `table` at the file path `path` ("summary/movements"), creating the groups on the
   // way, with `attributes` on it.
   void write_table(const std::string& path, const Table& table, const std::map<std::string, MetaValue>& attributes = {});
+  // Writes `bytes` as a uint8 vector at the file path `path`, creating the groups on the way,
+  // with `attributes` on it.
+  void write_bytes(const std::string& path, const std::vector<std::uint8_t>& bytes,
+                   const std::map<std::string, MetaValue>& attributes = {});
   // Copies the object (group or dataset, with its attributes) at `relative` under the same
   // trial in the results file `source` to this file's trial; returns whether it was there.
   // Throws InputError when absent and `required`.
