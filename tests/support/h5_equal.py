@@ -1,9 +1,10 @@
 #!/usr/bin/python3
 """Exit 0 when two motionkit results files hold the same groups, datasets and attributes
-(values equal, NaN equal to NaN), else print the first difference and exit 1. The root
-attributes that say when and how a file was made (created, command_line) are not compared.
+(types and shapes equal, numbers equal to the last bit: NaN to the same NaN, -0 only to -0),
+else print the first difference and exit 1. The root attributes that say when and how a file
+was made (created, command_line) are not compared, nor those named by --ignore.
 
-usage: h5_equal.py A.h5 B.h5
+usage: h5_equal.py [--ignore ROOT_ATTRIBUTE]... A.h5 B.h5
 """
 import sys
 
@@ -19,8 +20,8 @@ def same_values(a, b):
         return False
     if a.dtype.names:
         return all(same_values(a[name], b[name]) for name in a.dtype.names)
-    if a.dtype.kind == "f":
-        return bool(np.array_equal(a, b, equal_nan=True))
+    if a.dtype.kind in "fiub":
+        return np.ascontiguousarray(a).tobytes() == np.ascontiguousarray(b).tobytes()
     return bool(np.array_equal(a, b))
 
 
@@ -49,9 +50,13 @@ def compare(a, b, path):
 
 
 def main():
-    if len(sys.argv) != 3:
+    args = sys.argv[1:]
+    while len(args) > 2 and args[0] == "--ignore":
+        IGNORED_ROOT_ATTRIBUTES.add(args[1])
+        args = args[2:]
+    if len(args) != 2 or args[0].startswith("--"):
         sys.exit(__doc__)
-    with h5py.File(sys.argv[1], "r") as a, h5py.File(sys.argv[2], "r") as b:
+    with h5py.File(args[0], "r") as a, h5py.File(args[1], "r") as b:
         difference = compare(a, b, "/")
     if difference:
         print(difference)
