@@ -194,6 +194,8 @@ class Batch {
     size_t samples = 0;
   };
   std::vector<Listed> list_trials() const;
+  // The root `config` attribute of the output (config_json of the options by default).
+  void set_config(const std::string& json) { header_.config = json; }
   // Reads the inputs in path order (a run's shards: the same trial numbers in every shard,
   // whatever order each was given its inputs in).
   void sort_inputs() { std::sort(inputs_.begin(), inputs_.end()); }

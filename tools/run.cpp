@@ -643,6 +643,17 @@ void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, st
   messages.add("position", std::vector<int64_t>(batch.tally().positions.begin(), batch.tally().positions.end()));
   messages.add("message", batch.tally().messages);
   w.write_table("shard/messages", messages);
+  // The run's options, for the merged file's config (that of one process: no shard).
+  Table config;
+  std::vector<std::string> keys, values;
+  const JsonObject options = config_json(vm, {"shard"});
+  for (const auto& [key, json] : options.members()) {
+    keys.push_back(key);
+    values.push_back(json);
+  }
+  config.add("key", std::move(keys));
+  config.add("json", std::move(values));
+  w.write_table("shard/config", config);
   std::vector<int64_t> sequence, samples;
   std::vector<std::string> subject, trial;
   for (size_t i = 0; i < shard.listed.size(); ++i) {
@@ -912,6 +923,14 @@ int run_run(const std::vector<std::string>& args) {
     shard->listed = batch.list_trials();
     shard->owner = assign_shards(shard->listed, shard->count);
     manifest.push_back("shard " + std::to_string(shard->index) + "/" + std::to_string(shard->count) + " of " + shard->run);
+    // The shard's config records the share it computed ("2/4", not "auto").
+    JsonObject config;
+    const JsonObject given = config_json(vm);
+    for (const auto& [key, json] : given.members()) {
+      if (key == "shard") config.set(key, std::to_string(shard->index) + "/" + std::to_string(shard->count));
+      else config.set_json(key, json);
+    }
+    batch.set_config(config.dump());
   }
   const std::set<size_t> done_parts = prepare_parts(dir, manifest, vm["resume"].as<bool>(), vm["force"].as<bool>());
   if (!done_parts.empty()) {
@@ -950,7 +969,7 @@ struct ShardFile {
   std::vector<std::string> subjects, trials;
   std::vector<int64_t> positions;            // its failures' (Tally::positions)
   std::vector<std::string> messages;
-  std::string config;
+  std::vector<std::pair<std::string, std::string>> config;  // the run's options: key, JSON text
 };
 
 ShardFile read_shard(const std::filesystem::path& path) {
@@ -1006,7 +1025,11 @@ ShardFile read_shard(const std::filesystem::path& path) {
       f.messages = m->strings("message");
     }
   }
-  f.config = reader.config();
+  if (const auto c = reader.table("shard/config"); c && c->has("key") && c->has("json")) {
+    const auto& keys = c->strings("key");
+    const auto& values = c->strings("json");
+    for (size_t i = 0; i < keys.size(); ++i) f.config.emplace_back(keys[i], values[i]);
+  }
   return f;
 }
 
@@ -1082,7 +1105,13 @@ int run_merge(const std::vector<std::string>& args) {
   }
 
   FittsSettings fitts_settings = fitts_settings_from(first.fitts);
-  ResultsWriter w(output, {"motionkit", command_line(command.name, args), first.config});
+  // The config of a single process writing OUT: the run's options, output OUT.
+  JsonObject config;
+  for (const auto& [key, json] : first.config) {
+    if (key == "output") config.set(key, output.string());
+    else config.set_json(key, json);
+  }
+  ResultsWriter w(output, {"motionkit", command_line(command.name, args), config.dump()});
   Progress progress;
   size_t copied = 0;
   for (const ShardFile& f : shards) {

@@ -39,11 +39,13 @@ void make_study(const TempDir& dir) {
 // The study's options; the inputs are in path order, as shards read them.
 const std::string kRun = "run bad.csv broken.csv fitts.csv rec.csv --trials fitts.trials.csv --threshold 0.05 --max-submovements 3 --part-size 4";
 
-// "" when the files are equal to the last bit (tests/support/h5_equal.py; the root config
-// attribute names each file's output and shard, and differs), else the first difference.
-std::string difference(const std::filesystem::path& a, const std::filesystem::path& b) {
+// "" when the files are equal to the last bit (tests/support/h5_equal.py; with
+// `same_output_name` false, not the root config attribute, which records the output's name),
+// else the first difference.
+std::string difference(const std::filesystem::path& a, const std::filesystem::path& b, bool same_output_name = false) {
   const std::filesystem::path report = b.string() + ".diff";
-  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' --ignore config '" + a.string() + "' '" +
+  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' " +
+                              std::string(same_output_name ? "" : "--ignore config ") + "'" + a.string() + "' '" +
                               b.string() + "' > '" + report.string() + "' 2>&1";
   if (std::system(command.c_str()) == 0) return "";
   const std::string text = test::file_text(report);
@@ -66,10 +68,13 @@ TEST(ScaleOut, ShardsMergeToTheSingleRunBitForBit) {
     trials += read_results(dir / ("s" + std::to_string(k) + ".h5"), {}).trials.size();
   }
   EXPECT_EQ(trials, 53u);  // every trial in exactly one shard (the broken one too: it is written, then fails)
-  const auto merged = run_motionkit("merge merged.h5 s3.h5 s1.h5 s2.h5", dir.path());
+  // Merged under the single run's name (in m/), its config too is the single run's.
+  std::filesystem::create_directory(dir / "m");
+  const auto merged = run_motionkit("merge single.h5 ../s3.h5 ../s1.h5 ../s2.h5", dir / "m");
   ASSERT_EQ(merged.exit_code, 0) << merged.err;
   EXPECT_NE(merged.out.find("3 of 3 shards"), std::string::npos) << merged.out;
-  EXPECT_EQ(difference(dir / "single.h5", dir / "merged.h5"), "");
+  EXPECT_EQ(difference(dir / "single.h5", dir / "m/single.h5", true), "");
+  std::filesystem::rename(dir / "m/single.h5", dir / "merged.h5");
   const auto failures = read_table(dir / "merged.h5", "summary/failures");
   ASSERT_TRUE(failures && failures->rows() == 2);
   EXPECT_EQ(failures->strings("trial")[0], "broken");

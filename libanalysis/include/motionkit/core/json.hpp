@@ -16,6 +16,10 @@ class JsonObject {
   JsonObject& set(const std::string& key, bool value);
   JsonObject& set(const std::string& key, const std::vector<std::string>& values);
   JsonObject& set(const std::string& key, const JsonObject& object);
+  // `json`: the JSON text of the value, as members() gives it (not checked).
+  JsonObject& set_json(const std::string& key, std::string json) { return set_raw(key, std::move(json)); }
+  // The members in order: key, JSON text of the value.
+  const std::vector<std::pair<std::string, std::string>>& members() const { return members_; }
   // The object as compact JSON text.
   std::string dump() const;
   bool empty() const { return members_.empty(); }
