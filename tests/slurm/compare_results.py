@@ -12,7 +12,8 @@ fill value) is not compared: a merged file may be written differently and hold t
 Paths are printed as /group/dataset for objects and /group/dataset@attribute for attributes.
 The objects and attributes in EXCLUDED (fnmatch patterns on those paths; --exclude adds more)
 are not compared, present in one file or both. A string attribute holding a JSON object (the
-root `config`) that differs is reported key by key.
+root `config`) that differs is compared key by key, and its keys can be excluded as
+PATH@ATTRIBUTE{KEY}, e.g. --exclude '/@config{output}'.
 
 Prints each difference (at most --max-diffs, default 20, then a count) and exits 1 when
 there is one, 0 when the files are equal, 2 on a usage error or a file that cannot be read.
@@ -132,6 +133,8 @@ class Comparison:
             ja = jb = None
         if isinstance(ja, dict) and isinstance(jb, dict):
             for k in sorted(set(ja) | set(jb)):
+                if self.skip(f"{path}{{{k}}}"):
+                    continue
                 if k not in jb:
                     self.diff(f"{path}{{{k}}}", f"key only in A ({short(ja[k])})")
                 elif k not in ja:
