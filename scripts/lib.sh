@@ -10,9 +10,10 @@ MOTIONKIT_PACKAGES=(
 )
 
 # The test suite also renders the report in a browser, compares SPARC with an independent
-# SciPy computation (bench/sparc_reference.py) and runs the Python package's tests (pytest; the
-# example notebook with nbclient and ipykernel).
-MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest python3-nbclient python3-nbformat python3-ipykernel)
+# SciPy computation (bench/sparc_reference.py), runs the Python package's tests (pytest; the
+# example notebook with nbclient and ipykernel) and the Slurm job scripts on a single-node
+# Slurm (tests/slurm, scripts/slurm-cluster: slurm-wlm with munge).
+MOTIONKIT_TEST_PACKAGES=(chromium python3-scipy python3-pytest python3-nbclient python3-nbformat python3-ipykernel slurm-wlm munge)
 
 # scripts/fuzz: clang 14 and its runtimes (libclang_rt.fuzzer and the sanitizers are in
 # libclang-rt-14-dev; libfuzzer-14-dev adds libFuzzer as a library, which the harnesses do not

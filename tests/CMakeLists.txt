@@ -109,6 +109,15 @@ add_test(NAME Report.FiguresAreDrawnInChromium
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report/check_report.py $<TARGET_FILE:motionkit>
                  ${CMAKE_CURRENT_BINARY_DIR}/report-chromium)
 set_tests_properties(Report.FiguresAreDrawnInChromium PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# The documented Slurm job scripts (docs/slurm/) on a real single-node Slurm that the test
+# starts and stops (scripts/slurm-cluster; Debian slurm-wlm and munge, which scripts/test
+# installs; needs root): a 4-task array + the dependent merge equal a single-process run, also
+# after one task is re-run alone. Fails (never skips) when Slurm cannot start. Serial: the
+# cluster's jobs use every CPU.
+add_test(NAME Slurm.ArrayJobEqualsSingleRun
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:motionkit>)
+set_tests_properties(Slurm.ArrayJobEqualsSingleRun PROPERTIES RUN_SERIAL TRUE TIMEOUT 600)
 motionkit_test(regeneration/closed_form_test.cpp)
 motionkit_test(regeneration/regenerate_test.cpp)
 motionkit_test(regeneration/rtjamg_test.cpp)
