@@ -13,7 +13,7 @@
 #
 # Exit 0 only if everything is equal; 1 with the reason otherwise, including when Slurm cannot
 # start (never skipped). Must run as root (slurmd). MOTIONKIT_SLURM_TEST_KEEP=1 keeps the
-# temporary directory; MOTIONKIT_SLURM_TEST_TIMEOUT (s, default 300) bounds each wait.
+# temporary directory; MOTIONKIT_SLURM_TEST_TIMEOUT (s, default 240) bounds each of the two waits.
 set -euo pipefail
 
 if (($# != 1)); then
@@ -27,7 +27,7 @@ python=/usr/bin/python3
 compare=$here/compare_results.py
 array_sbatch=$root/docs/slurm/motionkit-array.sbatch
 merge_sbatch=$root/docs/slurm/motionkit-merge.sbatch
-wait_timeout=${MOTIONKIT_SLURM_TEST_TIMEOUT:-300}
+wait_timeout=${MOTIONKIT_SLURM_TEST_TIMEOUT:-240}
 
 step() { echo "== $*"; }
 fail() {
@@ -54,6 +54,15 @@ cleanup() {
 trap cleanup EXIT
 trap 'exit 130' INT
 trap 'exit 143' TERM
+# A test killed outright (SIGKILL, e.g. by ctest at its TIMEOUT) runs no trap: a watchdog
+# outside the test's process tree (started from a subshell that exits at once, so that it is
+# not among the children ctest kills) stops the cluster once this shell is gone.
+test_pid=$$
+# shellcheck disable=SC2016 # the watchdog's own positional parameters
+(setsid bash -c 'while kill -0 "$1" 2>/dev/null; do sleep 2; done
+  "$2/scripts/slurm-cluster" stop "$3"
+  [[ $4 == 1 ]] || rm -rf "$5"' watchdog "$test_pid" "$root" "$cluster" "${MOTIONKIT_SLURM_TEST_KEEP:-0}" "$tmp" \
+  </dev/null >/dev/null 2>&1 &)
 
 step "start a single-node Slurm in $cluster"
 env_lines=$("$root/scripts/slurm-cluster" start "$cluster") ||
