@@ -74,7 +74,7 @@ elif ((${SLURM_ARRAY_TASK_MIN:-0} != 1 || ${SLURM_ARRAY_TASK_MAX:-0} != ${SLURM_
   # would be shard 1 of 1 (every trial), with --array=1,3 task 3 would be shard 3 of 2.
   echo "motionkit-array.sbatch: the array's task ids are ${SLURM_ARRAY_TASK_MIN:-?}..${SLURM_ARRAY_TASK_MAX:-?}" \
     "(${SLURM_ARRAY_TASK_COUNT:-?} tasks), not 1..N: to re-run tasks of an array of N shards set" \
-    "MOTIONKIT_SHARDS=N (e.g. MOTIONKIT_SHARDS=4 sbatch --array=3 $0 ...)" >&2
+    "MOTIONKIT_SHARDS=N (e.g. MOTIONKIT_SHARDS=4 sbatch --array=3 motionkit-array.sbatch ...)" >&2
   exit 2
 else
   shard=auto
