@@ -402,7 +402,7 @@ TEST(CliOutputs, AnInputTruncatedWhileReadIsAnErrorOrReadAsItEnds) {
         const auto ended = run_motionkit(std::string("import ") + input + " -o out.h5", dir.path());
         ASSERT_EQ(ended.exit_code, 0) << label << ": the import succeeded, but the file as it ended is refused:\n"
                                       << ended.err;
-        const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' '" +
+        const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/compare_results.py' '" +
                                     (dir / "out.h5").string() + "' '" + (dir / "ended.h5").string() + "' >/dev/null 2>&1";
         EXPECT_EQ(std::system(command.c_str()), 0) << label << ": the import differs from the file as it ended";
       }

@@ -149,7 +149,7 @@ int interrupt_motionkit(const std::string& args, const std::filesystem::path& cw
 }
 
 bool same_results(const std::filesystem::path& a, const std::filesystem::path& b, std::string& difference) {
-  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' '" + a.string() + "' '" +
+  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/compare_results.py' '" + a.string() + "' '" +
                               b.string() + "' > '" + b.string() + ".diff' 2>&1";
   const int code = std::system(command.c_str());
   std::ifstream in(b.string() + ".diff");

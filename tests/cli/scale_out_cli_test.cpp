@@ -39,17 +39,17 @@ void make_study(const TempDir& dir) {
 // The study's options; the inputs are in path order, as shards read them.
 const std::string kRun = "run bad.csv broken.csv fitts.csv rec.csv --trials fitts.trials.csv --threshold 0.05 --max-submovements 3 --part-size 4";
 
-// "" when the files are equal to the last bit (tests/support/h5_equal.py; with
+// "" when the files are equal to the last bit (tests/support/compare_results.py; with
 // `same_output_name` false, not the root config attribute, which records the output's name),
 // else the first difference.
 std::string difference(const std::filesystem::path& a, const std::filesystem::path& b, bool same_output_name = false) {
   const std::filesystem::path report = b.string() + ".diff";
-  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/h5_equal.py' " +
-                              std::string(same_output_name ? "" : "--ignore config ") + "'" + a.string() + "' '" +
+  const std::string command = "/usr/bin/python3 '" MOTIONKIT_TEST_SUPPORT "/compare_results.py' " +
+                              std::string(same_output_name ? "" : "--exclude /@config ") + "'" + a.string() + "' '" +
                               b.string() + "' > '" + report.string() + "' 2>&1";
   if (std::system(command.c_str()) == 0) return "";
   const std::string text = test::file_text(report);
-  return text.empty() ? "(h5_equal.py failed)" : text;
+  return text.empty() ? "(compare_results.py failed)" : text;
 }
 
 TEST(ScaleOut, ShardsMergeToTheSingleRunBitForBit) {
