@@ -7,6 +7,7 @@ MOTIONKIT_PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3-h5py python3-numpy python3-pandas
   python3-dev pybind11-dev
+  libopenmpi-dev openmpi-bin
 )
 
 # The test suite also renders the report in a browser, compares SPARC with an independent

@@ -459,13 +459,14 @@ void TrialSheetLoader::report() const {
 
 namespace {
 
-std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, const std::string& command) {
+std::vector<std::filesystem::path> checked_inputs(const po::variables_map& vm, const std::string& command,
+                                                  const std::filesystem::path& output) {
   if (!vm.count("input")) throw OptionError("no INPUT given; see motionkit " + command + " --help");
   if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
   const auto inputs = expand_inputs(vm["input"].as<std::vector<std::string>>());
   std::vector<std::filesystem::path> all = inputs;
   if (vm.count("trials")) all.emplace_back(vm["trials"].as<std::string>());
-  claim_output(vm["output"].as<std::string>(), all, vm["force"].as<bool>(), command);
+  claim_output(output.empty() ? std::filesystem::path(vm["output"].as<std::string>()) : output, all, vm["force"].as<bool>(), command);
   return inputs;
 }
 
@@ -498,10 +499,10 @@ po::options_description batch_options(const std::string& title, const std::strin
 }
 
 Batch::Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
-             bool defer_output)
+             bool defer_output, const std::filesystem::path& output)
     : read_options_(read_options_from(vm)),
-      output_(vm.count("output") ? vm["output"].as<std::string>() : std::string()),
-      inputs_(checked_inputs(vm, command.name)),
+      output_(!output.empty() ? output : vm.count("output") ? std::filesystem::path(vm["output"].as<std::string>()) : std::filesystem::path()),
+      inputs_(checked_inputs(vm, command.name, output)),
       sheet_(vm),
       header_{"motionkit", command_line(command.name, args), config_json(vm).dump()} {
   if (!defer_output) writer_.emplace(output_, header_);

@@ -166,8 +166,9 @@ class StageProgress {
 // trials to part files first and assembles the output at the end).
 class Batch {
  public:
+  // `output`: the file to write instead of the options' -o (an MPI rank's shard).
   Batch(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
-        bool defer_output = false);
+        bool defer_output = false, const std::filesystem::path& output = {});
   // Calls `process` on every trial of every input (the sheet applied). A trial whose
   // processing throws InputError is reported and counted as failed; the others as done.
   void for_each_trial(const std::function<void(const Trial&)>& process);

@@ -28,6 +28,7 @@
 #include "cli.hpp"
 #include "motionkit/fitts/fitts.hpp"
 #include "motionkit/io/reader.hpp"
+#include "mpi.hpp"
 #include "stages.hpp"
 #include "summary.hpp"
 
@@ -871,6 +872,10 @@ std::pair<size_t, size_t> shard_spec(const std::string& text) {
   return {k, n};
 }
 
+int run_process(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
+                const std::optional<std::pair<size_t, size_t>>& spec, const std::filesystem::path& output);
+int run_mpi(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm, const MpiLaunch& mpi);
+
 }  // namespace
 
 int run_run(const std::vector<std::string>& args) {
@@ -896,6 +901,20 @@ int run_run(const std::vector<std::string>& args) {
   const auto parsed = parse(command, args, options, "input");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
+  std::optional<MpiLaunch> mpi;
+  if (!vm.count("shard")) mpi = mpi_launch();
+  if (mpi) return run_mpi(command, args, vm, *mpi);
+  std::optional<std::pair<size_t, size_t>> spec;
+  if (vm.count("shard")) spec = shard_spec(vm["shard"].as<std::string>());
+  return run_process(command, args, vm, spec, {});
+}
+
+namespace {
+
+// The run of this process: every trial, or shard `spec` (K, N). `output`: the file to write
+// instead of -o (an MPI rank's shard).
+int run_process(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm,
+                const std::optional<std::pair<size_t, size_t>>& spec, const std::filesystem::path& output) {
   const FittsSettings fitts_settings = fitts_settings_from(vm);
   const SmoothingOptions smoothing = analysis_smoothing(vm);
   const InvariantOptions invariants = invariant_options_from(vm);
@@ -904,13 +923,11 @@ int run_run(const std::vector<std::string>& args) {
   if (part_size == 0) throw OptionError("--part-size = 0: must be at least 1");
   const unsigned threads = fits.threads;
   fits.threads = 1;
-  if (vm["resume"].as<bool>() && vm.count("output") && std::filesystem::exists(vm["output"].as<std::string>()) &&
+  if (output.empty() && vm["resume"].as<bool>() && vm.count("output") && std::filesystem::exists(vm["output"].as<std::string>()) &&
       finish_completed_run(vm["output"].as<std::string>(), vm)) {
     return 0;
   }
-  std::optional<std::pair<size_t, size_t>> spec;
-  if (vm.count("shard")) spec = shard_spec(vm["shard"].as<std::string>());
-  Batch batch(command, args, vm, true);
+  Batch batch(command, args, vm, true, output);
   if (spec) batch.sort_inputs();
   const std::filesystem::path dir = parts_directory(batch.output());
   std::vector<std::string> manifest = manifest_lines(vm, batch.inputs());
@@ -930,6 +947,7 @@ int run_run(const std::vector<std::string>& args) {
       if (key == "shard") config.set(key, std::to_string(shard->index) + "/" + std::to_string(shard->count));
       else config.set_json(key, json);
     }
+    if (!vm.count("shard")) config.set("shard", std::to_string(shard->index) + "/" + std::to_string(shard->count) + " (MPI rank)");
     batch.set_config(config.dump());
   }
   const std::set<size_t> done_parts = prepare_parts(dir, manifest, vm["resume"].as<bool>(), vm["force"].as<bool>());
@@ -952,12 +970,6 @@ int run_run(const std::vector<std::string>& args) {
                   dir.string() + "; rerun with --resume once the cause is fixed)");
   }
 }
-
-}  // namespace motionkit::cli
-
-namespace motionkit::cli {
-
-namespace {
 
 // One shard file as motionkit merge reads it.
 struct ShardFile {
@@ -1037,6 +1049,9 @@ std::string shard_label(const ShardFile& f) {
   return f.path.string() + " (shard " + std::to_string(f.index) + "/" + std::to_string(f.count) + ")";
 }
 
+int merge_shards(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool allow_partial,
+                 const std::string& command_line);
+
 }  // namespace
 
 int run_merge(const std::vector<std::string>& args) {
@@ -1056,7 +1071,14 @@ int run_merge(const std::vector<std::string>& args) {
   const std::filesystem::path output = files[0];
   std::vector<std::filesystem::path> inputs(files.begin() + 1, files.end());
   claim_output(output, inputs, vm["force"].as<bool>(), "run");
+  return merge_shards(output, inputs, vm["allow-partial"].as<bool>(), command_line(command.name, args));
+}
 
+namespace {
+
+// Merges the shard files `inputs` into `output` (claimed by the caller); returns the exit code.
+int merge_shards(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool allow_partial,
+                 const std::string& command_line) {
   // The shards: one run's, each index once, together every trial once.
   std::vector<ShardFile> shards;
   for (const auto& path : inputs) shards.push_back(read_shard(path));
@@ -1084,7 +1106,7 @@ int run_merge(const std::vector<std::string>& args) {
   }
   std::string missing_text;
   for (const size_t k : missing) missing_text += (missing_text.empty() ? "" : ", ") + std::to_string(k);
-  if (!missing.empty() && !vm["allow-partial"].as<bool>()) {
+  if (!missing.empty() && !allow_partial) {
     throw InputError("shard" + std::string(missing.size() == 1 ? " " : "s ") + missing_text + " of " + std::to_string(first.count) +
                      " of run " + first.run + " missing; give every shard, or --allow-partial to merge those there are");
   }
@@ -1111,7 +1133,7 @@ int run_merge(const std::vector<std::string>& args) {
     if (key == "output") config.set(key, output.string());
     else config.set_json(key, json);
   }
-  ResultsWriter w(output, {"motionkit", command_line(command.name, args), config.dump()});
+  ResultsWriter w(output, {"motionkit", command_line, config.dump()});
   Progress progress;
   size_t copied = 0;
   for (const ShardFile& f : shards) {
@@ -1183,5 +1205,61 @@ int run_merge(const std::vector<std::string>& args) {
   }
   return 0;
 }
+
+// mpirun -n N motionkit run ... -o OUT.h5: rank r computes shard r + 1 of N into
+// OUT.h5.shard-<r+1>-of-<N>.h5 (beside OUT.h5); once every rank is done, rank 0 merges them
+// into OUT.h5 and removes them. A rank that fails leaves the shards for --resume (or motionkit
+// merge).
+int run_mpi(const Command& command, const std::vector<std::string>& args, const po::variables_map& vm, const MpiLaunch& mpi) {
+  const std::pair<size_t, size_t> spec{static_cast<size_t>(mpi.rank) + 1, static_cast<size_t>(mpi.size)};
+  int code = 1;
+  std::filesystem::path output;
+  std::vector<std::filesystem::path> files;
+  try {
+    if (!vm.count("output")) throw OptionError("no output given; pass -o OUT.h5");
+    output = vm["output"].as<std::string>();
+    for (int k = 1; k <= mpi.size; ++k) {
+      files.push_back(output);
+      files.back() += ".shard-" + std::to_string(k) + "-of-" + std::to_string(mpi.size) + ".h5";
+    }
+    if (mpi.rank == 0) {
+      std::vector<std::filesystem::path> inputs = expand_inputs(vm.count("input") ? vm["input"].as<std::vector<std::string>>() : std::vector<std::string>());
+      if (vm.count("trials")) inputs.emplace_back(vm["trials"].as<std::string>());
+      claim_output(output, inputs, vm["force"].as<bool>(), "run");
+    }
+    const std::filesystem::path& mine = files[static_cast<size_t>(mpi.rank)];
+    std::filesystem::path parts = mine;
+    parts += ".parts";
+    if (vm["resume"].as<bool>() && std::filesystem::exists(mine) && !std::filesystem::exists(parts)) {
+      std::cerr << "rank " << mpi.rank << ": " << mine.string() << " is complete\n";
+      code = 0;
+    } else {
+      code = run_process(command, args, vm, spec, mine);
+    }
+  } catch (const Error& e) {
+    std::cerr << "error: rank " << mpi.rank << ": " << e.what() << "\n";
+    code = dynamic_cast<const InputError*>(&e) || dynamic_cast<const OptionError*>(&e) ? 2 : 1;
+  } catch (const std::exception& e) {
+    std::cerr << "error: rank " << mpi.rank << ": " << e.what() << "\n";
+    code = 1;
+  }
+  // Exit 2 with some trials failed still wrote the shard: it merges.
+  const bool written = code == 0 || (code == 2 && !files.empty() && std::filesystem::exists(files[static_cast<size_t>(mpi.rank)]));
+  const bool all_written = mpi_all(written);
+  const int worst = mpi_max(code);
+  if (mpi.rank != 0) return written ? 0 : code;
+  if (!all_written) {
+    std::cerr << "error: a rank did not write its shard; the shards written (" << output.string()
+              << ".shard-K-of-N.h5) and the parts of the others are kept: rerun the same command with --resume\n";
+    return worst == 0 ? 1 : worst;
+  }
+  const int merged = merge_shards(output, files, false, command_line(command.name, args));
+  if (merged != 0) return merged;
+  std::error_code ec;
+  for (const auto& f : files) std::filesystem::remove(f, ec);
+  return worst;
+}
+
+}  // namespace
 
 }  // namespace motionkit::cli

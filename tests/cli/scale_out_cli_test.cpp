@@ -220,5 +220,40 @@ TEST(ScaleOut, ShardOptionsAreChecked) {
   EXPECT_FALSE(std::filesystem::exists(dir / "x.h5"));
 }
 
+// mpirun -n 3 motionkit run ... -o OUT.h5: three ranks, one file equal to the single run; the
+// shards beside it are gone. Run as root, mpirun needs --allow-run-as-root. Under the
+// sanitizers, OpenMPI's own allocations at exit are not leaks of motionkit's (detect_leaks=0
+// for the ranks).
+TEST(ScaleOut, MpirunShardsByRankAndRankZeroMerges) {
+  if (std::system("command -v mpirun >/dev/null 2>&1") != 0) {
+    FAIL() << "mpirun is not installed (Debian openmpi-bin; scripts/lib.sh installs it with libopenmpi-dev)";
+  }
+  TempDir dir;
+  make_study(dir);
+  // Both runs in a folder of their own beside the inputs, so that their files name the inputs
+  // alike (../rec.csv), and under one name: the files are equal, config included.
+  std::filesystem::create_directory(dir / "m");
+  std::filesystem::create_directory(dir / "s");
+  std::string options = kRun.substr(4);  // without "run "
+  for (const char* input : {"bad.csv", "broken.csv", "fitts.csv", "rec.csv", "fitts.trials.csv"}) {
+    const std::string name = input;
+    options.replace(options.find(name), name.size(), "../" + name);
+  }
+  ASSERT_EQ(run_motionkit("run " + options + " -o single.h5", dir / "s").exit_code, 2);
+  const std::string command = "cd '" + (dir / "m").string() + "' && ASAN_OPTIONS=detect_leaks=0 mpirun " +
+                              (geteuid() == 0 ? "--allow-run-as-root " : "") + "--oversubscribe -x ASAN_OPTIONS -n 3 '" +
+                              MOTIONKIT_BINARY + "' run " + options + " -o single.h5 > mpirun.out 2> mpirun.err";
+  const int status = std::system(command.c_str());
+  const std::string err = test::file_text(dir / "m/mpirun.err");
+  ASSERT_TRUE(WIFEXITED(status)) << err;
+  EXPECT_EQ(WEXITSTATUS(status), 2) << err;  // the broken trial, as in one process
+  EXPECT_EQ(err.find("built without MPI"), std::string::npos) << err;
+  EXPECT_NE(test::file_text(dir / "m/mpirun.out").find("3 of 3 shards"), std::string::npos) << test::file_text(dir / "m/mpirun.out") << err;
+  EXPECT_EQ(difference(dir / "s/single.h5", dir / "m/single.h5", true), "");
+  for (int k = 1; k <= 3; ++k) {
+    EXPECT_FALSE(std::filesystem::exists(dir / ("m/single.h5.shard-" + std::to_string(k) + "-of-3.h5"))) << k;
+  }
+}
+
 }  // namespace
 }  // namespace motionkit
