@@ -1062,7 +1062,7 @@ int run_merge(const std::vector<std::string>& args) {
      "the results file to write, then the shard files of one motionkit run --shard K/N (all N of them)")
     ("allow-partial", po::bool_switch(), "merge the shards there are when some are missing (the file's /merge table "
                                          "says which; its summaries cover only their trials)")
-    ("force", po::bool_switch(), "overwrite an existing output of motionkit run or merge");
+    ("force", po::bool_switch(), "overwrite an existing output of motionkit merge");
   const auto parsed = parse(command, args, options, "files");
   if (!parsed) return 0;
   const po::variables_map& vm = *parsed;
@@ -1070,7 +1070,7 @@ int run_merge(const std::vector<std::string>& args) {
   if (files.size() < 2) throw OptionError("give the output, then the shard files: motionkit merge OUT.h5 SHARD.h5...");
   const std::filesystem::path output = files[0];
   std::vector<std::filesystem::path> inputs(files.begin() + 1, files.end());
-  claim_output(output, inputs, vm["force"].as<bool>(), "run");
+  claim_output(output, inputs, vm["force"].as<bool>(), command.name);
   return merge_shards(output, inputs, vm["allow-partial"].as<bool>(), command_line(command.name, args));
 }
 

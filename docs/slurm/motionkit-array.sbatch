@@ -105,4 +105,14 @@ done
 echo "motionkit-array.sbatch: task $SLURM_ARRAY_TASK_ID of array job ${SLURM_ARRAY_JOB_ID:-?}" \
   "on $(hostname -s), shard $shard, ${SLURM_CPUS_PER_TASK:-1} CPU(s) -> $out"
 set -x
-exec "$motionkit" run "$@" --shard "$shard" "${threads[@]}" "${args[@]}" -o "$out"
+code=0
+"$motionkit" run "$@" --shard "$shard" "${threads[@]}" "${args[@]}" -o "$out" || code=$?
+set +x
+# Exit 2 with the shard written: some trials failed a stage or could not be read. They are
+# listed in the merged file's /summary/failures, as a single run lists them; the task
+# succeeded, so that the merge (afterok) runs.
+if ((code == 2)) && [[ -e $out && ! -e $out.parts ]]; then
+  echo "motionkit-array.sbatch: $out is complete; some trials failed (the merge lists them in /summary/failures)"
+  exit 0
+fi
+exit "$code"
