@@ -24,6 +24,7 @@ namespace {
 
 using test::last_line;
 using test::run_motionkit;
+using test::spawn_motionkit;
 using test::TempDir;
 
 void make_study(const TempDir& dir) {
@@ -108,26 +109,6 @@ TEST(CliRun, TrialsWithoutMovementsStillGiveTypedSummaryTables) {
   const auto subjects = read_table(dir / "flat.h5", "summary/subjects");
   ASSERT_TRUE(subjects && subjects->rows() == 1);
   EXPECT_EQ(subjects->numbers("movements")[0], 0);
-}
-
-// Starts motionkit with `args` (split at spaces) in `cwd`, its stdout and stderr going to
-// cwd/interrupted.out and cwd/interrupted.err; returns its pid.
-pid_t spawn_motionkit(const std::string& args, const std::filesystem::path& cwd) {
-  std::vector<std::string> words = {MOTIONKIT_BINARY};
-  std::istringstream in(args);
-  for (std::string w; in >> w;) words.push_back(w);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(cwd.c_str()) != 0) _exit(126);
-    std::freopen("interrupted.err", "w", stderr);
-    std::freopen("interrupted.out", "w", stdout);
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
 }
 
 // The exit code of a status (128 + signal when killed).

@@ -105,25 +105,6 @@ TEST(ScaleOut, SharesAreBalancedBySamples) {
   }
 }
 
-// Starts motionkit with `args` (split at spaces) in `cwd`; returns its pid.
-pid_t spawn(const std::string& args, const std::filesystem::path& cwd) {
-  std::vector<std::string> words = {MOTIONKIT_BINARY};
-  std::istringstream in(args);
-  for (std::string w; in >> w;) words.push_back(w);
-  const pid_t pid = fork();
-  if (pid == 0) {
-    if (chdir(cwd.c_str()) != 0) _exit(126);
-    std::freopen("spawned.err", "w", stderr);
-    std::freopen("spawned.out", "w", stdout);
-    std::vector<char*> argv;
-    for (auto& w : words) argv.push_back(w.data());
-    argv.push_back(nullptr);
-    execv(argv[0], argv.data());
-    _exit(127);
-  }
-  return pid;
-}
-
 TEST(ScaleOut, AShardComputedAgainOrResumedAloneMergesTheSame) {
   TempDir dir;
   make_study(dir);
@@ -134,7 +115,7 @@ TEST(ScaleOut, AShardComputedAgainOrResumedAloneMergesTheSame) {
   }
   // Shard 2 lost: computed again alone, killed once it has a complete part, then resumed.
   std::filesystem::remove(dir / "s2.h5");
-  const pid_t pid = spawn(kRun + " --shard 2/2 -o s2.h5", dir.path());
+  const pid_t pid = test::spawn_motionkit(kRun + " --shard 2/2 -o s2.h5", dir.path());
   bool killed = false;
   for (int i = 0; i < 30000; ++i) {
     int status = 0;

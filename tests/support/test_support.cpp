@@ -7,6 +7,7 @@
 #include <cstdlib>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include "motionkit/pipeline.hpp"
 #include "motionkit/smoothing/smoother.hpp"
@@ -48,6 +49,24 @@ static std::string slurp(const std::filesystem::path& p) {
   std::stringstream s;
   s << in.rdbuf();
   return s.str();
+}
+
+pid_t spawn_motionkit(const std::string& args, const std::filesystem::path& cwd) {
+  std::vector<std::string> words = {MOTIONKIT_BINARY};
+  std::istringstream in(args);
+  for (std::string w; in >> w;) words.push_back(w);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    if (chdir(cwd.c_str()) != 0) _exit(126);
+    std::freopen("interrupted.err", "w", stderr);
+    std::freopen("interrupted.out", "w", stdout);
+    std::vector<char*> argv;
+    for (auto& w : words) argv.push_back(w.data());
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  return pid;
 }
 
 CommandResult run_motionkit(const std::string& arguments, const std::filesystem::path& cwd,

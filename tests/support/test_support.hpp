@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/types.h>
+
 #include <filesystem>
 #include <string>
 
@@ -46,6 +48,10 @@ struct CommandResult {
 // `environment` ("NAME=value ...", as /bin/sh reads it) set for the command.
 CommandResult run_motionkit(const std::string& arguments, const std::filesystem::path& cwd,
                             const std::string& environment = "");
+
+// Starts motionkit with `args` (split at spaces) in `cwd`, its stdout and stderr going to
+// cwd/interrupted.out and cwd/interrupted.err, without waiting; returns its pid.
+pid_t spawn_motionkit(const std::string& args, const std::filesystem::path& cwd);
 
 // A trial with only its subject and id set (to address a trial in a results file).
 Trial trial_named(const std::string& subject, const std::string& id);
