@@ -179,6 +179,16 @@ int run_info(const std::vector<std::string>& args) {
         for (const auto& [stage, count] : stages) std::cout << " " << stage << " (" << count << " trials)";
         if (contents.has_summary) std::cout << " summary";
         std::cout << "\n";
+        const ResultsReader reader(path);
+        const auto shard = reader.attribute("shard/trials", "shard"), shards = reader.attribute("shard/trials", "shards");
+        const auto run = reader.attribute("shard/trials", "run"), total = reader.attribute("shard/trials", "run_trials");
+        if (shard && shards && run && total) {
+          std::cout << "  shard: " << to_string(*shard) << " of " << to_string(*shards) << " of run " << to_string(*run) << " ("
+                    << contents.trials.size() << " of its " << to_string(*total) << " trials; motionkit merge puts the shards together)\n";
+        }
+        if (const auto missing = reader.attribute("merge/shards", "missing_shards")) {
+          std::cout << "  merged without shards " << to_string(*missing) << " (--allow-partial; /merge/shards)\n";
+        }
       }
       QualityOptions file_quality = quality;
       if (file_quality.sampling == "auto") file_quality.sampling = looks_event_driven(result.trials) ? "events" : "regular";

@@ -169,8 +169,10 @@ TEST(ScaleOut, MergeRefusesMissingRepeatedAndForeignShards) {
   const auto into_input = run_motionkit("merge s1.h5 s1.h5 s2.h5 s3.h5 --force", dir.path());
   EXPECT_EQ(into_input.exit_code, 2) << into_input.err;
 
+  EXPECT_NE(run_motionkit("info s1.h5", dir.path()).out.find("shard: 1 of 3 of run "), std::string::npos);
   const auto partial = run_motionkit("merge m.h5 s1.h5 s3.h5 --allow-partial", dir.path());
   ASSERT_EQ(partial.exit_code, 0) << partial.err;
+  EXPECT_NE(run_motionkit("info m.h5", dir.path()).out.find("merged without shards 2 (--allow-partial"), std::string::npos);
   EXPECT_NE(partial.err.find("warning: shard 2 missing (--allow-partial)"), std::string::npos) << partial.err;
   const ResultsReader reader(dir / "m.h5");
   const auto missing_shards = reader.attribute("merge/shards", "missing_shards");
