@@ -267,17 +267,26 @@ const std::vector<std::string> kTrialColumns = {"subject",  "trial",     "failed
 
 const std::vector<std::string> kFailureColumns = {"subject", "trial", "stage", "message"};
 
+// Where a part file keeps the summary rows of its trials in part `index` of the run
+// (sequence / part size): one RowLog per such part.
+std::string part_rows_name(size_t index) {
+  char name[48];
+  std::snprintf(name, sizeof name, "part/rows/part-%06zu", index);
+  return name;
+}
+
 // The part being written: its trials through a ResultsWriter, and the rows the summary needs
-// (movements, failures, trials, Fitts movements) recorded in a RowLog, kept as part/rows.
+// (movements, failures, trials, Fitts movements) recorded in a RowLog per part of the run its
+// trials are in (one for a run; a shard's part holds trials of several), kept as part/rows/.
 struct Part {
   size_t index;
   std::filesystem::path path;
   ResultsWriter writer;
-  RowLog rows;
+  std::map<size_t, RowLog> rows;  // part of the run → its rows
   Part(const std::filesystem::path& file, size_t i, const ResultsHeader& header)
       : index(i), path(file), writer(file, header) {}
   void commit() {
-    writer.write_bytes("part/rows", rows.bytes());
+    for (const auto& [run_part, log] : rows) writer.write_bytes(part_rows_name(run_part), log.bytes());
     writer.commit();
   }
 };
@@ -333,10 +342,9 @@ RowSet::Row trial_row(const Trial& trial, const RunTrial& r, bool failed) {
   return row;
 }
 
-// The summary rows of one written trial (number `sequence`) go to `part`.
-void summarise_trial(Part& part, Batch& batch, const Trial& trial, const RunTrial& r,
+// The summary rows of one written trial (number `sequence`) go to `log`.
+void summarise_trial(RowLog& log, Batch& batch, const Trial& trial, const RunTrial& r,
                      const FittsSettings& fitts_settings, size_t sequence) {
-  RowLog& log = part.rows;
   if (!r.complete) {
     log.add(SummaryTable::trials, sequence, trial_row(trial, r, true), kTrialColumns);
     log.add(SummaryTable::failures, sequence, failure_row(trial.subject, trial.id, r.failed_stage, r.message), kFailureColumns);
@@ -573,7 +581,17 @@ struct Shard {
   std::string run;                    // the identity of the whole run (run_identity)
   std::vector<Batch::Listed> listed;  // every trial of the run, in sequence order
   std::vector<std::uint32_t> owner;   // by sequence: the shard (1-based) that computes it
+  // By sequence, for the shard's trials: its part file (the shard's trials in blocks of the
+  // part size, so that a shard writes as few parts as a run of its trials would).
+  std::vector<std::uint32_t> local_part;
   bool owns(size_t sequence) const { return sequence < owner.size() && owner[sequence] == index; }
+  void set_local_parts(size_t part_size) {
+    local_part.assign(owner.size(), 0);
+    size_t mine = 0;
+    for (size_t s = 0; s < owner.size(); ++s) {
+      if (owns(s)) local_part[s] = static_cast<std::uint32_t>(mine++ / part_size);
+    }
+  }
 };
 
 // The shard of each trial: longest trials first (samples, then subject and id: an order that
@@ -619,9 +637,11 @@ std::string run_identity(const po::variables_map& vm, const std::vector<std::str
   return text;
 }
 
-std::vector<std::uint8_t> part_rows(const std::filesystem::path& part) {
-  auto bytes = ResultsReader(part).bytes("part/rows");
-  if (!bytes) throw InputError(part.string() + ": no part/rows (not a part file of this motionkit version)");
+// The rows a part file keeps of part `run_part` of the run.
+std::vector<std::uint8_t> part_rows(const ResultsReader& part, size_t run_part) {
+  const std::string name = part_rows_name(run_part);
+  auto bytes = part.bytes(name);
+  if (!bytes) throw InputError(part.label() + ": no " + name + " (not a part file of this run or motionkit version)");
   return std::move(*bytes);
 }
 
@@ -639,7 +659,23 @@ const std::vector<std::string> kFittsSettingKeys = {"mt", "mt-from", "by", "id",
 // failures with their positions, and its trials with the run's identity.
 void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const Shard& shard,
                  size_t part_size, const po::variables_map& vm) {
-  for (const auto& [index, part] : parts) w.write_bytes(shard_part_name(index), part_rows(part), {{"index", static_cast<double>(index)}});
+  // The rows by part of the run, gathered from the shard's part files (a part of the run can
+  // span two of them; they hold its trials in sequence order).
+  std::map<size_t, std::set<size_t>> run_parts;  // part file → parts of the run it has rows of
+  for (size_t s = 0; s < shard.owner.size(); ++s) {
+    if (shard.owns(s)) run_parts[shard.local_part[s]].insert(s / part_size);
+  }
+  std::map<size_t, RowLog> rows;
+  for (const auto& [index, path] : parts) {
+    const ResultsReader part(path);
+    for (const size_t run_part : run_parts[index]) {
+      RowLog& log = rows[run_part];
+      for (const auto& r : RowLog::parse(part_rows(part, run_part), path.string() + ": " + part_rows_name(run_part))) {
+        log.add(r.table, r.sequence, r.row, r.order);
+      }
+    }
+  }
+  for (const auto& [run_part, log] : rows) w.write_bytes(shard_part_name(run_part), log.bytes(), {{"index", static_cast<double>(run_part)}});
   Table messages;
   messages.add("position", std::vector<int64_t>(batch.tally().positions.begin(), batch.tally().positions.end()));
   messages.add("message", batch.tally().messages);
@@ -704,7 +740,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
     batch.for_each_numbered_trial<RunTrial>(
         threads,
         [&](const Trial& trial, const std::filesystem::path& input, size_t sequence) {
-          if (done_parts.count(sequence / part_size) || (shard && !shard->owns(sequence))) {
+          if ((shard && !shard->owns(sequence)) || done_parts.count(shard ? shard->local_part[sequence] : sequence / part_size)) {
             RunTrial skipped;
             skipped.skipped = true;
             return skipped;
@@ -724,7 +760,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
             batch.count_done();
             return;
           }
-          const size_t index = sequence / part_size;
+          const size_t index = shard ? shard->local_part[sequence] : sequence / part_size;
           if (part && part->index != index) commit_part();
           if (!part) part.emplace(part_path(dir, index), index, part_header);
           part->writer.write_trial(trial);
@@ -736,7 +772,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
             write_quality(part->writer, trial, *r.analysed.result.checked);
           }
           batch.count_done();
-          summarise_trial(*part, batch, trial, r, fitts_settings, sequence);
+          summarise_trial(part->rows[sequence / part_size], batch, trial, r, fitts_settings, sequence);
         });
     if (interrupted) throw Interrupted{};
     if (part) commit_part();
@@ -771,7 +807,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
     for (const auto& entry : parts) indices.push_back(entry.first);
     const auto tables_of = [&parts](size_t index) {
       const std::filesystem::path& part = parts.at(index);
-      return replay(RowLog::parse(part_rows(part), part.string() + ": part/rows"));
+      return replay(RowLog::parse(part_rows(ResultsReader(part), index), part.string() + ": " + part_rows_name(index)));
     };
     summary = assemble(batch.writer(), &batch, indices, tables_of, batch.tally().messages, fitts_settings);
   }
@@ -939,6 +975,7 @@ int run_process(const Command& command, const std::vector<std::string>& args, co
     shard->run = run_identity(vm, manifest);
     shard->listed = batch.list_trials();
     shard->owner = assign_shards(shard->listed, shard->count);
+    shard->set_local_parts(part_size);
     manifest.push_back("shard " + std::to_string(shard->index) + "/" + std::to_string(shard->count) + " of " + shard->run);
     // The shard's config records the share it computed ("2/4", not "auto").
     JsonObject config;

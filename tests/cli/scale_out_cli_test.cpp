@@ -65,7 +65,11 @@ TEST(ScaleOut, ShardsMergeToTheSingleRunBitForBit) {
                                      dir.path());
     ASSERT_TRUE(shard.exit_code == 0 || shard.exit_code == 2) << shard.err;
     EXPECT_NE(shard.out.find("shard " + std::to_string(k) + "/3 of run "), std::string::npos) << shard.out;
-    trials += read_results(dir / ("s" + std::to_string(k) + ".h5"), {}).trials.size();
+    const size_t mine = read_results(dir / ("s" + std::to_string(k) + ".h5"), {}).trials.size();
+    trials += mine;
+    // Its part files hold its own trials, 4 each (--part-size 4), not a slice of every part of the run.
+    const size_t parts = (mine + 3) / 4;
+    EXPECT_NE(shard.err.find("from " + std::to_string(parts) + " part" + (parts == 1 ? "" : "s")), std::string::npos) << shard.err;
   }
   EXPECT_EQ(trials, 53u);  // every trial in exactly one shard (the broken one too: it is written, then fails)
   // Merged under the single run's name (in m/), its config too is the single run's.
