@@ -1163,6 +1163,11 @@ int merge_shards(const std::filesystem::path& output, const std::vector<std::fil
                      std::to_string(first.run_trials) + " trials; each trial belongs to one shard");
   }
 
+  if (covered == 0) {
+    // As one process writes nothing when no trial could be read.
+    throw InputError("the shards of run " + first.run + " hold no trial" +
+                     (first.messages.empty() ? std::string() : " (" + first.messages.front() + ")") + "; nothing to merge");
+  }
   FittsSettings fitts_settings = fitts_settings_from(first.fitts);
   // The config of a single process writing OUT: the run's options, output OUT.
   JsonObject config;

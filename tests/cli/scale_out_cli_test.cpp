@@ -174,6 +174,13 @@ TEST(ScaleOut, MergeRefusesMissingRepeatedAndForeignShards) {
   EXPECT_EQ(into_input.exit_code, 2) << into_input.err;
 
   EXPECT_NE(run_motionkit("info s1.h5", dir.path()).out.find("shard: 1 of 3 of run "), std::string::npos);
+  // A run whose inputs give no trial: its shards are written (empty), the merge refuses them.
+  ASSERT_EQ(run_motionkit("run bad.csv --shard 1/2 -o e1.h5", dir.path()).exit_code, 2);
+  ASSERT_EQ(run_motionkit("run bad.csv --shard 2/2 -o e2.h5", dir.path()).exit_code, 2);
+  const auto empty = run_motionkit("merge e.h5 e1.h5 e2.h5", dir.path());
+  EXPECT_EQ(empty.exit_code, 2) << empty.err;
+  EXPECT_NE(last_line(empty.err).find(" hold no trial (bad.csv:2: "), std::string::npos) << empty.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "e.h5"));
   const auto partial = run_motionkit("merge m.h5 s1.h5 s3.h5 --allow-partial", dir.path());
   ASSERT_EQ(partial.exit_code, 0) << partial.err;
   EXPECT_NE(run_motionkit("info m.h5", dir.path()).out.find("merged without shards 2 (--allow-partial"), std::string::npos);
