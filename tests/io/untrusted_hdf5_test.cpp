@@ -10,6 +10,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -365,6 +366,64 @@ TEST(UntrustedHdf5, GlobalHeapObjectSizesAreCheckedBeforeHdf5ReadsThem) {
                                    std::to_string(size) + " bytes overruns the collection");
 }
 
+// The file at `path` as bytes, and back.
+std::string file_bytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out << bytes;
+}
+
+void put_u64(std::string& bytes, size_t at, std::uint64_t value) {
+  for (int i = 0; i < 8; ++i) bytes[at + i] = static_cast<char>(value >> (8 * i));
+}
+
+TEST(UntrustedHdf5, ALocalHeapsDataSegmentMustLieInsideTheFile) {
+  // A group's local heap whose data segment is stored apart from its prefix: HDF5 1.10.8's
+  // metadata cache allocates the declared size before reading it (0xffffffffffffff58 bytes in
+  // the fuzz finding fuzz/regressions/mat/crash-938b866b…).
+  TempDir dir;
+  const auto path = dir / "heap.h5";
+  write_valid(path);
+  std::string bytes = file_bytes(path);
+  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));  // the root group's, written first
+  ASSERT_NE(heap, std::string::npos);
+  put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);  // data segment size
+  put_u64(bytes, heap + 24, 96);                    // data segment address, apart from the prefix
+  write_bytes(path, bytes);
+  EXPECT_EQ(input_error(path), path.string() + ": local heap at byte " + std::to_string(heap) +
+                                   ": data segment of 18446744073709551448 bytes at 96 runs past the end of the "
+                                   "file (" + std::to_string(bytes.size()) + " bytes)");
+}
+
+TEST(UntrustedHdf5, DataThatSpellALocalHeapAreNotTakenForOne) {
+  // A channel whose values are the bytes of a local heap prefix with a data segment of 2^62
+  // bytes: no symbol table names it, so the file reads.
+  TempDir dir;
+  const auto path = dir / "data.h5";
+  Trial t = trial_of("S1", "T1", 0);
+  Channel c;
+  c.name = "bytes";
+  c.values = Eigen::VectorXd::Zero(20);
+  const std::uint64_t words[] = {0x0000000050414548ULL, std::uint64_t{1} << 62, 1, 4096};  // "HEAP", v0
+  for (int i = 0; i < 4; ++i) std::memcpy(&c.values[i], &words[i], 8);
+  t.channels.push_back(c);
+  {
+    ResultsWriter w(path, {"motionkit", "motionkit import in.csv -o out.h5", "{}"});
+    w.write_trial(t);
+    w.commit();
+  }
+  ASSERT_NE(file_bytes(path).find(std::string("HEAP\0\0\0\0", 8) + std::string("\0\0\0\0\0\0\0\x40", 8)),
+            std::string::npos);
+  EXPECT_EQ(input_error(path), "");
+  const ReadResult read = read_input(path, {});
+  ASSERT_EQ(read.trials.size(), 1u);
+  ASSERT_EQ(read.trials[0].channels.size(), 1u);
+  EXPECT_EQ(std::memcmp(read.trials[0].channels[0].values.data(), c.values.data(), 20 * sizeof(double)), 0);
+}
+
 TEST(UntrustedHdf5, ADamagedAttributeNoReaderReadsIsNotDecoded) {
   // An attribute message of a dataset whose datatype size runs past the message: HDF5 1.10.8
   // fails to decode it and then segfaults in H5A__close when the file is closed. No reader
@@ -400,15 +459,6 @@ TEST(UntrustedHdf5, ADamagedAttributeNoReaderReadsIsNotDecoded) {
   EXPECT_EQ(run_info(path, std::chrono::seconds(60)), "exit 0");
 }
 
-// The file at `path` as bytes, and back.
-std::string file_bytes(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  return std::string(std::istreambuf_iterator<char>(in), {});
-}
-void write_bytes(const std::filesystem::path& path, const std::string& bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
 
 // Where the value of each version 1 attribute message named `name` starts (name, datatype and
 // dataspace padded to 8 bytes after the 8-byte message head).

@@ -9,6 +9,7 @@
 #include <set>
 #include <string_view>
 #include <tuple>
+#include <unordered_set>
 #include <vector>
 
 #include "hdf5_handle.hpp"
@@ -26,6 +27,13 @@ constexpr size_t kMaxStringBytes = size_t{1} << 20;       // one fixed-length st
 constexpr int kMaxMembers = 4096;                         // columns of a table
 constexpr std::uint64_t kMaxChunkBytes = std::uint64_t{64} << 20;  // one chunk of a chunked dataset
 constexpr size_t kMaxSoftTarget = 4096;                   // bytes of a soft link's target path
+
+// The little-endian u64 at `p` (HDF5's byte order for addresses and lengths).
+std::uint64_t u64le(const unsigned char* p) {
+  std::uint64_t v = 0;
+  for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
+  return v;
+}
 
 bool has_control(std::string_view text) {
   return std::any_of(text.begin(), text.end(), [](char c) {
@@ -702,11 +710,7 @@ void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_si
                       GlobalHeapObjects& objects) {
   const std::string where = "global heap collection at byte " + std::to_string(at);
   auto fail = [&](const std::string& rule) { throw InputError(printable(label) + ": " + where + ": " + rule); };
-  auto u64 = [](const unsigned char* p) {
-    std::uint64_t v = 0;
-    for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
-    return v;
-  };
+  const auto u64 = u64le;
   unsigned char head[16];
   in.clear();
   in.seekg(static_cast<std::streamoff>(at));
@@ -738,27 +742,29 @@ void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_si
   }
 }
 
-// Checks the local heap (link names of a group) whose signature is at byte `at`, when its data
-// segment follows its 32-byte prefix (as HDF5 writes it): HDF5 1.10.8 reads prefix and data in
-// one piece of 32 + size bytes, and a size near 2^64 wraps that sum into a heap overflow. Local
-// heaps whose data lies elsewhere are read with a size HDF5 checks against the file.
+// Checks the local heap (link names of a group) whose signature is at byte `at`. HDF5 1.10.8
+// trusts its data segment size: stored after the 32-byte prefix (as HDF5 writes it), prefix and
+// data are read in one piece of 32 + size bytes, and a size near 2^64 wraps that sum into a heap
+// overflow; stored elsewhere, the metadata cache allocates `size` bytes before it reads them (an
+// allocation of ≈ 2^64 bytes). The second rule applies only to heaps a group's symbol table
+// points at (`referenced`, addresses relative to `base`), so that data which happen to hold the
+// bytes "HEAP" are not taken for one.
 void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, std::uint64_t file_size,
-                      const std::string& label) {
+                      const std::unordered_set<std::uint64_t>& referenced, const std::string& label) {
   unsigned char head[32];
   in.clear();
   in.seekg(static_cast<std::streamoff>(at));
   if (!in.read(reinterpret_cast<char*>(head), sizeof head)) return;  // too short to be one HDF5 reads
-  auto u64 = [](const unsigned char* p) {
-    std::uint64_t v = 0;
-    for (int i = 7; i >= 0; --i) v = v << 8 | p[i];
-    return v;
-  };
-  const std::uint64_t size = u64(head + 8), free_list = u64(head + 16), data = u64(head + 24);
-  if (at < base || data != at - base + 32) return;
+  const std::uint64_t size = u64le(head + 8), free_list = u64le(head + 16), data = u64le(head + 24);
+  if (at < base) return;
+  const bool contiguous = data == at - base + 32;
+  if (!contiguous && !referenced.count(at - base)) return;
   const std::string where = "local heap at byte " + std::to_string(at);
-  if (size > file_size - at - 32) {
-    throw InputError(printable(label) + ": " + where + ": data segment of " + std::to_string(size) +
-                     " bytes runs past the end of the file (" + std::to_string(file_size) + " bytes)");
+  const std::uint64_t data_at = contiguous ? at + 32 : data;  // file offset, `base` still to add
+  if (data_at > file_size || size > file_size - data_at || (!contiguous && base > file_size - data_at - size)) {
+    throw InputError(printable(label) + ": " + where + ": data segment of " + std::to_string(size) + " bytes at " +
+                     std::to_string(data_at + (contiguous ? 0 : base)) + " runs past the end of the file (" +
+                     std::to_string(file_size) + " bytes)");
   }
   if (free_list != 1 && (free_list > size || size - free_list < 16)) {
     throw InputError(printable(label) + ": " + where + ": free list at offset " + std::to_string(free_list) +
@@ -778,23 +784,35 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
   static const char global[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
   static const char local[8] = {'H', 'E', 'A', 'P', 0, 0, 0, 0};
   static const char superblock[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-  const std::string_view signatures[3] = {{global, 8}, {local, 8}, {superblock, 8}};
+  // A symbol table message's header in a version 1 object header: type 0x11, size 16; its body
+  // (B-tree address, local heap address) follows the flags and 3 reserved bytes.
+  static const char symbol_table[4] = {'\x11', 0, '\x10', 0};
+  const std::string_view signatures[4] = {{global, 8}, {local, 8}, {superblock, 8}, {symbol_table, 4}};
   constexpr size_t kBlock = size_t{4} << 20;
-  std::vector<char> block(kBlock + 8);
+  constexpr size_t kKept = 31;  // bytes re-scanned with the next block: a symbol table message's 24 + 7
+  std::vector<char> block(kBlock + kKept);
   std::vector<std::uint64_t> found[3];
-  std::uint64_t offset = 0;  // file offset of block[0]
-  size_t kept = 0;           // bytes carried over from the previous block
+  std::unordered_set<std::uint64_t> referenced;  // local heap addresses symbol table messages name
+  std::uint64_t offset = 0;                      // file offset of block[0]
+  size_t kept = 0;                               // bytes carried over from the previous block
   while (true) {
     in.read(block.data() + kept, static_cast<std::streamsize>(kBlock));
     const size_t got = static_cast<size_t>(in.gcount()), have = kept + got;
+    const bool last = got < kBlock;
+    // A match starting at or after `limit` is found again in the next block.
+    const size_t limit = last ? have : have - std::min(have, kKept);
     const std::string_view view(block.data(), have);
-    for (int k = 0; k < 3; ++k) {
-      for (size_t at = view.find(signatures[k]); at != std::string_view::npos; at = view.find(signatures[k], at + 1)) {
-        found[k].push_back(offset + at);
+    for (int k = 0; k < 4; ++k) {
+      for (size_t at = view.find(signatures[k]); at < limit; at = view.find(signatures[k], at + 1)) {
+        if (k < 3) {
+          found[k].push_back(offset + at);
+        } else if (at + 24 <= have && std::memcmp(view.data() + at + 5, "\0\0\0", 3) == 0) {
+          referenced.insert(u64le(reinterpret_cast<const unsigned char*>(view.data()) + at + 16));
+        }
       }
     }
-    if (got == 0 || !in) break;
-    kept = std::min<size_t>(have, 7);
+    if (last || !in) break;
+    kept = std::min(have, kKept);
     std::memmove(block.data(), block.data() + have - kept, kept);
     offset += have - kept;
   }
@@ -806,8 +824,17 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
       break;
     }
   }
+  // A version 0 or 1 superblock (8-byte addresses) caches the root group's local heap address
+  // in its root symbol table entry's scratch pad.
+  unsigned char sb[100];
+  in.clear();
+  in.seekg(static_cast<std::streamoff>(base));
+  if (in.read(reinterpret_cast<char*>(sb), sizeof sb) && sb[8] <= 1 && sb[13] == 8 && sb[14] == 8) {
+    const size_t entry = sb[8] == 0 ? 56 : 60;
+    if (sb[entry + 16] == 1) referenced.insert(u64le(sb + entry + 32));
+  }
   for (std::uint64_t at : found[0]) check_collection(in, at, file_size, path.string(), objects);
-  for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, path.string());
+  for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, referenced, path.string());
   return objects;
 }
 
