@@ -398,6 +398,30 @@ TEST(UntrustedHdf5, ALocalHeapsDataSegmentMustLieInsideTheFile) {
                                    "file (" + std::to_string(bytes.size()) + " bytes)");
 }
 
+TEST(UntrustedHdf5, ALocalHeapsFreeListMustEndInsideItsSegment) {
+  // HDF5 1.10.8 follows a local heap's free list allocating a node per block: a block that
+  // points back at itself never ends (out of memory; the fuzz finding fuzz/regressions/mat/oom-4e193f0e…).
+  TempDir dir;
+  const auto path = dir / "heap.h5";
+  write_valid(path);
+  std::string bytes = file_bytes(path);
+  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));
+  ASSERT_NE(heap, std::string::npos);
+  auto u64_at = [&](size_t at) {
+    std::uint64_t v = 0;
+    for (int i = 7; i >= 0; --i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
+    return v;
+  };
+  const std::uint64_t free_block = u64_at(heap + 16);
+  ASSERT_NE(free_block, 1u) << "the written root heap has no free block to change";
+  ASSERT_EQ(u64_at(heap + 24), heap + 32) << "the root heap's data follow its prefix";
+  put_u64(bytes, heap + 32 + free_block, free_block);  // next: the block itself
+  write_bytes(path, bytes);
+  EXPECT_EQ(input_error(path), path.string() + ": local heap at byte " + std::to_string(heap) +
+                                   ": free list comes back to the block at offset " + std::to_string(free_block) +
+                                   " (a cycle)");
+}
+
 TEST(UntrustedHdf5, DataThatSpellALocalHeapAreNotTakenForOne) {
   // A channel whose values are the bytes of a local heap prefix with a data segment of 2^62
   // bytes: no symbol table names it, so the file reads.

@@ -766,9 +766,32 @@ void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, s
                      std::to_string(data_at + (contiguous ? 0 : base)) + " runs past the end of the file (" +
                      std::to_string(file_size) + " bytes)");
   }
-  if (free_list != 1 && (free_list > size || size - free_list < 16)) {
-    throw InputError(printable(label) + ": " + where + ": free list at offset " + std::to_string(free_list) +
-                     " outside its data segment of " + std::to_string(size) + " bytes");
+  // The free list: blocks (next offset u64, size u64) chained from `free_list` to 1 (none), each
+  // inside the segment. HDF5 1.10.8 follows the chain allocating a node per block, so a chain
+  // that comes back to a block never ends (out of memory).
+  std::vector<unsigned char> segment;
+  std::set<std::uint64_t> visited;
+  for (std::uint64_t block = free_list; block != 1;) {
+    if (block > size || size - block < 16) {
+      throw InputError(printable(label) + ": " + where + ": free list block at offset " + std::to_string(block) +
+                       " outside its data segment of " + std::to_string(size) + " bytes");
+    }
+    if (!visited.insert(block).second) {
+      throw InputError(printable(label) + ": " + where + ": free list comes back to the block at offset " +
+                       std::to_string(block) + " (a cycle)");
+    }
+    if (segment.empty()) {
+      segment.resize(static_cast<size_t>(size));
+      in.clear();
+      in.seekg(static_cast<std::streamoff>(data_at + (contiguous ? 0 : base)));
+      if (!in.read(reinterpret_cast<char*>(segment.data()), static_cast<std::streamsize>(size))) return;
+    }
+    const std::uint64_t next = u64le(segment.data() + block), length = u64le(segment.data() + block + 8);
+    if (length > size - block) {
+      throw InputError(printable(label) + ": " + where + ": free list block at offset " + std::to_string(block) + " of " +
+                       std::to_string(length) + " bytes overruns its data segment of " + std::to_string(size) + " bytes");
+    }
+    block = next;
   }
 }
 
