@@ -657,8 +657,9 @@ const std::vector<std::string> kFittsSettingKeys = {"mt", "mt-from", "by", "id",
 
 // The shard file's own part (docs/scale-out.md): the rows of each of its parts, the batch's
 // failures with their positions, and its trials with the run's identity.
-void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, std::filesystem::path>& parts, const Shard& shard,
-                 size_t part_size, const po::variables_map& vm) {
+// `done_parts`: the parts an earlier run wrote (--resume); the others this process wrote.
+void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, std::filesystem::path>& parts,
+                 const std::set<size_t>& done_parts, const Shard& shard, size_t part_size, const po::variables_map& vm) {
   // The rows by part of the run, gathered from the shard's part files (a part of the run can
   // span two of them; they hold its trials in sequence order).
   std::map<size_t, std::set<size_t>> run_parts;  // part file → parts of the run it has rows of
@@ -667,7 +668,8 @@ void write_shard(ResultsWriter& w, const Batch& batch, const std::map<size_t, st
   }
   std::map<size_t, RowLog> rows;
   for (const auto& [index, path] : parts) {
-    const ResultsReader part(path);
+    const ResultsReader part(path, ResultsReader::Cache::standard,
+                             done_parts.count(index) ? Origin::untrusted : Origin::written_by_this_process);
     for (const size_t run_part : run_parts[index]) {
       RowLog& log = rows[run_part];
       for (const auto& r : RowLog::parse(part_rows(part, run_part), path.string() + ": " + part_rows_name(run_part))) {
@@ -734,7 +736,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
     part->commit();
     const std::filesystem::path path = part->path;
     part.reset();
-    batch.writer().copy_trials(path);
+    batch.writer().copy_trials(path, Origin::written_by_this_process);
   };
   try {
     batch.for_each_numbered_trial<RunTrial>(
@@ -790,7 +792,7 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
   std::cerr << "assembling " << batch.output().string() << " from " << parts.size() << " part"
             << (parts.size() == 1 ? "" : "s") << "\n";
   {
-    Progress progress;  // copying the trials of a large study takes a while (≈ 1.4 ms per trial)
+    Progress progress;  // copying the trials of a large study takes a while (≈ 1 ms per trial)
     size_t copied = 0;
     for (const auto& [index, path] : parts) {
       if (!done_parts.count(index)) continue;
@@ -801,13 +803,15 @@ int run_parts(Batch& batch, const std::filesystem::path& dir, const std::set<siz
   }
   Assembled summary;
   if (shard) {
-    write_shard(batch.writer(), batch, parts, *shard, part_size, vm);
+    write_shard(batch.writer(), batch, parts, done_parts, *shard, part_size, vm);
   } else if (!parts.empty()) {
     std::vector<size_t> indices;
     for (const auto& entry : parts) indices.push_back(entry.first);
-    const auto tables_of = [&parts](size_t index) {
+    const auto tables_of = [&parts, &done_parts](size_t index) {
       const std::filesystem::path& part = parts.at(index);
-      return replay(RowLog::parse(part_rows(ResultsReader(part), index), part.string() + ": " + part_rows_name(index)));
+      const ResultsReader reader(part, ResultsReader::Cache::standard,
+                                 done_parts.count(index) ? Origin::untrusted : Origin::written_by_this_process);
+      return replay(RowLog::parse(part_rows(reader, index), part.string() + ": " + part_rows_name(index)));
     };
     summary = assemble(batch.writer(), &batch, indices, tables_of, batch.tally().messages, fitts_settings);
   }

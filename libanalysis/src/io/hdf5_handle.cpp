@@ -39,6 +39,32 @@ void check(herr_t status, const std::string& what, int) {
   if (status < 0) throw IoError("HDF5: " + what + " failed" + os_error_detail());
 }
 
+namespace {
+void fix_cache_size(H5AC_cache_config_t& config, size_t bytes) {
+  config.set_initial_size = 1;
+  config.initial_size = config.min_size = config.max_size = bytes;
+  config.incr_mode = H5C_incr__off;
+  config.flash_incr_mode = H5C_flash_incr__off;
+  config.decr_mode = H5C_decr__off;
+}
+}  // namespace
+
+void set_fixed_metadata_cache(hid_t fapl, size_t bytes) {
+  H5AC_cache_config_t config;
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  check(H5Pget_mdc_config(fapl, &config), "metadata cache configuration", 0);
+  fix_cache_size(config, bytes);
+  check(H5Pset_mdc_config(fapl, &config), "metadata cache configuration", 0);
+}
+
+void set_fixed_metadata_cache_of_file(hid_t file, size_t bytes) {
+  H5AC_cache_config_t config;
+  config.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+  check(H5Fget_mdc_config(file, &config), "metadata cache configuration", 0);
+  fix_cache_size(config, bytes);
+  check(H5Fset_mdc_config(file, &config), "metadata cache configuration", 0);
+}
+
 Hdf5Handle string_type() {
   Hdf5Handle type(check(H5Tcopy(H5T_C_S1), "string type"), H5Tclose);
   H5Tset_size(type.get(), H5T_VARIABLE);

@@ -16,8 +16,10 @@
 namespace motionkit::detail {
 
 // Opens `path` read-only with the file access list `access`. Throws InputError when it is not
-// a readable HDF5 file or its root `format` attribute does not start with "motionkit".
-Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access = H5P_DEFAULT);
+// a readable HDF5 file or its root `format` attribute does not start with "motionkit". The file
+// is checked as untrusted input (hdf5_untrusted.hpp) unless `written_here` (a file this process
+// committed with a ResultsWriter).
+Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access = H5P_DEFAULT, bool written_here = false);
 
 // Every trial group of a results file in file order: (subject link, trial link). Throws
 // InputError naming `label` when /subjects, a subject or its trials is not a group.

@@ -19,10 +19,10 @@ using detail::QuietHdf5;
 
 namespace detail {
 
-Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access) {
+Hdf5Handle open_results_file(const std::filesystem::path& path, hid_t access, bool written_here) {
   // An input file is checked (hdf5_untrusted.hpp) before HDF5 reads any data of it: its global
   // heaps before it is opened, the root's attributes before `format` is read, the rest after.
-  const bool checked = passed_before(path);
+  const bool checked = written_here || passed_before(path);
   const GlobalHeapObjects heaps = checked ? GlobalHeapObjects() : check_heaps(path);
   hid_t file = H5Fopen(path.string().c_str(), H5F_ACC_RDONLY, access);
   if (file < 0) throw InputError(path.string() + ": not a readable HDF5 file");
@@ -105,11 +105,13 @@ ResultsReader detail::ResultsReaderAccess::of_open_file(hid_t file, const std::s
 
 ResultsReader::ResultsReader(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-ResultsReader::ResultsReader(const std::filesystem::path& path, Cache cache) : impl_(std::make_unique<Impl>()) {
+ResultsReader::ResultsReader(const std::filesystem::path& path, Cache cache, Origin origin)
+    : impl_(std::make_unique<Impl>()) {
   const QuietHdf5 quiet;
   impl_->label = path.string();
+  const bool written_here = origin == Origin::written_by_this_process;
   if (cache == Cache::standard) {
-    impl_->file = detail::open_results_file(path);
+    impl_->file = detail::open_results_file(path, H5P_DEFAULT, written_here);
     return;
   }
   impl_->collect = true;
@@ -121,7 +123,7 @@ ResultsReader::ResultsReader(const std::filesystem::path& path, Cache cache) : i
   config.initial_size = config.min_size = 1 << 19;
   config.max_size = 1 << 20;
   H5Pset_mdc_config(access.get(), &config);
-  impl_->file = detail::open_results_file(path, access.get());
+  impl_->file = detail::open_results_file(path, access.get(), written_here);
 }
 
 ResultsReader::~ResultsReader() = default;

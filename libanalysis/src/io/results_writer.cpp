@@ -279,10 +279,21 @@ bool ResultsWriter::copy_trial_object(const std::filesystem::path& source, const
   });
 }
 
-size_t ResultsWriter::copy_trials(const std::filesystem::path& source) {
+namespace {
+constexpr size_t kCopySourceCache = size_t{128} << 10;  // bytes of metadata cache
+constexpr size_t kCopyOutputCache = size_t{256} << 10;
+}  // namespace
+
+size_t ResultsWriter::copy_trials(const std::filesystem::path& source, Origin origin) {
   const QuietHdf5 quiet;
   return impl_->named([&] {
-    Hdf5Handle file = detail::open_results_file(source);
+    // Each object is visited once: small fixed caches (set_fixed_metadata_cache); the output's
+    // is the default again when it is reopened below.
+    Hdf5Handle access(check(H5Pcreate(H5P_FILE_ACCESS), "file access list"), H5Pclose);
+    detail::set_fixed_metadata_cache(access.get(), kCopySourceCache);
+    check(H5Pset_evict_on_close(access.get(), 1), "evict on close", 0);
+    Hdf5Handle file = detail::open_results_file(source, access.get(), origin == Origin::written_by_this_process);
+    detail::set_fixed_metadata_cache_of_file(impl_->file.get(), kCopyOutputCache);
     const auto links = detail::trial_links(file.get());
     for (const auto& [subject_link, trial_link] : links) {
       Hdf5Handle from_subject(

@@ -52,6 +52,13 @@ struct ResultsReaderAccess;
 // below each open the file for. Every InputError names the file (and the trial or subject
 // where one is concerned); an IoError from HDF5 is prefixed with the file's name. A moved-from
 // reader may only be destroyed or assigned to.
+// Where a results file about to be read comes from.
+enum class Origin {
+  untrusted,                // checked as untrusted input before anything is read (docs/reliability.md)
+  written_by_this_process,  // committed by a ResultsWriter of this process and not handed to
+                            // anyone since (a run's own part files): read without the checks
+};
+
 class ResultsReader {
  public:
   // How much of the file's metadata HDF5 keeps cached: `standard` is HDF5's default (growing to
@@ -61,7 +68,8 @@ class ResultsReader {
   enum class Cache { standard, small };
 
   // Throws InputError when `path` is not a readable HDF5 file or not a motionkit file.
-  explicit ResultsReader(const std::filesystem::path& path, Cache cache = Cache::standard);
+  explicit ResultsReader(const std::filesystem::path& path, Cache cache = Cache::standard,
+                         Origin origin = Origin::untrusted);
   ~ResultsReader();
   ResultsReader(ResultsReader&&) noexcept;
   ResultsReader& operator=(ResultsReader&&) noexcept;
@@ -169,7 +177,7 @@ class ResultsWriter {
                          bool required = true);
   // Copies every trial group of the results file `source`, with all it holds, into this file
   // in file order; returns how many. Throws InputError for a trial this file already has.
-  size_t copy_trials(const std::filesystem::path& source);
+  size_t copy_trials(const std::filesystem::path& source, Origin origin = Origin::untrusted);
   // Appends `piece` to the table at the file path `path` ("summary/movements"), creating it
   // with `layout`'s columns at the first call (an extendable dataset, so a large table is
   // written part by part). Columns of the layout that the piece lacks get NaN, 0 or "".
