@@ -24,6 +24,7 @@
 #include <map>
 #include <optional>
 #include <set>
+#include <thread>
 
 #include "cli.hpp"
 #include "motionkit/fitts/fitts.hpp"
@@ -1120,7 +1121,9 @@ namespace {
 // Merges the shard files `inputs` into `output` (claimed by the caller); returns the exit code.
 int merge_shards(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool allow_partial,
                  const std::string& command_line) {
-  // The shards: one run's, each index once, together every trial once.
+  // The shards: one run's, each index once, together every trial once. Their untrusted-input
+  // checks (about half of the merge's CPU) run side by side, one process per core.
+  check_results_files(inputs, std::max(1u, std::thread::hardware_concurrency()));
   std::vector<ShardFile> shards;
   for (const auto& path : inputs) shards.push_back(read_shard(path));
   std::sort(shards.begin(), shards.end(), [](const ShardFile& a, const ShardFile& b) { return a.index < b.index; });

@@ -398,6 +398,72 @@ TEST(UntrustedHdf5, ALocalHeapsDataSegmentMustLieInsideTheFile) {
                                    "file (" + std::to_string(bytes.size()) + " bytes)");
 }
 
+// A valid file whose root local heap declares a data segment of ≈ 2^64 bytes stored apart.
+std::filesystem::path with_huge_local_heap(const TempDir& dir, const std::string& name) {
+  const auto path = dir / name;
+  write_valid(path);
+  std::string bytes = file_bytes(path);
+  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));
+  put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);
+  put_u64(bytes, heap + 24, 96);
+  write_bytes(path, bytes);
+  return path;
+}
+
+// The InputError message of opening `path` with a ResultsReader in this process.
+std::string reader_error(const std::filesystem::path& path) {
+  try {
+    ResultsReader reader(path);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(UntrustedHdf5, FilesCheckedInChildProcessesFailWithTheFirstFailingFilesMessage) {
+  TempDir dir;
+  const auto good = dir / "good.h5";
+  write_valid(good);
+  const auto bad1 = with_huge_local_heap(dir, "bad1.h5");
+  const auto bad2 = dir / "bad2.h5";
+  {
+    std::ofstream out(bad2);
+    out << "not HDF5\n";
+  }
+  for (unsigned processes : {1u, 2u, 8u}) {
+    try {
+      check_results_files({good, bad2, bad1}, processes);
+      ADD_FAILURE() << "no error with " << processes << " processes";
+    } catch (const InputError& e) {
+      EXPECT_EQ(std::string(e.what()), reader_error(bad2)) << processes << " processes";
+    }
+  }
+  try {
+    check_results_files({good, bad1}, 2);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_EQ(std::string(e.what()), reader_error(bad1));
+    EXPECT_NE(std::string(e.what()).find("local heap at byte"), std::string::npos) << e.what();
+  }
+}
+
+TEST(UntrustedHdf5, AFileThatPassedInAChildIsCheckedAgainOnceChanged) {
+  TempDir dir;
+  const auto path = dir / "checked.h5";
+  write_valid(path);
+  const auto written = std::filesystem::last_write_time(path);
+  check_results_files({path}, 2);
+  EXPECT_EQ(read_input(path, {}).trials.size(), 3u);
+  // Damaged after the check, with the same size; its new modification time tells it apart.
+  std::string bytes = file_bytes(path);
+  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));
+  put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);
+  put_u64(bytes, heap + 24, 96);
+  write_bytes(path, bytes);
+  std::filesystem::last_write_time(path, written + std::chrono::seconds(2));
+  EXPECT_NE(input_error(path).find("local heap at byte"), std::string::npos) << input_error(path);
+}
+
 TEST(UntrustedHdf5, ALocalHeapsFreeListMustEndInsideItsSegment) {
   // HDF5 1.10.8 follows a local heap's free list allocating a node per block: a block that
   // points back at itself never ends (out of memory; the fuzz finding fuzz/regressions/mat/oom-4e193f0e…).

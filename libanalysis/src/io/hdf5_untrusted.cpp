@@ -901,6 +901,17 @@ bool passed_before(const std::filesystem::path& path) {
   return checked.count(identity) > 0;
 }
 
+std::optional<FileIdentity> file_identity(const std::filesystem::path& path) {
+  FileIdentity identity;
+  if (!identity_of(path, identity)) return std::nullopt;
+  return identity;
+}
+
+void remember_passed(const FileIdentity& identity) {
+  const std::lock_guard lock(checked_mutex);
+  checked.insert(identity);
+}
+
 void check_untrusted_file(hid_t file, const std::filesystem::path& path, const GlobalHeapObjects& heaps) {
   FileIdentity identity;
   const bool known = identity_of(path, identity);

@@ -12,7 +12,9 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
+#include <tuple>
 
 #include "motionkit/core/error.hpp"
 
@@ -37,6 +39,13 @@ std::string printable(const std::string& text);
 // Whether `path` (the same device, inode, size and modification time) passed
 // check_untrusted_file earlier in this process: the checks below are then skipped.
 bool passed_before(const std::filesystem::path& path);
+
+// The identity passed_before compares (device, inode, size, modification time in ns), or
+// nullopt when `path` cannot be stat'ed.
+std::optional<std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::int64_t>> file_identity(
+    const std::filesystem::path& path);
+// Records that the file of `identity` passed the checks (in another process: check_results_files).
+void remember_passed(const std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::int64_t>& identity);
 
 // Checks, from the bytes of `path` and before HDF5 opens it, the heaps HDF5 1.10.8 decodes
 // trusting their sizes: every global heap collection (where variable-length strings live;

@@ -1,6 +1,15 @@
 #include "motionkit/io/results.hpp"
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <limits>
+#include <map>
+#include <optional>
 
 #include "compound_table.hpp"
 #include "hdf5_handle.hpp"
@@ -359,6 +368,87 @@ std::string ResultsReader::command_line() const {
 
 std::string ResultsReader::config() const {
   return impl_->named([&] { return detail::read_string_attribute(impl_->file.get(), "config"); });
+}
+
+void check_results_files(const std::vector<std::filesystem::path>& paths, unsigned processes) {
+  struct Child {
+    pid_t pid = -1;
+    int pipe = -1;  // read end: the child's message
+    std::optional<std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::int64_t>> identity;
+  };
+  std::vector<std::string> errors(paths.size());
+  std::map<size_t, Child> running;
+  // Waits for the child of paths[i]; a passed file is remembered if it is still the one checked.
+  auto finish = [&](size_t i) {
+    Child& c = running.at(i);
+    std::string message;
+    char buffer[4096];
+    for (ssize_t n; (n = ::read(c.pipe, buffer, sizeof buffer)) != 0;) {
+      if (n < 0 && errno == EINTR) continue;
+      if (n < 0) break;
+      message.append(buffer, static_cast<size_t>(n));
+    }
+    ::close(c.pipe);
+    int status = 0;
+    while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
+    }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+      if (c.identity && detail::file_identity(paths[i]) == c.identity) detail::remember_passed(*c.identity);
+    } else if (WIFSIGNALED(status)) {
+      errors[i] = paths[i].string() + ": HDF5 crashed checking it (signal " + std::to_string(WTERMSIG(status)) +
+                  "); the file is damaged";
+    } else {
+      errors[i] = message.empty() ? paths[i].string() + ": its check failed" : message;
+    }
+    running.erase(i);
+  };
+  processes = std::max(1u, processes);
+  for (size_t i = 0; i < paths.size(); ++i) {
+    if (detail::passed_before(paths[i])) continue;
+    while (running.size() >= processes) finish(running.begin()->first);
+    int fds[2];
+    if (::pipe(fds) != 0) throw IoError(std::string("cannot create a pipe: ") + std::strerror(errno));
+    Child c;
+    c.identity = detail::file_identity(paths[i]);
+    c.pipe = fds[0];
+    c.pid = ::fork();
+    if (c.pid < 0) {
+      const int e = errno;
+      ::close(fds[0]);
+      ::close(fds[1]);
+      while (!running.empty()) finish(running.begin()->first);
+      throw IoError(std::string("cannot start a process: ") + std::strerror(e));
+    }
+    if (c.pid == 0) {
+      // The child: the check only, then _exit (HDF5's exit handlers would close from here the
+      // files the parent has open).
+      ::close(fds[0]);
+      int code = 0;
+      std::string message;
+      try {
+        const QuietHdf5 quiet;
+        detail::open_results_file(paths[i]);
+      } catch (const std::exception& e) {
+        message = e.what();
+        code = 2;
+      } catch (...) {
+        code = 1;
+      }
+      for (size_t at = 0; at < message.size();) {
+        const ssize_t n = ::write(fds[1], message.data() + at, message.size() - at);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) break;
+        at += static_cast<size_t>(n);
+      }
+      ::_exit(code);
+    }
+    ::close(fds[1]);
+    running.emplace(i, c);
+  }
+  while (!running.empty()) finish(running.begin()->first);
+  for (const auto& e : errors) {
+    if (!e.empty()) throw InputError(e);
+  }
 }
 
 }  // namespace motionkit

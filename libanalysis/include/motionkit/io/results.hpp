@@ -205,6 +205,14 @@ std::string duplicate_trial_message(const Trial& trial);
 // True when the file starts with the HDF5 signature (at offset 0, 512, 1024, ...).
 bool is_hdf5_file(const std::filesystem::path& path);
 
+// Checks each of `paths` as untrusted input (docs/reliability.md, "Untrusted HDF5 input"), up
+// to `processes` at once, each in a child process: the ResultsReader and copy_trials calls
+// that follow in this process then skip the checks for each file while it is unchanged. A file
+// that crashes HDF5 ends only its child. Throws the InputError of the first of `paths` that
+// fails ("<file>: <object>: <rule>", or "<file>: HDF5 crashed checking it (signal N)").
+// Precondition: no other thread of this process is using HDF5 (children are forked).
+void check_results_files(const std::vector<std::filesystem::path>& paths, unsigned processes);
+
 // Trials (t, raw, unit, metadata) of a motionkit results file. Throws InputError when the file
 // is not a motionkit file or its layout breaks the schema.
 ReadResult read_results(const std::filesystem::path& path, const ReadOptions& options);
