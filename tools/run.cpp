@@ -1092,7 +1092,7 @@ std::string shard_label(const ShardFile& f) {
 }
 
 int merge_shards(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool allow_partial,
-                 const std::string& command_line);
+                 const std::string& command_line, unsigned check_processes);
 
 }  // namespace
 
@@ -1113,17 +1113,19 @@ int run_merge(const std::vector<std::string>& args) {
   const std::filesystem::path output = files[0];
   std::vector<std::filesystem::path> inputs(files.begin() + 1, files.end());
   claim_output(output, inputs, vm["force"].as<bool>(), command.name);
-  return merge_shards(output, inputs, vm["allow-partial"].as<bool>(), command_line(command.name, args));
+  return merge_shards(output, inputs, vm["allow-partial"].as<bool>(), command_line(command.name, args),
+                      std::max(1u, std::thread::hardware_concurrency()));
 }
 
 namespace {
 
 // Merges the shard files `inputs` into `output` (claimed by the caller); returns the exit code.
+// `check_processes`: how many shards' untrusted-input checks (about half of the merge's CPU)
+// run side by side in child processes (1: in this process).
 int merge_shards(const std::filesystem::path& output, const std::vector<std::filesystem::path>& inputs, bool allow_partial,
-                 const std::string& command_line) {
-  // The shards: one run's, each index once, together every trial once. Their untrusted-input
-  // checks (about half of the merge's CPU) run side by side, one process per core.
-  check_results_files(inputs, std::max(1u, std::thread::hardware_concurrency()));
+                 const std::string& command_line, unsigned check_processes) {
+  // The shards: one run's, each index once, together every trial once.
+  check_results_files(inputs, check_processes);
   std::vector<ShardFile> shards;
   for (const auto& path : inputs) shards.push_back(read_shard(path));
   std::sort(shards.begin(), shards.end(), [](const ShardFile& a, const ShardFile& b) { return a.index < b.index; });
@@ -1302,7 +1304,8 @@ int run_mpi(const Command& command, const std::vector<std::string>& args, const 
               << ".shard-K-of-N.h5) and the parts of the others are kept: rerun the same command with --resume\n";
     return worst == 0 ? 1 : worst;
   }
-  const int merged = merge_shards(output, files, false, command_line(command.name, args));
+  // After MPI_Init: the checks stay in this process (forking an MPI process is unsafe).
+  const int merged = merge_shards(output, files, false, command_line(command.name, args), 1);
   if (merged != 0) return merged;
   std::error_code ec;
   for (const auto& f : files) std::filesystem::remove(f, ec);

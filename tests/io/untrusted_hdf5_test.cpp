@@ -383,19 +383,27 @@ void put_u64(std::string& bytes, size_t at, std::uint64_t value) {
 TEST(UntrustedHdf5, ALocalHeapsDataSegmentMustLieInsideTheFile) {
   // A group's local heap whose data segment is stored apart from its prefix: HDF5 1.10.8's
   // metadata cache allocates the declared size before reading it (0xffffffffffffff58 bytes in
-  // the fuzz finding fuzz/regressions/mat/crash-938b866b…).
-  TempDir dir;
-  const auto path = dir / "heap.h5";
-  write_valid(path);
-  std::string bytes = file_bytes(path);
-  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));  // the root group's, written first
-  ASSERT_NE(heap, std::string::npos);
-  put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);  // data segment size
-  put_u64(bytes, heap + 24, 96);                    // data segment address, apart from the prefix
-  write_bytes(path, bytes);
-  EXPECT_EQ(input_error(path), path.string() + ": local heap at byte " + std::to_string(heap) +
-                                   ": data segment of 18446744073709551448 bytes at 96 runs past the end of the "
-                                   "file (" + std::to_string(bytes.size()) + " bytes)");
+  // the fuzz finding fuzz/regressions/mat/crash-938b866b…). The root group's heap (named by the
+  // superblock and the root's symbol table message) and the last group's (named by its symbol
+  // table message only); with reserved bytes HDF5 does not read made non-zero.
+  for (const bool root : {true, false}) {
+    TempDir dir;
+    const auto path = dir / "heap.h5";
+    write_valid(path);
+    std::string bytes = file_bytes(path);
+    const std::string signature("HEAP\0\0\0\0", 8);
+    const size_t heap = root ? bytes.find(signature) : bytes.rfind(signature);
+    ASSERT_NE(heap, std::string::npos);
+    ASSERT_NE(bytes.find(signature), bytes.rfind(signature)) << "one group only";
+    bytes[heap + 5] = '\x01';                        // reserved
+    put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);  // data segment size
+    put_u64(bytes, heap + 24, 96);                    // data segment address, apart from the prefix
+    write_bytes(path, bytes);
+    EXPECT_EQ(input_error(path), path.string() + ": local heap at byte " + std::to_string(heap) +
+                                     ": data segment of 18446744073709551448 bytes at 96 runs past the end of the "
+                                     "file (" + std::to_string(bytes.size()) + " bytes)")
+        << (root ? "root group" : "last group");
+  }
 }
 
 // A valid file whose root local heap declares a data segment of ≈ 2^64 bytes stored apart.
@@ -447,21 +455,26 @@ TEST(UntrustedHdf5, FilesCheckedInChildProcessesFailWithTheFirstFailingFilesMess
   }
 }
 
-TEST(UntrustedHdf5, AFileThatPassedInAChildIsCheckedAgainOnceChanged) {
+TEST(UntrustedHdf5, AFileThatPassedInAChildIsNotCheckedAgainUntilItChanges) {
   TempDir dir;
   const auto path = dir / "checked.h5";
   write_valid(path);
   const auto written = std::filesystem::last_write_time(path);
   check_results_files({path}, 2);
-  EXPECT_EQ(read_input(path, {}).trials.size(), 3u);
-  // Damaged after the check, with the same size; its new modification time tells it apart.
+  // Changed after the check to something the check refuses but HDF5 reads (a trial's link name
+  // with a control character), with the same size and modification time: this process goes by
+  // the child's verdict and reads it unchecked.
   std::string bytes = file_bytes(path);
-  const size_t heap = bytes.find(std::string("HEAP\0\0\0\0", 8));
-  put_u64(bytes, heap + 8, 0xffffffffffffff58ULL);
-  put_u64(bytes, heap + 24, 96);
+  const size_t name = bytes.find(std::string("T1\0\0\0\0\0\0T2\0", 11));  // S1's trials group's heap
+  ASSERT_NE(name, std::string::npos);
+  bytes[name + 9] = '\x01';
   write_bytes(path, bytes);
+  std::filesystem::last_write_time(path, written);
+  EXPECT_EQ(input_error(path), "");
+  // Its modification time changed: checked again, and refused (the renamed link is out of its
+  // B-tree's order, so the check stops at the object it can no longer look up).
   std::filesystem::last_write_time(path, written + std::chrono::seconds(2));
-  EXPECT_NE(input_error(path).find("local heap at byte"), std::string::npos) << input_error(path);
+  EXPECT_EQ(input_error(path), path.string() + ": /subjects/S1/trials/T1: object cannot be read (damaged object header)");
 }
 
 TEST(UntrustedHdf5, ALocalHeapsFreeListMustEndInsideItsSegment) {

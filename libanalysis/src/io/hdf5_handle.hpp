@@ -72,9 +72,9 @@ class QuietHdf5 {
 
 // Sets `fapl`'s metadata cache to a fixed `bytes` (no adaptive resizing). HDF5 1.10.8 spends
 // more managing its default cache (2 MiB, adaptive) than the cache saves when each object is
-// visited about once, as in a copy or a check of every trial: H5Ocopy of trial groups measured
-// 1.3–1.7× faster with 128 kB for the source and 256 kB for the output (bench/RESULTS.md,
-// "Merge"). An object larger than the cache (a group's heap) is still held while in use.
+// visited about once, as in a copy of every trial: H5Ocopy of trial groups measured 1.3–1.7×
+// faster with 128 kB for the source and 256 kB for the output (bench/RESULTS.md, "Scale-out",
+// second round). An object larger than the cache (a group's heap) is still held while in use.
 void set_fixed_metadata_cache(hid_t fapl, size_t bytes);
 // The same for a file already open.
 void set_fixed_metadata_cache_of_file(hid_t file, size_t bytes);

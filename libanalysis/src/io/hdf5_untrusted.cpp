@@ -746,11 +746,13 @@ void check_collection(std::ifstream& in, std::uint64_t at, std::uint64_t file_si
 // trusts its data segment size: stored after the 32-byte prefix (as HDF5 writes it), prefix and
 // data are read in one piece of 32 + size bytes, and a size near 2^64 wraps that sum into a heap
 // overflow; stored elsewhere, the metadata cache allocates `size` bytes before it reads them (an
-// allocation of ≈ 2^64 bytes). The second rule applies only to heaps a group's symbol table
-// points at (`referenced`, addresses relative to `base`), so that data which happen to hold the
-// bytes "HEAP" are not taken for one.
+// allocation of ≈ 2^64 bytes). The second rule applies to the heaps a version 1 symbol table
+// message or the superblock points at (`referenced`, addresses relative to `base`), so that data
+// which happen to hold the bytes "HEAP" are not taken for one; or, in a file with version 2
+// object headers or superblock (`every_heap`), whose messages are not scanned, to every heap.
 void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, std::uint64_t file_size,
-                      const std::unordered_set<std::uint64_t>& referenced, const std::string& label) {
+                      const std::unordered_set<std::uint64_t>& referenced, bool every_heap,
+                      const std::string& label) {
   unsigned char head[32];
   in.clear();
   in.seekg(static_cast<std::streamoff>(at));
@@ -758,7 +760,7 @@ void check_local_heap(std::ifstream& in, std::uint64_t at, std::uint64_t base, s
   const std::uint64_t size = u64le(head + 8), free_list = u64le(head + 16), data = u64le(head + 24);
   if (at < base) return;
   const bool contiguous = data == at - base + 32;
-  if (!contiguous && !referenced.count(at - base)) return;
+  if (!contiguous && !every_heap && !referenced.count(at - base)) return;
   const std::string where = "local heap at byte " + std::to_string(at);
   const std::uint64_t data_at = contiguous ? at + 32 : data;  // file offset, `base` still to add
   if (data_at > file_size || size > file_size - data_at || (!contiguous && base > file_size - data_at - size)) {
@@ -805,17 +807,22 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
   const std::uint64_t file_size = std::filesystem::file_size(path, ec);
   if (ec) return objects;
   static const char global[8] = {'G', 'C', 'O', 'L', 1, 0, 0, 0};
-  static const char local[8] = {'H', 'E', 'A', 'P', 0, 0, 0, 0};
+  // A local heap: "HEAP", version 0 (HDF5 does not look at the 3 reserved bytes after it).
+  static const char local[5] = {'H', 'E', 'A', 'P', 0};
   static const char superblock[8] = {'\x89', 'H', 'D', 'F', '\r', '\n', '\x1a', '\n'};
-  // A symbol table message's header in a version 1 object header: type 0x11, size 16; its body
-  // (B-tree address, local heap address) follows the flags and 3 reserved bytes.
-  static const char symbol_table[4] = {'\x11', 0, '\x10', 0};
-  const std::string_view signatures[4] = {{global, 8}, {local, 8}, {superblock, 8}, {symbol_table, 4}};
+  // A symbol table message in a version 1 object header: type 0x0011, a size that is a multiple
+  // of 8, flags and 3 reserved bytes (HDF5 reads neither), then the B-tree address and the local
+  // heap address. HDF5 decodes the two addresses whatever the size.
+  static const char symbol_table[2] = {'\x11', 0};
+  // A version 2 object header, whose messages this scan does not parse.
+  static const char header_v2[4] = {'O', 'H', 'D', 'R'};
+  const std::string_view signatures[5] = {{global, 8}, {local, 5}, {superblock, 8}, {symbol_table, 2}, {header_v2, 4}};
   constexpr size_t kBlock = size_t{4} << 20;
   constexpr size_t kKept = 31;  // bytes re-scanned with the next block: a symbol table message's 24 + 7
   std::vector<char> block(kBlock + kKept);
   std::vector<std::uint64_t> found[3];
   std::unordered_set<std::uint64_t> referenced;  // local heap addresses symbol table messages name
+  bool every_heap = false;  // version 2 object headers or superblock: check every heap found
   std::uint64_t offset = 0;                      // file offset of block[0]
   size_t kept = 0;                               // bytes carried over from the previous block
   while (true) {
@@ -825,12 +832,15 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
     // A match starting at or after `limit` is found again in the next block.
     const size_t limit = last ? have : have - std::min(have, kKept);
     const std::string_view view(block.data(), have);
-    for (int k = 0; k < 4; ++k) {
+    const auto* bytes = reinterpret_cast<const unsigned char*>(view.data());
+    for (int k = 0; k < 5; ++k) {
       for (size_t at = view.find(signatures[k]); at < limit; at = view.find(signatures[k], at + 1)) {
         if (k < 3) {
           found[k].push_back(offset + at);
-        } else if (at + 24 <= have && std::memcmp(view.data() + at + 5, "\0\0\0", 3) == 0) {
-          referenced.insert(u64le(reinterpret_cast<const unsigned char*>(view.data()) + at + 16));
+        } else if (k == 3) {
+          if (at + 24 <= have && (bytes[at + 2] & 7) == 0) referenced.insert(u64le(bytes + at + 16));
+        } else {
+          every_heap = true;
         }
       }
     }
@@ -855,9 +865,11 @@ GlobalHeapObjects check_heaps(const std::filesystem::path& path) {
   if (in.read(reinterpret_cast<char*>(sb), sizeof sb) && sb[8] <= 1 && sb[13] == 8 && sb[14] == 8) {
     const size_t entry = sb[8] == 0 ? 56 : 60;
     if (sb[entry + 16] == 1) referenced.insert(u64le(sb + entry + 32));
+  } else {
+    every_heap = true;
   }
   for (std::uint64_t at : found[0]) check_collection(in, at, file_size, path.string(), objects);
-  for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, referenced, path.string());
+  for (std::uint64_t at : found[1]) check_local_heap(in, at, base, file_size, referenced, every_heap, path.string());
   return objects;
 }
 

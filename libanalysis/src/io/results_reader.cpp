@@ -371,43 +371,61 @@ std::string ResultsReader::config() const {
 }
 
 void check_results_files(const std::vector<std::filesystem::path>& paths, unsigned processes) {
+  if (processes <= 1) {
+    for (const auto& path : paths) {
+      const QuietHdf5 quiet;
+      detail::open_results_file(path);
+    }
+    return;
+  }
   struct Child {
     pid_t pid = -1;
-    int pipe = -1;  // read end: the child's message
+    int pipe = -1;  // read end: the child's verdict
     std::optional<std::tuple<std::uint64_t, std::uint64_t, std::uint64_t, std::int64_t>> identity;
   };
-  std::vector<std::string> errors(paths.size());
+  // Per path: "" (passed or not checked), else the kind ('I' input, 'E' other) and message.
+  std::vector<std::pair<char, std::string>> errors(paths.size());
   std::map<size_t, Child> running;
-  // Waits for the child of paths[i]; a passed file is remembered if it is still the one checked.
+  // Waits for the child of paths[i]. Its verdict is what it wrote: 'P' (passed), or 'I'/'E' and
+  // the message; nothing means it died first. A passed file is remembered if it is still the
+  // one checked.
   auto finish = [&](size_t i) {
     Child& c = running.at(i);
-    std::string message;
+    std::string verdict;
     char buffer[4096];
     for (ssize_t n; (n = ::read(c.pipe, buffer, sizeof buffer)) != 0;) {
       if (n < 0 && errno == EINTR) continue;
       if (n < 0) break;
-      message.append(buffer, static_cast<size_t>(n));
+      verdict.append(buffer, static_cast<size_t>(n));
     }
     ::close(c.pipe);
-    int status = 0;
+    int status = -1;
     while (::waitpid(c.pid, &status, 0) < 0 && errno == EINTR) {
     }
-    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) {
+    if (verdict == "P") {
       if (c.identity && detail::file_identity(paths[i]) == c.identity) detail::remember_passed(*c.identity);
-    } else if (WIFSIGNALED(status)) {
-      errors[i] = paths[i].string() + ": HDF5 crashed checking it (signal " + std::to_string(WTERMSIG(status)) +
-                  "); the file is damaged";
+    } else if (!verdict.empty() && (verdict[0] == 'I' || verdict[0] == 'E')) {
+      errors[i] = {verdict[0], verdict.substr(1)};
+    } else if (status != -1 && WIFSIGNALED(status)) {
+      errors[i] = {'I', paths[i].string() + ": HDF5 crashed checking it (signal " + std::to_string(WTERMSIG(status)) +
+                            "); the file is damaged"};
     } else {
-      errors[i] = message.empty() ? paths[i].string() + ": its check failed" : message;
+      errors[i] = {'E', paths[i].string() + ": its check in a child process ended without a verdict"};
     }
     running.erase(i);
   };
-  processes = std::max(1u, processes);
+  auto finish_all = [&] {
+    while (!running.empty()) finish(running.begin()->first);
+  };
   for (size_t i = 0; i < paths.size(); ++i) {
     if (detail::passed_before(paths[i])) continue;
     while (running.size() >= processes) finish(running.begin()->first);
     int fds[2];
-    if (::pipe(fds) != 0) throw IoError(std::string("cannot create a pipe: ") + std::strerror(errno));
+    if (::pipe(fds) != 0) {
+      const int e = errno;
+      finish_all();
+      throw IoError(std::string("cannot create a pipe: ") + std::strerror(e));
+    }
     Child c;
     c.identity = detail::file_identity(paths[i]);
     c.pipe = fds[0];
@@ -416,38 +434,39 @@ void check_results_files(const std::vector<std::filesystem::path>& paths, unsign
       const int e = errno;
       ::close(fds[0]);
       ::close(fds[1]);
-      while (!running.empty()) finish(running.begin()->first);
+      finish_all();
       throw IoError(std::string("cannot start a process: ") + std::strerror(e));
     }
     if (c.pid == 0) {
       // The child: the check only, then _exit (HDF5's exit handlers would close from here the
       // files the parent has open).
       ::close(fds[0]);
-      int code = 0;
-      std::string message;
+      std::string verdict = "P";
       try {
         const QuietHdf5 quiet;
         detail::open_results_file(paths[i]);
+      } catch (const InputError& e) {
+        verdict = std::string("I") + e.what();
       } catch (const std::exception& e) {
-        message = e.what();
-        code = 2;
+        verdict = std::string("E") + e.what();
       } catch (...) {
-        code = 1;
+        verdict = "E" + paths[i].string() + ": its check failed";
       }
-      for (size_t at = 0; at < message.size();) {
-        const ssize_t n = ::write(fds[1], message.data() + at, message.size() - at);
+      for (size_t at = 0; at < verdict.size();) {
+        const ssize_t n = ::write(fds[1], verdict.data() + at, verdict.size() - at);
         if (n < 0 && errno == EINTR) continue;
         if (n <= 0) break;
         at += static_cast<size_t>(n);
       }
-      ::_exit(code);
+      ::_exit(0);
     }
     ::close(fds[1]);
     running.emplace(i, c);
   }
-  while (!running.empty()) finish(running.begin()->first);
-  for (const auto& e : errors) {
-    if (!e.empty()) throw InputError(e);
+  finish_all();
+  for (const auto& [kind, message] : errors) {
+    if (kind == 'I') throw InputError(message);
+    if (kind == 'E') throw IoError(message);
   }
 }
 

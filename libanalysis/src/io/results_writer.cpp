@@ -293,7 +293,19 @@ size_t ResultsWriter::copy_trials(const std::filesystem::path& source, Origin or
     detail::set_fixed_metadata_cache(access.get(), kCopySourceCache);
     check(H5Pset_evict_on_close(access.get(), 1), "evict on close", 0);
     Hdf5Handle file = detail::open_results_file(source, access.get(), origin == Origin::written_by_this_process);
+    impl_->require_no_reader();
+    H5AC_cache_config_t usual;
+    usual.version = H5AC__CURR_CACHE_CONFIG_VERSION;
+    check(H5Fget_mdc_config(impl_->file.get(), &usual), "metadata cache configuration", 0);
     detail::set_fixed_metadata_cache_of_file(impl_->file.get(), kCopyOutputCache);
+    // A copy that fails leaves the output with its usual cache (the writer may go on).
+    struct Restore {
+      hid_t file;
+      H5AC_cache_config_t* config;
+      ~Restore() {
+        if (config) H5Fset_mdc_config(file, config);
+      }
+    } restore{impl_->file.get(), &usual};
     const auto links = detail::trial_links(file.get());
     for (const auto& [subject_link, trial_link] : links) {
       Hdf5Handle from_subject(
@@ -316,7 +328,7 @@ size_t ResultsWriter::copy_trials(const std::filesystem::path& source, Origin or
     // HDF5 keeps per-object bookkeeping of an open file that the metadata cache's limit does not
     // bound (≈ 5 KB per copied trial, measured): closing and reopening the output after each
     // source keeps memory flat when a run copies its parts as it goes.
-    impl_->require_no_reader();
+    restore.config = nullptr;  // the reopened file has the usual cache
     impl_->subjects.reset();
     impl_->file.reset();
     impl_->check_writes();

@@ -208,9 +208,11 @@ bool is_hdf5_file(const std::filesystem::path& path);
 // Checks each of `paths` as untrusted input (docs/reliability.md, "Untrusted HDF5 input"), up
 // to `processes` at once, each in a child process: the ResultsReader and copy_trials calls
 // that follow in this process then skip the checks for each file while it is unchanged. A file
-// that crashes HDF5 ends only its child. Throws the InputError of the first of `paths` that
-// fails ("<file>: <object>: <rule>", or "<file>: HDF5 crashed checking it (signal N)").
-// Precondition: no other thread of this process is using HDF5 (children are forked).
+// that crashes HDF5 ends only its child. Throws the error of the first of `paths` that fails
+// (InputError "<file>: <object>: <rule>", or "<file>: HDF5 crashed checking it (signal N)").
+// With `processes` ≤ 1 the checks run in this process, one after the other.
+// Precondition for `processes` > 1: no other thread of this process uses HDF5, and forking is
+// safe (not after MPI_Init: an MPI library's registered memory is not copied into a child).
 void check_results_files(const std::vector<std::filesystem::path>& paths, unsigned processes);
 
 // Trials (t, raw, unit, metadata) of a motionkit results file. Throws InputError when the file
